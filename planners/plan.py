@@ -1,0 +1,339 @@
+"""Data types of the planner: cost model, tour, plan.
+
+All lengths are in the work area's units. The tour is kept as one polyline
+(``coords``) with one flag per segment saying whether the segment sweeps (its
+first traversal of a path) or only moves (a repeated traversal, a link between
+components, or a deadhead). The assignment step cuts that polyline; the plan
+holds what each robot drives.
+
+Examples
+--------
+>>> from shapely.geometry import LineString
+>>> plan = Plan.from_paths([LineString([(0, 0), (3, 4)]), LineString()], radius=1.0)
+>>> plan.costs, plan.makespan
+([5.0, 0.0], 5.0)
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Point
+
+__all__ = ["CostModel", "Tour", "Plan", "turning_angles"]
+
+
+@dataclass(frozen=True)
+class CostModel:
+    """Cost of driving a path: ``C = alpha*L1 + beta*L2 + turn_cost*Theta`` (paper eq. 1, extended).
+
+    Parameters
+    ----------
+    alpha : float
+        Weight of sweeping length L1 (default 1, as in the paper).
+    beta : float
+        Weight of moving without sweeping, L2 (default 1, as in the paper).
+    turn_cost : float
+        Weight of the total turning angle Theta in radians along the path
+        (default 0: the paper's length cost). Use :meth:`time` for a cost in seconds.
+
+    Examples
+    --------
+    >>> CostModel.time(speed=2.0, turn_rate=math.pi / 12)  # the paper's experimental robots
+    CostModel(alpha=0.5, beta=0.5, turn_cost=3.819718634205488)
+    """
+
+    alpha: float = 1.0
+    beta: float = 1.0
+    turn_cost: float = 0.0
+
+    def __post_init__(self):
+        for name in ("alpha", "beta", "turn_cost"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
+                raise TypeError(f"CostModel.{name} must be a number, got {type(v).__name__}")
+            if not math.isfinite(v) or v < 0:
+                raise ValueError(f"CostModel.{name} must be finite and >= 0, got {v}")
+        if self.alpha == 0 and self.beta == 0 and self.turn_cost == 0:
+            raise ValueError("CostModel: alpha, beta and turn_cost are all 0; every path would be free")
+
+    @classmethod
+    def time(cls, speed: float, turn_rate: float | None = None) -> CostModel:
+        """Time in seconds: length / speed + turning angle / turn_rate (turn in place)."""
+        if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
+            raise ValueError(f"speed must be a finite number > 0, got {speed!r}")
+        if turn_rate is None:
+            return cls(1.0 / speed, 1.0 / speed, 0.0)
+        if not (isinstance(turn_rate, (int, float)) and math.isfinite(turn_rate) and turn_rate > 0):
+            raise ValueError(f"turn_rate must be a finite number > 0 (rad/s), got {turn_rate!r}")
+        return cls(1.0 / speed, 1.0 / speed, 1.0 / turn_rate)
+
+    def path_cost(self, sweep_length: float, deadhead_length: float, turning: float) -> float:
+        return self.alpha * sweep_length + self.beta * deadhead_length + self.turn_cost * turning
+
+
+def turning_angles(coords: np.ndarray) -> np.ndarray:
+    """Absolute heading change at each interior vertex of a polyline, radians.
+
+    Zero-length segments are skipped (they carry no heading).
+
+    Examples
+    --------
+    >>> turning_angles(np.array([[0, 0], [1, 0], [1, 1]], float)).round(4).tolist()
+    [1.5708]
+    """
+    c = np.asarray(coords, dtype=float)
+    if len(c) < 3:
+        return np.zeros(max(len(c) - 2, 0))
+    d = np.diff(c, axis=0)
+    keep = np.hypot(d[:, 0], d[:, 1]) > 1e-12
+    d = d[keep]
+    if len(d) < 2:
+        return np.zeros(0)
+    h = np.arctan2(d[:, 1], d[:, 0])
+    dh = np.abs((np.diff(h) + np.pi) % (2 * np.pi) - np.pi)
+    return dh
+
+
+@dataclass(frozen=True)
+class Tour:
+    """An open tour as one polyline with per-segment flags.
+
+    Attributes
+    ----------
+    coords : ndarray, shape (n + 1, 2)
+        Vertices in driving order.
+    sweeping : ndarray of bool, shape (n,)
+        True where the segment sweeps (the first traversal of a path edge);
+        False for repeated traversals and links, which a robot may skip at the
+        ends of its piece (paper 3.2: a cut on a repeated path drops one way).
+    edge_ids : ndarray of int, shape (n,)
+        The path-graph edge each segment belongs to, -1 for links.
+    """
+
+    coords: np.ndarray
+    sweeping: np.ndarray
+    edge_ids: np.ndarray
+
+    def __post_init__(self):
+        c = np.asarray(self.coords, dtype=float).reshape(-1, 2)
+        n = max(len(c) - 1, 0)
+        s = np.asarray(self.sweeping, dtype=bool).reshape(-1)
+        e = np.asarray(self.edge_ids, dtype=np.int64).reshape(-1)
+        if len(s) != n or len(e) != n:
+            raise ValueError(
+                f"Tour: {len(c)} vertices need {n} segment flags, got sweeping={len(s)}, edge_ids={len(e)}"
+            )
+        object.__setattr__(self, "coords", c)
+        object.__setattr__(self, "sweeping", s)
+        object.__setattr__(self, "edge_ids", e)
+
+    @property
+    def segment_lengths(self) -> np.ndarray:
+        d = np.diff(self.coords, axis=0)
+        return np.hypot(d[:, 0], d[:, 1])
+
+    @property
+    def length(self) -> float:
+        """T, the length of the whole tour."""
+        return float(self.segment_lengths.sum())
+
+    @property
+    def sweep_length(self) -> float:
+        return float(self.segment_lengths[self.sweeping].sum())
+
+    @property
+    def line(self) -> LineString:
+        return LineString(self.coords) if len(self.coords) >= 2 else LineString()
+
+
+def _line_to_list(line: LineString) -> list[list[float]]:
+    return [] if line.is_empty else np.asarray(line.coords).tolist()
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A cooperative sweeping plan: one path per robot, with its costs.
+
+    Attributes
+    ----------
+    paths : list of LineString
+        One per robot, in driving order; an idle robot has an empty LineString.
+    sweep_lengths : list of float
+        L1_i: length that sweeps (first traversal of a path edge).
+    deadhead_lengths : list of float
+        L2_i: length driven without sweeping new ground (repeats, links,
+        travel from a start position).
+    turning : list of float
+        Total turning angle of each path, radians.
+    radius : float
+        The sweep radius the plan was made for.
+    cost_model : CostModel
+        How ``costs`` weigh the parts.
+    tour : Tour or None
+        The undivided tour the paths were cut from.
+    starts : list of (x, y) or None
+        Robot start positions the plan accounts for, if any.
+    diagnostics : dict
+        Free-form facts: step timings, uncovered area, graph size, bounds.
+    """
+
+    paths: list[LineString]
+    sweep_lengths: list[float]
+    deadhead_lengths: list[float]
+    turning: list[float]
+    radius: float
+    cost_model: CostModel = field(default_factory=CostModel)
+    tour: Tour | None = None
+    starts: list[tuple[float, float]] | None = None
+    diagnostics: dict[str, Any] = field(default_factory=dict)
+    graph: Any = field(default=None, compare=False, repr=False)
+
+    def __post_init__(self):
+        k = len(self.paths)
+        for name in ("sweep_lengths", "deadhead_lengths", "turning"):
+            if len(getattr(self, name)) != k:
+                raise ValueError(f"Plan.{name} has {len(getattr(self, name))} entries for {k} paths")
+        for i, p in enumerate(self.paths):
+            if not isinstance(p, LineString):
+                raise TypeError(f"Plan.paths[{i}] must be a LineString, got {type(p).__name__}")
+
+    # -- derived values -------------------------------------------------
+    @property
+    def n_robots(self) -> int:
+        return len(self.paths)
+
+    @property
+    def lengths(self) -> list[float]:
+        """L_i = L1_i + L2_i, the length each robot drives."""
+        return [float(p.length) for p in self.paths]
+
+    @property
+    def costs(self) -> list[float]:
+        """C_i = alpha*L1_i + beta*L2_i + turn_cost*Theta_i (paper eq. 1)."""
+        m = self.cost_model
+        return [
+            float(m.path_cost(a, b, t))
+            for a, b, t in zip(self.sweep_lengths, self.deadhead_lengths, self.turning, strict=True)
+        ]
+
+    @property
+    def makespan(self) -> float:
+        """max C_i: what the team's completion time depends on."""
+        return max(self.costs, default=0.0)
+
+    @property
+    def tour_length(self) -> float:
+        """T, the length of the undivided tour (sum of path lengths if there is none)."""
+        return self.tour.length if self.tour is not None else float(sum(self.lengths))
+
+    def swept_area(self, *, quad_segs: int = 16):
+        """Union of the discs swept along all paths (the start points included)."""
+        parts = [
+            (p if p.length > 0 else Point(p.coords[0])).buffer(self.radius, quad_segs=quad_segs)
+            for p in self.paths
+            if not p.is_empty
+        ]
+        return shapely.union_all(parts) if parts else shapely.Polygon()
+
+    @classmethod
+    def from_paths(
+        cls, paths, radius: float, *, cost_model: CostModel | None = None, **kw
+    ) -> Plan:
+        """A plan from bare paths, counting every metre as sweeping."""
+        paths = [p if isinstance(p, LineString) else LineString(p) for p in paths]
+        return cls(
+            paths=paths,
+            sweep_lengths=[float(p.length) for p in paths],
+            deadhead_lengths=[0.0] * len(paths),
+            turning=[
+                float(turning_angles(np.asarray(p.coords)).sum()) if not p.is_empty else 0.0
+                for p in paths
+            ],
+            radius=float(radius),
+            cost_model=cost_model or CostModel(),
+            **kw,
+        )
+
+    # -- serialisation --------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {
+            "format": "coopsweep.plan/1",
+            "radius": self.radius,
+            "cost_model": {
+                "alpha": self.cost_model.alpha,
+                "beta": self.cost_model.beta,
+                "turn_cost": self.cost_model.turn_cost,
+            },
+            "paths": [_line_to_list(p) for p in self.paths],
+            "sweep_lengths": list(map(float, self.sweep_lengths)),
+            "deadhead_lengths": list(map(float, self.deadhead_lengths)),
+            "turning": list(map(float, self.turning)),
+            "costs": self.costs,
+            "makespan": self.makespan,
+            "tour_length": self.tour_length,
+            "starts": None if self.starts is None else [list(map(float, s)) for s in self.starts],
+            "diagnostics": _jsonable(self.diagnostics),
+        }
+        if self.tour is not None:
+            d["tour"] = {
+                "coords": self.tour.coords.tolist(),
+                "sweeping": self.tour.sweeping.tolist(),
+                "edge_ids": self.tour.edge_ids.tolist(),
+            }
+        return d
+
+    def to_json(self, path=None, **kw) -> str:
+        text = json.dumps(self.to_dict(), **kw)
+        if path is not None:
+            with open(path, "w") as fh:
+                fh.write(text)
+        return text
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Plan:
+        if not isinstance(d, dict) or d.get("format") != "coopsweep.plan/1":
+            raise ValueError("not a coopsweep plan: expected a dict with format 'coopsweep.plan/1'")
+        tour = None
+        if d.get("tour") is not None:
+            t = d["tour"]
+            tour = Tour(np.asarray(t["coords"], float), np.asarray(t["sweeping"], bool),
+                        np.asarray(t["edge_ids"], np.int64))
+        return cls(
+            paths=[LineString(p) if len(p) >= 2 else LineString() for p in d["paths"]],
+            sweep_lengths=list(d["sweep_lengths"]),
+            deadhead_lengths=list(d["deadhead_lengths"]),
+            turning=list(d["turning"]),
+            radius=float(d["radius"]),
+            cost_model=CostModel(**d["cost_model"]),
+            tour=tour,
+            starts=None if d.get("starts") is None else [tuple(s) for s in d["starts"]],
+            diagnostics=dict(d.get("diagnostics") or {}),
+        )
+
+    @classmethod
+    def from_json(cls, text_or_path) -> Plan:
+        text = str(text_or_path)
+        if not text.lstrip().startswith("{"):
+            with open(text_or_path) as fh:
+                text = fh.read()
+        return cls.from_dict(json.loads(text))
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
+    if isinstance(x, (str, int, float, bool)) or x is None:
+        return x
+    return str(x)
