@@ -175,8 +175,9 @@ class Plan:
         The sweep radius the plan was made for.
     cost_model : CostModel
         How ``costs`` weigh the parts.
-    tour : Tour or None
-        The undivided tour the paths were cut from.
+    tours : tuple of Tour
+        The undivided tour the paths were cut from, one per connected part of
+        the free space (``plan.tour`` when there is one).
     starts : list of (x, y) or None
         Robot start positions the plan accounts for, if any.
     diagnostics : dict
@@ -189,7 +190,7 @@ class Plan:
     turning: list[float]
     radius: float
     cost_model: CostModel = field(default_factory=CostModel)
-    tour: Tour | None = None
+    tours: tuple[Tour, ...] = ()
     starts: list[tuple[float, float]] | None = None
     diagnostics: dict[str, Any] = field(default_factory=dict)
     graph: Any = field(default=None, compare=False, repr=False)
@@ -228,9 +229,16 @@ class Plan:
         return max(self.costs, default=0.0)
 
     @property
+    def tour(self) -> Tour | None:
+        """The undivided tour when the free space is one part, else None (see ``tours``)."""
+        return self.tours[0] if len(self.tours) == 1 else None
+
+    @property
     def tour_length(self) -> float:
-        """T, the length of the undivided tour (sum of path lengths if there is none)."""
-        return self.tour.length if self.tour is not None else float(sum(self.lengths))
+        """T, the length of the undivided tour (summed over parts; the paths' if there is none)."""
+        if self.tours:
+            return float(sum(t.length for t in self.tours))
+        return float(sum(self.lengths))
 
     def swept_area(self, *, quad_segs: int = 16):
         """Union of the discs swept along all paths (the start points included)."""
@@ -280,12 +288,10 @@ class Plan:
             "starts": None if self.starts is None else [list(map(float, s)) for s in self.starts],
             "diagnostics": _jsonable(self.diagnostics),
         }
-        if self.tour is not None:
-            d["tour"] = {
-                "coords": self.tour.coords.tolist(),
-                "sweeping": self.tour.sweeping.tolist(),
-                "edge_ids": self.tour.edge_ids.tolist(),
-            }
+        d["tours"] = [
+            {"coords": t.coords.tolist(), "sweeping": t.sweeping.tolist(), "edge_ids": t.edge_ids.tolist()}
+            for t in self.tours
+        ]
         return d
 
     def to_json(self, path=None, **kw) -> str:
@@ -299,11 +305,11 @@ class Plan:
     def from_dict(cls, d: dict[str, Any]) -> Plan:
         if not isinstance(d, dict) or d.get("format") != "coopsweep.plan/1":
             raise ValueError("not a coopsweep plan: expected a dict with format 'coopsweep.plan/1'")
-        tour = None
-        if d.get("tour") is not None:
-            t = d["tour"]
-            tour = Tour(np.asarray(t["coords"], float), np.asarray(t["sweeping"], bool),
-                        np.asarray(t["edge_ids"], np.int64))
+        tours = tuple(
+            Tour(np.asarray(t["coords"], float).reshape(-1, 2), np.asarray(t["sweeping"], bool),
+                 np.asarray(t["edge_ids"], np.int64))
+            for t in d.get("tours") or []
+        )
         return cls(
             paths=[LineString(p) if len(p) >= 2 else LineString() for p in d["paths"]],
             sweep_lengths=list(d["sweep_lengths"]),
@@ -311,7 +317,7 @@ class Plan:
             turning=list(d["turning"]),
             radius=float(d["radius"]),
             cost_model=CostModel(**d["cost_model"]),
-            tour=tour,
+            tours=tours,
             starts=None if d.get("starts") is None else [tuple(s) for s in d["starts"]],
             diagnostics=dict(d.get("diagnostics") or {}),
         )

@@ -189,7 +189,8 @@ def validate_area(area, *, name: str = "area") -> Polygon:
     if not isinstance(area, Polygon):
         raise TypeError(
             f"{name} must be a shapely Polygon whose holes are obstacles, "
-            f"got {type(area).__name__}; build one with shapely.geometry.Polygon(shell, holes)"
+            f"got {type(area).__name__}; build one with shapely.geometry.Polygon(shell, holes), "
+            "or resolve a map name or WKT/GeoJSON file with sweep_env.maps.load_area(...)"
         )
     if area.is_empty:
         raise ValueError(f"{name} is empty: give a Polygon with at least three distinct corners")

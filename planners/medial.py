@@ -1,0 +1,160 @@
+"""Voronoi (medial-axis) lines for what the offsets leave unswept (paper 3.1a, Fig. 7b).
+
+When the inner offsets vanish, a core of the free space is still unswept, and
+at convex corners neighbouring rings leave small diamonds. A disc of radius r
+centred on the medial axis of such a leftover covers every point of it whose
+distance to the axis is at most r, so the axis is the path that sweeps it.
+The axis is approximated by the edges of ``shapely.voronoi_polygons`` of the
+densified leftover boundary that lie inside the leftover, pruned of the spikes
+towards boundary vertices. Thin leftovers (half-width <= r) are swept by one
+straight segment along their long axis.
+
+Examples
+--------
+>>> from shapely.geometry import box
+>>> lines = leftover_paths(box(0, 0, 40, 4), free=box(-5, -5, 45, 9), radius=5.0)
+>>> [round(l.length, 6) for l in lines]  # one segment, 5*cos-trimmed at both ends
+[30.202041]
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, MultiLineString, MultiPolygon, Polygon
+
+__all__ = ["leftover_paths", "medial_axis", "thin_axis"]
+
+
+def _parts(geom) -> list[Polygon]:
+    if geom.is_empty:
+        return []
+    if isinstance(geom, Polygon):
+        return [geom]
+    if isinstance(geom, MultiPolygon):
+        return list(geom.geoms)
+    return [g for g in getattr(geom, "geoms", []) if isinstance(g, Polygon) and not g.is_empty]
+
+
+def thin_axis(piece: Polygon, radius: float) -> LineString | None:
+    """A straight segment that sweeps ``piece`` if it is thin enough, else None.
+
+    The segment runs along the long axis of the minimum rotated rectangle of the
+    piece, trimmed at both ends by what the end discs still reach. A piece
+    small enough for one disc gives a zero-length segment at its centre.
+    """
+    rect = shapely.oriented_envelope(piece)
+    if not isinstance(rect, Polygon):  # degenerate (a line or a point)
+        return _visit(np.asarray(rect.centroid.coords[0]), radius)
+    xy = np.asarray(rect.exterior.coords)[:4]
+    e0, e1 = xy[1] - xy[0], xy[2] - xy[1]
+    l0, l1 = float(np.hypot(*e0)), float(np.hypot(*e1))
+    if l0 < l1:
+        xy = np.roll(xy, -1, axis=0)
+        e0, e1, l0, l1 = e1, -e0, l1, l0
+    half_w = l1 / 2.0
+    if half_w > radius * 0.98:
+        return None
+    reach = math.sqrt(max(radius * radius - half_w * half_w, 0.0))
+    centre = xy.mean(axis=0)
+    u = e0 / l0 if l0 > 0 else np.array([1.0, 0.0])
+    half = l0 / 2.0 - reach
+    if half <= VISIT_LENGTH * radius / 2:
+        return _visit(centre, radius, u)
+    return LineString([centre - u * half, centre + u * half])
+
+
+#: A leftover one disc covers is visited by a segment this long (times r): it must
+#: have length, or no tour step would be marked as sweeping it.
+VISIT_LENGTH = 1e-3
+
+
+def _visit(centre: np.ndarray, radius: float, direction=(1.0, 0.0)) -> LineString:
+    h = 0.5 * VISIT_LENGTH * radius * np.asarray(direction, float)
+    return LineString([centre - h, centre + h])
+
+
+def medial_axis(piece: Polygon, *, step: float, prune: float = 0.35) -> list[LineString]:
+    """Approximate medial axis of a polygon from its boundary's Voronoi diagram.
+
+    Parameters
+    ----------
+    piece : Polygon
+    step : float
+        Boundary sampling distance (smaller is finer and slower).
+    prune : float
+        Keep Voronoi edges whose ends are at least ``prune * R`` from the
+        boundary, R the largest inscribed radius: this drops the spikes into
+        corners, which the discs of the trunk cover anyway.
+    """
+    boundary = shapely.segmentize(piece.boundary, step)
+    pts = shapely.points(shapely.get_coordinates(boundary))
+    pts = shapely.multipoints(np.unique(shapely.get_coordinates(pts), axis=0))
+    if len(pts.geoms) < 3:
+        return []
+    edges = shapely.voronoi_polygons(pts, only_edges=True)
+    segs = np.asarray(list(edges.geoms)) if hasattr(edges, "geoms") else np.asarray([edges])
+    inside = shapely.contains_properly(piece, segs) if len(segs) else np.zeros(0, bool)
+    segs = segs[inside]
+    if len(segs) == 0:
+        return []
+    ends = shapely.get_coordinates(shapely.boundary(segs)).reshape(-1, 2, 2)
+    d = shapely.distance(piece.boundary, shapely.points(ends.reshape(-1, 2))).reshape(-1, 2)
+    keep = d.min(axis=1) >= prune * d.max()
+    merged = shapely.line_merge(shapely.union_all(segs[keep]))
+    if merged.is_empty:
+        return []
+    lines = list(merged.geoms) if isinstance(merged, MultiLineString) else [merged]
+    return [ln for ln in lines if isinstance(ln, LineString) and not ln.is_empty]
+
+
+def leftover_paths(
+    leftover, *, free, radius: float, min_area: float | None = None
+) -> list[LineString]:
+    """Paths that sweep the unswept leftover, one group per connected piece.
+
+    Parameters
+    ----------
+    leftover : Polygon or MultiPolygon
+        What is coverable but not yet swept.
+    free : Polygon or MultiPolygon
+        The disc centre's free space: every returned path lies in it.
+    radius : float
+        The sweep radius r.
+    min_area : float, optional
+        Pieces smaller than this are ignored (default ``1e-4 r^2``): they are
+        polygonisation noise between neighbouring discs.
+
+    Returns
+    -------
+    list of LineString
+        Very short segments (``VISIT_LENGTH * r``) visit pieces that one disc covers.
+    """
+    if min_area is None:
+        min_area = 1e-4 * radius * radius
+    free_tol = shapely.buffer(free, 1e-9 * max(radius, 1.0), quad_segs=2)
+    shapely.prepare(free_tol)
+    out: list[LineString] = []
+    for piece in _parts(leftover):
+        if piece.area < min_area:
+            continue
+        axis = thin_axis(piece, radius)
+        if axis is not None and free_tol.covers(axis):
+            out.append(axis)
+            continue
+        # Thick piece: its medial axis, clipped to the free space.
+        before = len(out)
+        step = max(radius / 8.0, math.sqrt(piece.area) / 200.0)
+        for line in medial_axis(piece, step=step):
+            clipped = line if free_tol.covers(line) else line.intersection(free)
+            for part in getattr(clipped, "geoms", [clipped]):
+                if isinstance(part, LineString) and not part.is_empty:
+                    out.append(part)
+        if len(out) == before:
+            c = piece.representative_point()
+            if free_tol.covers(c):
+                out.append(_visit(np.asarray(c.coords[0]), radius))
+    return out
+

@@ -1,0 +1,397 @@
+"""plan_sweep: the paper's off-line planner as one visible pipeline (Kurabayashi et al., ICRA 1996).
+
+    free space  ->  paths (contours + Voronoi lines, repeated)  ->  graph  ->  links  ->
+    Chinese Postman tour  ->  min-max cut among k robots  ->  Plan
+
+Each step is a function of its own module and can be called alone; this module
+only strings them together, per connected part of the free space, and
+distributes the robots among the parts.
+
+References
+----------
+D. Kurabayashi, J. Ota, T. Arai, E. Yoshida, "Cooperative Sweeping by Multiple
+Mobile Robots", Proc. IEEE ICRA 1996, pp. 1744-1749.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Point, Polygon
+
+from .contours import contour_rings
+from .free_space import QUAD_SEGS, coverable_area, free_parts, validate_inputs
+from .graph import build_graph
+from .medial import leftover_paths
+from .plan import CostModel, Plan, Tour, turning_angles
+from .postman import component_links, postman_tour, shortcut_edges
+from .split import piece_line, split_tour
+from .visibility import FreeSpaceRouter
+
+__all__ = ["AUTO_SPACING", "area_bound", "generate_paths", "plan_sweep", "tour_for_part"]
+
+#: Ring spacings tried by ``spacing="auto"``, as multiples of r.
+AUTO_SPACING = (2.0, 1.8, 1.7, 1.6)
+
+
+def area_bound(coverable_area_value: float, radius: float, n_robots: int = 1) -> float:
+    """Lower bound on the longest path: a disc sweeps at most 2r new area per unit length.
+
+    ``(coverable - k*pi*r^2) / (2 r k)``; for ``k = 1`` a bound on the tour length.
+    """
+    return max(coverable_area_value - n_robots * math.pi * radius * radius, 0.0) / (2.0 * radius * n_robots)
+
+
+def _swept(lines, radius: float):
+    geoms = [
+        shapely.buffer(ln if ln.length > 0 else Point(ln.coords[0]), radius, quad_segs=QUAD_SEGS)
+        for ln in lines
+    ]
+    return shapely.union_all(geoms) if geoms else Polygon()
+
+
+def generate_paths(free_part, radius: float, *, spacing: float | None = None, max_rounds: int = 6,
+                   coverable=None):
+    """Step 1 (paper 3.1a): contour rings, then Voronoi lines on what is left, repeated.
+
+    Parameters
+    ----------
+    free_part : Polygon
+        One connected part of the free space.
+    radius : float
+    spacing : float, optional
+        Ring spacing, at most 2r (default 2r).
+    max_rounds : int
+        Rounds of leftover paths before giving up on slivers.
+    coverable : Polygon, optional
+        What these paths must sweep (default: the part grown by r).
+
+    Returns
+    -------
+    lines : list of LineString
+    kinds : list of str
+        ``"contour"`` or ``"medial"`` for each line.
+    leftover : Polygon or MultiPolygon
+        Coverable area the paths do not sweep.
+    """
+    s = 2.0 * radius if spacing is None else float(spacing)
+    if not 0 < s <= 2.0 * radius * (1 + 1e-12):
+        raise ValueError(f"spacing must be in (0, 2r] = (0, {2 * radius:g}], got {spacing!r}")
+    if coverable is None:
+        coverable = shapely.buffer(free_part, radius, quad_segs=QUAD_SEGS)
+    lines = contour_rings(free_part, s)
+    kinds = ["contour"] * len(lines)
+    if free_part.area <= 0 and not lines:
+        # A free space of zero width (a passage exactly 2r wide): its centre line.
+        lines = [free_part] if isinstance(free_part, LineString) else []
+    swept = _swept(lines, radius)
+    leftover = coverable.difference(swept)
+    for _ in range(max_rounds):
+        new = leftover_paths(leftover, free=free_part, radius=radius)
+        if not new:
+            break
+        lines += new
+        kinds += ["medial"] * len(new)
+        swept = shapely.union_all([swept, _swept(new, radius)])
+        leftover = coverable.difference(swept)
+    return lines, kinds, leftover
+
+
+def tour_for_part(free_part, radius: float, *, spacing=None, router=None, timings=None,
+                  shortcut_reach: float = 3.0):
+    """Steps 1-3 for one connected part of the free space: paths, graph, links, postman tour."""
+    timings = {} if timings is None else timings
+    t0 = time.perf_counter()
+    lines, kinds, leftover = generate_paths(free_part, radius, spacing=spacing)
+    t1 = time.perf_counter()
+    g = build_graph(lines, kinds)
+    links = component_links(g, free_part, router=router)
+    if links:
+        g = build_graph([*lines, *links], [*kinds, *["link"] * len(links)])
+    t2 = time.perf_counter()
+    if g.number_of_edges() == 0:
+        # One point to visit (the part is a single disc position): a zero-length tour.
+        xy = next(iter(nx.get_node_attributes(g, "xy").values()))
+        c = np.asarray(xy, float)
+        tour = Tour(np.vstack([c, c + [1e-9 * max(radius, 1.0), 0.0]]), [True], [0])
+    else:
+        tour = postman_tour(g, shortcuts=shortcut_edges(g, free_part, reach=shortcut_reach * radius))
+    t3 = time.perf_counter()
+    for k, v in (("paths", t1 - t0), ("graph", t2 - t1), ("tour", t3 - t2)):
+        timings[k] = timings.get(k, 0.0) + v
+    return tour, g, leftover, len(links)
+
+
+@dataclass
+class _PartPlan:
+    index: int
+    part: Polygon
+    tour: Tour
+    graph: nx.MultiGraph
+    leftover: object
+    n_links: int
+
+
+def _check_starts(starts, k: int):
+    if starts is None:
+        return None
+    try:
+        arr = np.asarray(starts, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("starts must be a sequence of k (x, y) points") from None
+    if arr.shape != (k, 2):
+        raise ValueError(f"starts must have shape ({k}, 2) for {k} robots, got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError("starts has non-finite coordinates")
+    return arr
+
+
+def _allocate(makespan_of, n_parts: int, k: int) -> list[int]:
+    """Robots per part minimising the largest part makespan (greedy is optimal: each
+    part's makespan is non-increasing in its robot count)."""
+    counts = [1] * n_parts
+    spans = [makespan_of(i, 1) for i in range(n_parts)]
+    for _ in range(k - n_parts):
+        i = int(np.argmax(spans))
+        trial = makespan_of(i, counts[i] + 1)
+        if trial >= spans[i] - 1e-12:
+            # one more robot does not help the worst part: nothing else can
+            break
+        counts[i] += 1
+        spans[i] = trial
+    return counts
+
+
+def _approach_fn(router: FreeSpaceRouter, starts: np.ndarray):
+    """Approach lengths from each robot start to tour points, by shortest paths in free space."""
+
+    def approach(points):
+        pts = np.asarray(points, float)
+        return router.distances(starts, pts), lambda i, j: router.path(starts[i], pts[j])
+
+    return approach
+
+
+def plan_sweep(
+    area,
+    n_robots: int,
+    radius: float,
+    *,
+    starts=None,
+    cost_model: CostModel | None = None,
+    spacing: float | str = "auto",
+    speed: float | None = None,
+    turn_rate: float | None = None,
+) -> Plan:
+    """Plan a cooperative sweep of ``area`` by ``n_robots`` discs of radius ``radius``.
+
+    Parameters
+    ----------
+    area : shapely.geometry.Polygon
+        The work area; its holes are obstacles.
+    n_robots : int
+        Number of robots k >= 1.
+    radius : float
+        Radius r of the sweeping disc, in map units.
+    starts : array_like of shape (k, 2), optional
+        Robot start positions. Each robot's cost then includes its travel
+        (inside the free space) to the start of its piece.
+    cost_model : CostModel, optional
+        How to weigh sweeping, moving and turning (default: the paper's length).
+    spacing : float or "auto"
+        Distance between contour rings, at most 2r. ``"auto"`` (default) tries
+        :data:`AUTO_SPACING` and keeps the shortest tour.
+    speed, turn_rate : float, optional
+        Shorthand for ``cost_model=CostModel.time(speed, turn_rate)``: balance
+        completion time (length/speed + turning/turn_rate) instead of length.
+
+    Returns
+    -------
+    Plan
+        ``plan.paths`` (k LineStrings in driving order), ``plan.costs``,
+        ``plan.sweep_lengths``, ``plan.deadhead_lengths``, ``plan.tour_length``,
+        ``plan.makespan`` and ``plan.diagnostics``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For bad input (see :func:`planners.free_space.validate_inputs`), and when
+        the free space splits into more parts than there are robots (or than
+        there are robots starting in them).
+
+    Examples
+    --------
+    >>> from sweep_env.maps import builtin_map
+    >>> plan = plan_sweep(builtin_map("kurabayashi1996"), 5, 15.0)
+    >>> len(plan.paths), plan.makespan <= plan.tour_length / 5
+    (5, True)
+    """
+    t_start = time.perf_counter()
+    poly, k, r, free = validate_inputs(area, n_robots, radius)
+    if cost_model is None:
+        cost_model = CostModel.time(speed, turn_rate) if speed is not None else CostModel()
+    elif speed is not None:
+        raise ValueError("give either cost_model or speed/turn_rate, not both")
+    elif not isinstance(cost_model, CostModel):
+        raise TypeError(f"cost_model must be a CostModel, got {type(cost_model).__name__}")
+    start_arr = _check_starts(starts, k)
+    parts = free_parts(free)
+    timings: dict[str, float] = {}
+
+    t = time.perf_counter()
+    router = FreeSpaceRouter(free)
+    timings["router"] = time.perf_counter() - t
+
+    # Which robots may serve which part.
+    if start_arr is not None:
+        part_of = router.part_of(start_arr)
+        bad = np.flatnonzero(part_of < 0)
+        if len(bad):
+            raise ValueError(
+                f"start positions of robots {bad.tolist()} are not in the free space of a disc of radius "
+                f"{r:g} (at least r from every wall and obstacle): move them inside"
+            )
+    if len(parts) > 1:
+        reps = [p.representative_point() for p in parts]
+        if start_arr is None and k < len(parts):
+            listing = "; ".join(
+                f"part {i}: area {p.area:.4g}, at ({q.x:.4g}, {q.y:.4g})"
+                for i, (p, q) in enumerate(zip(parts, reps, strict=True))
+                if i >= k
+            )
+            raise ValueError(
+                f"for radius {r:g} the free space splits into {len(parts)} parts (a passage is narrower than "
+                f"2r = {2 * r:g}) and {k} robots can sweep at most {k} of them; unreached: {listing}. "
+                f"Use n_robots >= {len(parts)} or a smaller radius"
+            )
+        if start_arr is not None:
+            missing = sorted(set(range(len(parts))) - set(part_of.tolist()))
+            if missing:
+                listing = "; ".join(
+                    f"part {i}: area {parts[i].area:.4g}, at ({reps[i].x:.4g}, {reps[i].y:.4g})" for i in missing
+                )
+                raise ValueError(
+                    f"for radius {r:g} the free space splits into {len(parts)} parts and no robot starts in "
+                    f"{len(missing)} of them ({listing}); {len(parts)} robots are needed, one starting in each part"
+                )
+
+    # Ring spacing: 2r leaves corner diamonds that cost spurs; a slightly tighter
+    # spacing can be shorter overall, so by default the shortest tour of a few wins.
+    if spacing is None or (isinstance(spacing, str) and spacing == "auto"):
+        factors = AUTO_SPACING
+    else:
+        factors = (float(spacing) / r,)
+    part_plans = []
+    for i, part in enumerate(parts):
+        best = None
+        for f in factors:
+            cand = tour_for_part(part, r, spacing=f * r, router=router, timings=timings)
+            if best is None or cand[0].length < best[0].length - 1e-9:
+                best = cand
+        tour, g, leftover, n_links = best
+        part_plans.append(_PartPlan(i, part, tour, g, leftover, n_links))
+
+    t = time.perf_counter()
+    paths = [LineString()] * k
+    l1 = [0.0] * k
+    l2 = [0.0] * k
+    turn = [0.0] * k
+    if start_arr is None:
+        cache: dict[tuple[int, int], list] = {}
+
+        def pieces_of(i, n):
+            if (i, n) not in cache:
+                cache[(i, n)] = split_tour(part_plans[i].tour, n, cost_model=cost_model)
+            return cache[(i, n)]
+
+        def makespan_of(i, n):
+            return max(p.cost(cost_model) for p in pieces_of(i, n))
+
+        counts = _allocate(makespan_of, len(parts), k)
+        robot = 0
+        assignment = []
+        for i, n in enumerate(counts):
+            for p in pieces_of(i, n):
+                assignment.append((robot, i, p))
+                robot += 1
+    else:
+        assignment = []
+        for i, pp in enumerate(part_plans):
+            members = np.flatnonzero(part_of == i)
+            pieces = split_tour(
+                pp.tour, len(members), cost_model=cost_model, starts=start_arr[members],
+                approach=_approach_fn(router, start_arr[members]),
+            )
+            for p in pieces:
+                assignment.append((int(members[p.robot]), i, p))
+    for robot, i, p in assignment:
+        tour = part_plans[i].tour
+        body = piece_line(tour, p.start, p.end) if p.end > p.start else LineString()
+        line = _join(getattr(p, "approach", None), body)
+        if line.is_empty and start_arr is not None:
+            line = LineString()
+        paths[robot] = line
+        l1[robot] = float(p.sweep_length)
+        l2[robot] = float(p.deadhead_length)
+        turn[robot] = float(p.turning)
+    timings["split"] = time.perf_counter() - t
+
+    coverable = coverable_area(poly, r)
+    tours = tuple(pp.tour for pp in part_plans)
+    t_total = time.perf_counter() - t_start
+    timings["total"] = t_total
+    cov_a = float(coverable.area)
+    leftover_area = float(sum(pp.leftover.area for pp in part_plans))
+    diagnostics = {
+        "n_parts": len(parts),
+        "robots_per_part": [sum(1 for _, i, _ in assignment if i == j) for j in range(len(parts))],
+        "part_tour_lengths": [t.length for t in tours],
+        "coverable_area": cov_a,
+        "work_area": float(poly.area),
+        "uncovered_area": leftover_area,
+        "coverage": 1.0 - leftover_area / cov_a if cov_a > 0 else 1.0,
+        "area_bound_tour": area_bound(cov_a, r, 1),
+        "area_bound_makespan": area_bound(cov_a, r, k),
+        "graph_nodes": sum(pp.graph.number_of_nodes() for pp in part_plans),
+        "graph_edges": sum(pp.graph.number_of_edges() for pp in part_plans),
+        "links": sum(pp.n_links for pp in part_plans),
+        "timings": timings,
+    }
+    plan = Plan(
+        paths=paths,
+        sweep_lengths=l1,
+        deadhead_lengths=l2,
+        turning=turn,
+        radius=r,
+        cost_model=cost_model,
+        tours=tours,
+        starts=None if start_arr is None else [tuple(map(float, s)) for s in start_arr],
+        diagnostics=diagnostics,
+        graph=part_plans[0].graph if len(part_plans) == 1 else [pp.graph for pp in part_plans],
+    )
+    bound = diagnostics["area_bound_tour"]
+    plan.diagnostics["tour_over_bound"] = plan.tour_length / bound if bound else None
+    return plan
+
+
+def _join(approach, body: LineString) -> LineString:
+    """The approach path followed by the piece (their shared point once)."""
+    if approach is None or approach.is_empty or approach.length == 0:
+        return body
+    a = np.asarray(approach.coords)
+    if body.is_empty:
+        return LineString(a)
+    b = np.asarray(body.coords)
+    if np.hypot(*(a[-1] - b[0])) < 1e-9:
+        b = b[1:]
+    return LineString(np.vstack([a, b])) if len(b) else LineString(a)
+
+
+def path_turning(line: LineString) -> float:
+    """Total turning angle of a path, radians."""
+    return 0.0 if line.is_empty else float(turning_angles(np.asarray(line.coords)).sum())

@@ -1,0 +1,224 @@
+"""plan_sweep: containment, coverage, costs, bounds, errors, parts, starts, time cost, JSON."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from shapely.geometry import LineString, Point, Polygon, box
+
+from planners import CostModel, Plan, plan_sweep
+from planners.free_space import coverable_area, free_space
+from planners.pipeline import area_bound
+from sweep_env.maps import SMALL_MAPS, builtin_map
+
+TOL = 1e-6
+
+
+def _check_plan(plan: Plan, area: Polygon, k: int, r: float, *, starts=None):
+    assert len(plan.paths) == k
+    free = free_space(area, r)
+    scale = max(area.bounds[2] - area.bounds[0], area.bounds[3] - area.bounds[1])
+    free_tol = free.buffer(TOL * scale, quad_segs=4)
+    for i, p in enumerate(plan.paths):
+        assert isinstance(p, LineString)
+        if p.is_empty:
+            continue
+        # the whole disc stays inside the area
+        assert free_tol.covers(p), f"path {i} leaves the free space by {p.difference(free_tol).length}"
+    # coverage of the coverable area
+    cov = coverable_area(area, r)
+    swept = plan.swept_area(quad_segs=16)
+    frac = swept.intersection(cov).area / cov.area
+    assert frac >= 0.999, f"coverage {frac:.5f}"
+    # costs equal what the paths say (default cost model: C_i = L_i)
+    for c, a, b, p in zip(plan.costs, plan.sweep_lengths, plan.deadhead_lengths, plan.paths, strict=True):
+        assert a >= -1e-9 and b >= -1e-9
+        assert math.isclose(a + b, p.length, rel_tol=1e-9, abs_tol=1e-6)
+        if plan.cost_model == CostModel():
+            assert math.isclose(c, p.length, rel_tol=1e-9, abs_tol=1e-6)
+    if starts is None:
+        d = plan.diagnostics
+        per_part = [t / n for t, n in zip(d["part_tour_lengths"], d["robots_per_part"], strict=True)]
+        assert plan.makespan <= max(per_part) + 1e-6
+        if len(per_part) == 1:
+            assert plan.makespan <= plan.tour_length / k + 1e-6
+    # never better than the physical bound
+    assert plan.makespan >= area_bound(cov.area, r, k) - 1e-6
+    return frac
+
+
+@pytest.mark.parametrize("name", SMALL_MAPS)
+@pytest.mark.parametrize("k", [1, 3, 5])
+def test_builtin_maps_r15(name, k):
+    area = builtin_map(name)
+    plan = plan_sweep(area, k, 15.0)
+    _check_plan(plan, area, k, 15.0)
+
+
+def test_kurabayashi_r30():
+    area = builtin_map("kurabayashi1996")
+    plan = plan_sweep(area, 5, 30.0)
+    _check_plan(plan, area, 5, 30.0)
+
+
+def test_deterministic():
+    area = builtin_map("kurabayashi1996")
+    a, b = plan_sweep(area, 5, 15.0), plan_sweep(area, 5, 15.0)
+    assert [p.wkb for p in a.paths] == [p.wkb for p in b.paths]
+    assert a.costs == b.costs
+
+
+def test_single_robot_path_is_the_tour():
+    area = builtin_map("l_room")
+    plan = plan_sweep(area, 1, 15.0)
+    assert plan.paths[0].length <= plan.tour_length + 1e-9
+    assert plan.sweep_lengths[0] == pytest.approx(plan.tour.sweep_length, rel=1e-9)
+
+
+def test_json_round_trip(tmp_path):
+    plan = plan_sweep(builtin_map("cross"), 3, 15.0)
+    f = tmp_path / "plan.json"
+    plan.to_json(f)
+    back = Plan.from_json(f)
+    assert [p.wkb for p in back.paths] == [p.wkb for p in plan.paths]
+    assert back.costs == plan.costs and back.tour_length == plan.tour_length
+    assert json.loads(f.read_text())["makespan"] == pytest.approx(plan.makespan)
+
+
+def test_rectangle_corners_never_coverable():
+    area = box(0, 0, 100, 60)
+    cov = coverable_area(area, 10.0)
+    assert cov.area == pytest.approx(6000 - 4 * (100 - math.pi * 100 / 4), rel=1e-3)
+
+
+# -- bad input -----------------------------------------------------------------
+
+BOWTIE = Polygon([(0, 0), (10, 10), (10, 0), (0, 10)])
+
+
+@pytest.mark.parametrize(
+    "area,k,r,exc,match",
+    [
+        (BOWTIE, 2, 1.0, ValueError, "not a valid polygon"),
+        (Polygon(), 2, 1.0, ValueError, "empty"),
+        ("kurabayashi1996", 2, 1.0, TypeError, "shapely Polygon"),
+        (box(0, 0, 10, 10), 2, 0.0, ValueError, "radius must be"),
+        (box(0, 0, 10, 10), 2, -1.0, ValueError, "radius must be"),
+        (box(0, 0, 10, 10), 2, float("nan"), ValueError, "radius must be"),
+        (box(0, 0, 10, 10), 2, 6.0, ValueError, "fits nowhere"),
+        (box(0, 0, 10, 10), 0, 1.0, ValueError, "n_robots"),
+        (box(0, 0, 10, 10), 2.5, 1.0, TypeError, "n_robots"),
+        (Polygon([(0, 0), (float("inf"), 0), (0, 1)]), 1, 0.1, ValueError, "non-finite"),
+    ],
+)
+def test_bad_input(area, k, r, exc, match):
+    with pytest.raises(exc, match=match):
+        plan_sweep(area, k, r)
+
+
+def test_bad_starts():
+    with pytest.raises(ValueError, match="shape"):
+        plan_sweep(box(0, 0, 100, 100), 2, 10.0, starts=[(20, 20)])
+    with pytest.raises(ValueError, match="not in the free space"):
+        plan_sweep(box(0, 0, 100, 100), 2, 10.0, starts=[(20, 20), (1, 1)])
+
+
+# -- disconnected free space ---------------------------------------------------
+
+def _dumbbell():
+    # two 100 x 100 rooms joined by a 20-wide passage: for r = 15 the free space splits
+    return shapely.union_all([box(0, 0, 100, 100), box(100, 40, 140, 60), box(140, 0, 240, 100)])
+
+
+def test_parts_need_enough_robots():
+    with pytest.raises(ValueError, match=r"splits into 2 parts.*n_robots >= 2"):
+        plan_sweep(_dumbbell(), 1, 15.0)
+
+
+def test_parts_robots_distributed():
+    area = _dumbbell()
+    plan = plan_sweep(area, 4, 15.0)
+    assert plan.diagnostics["n_parts"] == 2
+    assert sorted(plan.diagnostics["robots_per_part"]) == [2, 2]
+    # every path stays in one part
+    parts = list(free_space(area, 15.0).geoms)
+    for p in plan.paths:
+        assert sum(q.buffer(1e-6).covers(p) for q in parts) == 1
+    _check_plan(plan, area, 4, 15.0)
+
+
+def test_parts_with_starts_missing_a_part():
+    with pytest.raises(ValueError, match="no robot starts"):
+        plan_sweep(_dumbbell(), 2, 15.0, starts=[(30, 30), (60, 60)])
+
+
+# -- beyond the paper ----------------------------------------------------------
+
+def test_start_positions_are_path_starts():
+    area = builtin_map("kurabayashi1996")
+    starts = [(20.0, 20.0), (180.0, 20.0), (20.0, 180.0), (180.0, 180.0), (100.0, 30.0)]
+    plan = plan_sweep(area, 5, 15.0, starts=starts)
+    _check_plan(plan, area, 5, 15.0, starts=starts)
+    for s, p in zip(starts, plan.paths, strict=True):
+        if not p.is_empty:
+            assert Point(p.coords[0]).distance(Point(s)) < 1e-6
+
+
+def test_time_cost_balances_time():
+    area = builtin_map("kurabayashi1996")
+    speed, omega = 2.0, math.pi / 12
+    plan = plan_sweep(area, 3, 15.0, speed=speed, turn_rate=omega)
+    times = [p.length / speed + t / omega for p, t in zip(plan.paths, plan.turning, strict=True)]
+    assert plan.costs == pytest.approx(times, rel=1e-9)
+    by_length = plan_sweep(area, 3, 15.0)
+    t_len = [p.length / speed + t / omega for p, t in zip(by_length.paths, by_length.turning, strict=True)]
+    assert max(times) <= max(t_len) + 1e-9
+    assert np.std(times) <= np.std(t_len) + 1e-9
+
+
+# -- random polygons with holes ------------------------------------------------
+
+@st.composite
+def polygons_with_holes(draw):
+    w = draw(st.floats(80, 220))
+    h = draw(st.floats(80, 220))
+    n = draw(st.integers(0, 3))
+    holes = []
+    for _ in range(n):
+        cx = draw(st.floats(0.2 * w, 0.8 * w))
+        cy = draw(st.floats(0.2 * h, 0.8 * h))
+        s = draw(st.floats(5, 25))
+        kind = draw(st.sampled_from(["box", "disc", "tri"]))
+        if kind == "box":
+            g = box(cx - s, cy - s / 2, cx + s, cy + s / 2)
+        elif kind == "disc":
+            g = Point(cx, cy).buffer(s, quad_segs=6)
+        else:
+            g = Polygon([(cx - s, cy - s), (cx + s, cy - s), (cx, cy + s)])
+        holes.append(g)
+    outer = box(0, 0, w, h)
+    notch = draw(st.booleans())
+    if notch:
+        outer = outer.difference(box(0.6 * w, 0.6 * h, w + 1, h + 1))
+    area = outer.difference(shapely.union_all(holes)) if holes else outer
+    if area.geom_type != "Polygon":
+        area = max(area.geoms, key=lambda p: p.area)
+    return shapely.normalize(area)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(polygons_with_holes(), st.integers(1, 4), st.floats(6.0, 14.0))
+def test_random_polygons(area, k, r):
+    parts = free_space(area, r)
+    n_parts = len(getattr(parts, "geoms", [parts])) if not parts.is_empty else 0
+    if n_parts == 0:
+        return
+    k = max(k, n_parts)
+    plan = plan_sweep(area, k, r)
+    _check_plan(plan, area, k, r)
