@@ -146,7 +146,7 @@ def leftover_paths(
             continue
         # Thick piece: its medial axis, clipped to the free space.
         before = len(out)
-        step = max(radius / 8.0, math.sqrt(piece.area) / 200.0)
+        step = max(radius / 4.0, math.sqrt(piece.area) / 200.0)
         for line in medial_axis(piece, step=step):
             clipped = line if free_tol.covers(line) else line.intersection(free)
             for part in getattr(clipped, "geoms", [clipped]):

@@ -29,11 +29,12 @@ from .free_space import QUAD_SEGS, coverable_area, free_parts, validate_inputs
 from .graph import build_graph
 from .medial import leftover_paths
 from .plan import CostModel, Plan, Tour, turning_angles
-from .postman import component_links, postman_tour, shortcut_edges
+from .postman import component_links, postman_length_estimate, postman_tour, shortcut_edges
 from .split import piece_line, split_tour
 from .visibility import FreeSpaceRouter
 
-__all__ = ["AUTO_SPACING", "area_bound", "generate_paths", "plan_sweep", "tour_for_part"]
+__all__ = ["AUTO_SPACING", "PartGraph", "area_bound", "generate_paths", "graph_for_part", "plan_sweep",
+           "tour_for_part"]
 
 #: Ring spacings tried by ``spacing="auto"``, as multiples of r.
 AUTO_SPACING = (2.0, 1.8, 1.7, 1.6)
@@ -56,7 +57,7 @@ def _swept(lines, radius: float):
 
 
 def generate_paths(free_part, radius: float, *, spacing: float | None = None, max_rounds: int = 6,
-                   coverable=None):
+                   coverable=None, uncovered_budget: float = 0.0):
     """Step 1 (paper 3.1a): contour rings, then Voronoi lines on what is left, repeated.
 
     Parameters
@@ -70,6 +71,9 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
         Rounds of leftover paths before giving up on slivers.
     coverable : Polygon, optional
         What these paths must sweep (default: the part grown by r).
+    uncovered_budget : float
+        Area that may stay unswept: the smallest leftover pieces up to this
+        total get no path (each would cost a spur walked twice).
 
     Returns
     -------
@@ -91,8 +95,10 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
         lines = [free_part] if isinstance(free_part, LineString) else []
     swept = _swept(lines, radius)
     leftover = coverable.difference(swept)
+    budget = float(uncovered_budget)
     for _ in range(max_rounds):
-        new = leftover_paths(leftover, free=free_part, radius=radius)
+        target, budget = _spend_budget(leftover, budget)
+        new = leftover_paths(target, free=free_part, radius=radius)
         if not new:
             break
         lines += new
@@ -102,29 +108,77 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
     return lines, kinds, leftover
 
 
-def tour_for_part(free_part, radius: float, *, spacing=None, router=None, timings=None,
-                  shortcut_reach: float = 3.0):
-    """Steps 1-3 for one connected part of the free space: paths, graph, links, postman tour."""
+def _spend_budget(leftover, budget: float):
+    """Drop the smallest leftover pieces while their total area fits the budget."""
+    if budget <= 0 or leftover.is_empty:
+        return leftover, budget
+    pieces = sorted(getattr(leftover, "geoms", [leftover]), key=lambda g: g.area)
+    keep = []
+    for g in pieces:
+        if g.area <= budget:
+            budget -= g.area
+        else:
+            keep.append(g)
+    return shapely.union_all(keep) if keep else Polygon(), budget
+
+
+@dataclass
+class PartGraph:
+    """Steps 1-2 for one part of the free space: its path graph before the tour."""
+
+    graph: nx.MultiGraph
+    shortcuts: list
+    leftover: object
+    n_links: int
+    estimate: float  # tour length with a greedy matching (an upper bound)
+
+
+def graph_for_part(free_part, radius: float, *, spacing=None, router=None, timings=None,
+                   shortcut_reach: float = 3.0, uncovered_budget: float = 0.0) -> PartGraph:
+    """Paths (3.1a), their graph (3.1b) and the links joining its components (3.1c)."""
     timings = {} if timings is None else timings
     t0 = time.perf_counter()
-    lines, kinds, leftover = generate_paths(free_part, radius, spacing=spacing)
+    lines, kinds, leftover = generate_paths(free_part, radius, spacing=spacing,
+                                            uncovered_budget=uncovered_budget)
     t1 = time.perf_counter()
     g = build_graph(lines, kinds)
     links = component_links(g, free_part, router=router)
     if links:
         g = build_graph([*lines, *links], [*kinds, *["link"] * len(links)])
+    shortcuts = shortcut_edges(g, free_part, reach=shortcut_reach * radius)
+    estimate = postman_length_estimate(g, shortcuts=shortcuts)
     t2 = time.perf_counter()
-    if g.number_of_edges() == 0:
-        # One point to visit (the part is a single disc position): a zero-length tour.
-        xy = next(iter(nx.get_node_attributes(g, "xy").values()))
-        c = np.asarray(xy, float)
-        tour = Tour(np.vstack([c, c + [1e-9 * max(radius, 1.0), 0.0]]), [True], [0])
-    else:
-        tour = postman_tour(g, shortcuts=shortcut_edges(g, free_part, reach=shortcut_reach * radius))
-    t3 = time.perf_counter()
-    for k, v in (("paths", t1 - t0), ("graph", t2 - t1), ("tour", t3 - t2)):
+    for k, v in (("paths", t1 - t0), ("graph", t2 - t1)):
         timings[k] = timings.get(k, 0.0) + v
-    return tour, g, leftover, len(links)
+    return PartGraph(g, shortcuts, leftover, len(links), estimate)
+
+
+def tour_for_part(free_part, radius: float, *, timings=None, **options):
+    """Steps 1-3 for one connected part of the free space: paths, graph, links, postman tour.
+
+    Returns ``(tour, graph, leftover, n_links)``.
+    """
+    timings = {} if timings is None else timings
+    pg = graph_for_part(free_part, radius, timings=timings, **options)
+    t = time.perf_counter()
+    tour = postman_tour(pg.graph, shortcuts=pg.shortcuts)
+    timings["tour"] = timings.get("tour", 0.0) + time.perf_counter() - t
+    return tour, pg.graph, pg.leftover, pg.n_links
+
+
+class _LazyRouter:
+    """Builds the free-space router on first use: only start positions and links
+    around obstacles need it, and on maps with many curved obstacles it costs."""
+
+    def __init__(self, free, timings: dict):
+        self._free, self._timings, self._router = free, timings, None
+
+    def __getattr__(self, name):
+        if self._router is None:
+            t = time.perf_counter()
+            self._router = FreeSpaceRouter(self._free)
+            self._timings["router"] = time.perf_counter() - t
+        return getattr(self._router, name)
 
 
 @dataclass
@@ -185,6 +239,7 @@ def plan_sweep(
     starts=None,
     cost_model: CostModel | None = None,
     spacing: float | str = "auto",
+    coverage: float = 0.9995,
     speed: float | None = None,
     turn_rate: float | None = None,
 ) -> Plan:
@@ -206,6 +261,10 @@ def plan_sweep(
     spacing : float or "auto"
         Distance between contour rings, at most 2r. ``"auto"`` (default) tries
         :data:`AUTO_SPACING` and keeps the shortest tour.
+    coverage : float
+        Fraction of the coverable area the paths must sweep, in (0, 1]. Below 1
+        the smallest leftover slivers, each of which would cost a spur walked
+        twice, are left; the default keeps a margin above 99.9 %.
     speed, turn_rate : float, optional
         Shorthand for ``cost_model=CostModel.time(speed, turn_rate)``: balance
         completion time (length/speed + turning/turn_rate) instead of length.
@@ -240,12 +299,12 @@ def plan_sweep(
     elif not isinstance(cost_model, CostModel):
         raise TypeError(f"cost_model must be a CostModel, got {type(cost_model).__name__}")
     start_arr = _check_starts(starts, k)
+    if isinstance(coverage, bool) or not isinstance(coverage, (int, float)) or not 0 < coverage <= 1:
+        raise ValueError(f"coverage must be a fraction in (0, 1], got {coverage!r}")
     parts = free_parts(free)
     timings: dict[str, float] = {}
 
-    t = time.perf_counter()
-    router = FreeSpaceRouter(free)
-    timings["router"] = time.perf_counter() - t
+    router = _LazyRouter(free, timings)
 
     # Which robots may serve which part.
     if start_arr is not None:
@@ -288,13 +347,16 @@ def plan_sweep(
         factors = (float(spacing) / r,)
     part_plans = []
     for i, part in enumerate(parts):
-        best = None
-        for f in factors:
-            cand = tour_for_part(part, r, spacing=f * r, router=router, timings=timings)
-            if best is None or cand[0].length < best[0].length - 1e-9:
-                best = cand
-        tour, g, leftover, n_links = best
-        part_plans.append(_PartPlan(i, part, tour, g, leftover, n_links))
+        budget = (1.0 - coverage) * shapely.buffer(part, r, quad_segs=QUAD_SEGS).area
+        cands = [
+            graph_for_part(part, r, spacing=f * r, router=router, timings=timings, uncovered_budget=budget)
+            for f in factors
+        ]
+        best = min(cands, key=lambda c: c.estimate)
+        t = time.perf_counter()
+        tour = postman_tour(best.graph, shortcuts=best.shortcuts)
+        timings["tour"] = timings.get("tour", 0.0) + time.perf_counter() - t
+        part_plans.append(_PartPlan(i, part, tour, best.graph, best.leftover, best.n_links))
 
     t = time.perf_counter()
     paths = [LineString()] * k

@@ -1,4 +1,4 @@
-"""Tour generation: join the graph's components, then a weight-optimal Chinese Postman tour (paper 3.1c).
+"""Tour generation: join the graph's components, then a weight-optimal Chinese Postman tour (3.1c).
 
 1. :func:`component_links` joins the connected components of the path graph
    with links of minimum total length (a minimum spanning tree over the
@@ -24,7 +24,7 @@ Examples
 
 from __future__ import annotations
 
-import itertools
+import heapq
 
 import networkx as nx
 import numpy as np
@@ -34,7 +34,7 @@ from shapely.geometry import LineString
 from .graph import edge_coords
 from .plan import Tour
 
-__all__ = ["component_links", "odd_matching", "postman_tour", "shortcut_edges"]
+__all__ = ["component_links", "odd_matching", "postman_length_estimate", "postman_tour", "shortcut_edges"]
 
 SWEEP_KINDS = frozenset({"contour", "medial"})
 
@@ -142,51 +142,104 @@ def shortcut_edges(g: nx.MultiGraph, free, *, reach: float, tol: float = 1e-7) -
     return [(odd[a], odd[c], float(d[a, c])) for a, c in zip(i[ok], j[ok], strict=True)]
 
 
-def _distance_graph(g: nx.MultiGraph, shortcuts) -> nx.Graph:
-    """Simple graph of the cheapest connection between each pair of vertices."""
-    h = nx.Graph()
-    h.add_nodes_from(g.nodes)
+def _adjacency(g: nx.MultiGraph, shortcuts) -> dict:
+    """Cheapest connection from each vertex to each neighbour (path edges and shortcuts)."""
+    adj: dict = {n: {} for n in g.nodes}
     for u, v, w in g.edges(data="weight"):
-        if u != v and (not h.has_edge(u, v) or h[u][v]["weight"] > w):
-            h.add_edge(u, v, weight=w)
+        if u != v and w < adj[u].get(v, np.inf):
+            adj[u][v] = adj[v][u] = w
     for u, v, w in shortcuts or ():
-        if not h.has_edge(u, v) or h[u][v]["weight"] > w:
-            h.add_edge(u, v, weight=w)
-    return h
+        if w < adj[u].get(v, np.inf):
+            adj[u][v] = adj[v][u] = w
+    return adj
 
 
-def _dijkstra_table(g, sources):
-    dist, paths = {}, {}
-    for s in sources:
-        dist[s], paths[s] = nx.single_source_dijkstra(g, s, weight="weight")
-    return dist, paths
+def _nearest_odd(adj: dict, source, odd: set, want: int):
+    """Dijkstra from ``source`` until ``want`` other odd vertices are settled.
+
+    Returns ``(found, pred)``: distances to the odd vertices found, and the
+    predecessor map to rebuild their shortest paths.
+    """
+    dist = {source: 0.0}
+    pred = {source: None}
+    done = set()
+    found = {}
+    heap = [(0.0, 0, source)]
+    tick = 1
+    while heap and len(found) < want:
+        d, _, u = heapq.heappop(heap)
+        if u in done:
+            continue
+        done.add(u)
+        if u != source and u in odd:
+            found[u] = d
+        for v, w in adj[u].items():
+            nd = d + w
+            if nd < dist.get(v, np.inf):
+                dist[v] = nd
+                pred[v] = u
+                heapq.heappush(heap, (nd, tick, v))
+                tick += 1
+    return found, pred
 
 
-def _candidate_graph(odd, dist, nearest: int, open_path: bool) -> nx.Graph:
+def _route(pred: dict, target) -> list:
+    out = [target]
+    while pred[out[-1]] is not None:
+        out.append(pred[out[-1]])
+    return out[::-1]
+
+
+def _match(odd: list, near: dict, open_path: bool):
     m = nx.Graph()
     m.add_nodes_from(odd)
-    odd_arr = np.asarray(odd, dtype=object)
     for u in odd:
-        du = dist[u]
-        d = np.array([du.get(v, np.inf) for v in odd])
-        order = np.argsort(d, kind="stable")[: nearest + 1]
-        for j in order:
-            v = odd_arr[j]
-            if v != u and np.isfinite(d[j]):
-                m.add_edge(u, v, weight=float(d[j]))
+        for v, d in near[u][0].items():
+            if not m.has_edge(u, v) or m[u][v]["weight"] > d:
+                m.add_edge(u, v, weight=d)
     if open_path:
         for u in odd:
             m.add_edge(("end", 0), u, weight=0.0)
             m.add_edge(("end", 1), u, weight=0.0)
-    return m
+    return m, nx.min_weight_matching(m, weight="weight")
 
 
-def odd_matching(g: nx.MultiGraph, *, open_path: bool = True, shortcuts=None):
+def postman_length_estimate(g: nx.MultiGraph, *, shortcuts=None, nearest: int = 6) -> float:
+    """Tour length with a greedy instead of an optimal matching: a quick upper bound
+    to rank candidate graphs before the exact (slower) tour of the best one."""
+    total = float(sum(w for *_, w in g.edges(data="weight")))
+    odd = [v for v, deg in g.degree() if deg % 2]
+    if not odd:
+        return total
+    adj = _adjacency(g, shortcuts)
+    odd_set = set(odd)
+    cand = []
+    for u in odd:
+        for v, d in _nearest_odd(adj, u, odd_set, min(nearest, len(odd) - 1))[0].items():
+            cand.append((d, u, v))
+    cand.sort(key=lambda t: t[0])
+    used: set = set()
+    added = []
+    for d, u, v in cand:
+        if u not in used and v not in used:
+            used.update((u, v))
+            added.append(d)
+    # unmatched leftovers pay a rough long way round; an open tour skips its longest pair
+    added.extend([max(added, default=0.0)] * ((len(odd) - len(used)) // 2))
+    return total + sum(added) - max(added, default=0.0)
+
+
+def odd_matching(g: nx.MultiGraph, *, open_path: bool = True, shortcuts=None, nearest: int = 12):
     """Minimum-weight matching of the odd vertices by shortest-path distance.
 
     With ``open_path`` two odd vertices may stay unmatched: they become the
     start and goal of the tour, chosen so that the duplicated length is least
     (two zero-cost dummy vertices join the matching, each matched to one of them).
+
+    An optimal matching pairs near vertices, so each odd vertex is offered its
+    ``nearest`` closest odd vertices only (the blossom algorithm's time grows
+    with the edges); the offer widens until the matching is perfect. With
+    ``nearest >= number of odd vertices`` the matching is exact.
 
     Returns
     -------
@@ -194,24 +247,22 @@ def odd_matching(g: nx.MultiGraph, *, open_path: bool = True, shortcuts=None):
         Matched odd vertices.
     ends : tuple (s, t) or None
         The unmatched pair for an open tour (None for a closed tour).
-    paths : dict
-        ``paths[u][v]`` the shortest vertex path between matched vertices.
+    routes : dict
+        ``routes[(u, v)]`` the shortest vertex path from u to v of each pair.
     """
     odd = [v for v, deg in g.degree() if deg % 2]
     if not odd:
         return [], None, {}
-    dist, paths = _dijkstra_table(_distance_graph(g, shortcuts), odd)
-    # The optimal matching pairs near vertices: offer each odd vertex only its
-    # `nearest` closest partners (blossom time grows with the edges), and widen
-    # the offer until the matching is perfect.
-    nearest = 12
+    adj = _adjacency(g, shortcuts)
+    odd_set = set(odd)
+    want = max(1, min(nearest, len(odd) - 1))
     while True:
-        m = _candidate_graph(odd, dist, nearest, open_path)
-        matching = nx.min_weight_matching(m, weight="weight")
-        if 2 * len(matching) == m.number_of_nodes() or nearest >= len(odd):
+        near = {u: _nearest_odd(adj, u, odd_set, want) for u in odd}
+        m, matching = _match(odd, near, open_path)
+        if 2 * len(matching) == m.number_of_nodes() or want >= len(odd) - 1:
             break
-        nearest *= 2
-    pairs, ends = [], []
+        want = min(2 * want, len(odd) - 1)
+    pairs, ends, routes = [], [], {}
     for u, v in matching:
         if isinstance(u, tuple):
             ends.append(v)
@@ -219,10 +270,14 @@ def odd_matching(g: nx.MultiGraph, *, open_path: bool = True, shortcuts=None):
             ends.append(u)
         else:
             pairs.append((u, v))
+            if v in near[u][0]:
+                routes[(u, v)] = _route(near[u][1], v)
+            else:
+                routes[(u, v)] = _route(near[v][1], u)[::-1]
     matched = {x for p in pairs for x in p} | set(ends)
-    if matched != set(odd):
+    if matched != odd_set:
         raise RuntimeError("odd-vertex matching is not perfect; the graph is not connected")
-    return pairs, (tuple(ends) if ends else None), paths
+    return pairs, (tuple(ends) if ends else None), routes
 
 
 def postman_tour(g: nx.MultiGraph, *, start=None, open_path: bool = True, shortcuts=None) -> Tour:
@@ -257,11 +312,11 @@ def postman_tour(g: nx.MultiGraph, *, start=None, open_path: bool = True, shortc
             f"the path graph has {nx.number_connected_components(g)} components: join them first "
             "(component_links)"
         )
-    pairs, ends, paths = odd_matching(g, open_path=open_path, shortcuts=shortcuts)
+    pairs, ends, routes = odd_matching(g, open_path=open_path, shortcuts=shortcuts)
     short = {frozenset((u, v)): w for u, v, w in shortcuts or ()}
     h = nx.MultiGraph(g)
     for u, v in pairs:
-        route = paths[u][v]
+        route = routes[(u, v)]
         for a, b in zip(route[:-1], route[1:], strict=True):
             # duplicate the cheapest connection between a and b: a path edge or a shortcut
             key = min(g[a][b], key=lambda k: g[a][b][k]["weight"]) if g.has_edge(a, b) else None
@@ -270,7 +325,8 @@ def postman_tour(g: nx.MultiGraph, *, start=None, open_path: bool = True, shortc
                 h.add_edge(a, b, **{**g.edges[a, b, key], "repeat": True})
             else:
                 c = np.array([g.nodes[a]["xy"], g.nodes[b]["xy"]], float)
-                h.add_edge(a, b, weight=w_short, coords=c, start=a, kind="link", edge_id=-1, repeat=True)
+                h.add_edge(a, b, weight=w_short, coords=c, start=a, kind="link", edge_id=-1,
+                           repeat=True)
     if ends is not None:
         source = ends[0]
     elif start is not None and start in h:

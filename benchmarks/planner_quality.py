@@ -1,0 +1,93 @@
+"""Plan quality: tour length T, max C_i and T / area bound on the built-in maps, beside the paper.
+
+    python benchmarks/planner_quality.py [--robots 5] [--radius 15 30] [--json out.json]
+
+The area bound is (coverable - pi r^2) / (2r): a disc sweeps at most 2r of new
+area per unit length, so no tour is shorter. The paper's Table 2 (its own map,
+which differs from the reconstruction) gives T = 1584, max C_i = 314.2 at r = 15
+and T = 881, max C_i = 175.6 at r = 30.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import time
+from pathlib import Path
+
+from planners import plan_boustrophedon, plan_sweep
+from planners.free_space import coverable_area
+from sweep_env.maps import SMALL_MAPS, builtin_map
+
+PAPER = {15.0: (1584.0, 314.2), 30.0: (881.0, 175.6)}
+
+
+def _coverage(plan, area, r):
+    cov = coverable_area(area, r)
+    return plan.swept_area(quad_segs=16).intersection(cov).area / cov.area
+
+
+def run(maps, k, radii, planners):
+    rows = []
+    for name in maps:
+        area = builtin_map(name)
+        for r in radii:
+            for label, fn in planners.items():
+                t0 = time.perf_counter()
+                try:
+                    plan = fn(area, k, r)
+                except ValueError as exc:
+                    rows.append({"map": name, "radius": r, "planner": label, "error": str(exc)[:80]})
+                    continue
+                dt = time.perf_counter() - t0
+                bound = plan.diagnostics["area_bound_tour"]
+                rows.append({
+                    "map": name, "radius": r, "planner": label, "T": plan.tour_length,
+                    "max_C": plan.makespan, "T_over_k": plan.tour_length / k,
+                    "T_over_bound": plan.tour_length / bound, "coverage": _coverage(plan, area, r),
+                    "seconds": dt,
+                })
+    return rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--robots", type=int, default=5)
+    ap.add_argument("--radius", type=float, nargs="+", default=[15.0, 30.0])
+    ap.add_argument("--maps", nargs="+", default=list(SMALL_MAPS) + ["warehouse"])
+    ap.add_argument("--json", type=Path)
+    args = ap.parse_args(argv)
+    planners = {"contour": plan_sweep, "boustrophedon": plan_boustrophedon}
+    rows = run(args.maps, args.robots, args.radius, planners)
+    print(f"# planner quality, k = {args.robots}; {time.strftime('%Y-%m-%d')}, {platform.machine()}, "
+          f"{platform.python_implementation()} {platform.python_version()}")
+    print(f"{'map':16s} {'r':>4} {'planner':13s} {'T':>8} {'max C_i':>8} {'T/k':>8} {'T/bound':>8} "
+          f"{'coverage':>9} {'time s':>7}")
+    for row in rows:
+        if "error" in row:
+            print(f"{row['map']:16s} {row['radius']:>4g} {row['planner']:13s} error: {row['error']}")
+            continue
+        print(f"{row['map']:16s} {row['radius']:>4g} {row['planner']:13s} {row['T']:>8.1f} {row['max_C']:>8.1f} "
+              f"{row['T_over_k']:>8.1f} {row['T_over_bound']:>8.3f} {100 * row['coverage']:>8.3f}% "
+              f"{row['seconds']:>7.3f}")
+    for r in args.radius:
+        for label in planners:
+            ratios = [row["T_over_bound"] for row in rows
+                      if row.get("radius") == r and row["planner"] == label and "T" in row]
+            if ratios:
+                gm = math.exp(sum(math.log(x) for x in ratios) / len(ratios))
+                print(f"geometric mean T/bound, r = {r:g}, {label}: {gm:.3f} over {len(ratios)} maps")
+    for r, (t_paper, c_paper) in PAPER.items():
+        if r in args.radius and "kurabayashi1996" in args.maps:
+            area = builtin_map("kurabayashi1996")
+            bound = (coverable_area(area, r).area - math.pi * r * r) / (2 * r)
+            print(f"paper Table 2, r = {r:g}: T = {t_paper:g}, max C_i = {c_paper:g} "
+                  f"(T / bound of the reconstruction {t_paper / bound:.3f}; its map differs)")
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()
