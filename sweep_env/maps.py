@@ -147,7 +147,7 @@ def builtin_map(name: str) -> Polygon:
             f"unknown map {name!r}: use one of {', '.join(_BUILTINS)}, "
             "or a path to a WKT/GeoJSON file"
         ) from None
-    return shapely.normalize(shapely.orient_polygons(builder()))
+    return shapely.orient_polygons(shapely.normalize(builder()))
 
 
 def _single_polygon(geom, label: str) -> Polygon:
@@ -205,7 +205,7 @@ def validate_area(area, *, name: str = "area") -> Polygon:
         )
     if not area.area > 0.0:
         raise ValueError(f"{name} has zero area: its corners are collinear or repeated")
-    return shapely.normalize(shapely.orient_polygons(area))
+    return shapely.orient_polygons(shapely.normalize(area))
 
 
 def read_area_file(path: str | os.PathLike) -> Polygon:

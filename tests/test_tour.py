@@ -1,0 +1,173 @@
+"""Path graph, links, Voronoi leftovers and the weight-optimal postman tour."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import networkx as nx
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import LineString, Point, Polygon, box
+
+from planners.contours import contour_rings
+from planners.free_space import free_space
+from planners.graph import build_graph
+from planners.medial import leftover_paths, medial_axis, thin_axis
+from planners.pipeline import generate_paths
+from planners.postman import component_links, odd_matching, postman_tour
+
+
+def test_graph_splits_at_crossings_and_rings_are_loops():
+    ring = LineString([(0, 0), (10, 0), (10, 10), (0, 10), (0, 0)])
+    g = build_graph([ring], ["contour"])
+    assert g.number_of_nodes() == 1 and g.number_of_edges() == 1
+    (u, v, w), = g.edges(data="weight")
+    assert u == v and w == pytest.approx(40.0)
+    g = build_graph([ring, LineString([(5, 0), (5, -5)]), LineString([(10, 5), (15, 5)])],
+                    ["contour", "link", "link"])
+    assert sorted(w for *_, w in g.edges(data="weight")) == pytest.approx([5, 5, 10, 30])
+    assert sum(w for *_, w in g.edges(data="weight")) == pytest.approx(50.0)
+
+
+def test_graph_edge_geometry_is_oriented():
+    g = build_graph([LineString([(0, 0), (3, 0), (3, 4)])], ["medial"])
+    (u, v, d), = g.edges(data=True)
+    start = g.nodes[d["start"]]["xy"]
+    assert tuple(d["coords"][0]) == tuple(start)
+    assert d["weight"] == pytest.approx(7.0)
+
+
+def _brute_force_matching(g, odd):
+    dist = dict(nx.all_pairs_dijkstra_path_length(g, weight="weight"))
+    best = math.inf
+    for s, t in itertools.combinations(odd, 2):  # open tour: one pair stays unmatched
+        rest = [v for v in odd if v not in (s, t)]
+        best = min(best, _min_perfect(rest, dist))
+    return best
+
+
+def _min_perfect(vs, dist):
+    if not vs:
+        return 0.0
+    a, rest = vs[0], vs[1:]
+    return min(dist[a][b] + _min_perfect([x for x in rest if x != b], dist) for b in rest)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_postman_is_weight_optimal(seed):
+    rng = np.random.default_rng(seed)
+    # a random connected geometric graph with up to 8 odd vertices
+    pts = rng.uniform(0, 100, size=(7, 2))
+    lines = [LineString([pts[i], pts[i + 1]]) for i in range(6)]
+    for _ in range(4):
+        i, j = rng.choice(7, 2, replace=False)
+        lines.append(LineString([pts[i], pts[j]]))
+    g = build_graph(lines, ["contour"] * len(lines))
+    odd = [v for v, d in g.degree() if d % 2]
+    total = sum(w for *_, w in g.edges(data="weight"))
+    tour = postman_tour(g)
+    expected = total + (_brute_force_matching(g, odd) if odd else 0.0)
+    assert tour.length == pytest.approx(expected, rel=1e-9)
+    # every edge swept exactly once, in the first traversal
+    assert tour.sweep_length == pytest.approx(total, rel=1e-9)
+    # nx.eulerize counts hops: never shorter than the weighted postman
+    if odd:
+        e = nx.eulerize(nx.MultiGraph(g))
+        # eulerize's added edges carry no weight: they repeat the cheapest edge u-v
+        eul = sum(d.get("weight", min(x["weight"] for x in g[u][v].values()))
+                  for u, v, d in e.edges(data=True))
+        assert tour.length <= eul + 1e-9
+
+
+def test_tour_is_continuous():
+    area = shapely.Polygon([(0, 0), (120, 0), (120, 80), (0, 80)], holes=[box(50, 30, 70, 50).exterior.coords])
+    free = free_space(area, 8.0)
+    lines, kinds, _ = generate_paths(free, 8.0)
+    g = build_graph(lines, kinds)
+    links = component_links(g, free)
+    g = build_graph(lines + links, kinds + ["link"] * len(links))
+    tour = postman_tour(g)
+    seg = tour.segment_lengths
+    assert np.all(seg >= 0)
+    assert LineString(tour.coords).length == pytest.approx(tour.length)
+    assert tour.length >= tour.sweep_length
+
+
+def test_links_never_cross_obstacles():
+    # two paths nearest across a wall: the link must go round it
+    area = Polygon([(0, 0), (200, 0), (200, 100), (0, 100)], holes=[[(95, 10), (105, 10), (105, 90), (95, 90)]])
+    free = free_space(area, 3.0)
+    lines = [LineString([(20, 50), (80, 50)]), LineString([(120, 50), (180, 50)])]
+    g = build_graph(lines, ["medial", "medial"])
+    from planners.visibility import FreeSpaceRouter
+
+    links = component_links(g, free, router=FreeSpaceRouter(free))
+    assert len(links) == 1
+    assert free.buffer(1e-6).covers(links[0])
+    assert links[0].length > 60  # round the obstacle, not the 40 straight through
+
+
+def test_odd_matching_leaves_best_pair_for_open_tour():
+    # a path a-b-c-d: odd vertices a and d; the open tour needs no duplicate
+    g = build_graph([LineString([(0, 0), (1, 0), (2, 0), (3, 0)])], ["contour"])
+    pairs, ends, _ = odd_matching(g)
+    assert pairs == [] and ends is not None and len(ends) == 2
+
+
+def test_thin_axis_covers_thin_rectangle():
+    piece = box(0, 0, 40, 4)
+    axis = thin_axis(piece, 5.0)
+    assert piece.difference(axis.buffer(5.0, quad_segs=64)).area < 1e-3
+    assert axis.length == pytest.approx(40 - 2 * math.sqrt(25 - 4), rel=1e-9)
+    assert thin_axis(box(0, 0, 40, 20), 5.0) is None
+
+
+def test_medial_axis_of_rectangle_is_its_centre_line():
+    piece = box(0, 0, 100, 10)
+    lines = medial_axis(piece, step=1.0)
+    merged = shapely.union_all(lines)
+    assert piece.contains(merged)
+    trunk = merged.intersection(box(6, 0, 94, 10))
+    assert trunk.length == pytest.approx(88.0, rel=1e-6)
+    assert trunk.hausdorff_distance(LineString([(6, 5), (94, 5)])) < 1e-6
+    # discs of the inscribed radius on the axis cover the piece but for its corners
+    assert piece.difference(merged.buffer(5.0, quad_segs=32)).area < 0.02 * piece.area
+
+
+def test_leftover_paths_inside_free_space():
+    area = box(0, 0, 100, 60)
+    free = free_space(area, 10.0)
+    rings = contour_rings(free, 20.0)
+    swept = shapely.union_all([r.buffer(10.0, quad_segs=16) for r in rings])
+    leftover = free.buffer(10.0, quad_segs=16).difference(swept)
+    paths = leftover_paths(leftover, free=free, radius=10.0)
+    for p in paths:
+        assert free.buffer(1e-6).covers(p)
+    new = shapely.union_all([swept] + [p.buffer(10.0, quad_segs=16) for p in paths])
+    assert free.buffer(10.0, quad_segs=16).difference(new).area < 1e-3
+
+
+def test_generate_paths_covers_cross():
+    from sweep_env.maps import builtin_map
+
+    area = builtin_map("cross")
+    free = free_space(area, 15.0)
+    lines, kinds, leftover = generate_paths(free, 15.0)
+    assert set(kinds) <= {"contour", "medial"}
+    assert leftover.area < 1e-6 * area.area
+    with pytest.raises(ValueError, match="spacing"):
+        generate_paths(free, 15.0, spacing=31.0)
+
+
+def test_contour_rings_of_square():
+    rings = contour_rings(box(10, 10, 90, 90), 20.0)
+    assert [r.length for r in rings] == pytest.approx([320.0, 160.0])
+    assert all(r.is_closed for r in rings)
+
+
+def test_point_visits_survive_trimming():
+    # a leftover one disc covers is a short sweeping segment, so the split keeps it
+    pts = leftover_paths(Point(50, 50).buffer(2.0, quad_segs=8), free=box(0, 0, 100, 100), radius=10.0)
+    assert len(pts) == 1 and 0 < pts[0].length < 0.1
