@@ -72,7 +72,7 @@ def main(argv=None) -> int:
         from .plot import plot_plan
 
         fig = plot_plan(plan, area)
-        fig.savefig(args.png, dpi=120)
+        fig.savefig(args.png, dpi=120, bbox_inches="tight")
         print(f"wrote {args.png}")
     return 0
 

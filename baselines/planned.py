@@ -1,0 +1,115 @@
+"""The off-line planners as scripted team policies: plan at reset, then follow the paths.
+
+:class:`PlannedSweepPolicy` plans with :func:`planners.plan_sweep` (the paper's
+contour-parallel planner) for the environment's map, robot count and sweep
+radius; :class:`BoustrophedonPolicy` does the same with the direction-parallel
+planner. Each robot then follows its own path at full speed with a
+:class:`~baselines.follow.PathFollower`, reading its position from its
+observation.
+
+Start positions: by default the policy re-places the robots at the starts of
+their paths (``env.reset(seed, options={"start_positions": ...})``), as in the
+paper. With ``place_robots=False``, or when those starts are infeasible for the
+robot bodies, it plans from where the robots stand and each path begins with
+the robot's way to its piece.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planners import CostModel, plan_boustrophedon, plan_sweep
+
+from .follow import PathFollower
+from .policy import TeamPolicy
+
+__all__ = ["BoustrophedonPolicy", "PlannedSweepPolicy"]
+
+
+class PlannedSweepPolicy(TeamPolicy):
+    """Plan a cooperative sweep at reset; each robot follows its path.
+
+    Parameters
+    ----------
+    place_robots : bool
+        Re-place the robots at the starts of their paths at reset (default), or
+        plan from where the environment put them.
+    time_cost : bool or None
+        Balance completion time (length/speed + turning/turn rate) instead of
+        length. Default: only for unicycle robots, which turn in place.
+    **plan_options
+        Passed to the planner (e.g. ``spacing``).
+    """
+
+    name = "planned"
+    planner = staticmethod(plan_sweep)
+
+    def __init__(self, *, place_robots: bool = True, time_cost: bool | None = None, **plan_options):
+        super().__init__()
+        self.place_robots = place_robots
+        self.time_cost = time_cost
+        self.plan_options = plan_options
+        self.plan = None
+
+    def reset(self, env, seed=None):
+        super().reset(env, seed)
+        u = self.u
+        k = len(self.agents)
+        unicycle = u.kinematics == "unicycle"
+        use_time = unicycle if self.time_cost is None else self.time_cost
+        cost = (CostModel.time(u.max_speed, u.max_turn_rate if unicycle else None) if use_time
+                else CostModel())
+        fresh = None
+        plan = None
+        if self.place_robots:
+            plan = self.planner(u.area, k, u.sweep_radius, cost_model=cost, **self.plan_options)
+            starts = self._path_starts(plan, np.asarray(u.positions, float))
+            try:
+                fresh, _ = env.reset(seed=seed, options={"start_positions": starts})
+            except ValueError:
+                plan = None  # bodies would overlap there: plan from where they stand
+        if plan is None:
+            starts = np.asarray(u.positions, float)
+            plan = self.planner(u.area, k, u.sweep_radius, cost_model=cost, starts=starts,
+                                **self.plan_options)
+        self.plan = plan
+        self._cost_in_seconds = use_time
+        self.followers = {}
+        for agent, path in zip(self.agents, plan.paths, strict=True):
+            coords = np.asarray(path.coords) if not path.is_empty else np.asarray(u.positions)[
+                self.agents.index(agent)][None, :]
+            self.followers[agent] = PathFollower(coords, max_speed=u.max_speed, dt=u.dt,
+                                                 max_turn_rate=u.max_turn_rate)
+        return fresh
+
+    def _path_starts(self, plan, current: np.ndarray) -> dict:
+        starts = {}
+        for i, (agent, path) in enumerate(zip(self.agents, plan.paths, strict=True)):
+            starts[agent] = tuple(path.coords[0]) if not path.is_empty else tuple(current[i])
+        return starts
+
+    def act_one(self, agent, obs):
+        f = self.followers[agent]
+        p = self.reader.position(obs)
+        if self.u.kinematics == "unicycle":
+            return f.unicycle_command(p, self.reader.heading(obs))
+        return f.command(p)
+
+    @property
+    def planned_time(self) -> float | None:
+        """The plan's makespan in seconds at full speed."""
+        if self.plan is None:
+            return None
+        m = self.plan.makespan
+        return m if self._cost_in_seconds else m / self.u.max_speed
+
+    @property
+    def done(self) -> bool:
+        return all(f.done for f in self.followers.values())
+
+
+class BoustrophedonPolicy(PlannedSweepPolicy):
+    """The direction-parallel (boustrophedon) planner as a team policy."""
+
+    name = "boustrophedon"
+    planner = staticmethod(plan_boustrophedon)
