@@ -122,9 +122,8 @@ def _plots(plot_dir: Path, records: list[dict], specs: list[RunSpec], goal: floa
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from sweep_env.maps import load_area
-
     from planners.plot import ROBOT_COLORS
+    from sweep_env.maps import load_area
 
     plot_dir.mkdir(parents=True, exist_ok=True)
     written = []

@@ -28,9 +28,9 @@ from .contours import contour_rings
 from .free_space import QUAD_SEGS, coverable_area, free_parts, validate_inputs
 from .graph import build_graph
 from .medial import leftover_paths
-from .plan import CostModel, Plan, Tour, turning_angles
+from .plan import CostModel, Plan, Tour
 from .postman import component_links, postman_length_estimate, postman_tour, shortcut_edges
-from .split import piece_line, split_tour
+from .split import robot_path, split_tour
 from .visibility import FreeSpaceRouter
 
 __all__ = ["AUTO_SPACING", "PartGraph", "area_bound", "generate_paths", "graph_for_part", "plan_sweep",
@@ -393,11 +393,7 @@ def plan_sweep(
                 assignment.append((int(members[p.robot]), i, p))
     for robot, i, p in assignment:
         tour = part_plans[i].tour
-        body = piece_line(tour, p.start, p.end) if p.end > p.start else LineString()
-        line = _join(getattr(p, "approach", None), body)
-        if line.is_empty and start_arr is not None:
-            line = LineString()
-        paths[robot] = line
+        paths[robot] = robot_path(tour, p)
         l1[robot] = float(p.sweep_length)
         l2[robot] = float(p.deadhead_length)
         turn[robot] = float(p.turning)
@@ -439,21 +435,3 @@ def plan_sweep(
     bound = diagnostics["area_bound_tour"]
     plan.diagnostics["tour_over_bound"] = plan.tour_length / bound if bound else None
     return plan
-
-
-def _join(approach, body: LineString) -> LineString:
-    """The approach path followed by the piece (their shared point once)."""
-    if approach is None or approach.is_empty or approach.length == 0:
-        return body
-    a = np.asarray(approach.coords)
-    if body.is_empty:
-        return LineString(a)
-    b = np.asarray(body.coords)
-    if np.hypot(*(a[-1] - b[0])) < 1e-9:
-        b = b[1:]
-    return LineString(np.vstack([a, b])) if len(b) else LineString(a)
-
-
-def path_turning(line: LineString) -> float:
-    """Total turning angle of a path, radians."""
-    return 0.0 if line.is_empty else float(turning_angles(np.asarray(line.coords)).sum())
