@@ -1,0 +1,724 @@
+"""Direction-parallel (boustrophedon) sweeping, the comparison planner of the paper's Fig. 6.
+
+The planner lays parallel sweep lines across the free space, groups them into
+boustrophedon cells, drives each cell in a zigzag, adds one pass along every
+ring of the C-space boundary (a headland that covers corners and curved walls),
+orders the cells and rings into one open tour, and cuts that tour among the
+robots with the same min-max split as :func:`planners.plan_sweep`.
+
+Why it covers everything coverable: a point of the coverable area that lies
+outside the free space, or within r of its boundary, is swept by the boundary
+pass. Any other free point x lies at least r inside the free space's extent
+across the sweep direction, and the levels (at most 2r apart, the first and
+last at most 2r inside that extent) put one within r of it; the segment from x
+straight across to that level either stays in the free space, so x is within r
+of a sweep line, or meets the boundary within r of x.
+
+Rings are entered where they cost least, preferably at the end of a sweep
+segment that lies on them (the loop then adds no move at all).
+
+Every connecting move (within a cell, between cells, to a ring) is a shortest
+path of :class:`planners.visibility.FreeSpaceRouter`, so none crosses an
+obstacle.
+
+Examples
+--------
+>>> from shapely.geometry import box
+>>> plan = plan_boustrophedon(box(0, 0, 120, 80), 2, 10.0, angle=0)
+>>> len(plan.paths), plan.diagnostics["n_cells"]
+(2, 1)
+>>> bool(plan.makespan <= plan.tour_length / 2 + 1e-9)
+True
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from numbers import Real
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Polygon
+from shapely.ops import substring
+
+from planners.free_space import QUAD_SEGS, coverable_area, free_parts, validate_inputs
+from planners.plan import CostModel, Plan, Tour
+from planners.split import piece_line, split_tour
+from planners.visibility import FreeSpaceRouter
+
+__all__ = ["plan_boustrophedon", "sweep_segments", "boustrophedon_cells"]
+
+#: Sweep directions tried when none is given (degrees), besides the area's longest edge.
+DEFAULT_ANGLES = (0.0, 45.0, 90.0, 135.0)
+#: Ring entry points: about one per this many radii of ring length, within bounds.
+_RING_STEP_RADII = 6.0
+_RING_POINTS = (4, 32)
+#: First cells tried by the greedy cell order (all when there are fewer).
+_ORDER_STARTS = 64
+
+
+# ---------------------------------------------------------------------------
+# input checks
+# ---------------------------------------------------------------------------
+
+
+def _check_spacing(spacing, r: float) -> float:
+    if spacing is None:
+        return 2.0 * r
+    if isinstance(spacing, bool) or not isinstance(spacing, Real):
+        raise TypeError(
+            f"spacing must be a number (map units) or None, got {type(spacing).__name__}"
+        )
+    s = float(spacing)
+    if not math.isfinite(s) or s <= 0 or s > 2.0 * r * (1 + 1e-12):
+        raise ValueError(
+            f"spacing must be > 0 and <= 2 * radius = {2 * r:g} (wider lines leave strips "
+            f"unswept), got {spacing!r}"
+        )
+    return min(s, 2.0 * r)
+
+
+def _check_angle(angle):
+    if angle is None:
+        return None
+    if isinstance(angle, bool) or not isinstance(angle, Real):
+        raise TypeError(
+            f"angle must be a number (degrees) or None to try several, got {type(angle).__name__}"
+        )
+    a = float(angle)
+    if not math.isfinite(a):
+        raise ValueError(f"angle must be finite (degrees), got {angle!r}")
+    return [a % 180.0]
+
+
+def _check_cost_model(cost_model) -> CostModel:
+    if cost_model is None:
+        return CostModel()
+    if not isinstance(cost_model, CostModel):
+        raise TypeError(
+            f"cost_model must be a planners.plan.CostModel, got {type(cost_model).__name__}"
+        )
+    return cost_model
+
+
+def _check_starts(starts, k: int, router: FreeSpaceRouter):
+    if starts is None:
+        return None
+    try:
+        st = np.asarray(starts, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(
+            "starts must be a sequence of (x, y) start positions, one per robot"
+        ) from None
+    if st.shape != (k, 2):
+        raise ValueError(f"starts must have shape ({k}, 2), one (x, y) per robot, got {st.shape}")
+    if not np.isfinite(st).all():
+        raise ValueError("starts has non-finite coordinates (NaN or inf)")
+    outside = np.flatnonzero(router.part_of(st) < 0)
+    if len(outside):
+        shown = ", ".join(f"robot_{i} at ({st[i, 0]:g}, {st[i, 1]:g})" for i in outside[:5])
+        raise ValueError(
+            f"start positions outside the free space: {shown}; a robot's centre must keep its "
+            "radius from the walls and obstacles"
+        )
+    return st
+
+
+def _check_connected(free, r: float):
+    parts = free_parts(free)
+    if len(parts) == 1:
+        return parts[0]
+    desc = "; ".join(
+        f"part {i}: area {p.area:.6g}, e.g. point ({p.representative_point().x:.6g}, "
+        f"{p.representative_point().y:.6g})"
+        for i, p in enumerate(parts)
+    )
+    raise ValueError(
+        f"the free space splits into {len(parts)} separate parts at radius {r:g} (a passage is "
+        f"narrower than 2r = {2 * r:g}): {desc}. plan_boustrophedon sweeps one connected free "
+        "space; use planners.plan_sweep, which distributes robots among the parts, or a "
+        "smaller radius"
+    )
+
+
+# ---------------------------------------------------------------------------
+# sweep lines and cells
+# ---------------------------------------------------------------------------
+
+
+def _rotation(angle_deg: float) -> np.ndarray:
+    t = math.radians(angle_deg)
+    c, s = math.cos(t), math.sin(t)
+    # xy @ R rotates by -angle: the sweep direction becomes the x axis.
+    return np.array([[c, -s], [s, c]])
+
+
+def sweep_segments(free: Polygon, radius: float, spacing: float, angle: float) -> list[np.ndarray]:
+    """Sweep segments of the free space along direction ``angle`` (degrees).
+
+    Levels are spaced at most ``spacing`` apart, the first and last ``radius``
+    inside the free space's extent across the direction (the boundary pass
+    covers the rest).
+
+    Returns
+    -------
+    list of ndarray
+        One array per level, bottom to top across the direction, shape
+        (m, 2, 2): its m segments as (start, end) points in world coordinates,
+        ordered along the direction, each oriented along it.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> levels = sweep_segments(box(0, 0, 100, 50), 10.0, 20.0, 0.0)  # cover 10..40
+    >>> [float(lv[:, :, 1].mean()) for lv in levels]
+    [17.5, 32.5]
+    """
+    rot = _rotation(angle)
+    f = shapely.transform(free, lambda xy: xy @ rot)
+    minx, miny, maxx, maxy = f.bounds
+    h = maxy - miny
+    if h <= 2 * radius:
+        return []
+    n = max(1, math.ceil((h - 2 * radius) / spacing - 1e-9))
+    ys = miny + radius + (h - 2 * radius) * (2 * np.arange(n) + 1) / (2 * n)
+    pad = 1.0 + 0.01 * (maxx - minx)
+    lines = shapely.linestrings(
+        np.stack([np.c_[np.full(n, minx - pad), ys], np.c_[np.full(n, maxx + pad), ys]], axis=1)
+    )
+    cuts = shapely.intersection(lines, f)
+    tiny = 1e-9 * max(maxx - minx, h, 1.0)
+    back = rot.T  # inverse rotation
+    out = []
+    for y, g in zip(ys, cuts, strict=True):
+        parts = [p for p in shapely.get_parts(g) if p.geom_type == "LineString" and p.length > tiny]
+        xs = sorted(
+            (min(c[0, 0], c[-1, 0]), max(c[0, 0], c[-1, 0]))
+            for c in (np.asarray(p.coords) for p in parts)
+        )
+        merged: list[list[float]] = []
+        for a, b in xs:  # pieces that touch (a level through a vertex) are one segment
+            if merged and a <= merged[-1][1] + tiny:
+                merged[-1][1] = max(merged[-1][1], b)
+            else:
+                merged.append([a, b])
+        if not merged:
+            continue
+        seg = np.array([[[a, y], [b, y]] for a, b in merged])
+        out.append(seg @ back)
+    return out
+
+
+def boustrophedon_cells(levels: list[np.ndarray], angle: float) -> list[np.ndarray]:
+    """Group sweep segments into boustrophedon cells.
+
+    Segments on neighbouring levels belong to one cell when each overlaps the
+    other alone along the sweep direction (the cell neither splits nor merges
+    there, the slice rule of the boustrophedon decomposition).
+
+    Parameters
+    ----------
+    levels : list of ndarray (m, 2, 2)
+        From :func:`sweep_segments`.
+    angle : float
+        The sweep direction they were made for (degrees).
+
+    Returns
+    -------
+    list of ndarray (m, 2, 2)
+        The cells' segments, bottom to top.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> u = box(0, 0, 100, 100).difference(box(30, 45, 70, 200))  # a U: two arms
+    >>> cells = boustrophedon_cells(sweep_segments(u, 5.0, 10.0, 0.0), 0.0)
+    >>> sorted(len(c) for c in cells)  # the base, then each arm
+    [4, 5, 5]
+    """
+    rot = _rotation(angle)
+    # Along-direction extents of each segment in the rotated frame.
+    ext = [np.sort((lv @ rot)[:, :, 0], axis=1) for lv in levels]
+    cell_of = [np.full(len(e), -1) for e in ext]
+    cells: list[list[np.ndarray]] = []
+    for i, e in enumerate(ext):
+        if i > 0:
+            p = ext[i - 1]
+            lo = np.maximum(p[:, None, 0], e[None, :, 0])
+            ov = np.minimum(p[:, None, 1], e[None, :, 1]) - lo > 0
+            down = ov.sum(axis=1)
+            up = ov.sum(axis=0)
+            for a, b in zip(*np.nonzero(ov), strict=True):
+                if down[a] == 1 and up[b] == 1:
+                    cell_of[i][b] = cell_of[i - 1][a]
+        for b in range(len(e)):
+            if cell_of[i][b] < 0:
+                cell_of[i][b] = len(cells)
+                cells.append([])
+            cells[cell_of[i][b]].append(levels[i][b])
+    return [np.array(c) for c in cells]
+
+
+# ---------------------------------------------------------------------------
+# the tour
+# ---------------------------------------------------------------------------
+
+
+class _Chunks:
+    """Accumulates polylines with one sweeping flag and edge id each into a Tour."""
+
+    def __init__(self, tiny: float):
+        self.coords: list[np.ndarray] = []
+        self.sweep: list[np.ndarray] = []
+        self.edges: list[np.ndarray] = []
+        self.tiny = tiny
+        self.last = None
+
+    def add(self, pts, sweeping: bool, edge: int):
+        pts = np.asarray(pts, dtype=float).reshape(-1, 2)
+        if len(pts) == 0:
+            return
+        if self.last is not None:
+            if np.hypot(*(pts[0] - self.last)) <= self.tiny:
+                pts = np.vstack([self.last, pts[1:]])
+            else:  # a hair's gap (a snapped end point): bridge it as a move
+                pts = np.vstack([self.last, pts])
+                self.sweep.append(np.array([False]))
+                self.edges.append(np.array([-1]))
+                self.coords.append(pts[1:2])
+                pts = pts[1:]
+        seg = len(pts) - 1
+        if self.last is None:
+            self.coords.append(pts)
+        else:
+            self.coords.append(pts[1:])
+        self.sweep.append(np.full(seg, sweeping))
+        self.edges.append(np.full(seg, edge))
+        self.last = pts[-1]
+
+    def tour(self) -> Tour:
+        c = np.concatenate(self.coords)
+        return Tour(c, np.concatenate(self.sweep), np.concatenate(self.edges))
+
+
+def _cell_variants(cell: np.ndarray, conn_len):
+    """The four ways to drive a cell: (entry, exit, connection length, order, first side).
+
+    Entry and exit are corner numbers.
+
+    Corners are numbered 0, 1 (first segment's start and finish ends) and 2, 3
+    (last segment's). ``conn_len[j][side]`` is the connection length between
+    segments j and j+1 at side 0 (their start ends) or side 1 (their finish ends).
+    """
+    m = len(cell)
+    out = []
+    for up in (True, False):
+        order = list(range(m)) if up else list(range(m - 1, -1, -1))
+        for side in (0, 1):
+            cost = 0.0
+            s = side
+            for t in range(m - 1):
+                j = min(order[t], order[t + 1])
+                s = 1 - s  # a segment driven from side s ends at the other, where the next starts
+                cost += conn_len[j][s]
+            last_end = 1 - s
+            entry = side if up else 2 + side
+            exit_ = 2 + last_end if up else last_end
+            out.append((entry, exit_, cost, order, side))
+    return out
+
+
+def _ring_points(ring: LineString, radius: float) -> np.ndarray:
+    lo, hi = _RING_POINTS
+    n = int(np.clip(math.ceil(ring.length / (_RING_STEP_RADII * radius)), lo, hi))
+    return np.linspace(0.0, ring.length, n, endpoint=False)
+
+
+def _build_tour(
+    free: Polygon, router: FreeSpaceRouter, radius: float, spacing: float, angle: float
+):
+    """One open tour for sweep direction ``angle``: cells, rings and connections."""
+    levels = sweep_segments(free, radius, spacing, angle)
+    cells = boustrophedon_cells(levels, angle)
+    # internal connections of each cell, both sides
+    conn = []  # per cell: list over j of (path side 0, path side 1)
+    for cell in cells:
+        cp = []
+        for j in range(len(cell) - 1):
+            cp.append(tuple(router.path(cell[j, s], cell[j + 1, s]) for s in (0, 1)))
+        conn.append(cp)
+    variants = [
+        _cell_variants(cell, [(p0.length, p1.length) for p0, p1 in cp])
+        for cell, cp in zip(cells, conn, strict=True)
+    ]
+    # Cells are ordered on shortest-path distances between their corners.
+    n_c = len(cells)
+    corner_xy = np.array([c[i, j] for c in cells for i, j in ((0, 0), (0, 1), (-1, 0), (-1, 1))])
+    corner_xy = corner_xy.reshape(-1, 2)
+    dist = router.distances(corner_xy, corner_xy) if n_c else np.zeros((0, 0))
+    order = _order_cells(variants, dist, n_c)
+
+    # Flatten into sweep segments with the moves between them: items[g] is
+    # (kind, data, entry, exit); moves[g] is the move into items[g] (None: to
+    # be routed), lengths[g] its length.
+    items, moves, lengths = [], [], []
+    last_exit = None  # corner index where the previous cell was left
+    for c, v in order:
+        cell = cells[c]
+        _, _, _, seq, side = variants[c][v]
+        if last_exit is not None:
+            moves.append(None)
+            lengths.append(float(dist[last_exit, 4 * c + variants[c][v][0]]))
+        s = side
+        for t, j in enumerate(seq):
+            seg = cell[j] if s == 0 else cell[j][::-1]
+            if t > 0:
+                move = conn[c][min(j, seq[t - 1])][s]  # at the side where both meet
+                if seq[t - 1] > j:  # stored from the lower segment to the upper
+                    move = LineString(np.asarray(move.coords)[::-1])
+                moves.append(move)
+                lengths.append(move.length)
+            items.append(("seg", seg, seg[0], seg[-1]))
+            s = 1 - s
+        last_exit = 4 * c + variants[c][v][1]
+    if items:
+        moves.insert(0, None)
+        lengths.insert(0, 0.0)
+
+    # Rings go where they cost least: at a sweep segment's end lying on the
+    # ring they cost nothing, else at one of a few points spread along it.
+    rings = [free.exterior, *free.interiors]
+    ends = np.array([p for it in items for p in (it[2], it[3])]).reshape(-1, 2)
+    tiny = 1e-9 * router.size
+    for ri in sorted(range(len(rings)), key=lambda i: -rings[i].length):
+        ring = rings[ri]
+        at = _ring_points(ring, radius)
+        if len(ends):
+            on = ends[shapely.distance(ring, shapely.points(ends)) <= 1e3 * tiny]
+            at = np.concatenate([at, shapely.line_locate_point(ring, shapely.points(on))])
+        xy = shapely.get_coordinates(shapely.line_interpolate_point(ring, at))
+        items, moves, lengths = _insert_ring(items, moves, lengths, ri, xy, at, router)
+
+    chunks = _Chunks(tiny)
+    edge = 0
+    prev_exit = None
+    for it, move in zip(items, moves, strict=True):
+        kind, data, entry = it[0], it[1], it[2]
+        if prev_exit is not None:
+            if move is None:
+                move = router.path(prev_exit, entry)
+            chunks.add(np.asarray(move.coords), False, -1)
+        if kind == "seg":
+            chunks.add(data, True, edge)
+            prev_exit = it[3]
+        else:
+            ri, d0 = data
+            loop = _ring_from(rings[ri], d0)
+            chunks.add(loop, True, edge)
+            prev_exit = loop[-1]
+        edge += 1
+    info = {
+        "n_levels": len(levels),
+        "n_segments": int(sum(len(lv) for lv in levels)),
+        "n_cells": n_c,
+    }
+    return chunks.tour(), info
+
+
+def _ring_from(ring, d0: float) -> np.ndarray:
+    """The closed ring as a polyline starting and ending at arc length d0."""
+    L = ring.length
+    if d0 <= 0 or d0 >= L:
+        return np.asarray(ring.coords)
+    a = np.asarray(substring(ring, d0, L).coords)
+    b = np.asarray(substring(ring, 0.0, d0).coords)
+    return np.vstack([a, b[1:]])
+
+
+def _order_cells(variants, dist: np.ndarray, n_c: int):
+    """Greedy nearest-entry order of the cells, best over the first cell and variant tried."""
+    if n_c == 0:
+        return []
+    entry = np.array([[4 * c + variants[c][v][0] for v in range(4)] for c in range(n_c)])  # (C, 4)
+    exit_ = np.array([[4 * c + variants[c][v][1] for v in range(4)] for c in range(n_c)])
+    inner = np.array([[variants[c][v][2] for v in range(4)] for c in range(n_c)])
+    starts = [(c, v) for c in range(n_c) for v in range(4)]
+    if len(starts) > _ORDER_STARTS:  # spread the first cells over the whole list
+        pick = np.linspace(0, len(starts) - 1, _ORDER_STARTS).round().astype(int)
+        starts = [starts[i] for i in pick]
+    best = None
+    for c0, v0 in starts:
+        seq = [(c0, v0)]
+        done = np.zeros(n_c, bool)
+        done[c0] = True
+        total = inner[c0, v0]
+        cur = exit_[c0, v0]
+        for _ in range(n_c - 1):
+            cost = dist[cur][entry] + inner  # (C, 4)
+            cost[done] = np.inf
+            c, v = np.unravel_index(np.argmin(cost), cost.shape)
+            total += cost[c, v]
+            seq.append((int(c), int(v)))
+            done[c] = True
+            cur = exit_[c, v]
+            if best is not None and total >= best[0]:
+                break
+        else:
+            if best is None or total < best[0]:
+                best = (total, seq)
+    return best[1]
+
+
+def _insert_ring(items, moves, lengths, ri: int, cand: np.ndarray, at: np.ndarray,
+                 router: FreeSpaceRouter, *, shortlist=6):
+    """Insert ring ``ri`` at its cheapest gap and entry point (the loop returns to it).
+
+    ``cand`` are the entry candidates, at arc lengths ``at`` along the ring.
+    Every (gap, entry point) is priced with straight-line distances first, a
+    lower bound; the ``shortlist`` cheapest are priced again with shortest
+    paths, and the best of those is taken.
+    """
+    if not items:
+        return [("ring", (ri, float(at[0])), cand[0], cand[0])], [None], [0.0]
+    exits = np.array([it[3] for it in items])
+    entries = np.array([it[2] for it in items])
+    n = len(items)
+
+    def euclid(a, b):
+        return np.hypot(a[..., 0] - b[..., 0], a[..., 1] - b[..., 1])
+
+    # gap g sits before items[g]; g = n is after the last item
+    cost = np.zeros((n + 1, len(cand)))
+    cost[0] = euclid(cand, entries[0][None, :])
+    cost[n] = euclid(exits[-1][None, :], cand)
+    if n > 1:
+        cost[1:n] = (
+            euclid(exits[:-1, None, :], cand[None, :, :])
+            + euclid(cand[None, :, :], entries[1:, None, :])
+            - np.asarray(lengths[1:])[:, None]
+        )
+    flat = np.argsort(cost, axis=None, kind="stable")[:shortlist]
+    g_top, p_top = np.unravel_index(flat, cost.shape)
+    pts = cand[p_top]
+    d_in = np.zeros(len(flat))
+    d_out = np.zeros(len(flat))
+    has_in = g_top > 0
+    has_out = g_top < n
+    if has_in.any():
+        d_in[has_in] = np.diag(router.distances(exits[g_top[has_in] - 1], pts[has_in]))
+    if has_out.any():
+        d_out[has_out] = np.diag(router.distances(pts[has_out], entries[g_top[has_out]]))
+    old = np.array([lengths[g] if 0 < g < n else 0.0 for g in g_top])
+    k = int(np.argmin(d_in + d_out - old))
+    g, p = int(g_top[k]), int(p_top[k])
+    ring_item = ("ring", (ri, float(at[p])), cand[p], cand[p])
+    if g == n:
+        return [*items, ring_item], [*moves, None], [*lengths, float(d_in[k])]
+    first = 0.0 if g == 0 else float(d_in[k])
+    return (
+        [*items[:g], ring_item, *items[g:]],
+        [*moves[:g], None, None, *moves[g + 1 :]],
+        [*lengths[:g], first, float(d_out[k]), *lengths[g + 1 :]],
+    )
+
+
+def _candidate_angles(area: Polygon) -> list[float]:
+    angles = list(DEFAULT_ANGLES)
+    best, best_len = None, 0.0
+    for ring in (area.exterior, *area.interiors):
+        c = np.asarray(ring.coords)
+        d = np.diff(c, axis=0)
+        L = np.hypot(d[:, 0], d[:, 1])
+        i = int(np.argmax(L))
+        if L[i] > best_len:
+            best_len = float(L[i])
+            best = math.degrees(math.atan2(d[i, 1], d[i, 0])) % 180.0
+    if best is not None and all(abs((best - a + 90) % 180 - 90) > 1e-6 for a in angles):
+        angles.append(best)
+    return angles
+
+
+# ---------------------------------------------------------------------------
+# public entry point
+# ---------------------------------------------------------------------------
+
+
+def plan_boustrophedon(
+    area,
+    n_robots,
+    radius,
+    *,
+    angle=None,
+    spacing=None,
+    starts=None,
+    cost_model=None,
+    speed=None,
+    turn_rate=None,
+) -> Plan:
+    """Plan direction-parallel sweeping for k robots (the paper's Fig. 6 comparison).
+
+    Parameters
+    ----------
+    area : shapely.geometry.Polygon
+        The work area; holes are obstacles.
+    n_robots : int
+        Number of robots k >= 1.
+    radius : float
+        Sweep radius r (the robot's disc), in map units.
+    angle : float, optional
+        Sweep-line direction in degrees, counter-clockwise from the x axis.
+        Default: try 0, 45, 90, 135 and the direction of the area's longest
+        edge, and keep the shortest tour.
+    spacing : float, optional
+        Largest distance between neighbouring sweep lines, ``0 < spacing <= 2r``
+        (default 2r; the boundary pass covers what the line ends leave).
+    starts : array_like, shape (k, 2), optional
+        Robot start positions inside the free space; each robot's path then
+        begins with its shortest approach to its piece.
+    cost_model : CostModel, optional
+        How pieces are weighed when the tour is cut (default: length).
+    speed, turn_rate : float, optional
+        Shorthand for ``cost_model=CostModel.time(speed, turn_rate)``, as in
+        :func:`planners.plan_sweep`.
+
+    Returns
+    -------
+    Plan
+        ``paths`` (k LineStrings in driving order, empty for an idle robot),
+        costs, sweep and deadhead lengths, the tour, and ``diagnostics``:
+        ``planner``, ``angle``, ``angles_tried`` (angle -> T), ``spacing``,
+        ``n_levels``, ``n_segments``, ``n_cells``, ``n_parts`` (1),
+        ``coverable_area``, ``work_area``, ``uncovered_area``, ``coverage``,
+        ``area_bound_tour`` ((coverable - pi r^2) / 2r), ``area_bound_makespan``
+        ((coverable - k pi r^2) / 2rk), ``tour_over_bound``, ``router_nodes``
+        and ``timings`` (seconds per step), the keys of plan_sweep where they
+        mean the same.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For bad input (see :func:`planners.free_space.validate_inputs`), a
+        spacing above 2r, start positions outside the free space, or a free
+        space that falls into separate parts (the message lists them).
+
+    Examples
+    --------
+    >>> from sweep_env.maps import builtin_map
+    >>> plan = plan_boustrophedon(builtin_map("cross"), 3, 15.0)
+    >>> bool(plan.diagnostics["coverage"] >= 0.999)
+    True
+    >>> bool(abs(sum(plan.costs) - sum(p.length for p in plan.paths)) < 1e-6)
+    True
+    """
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    poly, k, r, free = validate_inputs(area, n_robots, radius)
+    s = _check_spacing(spacing, r)
+    angles = _check_angle(angle)
+    if speed is not None or turn_rate is not None:
+        if cost_model is not None:
+            raise ValueError("give either cost_model or speed/turn_rate, not both")
+        if speed is None:
+            raise ValueError("turn_rate needs speed: give speed (map units per second) too")
+        cost_model = CostModel.time(speed, turn_rate)
+    cm = _check_cost_model(cost_model)
+    free = _check_connected(free, r)
+    timings["validate"] = time.perf_counter() - t0
+
+    t = time.perf_counter()
+    router = FreeSpaceRouter(free)
+    st = _check_starts(starts, k, router)
+    timings["router"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    if angles is None:
+        angles = _candidate_angles(poly)
+    tried: dict[float, float] = {}
+    best = None
+    for a in angles:
+        tour, info = _build_tour(free, router, r, s, a)
+        tried[round(a, 9)] = tour.length
+        if best is None or tour.length < best[0].length - 1e-9 * max(1.0, tour.length):
+            best = (tour, info, a)
+    tour, info, a_best = best
+    timings["tour"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    approach = None if st is None else _router_approach(router, st)
+    pieces = split_tour(tour, k, cost_model=cm, starts=st, approach=approach)
+    paths = [LineString()] * k
+    L1, L2, th = [0.0] * k, [0.0] * k, [0.0] * k
+    for p in pieces:
+        paths[p.robot] = _join(p.approach, piece_line(tour, p.start, p.end))
+        L1[p.robot], L2[p.robot], th[p.robot] = p.sweep_length, p.deadhead_length, p.turning
+    timings["split"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    plan = Plan(
+        paths=paths,
+        sweep_lengths=L1,
+        deadhead_lengths=L2,
+        turning=th,
+        radius=r,
+        cost_model=cm,
+        tours=(tour,),
+        starts=None if st is None else [tuple(map(float, p)) for p in st],
+    )
+    cover = coverable_area(poly, r)
+    uncovered = float(shapely.difference(cover, plan.swept_area(quad_segs=QUAD_SEGS)).area)
+    timings["coverage"] = time.perf_counter() - t
+    timings["total"] = time.perf_counter() - t0
+    bound = _area_bound(cover.area, r, 1)
+    plan.diagnostics.update(
+        {
+            "planner": "boustrophedon",
+            "angle": a_best,
+            "angles_tried": tried,
+            "spacing": s,
+            **info,
+            "n_parts": 1,
+            "coverable_area": float(cover.area),
+            "work_area": float(poly.area),
+            "uncovered_area": uncovered,
+            "coverage": 1.0 - uncovered / cover.area if cover.area > 0 else 1.0,
+            "area_bound_tour": bound,
+            "area_bound_makespan": _area_bound(cover.area, r, k),
+            "tour_over_bound": tour.length / bound if bound > 0 else None,
+            "router_nodes": len(router.nodes),
+            "timings": timings,
+        }
+    )
+    return plan
+
+
+def _area_bound(coverable: float, r: float, k: int) -> float:
+    """A disc sweeps at most 2r of new area per unit length: (coverable - k pi r^2) / (2 r k)."""
+    return max(coverable - k * math.pi * r * r, 0.0) / (2.0 * r * k)
+
+
+def _router_approach(router: FreeSpaceRouter, starts: np.ndarray):
+    """Approach lengths and paths from the start positions, by shortest paths in the free space."""
+
+    def approach(points):
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        lengths = router.distances(starts, pts)
+
+        def path(i, j):
+            return router.path(starts[i], pts[j])
+
+        return lengths, path
+
+    return approach
+
+
+def _join(approach: LineString, piece: LineString) -> LineString:
+    if piece.is_empty:
+        return LineString()
+    if approach.is_empty or approach.length == 0:
+        return piece
+    a = np.asarray(approach.coords)
+    b = np.asarray(piece.coords)
+    if np.allclose(a[-1], b[0], rtol=0, atol=1e-12 * max(1.0, float(np.abs(b).max()))):
+        b = b[1:]
+    return LineString(np.vstack([a, b]))
