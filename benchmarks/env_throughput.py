@@ -1,0 +1,185 @@
+"""Throughput of the sweeping environment, side by side with PettingZoo's MPE.
+
+Prints, in one run on this machine:
+
+1. ``env.step`` steps/s with 5 robots on ``kurabayashi1996`` (physics, exact coverage
+   and observations included), next to MPE ``simple_spread`` with 5 agents (package
+   ``mpe2``; skipped with a note if it is not installed) and next to bare pymunk
+   stepping of the same bodies and walls (the floor);
+2. flat cost: median step time over steps 4000-5000 against steps 100-1000 of one
+   long episode on the large ``warehouse`` map (robots keep reaching new ground);
+3. scale: steps/s for 1, 5, 20 and 50 robots on ``warehouse``;
+4. memory over a 20,000-step episode (resident set size and Python heap).
+
+Figures are medians of repeated runs. ``--quick`` runs CI-sized versions.
+Run: ``python benchmarks/env_throughput.py [--quick]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+import tracemalloc
+
+import numpy as np
+
+import sweep_env
+from sweep_env.physics import PhysicsWorld
+
+
+class BounceWalk:
+    """Sweeping-like scripted motion: drive straight, turn a little, turn away on contact."""
+
+    def __init__(self, n, seed=0):
+        self.rng = np.random.default_rng(seed)
+        self.heading = self.rng.uniform(-math.pi, math.pi, n)
+
+    def actions(self, agents, infos):
+        for i, a in enumerate(agents):
+            if infos and infos[a]["collided"]:
+                self.heading[i] += self.rng.uniform(1.5, 3.0)
+        self.heading += self.rng.normal(0.0, 0.05, len(self.heading))
+        c, s = np.cos(self.heading), np.sin(self.heading)
+        return {a: np.array([c[i], s[i]], dtype=np.float32) for i, a in enumerate(agents)}
+
+
+def step_times(env, steps, seed=0):
+    """Per-step wall times (s) of ``steps`` steps of a BounceWalk episode."""
+    _, infos = env.reset(seed=seed)
+    policy = BounceWalk(env.unwrapped.n_robots, seed)
+    out = np.empty(steps)
+    for t in range(steps):
+        act = policy.actions(env.possible_agents, infos)
+        t0 = time.perf_counter()
+        _, _, _, _, infos = env.step(act)
+        out[t] = time.perf_counter() - t0
+        if not env.agents:
+            return out[: t + 1]
+    return out
+
+
+def sweep_rate(steps, repeats, n_robots=5, area="kurabayashi1996"):
+    rates = []
+    for r in range(repeats):
+        env = sweep_env.parallel_env(area=area, n_robots=n_robots, coverage_goal=1.0,
+                                     max_cycles=10**9)
+        times = step_times(env, steps, seed=r)
+        rates.append(len(times) / times.sum())
+    return float(np.median(rates))
+
+
+def mpe_rate(steps, repeats):
+    try:
+        from mpe2 import simple_spread_v3
+    except ImportError:
+        return None
+    rates = []
+    for r in range(repeats):
+        env = simple_spread_v3.parallel_env(N=5, max_cycles=10**9, continuous_actions=True)
+        env.reset(seed=r)
+        rng = np.random.default_rng(r)
+        acts = [{a: rng.uniform(0, 1, 5).astype(np.float32) for a in env.agents}
+                for _ in range(64)]
+        t0 = time.perf_counter()
+        for t in range(steps):
+            env.step(acts[t % 64])
+        rates.append(steps / (time.perf_counter() - t0))
+    return float(np.median(rates))
+
+
+def pymunk_rate(steps, repeats):
+    """Bare pymunk: the env's own world (same walls, bodies, substeps), velocities set."""
+    rates = []
+    base = sweep_env.parallel_env(n_robots=5)
+    for r in range(repeats):
+        base.reset(seed=r)
+        u = base.unwrapped
+        world = PhysicsWorld(u.area, robot_radius=u.robot_radius, max_speed=u.max_speed, dt=u.dt)
+        world.place(u.positions, u.headings)
+        policy = BounceWalk(5, r)
+        vel = []
+        for _ in range(64):
+            a = policy.actions(base.possible_agents, None)
+            vel.append(np.array([a[k] for k in base.possible_agents]) * u.max_speed)
+        t0 = time.perf_counter()
+        for t in range(steps):
+            world.step_omni(vel[t % 64])
+        rates.append(steps / (time.perf_counter() - t0))
+    return float(np.median(rates))
+
+
+def flat_cost(total, early, late, repeats):
+    ratios, e_med, l_med = [], [], []
+    for r in range(repeats):
+        env = sweep_env.parallel_env(area="warehouse", n_robots=5, coverage_goal=1.0,
+                                     max_cycles=10**9)
+        times = step_times(env, total, seed=r)
+        e = np.median(times[early[0]:early[1]])
+        lt = np.median(times[late[0]:late[1]])
+        e_med.append(e)
+        l_med.append(lt)
+        ratios.append(lt / e)
+    return float(np.median(e_med)), float(np.median(l_med)), float(np.median(ratios))
+
+
+def rss_mb():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def memory(steps, checkpoints):
+    env = sweep_env.parallel_env(area="warehouse", n_robots=5, coverage_goal=1.0,
+                                 max_cycles=10**9)
+    _, infos = env.reset(seed=0)
+    policy = BounceWalk(5, 0)
+    tracemalloc.start()
+    rows = []
+    for t in range(1, steps + 1):
+        _, _, _, _, infos = env.step(policy.actions(env.possible_agents, infos))
+        if t in checkpoints:
+            cur, _ = tracemalloc.get_traced_memory()
+            rows.append((t, rss_mb(), cur / 2**20, env.unwrapped.coverage))
+    tracemalloc.stop()
+    return rows
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="CI-sized runs")
+    args = parser.parse_args(argv)
+    q = args.quick
+    steps, reps = (300, 3) if q else (2000, 5)
+
+    print(f"== throughput, 5 robots on kurabayashi1996 (median of {reps} runs of {steps} steps)")
+    env_r = sweep_rate(steps, reps)
+    mpe_r = mpe_rate(steps, reps)
+    phy_r = pymunk_rate(steps, reps)
+    print(f"sweep_v0 env.step        {env_r:10.0f} steps/s")
+    if mpe_r is None:
+        print("MPE simple_spread (N=5)  not installed (pip install mpe2)")
+    else:
+        print(f"MPE simple_spread (N=5)  {mpe_r:10.0f} steps/s   sweep_v0 / MPE = {env_r / mpe_r:.2f}")
+    print(f"bare pymunk, same bodies {phy_r:10.0f} steps/s   sweep_v0 / pymunk = {env_r / phy_r:.3f}")
+
+    total, early, late = (1200, (100, 300), (1000, 1200)) if q else (5000, (100, 1000), (4000, 5000))
+    e, lt, ratio = flat_cost(total, early, late, 1 if q else 3)
+    print(f"\n== flat cost, warehouse, 5 robots: median step {e * 1e3:.3f} ms over steps "
+          f"{early[0]}-{early[1]}, {lt * 1e3:.3f} ms over {late[0]}-{late[1]}: ratio {ratio:.2f}")
+
+    print("\n== scale, warehouse")
+    for k in (1, 5, 20, 50):
+        r = sweep_rate(100 if q else 400, 1 if q else 3, n_robots=k, area="warehouse")
+        print(f"{k:3d} robots  {r:8.0f} steps/s  {r * k:9.0f} robot-steps/s")
+
+    n = 2000 if q else 20000
+    marks = {n // 10, n // 4, n // 2, n}
+    print(f"\n== memory over a {n}-step episode (warehouse, 5 robots)")
+    print("   step   RSS MB   traced heap MB   coverage")
+    for t, rss, heap, cov in memory(n, marks):
+        print(f"{t:7d} {rss:8.1f} {heap:16.2f} {cov:10.3f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,738 @@
+"""``SweepEnv``: k robots sweep a polygonal work area (PettingZoo ParallelEnv).
+
+The step is orchestration only: actions -> :mod:`sweep_env.physics` ->
+:mod:`sweep_env.coverage` -> :mod:`sweep_env.rewards` and
+:mod:`sweep_env.observations`; episode bookkeeping ends in
+:class:`sweep_env.metrics.EpisodeMetrics`.
+"""
+
+from __future__ import annotations
+
+import math
+from numbers import Real
+
+import numpy as np
+import shapely
+from gymnasium import spaces
+from gymnasium.utils import EzPickle, seeding
+from pettingzoo import ParallelEnv
+from shapely.geometry import Polygon
+
+from sweep_env.coverage import TiledCoverage, coverable_region, disc_area
+from sweep_env.maps import DEFAULT_MAP, load_area
+from sweep_env.metrics import EpisodeMetrics
+from sweep_env.observations import (
+    OBS_BLOCKS,
+    ObservationSpec,
+    cast_rays,
+    nearest_neighbors,
+    patch_offsets,
+)
+from sweep_env.physics import PhysicsWorld, boundary_segments, free_space
+from sweep_env.rewards import local_rewards, mix_team
+
+__all__ = ["SweepEnv", "KINEMATICS"]
+
+KINEMATICS = ("omni", "unicycle")
+
+
+def _number(value, name: str, *, positive: bool = True, allow_zero: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    if positive and not (v > 0 or (allow_zero and v == 0)):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise ValueError(f"{name} must be {bound}, got {value!r}")
+    return v
+
+
+def _integer(value, name: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
+    if value < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
+    return int(value)
+
+
+class SweepEnv(ParallelEnv, EzPickle):
+    """Cooperative sweeping: ``n_robots`` discs sweep a polygonal work area.
+
+    Each robot carries a sweeping disc of radius ``sweep_radius`` (the paper's
+    ``r``) and a smaller collision disc of radius ``robot_radius``. Everything a
+    sweeping disc passes over is swept; the episode ends when the team has swept
+    ``coverage_goal`` of the *coverable* area (``area.buffer(-r).buffer(r)``, all that
+    a disc of radius ``r`` inside the area can touch). Physics is pymunk (robots
+    collide with walls, obstacles and each other); coverage is exact polygon
+    geometry (shapely), tiled so that a step costs the same all episode.
+
+    ## Agents
+    ``robot_0 ... robot_{n_robots-1}``, all acting at every step (parallel API;
+    ``sweep_env.env()`` gives the AEC form).
+
+    ## Action space
+    ``Box(-1, 1, (2,), float32)`` per robot; values outside are clipped to the box
+    and a non-finite value raises ``ValueError`` naming the robot.
+
+    | kinematics | index 0                          | index 1                            |
+    |------------|----------------------------------|------------------------------------|
+    | "omni"     | x velocity / ``max_speed``       | y velocity / ``max_speed``         |
+    | "unicycle" | forward speed / ``max_speed``    | turn rate / ``max_turn_rate`` (CCW)|
+
+    Omni: after clipping to the box the command's norm is capped at 1 (the
+    direction is kept), so no robot drives faster than ``max_speed``. Unicycle:
+    forward 0 turns in place; forward < 0 drives backwards.
+
+    ## Observation space
+    One float32 ``Box`` vector per robot, the blocks of ``obs_blocks`` in this
+    order (``env.unwrapped.observation_layout`` maps each block name to its slice):
+
+    | block     | size           | content                                                |
+    |-----------|----------------|--------------------------------------------------------|
+    | position  | 2              | centre, area bounds mapped to [-1, 1]                  |
+    | velocity  | 2              | achieved velocity of the last step / ``max_speed``     |
+    | heading   | 2              | (cos, sin) of the heading                              |
+    | neighbors | 3*n_neighbors  | nearest robots: (dx, dy) / map size, valid flag        |
+    | rays      | n_rays         | distance to wall/obstacle/robot / ``ray_range``, <= 1  |
+    | patch     | patch_size**2  | coverage samples within +-``patch_extent``: 0 to sweep,|
+    |           |                | 1 swept or never coverable, -1 outside the area        |
+
+    Rays and patch are world-aligned for omni robots and turn with the robot for
+    unicycle robots (the frame of their actions); see :mod:`sweep_env.observations`.
+    ``state()`` is the concatenation of all robots' observations in agent order
+    (``state_space`` is the matching Box).
+
+    ## Rewards
+    Per robot and step: ``new_area / coverable - overlap_weight * new_overlap /
+    coverable - collision_weight * collided``, then mixed with the team mean by
+    ``team_ratio`` (0: local only, 1: everyone gets the team mean). ``new_area`` is
+    the coverable area the robot added to the team's coverage (within a step robots
+    are credited in index order), ``new_overlap`` the coverable area it swept this
+    step outside its own previous capsule that was already covered (by a team mate or
+    by itself earlier), ``collided`` whether
+    it touched a robot or a wall during the step. The local rewards of a whole
+    episode sum to at most 1 without penalties.
+
+    ## Episode end
+    All robots terminate when coverage >= ``coverage_goal``; all are truncated after
+    ``max_cycles`` steps. The last step's infos carry ``"metrics"``.
+
+    ## Infos
+    Every step (and after reset) ``infos[agent]`` has ``position`` (x, y) after the
+    step, ``heading`` (radians), ``new_area`` and ``collided``.
+
+    ## Metrics
+    ``env.unwrapped.metrics()`` returns :meth:`EpisodeMetrics.to_dict`: coverage,
+    covered_area, coverable_area, overlap_area, overlap_ratio, resweep_area,
+    collisions, wall_contacts, contact_time, blocked_distance, path_lengths, time,
+    completion_time (see :class:`sweep_env.metrics.EpisodeMetrics`).
+
+    ## Arguments
+    - ``area``: a built-in map name (``sweep_env.maps.map_names()``), a shapely
+      Polygon (holes are obstacles), WKT text or a WKT/GeoJSON path, or ``"random"``
+      for a procedural area drawn at every reset from the reset seed (default
+      ``"kurabayashi1996"``).
+    - ``n_robots`` (5), ``sweep_radius`` (15), ``robot_radius`` (``0.6*sweep_radius``:
+      a robot on a path planned for the sweep radius clears the walls).
+    - ``max_speed`` (20 units/s), ``max_turn_rate`` (pi rad/s, unicycle), ``dt`` (0.1 s),
+      ``max_cycles`` (3000), ``coverage_goal`` (0.99), ``kinematics`` ("omni").
+    - ``overlap_weight`` (0: covered ground already earns nothing; a positive weight
+      also penalises sweeping it again), ``collision_weight`` (0.001), ``team_ratio`` (0).
+    - ``obs_blocks`` (all of ``position, velocity, heading, neighbors, rays, patch``),
+      ``n_neighbors`` (2), ``n_rays`` (16), ``ray_range`` (``4*sweep_radius``),
+      ``patch_size`` (9), ``patch_extent`` (``3*sweep_radius``).
+    - ``render_mode`` (None, "human" or "rgb_array"), ``quad_segs`` (8: segments per
+      quarter circle in every buffer).
+
+    ``reset(seed=None, options=None)``; options: ``"start_positions"``
+    ``{agent: (x, y)}`` (each inside the robot's free space, no two overlapping,
+    else ``ValueError``), ``"start_headings"`` ``{agent: radians}``, ``"area"`` (a
+    new area spec for this and later episodes). Default starts are drawn from the
+    seed: inside the free space, not overlapping.
+
+    ## Version History
+    - v0: initial version.
+
+    Examples
+    --------
+    >>> env = SweepEnv(n_robots=2, max_cycles=5)
+    >>> obs, infos = env.reset(seed=0)
+    >>> sorted(obs)
+    ['robot_0', 'robot_1']
+    >>> actions = {a: env.action_space(a).sample() for a in env.agents}
+    >>> obs, rewards, terms, truncs, infos = env.step(actions)
+    >>> 0.0 < env.metrics()["coverage"] < 1.0
+    True
+    """
+
+    metadata = {
+        "name": "sweep_v0",
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": 10,
+        "is_parallelizable": True,
+    }
+
+    def __init__(
+        self,
+        area=DEFAULT_MAP,
+        n_robots: int = 5,
+        sweep_radius: float = 15.0,
+        robot_radius: float | None = None,
+        max_speed: float = 20.0,
+        dt: float = 0.1,
+        max_cycles: int = 3000,
+        coverage_goal: float = 0.99,
+        kinematics: str = "omni",
+        max_turn_rate: float = math.pi,
+        overlap_weight: float = 0.0,
+        collision_weight: float = 0.001,
+        team_ratio: float = 0.0,
+        obs_blocks=OBS_BLOCKS,
+        n_neighbors: int = 2,
+        n_rays: int = 16,
+        ray_range: float | None = None,
+        patch_size: int = 9,
+        patch_extent: float | None = None,
+        render_mode: str | None = None,
+        quad_segs: int = 8,
+    ):
+        EzPickle.__init__(
+            self, area=area, n_robots=n_robots, sweep_radius=sweep_radius,
+            robot_radius=robot_radius, max_speed=max_speed, dt=dt, max_cycles=max_cycles,
+            coverage_goal=coverage_goal, kinematics=kinematics, max_turn_rate=max_turn_rate,
+            overlap_weight=overlap_weight, collision_weight=collision_weight,
+            team_ratio=team_ratio, obs_blocks=obs_blocks, n_neighbors=n_neighbors,
+            n_rays=n_rays, ray_range=ray_range, patch_size=patch_size,
+            patch_extent=patch_extent, render_mode=render_mode, quad_segs=quad_segs,
+        )
+        # ---- check every argument before any work
+        self.n_robots = _integer(n_robots, "n_robots", 1)
+        self._r = _number(sweep_radius, "sweep_radius")
+        rr = 0.6 * self._r if robot_radius is None else _number(robot_radius, "robot_radius")
+        if rr > self._r:
+            raise ValueError(
+                f"robot_radius ({rr}) must not exceed sweep_radius ({self._r}): the sweeping "
+                "disc covers the robot; leave robot_radius=None for 0.6*sweep_radius"
+            )
+        self._rr = rr
+        self._max_speed = _number(max_speed, "max_speed")
+        self._dt = _number(dt, "dt")
+        self.max_cycles = _integer(max_cycles, "max_cycles", 1)
+        goal = _number(coverage_goal, "coverage_goal")
+        if goal > 1.0:
+            raise ValueError(f"coverage_goal is a fraction in (0, 1], got {coverage_goal!r}")
+        self.coverage_goal = goal
+        if kinematics not in KINEMATICS:
+            raise ValueError(f"kinematics must be one of {KINEMATICS}, got {kinematics!r}")
+        self._kinematics = kinematics
+        self._max_turn_rate = _number(max_turn_rate, "max_turn_rate")
+        self.overlap_weight = _number(overlap_weight, "overlap_weight", allow_zero=True)
+        self.collision_weight = _number(collision_weight, "collision_weight", allow_zero=True)
+        ratio = _number(team_ratio, "team_ratio", allow_zero=True)
+        if ratio > 1.0:
+            raise ValueError(f"team_ratio must lie in [0, 1], got {team_ratio!r}")
+        self.team_ratio = ratio
+        self._quad_segs = _integer(quad_segs, "quad_segs", 1)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be None or one of {self.metadata['render_modes']}, "
+                f"got {render_mode!r}"
+            )
+        self.render_mode = render_mode
+        self._obs_spec = ObservationSpec(
+            blocks=tuple(obs_blocks) if not isinstance(obs_blocks, str) else obs_blocks,
+            n_neighbors=n_neighbors,
+            n_rays=n_rays,
+            ray_range=4.0 * self._r if ray_range is None else ray_range,
+            patch_size=patch_size,
+            patch_extent=3.0 * self._r if patch_extent is None else patch_extent,
+        )
+        self._random_area = isinstance(area, str) and area == "random"
+        fixed = None if self._random_area else load_area(area)
+
+        # ---- agents and spaces (cached objects: the same one every call)
+        self.possible_agents = [f"robot_{i}" for i in range(self.n_robots)]
+        self.agents = []
+        self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        self._obs_space = self._obs_spec.space()
+        self._act_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.observation_spaces = {a: self._obs_space for a in self.possible_agents}
+        self.action_spaces = {a: self._act_space for a in self.possible_agents}
+        self.state_space = spaces.Box(
+            np.tile(self._obs_space.low, self.n_robots),
+            np.tile(self._obs_space.high, self.n_robots),
+            dtype=np.float32,
+        )
+        self.observation_layout = self._obs_spec.layout()
+        self._patch = patch_offsets(self._obs_spec.patch_size, self._obs_spec.patch_extent)
+        self._ray_angles = 2.0 * math.pi * np.arange(self._obs_spec.n_rays) / max(
+            1, self._obs_spec.n_rays
+        )
+        self._np_random, self._np_random_seed = None, None
+        self._renderer = None
+        self._world_area = None
+        if fixed is not None:
+            self._build_world(fixed)
+
+    # ------------------------------------------------------------- spaces
+    def observation_space(self, agent):
+        """The (cached) observation Box of ``agent``."""
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent):
+        """The (cached) action Box of ``agent``."""
+        return self.action_spaces[agent]
+
+    # ------------------------------------------------- read-only properties
+    @property
+    def area(self) -> Polygon:
+        """The current work area (holes are obstacles)."""
+        return self._world_area
+
+    @property
+    def coverable(self):
+        """The coverable region ``area.buffer(-r).buffer(r)`` of the current area."""
+        return self._coverable
+
+    @property
+    def free_space(self):
+        """Where a robot centre may be placed: ``area.buffer(-(robot_radius + wall))``."""
+        return self._free
+
+    @property
+    def sweep_radius(self) -> float:
+        """Radius of each robot's sweeping disc."""
+        return self._r
+
+    @property
+    def robot_radius(self) -> float:
+        """Radius of each robot's collision disc."""
+        return self._rr
+
+    @property
+    def max_speed(self) -> float:
+        """Largest speed (units/s)."""
+        return self._max_speed
+
+    @property
+    def max_turn_rate(self) -> float:
+        """Largest turn rate (rad/s) of unicycle robots."""
+        return self._max_turn_rate
+
+    @property
+    def dt(self) -> float:
+        """Step duration (s)."""
+        return self._dt
+
+    @property
+    def kinematics(self) -> str:
+        """``"omni"`` or ``"unicycle"``."""
+        return self._kinematics
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Robot centres, shape (n_robots, 2) (a copy)."""
+        return self._pos.copy()
+
+    @property
+    def headings(self) -> np.ndarray:
+        """Robot headings in radians, shape (n_robots,) (a copy)."""
+        return self._heading.copy()
+
+    @property
+    def bounds(self) -> tuple:
+        """``(xmin, ymin, xmax, ymax)`` of the current area."""
+        return self._world_area.bounds
+
+    @property
+    def coverage(self) -> float:
+        """Covered fraction of the coverable area so far."""
+        return min(1.0, self._cov.coverage)  # float round-off only
+
+    @property
+    def coverage_tracker(self) -> TiledCoverage:
+        """The exact swept geometry (point queries, swept geometry for plots)."""
+        return self._cov
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        """The environment's random generator (seeded by ``reset(seed=...)``)."""
+        if self._np_random is None:
+            self._np_random, self._np_random_seed = seeding.np_random()
+        return self._np_random
+
+    # ------------------------------------------------------------- world
+    def _build_world(self, area: Polygon) -> None:
+        r, q = self._r, self._quad_segs
+        coverable = coverable_region(area, r, q)
+        if not coverable.area > 0:
+            raise ValueError(
+                f"no part of the area is coverable with sweep_radius={r}: every passage is "
+                "narrower than 2*sweep_radius; use a smaller sweep_radius"
+            )
+        physics = PhysicsWorld(area, robot_radius=self._rr, max_speed=self._max_speed, dt=self._dt)
+        free = free_space(area, self._rr + physics.wall_thickness, q)
+        if free.is_empty:
+            raise ValueError(
+                f"robots of radius {self._rr} do not fit anywhere in the area; "
+                "use a smaller robot_radius"
+            )
+        self._world_area = area
+        self._coverable = coverable
+        self._physics = physics
+        self._free = free
+        shapely.prepare(free)
+        self._area_prepared = shapely.Polygon(area)  # own copy so preparing it is private
+        shapely.prepare(self._area_prepared)
+        self._cov = TiledCoverage(area, self.n_robots, r, quad_segs=q, coverable=coverable)
+        segs = boundary_segments(area)
+        self._seg_a, self._seg_b = segs[:, 0].copy(), segs[:, 1].copy()
+        x0, y0, x1, y1 = area.bounds
+        self._lo = np.array([x0, y0])
+        self._span = np.array([x1 - x0, y1 - y0])
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def _resolve_area_option(self, spec) -> None:
+        if isinstance(spec, str) and spec == "random":
+            self._random_area = True
+        else:
+            self._random_area = False
+            self._build_world(load_area(spec))
+
+    # ------------------------------------------------------------- reset
+    def reset(self, seed=None, options=None):
+        """Start an episode; returns ``(observations, infos)``.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seeds the environment's generator (start positions, headings, random areas).
+        options : dict, optional
+            ``"start_positions"``: ``{agent: (x, y)}``; ``"start_headings"``:
+            ``{agent: radians}``; ``"area"``: a new area spec (kept for later episodes).
+            Other keys are ignored (Gymnasium's convention).
+
+        Raises
+        ------
+        ValueError
+            For unknown agents or infeasible start positions.
+        """
+        if seed is not None:
+            self._np_random, self._np_random_seed = seeding.np_random(seed)
+        rng = self.np_random
+        options = {} if options is None else options
+        if not isinstance(options, dict):
+            raise TypeError(f"options must be a dict, got {type(options).__name__}")
+        if "area" in options:
+            self._resolve_area_option(options["area"])
+        if self._random_area:
+            from sweep_env.procgen import random_area
+
+            self._build_world(random_area(rng, sweep_radius=self._r))
+
+        k = self.n_robots
+        starts = self._start_positions(options.get("start_positions"), rng)
+        headings = rng.uniform(-math.pi, math.pi, size=k)
+        if options.get("start_headings") is not None:
+            for agent, h in self._per_agent(options["start_headings"], "start_headings").items():
+                headings[self._index[agent]] = _number(
+                    h, f"start_headings[{agent!r}]", positive=False
+                )
+        self._physics.place(starts, headings)
+        self._cov.reset()
+        self.agents = list(self.possible_agents)
+        self._pos = starts.copy()
+        self._heading = headings.copy()
+        self._motion_dir = headings.copy()
+        self._vel = np.zeros((k, 2))
+        self._path_len = np.zeros(k)
+        self._blocked = 0.0
+        self._steps = 0
+        self._completion_time = None
+        self._metrics_cache = None
+        if self.render_mode is not None:
+            self._ensure_renderer().reset()
+        self._obs = self._observe()
+        obs = {a: self._obs[i] for i, a in enumerate(self.agents)}
+        infos = {
+            a: {
+                "position": (float(starts[i, 0]), float(starts[i, 1])),
+                "heading": float(headings[i]),
+                "new_area": 0.0,
+                "collided": False,
+            }
+            for i, a in enumerate(self.agents)
+        }
+        return obs, infos
+
+    def _per_agent(self, mapping, name: str) -> dict:
+        if not isinstance(mapping, dict):
+            raise TypeError(f"{name} must be a dict {{agent: value}}, got {type(mapping).__name__}")
+        bad = [a for a in mapping if a not in self._index]
+        if bad:
+            raise ValueError(f"{name} names unknown agent(s) {bad}: agents are {self.possible_agents}")
+        return mapping
+
+    def _start_positions(self, given, rng) -> np.ndarray:
+        k = self.n_robots
+        gap = 2.0 * self._rr
+        pos = np.full((k, 2), np.nan)
+        if given is not None:
+            for agent, xy in self._per_agent(given, "start_positions").items():
+                p = np.asarray(xy, dtype=float)
+                if p.shape != (2,) or not np.isfinite(p).all():
+                    raise ValueError(
+                        f"start_positions[{agent!r}] must be a finite (x, y), got {xy!r}"
+                    )
+                if not shapely.contains_xy(self._free, p[0], p[1]):
+                    raise ValueError(
+                        f"start_positions[{agent!r}] = ({p[0]:g}, {p[1]:g}) is outside the robot's free "
+                        f"space (inside the area, at least robot_radius={self._rr} plus the "
+                        "wall thickness from every wall and obstacle)"
+                    )
+                pos[self._index[agent]] = p
+            placed = np.flatnonzero(~np.isnan(pos[:, 0]))
+            for a_i in placed:
+                for b_i in placed[placed > a_i]:
+                    if np.hypot(*(pos[a_i] - pos[b_i])) < gap:
+                        raise ValueError(
+                            f"start_positions of {self.possible_agents[a_i]} and "
+                            f"{self.possible_agents[b_i]} overlap: centres must be at least "
+                            f"2*robot_radius = {gap} apart"
+                        )
+        x0, y0, x1, y1 = self._free.bounds
+        todo = np.flatnonzero(np.isnan(pos[:, 0]))
+        for i in todo:
+            for _ in range(10000):
+                p = rng.uniform([x0, y0], [x1, y1])
+                if not shapely.contains_xy(self._free, p[0], p[1]):
+                    continue
+                others = pos[~np.isnan(pos[:, 0])]
+                if len(others) and np.min(np.hypot(*(others - p).T)) < gap:
+                    continue
+                pos[i] = p
+                break
+            else:
+                raise ValueError(
+                    f"could not place {k} robots of radius {self._rr} without overlap in the "
+                    "area's free space: use fewer robots, a smaller robot_radius, or give "
+                    "start_positions"
+                )
+        return pos
+
+    # -------------------------------------------------------------- step
+    def _commands(self, actions) -> np.ndarray:
+        if not isinstance(actions, dict):
+            raise TypeError(f"actions must be a dict {{agent: action}}, got {type(actions).__name__}")
+        missing = [a for a in self.agents if a not in actions]
+        if missing:
+            raise ValueError(f"actions are missing for {missing}: give one action per live agent")
+        cmd = np.empty((self.n_robots, 2))
+        for i, agent in enumerate(self.possible_agents):
+            a = np.asarray(actions[agent], dtype=float).reshape(-1)
+            if a.shape != (2,):
+                raise ValueError(f"action of {agent} must have shape (2,), got {a.shape}")
+            if not np.isfinite(a).all():
+                raise ValueError(f"action of {agent} is not finite: {a.tolist()}")
+            cmd[i] = a
+        np.clip(cmd, -1.0, 1.0, out=cmd)
+        return cmd
+
+    def step(self, actions):
+        """Advance all robots by ``dt``; returns PettingZoo's five dicts."""
+        if not self.agents:
+            raise RuntimeError("the episode is over: call reset() before step()")
+        cmd = self._commands(actions)
+        start = self._pos
+        phys = self._physics
+        step_len = self._max_speed * self._dt
+        if self._kinematics == "omni":
+            norm = np.hypot(cmd[:, 0], cmd[:, 1])
+            cmd = cmd / np.maximum(norm, 1.0)[:, None]
+            commanded = np.minimum(norm, 1.0) * step_len
+            collided = phys.step_omni(cmd * self._max_speed)
+        else:
+            commanded = np.abs(cmd[:, 0]) * step_len
+            collided = phys.step_unicycle(
+                cmd[:, 0] * self._max_speed, cmd[:, 1] * self._max_turn_rate
+            )
+        end = phys.positions
+        delta = end - start
+        moved = np.hypot(delta[:, 0], delta[:, 1])
+        going = moved > 1e-9 * self._r
+        self._motion_dir = np.where(going, np.arctan2(delta[:, 1], delta[:, 0]), self._motion_dir)
+        if self._kinematics == "omni":
+            self._heading = np.where(going, self._motion_dir, self._heading)
+        else:
+            self._heading = phys.headings.copy()
+        new_area, new_overlap = self._cov.add(
+            start, end, self._motion_dir, with_overlap=self.overlap_weight > 0
+        )
+        self._path_len += moved
+        self._blocked += float(np.sum(np.maximum(commanded - moved, 0.0)))
+        self._vel = delta / self._dt
+        self._pos = end
+        self._steps += 1
+        self._metrics_cache = None
+        if self._renderer is not None:
+            self._renderer.add_sweeps(start, end)
+
+        local = local_rewards(
+            new_area, new_overlap, collided, self._cov.coverable_area,
+            overlap_weight=self.overlap_weight, collision_weight=self.collision_weight,
+        )
+        reward = mix_team(local, self.team_ratio)
+        done = self._cov.coverage >= self.coverage_goal
+        if done and self._completion_time is None:
+            self._completion_time = self._steps * self._dt
+        trunc = self._steps >= self.max_cycles
+        self._obs = self._observe()
+        agents = self.agents
+        obs = {a: self._obs[i] for i, a in enumerate(agents)}
+        rewards = {a: float(reward[i]) for i, a in enumerate(agents)}
+        terms = {a: bool(done) for a in agents}
+        truncs = {a: bool(trunc and not done) for a in agents}
+        infos = {
+            a: {
+                "position": (float(end[i, 0]), float(end[i, 1])),
+                "heading": float(self._heading[i]),
+                "new_area": float(new_area[i]),
+                "collided": bool(collided[i]),
+            }
+            for i, a in enumerate(agents)
+        }
+        if done or trunc:
+            m = self.metrics()
+            for a in agents:
+                infos[a]["metrics"] = m
+            self.agents = []
+        return obs, rewards, terms, truncs, infos
+
+    # ------------------------------------------------------- observations
+    def _observe(self) -> np.ndarray:
+        spec = self._obs_spec
+        k = self.n_robots
+        pos = self._pos
+        parts = []
+        blocks = spec.blocks
+        uni = self._kinematics == "unicycle"
+        if "position" in blocks:
+            parts.append(2.0 * (pos - self._lo) / self._span - 1.0)
+        if "velocity" in blocks:
+            parts.append(self._vel / self._max_speed)
+        if "heading" in blocks:
+            parts.append(np.stack([np.cos(self._heading), np.sin(self._heading)], axis=1))
+        if "neighbors" in blocks and spec.n_neighbors:
+            parts.append(nearest_neighbors(pos, spec.n_neighbors, self._span))
+        if "rays" in blocks and spec.n_rays:
+            angles = self._ray_angles[None, :] + (self._heading[:, None] if uni else 0.0)
+            angles = np.broadcast_to(angles, (k, spec.n_rays))
+            dist = cast_rays(pos, angles, self._seg_a, self._seg_b, self._rr, spec.ray_range)
+            parts.append(dist / spec.ray_range)
+        if "patch" in blocks:
+            parts.append(self._patch_values(pos, uni))
+        return np.concatenate(parts, axis=1).astype(np.float32)
+
+    def _patch_values(self, pos: np.ndarray, rotate: bool) -> np.ndarray:
+        off = self._patch  # (m, 2) in the robot frame
+        if rotate:
+            c, s = np.cos(self._heading)[:, None], np.sin(self._heading)[:, None]
+            xs = pos[:, None, 0] + c * off[None, :, 0] - s * off[None, :, 1]
+            ys = pos[:, None, 1] + s * off[None, :, 0] + c * off[None, :, 1]
+            pts = np.stack([xs, ys], axis=-1).reshape(-1, 2)
+        else:
+            pts = (pos[:, None, :] + off[None, :, :]).reshape(-1, 2)
+        inside = shapely.intersects_xy(self._area_prepared, pts[:, 0], pts[:, 1])
+        val = np.full(len(pts), -1.0)
+        if inside.any():
+            val[inside] = self._cov.done(pts[inside]).astype(float)
+        return val.reshape(len(pos), -1)
+
+    def observe(self, agent):
+        """The latest observation of ``agent``."""
+        return self._obs[self._index[agent]]
+
+    def state(self) -> np.ndarray:
+        """All robots' observations concatenated in agent order (for centralised critics)."""
+        return self._obs.reshape(-1).copy()
+
+    # ------------------------------------------------------------ metrics
+    def metrics(self) -> dict:
+        """Metrics of the episode so far (see :class:`~sweep_env.metrics.EpisodeMetrics`).
+
+        Examples
+        --------
+        >>> env = SweepEnv(n_robots=1)
+        >>> _ = env.reset(seed=1)
+        >>> env.metrics()["coverage"], env.metrics()["path_lengths"]
+        (0.0, [0.0])
+        """
+        if self._metrics_cache is not None:
+            return dict(self._metrics_cache, path_lengths=list(self._metrics_cache["path_lengths"]))
+        cov = self._cov
+        covered = min(cov.covered_area, cov.coverable_area)
+        per_robot = cov.robot_swept_areas()
+        overlap_ratio = float(np.sum(per_robot) / covered - 1.0) if covered > 0 else 0.0
+        m = EpisodeMetrics(
+            coverage=self.coverage,
+            covered_area=covered,
+            coverable_area=cov.coverable_area,
+            overlap_area=max(0.0, cov.overlap_area()),
+            overlap_ratio=overlap_ratio,
+            resweep_area=self._resweep_area(),
+            collisions=self._physics.pair_collisions,
+            wall_contacts=int(np.sum(self._physics.wall_contacts)),
+            contact_time=float(np.sum(self._physics.contact_time)),
+            blocked_distance=self._blocked,
+            path_lengths=tuple(self._path_len),
+            time=self._steps * self._dt,
+            completion_time=self._completion_time,
+        ).to_dict()
+        self._metrics_cache = m
+        return dict(m, path_lengths=list(m["path_lengths"]))
+
+    def _resweep_area(self) -> float:
+        # 2*r*L_i + A_disc is what robot i's disc would sweep driving L_i without ever
+        # passing over its own track again; the shortfall of its swept set is the resweep.
+        ideal_disc = disc_area(self._r, self._quad_segs)
+        swept = self._cov.robot_swept_areas_unclipped()
+        moved = swept > 0
+        return float(np.sum((2.0 * self._r * self._path_len + ideal_disc - swept)[moved]))
+
+    # ------------------------------------------------------------- render
+    def _ensure_renderer(self):
+        if self._renderer is None:
+            from sweep_env.render import Renderer
+
+            self._renderer = Renderer(
+                self._world_area,
+                sweep_radius=self._r,
+                n_robots=self.n_robots,
+                render_mode=self.render_mode or "rgb_array",
+                fps=self.metadata["render_fps"],
+            )
+        return self._renderer
+
+    def render(self):
+        """Draw the current frame: an RGB array (``rgb_array``) or a window (``human``)."""
+        if self.render_mode is None:
+            import gymnasium
+
+            gymnasium.logger.warn(
+                "render() called without a render_mode: pass render_mode='rgb_array' "
+                "or 'human' to the constructor"
+            )
+            return None
+        if self._world_area is None or not hasattr(self, "_pos"):
+            raise RuntimeError("call reset() before render()")
+        text = f"t={self._steps * self._dt:.1f}s  coverage={self.coverage:.3f}"
+        return self._ensure_renderer().render(self._pos, self._heading, self._rr, text)
+
+    def close(self):
+        """Close the render window, if any."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

@@ -1,0 +1,259 @@
+"""Observation blocks of the sweeping environment and their spaces.
+
+A robot's observation is one float32 vector made of the selected blocks, in this
+order (``OBS_BLOCKS``):
+
+========== ================== ===============================================================
+block      size               content
+========== ================== ===============================================================
+position   2                  own centre, mapped from the area's bounds to [-1, 1]
+velocity   2                  own achieved velocity (last step) / ``max_speed``
+heading    2                  (cos, sin) of own heading
+neighbors  3 * n_neighbors    nearest other robots, nearest first: (dx, dy) / map size and a
+                              validity flag 1; missing neighbours are (0, 0, 0)
+rays       n_rays             range sensor: distance from the centre to the first wall,
+                              obstacle or robot along each ray / ``ray_range``, capped at 1
+patch      patch_size ** 2    local coverage samples on a square grid of half-width
+                              ``patch_extent`` centred on the robot: 0 = coverable and not yet
+                              swept (work to do), 1 = inside the area with nothing to do
+                              (swept, or never coverable), -1 = outside the area
+========== ================== ===============================================================
+
+With omni kinematics (world-frame velocity actions) the rays and the patch are
+world-aligned (ray 0 points along +x, patch rows run along +y); with unicycle
+kinematics they turn with the robot (ray 0 points ahead, patch rows run along the
+heading), matching the frame the actions are given in. ``neighbors`` is always
+world-aligned.
+
+Examples
+--------
+>>> spec = ObservationSpec(n_neighbors=2, n_rays=8, patch_size=3)
+>>> spec.layout()["rays"]
+slice(12, 20, None)
+>>> spec.size
+29
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from gymnasium import spaces
+
+__all__ = ["OBS_BLOCKS", "ObservationSpec", "cast_rays", "nearest_neighbors", "patch_offsets"]
+
+OBS_BLOCKS = ("position", "velocity", "heading", "neighbors", "rays", "patch")
+
+
+@dataclass(frozen=True)
+class ObservationSpec:
+    """Which observation blocks to build and their sizes.
+
+    Parameters
+    ----------
+    blocks : tuple of str
+        Names from ``OBS_BLOCKS`` (kept in the canonical order, duplicates rejected).
+    n_neighbors : int
+        Nearest robots reported (>= 0).
+    n_rays : int
+        Range-sensor rays (>= 0), evenly spaced over the full turn.
+    ray_range : float
+        Longest distance a ray reports (> 0); set by the environment.
+    patch_size : int
+        Samples per side of the coverage patch (>= 1).
+    patch_extent : float
+        Half-width of the patch (> 0); set by the environment.
+
+    Examples
+    --------
+    >>> ObservationSpec(blocks=("position", "rays"), n_rays=4).size
+    6
+    """
+
+    blocks: tuple = OBS_BLOCKS
+    n_neighbors: int = 2
+    n_rays: int = 16
+    ray_range: float = 60.0
+    patch_size: int = 9
+    patch_extent: float = 45.0
+
+    def __post_init__(self):
+        blocks = self.blocks
+        if isinstance(blocks, str) or not all(isinstance(b, str) for b in blocks):
+            raise TypeError(
+                f"obs_blocks must be a sequence of block names from {OBS_BLOCKS}, got {blocks!r}"
+            )
+        unknown = [b for b in blocks if b not in OBS_BLOCKS]
+        if unknown:
+            raise ValueError(f"unknown observation block(s) {unknown}: choose from {OBS_BLOCKS}")
+        if len(set(blocks)) != len(blocks):
+            raise ValueError(f"obs_blocks lists a block twice: {blocks!r}")
+        if not blocks:
+            raise ValueError(f"obs_blocks is empty: choose at least one of {OBS_BLOCKS}")
+        object.__setattr__(self, "blocks", tuple(b for b in OBS_BLOCKS if b in blocks))
+        for name, minimum in (("n_neighbors", 0), ("n_rays", 0), ("patch_size", 1)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < minimum:
+                raise ValueError(f"{name} must be an integer >= {minimum}, got {v!r}")
+        for name in ("ray_range", "patch_extent"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.number)):
+                raise TypeError(f"{name} must be a number, got {type(v).__name__}")
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+
+    def block_sizes(self) -> dict:
+        """Size of each selected block, in order."""
+        sizes = {
+            "position": 2,
+            "velocity": 2,
+            "heading": 2,
+            "neighbors": 3 * self.n_neighbors,
+            "rays": self.n_rays,
+            "patch": self.patch_size**2,
+        }
+        return {b: sizes[b] for b in self.blocks}
+
+    def layout(self) -> dict:
+        """``{block: slice}`` into the observation vector."""
+        out, start = {}, 0
+        for name, size in self.block_sizes().items():
+            out[name] = slice(start, start + size)
+            start += size
+        return out
+
+    @property
+    def size(self) -> int:
+        """Length of the observation vector."""
+        return sum(self.block_sizes().values())
+
+    def space(self) -> spaces.Box:
+        """The float32 Box of one robot's observation."""
+        low, high = [], []
+        bounds = {
+            "position": (-1.0, 1.0),
+            # Contacts can push a robot faster than commanded, so this block is unbounded.
+            "velocity": (-np.inf, np.inf),
+            "heading": (-1.0, 1.0),
+            "neighbors": (-1.0, 1.0),
+            "rays": (0.0, 1.0),
+            "patch": (-1.0, 1.0),
+        }
+        for name, size in self.block_sizes().items():
+            lo, hi = bounds[name]
+            low.append(np.full(size, lo, dtype=np.float32))
+            high.append(np.full(size, hi, dtype=np.float32))
+        return spaces.Box(np.concatenate(low), np.concatenate(high), dtype=np.float32)
+
+
+def nearest_neighbors(positions: np.ndarray, n_neighbors: int, scale: np.ndarray) -> np.ndarray:
+    """Relative positions of each robot's nearest others, shape (k, 3*n_neighbors).
+
+    Rows hold ``(dx/scale_x, dy/scale_y, 1)`` per neighbour, nearest first (ties by
+    index), padded with zeros when there are fewer than ``n_neighbors`` others.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> nearest_neighbors(np.array([[0.0, 0.0], [3.0, 0.0]]), 2, np.array([10.0, 10.0]))
+    array([[ 0.3,  0. ,  1. ,  0. ,  0. ,  0. ],
+           [-0.3,  0. ,  1. ,  0. ,  0. ,  0. ]], dtype=float32)
+    """
+    k = len(positions)
+    out = np.zeros((k, n_neighbors, 3), dtype=np.float32)
+    m = min(n_neighbors, k - 1)
+    if m > 0:
+        rel = positions[None, :, :] - positions[:, None, :]
+        d2 = np.einsum("ijk,ijk->ij", rel, rel)
+        np.fill_diagonal(d2, np.inf)
+        order = np.argsort(d2, axis=1, kind="stable")[:, :m]
+        picked = np.take_along_axis(rel, order[:, :, None], axis=1)
+        out[:, :m, :2] = picked / scale
+        out[:, :m, 2] = 1.0
+    return out.reshape(k, -1)
+
+
+def cast_rays(
+    origins: np.ndarray,
+    angles: np.ndarray,
+    seg_a: np.ndarray,
+    seg_b: np.ndarray,
+    robot_radius: float,
+    ray_range: float,
+) -> np.ndarray:
+    """Distance along each ray to the first wall segment or other robot disc, capped.
+
+    Parameters
+    ----------
+    origins : numpy.ndarray, shape (k, 2)
+        Ray origins (robot centres); robot ``i``'s own disc is ignored by its rays.
+    angles : numpy.ndarray, shape (k, n)
+        Ray directions (radians).
+    seg_a, seg_b : numpy.ndarray, shape (m, 2)
+        Wall segment end points.
+    robot_radius : float
+        Radius of the other robots' discs.
+    ray_range : float
+        Cap on the distance.
+
+    Returns
+    -------
+    numpy.ndarray, shape (k, n)
+        Distances in ``[0, ray_range]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a, b = np.array([[5.0, -10.0]]), np.array([[5.0, 10.0]])
+    >>> cast_rays(np.zeros((1, 2)), np.array([[0.0, np.pi]]), a, b, 1.0, 8.0)
+    array([[5., 8.]])
+    """
+    k, n = angles.shape
+    dx, dy = np.cos(angles), np.sin(angles)  # (k, n)
+    best = np.full((k, n), float(ray_range))
+    if len(seg_a):
+        # Ray o + t*d meets segment a + s*e where t = (a-o) x e / (d x e), s = (a-o) x d / (d x e).
+        ex = seg_b[:, 0] - seg_a[:, 0]
+        ey = seg_b[:, 1] - seg_a[:, 1]
+        ax = seg_a[None, :, 0] - origins[:, None, 0]  # (k, m)
+        ay = seg_a[None, :, 1] - origins[:, None, 1]
+        num_t = (ax * ey - ay * ex)[:, None, :]  # (k, 1, m): the same for all rays of a robot
+        dxx, dyy = dx[:, :, None], dy[:, :, None]
+        denom = dxx * ey - dyy * ex  # (k, n, m)
+        num_s = ax[:, None, :] * dyy - ay[:, None, :] * dxx
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = num_t / denom
+            s = num_s / denom
+        t[~((t >= 0) & (s >= 0) & (s <= 1))] = np.inf  # parallel rays give nan: no hit
+        best = np.minimum(best, t.min(axis=2))
+    if k > 1:
+        rel = origins[None, :, :] - origins[:, None, :]  # (k, k, 2): centre j seen from i
+        proj = dx[:, :, None] * rel[None, :, :, 0].reshape(k, 1, k) + dy[:, :, None] * rel[
+            :, :, 1
+        ].reshape(k, 1, k)
+        d2 = (rel[:, :, 0] ** 2 + rel[:, :, 1] ** 2)[:, None, :]
+        disc = proj * proj - (d2 - robot_radius * robot_radius)
+        with np.errstate(invalid="ignore"):
+            t = proj - np.sqrt(disc)
+        t[~((disc >= 0) & (t >= 0))] = np.inf
+        t[np.arange(k), :, np.arange(k)] = np.inf
+        best = np.minimum(best, t.min(axis=2))
+    return best
+
+
+def patch_offsets(patch_size: int, extent: float) -> np.ndarray:
+    """Sample offsets of the coverage patch in the robot frame, shape (patch_size**2, 2).
+
+    Row-major: ``offsets[i * patch_size + j] = (u_i, v_j)`` with ``u`` and ``v``
+    running from ``-extent`` to ``extent`` (a single sample sits at the centre).
+
+    Examples
+    --------
+    >>> patch_offsets(3, 1.0)[:3].tolist()
+    [[-1.0, -1.0], [-1.0, 0.0], [-1.0, 1.0]]
+    """
+    u = np.linspace(-extent, extent, patch_size) if patch_size > 1 else np.zeros(1)
+    uu, vv = np.meshgrid(u, u, indexing="ij")
+    return np.stack([uu.ravel(), vv.ravel()], axis=1)

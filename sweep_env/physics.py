@@ -1,0 +1,282 @@
+"""The pymunk world of the sweeping environment: walls, robot discs, kinematics, contacts.
+
+Every ring of the work area (the outer wall and each obstacle) becomes static
+pymunk segments with a small thickness; each robot is a dynamic circle of
+``robot_radius`` with infinite moment (it never spins from a contact). Control is
+kinematic: at every substep the body's velocity is *set* from the command, so a
+robot does what it is told unless a contact stops it, and nothing is teleported
+or clamped. The number of substeps per step is chosen so that a robot moves at
+most ``min(2.5, 0.5 * robot_radius)`` per substep, which keeps fast robots from
+tunnelling through walls.
+
+Contacts are counted with pymunk 7's ``Space.on_collision`` callbacks: a robot-robot
+``begin`` is a collision, a robot-wall ``begin`` a wall contact, and a robot is *in
+contact* from a ``begin`` until the matching ``separate``.
+
+Examples
+--------
+>>> import numpy as np
+>>> from shapely.geometry import box
+>>> world = PhysicsWorld(box(0, 0, 100, 100), robot_radius=5.0, max_speed=10.0, dt=0.1)
+>>> world.place(np.array([[50.0, 50.0]]), np.zeros(1))
+>>> world.step_omni(np.array([[10.0, 0.0]]))  # returns who was in contact
+array([False])
+>>> world.positions.round(6).tolist()
+[[51.0, 50.0]]
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pymunk
+import shapely
+from shapely.geometry import Polygon
+
+__all__ = ["PhysicsWorld", "boundary_segments", "free_space", "substeps_for"]
+
+ROBOT = 1
+WALL = 2
+#: Largest distance a robot may travel in one substep (world units), whatever its size.
+MAX_SUBSTEP_TRAVEL = 2.5
+
+
+def substeps_for(max_speed: float, dt: float, robot_radius: float) -> int:
+    """Substeps per step so each moves at most ``min(2.5, 0.5*robot_radius)``.
+
+    Examples
+    --------
+    >>> substeps_for(20.0, 0.1, 9.0), substeps_for(2000.0, 0.05, 9.0)
+    (1, 40)
+    """
+    limit = min(MAX_SUBSTEP_TRAVEL, 0.5 * robot_radius)
+    return max(1, math.ceil(max_speed * dt / limit - 1e-12))
+
+
+class PhysicsWorld:
+    """Robots as discs in a pymunk space bounded by the work area's walls.
+
+    Parameters
+    ----------
+    area : shapely.geometry.Polygon
+        The work area; its exterior and holes become walls.
+    robot_radius : float
+        Radius of each robot's collision disc.
+    max_speed : float
+        Largest commanded speed (units per second), used to choose substeps.
+    dt : float
+        Step duration (seconds).
+    wall_thickness : float, optional
+        Radius of the static wall segments (default ``0.05 * robot_radius``).
+        Walls are drawn on the area boundary, so a robot touching a wall keeps
+        its centre ``robot_radius + wall_thickness`` from the boundary.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> PhysicsWorld(box(0, 0, 50, 50), robot_radius=2.0, max_speed=20.0, dt=0.1).substeps
+    2
+    """
+
+    def __init__(
+        self,
+        area: Polygon,
+        *,
+        robot_radius: float,
+        max_speed: float,
+        dt: float,
+        wall_thickness: float | None = None,
+    ):
+        self.robot_radius = float(robot_radius)
+        self.dt = float(dt)
+        self.substeps = substeps_for(max_speed, dt, robot_radius)
+        self.sub_dt = self.dt / self.substeps
+        self.wall_thickness = (
+            0.05 * self.robot_radius if wall_thickness is None else float(wall_thickness)
+        )
+        self.space = pymunk.Space()
+        self.space.iterations = 10
+        # Keep the allowed interpenetration small against the robot's size.
+        self.space.collision_slop = min(0.1, 0.01 * self.robot_radius)
+        self.space.on_collision(ROBOT, ROBOT, begin=self._begin_rr, separate=self._sep_rr)
+        self.space.on_collision(ROBOT, WALL, begin=self._begin_rw, separate=self._sep_rw)
+        self._add_walls(area)
+        self.bodies: list[pymunk.Body] = []
+        self.n = 0
+
+    def _add_walls(self, area: Polygon) -> None:
+        static = self.space.static_body
+        rings = [area.exterior, *area.interiors]
+        segs = []
+        for ring in rings:
+            c = np.asarray(ring.coords)
+            for a, b in zip(c[:-1], c[1:], strict=True):
+                s = pymunk.Segment(static, tuple(a), tuple(b), self.wall_thickness)
+                s.collision_type = WALL
+                s.friction = 0.0
+                s.elasticity = 0.0
+                segs.append(s)
+        self.space.add(*segs)
+
+    # ------------------------------------------------------------- contacts
+    def _robot_index(self, arbiter, which: int) -> int:
+        body = arbiter.shapes[which].body
+        # -1: the shape is being freed with the space (separate is still called then).
+        return -1 if body is None else body._robot_index
+
+    def _begin_rr(self, arbiter, space, data):
+        i, j = self._robot_index(arbiter, 0), self._robot_index(arbiter, 1)
+        self.collisions[i] += 1
+        self.collisions[j] += 1
+        self.pair_collisions += 1
+        self._touching[i] += 1
+        self._touching[j] += 1
+
+    def _sep_rr(self, arbiter, space, data):
+        i, j = self._robot_index(arbiter, 0), self._robot_index(arbiter, 1)
+        if i < 0 or j < 0:
+            return
+        self._touching[i] -= 1
+        self._touching[j] -= 1
+
+    def _begin_rw(self, arbiter, space, data):
+        i = self._robot_index(arbiter, 0)
+        # A wall is many segments: a contact begins when a robot touching no wall
+        # touches one (sliding from segment to segment is the same contact).
+        if self._wall_touching[i] == 0:
+            self.wall_contacts[i] += 1
+        self._wall_touching[i] += 1
+        self._touching[i] += 1
+
+    def _sep_rw(self, arbiter, space, data):
+        i = self._robot_index(arbiter, 0)
+        if i < 0:
+            return
+        self._wall_touching[i] -= 1
+        self._touching[i] -= 1
+
+    # --------------------------------------------------------------- robots
+    def place(self, positions: np.ndarray, headings: np.ndarray) -> None:
+        """Remove all robots and add one per row of ``positions`` (start of an episode)."""
+        for body in self.bodies:
+            self.space.remove(body, *body.shapes)
+        positions = np.asarray(positions, dtype=float).reshape(-1, 2)
+        self.n = len(positions)
+        self.collisions = np.zeros(self.n, dtype=np.int64)
+        self.wall_contacts = np.zeros(self.n, dtype=np.int64)
+        self.pair_collisions = 0
+        self._touching = np.zeros(self.n, dtype=np.int64)
+        self._wall_touching = np.zeros(self.n, dtype=np.int64)
+        self.contact_time = np.zeros(self.n)
+        self.bodies = []
+        for i, p in enumerate(positions):
+            body = pymunk.Body(1.0, math.inf)
+            body.position = (float(p[0]), float(p[1]))
+            body._robot_index = i
+            shape = pymunk.Circle(body, self.robot_radius)
+            shape.collision_type = ROBOT
+            shape.friction = 0.0
+            shape.elasticity = 0.0
+            self.space.add(body, shape)
+            self.bodies.append(body)
+        self.headings = np.asarray(headings, dtype=float).reshape(-1).copy()
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Robot centres, shape (n, 2) (a fresh array)."""
+        return np.array([tuple(b.position) for b in self.bodies], dtype=float).reshape(-1, 2)
+
+    def _substep(self, vel: np.ndarray, in_contact: np.ndarray) -> None:
+        touching_before = self._touching
+        for i, (body, v) in enumerate(zip(self.bodies, vel, strict=True)):
+            vx, vy = float(v[0]), float(v[1])
+            if touching_before[i] > 0:
+                vx, vy = self._slide(body, vx, vy)
+            body.velocity = (vx, vy)
+        self.space.step(self.sub_dt)
+        touching = self._touching > 0
+        in_contact |= touching
+        self.contact_time += self.sub_dt * touching
+
+    @staticmethod
+    def _slide(body, vx: float, vy: float) -> tuple[float, float]:
+        """Remove the parts of a command that push into current contacts.
+
+        pymunk integrates positions with the velocity *before* solving contacts, so a
+        velocity set every substep would drive a robot into a wall it already touches
+        (the solver's correction is overwritten). Projecting the command onto the
+        contacts' tangent planes keeps robots out of walls, obstacles and each other;
+        only a first touch can overlap, by at most one substep's travel, and pymunk's
+        position correction removes that overlap.
+        """
+        normals = []
+        body.each_arbiter(lambda arb: normals.append(tuple(arb.normal)))
+        # Round-off below this is not a push (normals are unit vectors up to 1 ulp).
+        eps = 1e-9 * math.hypot(vx, vy)
+        for _ in range(3):  # corners: repeat until no normal is pushed into
+            pushed = False
+            for nx, ny in normals:
+                into = vx * nx + vy * ny
+                if into > eps:
+                    vx -= into * nx
+                    vy -= into * ny
+                    pushed = True
+            if not pushed:
+                return vx, vy
+        return 0.0, 0.0
+
+    def step_omni(self, velocities: np.ndarray) -> np.ndarray:
+        """Advance one step with world-frame velocity commands, shape (n, 2).
+
+        Returns a bool array: robots that were in contact during the step.
+        """
+        in_contact = self._touching > 0
+        vel = np.asarray(velocities, dtype=float)
+        for _ in range(self.substeps):
+            self._substep(vel, in_contact)
+        for body in self.bodies:
+            body.velocity = (0.0, 0.0)
+        return in_contact
+
+    def step_unicycle(self, forward: np.ndarray, turn_rate: np.ndarray) -> np.ndarray:
+        """Advance one step with forward speeds and turn rates, shape (n,) each.
+
+        The heading turns by ``turn_rate * sub_dt`` at the start of each substep
+        and the robot then drives along it, so ``forward = 0`` turns in place.
+        Returns a bool array: robots that were in contact during the step.
+        """
+        in_contact = self._touching > 0
+        forward = np.asarray(forward, dtype=float)
+        turn = np.asarray(turn_rate, dtype=float) * self.sub_dt
+        for _ in range(self.substeps):
+            self.headings = self.headings + turn
+            vel = forward[:, None] * np.stack(
+                [np.cos(self.headings), np.sin(self.headings)], axis=1
+            )
+            self._substep(vel, in_contact)
+        self.headings = np.mod(self.headings + math.pi, 2 * math.pi) - math.pi
+        for body in self.bodies:
+            body.velocity = (0.0, 0.0)
+        return in_contact
+
+
+def boundary_segments(area: Polygon) -> np.ndarray:
+    """All boundary segments of ``area`` (exterior and holes) as an array (m, 2, 2)."""
+    out = []
+    for ring in [area.exterior, *area.interiors]:
+        c = np.asarray(ring.coords)
+        out.append(np.stack([c[:-1], c[1:]], axis=1))
+    return np.concatenate(out, axis=0) if out else np.zeros((0, 2, 2))
+
+
+def free_space(area: Polygon, clearance: float, quad_segs: int = 8):
+    """Where a robot centre may be placed: ``area.buffer(-clearance)`` (pinned ``quad_segs``).
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> free_space(box(0, 0, 10, 10), 1.0).area
+    64.0
+    """
+    return shapely.buffer(area, -clearance, quad_segs=quad_segs)

@@ -1,0 +1,85 @@
+"""Version 0 of the sweeping environment (PettingZoo's versioned-module convention).
+
+Examples
+--------
+>>> from sweep_env import sweep_v0
+>>> env = sweep_v0.parallel_env(n_robots=2)
+>>> env.metadata["name"]
+'sweep_v0'
+"""
+
+from __future__ import annotations
+
+import pettingzoo
+from pettingzoo.utils import parallel_to_aec, wrappers
+
+from sweep_env.env import SweepEnv
+
+__all__ = ["ENV_ID", "SweepEnv", "env", "parallel_env", "raw_env"]
+
+#: Id under which the environment is registered with PettingZoo's registry.
+ENV_ID = "coopsweep/sweep-v0"
+
+
+def parallel_env(**kwargs) -> SweepEnv:
+    """The environment in PettingZoo's parallel API; keyword arguments as :class:`SweepEnv`.
+
+    Examples
+    --------
+    >>> env = parallel_env(n_robots=3, max_cycles=10)
+    >>> env.possible_agents
+    ['robot_0', 'robot_1', 'robot_2']
+    """
+    return SweepEnv(**kwargs)
+
+
+def raw_env(**kwargs):
+    """The AEC form without wrappers (``parallel_to_aec`` of :func:`parallel_env`)."""
+    return parallel_to_aec(parallel_env(**kwargs))
+
+
+def env(**kwargs):
+    """The AEC form with PettingZoo's order-enforcing wrapper.
+
+    Examples
+    --------
+    >>> aec = env(n_robots=2)
+    >>> aec.reset(seed=0)
+    >>> aec.agent_selection
+    'robot_0'
+    """
+    return wrappers.OrderEnforcingWrapper(raw_env(**kwargs))
+
+
+def _bind_package_names() -> None:
+    """Make ``sweep_env.env`` the AEC constructor, not the ``sweep_env/env.py`` module.
+
+    Importing the submodule ``sweep_env.env`` binds that name on the package;
+    rebinding it here keeps ``sweep_env.env(...)`` the PettingZoo entry point
+    (``from sweep_env.env import SweepEnv`` still works through ``sys.modules``).
+    """
+    import sweep_env as package
+
+    package.env = env
+    package.parallel_env = parallel_env
+    package.SweepEnv = SweepEnv
+
+
+_bind_package_names()
+
+
+def _register() -> None:
+    """Register both API forms with PettingZoo's registry, if this PettingZoo has one."""
+    register = getattr(pettingzoo, "register", None)
+    registries = {
+        "parallel": getattr(pettingzoo, "parallel_registry", None),
+        "aec": getattr(pettingzoo, "aec_registry", None),
+    }
+    if register is None or None in registries.values():
+        return
+    for kind, entry in (("parallel", "parallel_env"), ("aec", "env")):
+        if ENV_ID not in registries[kind]:
+            register(kind, ENV_ID, entry_point=f"sweep_env.sweep_v0:{entry}")
+
+
+_register()
