@@ -1,13 +1,13 @@
 """Path following: a carrot on the path, for omnidirectional and unicycle robots.
 
-The follower keeps its progress ``s`` (arc length) along the path. Each step it
-projects the robot onto the path within a window around ``s`` (so a path that
-passes the same place twice is not short-cut, and a robot pushed off by a
-contact rejoins where it left), then aims at the point one step of travel
-ahead: an omnidirectional robot drives straight at it, so it tracks the path's
-corners exactly instead of cutting them as a long look-ahead would; a unicycle
-robot turns in place toward it when the heading error is large (as the paper's
-robots did) and steers proportionally while driving.
+The follower keeps a carrot at arc length ``s`` on the path and moves it one
+step of travel ahead whenever the robot has reached it. An omnidirectional robot
+drives straight at the carrot, so it tracks the path's corners exactly instead
+of cutting them as a long look-ahead would, and a path that folds back on
+itself (a spur walked out and back) is followed as drawn. A unicycle robot
+turns in place toward the carrot when the heading error is large (as the
+paper's robots did) and steers proportionally while driving. A robot pushed
+off by a contact first returns to its carrot.
 
 Examples
 --------
@@ -44,13 +44,12 @@ class PathFollower:
         Control period (seconds): the carrot is one step of travel ahead.
     max_turn_rate : float, optional
         Unicycle turn-rate limit (rad/s); needed by :meth:`unicycle_command`.
-    window : float, optional
-        How far back and ahead of the progress the projection looks (default
-        4 steps of travel or 1 unit, whichever is more).
+    reach_tol : float, optional
+        Distance at which the carrot counts as reached (default a quarter step).
     """
 
     def __init__(self, coords, *, max_speed: float, dt: float, max_turn_rate: float | None = None,
-                 window: float | None = None):
+                 reach_tol: float | None = None):
         c = np.asarray(coords, dtype=float).reshape(-1, 2)
         if len(c) == 0:
             raise ValueError("PathFollower needs a path with at least one point")
@@ -66,7 +65,7 @@ class PathFollower:
         self.max_speed = float(max_speed)
         self.dt = float(dt)
         self.max_turn_rate = max_turn_rate
-        self.window = float(window) if window is not None else max(4.0 * self.step, 1.0)
+        self.reach_tol = 0.25 * self.step if reach_tol is None else float(reach_tol)
         self.s = 0.0
 
     @property
@@ -77,32 +76,15 @@ class PathFollower:
         s = min(max(s, 0.0), self.length)
         return np.array([np.interp(s, self.cum, self.coords[:, 0]), np.interp(s, self.cum, self.coords[:, 1])])
 
-    def _project(self, p: np.ndarray) -> tuple[float, float]:
-        """Arc length of the nearest path point within the window, and the distance to it."""
-        if len(self.coords) == 1:
-            return 0.0, float(np.hypot(*(p - self.coords[0])))
-        lo, hi = self.s - self.window, self.s + self.window
-        i0 = max(int(np.searchsorted(self.cum, lo, side="right")) - 1, 0)
-        i1 = min(int(np.searchsorted(self.cum, hi, side="left")), len(self.coords) - 1)
-        a, b = self.coords[i0:i1], self.coords[i0 + 1:i1 + 1]
-        if len(a) == 0:
-            return self.s, float(np.hypot(*(p - self.point_at(self.s))))
-        ab = b - a
-        L2 = np.einsum("ij,ij->i", ab, ab)
-        t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
-        q = a + t[:, None] * ab
-        d = np.hypot(*(q - p).T)
-        j = int(np.argmin(d))
-        s = float(self.cum[i0 + j] + t[j] * math.sqrt(L2[j]))
-        return min(max(s, lo), hi), float(d[j])
-
     def _carrot(self, p: np.ndarray) -> np.ndarray:
-        s_proj, off = self._project(p)
-        # progress never runs backwards along the path, and never past the robot
-        self.s = max(self.s, s_proj)
-        # off the path (pushed away): aim back at it before going on
-        ahead = self.step if off < 0.5 * self.step else 0.0
-        return self.point_at(self.s + ahead)
+        # The carrot moves one step of travel along the path each time the robot
+        # has reached it, so progress follows the robot, not the nearest path point:
+        # on a path that folds back on itself (a spur walked out and back) the
+        # nearest point is ambiguous, the last carrot is not. A robot pushed off by
+        # a contact heads back to the carrot it had, then goes on.
+        if float(np.hypot(*(self.point_at(self.s) - p))) <= self.reach_tol:
+            self.s = min(self.s + self.step, self.length)
+        return self.point_at(self.s)
 
     def command(self, position) -> np.ndarray:
         """Omnidirectional command: velocity as a fraction of max speed, norm <= 1."""

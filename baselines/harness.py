@@ -153,7 +153,7 @@ def run_episode(spec: RunSpec, *, policy=None, frames: list | None = None, frame
             obs = fresh
         u = env.unwrapped
         dt = u.dt
-        curve = [(0.0, float(u.metrics()["coverage"]))]
+        curve = [(0.0, float(u.coverage))]
         reached = {m: None for m in MILESTONES}
         traj = [np.asarray(u.positions, float).copy()] if spec.record_trajectory else None
         steps = 0
@@ -162,9 +162,9 @@ def run_episode(spec: RunSpec, *, policy=None, frames: list | None = None, frame
             actions = pol.act(obs)
             obs, _, _, _, _ = env.step(actions)
             steps += 1
-            cov = float(u.metrics()["coverage"]) if steps % 5 == 0 or not env.agents else curve[-1][1]
             t = steps * dt
             if steps % 5 == 0 or not env.agents:
+                cov = float(u.coverage)
                 curve.append((t, cov))
                 for m in MILESTONES:
                     if reached[m] is None and cov >= m:

@@ -88,12 +88,55 @@ class PlannedSweepPolicy(TeamPolicy):
             starts[agent] = tuple(path.coords[0]) if not path.is_empty else tuple(current[i])
         return starts
 
-    def act_one(self, agent, obs):
-        f = self.followers[agent]
-        p = self.reader.position(obs)
-        if self.u.kinematics == "unicycle":
-            return f.unicycle_command(p, self.reader.heading(obs))
-        return f.command(p)
+    def act(self, observations: dict) -> dict:
+        """Follow the paths; robots give way to lower-numbered ones (a fixed priority).
+
+        Pieces of one tour meet end to start and contour rings of different
+        obstacles can run closer than two robot bodies, so robots following
+        their own paths would push against each other. In index order, a robot
+        whose next position would come within reach of a higher-priority robot's
+        next position waits, or backs away if it stands in that robot's way; a
+        robot done with its path makes room for any robot that comes near.
+        """
+        u = self.u
+        agents = [a for a in self.agents if a in observations]
+        pos = {a: self.reader.position(observations[a]) for a in agents}
+        dt, vmax = u.dt, u.max_speed
+        reach = 2.0 * u.robot_radius + 0.25 * vmax * dt
+        uni = u.kinematics == "unicycle"
+        nxt: dict[str, np.ndarray] = {}
+        out = {}
+        for a in agents:
+            f, p = self.followers[a], pos[a]
+            h = self.reader.heading(observations[a])
+            if uni:
+                cmd = f.unicycle_command(p, h)
+                step = cmd[0] * vmax * dt * np.array([np.cos(h), np.sin(h)])
+            else:
+                cmd = f.command(p)
+                step = cmd * vmax * dt
+            ahead = list(nxt.values())  # where the higher-priority robots are going
+            if f.done:
+                others = ahead + [pos[b] for b in agents if b not in nxt and b != a]
+                cmd, step = self._away(p, [q for q in others if np.hypot(*(q - p)) < 1.5 * reach], uni, cmd)
+            elif any(np.hypot(*(p + step - q)) < reach for q in ahead):
+                in_way = [q for q in ahead if np.hypot(*(p - q)) < reach]
+                cmd, step = self._away(p, in_way, uni, cmd)
+            nxt[a] = p + step
+            out[a] = np.asarray(cmd, dtype=np.float32)
+        return out
+
+    def _away(self, p, threats, uni: bool, cmd):
+        """Back away from ``threats`` at half speed (stand still if there are none)."""
+        still = (np.array([0.0, cmd[1]]) if uni else np.zeros(2)), np.zeros(2)
+        if not threats or uni:
+            return still
+        away = -np.sum([(q - p) / max(np.hypot(*(q - p)), 1e-9) for q in threats], axis=0)
+        n = np.hypot(*away)
+        if n < 1e-9:
+            return still
+        c = 0.5 * away / n
+        return c, c * self.u.max_speed * self.u.dt
 
     @property
     def planned_time(self) -> float | None:

@@ -68,6 +68,7 @@ class ObservationReader:
         minx, miny, maxx, maxy = u.bounds
         self.centre = np.array([(minx + maxx) / 2.0, (miny + maxy) / 2.0])
         self.half = np.array([(maxx - minx) / 2.0, (maxy - miny) / 2.0])
+        self.span = 2.0 * self.half
 
     def has(self, block: str) -> bool:
         return block in self.layout
@@ -88,6 +89,13 @@ class ObservationReader:
     def heading(self, obs: np.ndarray) -> float:
         c, s = self.block(obs, "heading")[:2]
         return float(np.arctan2(s, c))
+
+    def neighbours(self, obs: np.ndarray) -> np.ndarray:
+        """World offsets (n, 2) to the nearest robots the observation reports."""
+        if not self.has("neighbors"):
+            return np.zeros((0, 2))
+        nb = self.block(obs, "neighbors").astype(float).reshape(-1, 3)
+        return nb[nb[:, 2] > 0.5, :2] * self.span
 
 
 class TeamPolicy:

@@ -38,6 +38,10 @@ __all__ = ["component_links", "odd_matching", "postman_length_estimate", "postma
 
 SWEEP_KINDS = frozenset({"contour", "medial"})
 
+# Dummy matching vertices for an open tour. Path-graph vertices are ints >= 0;
+# ints keep the matching's tie-breaking independent of string hash seeds.
+_END = (-1, -2)
+
 
 def _component_geoms(g: nx.MultiGraph):
     comps = [sorted(c) for c in nx.connected_components(g)]
@@ -199,8 +203,8 @@ def _match(odd: list, near: dict, open_path: bool):
                 m.add_edge(u, v, weight=d)
     if open_path:
         for u in odd:
-            m.add_edge(("end", 0), u, weight=0.0)
-            m.add_edge(("end", 1), u, weight=0.0)
+            m.add_edge(_END[0], u, weight=0.0)
+            m.add_edge(_END[1], u, weight=0.0)
     return m, nx.min_weight_matching(m, weight="weight")
 
 
@@ -264,9 +268,9 @@ def odd_matching(g: nx.MultiGraph, *, open_path: bool = True, shortcuts=None, ne
         want = min(2 * want, len(odd) - 1)
     pairs, ends, routes = [], [], {}
     for u, v in matching:
-        if isinstance(u, tuple):
+        if u in _END:
             ends.append(v)
-        elif isinstance(v, tuple):
+        elif v in _END:
             ends.append(u)
         else:
             pairs.append((u, v))

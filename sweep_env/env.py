@@ -346,6 +346,11 @@ class SweepEnv(ParallelEnv, EzPickle):
         return self._world_area.bounds
 
     @property
+    def observation_spec(self) -> ObservationSpec:
+        """The observation blocks and their parameters (ray count and range, patch size and extent)."""
+        return self._obs_spec
+
+    @property
     def coverage(self) -> float:
         """Covered fraction of the coverable area so far."""
         return min(1.0, self._cov.coverage)  # float round-off only
