@@ -86,21 +86,34 @@ def format_table(rows: list[dict], goal: float, runs_per_group: dict | None = No
     return "\n".join(out)
 
 
-def speedups(rows: list[dict], reference: str = "planned") -> list[str]:
-    """How much sooner the reference policy reaches 90 % and the goal than each other policy."""
+def speedups(rows: list[dict], reference: str = "planned", goal: float = 0.99,
+             max_time: float | None = None) -> list[str]:
+    """How much sooner the reference policy reaches the coverage goal (and 90 %) than each other policy.
+
+    A policy that never reached the goal within the time limit gets a lower bound
+    (``> max_time / t_ref``).
+    """
     lines = []
     for key in dict.fromkeys((r["map"], r["n_robots"], r["radius"]) for r in rows):
         ref = next((r for r in rows if (r["map"], r["n_robots"], r["radius"]) == key and r["policy"] == reference),
                    None)
-        if ref is None or ref["time_to_90"][0] is None:
+        if ref is None or ref["completion_time"][0] is None:
             continue
+        t_ref = ref["completion_time"][0]
         for r in rows:
             if (r["map"], r["n_robots"], r["radius"]) != key or r["policy"] == reference:
                 continue
+            t, n_done = r["completion_time"][0], r["completion_time"][2]
+            if t is not None and n_done == r["runs"]:
+                ratio = f"{t / t_ref:.1f}x"
+            elif max_time:
+                ratio = f"more than {max_time / t_ref:.1f}x ({n_done}/{r['runs']} runs reached it)"
+            else:
+                ratio = f"? ({n_done}/{r['runs']} runs reached it)"
             t90 = r["time_to_90"][0]
-            ratio = f"{t90 / ref['time_to_90'][0]:.1f}x" if t90 is not None else "never within the time limit"
-            lines.append(f"{key[0]} k={key[1]} r={key[2]:g}: {reference} reaches 90 % {ratio} sooner than "
-                         f"{r['policy']}")
+            r90 = f"{t90 / ref['time_to_90'][0]:.1f}x" if t90 is not None and ref["time_to_90"][0] else "—"
+            lines.append(f"{key[0]} k={key[1]} r={key[2]:g}: {reference} reaches {goal:.0%} {ratio} sooner than "
+                         f"{r['policy']} (90 %: {r90})")
     return lines
 
 
@@ -143,6 +156,9 @@ def _plots(plot_dir: Path, records: list[dict], specs: list[RunSpec], goal: floa
             ax.plot(grid, 100 * mean, color=ROBOT_COLORS[j % len(ROBOT_COLORS)], lw=2 if "planned" in pol else 1.4,
                     label=pol)
         ax.axhline(100 * goal, color="0.5", ls=":", lw=1)
+        # show the race, not the long tail: up to a little after the slowest policy reached the goal
+        ends = [r["completion_time"] or r["coverage_curve"][-1][0] for r in group]
+        ax.set_xlim(0, min(max(ends) * 1.1, max(r["coverage_curve"][-1][0] for r in group)))
         ax.set_xlabel("simulated time (s)")
         ax.set_ylabel("coverage of the coverable area (%)")
         ax.set_ylim(0, 101)
@@ -223,14 +239,14 @@ def main(argv=None) -> int:
         print(f"sweep-compare: error: {exc}", file=sys.stderr)
         return 2
     t0 = time.perf_counter()
-    records = run_many(specs, processes=args.processes, progress=not args.quiet)
+    records = run_many(specs, processes=args.processes, progress=not args.quiet and sys.stderr.isatty())
     import sweep_env
 
     goal = sweep_env.parallel_env(n_robots=1).unwrapped.coverage_goal
     rows = summarise(records)
     print(format_table(rows, goal))
     print()
-    for line in speedups(rows):
+    for line in speedups(rows, goal=goal, max_time=args.max_time):
         print(line)
     print(f"\n{len(records)} runs in {time.perf_counter() - t0:.1f} s wall")
     if args.json:

@@ -72,7 +72,6 @@ class _Reactive(TeamPolicy):
         spec = u.observation_spec
         self.spec = spec
         self.uni = u.kinematics == "unicycle"
-        self.ray_base = 2.0 * math.pi * np.arange(spec.n_rays) / max(spec.n_rays, 1)
         u_ = np.linspace(-spec.patch_extent, spec.patch_extent, spec.patch_size) if spec.patch_size > 1 \
             else np.zeros(1)
         uu, vv = np.meshgrid(u_, u_, indexing="ij")
@@ -94,9 +93,7 @@ class _Reactive(TeamPolicy):
 
     def rays(self, obs) -> tuple[np.ndarray, np.ndarray]:
         """(world angles, distances in map units)."""
-        d = self.reader.block(obs, "rays").astype(float) * self.spec.ray_range
-        ang = self.ray_base + (self.heading(obs) if self.uni else 0.0)
-        return ang, d
+        return self.reader.rays(obs)
 
     def patch(self, obs) -> tuple[np.ndarray, np.ndarray]:
         """(world offsets (m, 2), values): 0 = still to sweep, 1 = done, -1 = outside."""
@@ -109,14 +106,7 @@ class _Reactive(TeamPolicy):
         return off, vals
 
     def clearance(self, obs, direction: float) -> float:
-        """Free distance along a world direction (nearest ray within +-1 ray spacing)."""
-        ang, d = self.rays(obs)
-        if len(d) == 0:
-            return math.inf
-        diff = np.abs((ang - direction + math.pi) % (2 * math.pi) - math.pi)
-        width = 2 * math.pi / len(d)
-        near = diff <= 1.01 * width
-        return float(d[near].min()) if near.any() else float(d[np.argmin(diff)])
+        return self.reader.clearance(obs, direction)
 
     def blocked(self, agent, obs) -> bool:
         """Commanded full speed last step but barely moved: pressed against something."""
@@ -235,7 +225,7 @@ class WallFollow(_Reactive):
     Robots alternate sides (even ids keep the wall on the right). The follow
     distance starts at the sweep radius (the disc brushes the wall) and grows by
     one sweep width (2r) every ``lap_time`` seconds, so the team works inward in
-    rings, reactively.
+    rings, reactively; past the rays' reach it starts again at the wall.
 
     Parameters
     ----------
@@ -266,7 +256,9 @@ class WallFollow(_Reactive):
 
     def direction(self, agent, obs, st):
         ang, d = self.rays(obs)
-        want = self.r * (1.0 + 2.0 * math.floor(st["t"] / self.lap))
+        # one sweep width further out each lap, back to the wall once the rays no longer reach
+        levels = max(1, int((self.spec.ray_range - self.r) // (2.0 * self.r)) + 1)
+        want = self.r * (1.0 + 2.0 * (math.floor(st["t"] / self.lap) % levels))
         j = int(np.argmin(d))
         if d[j] >= self.spec.ray_range * 0.999 and not st["found"]:
             # nothing in sight: go straight until a wall appears
@@ -285,55 +277,89 @@ class WallFollow(_Reactive):
 
 
 class PotentialFieldGraze(_Reactive):
-    """Motor schemas (Balch & Arkin): unswept attraction + robot and obstacle repulsion + noise.
+    """Motor schemas (Balch & Arkin): move-to-goal toward unswept ground, avoid robots and obstacles, noise.
+
+    The goal is the nearest unswept sample of the local coverage patch, kept
+    (in world coordinates) until it is swept, out of sight, or has not come
+    closer for ``give_up`` seconds; with no unswept ground in view the robot
+    wanders in a persistent random direction. The schemas' vectors are summed
+    with their gains and the robot drives along the sum.
 
     Parameters
     ----------
     w_goal, w_robot, w_obstacle, w_noise : float
         Gains of the schemas.
     persistence : float
-        Seconds a wander direction is kept when no unswept ground is in view.
+        Seconds a wander direction is kept.
+    give_up : float
+        Seconds without getting closer before a goal is dropped.
     """
 
     name = "potential_field"
 
-    def __init__(self, *, w_goal: float = 1.0, w_robot: float = 1.0, w_obstacle: float = 1.0,
-                 w_noise: float = 0.3, persistence: float = 3.0):
+    def __init__(self, *, w_goal: float = 1.0, w_robot: float = 0.8, w_obstacle: float = 0.8,
+                 w_noise: float = 0.15, persistence: float = 3.0, give_up: float = 3.0):
         super().__init__()
         self.w = (float(w_goal), float(w_robot), float(w_obstacle), float(w_noise))
         self.persistence = float(persistence)
+        self.give_up = float(give_up)
 
     def _init_state(self, agent):
-        return {"dir": float(self.rng.uniform(-math.pi, math.pi)), "t": 0.0, "until": 0.0}
+        return {"dir": float(self.rng.uniform(-math.pi, math.pi)), "t": 0.0, "until": 0.0,
+                "goal": None, "best": math.inf, "since": 0.0, "banned": []}
 
-    def direction(self, agent, obs, st):
-        wg, wr, wo, wn = self.w
-        force = np.zeros(2)
+    def _pick_goal(self, p, obs, st):
         off, vals = self.patch(obs)
         todo = off[vals == 0.0]
         if len(todo):
-            d = np.hypot(todo[:, 0], todo[:, 1])
-            d = np.maximum(d, 1e-6)
-            # pull toward the unswept samples, nearer ones more
-            force += wg * (todo / d[:, None] ** 2).sum(axis=0) / (1.0 / d).sum()
+            pts = p + todo
+            for b in st["banned"]:
+                pts = pts[np.hypot(*(pts - b).T) > self.r]
+            if len(pts):
+                d = np.hypot(*(pts - p).T)
+                return pts[int(np.argmin(d))]
+        return None
+
+    def direction(self, agent, obs, st):
+        wg, wr, wo, wn = self.w
+        p = self.reader.position(obs)
+        goal = st["goal"]
+        if goal is not None:
+            dist = float(np.hypot(*(goal - p)))
+            if dist < st["best"] - 0.1 * self.step_len:
+                st["best"], st["since"] = dist, st["t"]
+            off, vals = self.patch(obs)
+            # swept now, or stuck behind something: look for another
+            near = np.hypot(*(p + off - goal).T) < 0.5 * self.r
+            if dist < 0.5 * self.r or (near.any() and (vals[near] != 0.0).all()) or \
+                    st["t"] - st["since"] > self.give_up:
+                if st["t"] - st["since"] > self.give_up:
+                    st["banned"] = (st["banned"] + [goal])[-8:]
+                goal = st["goal"] = None
+        if goal is None:
+            goal = self._pick_goal(p, obs, st)
+            if goal is not None:
+                st.update(goal=goal, best=float(np.hypot(*(goal - p))), since=st["t"])
+        if goal is not None:
+            v = goal - p
+            force = wg * v / max(np.hypot(*v), 1e-9)
         else:
             if st["t"] >= st["until"] or self.clearance(obs, st["dir"]) < self.near:
                 st["dir"] = self.free_direction(obs, 3 * self.near)
                 st["until"] = st["t"] + self.persistence
-            force += wg * np.array([math.cos(st["dir"]), math.sin(st["dir"])])
-        nb = self.reader.neighbours(obs)
-        for rel in nb:
+            force = wg * np.array([math.cos(st["dir"]), math.sin(st["dir"])])
+        for rel in self.reader.neighbours(obs):
             dist = float(np.hypot(*rel))
             reach = 2.0 * self.r
             if 1e-9 < dist < reach:
-                force -= wr * (rel / dist) * (reach - dist) / reach
+                force = force - wr * (rel / dist) * (reach - dist) / reach
         ang, dist = self.rays(obs)
         reach = 2.0 * self.near
         close = dist < reach
         if close.any():
             push = (reach - dist[close]) / reach
-            force -= wo * np.stack([np.cos(ang[close]) * push, np.sin(ang[close]) * push], axis=1).sum(axis=0)
-        force += wn * self.rng.normal(size=2)
+            force = force - wo * np.stack([np.cos(ang[close]) * push, np.sin(ang[close]) * push], axis=1).sum(axis=0)
+        force = force + wn * self.rng.normal(size=2)
         if np.hypot(*force) < 1e-9:
             return st["dir"]
         st["dir"] = math.atan2(force[1], force[0])

@@ -118,24 +118,40 @@ class PlannedSweepPolicy(TeamPolicy):
             ahead = list(nxt.values())  # where the higher-priority robots are going
             if f.done:
                 others = ahead + [pos[b] for b in agents if b not in nxt and b != a]
-                cmd, step = self._away(p, [q for q in others if np.hypot(*(q - p)) < 1.5 * reach], uni, cmd)
+                cmd, step = self._away(p, [q for q in others if np.hypot(*(q - p)) < 1.5 * reach], uni, cmd,
+                                       observations[a])
             elif any(np.hypot(*(p + step - q)) < reach for q in ahead):
-                in_way = [q for q in ahead if np.hypot(*(p - q)) < reach]
-                cmd, step = self._away(p, in_way, uni, cmd)
+                in_way = [b for b in nxt if np.hypot(*(p - nxt[b])) < reach]
+                cmd, step = self._away(p, [nxt[b] for b in in_way], uni, cmd, observations[a],
+                                       [nxt[b] - pos[b] for b in in_way])
             nxt[a] = p + step
             out[a] = np.asarray(cmd, dtype=np.float32)
         return out
 
-    def _away(self, p, threats, uni: bool, cmd):
-        """Back away from ``threats`` at half speed (stand still if there are none)."""
+    def _away(self, p, threats, uni: bool, cmd, obs=None, moves=None):
+        """Get out of the way of ``threats`` at half speed (stand still if there are none).
+
+        Candidates are straight away and both sides of each threat's motion; the
+        one with the most free room along the range rays wins (a robot pushed
+        into a corner steps sideways out of the other's path).
+        """
         still = (np.array([0.0, cmd[1]]) if uni else np.zeros(2)), np.zeros(2)
         if not threats or uni:
             return still
         away = -np.sum([(q - p) / max(np.hypot(*(q - p)), 1e-9) for q in threats], axis=0)
-        n = np.hypot(*away)
-        if n < 1e-9:
+        cands = [away] if np.hypot(*away) > 1e-9 else []
+        for m in moves or []:
+            if np.hypot(*m) > 1e-9:
+                cands += [np.array([m[1], -m[0]]), np.array([-m[1], m[0]])]
+        if not cands:
             return still
-        c = 0.5 * away / n
+        cands = [c / np.hypot(*c) for c in cands]
+        if obs is not None and self.reader.n_rays:
+            room = [self.reader.clearance(obs, float(np.arctan2(c[1], c[0]))) for c in cands]
+            best = cands[int(np.argmax(room))]
+        else:
+            best = cands[0]
+        c = 0.5 * best
         return c, c * self.u.max_speed * self.u.dt
 
     @property

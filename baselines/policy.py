@@ -69,6 +69,12 @@ class ObservationReader:
         self.centre = np.array([(minx + maxx) / 2.0, (miny + maxy) / 2.0])
         self.half = np.array([(maxx - minx) / 2.0, (maxy - miny) / 2.0])
         self.span = 2.0 * self.half
+        spec = getattr(u, "observation_spec", None)
+        self.n_rays = spec.n_rays if spec is not None and "rays" in self.layout else 0
+        self.ray_range = spec.ray_range if spec is not None else 0.0
+        self.ray_base = 2.0 * np.pi * np.arange(self.n_rays) / max(self.n_rays, 1)
+        # unicycle robots see rays (and the patch) in their own frame
+        self.robot_frame = u.kinematics == "unicycle"
 
     def has(self, block: str) -> bool:
         return block in self.layout
@@ -89,6 +95,20 @@ class ObservationReader:
     def heading(self, obs: np.ndarray) -> float:
         c, s = self.block(obs, "heading")[:2]
         return float(np.arctan2(s, c))
+
+    def rays(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Range-sensor rays: (world angles, distances in map units)."""
+        d = self.block(obs, "rays").astype(float) * self.ray_range
+        return self.ray_base + (self.heading(obs) if self.robot_frame else 0.0), d
+
+    def clearance(self, obs: np.ndarray, direction: float) -> float:
+        """Free distance along a world direction: the nearest ray within one ray spacing of it."""
+        if not self.n_rays:
+            return float("inf")
+        ang, d = self.rays(obs)
+        diff = np.abs((ang - direction + np.pi) % (2 * np.pi) - np.pi)
+        near = diff <= 1.01 * 2 * np.pi / len(d)
+        return float(d[near].min()) if near.any() else float(d[np.argmin(diff)])
 
     def neighbours(self, obs: np.ndarray) -> np.ndarray:
         """World offsets (n, 2) to the nearest robots the observation reports."""
