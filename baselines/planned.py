@@ -67,7 +67,9 @@ class PlannedSweepPolicy(TeamPolicy):
             try:
                 fresh, _ = env.reset(seed=seed, options={"start_positions": starts})
             except ValueError:
-                plan = None  # bodies would overlap there: plan from where they stand
+                # bodies would overlap there: reset as the harness did and plan from where they stand
+                fresh, _ = env.reset(seed=seed)
+                plan = None
         if plan is None:
             starts = np.asarray(u.positions, float)
             plan = self.planner(u.area, k, u.sweep_radius, cost_model=cost, starts=starts,
