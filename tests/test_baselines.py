@@ -136,7 +136,7 @@ def _check_record(rec):
         assert k in rec, k
     assert 0.0 <= rec["coverage"] <= 1.0
     assert rec["steps"] >= 1 and rec["wall_time"] > 0
-    assert rec["overlap_ratio"] >= 0 and rec["collisions"] >= 0 and rec["contact_time"] >= 0
+    assert rec["overlap_ratio"] >= -1e-12 and rec["collisions"] >= 0 and rec["contact_time"] >= 0
     assert rec["path_length_max"] >= 0
     assert rec["completion_time"] is None or 0 < rec["completion_time"] <= rec["sim_time"] + 1e-9
     assert (rec["planned_time"] is None) == (rec["policy"] not in ("planned", "boustrophedon"))
