@@ -1,0 +1,38 @@
+"""Score the planned team against reactive graze teams, from Python.
+
+    python examples/compare_baselines.py [--map kurabayashi1996] [--seeds 3] [--max-time 300]
+
+The same as ``sweep-compare``, spelled out: describe runs as RunSpecs, run them
+over a process pool, summarise and print the table.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from baselines.compare import format_table, speedups, summarise
+from baselines.harness import POLICIES, RunSpec, run_many
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--map", default="kurabayashi1996")
+    ap.add_argument("--robots", type=int, default=5)
+    ap.add_argument("--radius", type=float, default=15.0)
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--max-time", type=float, default=300.0)
+    ap.add_argument("--policies", nargs="+", default=list(POLICIES))
+    args = ap.parse_args(argv)
+
+    specs = [RunSpec(p, args.map, args.robots, args.radius, seed, args.max_time)
+             for p in args.policies for seed in range(args.seeds)]
+    records = run_many(specs, progress=False)
+    rows = summarise(records)
+    print(format_table(rows, goal=0.99))
+    for line in speedups(rows, max_time=args.max_time):
+        print(line)
+    return records
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,44 @@
+"""Every example runs, with a tiny budget, as a user would run it."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = sorted(p.name for p in (ROOT / "examples").glob("*.py"))
+
+# tiny budgets: each example in a few seconds
+ARGS = {
+    "random_rollout.py": ["--steps", "20", "--robots", "2"],
+    "plan_and_plot.py": ["--map", "cross", "--robots", "2"],
+    "compare_baselines.py": ["--map", "cross", "--robots", "2", "--seeds", "1", "--max-time", "5",
+                             "--policies", "planned", "bounce"],
+}
+
+
+def test_every_example_has_a_budget():
+    assert set(EXAMPLES) <= set(ARGS) | {"train_sb3_ppo.py", "rllib_ppo.py"}, set(EXAMPLES) - set(ARGS)
+
+
+@pytest.mark.parametrize("name", [e for e in EXAMPLES if e in ARGS])
+def test_example_runs(name, tmp_path):
+    args = list(ARGS[name])
+    if name == "plan_and_plot.py":
+        args += ["--png", str(tmp_path / "plan.png")]
+    res = subprocess.run([sys.executable, str(ROOT / "examples" / name), *args], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=300,
+                         env={"MPLBACKEND": "Agg", "SDL_VIDEODRIVER": "dummy", **_env()})
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert res.stdout.strip()
+    if name == "plan_and_plot.py":
+        assert (tmp_path / "plan.png").stat().st_size > 0
+
+
+def _env():
+    import os
+
+    return {k: v for k, v in os.environ.items() if k not in ("MPLBACKEND", "SDL_VIDEODRIVER")}
