@@ -110,8 +110,37 @@ def medial_axis(piece: Polygon, *, step: float, prune: float = 0.35) -> list[Lin
     return [ln for ln in lines if isinstance(ln, LineString) and not ln.is_empty]
 
 
+def spur(piece: Polygon, radius: float, attach, free_tol) -> LineString | None:
+    """A straight spur from the existing paths to where one disc covers ``piece``, or None.
+
+    The disc centres that cover the whole piece form the intersection of the
+    discs around its hull vertices; the spur runs from the nearest point of
+    ``attach`` to the nearest such centre. It touches the paths it starts from,
+    so it needs no link of its own: driving it out and back costs twice its
+    length, which for the small pieces rings leave at convex corners is far
+    less than a link plus a separate visit.
+    """
+    if attach is None or attach.is_empty:
+        return None
+    hull = piece.convex_hull
+    ring = hull.exterior if isinstance(hull, Polygon) else hull
+    pts = shapely.points(np.unique(shapely.get_coordinates(ring), axis=0))
+    # 0.98 r: the polygonised disc of the sweep (16 segments a quarter) still reaches every vertex
+    centres = shapely.intersection_all(shapely.buffer(pts, 0.98 * radius, quad_segs=16))
+    if centres.is_empty:
+        return None
+    centres = centres.intersection(free_tol)
+    if centres.is_empty or centres.area <= 0:
+        return None
+    p, q = np.asarray(shapely.shortest_line(attach, centres).coords)
+    if np.hypot(*(q - p)) < VISIT_LENGTH * radius:
+        return None
+    line = LineString([p, q])
+    return line if free_tol.covers(line) else None
+
+
 def leftover_paths(
-    leftover, *, free, radius: float, min_area: float | None = None
+    leftover, *, free, radius: float, min_area: float | None = None, attach=None
 ) -> list[LineString]:
     """Paths that sweep the unswept leftover, one group per connected piece.
 
@@ -126,6 +155,9 @@ def leftover_paths(
     min_area : float, optional
         Pieces smaller than this are ignored (default ``1e-4 r^2``): they are
         polygonisation noise between neighbouring discs.
+    attach : geometry, optional
+        The paths so far: a piece one disc can cover is reached by a
+        :func:`spur` from them where possible.
 
     Returns
     -------
@@ -139,6 +171,11 @@ def leftover_paths(
     out: list[LineString] = []
     for piece in _parts(leftover):
         if piece.area < min_area:
+            continue
+        sp = spur(piece, radius, attach, free_tol)
+        if sp is not None:
+            out.append(sp)
+            attach = shapely.union(attach, sp)
             continue
         axis = thin_axis(piece, radius)
         if axis is not None and free_tol.covers(axis):

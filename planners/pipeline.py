@@ -98,7 +98,8 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
     budget = float(uncovered_budget)
     for _ in range(max_rounds):
         target, budget = _spend_budget(leftover, budget)
-        new = leftover_paths(target, free=free_part, radius=radius)
+        new = leftover_paths(target, free=free_part, radius=radius,
+                             attach=shapely.MultiLineString(lines) if lines else None)
         if not new:
             break
         lines += new

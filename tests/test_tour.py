@@ -171,3 +171,18 @@ def test_point_visits_survive_trimming():
     # a leftover one disc covers is a short sweeping segment, so the split keeps it
     pts = leftover_paths(Point(50, 50).buffer(2.0, quad_segs=8), free=box(0, 0, 100, 100), radius=10.0)
     assert len(pts) == 1 and 0 < pts[0].length < 0.1
+
+
+def test_spur_reaches_a_small_piece_from_the_paths():
+    from planners.medial import spur
+
+    ring = LineString([(0, 0), (100, 0), (100, 100), (0, 100), (0, 0)])
+    free = box(-1, -1, 101, 101)
+    piece = Point(50, 20).buffer(3.0, quad_segs=8)  # 17..23 from the bottom edge: out of a 10-disc's reach
+    sp = spur(piece, 10.0, ring, free)
+    assert sp is not None
+    assert Point(sp.coords[0]).distance(ring) < 1e-9  # starts on the ring: no link needed
+    assert sp.buffer(10.0, quad_segs=16).covers(piece)
+    assert sp.length == pytest.approx(23.0 - 0.98 * 10.0, abs=0.05)
+    # a piece too large for one disc gets no spur
+    assert spur(box(30, 30, 70, 70), 10.0, ring, free) is None
