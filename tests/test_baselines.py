@@ -184,7 +184,7 @@ def test_compare_cli_tiny(tmp_path, capsys):
     out = tmp_path / "runs.json"
     csv = tmp_path / "runs.csv"
     rc = compare_main(["--map", "cross", "--robots", "2", "--seeds", "2", "--policies", "planned", "random_walk",
-                       "--max-time", "10", "--json", str(out), "--csv", str(csv), "--plots", str(tmp_path / "plots"),
+                       "--max-time", "10", "--json", str(out), "--csv", str(csv), "--plots", str(tmp_path / "plots"), "--gif",
                        "--processes", "1", "--quiet"])
     assert rc == 0
     text = capsys.readouterr().out
@@ -196,6 +196,7 @@ def test_compare_cli_tiny(tmp_path, capsys):
     assert csv.read_text().count("\n") == 5
     assert (tmp_path / "plots" / "coverage_cross_k2_r15.png").stat().st_size > 0
     assert (tmp_path / "plots" / "trajectories_cross_k2_r15.png").stat().st_size > 0
+    assert (tmp_path / "plots" / "episode_planned.gif").stat().st_size > 0
 
 
 def test_compare_cli_errors(capsys):
