@@ -222,3 +222,19 @@ def test_random_polygons(area, k, r):
     k = max(k, n_parts)
     plan = plan_sweep(area, k, r)
     _check_plan(plan, area, k, r)
+
+
+def test_deterministic_across_processes():
+    # string hashing is seeded per process: nothing in the plan may depend on it
+    import os
+    import subprocess
+    import sys
+
+    code = ("from sweep_env.maps import builtin_map; from planners import plan_sweep; "
+            "p = plan_sweep(builtin_map('kurabayashi1996'), 5, 15.0); print(repr(p.costs), p.tour_length)")
+    outs = {
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                       env={**os.environ, "PYTHONHASHSEED": str(seed)}).stdout
+        for seed in (1, 2, 3)
+    }
+    assert len(outs) == 1
