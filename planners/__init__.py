@@ -8,7 +8,8 @@
 """
 
 from .boustrophedon import plan_boustrophedon
-from .pipeline import area_bound, plan_sweep
+from .free_space import area_bound
+from .pipeline import plan_sweep
 from .plan import CostModel, Plan, Tour
 
 __all__ = ["CostModel", "Plan", "Tour", "area_bound", "plan_boustrophedon", "plan_sweep"]

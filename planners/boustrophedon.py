@@ -42,9 +42,17 @@ import shapely
 from shapely.geometry import LineString, Polygon
 from shapely.ops import substring
 
-from planners.free_space import QUAD_SEGS, coverable_area, free_parts, validate_inputs
-from planners.plan import CostModel, Plan, Tour
-from planners.split import piece_line, split_tour
+from planners.free_space import (
+    QUAD_SEGS,
+    area_bound,
+    check_cost_model,
+    check_starts,
+    coverable_area,
+    free_parts,
+    validate_inputs,
+)
+from planners.plan import Plan, Tour
+from planners.split import robot_path, split_tour
 from planners.visibility import FreeSpaceRouter
 
 __all__ = ["plan_boustrophedon", "sweep_segments", "boustrophedon_cells"]
@@ -92,29 +100,10 @@ def _check_angle(angle):
     return [a % 180.0]
 
 
-def _check_cost_model(cost_model) -> CostModel:
-    if cost_model is None:
-        return CostModel()
-    if not isinstance(cost_model, CostModel):
-        raise TypeError(
-            f"cost_model must be a planners.plan.CostModel, got {type(cost_model).__name__}"
-        )
-    return cost_model
-
-
 def _check_starts(starts, k: int, router: FreeSpaceRouter):
-    if starts is None:
+    st = check_starts(starts, k)
+    if st is None:
         return None
-    try:
-        st = np.asarray(starts, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(
-            "starts must be a sequence of (x, y) start positions, one per robot"
-        ) from None
-    if st.shape != (k, 2):
-        raise ValueError(f"starts must have shape ({k}, 2), one (x, y) per robot, got {st.shape}")
-    if not np.isfinite(st).all():
-        raise ValueError("starts has non-finite coordinates (NaN or inf)")
     outside = np.flatnonzero(router.part_of(st) < 0)
     if len(outside):
         shown = ", ".join(f"robot_{i} at ({st[i, 0]:g}, {st[i, 1]:g})" for i in outside[:5])
@@ -616,13 +605,7 @@ def plan_boustrophedon(
     poly, k, r, free = validate_inputs(area, n_robots, radius)
     s = _check_spacing(spacing, r)
     angles = _check_angle(angle)
-    if speed is not None or turn_rate is not None:
-        if cost_model is not None:
-            raise ValueError("give either cost_model or speed/turn_rate, not both")
-        if speed is None:
-            raise ValueError("turn_rate needs speed: give speed (map units per second) too")
-        cost_model = CostModel.time(speed, turn_rate)
-    cm = _check_cost_model(cost_model)
+    cm = check_cost_model(cost_model, speed, turn_rate)
     free = _check_connected(free, r)
     timings["validate"] = time.perf_counter() - t0
 
@@ -645,12 +628,12 @@ def plan_boustrophedon(
     timings["tour"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    approach = None if st is None else _router_approach(router, st)
+    approach = None if st is None else router.approach(st)
     pieces = split_tour(tour, k, cost_model=cm, starts=st, approach=approach)
     paths = [LineString()] * k
     L1, L2, th = [0.0] * k, [0.0] * k, [0.0] * k
     for p in pieces:
-        paths[p.robot] = _join(p.approach, piece_line(tour, p.start, p.end))
+        paths[p.robot] = robot_path(tour, p)
         L1[p.robot], L2[p.robot], th[p.robot] = p.sweep_length, p.deadhead_length, p.turning
     timings["split"] = time.perf_counter() - t
 
@@ -669,7 +652,7 @@ def plan_boustrophedon(
     uncovered = float(shapely.difference(cover, plan.swept_area(quad_segs=QUAD_SEGS)).area)
     timings["coverage"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t0
-    bound = _area_bound(cover.area, r, 1)
+    bound = area_bound(cover.area, r, 1)
     plan.diagnostics.update(
         {
             "planner": "boustrophedon",
@@ -683,42 +666,10 @@ def plan_boustrophedon(
             "uncovered_area": uncovered,
             "coverage": 1.0 - uncovered / cover.area if cover.area > 0 else 1.0,
             "area_bound_tour": bound,
-            "area_bound_makespan": _area_bound(cover.area, r, k),
+            "area_bound_makespan": area_bound(cover.area, r, k),
             "tour_over_bound": tour.length / bound if bound > 0 else None,
             "router_nodes": len(router.nodes),
             "timings": timings,
         }
     )
     return plan
-
-
-def _area_bound(coverable: float, r: float, k: int) -> float:
-    """A disc sweeps at most 2r of new area per unit length: (coverable - k pi r^2) / (2 r k)."""
-    return max(coverable - k * math.pi * r * r, 0.0) / (2.0 * r * k)
-
-
-def _router_approach(router: FreeSpaceRouter, starts: np.ndarray):
-    """Approach lengths and paths from the start positions, by shortest paths in the free space."""
-
-    def approach(points):
-        pts = np.asarray(points, dtype=float).reshape(-1, 2)
-        lengths = router.distances(starts, pts)
-
-        def path(i, j):
-            return router.path(starts[i], pts[j])
-
-        return lengths, path
-
-    return approach
-
-
-def _join(approach: LineString, piece: LineString) -> LineString:
-    if piece.is_empty:
-        return LineString()
-    if approach.is_empty or approach.length == 0:
-        return piece
-    a = np.asarray(approach.coords)
-    b = np.asarray(piece.coords)
-    if np.allclose(a[-1], b[0], rtol=0, atol=1e-12 * max(1.0, float(np.abs(b).max()))):
-        b = b[1:]
-    return LineString(np.vstack([a, b]))

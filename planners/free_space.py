@@ -29,7 +29,11 @@ from sweep_env.maps import validate_area
 
 __all__ = [
     "QUAD_SEGS",
+    "area_bound",
+    "check_cost_model",
     "check_radius",
+    "check_robots",
+    "check_starts",
     "coverable_area",
     "free_parts",
     "free_space",
@@ -58,6 +62,49 @@ def check_robots(n_robots) -> int:
     if n_robots < 1:
         raise ValueError(f"n_robots must be >= 1, got {n_robots}")
     return int(n_robots)
+
+
+def check_starts(starts, k: int):
+    """Validate robot start positions: None, or a finite (k, 2) array."""
+    if starts is None:
+        return None
+    try:
+        arr = np.asarray(starts, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("starts must be a sequence of (x, y) start positions, one per robot") from None
+    if arr.shape != (k, 2):
+        raise ValueError(f"starts must have shape ({k}, 2), one (x, y) per robot, got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError("starts has non-finite coordinates (NaN or inf)")
+    return arr
+
+
+def check_cost_model(cost_model, speed=None, turn_rate=None):
+    """The cost model from ``cost_model`` or the ``speed``/``turn_rate`` shorthand (default: length)."""
+    from .plan import CostModel
+
+    if speed is None and turn_rate is not None:
+        raise ValueError("turn_rate needs speed: give speed (map units per second) too")
+    if cost_model is None:
+        return CostModel.time(speed, turn_rate) if speed is not None else CostModel()
+    if speed is not None or turn_rate is not None:
+        raise ValueError("give either cost_model or speed/turn_rate, not both")
+    if not isinstance(cost_model, CostModel):
+        raise TypeError(f"cost_model must be a planners.CostModel, got {type(cost_model).__name__}")
+    return cost_model
+
+
+def area_bound(coverable_area_value: float, radius: float, n_robots: int = 1) -> float:
+    """Lower bound on the longest path: a disc sweeps at most 2r of new area per unit length.
+
+    ``(coverable - k*pi*r^2) / (2 r k)``; for ``k = 1`` a bound on the tour length.
+
+    Examples
+    --------
+    >>> round(area_bound(1000.0, 5.0, 1), 3)
+    92.146
+    """
+    return max(coverable_area_value - n_robots * math.pi * radius * radius, 0.0) / (2.0 * radius * n_robots)
 
 
 def free_space(area: Polygon, radius: float, *, quad_segs: int = QUAD_SEGS):

@@ -15,7 +15,6 @@ Mobile Robots", Proc. IEEE ICRA 1996, pp. 1744-1749.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 
@@ -25,7 +24,15 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon
 
 from .contours import contour_rings
-from .free_space import QUAD_SEGS, coverable_area, free_parts, validate_inputs
+from .free_space import (
+    QUAD_SEGS,
+    area_bound,
+    check_cost_model,
+    check_starts,
+    coverable_area,
+    free_parts,
+    validate_inputs,
+)
 from .graph import build_graph
 from .medial import leftover_paths
 from .plan import CostModel, Plan, Tour
@@ -38,14 +45,6 @@ __all__ = ["AUTO_SPACING", "PartGraph", "area_bound", "generate_paths", "graph_f
 
 #: Ring spacings tried by ``spacing="auto"``, as multiples of r.
 AUTO_SPACING = (2.0, 1.8, 1.7, 1.6)
-
-
-def area_bound(coverable_area_value: float, radius: float, n_robots: int = 1) -> float:
-    """Lower bound on the longest path: a disc sweeps at most 2r new area per unit length.
-
-    ``(coverable - k*pi*r^2) / (2 r k)``; for ``k = 1`` a bound on the tour length.
-    """
-    return max(coverable_area_value - n_robots * math.pi * radius * radius, 0.0) / (2.0 * radius * n_robots)
 
 
 def _swept(lines, radius: float):
@@ -192,20 +191,6 @@ class _PartPlan:
     n_links: int
 
 
-def _check_starts(starts, k: int):
-    if starts is None:
-        return None
-    try:
-        arr = np.asarray(starts, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError("starts must be a sequence of k (x, y) points") from None
-    if arr.shape != (k, 2):
-        raise ValueError(f"starts must have shape ({k}, 2) for {k} robots, got {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise ValueError("starts has non-finite coordinates")
-    return arr
-
-
 def _allocate(makespan_of, n_parts: int, k: int) -> list[int]:
     """Robots per part minimising the largest part makespan (greedy is optimal: each
     part's makespan is non-increasing in its robot count)."""
@@ -220,16 +205,6 @@ def _allocate(makespan_of, n_parts: int, k: int) -> list[int]:
         counts[i] += 1
         spans[i] = trial
     return counts
-
-
-def _approach_fn(router: FreeSpaceRouter, starts: np.ndarray):
-    """Approach lengths from each robot start to tour points, by shortest paths in free space."""
-
-    def approach(points):
-        pts = np.asarray(points, float)
-        return router.distances(starts, pts), lambda i, j: router.path(starts[i], pts[j])
-
-    return approach
 
 
 def plan_sweep(
@@ -293,13 +268,8 @@ def plan_sweep(
     """
     t_start = time.perf_counter()
     poly, k, r, free = validate_inputs(area, n_robots, radius)
-    if cost_model is None:
-        cost_model = CostModel.time(speed, turn_rate) if speed is not None else CostModel()
-    elif speed is not None:
-        raise ValueError("give either cost_model or speed/turn_rate, not both")
-    elif not isinstance(cost_model, CostModel):
-        raise TypeError(f"cost_model must be a CostModel, got {type(cost_model).__name__}")
-    start_arr = _check_starts(starts, k)
+    cost_model = check_cost_model(cost_model, speed, turn_rate)
+    start_arr = check_starts(starts, k)
     if isinstance(coverage, bool) or not isinstance(coverage, (int, float)) or not 0 < coverage <= 1:
         raise ValueError(f"coverage must be a fraction in (0, 1], got {coverage!r}")
     parts = free_parts(free)
@@ -388,7 +358,7 @@ def plan_sweep(
             members = np.flatnonzero(part_of == i)
             pieces = split_tour(
                 pp.tour, len(members), cost_model=cost_model, starts=start_arr[members],
-                approach=_approach_fn(router, start_arr[members]),
+                approach=router.approach(start_arr[members]),
             )
             for p in pieces:
                 assignment.append((int(members[p.robot]), i, p))

@@ -200,6 +200,20 @@ class FreeSpaceRouter:
         return self._graph
 
     # ---------------------------------------------------------------- queries
+    def approach(self, starts):
+        """Travel from robot start positions, in the form :func:`planners.split.split_tour` takes.
+
+        ``approach(points) -> (lengths (k, m), path)`` with ``path(i, j)`` the
+        shortest path from ``starts[i]`` to ``points[j]``.
+        """
+        st = np.asarray(starts, dtype=float).reshape(-1, 2)
+
+        def approach(points):
+            pts = np.asarray(points, dtype=float).reshape(-1, 2)
+            return self.distances(st, pts), lambda i, j: self.path(st[i], pts[j])
+
+        return approach
+
     def part_of(self, points) -> np.ndarray:
         """Index of the free-space part holding each point, -1 if outside (beyond tolerance).
 

@@ -8,29 +8,30 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, note, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon, box
 
 from planners import CostModel, Plan, plan_sweep
 from planners.free_space import coverable_area, free_space
-from planners.pipeline import area_bound
-from sweep_env.maps import SMALL_MAPS, builtin_map
+from planners.free_space import area_bound
+from sweep_env.maps import SMALL_MAPS, builtin_map, validate_area
 
 TOL = 1e-6
 
 
 def _check_plan(plan: Plan, area: Polygon, k: int, r: float, *, starts=None):
     assert len(plan.paths) == k
-    free = free_space(area, r)
+    free = free_space(validate_area(area), r)
     scale = max(area.bounds[2] - area.bounds[0], area.bounds[3] - area.bounds[1])
     free_tol = free.buffer(TOL * scale, quad_segs=4)
     for i, p in enumerate(plan.paths):
         assert isinstance(p, LineString)
         if p.is_empty:
             continue
-        # the whole disc stays inside the area
         assert free_tol.covers(p), f"path {i} leaves the free space by {p.difference(free_tol).length}"
+        # the whole disc stays inside the area, but for the sag of a polygonised arc (16 segments a quarter)
+        assert p.distance(area.boundary) >= r * math.cos(math.pi / 64) - 1e-9 * scale
     # coverage of the coverable area
     cov = coverable_area(area, r)
     swept = plan.swept_area(quad_segs=16)
@@ -215,6 +216,7 @@ def polygons_with_holes(draw):
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(polygons_with_holes(), st.integers(1, 4), st.floats(6.0, 14.0))
 def test_random_polygons(area, k, r):
+    note(f"area = {area.wkt}")
     parts = free_space(area, r)
     n_parts = len(getattr(parts, "geoms", [parts])) if not parts.is_empty else 0
     if n_parts == 0:
