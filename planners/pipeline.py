@@ -314,6 +314,8 @@ def plan_sweep(
     # spacing can be shorter overall, so by default the shortest tour of a few wins.
     if spacing is None or (isinstance(spacing, str) and spacing == "auto"):
         factors = AUTO_SPACING
+    elif isinstance(spacing, bool) or not isinstance(spacing, (int, float)) or not 0 < spacing <= 2 * r:
+        raise ValueError(f"spacing must be 'auto' or a ring spacing in (0, 2r] = (0, {2 * r:g}], got {spacing!r}")
     else:
         factors = (float(spacing) / r,)
     part_plans = []

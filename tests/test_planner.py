@@ -123,6 +123,19 @@ def test_bad_input(area, k, r, exc, match):
         plan_sweep(area, k, r)
 
 
+def test_bad_options():
+    with pytest.raises(ValueError, match="spacing"):
+        plan_sweep(box(0, 0, 100, 100), 2, 10.0, spacing=25.0)
+    with pytest.raises(ValueError, match="spacing"):
+        plan_sweep(box(0, 0, 100, 100), 2, 10.0, spacing="tight")
+    with pytest.raises(ValueError, match="coverage"):
+        plan_sweep(box(0, 0, 100, 100), 2, 10.0, coverage=1.5)
+    with pytest.raises(ValueError, match="either cost_model or speed"):
+        plan_sweep(box(0, 0, 100, 100), 2, 10.0, cost_model=CostModel(), speed=1.0)
+    with pytest.raises(ValueError, match="turn_rate needs speed"):
+        plan_sweep(box(0, 0, 100, 100), 2, 10.0, turn_rate=1.0)
+
+
 def test_bad_starts():
     with pytest.raises(ValueError, match="shape"):
         plan_sweep(box(0, 0, 100, 100), 2, 10.0, starts=[(20, 20)])
