@@ -3,9 +3,12 @@
     python benchmarks/planner_quality.py [--robots 5] [--radius 15 30] [--json out.json]
 
 The area bound is (coverable - pi r^2) / (2r): a disc sweeps at most 2r of new
-area per unit length, so no tour is shorter. The paper's Table 2 (its own map,
-which differs from the reconstruction) gives T = 1584, max C_i = 314.2 at r = 15
-and T = 881, max C_i = 175.6 at r = 30.
+area per unit length, so no tour is shorter. The C-space edge (the boundary of
+the free space) is a second bound for a near-complete sweep: ground near a wall
+is reached only from the edge itself, so "T/both" divides by the larger of the two.
+
+The paper's Table 2 (its own map, which differs from the reconstruction) gives
+T = 1584, max C_i = 314.2 at r = 15 and T = 881, max C_i = 175.6 at r = 30.
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ import time
 from pathlib import Path
 
 from planners import plan_boustrophedon, plan_sweep
-from planners.free_space import coverable_area
+from planners.free_space import coverable_area, free_space
 from sweep_env.maps import SMALL_MAPS, builtin_map
 
 PAPER = {15.0: (1584.0, 314.2), 30.0: (881.0, 175.6)}
@@ -43,10 +46,12 @@ def run(maps, k, radii, planners):
                     continue
                 dt = time.perf_counter() - t0
                 bound = plan.diagnostics["area_bound_tour"]
+                edge = free_space(area, r).boundary.length
                 rows.append({
                     "map": name, "radius": r, "planner": label, "T": plan.tour_length,
                     "max_C": plan.makespan, "T_over_k": plan.tour_length / k,
                     "T_over_bound": plan.tour_length / bound, "coverage": _coverage(plan, area, r),
+                    "T_over_both": plan.tour_length / max(bound, edge),
                     "seconds": dt,
                 })
     return rows
@@ -64,21 +69,22 @@ def main(argv=None):
     print(f"# planner quality, k = {args.robots}; {time.strftime('%Y-%m-%d')}, {platform.machine()}, "
           f"{platform.python_implementation()} {platform.python_version()}")
     print(f"{'map':16s} {'r':>4} {'planner':13s} {'T':>8} {'max C_i':>8} {'T/k':>8} {'T/bound':>8} "
-          f"{'coverage':>9} {'time s':>7}")
+          f"{'T/both':>7} {'coverage':>9} {'time s':>7}")
     for row in rows:
         if "error" in row:
             print(f"{row['map']:16s} {row['radius']:>4g} {row['planner']:13s} error: {row['error']}")
             continue
         print(f"{row['map']:16s} {row['radius']:>4g} {row['planner']:13s} {row['T']:>8.1f} {row['max_C']:>8.1f} "
-              f"{row['T_over_k']:>8.1f} {row['T_over_bound']:>8.3f} {100 * row['coverage']:>8.3f}% "
+              f"{row['T_over_k']:>8.1f} {row['T_over_bound']:>8.3f} {row['T_over_both']:>7.3f} "
+              f"{100 * row['coverage']:>8.3f}% "
               f"{row['seconds']:>7.3f}")
     for r in args.radius:
         for label in planners:
-            ratios = [row["T_over_bound"] for row in rows
-                      if row.get("radius") == r and row["planner"] == label and "T" in row]
-            if ratios:
-                gm = math.exp(sum(math.log(x) for x in ratios) / len(ratios))
-                print(f"geometric mean T/bound, r = {r:g}, {label}: {gm:.3f} over {len(ratios)} maps")
+            for key, what in (("T_over_bound", "T/area bound"), ("T_over_both", "T/max(area bound, C-space edge)")):
+                ratios = [row[key] for row in rows if row.get("radius") == r and row["planner"] == label and "T" in row]
+                if ratios:
+                    gm = math.exp(sum(math.log(x) for x in ratios) / len(ratios))
+                    print(f"geometric mean {what}, r = {r:g}, {label}: {gm:.3f} over {len(ratios)} maps")
     for r, (t_paper, c_paper) in PAPER.items():
         if r in args.radius and "kurabayashi1996" in args.maps:
             area = builtin_map("kurabayashi1996")

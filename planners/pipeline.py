@@ -388,6 +388,9 @@ def plan_sweep(
         "coverage": 1.0 - leftover_area / cov_a if cov_a > 0 else 1.0,
         "area_bound_tour": area_bound(cov_a, r, 1),
         "area_bound_makespan": area_bound(cov_a, r, k),
+        # Ground within reach of a wall is swept only from the C-space edge itself, so a
+        # near-complete sweep drives (almost) all of it: a second lower bound on T.
+        "boundary_bound_tour": float(free.boundary.length),
         "graph_nodes": sum(pp.graph.number_of_nodes() for pp in part_plans),
         "graph_edges": sum(pp.graph.number_of_edges() for pp in part_plans),
         "links": sum(pp.n_links for pp in part_plans),
