@@ -9,7 +9,10 @@ Prints, in one run on this machine:
 2. flat cost: median step time over steps 4000-5000 against steps 100-1000 of one
    long episode on the large ``warehouse`` map (robots keep reaching new ground);
 3. scale: steps/s for 1, 5, 20 and 50 robots on ``warehouse``;
-4. memory over a 20,000-step episode (resident set size and Python heap).
+4. memory over a 20,000-step episode (resident set size and Python heap);
+5. where a step's time goes: team coverage, folding the per-robot swept sets,
+   observations, physics and the rest (API dicts, rewards), and what
+   ``metrics()`` costs at the end of the episode.
 
 Figures are medians of repeated runs. ``--quick`` runs CI-sized versions.
 Run: ``python benchmarks/env_throughput.py [--quick]``.
@@ -145,6 +148,49 @@ def memory(steps, checkpoints):
     return rows
 
 
+def breakdown(steps, repeats, area="kurabayashi1996"):
+    """Median microseconds per step of each part of ``env.step`` (5 robots)."""
+    rows = []
+    for r in range(repeats):
+        env = sweep_env.parallel_env(area=area, n_robots=5, coverage_goal=1.0, max_cycles=10**9)
+        _, infos = env.reset(seed=r)
+        u = env.unwrapped
+        acc = dict.fromkeys(("coverage", "fold", "observations", "physics"), 0.0)
+
+        def timed(obj, name, key, acc=acc):
+            f = getattr(obj, name)
+
+            def g(*args, **kwargs):
+                t0 = time.perf_counter()
+                out = f(*args, **kwargs)
+                acc[key] += time.perf_counter() - t0
+                return out
+
+            setattr(obj, name, g)  # an instance attribute shadows the method
+
+        timed(u._cov, "add", "coverage")
+        timed(u._cov, "_fold", "fold")
+        timed(u, "_observe", "observations")
+        timed(u._physics, "step_omni", "physics")
+        policy = BounceWalk(5, r)
+        total, done = 0.0, 0
+        while done < steps and env.agents:  # an episode may reach full coverage
+            act = policy.actions(env.possible_agents, infos)
+            t0 = time.perf_counter()
+            _, _, _, _, infos = env.step(act)
+            total += time.perf_counter() - t0
+            done += 1
+        u._metrics_cache = None  # time a fresh computation
+        t0 = time.perf_counter()
+        u.metrics()
+        end = time.perf_counter() - t0
+        acc["coverage"] -= acc["fold"]  # the fold runs inside add()
+        rest = total - acc["coverage"] - acc["fold"] - acc["observations"] - acc["physics"]
+        rows.append({**{k: v / done * 1e6 for k, v in acc.items()}, "rest": rest / done * 1e6,
+                     "total": total / done * 1e6, "metrics_ms": end * 1e3})
+    return {k: float(np.median([row[k] for row in rows])) for k in rows[0]}
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="CI-sized runs")
@@ -162,6 +208,13 @@ def main(argv=None):
     else:
         print(f"MPE simple_spread (N=5)  {mpe_r:10.0f} steps/s   sweep_v0 / MPE = {env_r / mpe_r:.2f}")
     print(f"bare pymunk, same bodies {phy_r:10.0f} steps/s   sweep_v0 / pymunk = {env_r / phy_r:.3f}")
+
+    b = breakdown(steps, reps)
+    print(f"\n== one step, 5 robots on kurabayashi1996 (us per step, median of {reps} runs)")
+    for key in ("coverage", "fold", "observations", "physics", "rest", "total"):
+        label = {"coverage": "team coverage", "fold": "per-robot sets (batched fold)"}.get(key, key)
+        print(f"{label:30s} {b[key]:8.0f}")
+    print(f"{'metrics() after the episode':30s} {b['metrics_ms']:8.1f} ms")
 
     total, early, late = (1200, (100, 300), (1000, 1200)) if q else (5000, (100, 1000), (4000, 5000))
     e, lt, ratio = flat_cost(total, early, late, 1 if q else 3)

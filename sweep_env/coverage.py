@@ -23,9 +23,24 @@ covered area. Within a step robots are processed in index order (``robot_0``
 first): when two robots reach the same fresh ground in one step the lower index
 is credited.
 
+A fine raster of cells (side about ``r/3``, whole cells per tile) speeds the exact
+work up without approximating anything. A cell is *marked* only when it lies
+wholly inside one swept capsule (its four corners within the capsule's inscribed
+radius ``r*cos(pi/(4*quad_segs))`` of the segment; capsule and cell are convex) or
+wholly outside the coverable region; a cell is *touched* when some capsule may
+meet it (a superset). A capsule all of whose touched cells are marked is covered
+already: it adds nothing and needs no polygon work (most steps late in an
+episode). The observation patch reads marked cells as swept and untouched,
+wholly coverable cells as unswept; only the remaining points query the tiles.
+
 Each robot's own swept set ``S_i`` (for the overlap and resweep metrics) is the
-union of its capsules; it is built lazily from the recorded capsules when a metric
-asks for it, from the same capsule polygons, so it is exact in the same sense.
+union of its capsules, kept on a coarser grid of tiles whose border tiles reach
+far out (a robot's disc reaches past the walls). Capsules are recorded in a fixed
+buffer and folded into the sets every ``_FOLD_STEPS`` steps, one ``union_all`` per
+(robot, tile); a capsule inside the robot's own marked cells is not recorded at
+all. Memory is therefore bounded by the geometry, the cost of a step stays flat,
+and :meth:`TiledCoverage.robot_swept_areas` and :meth:`TiledCoverage.overlap_area`
+only finish the last batch and the tiles changed since the previous call.
 The per-step *overlap* of robot ``i`` is the coverable area it swept this step,
 outside its own previous capsule, that was covered already (by a team mate, or by
 itself earlier): sweeping covered ground again. It needs no per-robot geometry.
@@ -81,9 +96,15 @@ def coverable_region(area: Polygon, radius: float, quad_segs: int = 8):
     )
 
 
-def _arc_offsets(radius: float, quad_segs: int) -> np.ndarray:
-    """Unit half-circle angles of one cap: 2*quad_segs+1 points from -pi/2 to pi/2."""
-    return np.linspace(-0.5 * math.pi, 0.5 * math.pi, 2 * quad_segs + 1)
+_ARCS: dict = {}
+
+
+def _arc_offsets(quad_segs: int) -> np.ndarray:
+    """Angles of one cap: 2*quad_segs+1 points from -pi/2 to pi/2 (cached)."""
+    arc = _ARCS.get(quad_segs)
+    if arc is None:
+        arc = _ARCS[quad_segs] = np.linspace(-0.5 * math.pi, 0.5 * math.pi, 2 * quad_segs + 1)
+    return arc
 
 
 def capsules(starts, ends, directions, radius: float, quad_segs: int = 8) -> np.ndarray:
@@ -117,21 +138,29 @@ def capsules(starts, ends, directions, radius: float, quad_segs: int = 8) -> np.
     p0 = np.asarray(starts, dtype=float).reshape(-1, 2)
     p1 = np.asarray(ends, dtype=float).reshape(-1, 2)
     phi = np.asarray(directions, dtype=float).reshape(-1)
-    arc = _arc_offsets(radius, quad_segs)
-    ang = phi[:, None] + arc[None, :]
-    unit = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
-    front = p1[:, None, :] + radius * unit
-    back = p0[:, None, :] - radius * unit  # the opposite half, same vertex angles + pi
-    ring = np.concatenate([front, back, front[:, :1, :]], axis=1)
-    out = np.empty(len(p0), dtype=object)
+    ang = phi[:, None] + _arc_offsets(quad_segs)[None, :]
+    ux = radius * np.cos(ang)
+    uy = radius * np.sin(ang)
+    k, m = ang.shape
+    # front half around the end point, the opposite half (same angles + pi) around
+    # the start point, closed on the first vertex
+    ring = np.empty((k, 2 * m + 1, 2))
+    ring[:, :m, 0] = p1[:, 0:1] + ux
+    ring[:, :m, 1] = p1[:, 1:2] + uy
+    ring[:, m:2 * m, 0] = p0[:, 0:1] - ux
+    ring[:, m:2 * m, 1] = p0[:, 1:2] - uy
+    ring[:, 2 * m] = ring[:, 0]
     # A (near) zero-length segment would repeat vertices, which GEOS's noding
     # rejects in later unions: such a capsule is the plain disc at the end point.
-    still = np.hypot(*(p1 - p0).T) <= 1e-9 * radius
+    d = p1 - p0
+    still = np.hypot(d[:, 0], d[:, 1]) <= 1e-9 * radius
+    if not still.any():
+        return shapely.polygons(ring)
+    out = np.empty(k, dtype=object)
     if (~still).any():
         out[~still] = shapely.polygons(ring[~still])
-    if still.any():
-        disc = np.concatenate([front[still], back[still][:, 1:-1], front[still][:, :1]], axis=1)
-        out[still] = shapely.polygons(disc)
+    disc = np.concatenate([ring[still, :m], ring[still, m + 1:2 * m - 1], ring[still, :1]], axis=1)
+    out[still] = shapely.polygons(disc)
     return out
 
 
@@ -140,6 +169,75 @@ def capsules(starts, ends, directions, radius: float, quad_segs: int = 8) -> np.
 #: simplification (and past ``_SIMPLIFY_MIN``): fewer vertices, cheaper unions.
 _SIMPLIFY_MIN = 48
 _SIMPLIFY_GROWTH = 1.3
+#: Steps of capsules recorded before they are folded into the per-robot sets.
+_FOLD_STEPS = 64
+#: Upper bound on the cells of the acceleration raster, and on the cells per side
+#: of a capsule's box that it tests (longer capsules take the exact path only).
+_MAX_CELLS = 250_000
+_MAX_SPAN = 48
+
+
+#: Per-robot tiles are this many team tiles wide.
+_ROBOT_TILES = 6
+
+
+class _Grid:
+    """Square-ish tiles spanning ``bounds``; border tiles also have a stretched copy
+    (``elo``, ``ehi``) reaching far out, so that every piece lands in some tile."""
+
+    def __init__(self, bounds, size: float):
+        x0, y0, x1, y1 = bounds
+        self.nx = max(1, math.ceil((x1 - x0) / size))
+        self.ny = max(1, math.ceil((y1 - y0) / size))
+        self.n = self.nx * self.ny
+        # Stretch the tiles so the grid exactly spans the bounds.
+        self.origin = np.array([x0, y0], dtype=float)
+        self.tile = np.array([(x1 - x0) / self.nx, (y1 - y0) / self.ny])
+        ix, iy = np.meshgrid(np.arange(self.nx), np.arange(self.ny), indexing="ij")
+        ix, iy = ix.ravel(), iy.ravel()
+        lo = self.origin + np.stack([ix, iy], axis=1) * self.tile
+        hi = lo + self.tile
+        # Close the last row/column exactly on the bounds (no float gap at the edge).
+        hi[ix == self.nx - 1, 0] = x1
+        hi[iy == self.ny - 1, 1] = y1
+        self.lo, self.hi = lo, hi
+        big = 1e6 * (max(x1 - x0, y1 - y0) + size)
+        elo, ehi = lo.copy(), hi.copy()
+        elo[ix == 0, 0] = x0 - big
+        elo[iy == 0, 1] = y0 - big
+        ehi[ix == self.nx - 1, 0] = x1 + big
+        ehi[iy == self.ny - 1, 1] = y1 + big
+        self.elo, self.ehi = elo, ehi
+        self.border = (ix == 0) | (iy == 0) | (ix == self.nx - 1) | (iy == self.ny - 1)
+
+    def tile_of(self, xy: np.ndarray) -> np.ndarray:
+        """Tile index of points inside the bounds (clamped to the grid)."""
+        ij = np.floor((xy - self.origin) / self.tile).astype(int)
+        np.clip(ij, 0, [self.nx - 1, self.ny - 1], out=ij)
+        return ij[:, 0] * self.ny + ij[:, 1]
+
+    def pairs(self, lo: np.ndarray, hi: np.ndarray):
+        """Every (box, tile) pair of boxes ``lo..hi`` and the tiles they overlap.
+
+        Returns box indices, tile indices (boxes in order, tiles row-major) and
+        whether the box lies inside that single tile of the grid (no clipping).
+        """
+        n = np.array([self.nx, self.ny])
+        a = np.floor((lo - self.origin) / self.tile).astype(int)
+        b = np.floor((hi - self.origin) / self.tile).astype(int)
+        single = np.all((a == b) & (a >= 0) & (b < n), axis=1)
+        np.clip(a, 0, n - 1, out=a)
+        np.clip(b, 0, n - 1, out=b)
+        if single.all():
+            return np.arange(len(lo)), a[:, 0] * self.ny + a[:, 1], single
+        cx = b[:, 0] - a[:, 0] + 1
+        cy = b[:, 1] - a[:, 1] + 1
+        cnt = cx * cy
+        pc = np.repeat(np.arange(len(lo)), cnt)
+        j = np.arange(len(pc)) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+        tx = a[pc, 0] + j // cy[pc]
+        ty = a[pc, 1] + j % cy[pc]
+        return pc, tx * self.ny + ty, single[pc]
 
 
 class TiledCoverage:
@@ -207,21 +305,13 @@ class TiledCoverage:
         size = 5.0 * self.radius if tile_size is None else float(tile_size)
         if not (math.isfinite(size) and size > 0):
             raise ValueError(f"tile_size must be a positive finite number, got {tile_size!r}")
-        x0, y0, x1, y1 = area.bounds
-        self.nx = max(1, math.ceil((x1 - x0) / size))
-        self.ny = max(1, math.ceil((y1 - y0) / size))
-        # Stretch the tiles so the grid exactly spans the bounds.
-        self.origin = np.array([x0, y0])
-        self.tile = np.array([(x1 - x0) / self.nx, (y1 - y0) / self.ny])
-        ix, iy = np.meshgrid(np.arange(self.nx), np.arange(self.ny), indexing="ij")
-        lo = self.origin + np.stack([ix.ravel(), iy.ravel()], axis=1) * self.tile
-        hi = lo + self.tile
-        # Close the last row/column exactly on the bounds (no float gap at the edge).
-        hi[ix.ravel() == self.nx - 1, 0] = x1
-        hi[iy.ravel() == self.ny - 1, 1] = y1
-        self._lo, self._hi = lo, hi
-        self._grid_hi = np.array([x1, y1])
-        rects = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+        grid = _Grid(area.bounds, size)
+        self._grid = grid
+        self.nx, self.ny = grid.nx, grid.ny
+        self.origin, self.tile = grid.origin, grid.tile
+        self._lo, self._hi = grid.lo, grid.hi
+        self._grid_hi = np.array(area.bounds[2:])
+        rects = shapely.box(grid.lo[:, 0], grid.lo[:, 1], grid.hi[:, 0], grid.hi[:, 1])
         static = shapely.difference(rects, self.coverable)
         self._static_area = shapely.area(static)
         self._rect_area = shapely.area(rects)
@@ -233,22 +323,112 @@ class TiledCoverage:
         # Vertices closer than this to the line through their neighbours are dropped
         # (collinear points left on tile borders and along straight drives).
         self._tol = 1e-9 * self.radius
+        # Per-robot swept sets live on a coarser grid (they are updated in batches,
+        # where fewer, larger tiles mean fewer clipped pieces to unite).
+        rgrid = _Grid(area.bounds, _ROBOT_TILES * size)
+        self._rgrid = rgrid
+        rrects = shapely.box(rgrid.lo[:, 0], rgrid.lo[:, 1], rgrid.hi[:, 0], rgrid.hi[:, 1])
+        rcov = shapely.intersection(rrects, self.coverable)
+        full = np.abs(shapely.area(rcov) - shapely.area(rrects)) <= 1e-12 * shapely.area(rrects)
+        # Where a robot's set needs no clipping against the coverable region.
+        self._plain = full & ~rgrid.border
+        self._cov_tiles = rcov
+        # Point classification for observation samples: tiles wholly inside the area
+        # need no point-in-area test.
+        area_p = Polygon(area)  # own copy so preparing it is private
+        shapely.prepare(area_p)
+        self._area_p = area_p
+        self._in_area = shapely.covers(area_p, rects)
+        self._init_cells(grid, rects)
         self.reset()
+
+    def _init_cells(self, grid, rects) -> None:
+        """A fine raster of cells that accelerates exact queries without approximating.
+
+        A cell is *marked* only when it lies wholly inside geometry already swept
+        (tested against the inscribed capsule of radius ``r*cos(pi/(4*quad_segs))``,
+        which the polygonised capsule contains), so a capsule whose cells are all
+        marked is exactly covered, and a point in a marked cell is exactly swept.
+        """
+        x0, y0, x1, y1 = self.area.bounds
+        h0 = self.radius / 3.0
+        # Keep the raster bounded on large maps with a small sweep radius.
+        h0 = max(h0, math.sqrt((x1 - x0) * (y1 - y0) / _MAX_CELLS))
+        # Whole cells per tile, so that a cell inside the bounds lies in one tile.
+        per = np.maximum(1, np.ceil(grid.tile / h0)).astype(int)
+        h = grid.tile / per
+        self._h = h
+        # A margin of cells around the bounds holds every capsule of a robot inside
+        # the area (its disc reaches past the walls by less than r).
+        pad = np.ceil(self.radius / h).astype(int) + 4
+        self._corg = np.array([x0, y0], dtype=float) - pad * h
+        self._ncx = int(grid.nx * per[0] + 2 * pad[0])
+        self._ncy = int(grid.ny * per[1] + 2 * pad[1])
+        n = self._ncx * self._ncy
+        self._nc = np.array([self._ncx, self._ncy])
+        self._apo = self.radius * math.cos(math.pi / (4 * self.quad_segs)) * (1.0 - 1e-7)
+        self._reach = self.radius + 0.5 * math.hypot(*h) * (1.0 + 1e-7)
+        # Static cell classes: wholly never coverable, wholly inside / outside the area.
+        static = np.zeros(n, dtype=bool)
+        in_area = np.zeros(n, dtype=bool)
+        out_area = np.zeros(n, dtype=bool)
+        cx, cy = np.meshgrid(np.arange(self._ncx), np.arange(self._ncy), indexing="ij")
+        clo = self._corg + np.stack([cx.ravel(), cy.ravel()], axis=1) * h
+        chi = clo + h
+        cells = shapely.box(clo[:, 0], clo[:, 1], chi[:, 0], chi[:, 1])
+        mid = clo + 0.5 * h
+        out = np.any((chi <= [x0, y0]) | (clo >= [x1, y1]), axis=1)
+        static[out] = out_area[out] = True
+        tile = grid.tile_of(np.clip(mid, [x0, y0], [x1, y1]))
+        # Cells within tiles wholly coverable and inside the area need no tests.
+        easy = ~out & np.all((clo >= grid.lo[tile]) & (chi <= grid.hi[tile]), axis=1)
+        easy &= self._full[tile] & self._in_area[tile]
+        in_area[easy] = True
+        clean = easy.copy()
+        hard = np.flatnonzero(~easy & ~out)
+        if hard.size:
+            cov = Polygon(self.coverable) if isinstance(self.coverable, Polygon) else shapely.make_valid(self.coverable)
+            shapely.prepare(cov)
+            static[hard] = shapely.disjoint(cov, cells[hard])
+            clean[hard] = shapely.covers(cov, cells[hard])
+            in_area[hard] = shapely.covers(self._area_p, cells[hard])
+            out_area[hard] = shapely.disjoint(self._area_p, cells[hard])
+        self._cell_static = static
+        self._cell_clean = clean  # wholly coverable
+        self._offset_cache: dict = {}
+        self._cell_in_area = in_area
+        self._cell_out_area = out_area
 
     # ------------------------------------------------------------------ state
     def reset(self) -> None:
         """Forget everything swept (start of an episode)."""
         n = self.nx * self.ny
+        k = self.n_robots
         self._W = self._static.copy()
         self._W_area = self._static_area.copy()
         self._prepared = np.zeros(n, dtype=bool)
         self._limit_W = np.full(n, _SIMPLIFY_MIN)
-        self._prev_cap = np.full(self.n_robots, None, dtype=object)
-        # Record of every sweeping capsule: robot, start xy, end xy, direction.
-        self._log: list[np.ndarray] = []
-        self._folded = 0  # log entries already united into the per-robot sets
-        self._robot_sets = np.full(self.n_robots, None, dtype=object)
-        self._robot_cache = None
+        # Last capsule of each robot (start xy, end xy, direction), for the overlap term.
+        self._prev = np.zeros((k, 5))
+        self._had = np.zeros(k, dtype=bool)
+        self._cell_done = self._cell_static.copy()
+        # Cells some capsule may have met (a superset): the others hold nothing swept.
+        self._cell_touched = np.zeros_like(self._cell_static)
+        self._cell_robot = np.zeros((k, self._ncx * self._ncy), dtype=bool)
+        # Capsules not yet folded into the per-robot sets: robot, start xy, end xy,
+        # direction. A fixed buffer, folded when full, keeps memory flat.
+        self._log = np.empty((_FOLD_STEPS * k, 6))
+        self._n_log = 0
+        # Per-robot tiled swept sets (empty polygons at first) and cached areas.
+        empty = shapely.from_wkt("POLYGON EMPTY")
+        m = self._rgrid.n
+        self._S = np.full((k, m), empty, dtype=object)
+        self._S_area = np.zeros((k, m))
+        self._S_cov = np.full((k, m), empty, dtype=object)
+        self._S_cov_area = np.zeros((k, m))
+        self._S_dirty = np.zeros((k, m), dtype=bool)
+        self._multi_area = np.zeros(m)
+        self._multi_dirty = np.zeros(m, dtype=bool)
         self.covered_area = 0.0
 
     @property
@@ -261,14 +441,8 @@ class TiledCoverage:
         """Number of tiles of the grid."""
         return self.nx * self.ny
 
-    def _tile_ranges(self, lo: np.ndarray, hi: np.ndarray):
-        """Index ranges [i0, i1] x [j0, j1] of tiles overlapping boxes lo..hi, shape (k, 2)."""
-        a = np.floor((lo - self.origin) / self.tile).astype(int)
-        b = np.floor((hi - self.origin) / self.tile).astype(int)
-        n = np.array([self.nx, self.ny])
-        # A box inside one tile needs no clipping; one reaching past the grid does.
-        single = np.all((a == b) & (a >= 0) & (b < n), axis=1)
-        return np.clip(a, 0, n - 1), np.clip(b, 0, n - 1), single
+    def _pairs(self, lo: np.ndarray, hi: np.ndarray):
+        return self._grid.pairs(lo, hi)
 
     def add(self, starts, ends, directions, *, with_overlap: bool = True):
         """Sweep one step: robot ``i`` moved from ``starts[i]`` to ``ends[i]``.
@@ -308,66 +482,147 @@ class TiledCoverage:
         new_overlap = np.zeros(k)
         # A robot that stands still sweeps its disc, which lies inside its previous
         # capsule (same orientation): nothing changes, so skip it.
-        first = shapely.is_missing(self._prev_cap)
-        still = np.all(starts == ends, axis=1) & ~first
-        todo = np.flatnonzero(~still)
+        todo = np.flatnonzero(~(np.all(starts == ends, axis=1) & self._had))
         if todo.size == 0:
             return new_area, new_overlap
-        caps = capsules(starts[todo], ends[todo], directions[todo], self.radius, self.quad_segs)
-        self._log.append(np.column_stack([todo, starts[todo], ends[todo], directions[todo]]))
-        self._robot_cache = None
+        s, e, d = starts[todo], ends[todo], directions[todo]
+        team_done, own_done = self._mark_cells(todo, s, e)
+        # A capsule inside the robot's own marked cells adds nothing to its set.
+        keep_log = ~own_done
+        if keep_log.any():
+            self._record(todo[keep_log], s[keep_log], e[keep_log], d[keep_log])
+        go = np.flatnonzero(~team_done)
+        caps = None
+        if with_overlap or go.size:
+            caps = capsules(s, e, d, self.radius, self.quad_segs)
         if with_overlap:
             # What each capsule adds beyond the robot's previous one (all of it at first).
             fresh = caps.copy()
-            had = ~first[todo]
+            had = self._had[todo]
             if had.any():
-                fresh[had] = shapely.difference(caps[had], self._prev_cap[todo][had])
-        self._prev_cap[todo] = caps
+                pv = self._prev[todo[had]]
+                prev = capsules(pv[:, 0:2], pv[:, 2:4], pv[:, 4], self.radius, self.quad_segs)
+                fresh[had] = shapely.difference(caps[had], prev)
+        self._prev[todo, 0:2] = s
+        self._prev[todo, 2:4] = e
+        self._prev[todo, 4] = d
+        self._had[todo] = True
         r = self.radius
-        lo = np.minimum(starts[todo], ends[todo]) - r
-        hi = np.maximum(starts[todo], ends[todo]) + r
-        a, b, single_tile = self._tile_ranges(lo, hi)
-        # Every (capsule, tile) pair, capsules in robot order.
-        pair_cap, pair_tile = [], []
-        ny = self.ny
-        for n in range(len(todo)):
-            ti = np.arange(a[n, 0], b[n, 0] + 1)
-            tj = np.arange(a[n, 1], b[n, 1] + 1)
-            tiles = (ti[:, None] * ny + tj[None, :]).ravel()
-            pair_cap.append(np.full(len(tiles), n))
-            pair_tile.append(tiles)
-        pc = np.concatenate(pair_cap)
-        pt = np.concatenate(pair_tile)
-        keep = self._live[pt]
-        pc, pt = pc[keep], pt[keep]
-        # Only coverable ground counts for the overlap: clip where a capsule reaches
-        # ground that is not coverable (outside the grid, or a tile not wholly coverable).
-        inside = np.all(lo >= self.origin, axis=1) & np.all(hi <= self._grid_hi, axis=1)
-        all_full = inside & np.logical_and.reduceat(
-            np.concatenate([self._full[t] & self._live[t] for t in pair_tile]),
-            np.cumsum([0] + [len(t) for t in pair_tile[:-1]]),
-        )
+        lo = np.minimum(s, e) - r
+        hi = np.maximum(s, e) + r
+        if go.size:
+            pc, pt, single = self._pairs(lo[go], hi[go])
+            pc = go[pc]
+            keep = self._live[pt]
+            if not keep.all():
+                pc, pt, single = pc[keep], pt[keep], single[keep]
+        else:
+            pc = np.zeros(0, dtype=int)
         if pc.size:
-            tlo, thi = self._lo[pt], self._hi[pt]
-            pieces = caps[pc].copy()
-            cut = ~single_tile[pc]
-            for j in np.flatnonzero(cut):  # clip_by_rect takes one rectangle per call
-                pieces[j] = shapely.clip_by_rect(
-                    caps[pc[j]], tlo[j, 0], tlo[j, 1], thi[j, 0], thi[j, 1]
-                )
-            ok = ~shapely.is_empty(pieces)
-            pc, pt, pieces = pc[ok], pt[ok], pieces[ok]
+            pieces = caps[pc]
+            cut = np.flatnonzero(~single)
+            if cut.size:
+                tlo, thi = self._lo, self._hi
+                for j in cut:  # clip_by_rect takes one rectangle per call
+                    t = pt[j]
+                    pieces[j] = shapely.clip_by_rect(
+                        pieces[j], tlo[t, 0], tlo[t, 1], thi[t, 0], thi[t, 1]
+                    )
+                ok = ~shapely.is_empty(pieces)
+                if not ok.all():
+                    pc, pt, pieces = pc[ok], pt[ok], pieces[ok]
             gain = self._apply(pt, pieces)
             np.add.at(new_area, todo[pc], gain)
+        self._commit_marks()
         if with_overlap:
-            for n, i in enumerate(todo):
-                f = fresh[n]
-                f_area = shapely.area(f) if all_full[n] else shapely.area(
-                    shapely.intersection(f, self.coverable)
-                )
-                new_overlap[i] = max(0.0, f_area - new_area[i])
-        self.covered_area = float(np.sum(self._W_area - self._static_area))
+            # Only coverable ground counts: clip where a capsule may reach ground that
+            # is not coverable (outside the grid, or a tile not wholly coverable).
+            inside = np.all(lo >= self.origin, axis=1) & np.all(hi <= self._grid_hi, axis=1)
+            pc_all, pt_all, _ = self._pairs(lo, hi)
+            clean = np.ones(len(todo), dtype=bool)
+            np.logical_and.at(clean, pc_all, self._full[pt_all] & self._live[pt_all])
+            clean &= inside
+            f_area = shapely.area(fresh)
+            if not clean.all():
+                f_area[~clean] = shapely.area(shapely.intersection(fresh[~clean], self.coverable))
+            new_overlap[todo] = np.maximum(0.0, f_area - new_area[todo])
+        self.covered_area = float(np.sum(self._W_area) - np.sum(self._static_area))
         return new_area, new_overlap
+
+    def _mark_cells(self, robots, p0, p1):
+        """Which capsules ``p0[j] -> p1[j]`` lie in marked cells: of the team (swept or
+        never coverable) and of robot ``robots[j]`` itself; the cells they fill are
+        kept for :meth:`_commit_marks` (so the tests see the marks before this step).
+        """
+        m = len(robots)
+        h = self._h
+        lo = np.minimum(p0, p1) - self.radius
+        hi = np.maximum(p0, p1) + self.radius
+        a = np.floor((lo - self._corg) / h).astype(int)
+        b = np.floor((hi - self._corg) / h).astype(int)
+        n = b - a + 1
+        team = np.zeros(m, dtype=bool)
+        own = np.zeros(m, dtype=bool)
+        self._pending_marks = None
+        # Capsules reaching out of the raster, or very long ones, take the exact path.
+        sx, sy = n.max(axis=0)
+        # every robot reads a block as large as the largest one's
+        fits = ((a >= 0) & (a + (sx, sy) <= self._nc) & (n <= _MAX_SPAN)).all(axis=1)
+        if not fits.all():
+            small = np.flatnonzero(fits)
+            if not small.size:
+                return team, own
+            robots, p0, p1, a, n = robots[small], p0[small], p1[small], a[small], n[small]
+            sx, sy = n.max(axis=0)
+        else:
+            small = slice(None)
+        ux = np.arange(sx + 1) * h[0]
+        uy = np.arange(sy + 1) * h[1]
+        d = p1 - p0
+        dx, dy = d[:, 0, None, None], d[:, 1, None, None]
+        inv = 1.0 / np.maximum(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1], 1e-300)
+        # squared distance of every lattice corner to its robot's segment
+        base = self._corg + a * h - p0
+        px = (base[:, 0:1] + ux)[:, :, None]
+        py = (base[:, 1:2] + uy)[:, None, :]
+        t = (px * dx + py * dy) * inv[:, None, None]
+        t = np.minimum(np.maximum(t, 0.0), 1.0)  # np.clip costs more on small arrays
+        qx = px - t * dx
+        qy = py - t * dy
+        d2 = qx * qx + qy * qy
+        # A cell lies inside the capsule when its four corners do (it is convex); it
+        # may meet the capsule only if some corner is within r + h/sqrt(2).
+        far4 = np.maximum(np.maximum(d2[:, :-1, :-1], d2[:, 1:, :-1]),
+                         np.maximum(d2[:, :-1, 1:], d2[:, 1:, 1:]))
+        near4 = np.minimum(np.minimum(d2[:, :-1, :-1], d2[:, 1:, :-1]),
+                         np.minimum(d2[:, :-1, 1:], d2[:, 1:, 1:]))
+        inside = far4 <= self._apo * self._apo
+        touch = near4 <= self._reach * self._reach
+        k = len(robots)
+        flat = (a[:, 0] * self._ncy + a[:, 1])[:, None] + self._offsets(sx, sy)
+        touch = touch.reshape(k, -1)
+        team[small] = ~(touch & ~self._cell_done[flat]).any(axis=1)
+        own[small] = ~(touch & ~self._cell_robot[robots[:, None], flat]).any(axis=1)
+        fill = inside.reshape(k, -1)
+        self._pending_marks = (np.repeat(robots, fill.sum(axis=1)), flat[fill], flat[touch])
+        return team, own
+
+    def _offsets(self, sx: int, sy: int) -> np.ndarray:
+        """Flat raster offsets of an sx-by-sy block of cells, row-major (cached)."""
+        key = (sx, sy)
+        off = self._offset_cache.get(key)
+        if off is None:
+            off = (np.arange(sx)[:, None] * self._ncy + np.arange(sy)[None, :]).ravel()
+            self._offset_cache[key] = off
+        return off
+
+    def _commit_marks(self) -> None:
+        if self._pending_marks is not None:
+            who, cells, touched = self._pending_marks
+            self._cell_touched[touched] = True
+            self._cell_done[cells] = True
+            self._cell_robot[who, cells] = True
+            self._pending_marks = None
 
     def _apply(self, tiles: np.ndarray, pieces: np.ndarray) -> np.ndarray:
         """Unite ``pieces[j]`` into tile ``tiles[j]`` in order; return each one's area gain.
@@ -377,31 +632,26 @@ class TiledCoverage:
         the result equals processing the pairs one by one.
         """
         gain = np.zeros(len(tiles))
-        if not len(tiles):
-            return gain
-        order = np.argsort(tiles, kind="stable")
-        st = tiles[order]
-        first = np.concatenate([[0], np.flatnonzero(np.diff(st)) + 1])
-        rank = np.empty(len(tiles), dtype=int)
-        rank[order] = np.arange(len(tiles)) - np.repeat(first, np.diff(np.append(first, len(st))))
+        if len(tiles) == 1 or len(np.unique(tiles)) == len(tiles):
+            rounds = [np.arange(len(tiles))]
+        else:
+            order = np.argsort(tiles, kind="stable")
+            st = tiles[order]
+            first = np.concatenate([[0], np.flatnonzero(np.diff(st)) + 1])
+            rank = np.empty(len(tiles), dtype=int)
+            rank[order] = np.arange(len(tiles)) - np.repeat(first, np.diff(np.append(first, len(st))))
+            rounds = [np.flatnonzero(rank == rnd) for rnd in range(int(rank.max()) + 1)]
         W, W_area = self._W, self._W_area
-        for rnd in range(int(rank.max()) + 1):
-            sel = np.flatnonzero(rank == rnd)
+        for sel in rounds:
             t = tiles[sel]
             p = pieces[sel]
             # Ground already swept (common late in an episode) needs no union; tiles
-            # near robots are prepared for the observation patch anyway.
+            # near robots are kept prepared for the observation patch anyway.
             prepared = np.flatnonzero(self._prepared[t]) if self.skip_covered else ()
             if len(prepared):
-                # Cheap filter first: a piece with a corner outside W is not covered.
-                # Only pieces with every corner inside get the exact ``covers`` test.
-                xy, which = shapely.get_coordinates(p[prepared], return_index=True)
-                inside = shapely.intersects_xy(W[t[prepared]][which], xy[:, 0], xy[:, 1])
-                starts = np.flatnonzero(np.diff(which, prepend=-1))
-                maybe = prepared[np.logical_and.reduceat(inside, starts)]
-                if maybe.size:
-                    done = np.zeros(len(t), dtype=bool)
-                    done[maybe] = shapely.covers(W[t[maybe]], p[maybe])
+                done = np.zeros(len(t), dtype=bool)
+                done[prepared] = shapely.covers(W[t[prepared]], p[prepared])
+                if done.any():
                     sel, t, p = sel[~done], t[~done], p[~done]
                     if not len(t):
                         continue
@@ -428,33 +678,193 @@ class TiledCoverage:
             self._prepared[t] = False
         return gain
 
+    # ------------------------------------------------------ per-robot sets
+    def _record(self, robots, starts, ends, directions) -> None:
+        m = len(robots)
+        if self._n_log + m > len(self._log):
+            self._fold()
+        rows = self._log[self._n_log:self._n_log + m]
+        rows[:, 0] = robots
+        rows[:, 1:3] = starts
+        rows[:, 3:5] = ends
+        rows[:, 5] = directions
+        self._n_log += m
+
+    def _fold(self) -> None:
+        """Unite the recorded capsules into the per-robot tiled sets, empty the record.
+
+        One ``union_all`` per (robot, tile) touched, in record order, so the cost per
+        capsule stays flat and memory is bounded by the geometry.
+        """
+        n_log = self._n_log
+        if not n_log:
+            return
+        rows = self._log[:n_log]
+        self._n_log = 0
+        r = self.radius
+        caps = capsules(rows[:, 1:3], rows[:, 3:5], rows[:, 5], r, self.quad_segs)
+        lo = np.minimum(rows[:, 1:3], rows[:, 3:5]) - r
+        hi = np.maximum(rows[:, 1:3], rows[:, 3:5]) + r
+        rgrid = self._rgrid
+        pc, pt, _ = rgrid.pairs(lo, hi)
+        # A box inside one (stretched) tile needs no clipping.
+        elo, ehi = rgrid.elo[pt], rgrid.ehi[pt]
+        inside = np.all((lo[pc] >= elo) & (hi[pc] <= ehi), axis=1)
+        pieces = caps[pc]
+        for j in np.flatnonzero(~inside):
+            pieces[j] = shapely.clip_by_rect(pieces[j], elo[j, 0], elo[j, 1], ehi[j, 0], ehi[j, 1])
+        ok = ~shapely.is_empty(pieces)
+        pc, pt, pieces = pc[ok], pt[ok], pieces[ok]
+        who = rows[pc, 0].astype(int)
+        key = who * rgrid.n + pt
+        order = np.argsort(key, kind="stable")
+        key, pieces = key[order], pieces[order]
+        cut = np.flatnonzero(np.diff(key)) + 1
+        starts = np.concatenate([[0], cut])
+        stops = np.concatenate([cut, [len(key)]])
+        S = self._S.reshape(-1)
+        # Ground a robot sweeps again (common late in an episode) needs no union.
+        # Cheap filter first: a piece with a vertex outside the set is not covered;
+        # only pieces with every vertex inside get the exact ``covers`` test.
+        groups = key[starts]
+        shapely.prepare(S[groups])
+        which = np.repeat(groups, stops - starts)
+        xy, idx = shapely.get_coordinates(pieces, return_index=True)
+        hit = shapely.intersects_xy(S[which[idx]], xy[:, 0], xy[:, 1])
+        first = np.flatnonzero(np.diff(idx, prepend=-1))
+        maybe = np.flatnonzero(np.logical_and.reduceat(hit, first))
+        fresh = np.ones(len(pieces), dtype=bool)
+        if maybe.size:
+            fresh[maybe] = ~shapely.covers(S[which[maybe]], pieces[maybe])
+        for a, b in zip(starts, stops, strict=True):
+            g = key[a]
+            new = pieces[a:b][fresh[a:b]]
+            if len(new):
+                S[g] = shapely.union(S[g], shapely.union_all(new))
+        touched = key[starts]
+        self._S_dirty.reshape(-1)[touched] = True
+        self._multi_dirty[np.unique(touched % rgrid.n)] = True
+
+    def _refresh_robot_sets(self) -> None:
+        self._fold()
+        dirty = self._S_dirty
+        if not dirty.any():
+            return
+        i, t = np.nonzero(dirty)
+        g = self._S[i, t]
+        self._S_area[i, t] = shapely.area(g)
+        plain = self._plain[t]
+        cov = g.copy()
+        if (~plain).any():
+            cov[~plain] = shapely.intersection(g[~plain], self._cov_tiles[t[~plain]])
+        self._S_cov[i, t] = cov
+        self._S_cov_area[i, t] = shapely.area(cov)
+        dirty[:] = False
+
+    def robot_swept_areas(self) -> np.ndarray:
+        """Coverable area swept by each robot, shape (n_robots,)."""
+        self._refresh_robot_sets()
+        return self._S_cov_area.sum(axis=1)
+
+    def robot_swept_areas_unclipped(self) -> np.ndarray:
+        """Area of each robot's swept set (its capsules' union, walls ignored), shape (n_robots,)."""
+        self._refresh_robot_sets()
+        return self._S_area.sum(axis=1)
+
+    def overlap_area(self) -> float:
+        """Coverable area swept by two robots or more."""
+        if self.n_robots < 2:
+            return 0.0
+        self._refresh_robot_sets()
+        for t in np.flatnonzero(self._multi_dirty):
+            sets = [g for g, a in zip(self._S_cov[:, t], self._S_cov_area[:, t], strict=True)
+                    if a > 0]
+            area = 0.0
+            if len(sets) > 1:
+                union = sets[0]
+                multi = []
+                for s in sets[1:]:
+                    multi.append(shapely.intersection(s, union))
+                    union = shapely.union(union, s)
+                area = float(shapely.union_all(multi).area)
+            self._multi_area[t] = area
+        self._multi_dirty[:] = False
+        return float(self._multi_area.sum())
+
     # ---------------------------------------------------------------- queries
     def _tile_of(self, xy: np.ndarray) -> np.ndarray:
         ij = np.floor((xy - self.origin) / self.tile).astype(int)
         inside = (ij[:, 0] >= 0) & (ij[:, 0] < self.nx) & (ij[:, 1] >= 0) & (ij[:, 1] < self.ny)
         return np.where(inside, ij[:, 0] * self.ny + ij[:, 1], -1)
 
+    def _done_in(self, xy: np.ndarray, tt: np.ndarray) -> np.ndarray:
+        """``done`` for points ``xy`` known to lie in tiles ``tt`` (all >= 0)."""
+        self._prepare(tt)
+        return shapely.intersects_xy(self._W[tt], xy[:, 0], xy[:, 1])
+
+    def _prepare(self, tiles: np.ndarray) -> None:
+        stale = ~self._prepared[tiles]
+        if stale.any():
+            todo = np.unique(tiles[stale])
+            shapely.prepare(self._W[todo])
+            self._prepared[todo] = True
+
     def done(self, xy) -> np.ndarray:
         """Points already swept by the team *or* never coverable (``True``), shape (n,).
 
         Points outside the area's bounding box count as done.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from shapely.geometry import box
+        >>> cov = TiledCoverage(box(0, 0, 100, 100), n_robots=1, radius=10.0)
+        >>> cov.done(np.array([[50.0, 50.0], [1.0, 1.0], [-5.0, 50.0]])).tolist()
+        [False, True, True]
         """
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         t = self._tile_of(xy)
         out = np.ones(len(xy), dtype=bool)
         ok = t >= 0
-        tt = t[ok]
-        if tt.size:
-            stale = ~self._prepared
-            if stale.any():
-                touched = np.zeros(self.n_tiles, dtype=bool)
-                touched[tt] = True
-                todo = np.flatnonzero(touched & stale)
-                if todo.size:
-                    shapely.prepare(self._W[todo])
-                    self._prepared[todo] = True
-            out[ok] = shapely.intersects_xy(self._W[tt], xy[ok, 0], xy[ok, 1])
+        if ok.all():
+            return self._done_in(xy, t)
+        if ok.any():
+            out[ok] = self._done_in(xy[ok], t[ok])
         return out
+
+    def sample(self, xy) -> np.ndarray:
+        """Coverage samples at points: 0 coverable and not yet swept, 1 swept or never
+        coverable, -1 outside the area; float array of shape (n,).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from shapely.geometry import box
+        >>> cov = TiledCoverage(box(0, 0, 100, 100), n_robots=1, radius=10.0)
+        >>> cov.sample(np.array([[50.0, 50.0], [1.0, 1.0], [-5.0, 50.0]])).tolist()
+        [0.0, 1.0, -1.0]
+        """
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        ij = np.floor((xy - self._corg) / self._h).astype(int)
+        ok = (ij[:, 0] >= 0) & (ij[:, 0] < self._ncx) & (ij[:, 1] >= 0) & (ij[:, 1] < self._ncy)
+        cell = np.where(ok, ij[:, 0] * self._ncy + ij[:, 1], 0)
+        val = np.full(len(xy), -1.0)
+        inside = ok & ~self._cell_out_area[cell]
+        # The exact point-in-area test only where a cell reaches out of the area.
+        check = np.flatnonzero(inside & ~self._cell_in_area[cell])
+        if check.size:
+            inside[check] = shapely.intersects_xy(self._area_p, xy[check, 0], xy[check, 1])
+        marked = inside & self._cell_done[cell]
+        val[marked] = 1.0
+        # Wholly coverable cells no capsule has met are not swept anywhere.
+        blank = inside & ~marked & self._cell_clean[cell] & ~self._cell_touched[cell]
+        val[blank] = 0.0
+        rest = np.flatnonzero(inside & ~marked & ~blank)
+        if rest.size:
+            p = xy[rest]
+            # The raster spans the same bounds as the tiles: clamp round-off at the edge.
+            val[rest] = self._done_in(p, self._grid.tile_of(p))
+        return val
 
     def covered(self, xy) -> np.ndarray:
         """Points of the coverable region swept by the team (``True``), shape (n,).
@@ -475,45 +885,3 @@ class TiledCoverage:
         """The team's swept coverable region as one shapely geometry (for plots and checks)."""
         parts = shapely.difference(self._W[self._live], self._static[self._live])
         return shapely.union_all(parts)
-
-    def _robot_geometries(self) -> np.ndarray:
-        """Each robot's swept set: the union of its capsules (unclipped), updated lazily."""
-        if self._folded < len(self._log):
-            rows = np.concatenate(self._log[self._folded:], axis=0)
-            caps = capsules(rows[:, 1:3], rows[:, 3:5], rows[:, 5], self.radius, self.quad_segs)
-            who = rows[:, 0].astype(int)
-            for i in np.unique(who):
-                parts = list(caps[who == i])
-                if self._robot_sets[i] is not None:
-                    parts.append(self._robot_sets[i])
-                self._robot_sets[i] = shapely.union_all(parts)
-            self._folded = len(self._log)
-        return self._robot_sets
-
-    def _robot_coverable(self) -> list:
-        if self._robot_cache is None:
-            sets = self._robot_geometries()
-            self._robot_cache = [
-                Polygon() if g is None else shapely.intersection(g, self.coverable) for g in sets
-            ]
-        return self._robot_cache
-
-    def robot_swept_areas(self) -> np.ndarray:
-        """Coverable area swept by each robot, shape (n_robots,)."""
-        return np.array([g.area for g in self._robot_coverable()])
-
-    def robot_swept_areas_unclipped(self) -> np.ndarray:
-        """Area of each robot's swept set (its capsules' union, walls ignored), shape (n_robots,)."""
-        return np.array([0.0 if g is None else g.area for g in self._robot_geometries()])
-
-    def overlap_area(self) -> float:
-        """Coverable area swept by two robots or more."""
-        if self.n_robots < 2:
-            return 0.0
-        sets = self._robot_coverable()
-        union = sets[0]
-        multi = []
-        for s in sets[1:]:
-            multi.append(shapely.intersection(s, union))
-            union = shapely.union(union, s)
-        return float(shapely.union_all(multi).area)

@@ -24,7 +24,7 @@ from sweep_env.metrics import EpisodeMetrics
 from sweep_env.observations import (
     OBS_BLOCKS,
     ObservationSpec,
-    cast_rays,
+    RayCaster,
     nearest_neighbors,
     patch_offsets,
 )
@@ -388,11 +388,12 @@ class SweepEnv(ParallelEnv, EzPickle):
         self._physics = physics
         self._free = free
         shapely.prepare(free)
-        self._area_prepared = shapely.Polygon(area)  # own copy so preparing it is private
-        shapely.prepare(self._area_prepared)
         self._cov = TiledCoverage(area, self.n_robots, r, quad_segs=q, coverable=coverable)
         segs = boundary_segments(area)
         self._seg_a, self._seg_b = segs[:, 0].copy(), segs[:, 1].copy()
+        self._rays = RayCaster(
+            self._seg_a, self._seg_b, self._rr, self._obs_spec.ray_range, angles=self._ray_angles
+        )
         x0, y0, x1, y1 = area.bounds
         self._lo = np.array([x0, y0])
         self._span = np.array([x1 - x0, y1 - y0])
@@ -535,16 +536,20 @@ class SweepEnv(ParallelEnv, EzPickle):
         missing = [a for a in self.agents if a not in actions]
         if missing:
             raise ValueError(f"actions are missing for {missing}: give one action per live agent")
-        cmd = np.empty((self.n_robots, 2))
-        for i, agent in enumerate(self.possible_agents):
-            a = np.asarray(actions[agent], dtype=float).reshape(-1)
-            if a.shape != (2,):
-                raise ValueError(f"action of {agent} must have shape (2,), got {a.shape}")
-            if not np.isfinite(a).all():
-                raise ValueError(f"action of {agent} is not finite: {a.tolist()}")
-            cmd[i] = a
-        np.clip(cmd, -1.0, 1.0, out=cmd)
-        return cmd
+        try:
+            cmd = np.array([actions[a] for a in self.possible_agents], dtype=float)
+        except (ValueError, TypeError):
+            cmd = None  # ragged or non-numeric: the loop below names the agent
+        if cmd is None or cmd.shape != (self.n_robots, 2) or not np.isfinite(cmd).all():
+            for agent in self.possible_agents:
+                a = np.asarray(actions[agent], dtype=float).reshape(-1)
+                if a.shape != (2,):
+                    raise ValueError(f"action of {agent} must have shape (2,), got {a.shape}")
+                if not np.isfinite(a).all():
+                    raise ValueError(f"action of {agent} is not finite: {a.tolist()}")
+            cmd = np.array([np.asarray(actions[a], dtype=float).reshape(2)
+                            for a in self.possible_agents])
+        return np.clip(cmd, -1.0, 1.0)
 
     def step(self, actions):
         """Advance all robots by ``dt``; returns PettingZoo's five dicts."""
@@ -619,7 +624,6 @@ class SweepEnv(ParallelEnv, EzPickle):
     # ------------------------------------------------------- observations
     def _observe(self) -> np.ndarray:
         spec = self._obs_spec
-        k = self.n_robots
         pos = self._pos
         parts = []
         blocks = spec.blocks
@@ -633,10 +637,8 @@ class SweepEnv(ParallelEnv, EzPickle):
         if "neighbors" in blocks and spec.n_neighbors:
             parts.append(nearest_neighbors(pos, spec.n_neighbors, self._span))
         if "rays" in blocks and spec.n_rays:
-            angles = self._ray_angles[None, :] + (self._heading[:, None] if uni else 0.0)
-            angles = np.broadcast_to(angles, (k, spec.n_rays))
-            dist = cast_rays(pos, angles, self._seg_a, self._seg_b, self._rr, spec.ray_range)
-            parts.append(dist / spec.ray_range)
+            angles = self._ray_angles[None, :] + self._heading[:, None] if uni else None
+            parts.append(self._rays.cast(pos, angles) * (1.0 / spec.ray_range))
         if "patch" in blocks:
             parts.append(self._patch_values(pos, uni))
         return np.concatenate(parts, axis=1).astype(np.float32)
@@ -650,11 +652,7 @@ class SweepEnv(ParallelEnv, EzPickle):
             pts = np.stack([xs, ys], axis=-1).reshape(-1, 2)
         else:
             pts = (pos[:, None, :] + off[None, :, :]).reshape(-1, 2)
-        inside = shapely.intersects_xy(self._area_prepared, pts[:, 0], pts[:, 1])
-        val = np.full(len(pts), -1.0)
-        if inside.any():
-            val[inside] = self._cov.done(pts[inside]).astype(float)
-        return val.reshape(len(pos), -1)
+        return self._cov.sample(pts).reshape(len(pos), -1)
 
     def observe(self, agent):
         """The latest observation of ``agent``."""

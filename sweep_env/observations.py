@@ -42,7 +42,14 @@ from dataclasses import dataclass
 import numpy as np
 from gymnasium import spaces
 
-__all__ = ["OBS_BLOCKS", "ObservationSpec", "cast_rays", "nearest_neighbors", "patch_offsets"]
+__all__ = [
+    "OBS_BLOCKS",
+    "ObservationSpec",
+    "RayCaster",
+    "cast_rays",
+    "nearest_neighbors",
+    "patch_offsets",
+]
 
 OBS_BLOCKS = ("position", "velocity", "heading", "neighbors", "rays", "patch")
 
@@ -166,10 +173,10 @@ def nearest_neighbors(positions: np.ndarray, n_neighbors: int, scale: np.ndarray
     m = min(n_neighbors, k - 1)
     if m > 0:
         rel = positions[None, :, :] - positions[:, None, :]
-        d2 = np.einsum("ijk,ijk->ij", rel, rel)
-        np.fill_diagonal(d2, np.inf)
+        d2 = rel[:, :, 0] * rel[:, :, 0] + rel[:, :, 1] * rel[:, :, 1]
+        d2[np.diag_indices(k)] = np.inf
         order = np.argsort(d2, axis=1, kind="stable")[:, :m]
-        picked = np.take_along_axis(rel, order[:, :, None], axis=1)
+        picked = rel[np.arange(k)[:, None], order]
         out[:, :m, :2] = picked / scale
         out[:, :m, 2] = 1.0
     return out.reshape(k, -1)
@@ -241,6 +248,111 @@ def cast_rays(
         t[np.arange(k), :, np.arange(k)] = np.inf
         best = np.minimum(best, t.min(axis=2))
     return best
+
+
+class RayCaster:
+    """Range sensor over fixed wall segments, with everything per-map computed once.
+
+    Equivalent to :func:`cast_rays` (same distances) but faster in a step loop: the
+    segment directions are stored, for fixed ``angles`` (world-aligned rays) the
+    ray/segment determinants too, and on maps with many segments only those within
+    ``ray_range`` of some robot are tested.
+
+    Parameters
+    ----------
+    seg_a, seg_b : numpy.ndarray, shape (m, 2)
+        Wall segment end points.
+    robot_radius : float
+        Radius of the robots' discs (other robots block rays).
+    ray_range : float
+        Cap on the distance.
+    angles : numpy.ndarray, shape (n,), optional
+        Fixed ray directions (radians) for :meth:`cast` calls without angles.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a, b = np.array([[5.0, -10.0]]), np.array([[5.0, 10.0]])
+    >>> RayCaster(a, b, 1.0, 8.0, angles=np.array([0.0, np.pi])).cast(np.zeros((1, 2)))
+    array([[5., 8.]])
+    """
+
+    #: Above this many segments, cull those out of every robot's reach first.
+    cull_above = 32
+
+    def __init__(self, seg_a, seg_b, robot_radius: float, ray_range: float, angles=None):
+        self.seg_a = np.asarray(seg_a, dtype=float).reshape(-1, 2)
+        self.seg_b = np.asarray(seg_b, dtype=float).reshape(-1, 2)
+        if self.seg_a.shape != self.seg_b.shape:
+            raise ValueError(
+                f"seg_a and seg_b must have the same shape (m, 2), got {self.seg_a.shape} "
+                f"and {self.seg_b.shape}"
+            )
+        if not (math.isfinite(ray_range) and ray_range > 0):
+            raise ValueError(f"ray_range must be a positive finite number, got {ray_range!r}")
+        self.robot_radius = float(robot_radius)
+        self.ray_range = float(ray_range)
+        self._e = self.seg_b - self.seg_a
+        self._smin = np.minimum(self.seg_a, self.seg_b) - self.ray_range
+        self._smax = np.maximum(self.seg_a, self.seg_b) + self.ray_range
+        self._fixed = None
+        if angles is not None:
+            ang = np.asarray(angles, dtype=float).reshape(-1)
+            dx, dy = np.cos(ang), np.sin(ang)
+            denom = dx[:, None] * self._e[None, :, 1] - dy[:, None] * self._e[None, :, 0]
+            ok = denom != 0.0
+            inv = np.divide(1.0, denom, out=np.zeros_like(denom), where=ok)
+            self._fixed = (ang, dx, dy, inv, ok)
+
+    def cast(self, origins: np.ndarray, angles=None) -> np.ndarray:
+        """Distances, shape (k, n), from ``origins`` (k, 2) along ``angles`` (k, n)
+        (or the fixed angles given at construction), capped at ``ray_range``."""
+        o = np.asarray(origins, dtype=float).reshape(-1, 2)
+        k = len(o)
+        if angles is None:
+            if self._fixed is None:
+                raise ValueError("no fixed angles were given: pass angles of shape (k, n_rays)")
+            _, dx, dy, inv, ok = self._fixed
+            n = len(dx)
+            dxk, dyk = dx[None, :, None], dy[None, :, None]
+        else:
+            ang = np.asarray(angles, dtype=float)
+            n = ang.shape[1]
+            dxk, dyk = np.cos(ang)[:, :, None], np.sin(ang)[:, :, None]
+        best = np.full((k, n), self.ray_range)
+        a, e = self.seg_a, self._e
+        if len(a) > self.cull_above:
+            near = ((o[:, None, :] >= self._smin[None]) & (o[:, None, :] <= self._smax[None])).all(
+                axis=2
+            ).any(axis=0)
+            a, e = a[near], e[near]
+            if angles is None:
+                inv, ok = inv[:, near], ok[:, near]
+        if len(a):
+            ax = a[None, :, 0] - o[:, 0, None]  # (k, m)
+            ay = a[None, :, 1] - o[:, 1, None]
+            ex, ey = e[:, 0], e[:, 1]
+            num_t = (ax * ey - ay * ex)[:, None, :]
+            num_s = ax[:, None, :] * dyk - ay[:, None, :] * dxk
+            if angles is not None:
+                denom = dxk * ey - dyk * ex
+                ok = denom != 0.0
+                inv = np.divide(1.0, denom, out=np.zeros_like(denom), where=ok)
+            t = num_t * inv
+            s = num_s * inv
+            # parallel rays (zero determinant) never hit
+            hit = ok & (t >= 0.0) & (s >= 0.0) & (s <= 1.0)
+            best = np.minimum(best, np.where(hit, t, np.inf).min(axis=2))
+        if k > 1:
+            rel = o[None, :, :] - o[:, None, :]  # (k, k, 2): centre j seen from i
+            proj = dxk * rel[:, None, :, 0] + dyk * rel[:, None, :, 1]  # (k, n, k)
+            d2 = (rel[:, :, 0] ** 2 + rel[:, :, 1] ** 2)[:, None, :]
+            disc = proj * proj - (d2 - self.robot_radius * self.robot_radius)
+            t = proj - np.sqrt(np.maximum(disc, 0.0))
+            hit = (disc >= 0.0) & (t >= 0.0)
+            hit[np.arange(k), :, np.arange(k)] = False
+            best = np.minimum(best, np.where(hit, t, np.inf).min(axis=2))
+        return best
 
 
 def patch_offsets(patch_size: int, extent: float) -> np.ndarray:

@@ -229,3 +229,131 @@ def test_unicycle_patch_and_rays_turn_with_the_robot():
     rays = obs["robot_0"][u.observation_layout["rays"]] * (4 * 15.0)
     assert rays[0] == pytest.approx(30.0, rel=1e-6)  # ahead is west: the wall at x = 0
     assert rays[8] == pytest.approx(60.0)  # behind is east: open room
+
+
+def _walk(area, k, steps, r, seed, step_sd=3.0):
+    """Random walks (steps+1, k, 2) and their directions (steps, k) inside the bounds."""
+    rng = np.random.default_rng(seed)
+    x0, y0, x1, y1 = area.bounds
+    p = [rng.uniform([x0, y0], [x1, y1], size=(k, 2))]
+    dirs = []
+    d = np.zeros(k)
+    for _ in range(steps):
+        stay = rng.random(k) < 0.1
+        q = np.clip(p[-1] + rng.normal(0, step_sd, (k, 2)) * ~stay[:, None], [x0, y0], [x1, y1])
+        v = q - p[-1]
+        d = np.where(np.hypot(v[:, 0], v[:, 1]) > 0, np.arctan2(v[:, 1], v[:, 0]), d)
+        p.append(q)
+        dirs.append(d.copy())
+    return np.stack(p), np.stack(dirs)
+
+
+def test_per_robot_sets_stay_exact_across_many_folds():
+    # 300 steps: the per-robot sets are folded in batches several times on the way
+    area = Polygon(box(0, 0, 160, 120).exterior.coords, [box(60, 40, 90, 70).exterior.coords])
+    r, k = 8.0, 3
+    path, dirs = _walk(area, k, 300, r, seed=5)
+    cov = TiledCoverage(area, n_robots=k, radius=r, tile_size=3 * r)
+    credited = np.zeros(k)
+    caps = [[] for _ in range(k)]
+    for t in range(len(dirs)):
+        new, _ = cov.add(path[t], path[t + 1], dirs[t])
+        credited += new
+        for i, c in enumerate(capsules(path[t], path[t + 1], dirs[t], r)):
+            caps[i].append(c)
+    coverable = coverable_region(area, r, Q)
+    own = [shapely.union_all(c) for c in caps]
+    per_robot = [shapely.intersection(g, coverable) for g in own]
+    team = shapely.union_all(per_robot)
+    tol = 1e-7 * coverable.area
+    assert cov.covered_area == pytest.approx(team.area, abs=tol)
+    assert credited.sum() == pytest.approx(team.area, abs=tol)
+    assert np.allclose(cov.robot_swept_areas(), [g.area for g in per_robot], atol=tol)
+    assert np.allclose(cov.robot_swept_areas_unclipped(), [g.area for g in own], atol=tol)
+    multi = shapely.union_all([shapely.intersection(per_robot[i], per_robot[j])
+                               for i in range(k) for j in range(i)])
+    assert cov.overlap_area() == pytest.approx(multi.area, abs=tol)
+    assert 0.3 < cov.coverage < 1.0  # a real, partial sweep
+
+
+def test_raster_marks_are_exact_and_samples_agree_with_brute_force():
+    area = Polygon(box(0, 0, 150, 100).exterior.coords, [box(50, 30, 80, 60).exterior.coords])
+    r, k = 10.0, 2
+    path, dirs = _walk(area, k, 120, r, seed=9)
+    cov = TiledCoverage(area, n_robots=k, radius=r)
+    for t in range(len(dirs)):
+        cov.add(path[t], path[t + 1], dirs[t], with_overlap=False)
+    coverable = coverable_region(area, r, Q)
+    swept = shapely.union_all(capsules(path[:-1].reshape(-1, 2), path[1:].reshape(-1, 2),
+                                       dirs.reshape(-1), r))
+    grid_box = box(*area.bounds)
+    done_region = shapely.union(shapely.intersection(swept, grid_box),
+                                shapely.difference(grid_box, coverable))
+    h = cov._h
+    lo = cov._corg + np.stack(np.unravel_index(np.arange(cov._ncx * cov._ncy),
+                                               (cov._ncx, cov._ncy)), axis=1) * h
+    cells = shapely.box(lo[:, 0], lo[:, 1], lo[:, 0] + h[0], lo[:, 1] + h[1])
+    inside = shapely.intersects(grid_box, cells) & ~shapely.touches(grid_box, cells)
+    marked = cov._cell_done & inside
+    assert marked.sum() > 50  # the raster does mark swept ground
+    # a marked cell lies wholly in swept or never-coverable ground (up to round-off)
+    outside = shapely.area(shapely.difference(cells[marked], done_region))
+    assert outside.max() < 1e-9 * h.prod()
+    # a cell no capsule met holds nothing swept
+    untouched = ~cov._cell_touched & inside
+    assert shapely.area(shapely.intersection(cells[untouched], swept)).max() < 1e-9 * h.prod()
+    # samples: -1 outside the area, 1 swept or never coverable, 0 work left
+    rng = np.random.default_rng(1)
+    pts = rng.uniform([-10, -10], [160, 110], size=(2000, 2))
+    geo = shapely.points(pts)
+    truth = np.where(~shapely.intersects_xy(area, pts[:, 0], pts[:, 1]), -1.0,
+                     np.where(shapely.intersects_xy(done_region, pts[:, 0], pts[:, 1]), 1.0, 0.0))
+    far = (shapely.distance(done_region.boundary, geo) > 1e-6) & (
+        shapely.distance(area.boundary, geo) > 1e-6)
+    got = cov.sample(pts)
+    assert np.array_equal(got[far], truth[far])
+    assert set(np.unique(got)) == {-1.0, 0.0, 1.0}
+
+
+def test_memory_stays_flat_once_the_area_is_swept():
+    import tracemalloc
+
+    area = box(0, 0, 100, 80)
+    path, dirs = _walk(area, 2, 3000, 10.0, seed=2, step_sd=2.0)
+    cov = TiledCoverage(area, n_robots=2, radius=10.0)
+    tracemalloc.start()
+    try:
+        marks = {}
+        for t in range(len(dirs)):
+            cov.add(path[t], path[t + 1], dirs[t], with_overlap=False)
+            if t + 1 in (1000, 3000):
+                cov.robot_swept_areas()  # fold what is recorded
+                marks[t + 1] = tracemalloc.get_traced_memory()[0]
+    finally:
+        tracemalloc.stop()
+    assert cov.coverage > 0.99
+    # a growing record of capsules would take 2 robots * 48 bytes per step here
+    assert marks[3000] - marks[1000] < 0.25 * 2000 * 2 * 48
+
+
+def test_ray_caster_matches_cast_rays():
+    from sweep_env.observations import RayCaster, cast_rays
+
+    rng = np.random.default_rng(3)
+    seg_a = rng.uniform(0, 100, (40, 2))  # more than RayCaster.cull_above: culling runs
+    seg_b = seg_a + rng.normal(0, 15, (40, 2))
+    seg_b[0] = seg_a[0] + [10.0, 0.0]  # a ray along +x is parallel to this one
+    angles = 2 * math.pi * np.arange(12) / 12
+    caster = RayCaster(seg_a, seg_b, 2.0, 30.0, angles=angles)
+    for _ in range(20):
+        pos = rng.uniform(-20, 120, (4, 2))
+        ref = cast_rays(pos, np.broadcast_to(angles, (4, 12)), seg_a, seg_b, 2.0, 30.0)
+        assert np.allclose(caster.cast(pos), ref, rtol=0, atol=1e-9)
+        turned = angles[None, :] + rng.uniform(-3, 3, (4, 1))
+        assert np.allclose(caster.cast(pos, turned),
+                           cast_rays(pos, turned, seg_a, seg_b, 2.0, 30.0), rtol=0, atol=1e-9)
+    assert (caster.cast(rng.uniform(-20, 120, (4, 2))) <= 30.0).all()
+    with pytest.raises(ValueError, match="no fixed angles"):
+        RayCaster(seg_a, seg_b, 2.0, 30.0).cast(pos)
+    with pytest.raises(ValueError, match="ray_range"):
+        RayCaster(seg_a, seg_b, 2.0, -1.0)
