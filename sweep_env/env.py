@@ -432,6 +432,9 @@ class SweepEnv(ParallelEnv, EzPickle):
         options = {} if options is None else options
         if not isinstance(options, dict):
             raise TypeError(f"options must be a dict, got {type(options).__name__}")
+        # A reset that fails (bad options) ends the running episode: the world may
+        # already be rebuilt, so nothing of the old episode can be stepped on.
+        self.agents = []
         if "area" in options:
             self._resolve_area_option(options["area"])
         if self._random_area:

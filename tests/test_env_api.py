@@ -264,3 +264,15 @@ def test_rollout_example(tmp_path):
     assert '"coverage"' in out.stdout and '"time": 0.6' in out.stdout
     if HAS_RENDER and importlib.util.find_spec("pygame") is not None:
         assert gif.exists() and gif.stat().st_size > 0
+
+
+@pytest.mark.parametrize("area", ["kurabayashi1996", "random"])
+def test_failed_reset_ends_the_episode_cleanly(area):
+    env = sweep_env.parallel_env(area=area, n_robots=2)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="start_positions"):
+        env.reset(seed=0, options={"start_positions": {"robot_0": (50.0, 50.0), "robot_1": (51.0, 50.0)}})
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.step({a: np.zeros(2, np.float32) for a in env.possible_agents})
+    obs, _ = env.reset(seed=0)  # and a good reset works again
+    assert sorted(obs) == ["robot_0", "robot_1"]
