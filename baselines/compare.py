@@ -2,7 +2,8 @@
 
     python -m baselines.compare [--map NAME|FILE ...] [--robots K ...] [--radius R ...]
         [--seeds N] [--policies NAME ...] [--max-time S] [--json FILE] [--csv FILE]
-        [--plots DIR] [--gif] [--processes P]
+        [--plots DIR] [--gif] [--processes P] [--backend {local,ray} [--address ADDR]]
+        [--sb3-model FILE]
 
 Prints one table per map with mean ± std over seeds: final coverage, time to
 the coverage goal (and to 90 %), overlap ratio, collisions, contact time, the
@@ -21,7 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .harness import POLICIES, RECORD_KEYS, RunSpec, run_episode, run_many
+from . import learned  # noqa: F401  (registers the learned policies: "sb3" when stable-baselines3 is installed)
+from .harness import _EXTRA, POLICIES, RECORD_KEYS, RunSpec, run_episode, run_many
 
 __all__ = ["format_table", "main", "summarise"]
 
@@ -211,6 +213,10 @@ def _parser():
     p.add_argument("--plots", type=Path, help="write coverage-over-time and trajectory plots here")
     p.add_argument("--gif", action="store_true", help="with --plots: a GIF of each policy's first episode")
     p.add_argument("--processes", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--backend", choices=("local", "ray"), default="local",
+                   help="local process pool (default) or Ray tasks")
+    p.add_argument("--address", default=None, help="with --backend ray: the cluster address (default: a local Ray)")
+    p.add_argument("--sb3-model", default=None, help="saved Stable-Baselines3 model for the sb3 policy")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
@@ -221,9 +227,15 @@ def main(argv=None) -> int:
         _parser().error("--seeds must be >= 1")
     if args.gif and not args.plots:
         _parser().error("--gif needs --plots DIR")
-    unknown = [p for p in args.policies if p not in POLICIES]
+    known = (*POLICIES, *_EXTRA)
+    unknown = [p for p in args.policies if p not in known]
     if unknown:
-        _parser().error(f"unknown policies {unknown}; choose from {', '.join(POLICIES)}")
+        _parser().error(f"unknown policies {unknown}; choose from {', '.join(known)}")
+    if args.address and args.backend != "ray":
+        _parser().error("--address needs --backend ray")
+    if "sb3" in args.policies and not args.sb3_model:
+        _parser().error("the sb3 policy needs --sb3-model FILE")
+    policy_kwargs = {"sb3": {"model": args.sb3_model}} if args.sb3_model else {}
     try:
         from sweep_env.maps import load_area
 
@@ -231,7 +243,8 @@ def main(argv=None) -> int:
             if m != "random":
                 load_area(m)
         specs = [
-            RunSpec(pol, m, k, r, seed, args.max_time, record_trajectory=bool(args.plots) and seed == 0)
+            RunSpec(pol, m, k, r, seed, args.max_time, policy_kwargs=policy_kwargs.get(pol, {}),
+                    record_trajectory=bool(args.plots) and seed == 0)
             for m in args.map for k in args.robots for r in args.radius for pol in args.policies
             for seed in range(args.seeds)
         ]
@@ -239,7 +252,8 @@ def main(argv=None) -> int:
         print(f"sweep-compare: error: {exc}", file=sys.stderr)
         return 2
     t0 = time.perf_counter()
-    records = run_many(specs, processes=args.processes, progress=not args.quiet and sys.stderr.isatty())
+    records = run_many(specs, processes=args.processes, progress=not args.quiet and sys.stderr.isatty(),
+                       backend=args.backend, address=args.address)
     import sweep_env
 
     goal = sweep_env.parallel_env(n_robots=1).unwrapped.coverage_goal
@@ -265,7 +279,8 @@ def main(argv=None) -> int:
             from sweep_env.render import write_video
 
             for pol in args.policies:
-                s = RunSpec(pol, args.map[0], args.robots[0], args.radius[0], 0, min(args.max_time, 120.0))
+                s = RunSpec(pol, args.map[0], args.robots[0], args.radius[0], 0, min(args.max_time, 120.0),
+                            policy_kwargs=policy_kwargs.get(pol, {}))
                 frames: list = []
                 run_episode(s, frames=frames, frame_every=10)
                 path = args.plots / f"episode_{pol}.gif"

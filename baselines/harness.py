@@ -214,11 +214,22 @@ def _run_spec(spec_dict: dict) -> dict:
     return run_episode(RunSpec(**spec_dict))
 
 
-def run_many(specs: Iterable[RunSpec], *, processes: int | None = None, progress: bool = True) -> list[dict]:
+def run_many(specs: Iterable[RunSpec], *, processes: int | None = None, progress: bool = True,
+             backend: str = "local", address: str | None = None) -> list[dict]:
     """Run many episodes over a process pool; records come back in the order of ``specs``.
 
-    ``processes=1`` runs in this process (no pool).
+    ``processes=1`` runs in this process (no pool). ``backend="ray"`` runs each
+    episode as a Ray task instead (:func:`baselines.ray_backend.run_many_ray`), on
+    the cluster at ``address`` or on a local Ray; the records are the same.
     """
+    if backend not in ("local", "ray"):
+        raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
+    if address is not None and backend != "ray":
+        raise ValueError("address is for the Ray backend: pass backend='ray' with it")
+    if backend == "ray":
+        from .ray_backend import run_many_ray
+
+        return run_many_ray(specs, address=address, progress=progress)
     specs = list(specs)
     n = len(specs)
     if processes is None:

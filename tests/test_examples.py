@@ -17,11 +17,13 @@ ARGS = {
     "plan_and_plot.py": ["--map", "cross", "--robots", "2"],
     "compare_baselines.py": ["--map", "cross", "--robots", "2", "--seeds", "1", "--max-time", "5",
                              "--policies", "planned", "bounce"],
+    "train_sb3_ppo.py": ["--timesteps", "1000", "--eval-seeds", "1", "--cpus", "0"],
+    "rllib_ppo.py": ["--iterations", "1", "--batch", "200", "--max-cycles", "50", "--robots", "2"],
 }
 
 
 def test_every_example_has_a_budget():
-    assert set(EXAMPLES) <= set(ARGS) | {"train_sb3_ppo.py", "rllib_ppo.py"}, set(EXAMPLES) - set(ARGS)
+    assert set(EXAMPLES) <= set(ARGS), set(EXAMPLES) - set(ARGS)
 
 
 @pytest.mark.parametrize("name", [e for e in EXAMPLES if e in ARGS])
