@@ -75,7 +75,7 @@ def check_starts(starts, k: int):
     if arr.shape != (k, 2):
         raise ValueError(f"starts must have shape ({k}, 2), one (x, y) per robot, got {arr.shape}")
     if not np.isfinite(arr).all():
-        raise ValueError("starts has non-finite coordinates (NaN or inf)")
+        raise ValueError("starts contains NaN or infinite coordinates; give finite start positions")
     return arr
 
 

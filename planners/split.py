@@ -34,6 +34,7 @@ from numbers import Integral
 import numpy as np
 from shapely.geometry import LineString
 
+from planners.free_space import check_starts
 from planners.plan import CostModel, Tour, turning_angles
 
 __all__ = [
@@ -286,22 +287,6 @@ def _check_common(tour, n_robots, cost_model):
             "tour has no sweeping segment of positive length; mark the first traversal of each "
             "path as sweeping (Tour.sweeping) before splitting"
         )
-
-
-def _check_starts(starts, n_robots):
-    try:
-        arr = np.asarray(starts, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(
-            f"starts must be an array of (x, y) points, got {type(starts).__name__}"
-        ) from exc
-    if arr.shape != (n_robots, 2):
-        raise ValueError(
-            f"starts must have shape ({n_robots}, 2), one (x, y) per robot, got shape {arr.shape}"
-        )
-    if not np.isfinite(arr).all():
-        raise ValueError("starts contains NaN or infinite coordinates; give finite start positions")
-    return arr
 
 
 def straight_approach(starts) -> Approach:
@@ -886,7 +871,7 @@ def split_tour(
     k = int(n_robots)
     if approach is not None and starts is None:
         raise ValueError("approach needs starts: give the robots' start positions too")
-    st = None if starts is None else _check_starts(starts, k)
+    st = None if starts is None else check_starts(starts, k)
     if approach is not None and not callable(approach):
         raise TypeError(f"approach must be callable, got {type(approach).__name__}")
 
@@ -940,7 +925,7 @@ def split_lower_bound(
     total = float(prof.piece_cost(prof.a0, prof.b_last))
     lb = _search(prof, k, _quantile_cuts(prof, k))[0] if total > 0 else 0.0
     if starts is not None:
-        st = _check_starts(starts, k)
+        st = check_starts(starts, k)
         fn = approach or straight_approach(st)
         sw = tour.sweeping & (tour.segment_lengths > 0)
         q = np.unique(np.concatenate([np.flatnonzero(sw), np.flatnonzero(sw) + 1]))
