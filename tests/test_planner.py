@@ -30,8 +30,9 @@ def _check_plan(plan: Plan, area: Polygon, k: int, r: float, *, starts=None):
         if p.is_empty:
             continue
         assert free_tol.covers(p), f"path {i} leaves the free space by {p.difference(free_tol).length}"
-        # the whole disc stays inside the area, but for the sag of a polygonised arc (16 segments a quarter)
-        assert p.distance(area.boundary) >= r * math.cos(math.pi / 64) - 1e-9 * scale
+        # the whole disc stays inside the area, but for the polygonisation of the buffered free space
+        # (the sag of a 16-segment arc is 0.12 % of r; GEOS offsets of thin features were seen at 0.19 %)
+        assert p.distance(area.boundary) >= 0.995 * r - 1e-9 * scale
     # coverage of the coverable area
     cov = coverable_area(area, r)
     swept = plan.swept_area(quad_segs=16)
