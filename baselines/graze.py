@@ -37,6 +37,8 @@ import math
 
 import numpy as np
 
+from sweep_env.observations import patch_offsets
+
 from .policy import TeamPolicy
 
 __all__ = ["PotentialFieldGraze", "RandomBounce", "RandomWalk", "SpiralBounce", "WallFollow", "drive"]
@@ -72,10 +74,8 @@ class _Reactive(TeamPolicy):
         spec = u.observation_spec
         self.spec = spec
         self.uni = u.kinematics == "unicycle"
-        u_ = np.linspace(-spec.patch_extent, spec.patch_extent, spec.patch_size) if spec.patch_size > 1 \
-            else np.zeros(1)
-        uu, vv = np.meshgrid(u_, u_, indexing="ij")
-        self.patch_off = np.stack([uu.ravel(), vv.ravel()], axis=1)
+        # the patch samples exactly where the environment takes them
+        self.patch_off = patch_offsets(spec.patch_size, spec.patch_extent)
         self.step_len = u.max_speed * u.dt
         self.turn_step = u.max_turn_rate * u.dt
         self.rr = u.robot_radius
