@@ -30,15 +30,26 @@ radius ``r*cos(pi/(4*quad_segs))`` of the segment; capsule and cell are convex) 
 wholly outside the coverable region; a cell is *touched* when some capsule may
 meet it (a superset). A capsule all of whose touched cells are marked is covered
 already: it adds nothing and needs no polygon work (most steps late in an
-episode). The observation patch reads marked cells as swept and untouched,
-wholly coverable cells as unswept; only the remaining points query the tiles.
+episode). A capsule that needed polygon work and added nothing *certifies* the
+cells it touched: those wholly inside the tile's geometry (an exact ``covers``
+test, repeated only after the tile changed) are marked too. The observation patch
+reads marked cells as swept and untouched, wholly coverable cells as unswept;
+only the remaining points query the tiles. The raster loops are compiled
+(:mod:`sweep_env.kernels`).
 
 Each robot's own swept set ``S_i`` (for the overlap and resweep metrics) is the
-union of its capsules, kept on a coarser grid of tiles whose border tiles reach
-far out (a robot's disc reaches past the walls). Capsules are recorded in a fixed
-buffer and folded into the sets every ``_FOLD_STEPS`` steps, one ``union_all`` per
-(robot, tile); a capsule inside the robot's own marked cells is not recorded at
-all. Memory is therefore bounded by the geometry, the cost of a step stays flat,
+region its disc passed over, kept on a coarser grid of tiles whose border tiles
+reach far out (a robot's disc reaches past the walls). Capsules are recorded in a
+fixed buffer and folded into the sets every ``_FOLD_STEPS`` steps: each run of a
+robot's consecutive capsules is one polyline, swept by one GEOS buffer (round
+joins, the same ``quad_segs``) and united into the robot's tiles, one union per
+(robot, tile) instead of one per capsule. ``S_i`` is
+thus another polygonisation of the same swept region as the team's capsules: it
+contains every point within ``r*(cos(pi/(4*quad_segs)) - 0.01)`` of the robot's
+path (GEOS simplifies a buffer's input line by 1 % of the distance) and nothing
+farther than ``r`` (their areas agree to a few 1e-4), and the per-robot metrics (overlap area and ratio,
+resweep) are computed within this one family, so that one robot alone has no
+overlap at all. Memory is bounded by the geometry, the cost of a step stays flat,
 and :meth:`TiledCoverage.robot_swept_areas` and :meth:`TiledCoverage.overlap_area`
 only finish the last batch and the tiles changed since the previous call.
 The per-step *overlap* of robot ``i`` is the coverable area it swept this step,
@@ -65,6 +76,8 @@ import math
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
+
+from .kernels import capsule_cells, classify_samples, tile_pairs
 
 __all__ = ["TiledCoverage", "capsules", "coverable_region", "disc_area"]
 
@@ -222,22 +235,7 @@ class _Grid:
         Returns box indices, tile indices (boxes in order, tiles row-major) and
         whether the box lies inside that single tile of the grid (no clipping).
         """
-        n = np.array([self.nx, self.ny])
-        a = np.floor((lo - self.origin) / self.tile).astype(int)
-        b = np.floor((hi - self.origin) / self.tile).astype(int)
-        single = np.all((a == b) & (a >= 0) & (b < n), axis=1)
-        np.clip(a, 0, n - 1, out=a)
-        np.clip(b, 0, n - 1, out=b)
-        if single.all():
-            return np.arange(len(lo)), a[:, 0] * self.ny + a[:, 1], single
-        cx = b[:, 0] - a[:, 0] + 1
-        cy = b[:, 1] - a[:, 1] + 1
-        cnt = cx * cy
-        pc = np.repeat(np.arange(len(lo)), cnt)
-        j = np.arange(len(pc)) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-        tx = a[pc, 0] + j // cy[pc]
-        ty = a[pc, 1] + j % cy[pc]
-        return pc, tx * self.ny + ty, single[pc]
+        return tile_pairs(lo, hi, self.origin, self.tile, self.nx, self.ny)
 
 
 class TiledCoverage:
@@ -257,6 +255,10 @@ class TiledCoverage:
         Side of the square tiles; default ``5*r``.
     coverable : shapely geometry, optional
         The coverable region if already computed (default :func:`coverable_region`).
+    robot_sets : bool
+        Keep each robot's own swept set (default ``True``), which
+        :meth:`robot_swept_areas` and :meth:`overlap_area` need. ``False`` tracks the
+        team's geometry only: a step then does no per-robot polygon work at all.
 
     Examples
     --------
@@ -282,7 +284,11 @@ class TiledCoverage:
         quad_segs: int = 8,
         tile_size: float | None = None,
         coverable=None,
+        robot_sets: bool = True,
     ):
+        if not isinstance(robot_sets, bool):
+            raise TypeError(f"robot_sets must be True or False, got {robot_sets!r}")
+        self.robot_sets = robot_sets
         if not isinstance(area, Polygon) or area.is_empty:
             raise TypeError("area must be a non-empty shapely Polygon (holes are obstacles)")
         if int(n_robots) != n_robots or n_robots < 1:
@@ -394,8 +400,8 @@ class TiledCoverage:
             in_area[hard] = shapely.covers(self._area_p, cells[hard])
             out_area[hard] = shapely.disjoint(self._area_p, cells[hard])
         self._cell_static = static
+        self._cell_tile = tile  # a cell inside the bounds lies in one tile
         self._cell_clean = clean  # wholly coverable
-        self._offset_cache: dict = {}
         self._cell_in_area = in_area
         self._cell_out_area = out_area
 
@@ -407,6 +413,7 @@ class TiledCoverage:
         self._W = self._static.copy()
         self._W_area = self._static_area.copy()
         self._prepared = np.zeros(n, dtype=bool)
+        self._W_ver = np.zeros(n, dtype=np.int64)  # bumped whenever a tile's W changes
         self._limit_W = np.full(n, _SIMPLIFY_MIN)
         # Last capsule of each robot (start xy, end xy, direction), for the overlap term.
         self._prev = np.zeros((k, 5))
@@ -414,7 +421,8 @@ class TiledCoverage:
         self._cell_done = self._cell_static.copy()
         # Cells some capsule may have met (a superset): the others hold nothing swept.
         self._cell_touched = np.zeros_like(self._cell_static)
-        self._cell_robot = np.zeros((k, self._ncx * self._ncy), dtype=bool)
+        # Version of its tile's W at which a cell was last tested for certification.
+        self._cell_ver = np.full(self._cell_static.shape, -1, dtype=np.int64)
         # Capsules not yet folded into the per-robot sets: robot, start xy, end xy,
         # direction. A fixed buffer, folded when full, keeps memory flat.
         self._log = np.empty((_FOLD_STEPS * k, 6))
@@ -428,6 +436,7 @@ class TiledCoverage:
         self._S_cov_area = np.zeros((k, m))
         self._S_dirty = np.zeros((k, m), dtype=bool)
         self._multi_area = np.zeros(m)
+        self._union_area = np.zeros(m)
         self._multi_dirty = np.zeros(m, dtype=bool)
         self.covered_area = 0.0
 
@@ -486,15 +495,16 @@ class TiledCoverage:
         if todo.size == 0:
             return new_area, new_overlap
         s, e, d = starts[todo], ends[todo], directions[todo]
-        team_done, own_done = self._mark_cells(todo, s, e)
-        # A capsule inside the robot's own marked cells adds nothing to its set.
-        keep_log = ~own_done
-        if keep_log.any():
-            self._record(todo[keep_log], s[keep_log], e[keep_log], d[keep_log])
+        team_done = self._mark_cells(s, e)
+        if self.robot_sets:
+            self._record(todo, s, e, d)
         go = np.flatnonzero(~team_done)
         caps = None
-        if with_overlap or go.size:
+        if with_overlap:
             caps = capsules(s, e, d, self.radius, self.quad_segs)
+        elif go.size:
+            caps = np.empty(len(todo), dtype=object)
+            caps[go] = capsules(s[go], e[go], d[go], self.radius, self.quad_segs)
         if with_overlap:
             # What each capsule adds beyond the robot's previous one (all of it at first).
             fresh = caps.copy()
@@ -534,6 +544,15 @@ class TiledCoverage:
             gain = self._apply(pt, pieces)
             np.add.at(new_area, todo[pc], gain)
         self._commit_marks()
+        if go.size:
+            # Capsules that needed polygon work but added nothing lie on swept ground:
+            # certify the cells they touch, so the next capsules there need none.
+            idle = go[new_area[todo[go]] == 0.0]
+            if idle.size:
+                touched, counts = self._touched_by
+                ends = np.cumsum(counts)
+                sel = np.concatenate([touched[e - c:e] for e, c in zip(ends[idle], counts[idle], strict=True)])
+                self._certify(sel)
         if with_overlap:
             # Only coverable ground counts: clip where a capsule may reach ground that
             # is not coverable (outside the grid, or a tile not wholly coverable).
@@ -549,79 +568,47 @@ class TiledCoverage:
         self.covered_area = float(np.sum(self._W_area) - np.sum(self._static_area))
         return new_area, new_overlap
 
-    def _mark_cells(self, robots, p0, p1):
-        """Which capsules ``p0[j] -> p1[j]`` lie in marked cells: of the team (swept or
-        never coverable) and of robot ``robots[j]`` itself; the cells they fill are
-        kept for :meth:`_commit_marks` (so the tests see the marks before this step).
+    def _mark_cells(self, p0, p1):
+        """Which capsules ``p0[j] -> p1[j]`` lie in marked cells (swept or never
+        coverable); the cells they fill are kept for :meth:`_commit_marks` (so the
+        tests see the marks before this step). Capsules reaching out of the raster, or
+        very long ones, take the exact path.
         """
-        m = len(robots)
-        h = self._h
-        lo = np.minimum(p0, p1) - self.radius
-        hi = np.maximum(p0, p1) + self.radius
-        a = np.floor((lo - self._corg) / h).astype(int)
-        b = np.floor((hi - self._corg) / h).astype(int)
-        n = b - a + 1
-        team = np.zeros(m, dtype=bool)
-        own = np.zeros(m, dtype=bool)
-        self._pending_marks = None
-        # Capsules reaching out of the raster, or very long ones, take the exact path.
-        sx, sy = n.max(axis=0)
-        # every robot reads a block as large as the largest one's
-        fits = ((a >= 0) & (a + (sx, sy) <= self._nc) & (n <= _MAX_SPAN)).all(axis=1)
-        if not fits.all():
-            small = np.flatnonzero(fits)
-            if not small.size:
-                return team, own
-            robots, p0, p1, a, n = robots[small], p0[small], p1[small], a[small], n[small]
-            sx, sy = n.max(axis=0)
-        else:
-            small = slice(None)
-        ux = np.arange(sx + 1) * h[0]
-        uy = np.arange(sy + 1) * h[1]
-        d = p1 - p0
-        dx, dy = d[:, 0, None, None], d[:, 1, None, None]
-        inv = 1.0 / np.maximum(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1], 1e-300)
-        # squared distance of every lattice corner to its robot's segment
-        base = self._corg + a * h - p0
-        px = (base[:, 0:1] + ux)[:, :, None]
-        py = (base[:, 1:2] + uy)[:, None, :]
-        t = (px * dx + py * dy) * inv[:, None, None]
-        t = np.minimum(np.maximum(t, 0.0), 1.0)  # np.clip costs more on small arrays
-        qx = px - t * dx
-        qy = py - t * dy
-        d2 = qx * qx + qy * qy
-        # A cell lies inside the capsule when its four corners do (it is convex); it
-        # may meet the capsule only if some corner is within r + h/sqrt(2).
-        far4 = np.maximum(np.maximum(d2[:, :-1, :-1], d2[:, 1:, :-1]),
-                         np.maximum(d2[:, :-1, 1:], d2[:, 1:, 1:]))
-        near4 = np.minimum(np.minimum(d2[:, :-1, :-1], d2[:, 1:, :-1]),
-                         np.minimum(d2[:, :-1, 1:], d2[:, 1:, 1:]))
-        inside = far4 <= self._apo * self._apo
-        touch = near4 <= self._reach * self._reach
-        k = len(robots)
-        flat = (a[:, 0] * self._ncy + a[:, 1])[:, None] + self._offsets(sx, sy)
-        touch = touch.reshape(k, -1)
-        team[small] = ~(touch & ~self._cell_done[flat]).any(axis=1)
-        own[small] = ~(touch & ~self._cell_robot[robots[:, None], flat]).any(axis=1)
-        fill = inside.reshape(k, -1)
-        self._pending_marks = (np.repeat(robots, fill.sum(axis=1)), flat[fill], flat[touch])
-        return team, own
+        done, _, cells, touched, n_touched = capsule_cells(
+            p0, p1, self.radius, self._corg, self._h, self._ncx, self._ncy,
+            self._apo * self._apo, self._reach * self._reach, _MAX_SPAN, self._cell_done,
+        )
+        self._pending_marks = (cells, touched)
+        self._touched_by = (touched, n_touched)
+        return done
 
-    def _offsets(self, sx: int, sy: int) -> np.ndarray:
-        """Flat raster offsets of an sx-by-sy block of cells, row-major (cached)."""
-        key = (sx, sy)
-        off = self._offset_cache.get(key)
-        if off is None:
-            off = (np.arange(sx)[:, None] * self._ncy + np.arange(sy)[None, :]).ravel()
-            self._offset_cache[key] = off
-        return off
+    def _certify(self, cells: np.ndarray) -> None:
+        """Mark the cells wholly inside their tile's ``W`` (an exact ``covers`` test on
+        the prepared tile; a cell is tested again only after its tile changed)."""
+        cells = cells[~self._cell_done[cells]]
+        if not cells.size:
+            return
+        cells = np.unique(cells)
+        t = self._cell_tile[cells]
+        ver = self._W_ver[t]
+        fresh = self._cell_ver[cells] != ver
+        if not fresh.all():
+            cells, t, ver = cells[fresh], t[fresh], ver[fresh]
+            if not cells.size:
+                return
+        self._cell_ver[cells] = ver
+        ix, iy = np.divmod(cells, self._ncy)
+        x0 = self._corg[0] + ix * self._h[0]
+        y0 = self._corg[1] + iy * self._h[1]
+        boxes = shapely.box(x0, y0, x0 + self._h[0], y0 + self._h[1])
+        self._prepare(t)
+        self._cell_done[cells[shapely.covers(self._W[t], boxes)]] = True
 
     def _commit_marks(self) -> None:
         if self._pending_marks is not None:
-            who, cells, touched = self._pending_marks
+            cells, touched = self._pending_marks
             self._cell_touched[touched] = True
             self._cell_done[cells] = True
-            self._cell_robot[who, cells] = True
             self._pending_marks = None
 
     def _apply(self, tiles: np.ndarray, pieces: np.ndarray) -> np.ndarray:
@@ -632,15 +619,18 @@ class TiledCoverage:
         the result equals processing the pairs one by one.
         """
         gain = np.zeros(len(tiles))
-        if len(tiles) == 1 or len(np.unique(tiles)) == len(tiles):
+        # The rank of each piece among the pieces of its tile (a handful per step:
+        # plain Python beats numpy's grouping here).
+        seen: dict = {}
+        rank = []
+        for t in tiles.tolist():
+            seen[t] = seen.get(t, -1) + 1
+            rank.append(seen[t])
+        if len(seen) == len(rank):
             rounds = [np.arange(len(tiles))]
         else:
-            order = np.argsort(tiles, kind="stable")
-            st = tiles[order]
-            first = np.concatenate([[0], np.flatnonzero(np.diff(st)) + 1])
-            rank = np.empty(len(tiles), dtype=int)
-            rank[order] = np.arange(len(tiles)) - np.repeat(first, np.diff(np.append(first, len(st))))
-            rounds = [np.flatnonzero(rank == rnd) for rnd in range(int(rank.max()) + 1)]
+            rank = np.array(rank)
+            rounds = [np.flatnonzero(rank == rnd) for rnd in range(max(seen.values()) + 1)]
         W, W_area = self._W, self._W_area
         for sel in rounds:
             t = tiles[sel]
@@ -676,6 +666,7 @@ class TiledCoverage:
             W[t] = w
             W_area[t] = wa
             self._prepared[t] = False
+            self._W_ver[t] += 1
         return gain
 
     # ------------------------------------------------------ per-robot sets
@@ -691,61 +682,73 @@ class TiledCoverage:
         self._n_log += m
 
     def _fold(self) -> None:
-        """Unite the recorded capsules into the per-robot tiled sets, empty the record.
+        """Unite the recorded motion into the per-robot tiled sets, empty the record.
 
-        One ``union_all`` per (robot, tile) touched, in record order, so the cost per
-        capsule stays flat and memory is bounded by the geometry.
+        Each robot's recorded capsules form a run (one polyline; a robot standing
+        still records nothing, so the run goes on where it moves again), swept as one
+        GEOS buffer (round caps and joins, ``quad_segs`` pinned) and united into each
+        per-robot tile it reaches: one buffer per robot and one union per (robot,
+        tile) per fold, instead of one union per capsule.
         """
         n_log = self._n_log
         if not n_log:
             return
         rows = self._log[:n_log]
         self._n_log = 0
-        r = self.radius
-        caps = capsules(rows[:, 1:3], rows[:, 3:5], rows[:, 5], r, self.quad_segs)
-        lo = np.minimum(rows[:, 1:3], rows[:, 3:5]) - r
-        hi = np.maximum(rows[:, 1:3], rows[:, 3:5]) + r
+        robots = rows[:, 0].astype(np.int64)
+        order = np.argsort(robots, kind="stable")  # robot by robot, in time order
+        rob = robots[order]
+        p0 = rows[order, 1:3]
+        p1 = rows[order, 3:5]
+        brk = np.ones(len(rob), dtype=bool)
+        brk[1:] = (rob[1:] != rob[:-1]) | np.any(p0[1:] != p1[:-1], axis=1)
+        run = np.cumsum(brk) - 1
+        # The points of a run: the start of its first capsule, then every end point;
+        # a point equal to the one before (a robot standing still) is dropped.
+        pts = np.concatenate([p0[brk], p1])
+        pid = np.concatenate([run[brk], run])
+        seq = np.concatenate([np.flatnonzero(brk) - 0.5, np.arange(len(rob), dtype=float)])
+        o = np.lexsort((seq, pid))
+        pts, pid = pts[o], pid[o]
+        keep = np.ones(len(pts), dtype=bool)
+        keep[1:] = (pid[1:] != pid[:-1]) | np.any(pts[1:] != pts[:-1], axis=1)
+        pts, pid = pts[keep], pid[keep]
+        n_pts = np.bincount(pid, minlength=run[-1] + 1)
+        run_robot = rob[brk]
+        geoms = np.empty(len(n_pts), dtype=object)
+        line = n_pts >= 2
+        if line.any():
+            on_line = line[pid]
+            geoms[line] = shapely.linestrings(pts[on_line], indices=np.cumsum(line)[pid[on_line]] - 1)
+        if (~line).any():
+            geoms[~line] = shapely.points(pts[~line[pid]])
+        # One swept geometry per robot: the buffer of all its runs.
+        movers = np.unique(run_robot)
+        swept = shapely.buffer(
+            shapely.geometrycollections(geoms, indices=np.searchsorted(movers, run_robot)),
+            self.radius, quad_segs=self.quad_segs,
+        )
         rgrid = self._rgrid
-        pc, pt, _ = rgrid.pairs(lo, hi)
-        # A box inside one (stretched) tile needs no clipping.
+        b = shapely.bounds(swept)
+        pc, pt, _ = rgrid.pairs(b[:, 0:2], b[:, 2:4])
         elo, ehi = rgrid.elo[pt], rgrid.ehi[pt]
-        inside = np.all((lo[pc] >= elo) & (hi[pc] <= ehi), axis=1)
-        pieces = caps[pc]
+        inside = np.all((b[pc, 0:2] >= elo) & (b[pc, 2:4] <= ehi), axis=1)
+        pieces = swept[pc]
         for j in np.flatnonzero(~inside):
             pieces[j] = shapely.clip_by_rect(pieces[j], elo[j, 0], elo[j, 1], ehi[j, 0], ehi[j, 1])
         ok = ~shapely.is_empty(pieces)
-        pc, pt, pieces = pc[ok], pt[ok], pieces[ok]
-        who = rows[pc, 0].astype(int)
-        key = who * rgrid.n + pt
-        order = np.argsort(key, kind="stable")
-        key, pieces = key[order], pieces[order]
-        cut = np.flatnonzero(np.diff(key)) + 1
-        starts = np.concatenate([[0], cut])
-        stops = np.concatenate([cut, [len(key)]])
+        key = movers[pc[ok]] * rgrid.n + pt[ok]
         S = self._S.reshape(-1)
-        # Ground a robot sweeps again (common late in an episode) needs no union.
-        # Cheap filter first: a piece with a vertex outside the set is not covered;
-        # only pieces with every vertex inside get the exact ``covers`` test.
-        groups = key[starts]
-        shapely.prepare(S[groups])
-        which = np.repeat(groups, stops - starts)
-        xy, idx = shapely.get_coordinates(pieces, return_index=True)
-        hit = shapely.intersects_xy(S[which[idx]], xy[:, 0], xy[:, 1])
-        first = np.flatnonzero(np.diff(idx, prepend=-1))
-        maybe = np.flatnonzero(np.logical_and.reduceat(hit, first))
-        fresh = np.ones(len(pieces), dtype=bool)
-        if maybe.size:
-            fresh[maybe] = ~shapely.covers(S[which[maybe]], pieces[maybe])
-        for a, b in zip(starts, stops, strict=True):
-            g = key[a]
-            new = pieces[a:b][fresh[a:b]]
-            if len(new):
-                S[g] = shapely.union(S[g], shapely.union_all(new))
-        touched = key[starts]
-        self._S_dirty.reshape(-1)[touched] = True
-        self._multi_dirty[np.unique(touched % rgrid.n)] = True
+        S[key] = shapely.union(S[key], pieces[ok])
+        self._S_dirty.reshape(-1)[key] = True
+        self._multi_dirty[np.unique(key % rgrid.n)] = True
 
     def _refresh_robot_sets(self) -> None:
+        if not self.robot_sets:
+            raise ValueError(
+                "this coverage keeps no per-robot swept sets: construct it with robot_sets=True "
+                "for robot_swept_areas() and overlap_area()"
+            )
         self._fold()
         dirty = self._S_dirty
         if not dirty.any():
@@ -772,24 +775,44 @@ class TiledCoverage:
         return self._S_area.sum(axis=1)
 
     def overlap_area(self) -> float:
-        """Coverable area swept by two robots or more."""
-        if self.n_robots < 2:
-            return 0.0
+        """Coverable area swept by two robots or more (from the per-robot sets)."""
+        self._refresh_overlap()
+        return float(self._multi_area.sum())
+
+    def robot_union_area(self) -> float:
+        """Coverable area of the union of the per-robot sets: the team's swept area as
+        the per-robot sets see it (trajectory buffers; it agrees with
+        :attr:`covered_area`, from the per-step capsules, up to polygonisation)."""
+        self._refresh_overlap()
+        return float(self._union_area.sum())
+
+    def robot_swept_geometry(self, robot: int, *, coverable_only: bool = True):
+        """Robot ``robot``'s own swept set as one geometry (its coverable part by default)."""
+        if int(robot) != robot or not 0 <= robot < self.n_robots:
+            raise ValueError(f"robot must be an index in [0, {self.n_robots}), got {robot!r}")
+        self._refresh_robot_sets()
+        parts = self._S_cov[int(robot)] if coverable_only else self._S[int(robot)]
+        return shapely.union_all(parts)
+
+    def _refresh_overlap(self) -> None:
         self._refresh_robot_sets()
         for t in np.flatnonzero(self._multi_dirty):
-            sets = [g for g, a in zip(self._S_cov[:, t], self._S_cov_area[:, t], strict=True)
-                    if a > 0]
-            area = 0.0
-            if len(sets) > 1:
-                union = sets[0]
-                multi = []
-                for s in sets[1:]:
-                    multi.append(shapely.intersection(s, union))
-                    union = shapely.union(union, s)
-                area = float(shapely.union_all(multi).area)
-            self._multi_area[t] = area
+            live = self._S_cov_area[:, t] > 0
+            sets = self._S_cov[live, t]
+            multi = union = 0.0
+            if len(sets) == 1:
+                union = float(self._S_cov_area[live, t][0])
+            elif len(sets) > 1:
+                acc = sets[0]
+                pairs = []
+                for g in sets[1:]:
+                    pairs.append(shapely.intersection(g, acc))
+                    acc = shapely.union(acc, g)
+                multi = float(shapely.union_all(pairs).area)
+                union = float(acc.area)
+            self._multi_area[t] = multi
+            self._union_area[t] = union
         self._multi_dirty[:] = False
-        return float(self._multi_area.sum())
 
     # ---------------------------------------------------------------- queries
     def _tile_of(self, xy: np.ndarray) -> np.ndarray:
@@ -844,22 +867,23 @@ class TiledCoverage:
         >>> cov.sample(np.array([[50.0, 50.0], [1.0, 1.0], [-5.0, 50.0]])).tolist()
         [0.0, 1.0, -1.0]
         """
-        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-        ij = np.floor((xy - self._corg) / self._h).astype(int)
-        ok = (ij[:, 0] >= 0) & (ij[:, 0] < self._ncx) & (ij[:, 1] >= 0) & (ij[:, 1] < self._ncy)
-        cell = np.where(ok, ij[:, 0] * self._ncy + ij[:, 1], 0)
-        val = np.full(len(xy), -1.0)
-        inside = ok & ~self._cell_out_area[cell]
-        # The exact point-in-area test only where a cell reaches out of the area.
-        check = np.flatnonzero(inside & ~self._cell_in_area[cell])
+        xy = np.ascontiguousarray(xy, dtype=float).reshape(-1, 2)
+        val, code, cell = classify_samples(
+            xy, self._corg, self._h, self._ncx, self._ncy, self._cell_out_area,
+            self._cell_in_area, self._cell_done, self._cell_clean, self._cell_touched,
+        )
+        check = np.flatnonzero(code == 1)
         if check.size:
-            inside[check] = shapely.intersects_xy(self._area_p, xy[check, 0], xy[check, 1])
-        marked = inside & self._cell_done[cell]
-        val[marked] = 1.0
-        # Wholly coverable cells no capsule has met are not swept anywhere.
-        blank = inside & ~marked & self._cell_clean[cell] & ~self._cell_touched[cell]
-        val[blank] = 0.0
-        rest = np.flatnonzero(inside & ~marked & ~blank)
+            # The exact point-in-area test only where a cell reaches out of the area;
+            # points inside it are then classified like the others.
+            inside = shapely.intersects_xy(self._area_p, xy[check, 0], xy[check, 1])
+            p, c = check[inside], cell[check[inside]]
+            marked = self._cell_done[c]
+            val[p[marked]] = 1.0
+            blank = ~marked & self._cell_clean[c] & ~self._cell_touched[c]
+            val[p[blank]] = 0.0
+            code[p[~marked & ~blank]] = 2
+        rest = np.flatnonzero(code == 2)
         if rest.size:
             p = xy[rest]
             # The raster spans the same bounds as the tiles: clamp round-off at the edge.

@@ -143,7 +143,9 @@ class SweepEnv(ParallelEnv, EzPickle):
       ``n_neighbors`` (2), ``n_rays`` (16), ``ray_range`` (``4*sweep_radius``),
       ``patch_size`` (9), ``patch_extent`` (``3*sweep_radius``).
     - ``render_mode`` (None, "human" or "rgb_array"), ``quad_segs`` (8: segments per
-      quarter circle in every buffer).
+      quarter circle in every buffer), ``robot_sets`` (True: keep each robot's own swept
+      set for the overlap_area, overlap_ratio and resweep_area metrics; False skips
+      that polygon work, for faster training, and those three metrics are ``None``).
 
     ``reset(seed=None, options=None)``; options: ``"start_positions"``
     ``{agent: (x, y)}`` (each inside the robot's free space, no two overlapping,
@@ -196,6 +198,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         patch_extent: float | None = None,
         render_mode: str | None = None,
         quad_segs: int = 8,
+        robot_sets: bool = True,
     ):
         EzPickle.__init__(
             self, area=area, n_robots=n_robots, sweep_radius=sweep_radius,
@@ -205,6 +208,7 @@ class SweepEnv(ParallelEnv, EzPickle):
             team_ratio=team_ratio, obs_blocks=obs_blocks, n_neighbors=n_neighbors,
             n_rays=n_rays, ray_range=ray_range, patch_size=patch_size,
             patch_extent=patch_extent, render_mode=render_mode, quad_segs=quad_segs,
+            robot_sets=robot_sets,
         )
         # ---- check every argument before any work
         self.n_robots = _integer(n_robots, "n_robots", 1)
@@ -234,6 +238,9 @@ class SweepEnv(ParallelEnv, EzPickle):
             raise ValueError(f"team_ratio must lie in [0, 1], got {team_ratio!r}")
         self.team_ratio = ratio
         self._quad_segs = _integer(quad_segs, "quad_segs", 1)
+        if not isinstance(robot_sets, bool):
+            raise TypeError(f"robot_sets must be True or False, got {robot_sets!r}")
+        self.robot_sets = robot_sets
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {self.metadata['render_modes']}, "
@@ -388,7 +395,8 @@ class SweepEnv(ParallelEnv, EzPickle):
         self._physics = physics
         self._free = free
         shapely.prepare(free)
-        self._cov = TiledCoverage(area, self.n_robots, r, quad_segs=q, coverable=coverable)
+        self._cov = TiledCoverage(area, self.n_robots, r, quad_segs=q, coverable=coverable,
+                                  robot_sets=self.robot_sets)
         segs = boundary_segments(area)
         self._seg_a, self._seg_b = segs[:, 0].copy(), segs[:, 1].copy()
         self._rays = RayCaster(
@@ -680,15 +688,20 @@ class SweepEnv(ParallelEnv, EzPickle):
             return dict(self._metrics_cache, path_lengths=list(self._metrics_cache["path_lengths"]))
         cov = self._cov
         covered = min(cov.covered_area, cov.coverable_area)
-        per_robot = cov.robot_swept_areas()
-        overlap_ratio = float(np.sum(per_robot) / covered - 1.0) if covered > 0 else 0.0
+        overlap_area = overlap_ratio = resweep = None
+        if self.robot_sets:
+            per_robot = cov.robot_swept_areas()
+            union = cov.robot_union_area()
+            overlap_ratio = float(np.sum(per_robot) / union - 1.0) if union > 0 else 0.0
+            overlap_area = max(0.0, cov.overlap_area())
+            resweep = self._resweep_area()
         m = EpisodeMetrics(
             coverage=self.coverage,
             covered_area=covered,
             coverable_area=cov.coverable_area,
-            overlap_area=max(0.0, cov.overlap_area()),
+            overlap_area=overlap_area,
             overlap_ratio=overlap_ratio,
-            resweep_area=self._resweep_area(),
+            resweep_area=resweep,
             collisions=self._physics.pair_collisions,
             wall_contacts=int(np.sum(self._physics.wall_contacts)),
             contact_time=float(np.sum(self._physics.contact_time)),

@@ -47,12 +47,13 @@ class EpisodeMetrics:
         Coverable area swept by the team.
     coverable_area : float
         Area of ``area.buffer(-r).buffer(r)``: all a disc of the sweep radius can touch.
-    overlap_area : float
-        Coverable area swept by two robots or more.
-    overlap_ratio : float
+    overlap_area : float or None
+        Coverable area swept by two robots or more (``None`` when the environment
+        keeps no per-robot swept sets: ``robot_sets=False``; so too the next two).
+    overlap_ratio : float or None
         ``sum_i swept_i / covered_area - 1`` over the coverable region (0 when no two
         robots swept the same ground; 0 before anything is swept).
-    resweep_area : float
+    resweep_area : float or None
         Sum over robots of ``2*r*path_length_i + A_disc - area(S_i)``: the area a robot's
         sweep disc passed over more than once (0 for straight driving).
     collisions : int
@@ -75,9 +76,9 @@ class EpisodeMetrics:
     coverage: float
     covered_area: float
     coverable_area: float
-    overlap_area: float
-    overlap_ratio: float
-    resweep_area: float
+    overlap_area: float | None
+    overlap_ratio: float | None
+    resweep_area: float | None
     collisions: int
     wall_contacts: int
     contact_time: float
@@ -91,6 +92,8 @@ class EpisodeMetrics:
         for name in ("covered_area", "coverable_area", "overlap_area", "contact_time",
                      "blocked_distance", "time"):
             v = getattr(self, name)
+            if v is None and name == "overlap_area":
+                continue
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"EpisodeMetrics.{name} must be finite and >= 0, got {v!r}")
         for name in ("collisions", "wall_contacts"):

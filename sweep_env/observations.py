@@ -42,6 +42,8 @@ from dataclasses import dataclass
 import numpy as np
 from gymnasium import spaces
 
+from .kernels import nearest_order, ray_distances
+
 __all__ = [
     "OBS_BLOCKS",
     "ObservationSpec",
@@ -172,11 +174,9 @@ def nearest_neighbors(positions: np.ndarray, n_neighbors: int, scale: np.ndarray
     out = np.zeros((k, n_neighbors, 3), dtype=np.float32)
     m = min(n_neighbors, k - 1)
     if m > 0:
-        rel = positions[None, :, :] - positions[:, None, :]
-        d2 = rel[:, :, 0] * rel[:, :, 0] + rel[:, :, 1] * rel[:, :, 1]
-        d2[np.diag_indices(k)] = np.inf
-        order = np.argsort(d2, axis=1, kind="stable")[:, :m]
-        picked = rel[np.arange(k)[:, None], order]
+        positions = np.ascontiguousarray(positions, dtype=float)
+        order = nearest_order(positions, m)
+        picked = positions[order] - positions[:, None, :]
         out[:, :m, :2] = picked / scale
         out[:, :m, 2] = 1.0
     return out.reshape(k, -1)
@@ -253,10 +253,10 @@ def cast_rays(
 class RayCaster:
     """Range sensor over fixed wall segments, with everything per-map computed once.
 
-    Equivalent to :func:`cast_rays` (same distances) but faster in a step loop: the
-    segment directions are stored, for fixed ``angles`` (world-aligned rays) the
-    ray/segment determinants too, and on maps with many segments only those within
-    ``ray_range`` of some robot are tested.
+    Equivalent to :func:`cast_rays` (the same distances) but faster in a step loop:
+    the segment directions and boxes are stored, the loops are compiled
+    (:func:`sweep_env.kernels.ray_distances`), and a segment is tested only by the
+    robots within ``ray_range`` of its box.
 
     Parameters
     ----------
@@ -277,12 +277,9 @@ class RayCaster:
     array([[5., 8.]])
     """
 
-    #: Above this many segments, cull those out of every robot's reach first.
-    cull_above = 32
-
     def __init__(self, seg_a, seg_b, robot_radius: float, ray_range: float, angles=None):
-        self.seg_a = np.asarray(seg_a, dtype=float).reshape(-1, 2)
-        self.seg_b = np.asarray(seg_b, dtype=float).reshape(-1, 2)
+        self.seg_a = np.ascontiguousarray(seg_a, dtype=float).reshape(-1, 2)
+        self.seg_b = np.ascontiguousarray(seg_b, dtype=float).reshape(-1, 2)
         if self.seg_a.shape != self.seg_b.shape:
             raise ValueError(
                 f"seg_a and seg_b must have the same shape (m, 2), got {self.seg_a.shape} "
@@ -296,63 +293,34 @@ class RayCaster:
         self._smin = np.minimum(self.seg_a, self.seg_b) - self.ray_range
         self._smax = np.maximum(self.seg_a, self.seg_b) + self.ray_range
         self._fixed = None
+        self._rows: dict = {}
         if angles is not None:
             ang = np.asarray(angles, dtype=float).reshape(-1)
-            dx, dy = np.cos(ang), np.sin(ang)
-            denom = dx[:, None] * self._e[None, :, 1] - dy[:, None] * self._e[None, :, 0]
-            ok = denom != 0.0
-            inv = np.divide(1.0, denom, out=np.zeros_like(denom), where=ok)
-            self._fixed = (ang, dx, dy, inv, ok)
+            self._fixed = (ang, np.cos(ang), np.sin(ang))
 
     def cast(self, origins: np.ndarray, angles=None) -> np.ndarray:
         """Distances, shape (k, n), from ``origins`` (k, 2) along ``angles`` (k, n)
         (or the fixed angles given at construction), capped at ``ray_range``."""
-        o = np.asarray(origins, dtype=float).reshape(-1, 2)
+        o = np.ascontiguousarray(origins, dtype=float).reshape(-1, 2)
         k = len(o)
         if angles is None:
             if self._fixed is None:
                 raise ValueError("no fixed angles were given: pass angles of shape (k, n_rays)")
-            _, dx, dy, inv, ok = self._fixed
-            n = len(dx)
-            dxk, dyk = dx[None, :, None], dy[None, :, None]
+            dx, dy = self._fixed_rows(k)
         else:
             ang = np.asarray(angles, dtype=float)
-            n = ang.shape[1]
-            dxk, dyk = np.cos(ang)[:, :, None], np.sin(ang)[:, :, None]
-        best = np.full((k, n), self.ray_range)
-        a, e = self.seg_a, self._e
-        if len(a) > self.cull_above:
-            near = ((o[:, None, :] >= self._smin[None]) & (o[:, None, :] <= self._smax[None])).all(
-                axis=2
-            ).any(axis=0)
-            a, e = a[near], e[near]
-            if angles is None:
-                inv, ok = inv[:, near], ok[:, near]
-        if len(a):
-            ax = a[None, :, 0] - o[:, 0, None]  # (k, m)
-            ay = a[None, :, 1] - o[:, 1, None]
-            ex, ey = e[:, 0], e[:, 1]
-            num_t = (ax * ey - ay * ex)[:, None, :]
-            num_s = ax[:, None, :] * dyk - ay[:, None, :] * dxk
-            if angles is not None:
-                denom = dxk * ey - dyk * ex
-                ok = denom != 0.0
-                inv = np.divide(1.0, denom, out=np.zeros_like(denom), where=ok)
-            t = num_t * inv
-            s = num_s * inv
-            # parallel rays (zero determinant) never hit
-            hit = ok & (t >= 0.0) & (s >= 0.0) & (s <= 1.0)
-            best = np.minimum(best, np.where(hit, t, np.inf).min(axis=2))
-        if k > 1:
-            rel = o[None, :, :] - o[:, None, :]  # (k, k, 2): centre j seen from i
-            proj = dxk * rel[:, None, :, 0] + dyk * rel[:, None, :, 1]  # (k, n, k)
-            d2 = (rel[:, :, 0] ** 2 + rel[:, :, 1] ** 2)[:, None, :]
-            disc = proj * proj - (d2 - self.robot_radius * self.robot_radius)
-            t = proj - np.sqrt(np.maximum(disc, 0.0))
-            hit = (disc >= 0.0) & (t >= 0.0)
-            hit[np.arange(k), :, np.arange(k)] = False
-            best = np.minimum(best, np.where(hit, t, np.inf).min(axis=2))
-        return best
+            if ang.ndim != 2 or ang.shape[0] != k:
+                raise ValueError(f"angles must have shape ({k}, n_rays), got {ang.shape}")
+            dx, dy = np.cos(ang), np.sin(ang)
+        return ray_distances(o, dx, dy, self.seg_a, self._e, self._smin, self._smax,
+                             self.robot_radius, self.ray_range)
+
+    def _fixed_rows(self, k: int):
+        rows = self._rows.get(k)
+        if rows is None:
+            _, dx, dy = self._fixed
+            rows = self._rows[k] = (np.tile(dx, (k, 1)), np.tile(dy, (k, 1)))
+        return rows
 
 
 def patch_offsets(patch_size: int, extent: float) -> np.ndarray:

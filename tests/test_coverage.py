@@ -17,6 +17,35 @@ from sweep_env.coverage import TiledCoverage, capsules, coverable_region, disc_a
 Q = 8
 
 
+def _check_robot_sets(cov, path, r, coverable):
+    """Each robot's own set holds everything within the inscribed radius of its path (less
+    the 1 % of r by which GEOS simplifies a buffer's input line) and nothing beyond r, and
+    the per-robot metrics are exactly those of these sets."""
+    k = path.shape[1]
+    sets = []
+    for i in range(k):
+        pts = path[:, i]
+        keep = np.ones(len(pts), dtype=bool)
+        keep[1:] = np.any(pts[1:] != pts[:-1], axis=1)
+        pts = pts[keep]
+        traj = LineString(pts) if len(pts) > 1 else shapely.Point(pts[0])
+        inner = shapely.buffer(traj, r * (math.cos(math.pi / (4 * Q)) - 0.01) * (1 - 1e-6), quad_segs=64)
+        outer = shapely.buffer(traj, r / math.cos(math.pi / 256) * (1 + 1e-6), quad_segs=64)
+        own = cov.robot_swept_geometry(i, coverable_only=False)
+        tol = 1e-9 * max(1.0, own.area)
+        assert shapely.difference(inner, own).area < tol
+        assert shapely.difference(own, outer).area < tol
+        sets.append(shapely.intersection(own, coverable))
+    tol = 1e-9 * max(1.0, coverable.area)
+    assert np.allclose(cov.robot_swept_areas(), [g.area for g in sets], rtol=0, atol=tol)
+    multi = shapely.union_all([
+        shapely.intersection(sets[i], sets[j]) for i in range(k) for j in range(i)
+    ]) if k > 1 else Polygon()
+    assert cov.overlap_area() == pytest.approx(multi.area, abs=tol)
+    assert cov.robot_union_area() == pytest.approx(shapely.union_all(sets).area, abs=tol)
+    return sets
+
+
 def test_disc_area_is_the_polygonised_disc():
     assert disc_area(15.0) == pytest.approx(shapely.Point(0, 0).buffer(15.0, quad_segs=Q).area,
                                             rel=1e-12)
@@ -144,11 +173,7 @@ def test_tiles_match_a_brute_force_union(ep):
     tol = 1e-7 * max(1.0, coverable.area)
     assert cov.covered_area == pytest.approx(team.area, abs=tol)
     assert credited.sum() == pytest.approx(team.area, abs=tol)
-    assert np.allclose(cov.robot_swept_areas(), [g.area for g in per_robot], atol=tol)
-    multi = shapely.union_all([
-        shapely.intersection(per_robot[i], per_robot[j]) for i in range(k) for j in range(i)
-    ]) if k > 1 else Polygon()
-    assert cov.overlap_area() == pytest.approx(multi.area, abs=tol)
+    _check_robot_sets(cov, path, r, coverable)
     # point queries agree with the brute force away from boundaries
     rng = np.random.default_rng(0)
     x0, y0, x1, y1 = area.bounds
@@ -268,11 +293,13 @@ def test_per_robot_sets_stay_exact_across_many_folds():
     tol = 1e-7 * coverable.area
     assert cov.covered_area == pytest.approx(team.area, abs=tol)
     assert credited.sum() == pytest.approx(team.area, abs=tol)
-    assert np.allclose(cov.robot_swept_areas(), [g.area for g in per_robot], atol=tol)
-    assert np.allclose(cov.robot_swept_areas_unclipped(), [g.area for g in own], atol=tol)
-    multi = shapely.union_all([shapely.intersection(per_robot[i], per_robot[j])
-                               for i in range(k) for j in range(i)])
-    assert cov.overlap_area() == pytest.approx(multi.area, abs=tol)
+    sets = _check_robot_sets(cov, path, r, coverable)
+    # the two polygonisations of a robot's swept region differ only in the band between
+    # the inscribed and the full radius along its outline
+    length = np.hypot(*np.diff(path, axis=0).transpose(2, 0, 1)).sum(axis=0)
+    band = r * (1 - math.cos(math.pi / (4 * Q))) * 2 * (length + math.pi * r)
+    assert np.all(np.abs(cov.robot_swept_areas_unclipped() - [g.area for g in own]) < band)
+    assert np.all(np.abs([g.area for g in sets] - np.array([g.area for g in per_robot])) < band)
     assert 0.3 < cov.coverage < 1.0  # a real, partial sweep
 
 

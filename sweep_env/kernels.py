@@ -1,0 +1,261 @@
+"""Compiled inner loops of a step: cell marks, range rays, patch samples, neighbours.
+
+A step of the environment handles a handful of robots, and on arrays that small
+every numpy call costs more in dispatch than in arithmetic: the raster tests of
+:mod:`sweep_env.coverage` and the sensors of :mod:`sweep_env.observations` took
+dozens of calls each. These loops do the same arithmetic in one compiled call
+(numba, cached on disk after the first run). None of them approximates anything:
+the cell marks are certificates that only ever skip exact polygon work (a cell is
+*inside* only if it lies wholly inside a capsule, *touched* whenever it may meet
+one), the rays give the distances of the closed-form ray/segment and ray/disc
+intersections, and ambiguous patch samples are handed back for exact tests.
+
+Examples
+--------
+>>> import numpy as np
+>>> from sweep_env.kernels import ray_distances
+>>> a, e = np.array([[5.0, -10.0]]), np.array([[0.0, 20.0]])
+>>> dx, dy = np.array([[1.0, -1.0]]), np.array([[0.0, 0.0]])
+>>> ray_distances(np.zeros((1, 2)), dx, dy, a, e, a - 8.0, a + e + 8.0, 1.0, 8.0).tolist()
+[[5.0, 8.0]]
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["capsule_cells", "classify_samples", "nearest_order", "ray_distances", "tile_pairs"]
+
+
+@njit(cache=True, nogil=True)
+def capsule_cells(p0, p1, radius, corg, h, ncx, ncy, apo2, reach2, max_span, cell_done):
+    """Raster cells of the capsules ``p0[j] -> p1[j]`` (buffer ``radius``).
+
+    A cell is *inside* when its four corners lie within the inscribed radius
+    (``sqrt(apo2)``) of the segment (capsule and cell are convex), *touched* when
+    some corner lies within ``sqrt(reach2)``. A capsule is *done* when every
+    cell it touches is marked in ``cell_done``. Capsules whose box leaves the
+    raster or spans more than ``max_span`` cells are not handled (``fits`` and
+    ``done`` False).
+
+    Returns
+    -------
+    done, fits : bool arrays, shape (m,)
+    inside : int array, flat indices of every inside cell
+    touched : int array, flat indices of every touched cell (capsule by capsule)
+    n_touched : int array, shape (m,), how many of them each capsule touched
+    """
+    m = p0.shape[0]
+    done = np.zeros(m, np.bool_)
+    fits = np.zeros(m, np.bool_)
+    a0 = np.empty(m, np.int64)
+    a1 = np.empty(m, np.int64)
+    n0 = np.empty(m, np.int64)
+    n1 = np.empty(m, np.int64)
+    total = 0
+    for j in range(m):
+        lo0 = min(p0[j, 0], p1[j, 0]) - radius
+        lo1 = min(p0[j, 1], p1[j, 1]) - radius
+        hi0 = max(p0[j, 0], p1[j, 0]) + radius
+        hi1 = max(p0[j, 1], p1[j, 1]) + radius
+        a0[j] = int(math.floor((lo0 - corg[0]) / h[0]))
+        a1[j] = int(math.floor((lo1 - corg[1]) / h[1]))
+        n0[j] = int(math.floor((hi0 - corg[0]) / h[0])) - a0[j] + 1
+        n1[j] = int(math.floor((hi1 - corg[1]) / h[1])) - a1[j] + 1
+        if (a0[j] >= 0 and a1[j] >= 0 and a0[j] + n0[j] <= ncx and a1[j] + n1[j] <= ncy
+                and n0[j] <= max_span and n1[j] <= max_span):
+            fits[j] = True
+            total += n0[j] * n1[j]
+    inside = np.empty(total, np.int64)
+    touched = np.empty(total, np.int64)
+    n_touched = np.zeros(m, np.int64)
+    ni = 0
+    nt = 0
+    for j in range(m):
+        if not fits[j]:
+            continue
+        nt0 = nt
+        sx = p0[j, 0]
+        sy = p0[j, 1]
+        dx = p1[j, 0] - sx
+        dy = p1[j, 1] - sy
+        inv = 1.0 / max(dx * dx + dy * dy, 1e-300)
+        # squared distance of every lattice corner of the box to the segment
+        d2 = np.empty((n0[j] + 1, n1[j] + 1))
+        for u in range(n0[j] + 1):
+            px = corg[0] + (a0[j] + u) * h[0] - sx
+            for v in range(n1[j] + 1):
+                py = corg[1] + (a1[j] + v) * h[1] - sy
+                t = (px * dx + py * dy) * inv
+                t = min(max(t, 0.0), 1.0)
+                qx = px - t * dx
+                qy = py - t * dy
+                d2[u, v] = qx * qx + qy * qy
+        ok = True
+        for u in range(n0[j]):
+            for v in range(n1[j]):
+                c00 = d2[u, v]
+                c10 = d2[u + 1, v]
+                c01 = d2[u, v + 1]
+                c11 = d2[u + 1, v + 1]
+                near = min(min(c00, c10), min(c01, c11))
+                if near > reach2:
+                    continue
+                idx = (a0[j] + u) * ncy + (a1[j] + v)
+                touched[nt] = idx
+                nt += 1
+                if not cell_done[idx]:
+                    ok = False
+                if max(max(c00, c10), max(c01, c11)) <= apo2:
+                    inside[ni] = idx
+                    ni += 1
+        done[j] = ok
+        n_touched[j] = nt - nt0
+    return done, fits, inside[:ni], touched[:nt], n_touched
+
+
+@njit(cache=True, nogil=True)
+def tile_pairs(lo, hi, origin, tile, nx, ny):
+    """Every (box, tile) pair of boxes ``lo..hi`` and the grid tiles they overlap.
+
+    Boxes in order, tiles row-major (index ``ix*ny + iy``), clamped to the grid;
+    ``single`` tells whether the box lies inside that one tile of the grid.
+    """
+    m = lo.shape[0]
+    a = np.empty((m, 2), np.int64)
+    b = np.empty((m, 2), np.int64)
+    total = 0
+    for j in range(m):
+        for d in range(2):
+            a[j, d] = int(math.floor((lo[j, d] - origin[d]) / tile[d]))
+            b[j, d] = int(math.floor((hi[j, d] - origin[d]) / tile[d]))
+        total += (min(max(b[j, 0], 0), nx - 1) - min(max(a[j, 0], 0), nx - 1) + 1) * (
+            min(max(b[j, 1], 0), ny - 1) - min(max(a[j, 1], 0), ny - 1) + 1)
+    pc = np.empty(total, np.int64)
+    pt = np.empty(total, np.int64)
+    single = np.empty(total, np.bool_)
+    k = 0
+    for j in range(m):
+        one = (a[j, 0] == b[j, 0] and a[j, 1] == b[j, 1] and a[j, 0] >= 0 and a[j, 1] >= 0
+               and b[j, 0] < nx and b[j, 1] < ny)
+        x0 = min(max(a[j, 0], 0), nx - 1)
+        x1 = min(max(b[j, 0], 0), nx - 1)
+        y0 = min(max(a[j, 1], 0), ny - 1)
+        y1 = min(max(b[j, 1], 0), ny - 1)
+        for ix in range(x0, x1 + 1):
+            for iy in range(y0, y1 + 1):
+                pc[k] = j
+                pt[k] = ix * ny + iy
+                single[k] = one
+                k += 1
+    return pc, pt, single
+
+
+@njit(cache=True, nogil=True)
+def ray_distances(origins, dx, dy, seg_a, seg_e, smin, smax, robot_radius, ray_range):
+    """Distance along each ray to the first wall segment or other robot's disc, capped.
+
+    ``dx, dy`` (k, n) are the ray directions of robot ``i`` in row ``i``; segment
+    ``s`` runs from ``seg_a[s]`` to ``seg_a[s] + seg_e[s]`` and is skipped for a
+    robot outside its box ``smin[s]..smax[s]`` (the box grown by ``ray_range``:
+    no ray of that robot can meet it within range). A robot's own disc is ignored.
+    """
+    k = origins.shape[0]
+    n = dx.shape[1]
+    m = seg_a.shape[0]
+    rr2 = robot_radius * robot_radius
+    best = np.full((k, n), ray_range)
+    for i in range(k):
+        ox = origins[i, 0]
+        oy = origins[i, 1]
+        for s in range(m):
+            if ox < smin[s, 0] or ox > smax[s, 0] or oy < smin[s, 1] or oy > smax[s, 1]:
+                continue
+            ax = seg_a[s, 0] - ox
+            ay = seg_a[s, 1] - oy
+            ex = seg_e[s, 0]
+            ey = seg_e[s, 1]
+            num_t = ax * ey - ay * ex
+            for j in range(n):
+                denom = dx[i, j] * ey - dy[i, j] * ex
+                if denom == 0.0:
+                    continue  # parallel: no hit
+                inv = 1.0 / denom
+                t = num_t * inv
+                u = (ax * dy[i, j] - ay * dx[i, j]) * inv
+                if t >= 0.0 and u >= 0.0 and u <= 1.0 and t < best[i, j]:
+                    best[i, j] = t
+        for q in range(k):
+            if q == i:
+                continue
+            rx = origins[q, 0] - ox
+            ry = origins[q, 1] - oy
+            c = rx * rx + ry * ry - rr2
+            for j in range(n):
+                proj = dx[i, j] * rx + dy[i, j] * ry
+                disc = proj * proj - c
+                if disc < 0.0:
+                    continue
+                t = proj - math.sqrt(disc)
+                if t >= 0.0 and t < best[i, j]:
+                    best[i, j] = t
+    return best
+
+
+@njit(cache=True, nogil=True)
+def classify_samples(xy, corg, h, ncx, ncy, cell_out_area, cell_in_area, cell_done,
+                     cell_clean, cell_touched):
+    """Coverage samples settled by the cell raster alone.
+
+    Returns ``val`` (-1 outside the raster or in a cell wholly outside the area, 1 in
+    a marked cell, 0 in a wholly coverable cell no capsule has touched) and ``code``:
+    0 settled, 1 needs the exact point-in-area test first (the cell crosses the
+    area's boundary), 2 needs the exact test against the swept geometry.
+    """
+    n = xy.shape[0]
+    val = np.full(n, -1.0)
+    code = np.zeros(n, np.int8)
+    cell = np.zeros(n, np.int64)
+    for p in range(n):
+        fx = (xy[p, 0] - corg[0]) / h[0]
+        fy = (xy[p, 1] - corg[1]) / h[1]
+        if not (fx >= 0.0 and fy >= 0.0):
+            continue  # also rejects nan
+        ix = int(fx)
+        iy = int(fy)
+        if ix >= ncx or iy >= ncy:
+            continue
+        c = ix * ncy + iy
+        cell[p] = c
+        if cell_out_area[c]:
+            continue
+        if not cell_in_area[c]:
+            code[p] = 1
+        elif cell_done[c]:
+            val[p] = 1.0
+        elif cell_clean[c] and not cell_touched[c]:
+            val[p] = 0.0
+        else:
+            code[p] = 2
+    return val, code, cell
+
+
+@njit(cache=True, nogil=True)
+def nearest_order(positions, m):
+    """Indices of each robot's ``m`` nearest other robots, nearest first (ties by index)."""
+    k = positions.shape[0]
+    out = np.empty((k, m), np.int64)
+    d2 = np.empty(k)
+    for i in range(k):
+        for j in range(k):
+            dx = positions[j, 0] - positions[i, 0]
+            dy = positions[j, 1] - positions[i, 1]
+            d2[j] = dx * dx + dy * dy
+        d2[i] = np.inf
+        order = np.argsort(d2, kind="mergesort")  # stable: ties by index
+        for q in range(m):
+            out[i, q] = order[q]
+    return out
