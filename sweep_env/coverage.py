@@ -320,6 +320,7 @@ class TiledCoverage:
         rects = shapely.box(grid.lo[:, 0], grid.lo[:, 1], grid.hi[:, 0], grid.hi[:, 1])
         static = shapely.difference(rects, self.coverable)
         self._static_area = shapely.area(static)
+        self._static_total = float(np.sum(self._static_area))
         self._rect_area = shapely.area(rects)
         # A tile with no coverable part never changes: skip it in every update.
         self._live = (self._rect_area - self._static_area) > 1e-12 * self._rect_area
@@ -491,7 +492,8 @@ class TiledCoverage:
         new_overlap = np.zeros(k)
         # A robot that stands still sweeps its disc, which lies inside its previous
         # capsule (same orientation): nothing changes, so skip it.
-        todo = np.flatnonzero(~(np.all(starts == ends, axis=1) & self._had))
+        still = (starts[:, 0] == ends[:, 0]) & (starts[:, 1] == ends[:, 1])
+        todo = np.flatnonzero(~(still & self._had))
         if todo.size == 0:
             return new_area, new_overlap
         s, e, d = starts[todo], ends[todo], directions[todo]
@@ -565,7 +567,8 @@ class TiledCoverage:
             if not clean.all():
                 f_area[~clean] = shapely.area(shapely.intersection(fresh[~clean], self.coverable))
             new_overlap[todo] = np.maximum(0.0, f_area - new_area[todo])
-        self.covered_area = float(np.sum(self._W_area) - np.sum(self._static_area))
+        if pc.size:  # only a union changes the tiles
+            self.covered_area = float(np.sum(self._W_area) - self._static_total)
         return new_area, new_overlap
 
     def _mark_cells(self, p0, p1):
@@ -886,8 +889,8 @@ class TiledCoverage:
         rest = np.flatnonzero(code == 2)
         if rest.size:
             p = xy[rest]
-            # The raster spans the same bounds as the tiles: clamp round-off at the edge.
-            val[rest] = self._done_in(p, self._grid.tile_of(p))
+            # A cell inside the bounds lies in one tile (whole cells per tile).
+            val[rest] = self._done_in(p, self._cell_tile[cell[rest]])
         return val
 
     def covered(self, xy) -> np.ndarray:

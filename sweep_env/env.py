@@ -560,7 +560,7 @@ class SweepEnv(ParallelEnv, EzPickle):
                     raise ValueError(f"action of {agent} is not finite: {a.tolist()}")
             cmd = np.array([np.asarray(actions[a], dtype=float).reshape(2)
                             for a in self.possible_agents])
-        return np.clip(cmd, -1.0, 1.0)
+        return np.minimum(np.maximum(cmd, -1.0), 1.0)
 
     def step(self, actions):
         """Advance all robots by ``dt``; returns PettingZoo's five dicts."""
@@ -644,7 +644,10 @@ class SweepEnv(ParallelEnv, EzPickle):
         if "velocity" in blocks:
             parts.append(self._vel / self._max_speed)
         if "heading" in blocks:
-            parts.append(np.stack([np.cos(self._heading), np.sin(self._heading)], axis=1))
+            hs = np.empty((len(pos), 2))
+            np.cos(self._heading, out=hs[:, 0])
+            np.sin(self._heading, out=hs[:, 1])
+            parts.append(hs)
         if "neighbors" in blocks and spec.n_neighbors:
             parts.append(nearest_neighbors(pos, spec.n_neighbors, self._span))
         if "rays" in blocks and spec.n_rays:

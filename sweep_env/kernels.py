@@ -27,7 +27,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["capsule_cells", "classify_samples", "nearest_order", "ray_distances", "tile_pairs"]
+__all__ = ["capsule_cells", "classify_samples", "neighbor_block", "ray_distances", "tile_pairs"]
 
 
 @njit(cache=True, nogil=True)
@@ -244,10 +244,12 @@ def classify_samples(xy, corg, h, ncx, ncy, cell_out_area, cell_in_area, cell_do
 
 
 @njit(cache=True, nogil=True)
-def nearest_order(positions, m):
-    """Indices of each robot's ``m`` nearest other robots, nearest first (ties by index)."""
+def neighbor_block(positions, n_neighbors, scale):
+    """Each robot's nearest others as rows ``(dx/scale_x, dy/scale_y, 1)``, nearest
+    first (ties by index), zero-padded: float32, shape (k, 3*n_neighbors)."""
     k = positions.shape[0]
-    out = np.empty((k, m), np.int64)
+    out = np.zeros((k, 3 * n_neighbors), np.float32)
+    m = min(n_neighbors, k - 1)
     d2 = np.empty(k)
     for i in range(k):
         for j in range(k):
@@ -257,5 +259,8 @@ def nearest_order(positions, m):
         d2[i] = np.inf
         order = np.argsort(d2, kind="mergesort")  # stable: ties by index
         for q in range(m):
-            out[i, q] = order[q]
+            j = order[q]
+            out[i, 3 * q] = (positions[j, 0] - positions[i, 0]) / scale[0]
+            out[i, 3 * q + 1] = (positions[j, 1] - positions[i, 1]) / scale[1]
+            out[i, 3 * q + 2] = 1.0
     return out

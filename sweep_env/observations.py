@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 from gymnasium import spaces
 
-from .kernels import nearest_order, ray_distances
+from .kernels import neighbor_block, ray_distances
 
 __all__ = [
     "OBS_BLOCKS",
@@ -170,16 +170,8 @@ def nearest_neighbors(positions: np.ndarray, n_neighbors: int, scale: np.ndarray
     array([[ 0.3,  0. ,  1. ,  0. ,  0. ,  0. ],
            [-0.3,  0. ,  1. ,  0. ,  0. ,  0. ]], dtype=float32)
     """
-    k = len(positions)
-    out = np.zeros((k, n_neighbors, 3), dtype=np.float32)
-    m = min(n_neighbors, k - 1)
-    if m > 0:
-        positions = np.ascontiguousarray(positions, dtype=float)
-        order = nearest_order(positions, m)
-        picked = positions[order] - positions[:, None, :]
-        out[:, :m, :2] = picked / scale
-        out[:, :m, 2] = 1.0
-    return out.reshape(k, -1)
+    positions = np.ascontiguousarray(positions, dtype=float).reshape(-1, 2)
+    return neighbor_block(positions, int(n_neighbors), np.asarray(scale, dtype=float).reshape(2))
 
 
 def cast_rays(
