@@ -374,7 +374,8 @@ class TiledCoverage:
         n = self._ncx * self._ncy
         self._nc = np.array([self._ncx, self._ncy])
         self._apo = self.radius * math.cos(math.pi / (4 * self.quad_segs)) * (1.0 - 1e-7)
-        self._reach = self.radius + 0.5 * math.hypot(*h) * (1.0 + 1e-7)
+        # Every vertex of a capsule is r from its segment, so the capsule is too.
+        self._reach = self.radius * (1.0 + 1e-9)
         # Static cell classes: wholly never coverable, wholly inside / outside the area.
         static = np.zeros(n, dtype=bool)
         in_area = np.zeros(n, dtype=bool)

@@ -36,7 +36,9 @@ def capsule_cells(p0, p1, radius, corg, h, ncx, ncy, apo2, reach2, max_span, cel
 
     A cell is *inside* when its four corners lie within the inscribed radius
     (``sqrt(apo2)``) of the segment (capsule and cell are convex), *touched* when
-    some corner lies within ``sqrt(reach2)``. A capsule is *done* when every
+    the segment comes within ``sqrt(reach2)`` of the cell (the exact distance
+    between segment and box: every cell the polygonised capsule meets, whose
+    vertices are at most ``radius`` from the segment, is touched). A capsule is *done* when every
     cell it touches is marked in ``cell_done``. Capsules whose box leaves the
     raster or spans more than ``max_span`` cells are not handled (``fits`` and
     ``done`` False).
@@ -103,7 +105,16 @@ def capsule_cells(p0, p1, radius, corg, h, ncx, ncy, apo2, reach2, max_span, cel
                 c11 = d2[u + 1, v + 1]
                 near = min(min(c00, c10), min(c01, c11))
                 if near > reach2:
-                    continue
+                    # the distance is also attained from an end point to the box, or
+                    # is zero when the segment crosses the box
+                    bx0 = corg[0] + (a0[j] + u) * h[0]
+                    by0 = corg[1] + (a1[j] + v) * h[1]
+                    bx1 = bx0 + h[0]
+                    by1 = by0 + h[1]
+                    near = min(near, _point_box2(sx, sy, bx0, by0, bx1, by1),
+                               _point_box2(sx + dx, sy + dy, bx0, by0, bx1, by1))
+                    if near > reach2 and not _crosses(sx, sy, dx, dy, bx0, by0, bx1, by1):
+                        continue
                 idx = (a0[j] + u) * ncy + (a1[j] + v)
                 touched[nt] = idx
                 nt += 1
@@ -115,6 +126,34 @@ def capsule_cells(p0, p1, radius, corg, h, ncx, ncy, apo2, reach2, max_span, cel
         done[j] = ok
         n_touched[j] = nt - nt0
     return done, fits, inside[:ni], touched[:nt], n_touched
+
+
+@njit(cache=True, nogil=True)
+def _point_box2(x, y, x0, y0, x1, y1):
+    """Squared distance from a point to a box."""
+    ex = max(x0 - x, 0.0, x - x1)
+    ey = max(y0 - y, 0.0, y - y1)
+    return ex * ex + ey * ey
+
+
+@njit(cache=True, nogil=True)
+def _crosses(sx, sy, dx, dy, x0, y0, x1, y1):
+    """Whether the segment ``s + t*d``, ``0 <= t <= 1``, meets the box (Liang-Barsky)."""
+    t0 = 0.0
+    t1 = 1.0
+    for p, q in ((-dx, sx - x0), (dx, x1 - sx), (-dy, sy - y0), (dy, y1 - sy)):
+        if p == 0.0:
+            if q < 0.0:
+                return False
+        else:
+            t = q / p
+            if p < 0.0:
+                t0 = max(t0, t)
+            else:
+                t1 = min(t1, t)
+            if t0 > t1:
+                return False
+    return True
 
 
 @njit(cache=True, nogil=True)

@@ -154,6 +154,7 @@ def test_infos_and_readonly_properties():
         ({"n_rays": -1}, ValueError, "n_rays"),
         ({"patch_size": 0}, ValueError, "patch_size"),
         ({"render_mode": "ascii"}, ValueError, "render_mode"),
+        ({"robot_sets": "no"}, TypeError, "robot_sets"),
         ({"area": "atlantis"}, ValueError, "unknown map"),
         ({"area": 42}, TypeError, "work area"),
         ({"area": box(0, 0, 20, 20), "sweep_radius": 15.0}, ValueError, "sweep_radius"),
