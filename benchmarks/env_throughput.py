@@ -3,9 +3,11 @@
 Prints, in one run on this machine:
 
 1. ``env.step`` steps/s with 5 robots on ``kurabayashi1996`` (physics, exact coverage
-   and observations included), next to MPE ``simple_spread`` with 5 agents (package
-   ``mpe2``; skipped with a note if it is not installed) and next to bare pymunk
-   stepping of the same bodies and walls (the floor);
+   and observations included), by default and with ``robot_sets=False`` (no per-robot
+   swept sets: the team's coverage only), next to MPE ``simple_spread`` with 5 agents
+   (package ``mpe2``; skipped with a note if it is not installed) and next to bare
+   pymunk stepping of the same bodies and walls (the floor), all interleaved run by
+   run so that the machine's load affects each alike;
 2. flat cost: median step time over steps 4000-5000 against steps 100-1000 of one
    long episode on the large ``warehouse`` map (robots keep reaching new ground);
 3. scale: steps/s for 1, 5, 20 and 50 robots on ``warehouse``;
@@ -63,12 +65,12 @@ def step_times(env, steps, seed=0):
     return out
 
 
-def sweep_rate(steps, repeats, n_robots=5, area="kurabayashi1996"):
+def sweep_rate(steps, repeats, n_robots=5, area="kurabayashi1996", seed0=0, **kwargs):
     rates = []
     for r in range(repeats):
         env = sweep_env.parallel_env(area=area, n_robots=n_robots, coverage_goal=1.0,
-                                     max_cycles=10**9)
-        times = step_times(env, steps, seed=r)
+                                     max_cycles=10**9, **kwargs)
+        times = step_times(env, steps, seed=seed0 + r)
         rates.append(len(times) / times.sum())
     return float(np.median(rates))
 
@@ -199,15 +201,24 @@ def main(argv=None):
     steps, reps = (300, 3) if q else (2000, 5)
 
     print(f"== throughput, 5 robots on kurabayashi1996 (median of {reps} runs of {steps} steps)")
-    env_r = sweep_rate(steps, reps)
-    mpe_r = mpe_rate(steps, reps)
-    phy_r = pymunk_rate(steps, reps)
-    print(f"sweep_v0 env.step        {env_r:10.0f} steps/s")
+    rows = {"env": [], "lean": [], "mpe": [], "pymunk": []}
+    for r in range(reps):  # interleaved: each run of each sees the same load
+        rows["env"].append(sweep_rate(steps, 1, seed0=r))
+        rows["lean"].append(sweep_rate(steps, 1, seed0=r, robot_sets=False))
+        rows["mpe"].append(mpe_rate(steps, 1))
+        rows["pymunk"].append(pymunk_rate(steps, 1))
+    env_r, lean_r, phy_r = (float(np.median(rows[k])) for k in ("env", "lean", "pymunk"))
+    mpe_r = None if rows["mpe"][0] is None else float(np.median(rows["mpe"]))
+    print(f"sweep_v0 env.step                      {env_r:10.0f} steps/s")
+    print(f"sweep_v0 env.step, robot_sets=False    {lean_r:10.0f} steps/s")
     if mpe_r is None:
-        print("MPE simple_spread (N=5)  not installed (pip install mpe2)")
+        print("MPE simple_spread (N=5)                not installed (pip install mpe2)")
     else:
-        print(f"MPE simple_spread (N=5)  {mpe_r:10.0f} steps/s   sweep_v0 / MPE = {env_r / mpe_r:.2f}")
-    print(f"bare pymunk, same bodies {phy_r:10.0f} steps/s   sweep_v0 / pymunk = {env_r / phy_r:.3f}")
+        ratio = np.median(np.array(rows["env"]) / np.array(rows["mpe"]))
+        lean_ratio = np.median(np.array(rows["lean"]) / np.array(rows["mpe"]))
+        print(f"MPE simple_spread (N=5)                {mpe_r:10.0f} steps/s   sweep_v0 / MPE = "
+              f"{ratio:.2f} (robot_sets=False: {lean_ratio:.2f}; medians of per-run ratios)")
+    print(f"bare pymunk, same bodies               {phy_r:10.0f} steps/s   sweep_v0 / pymunk = {env_r / phy_r:.3f}")
 
     b = breakdown(steps, reps)
     print(f"\n== one step, 5 robots on kurabayashi1996 (us per step, median of {reps} runs)")
