@@ -65,10 +65,11 @@ def test_package_names_are_the_constructors():
 
 
 def test_maps_import_does_not_load_physics():
-    code = "import sys, sweep_env.maps; print('pymunk' in sys.modules)"
+    # planners load maps: they must not pay for pymunk or numba's compiler
+    code = "import sys, planners, sweep_env.maps; print('pymunk' in sys.modules, 'numba' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "False"
+    assert out.stdout.strip() == "False False"
 
 
 def test_registry():
