@@ -40,14 +40,14 @@ only the remaining points query the tiles. The raster loops are compiled
 Each robot's own swept set ``S_i`` (for the overlap and resweep metrics) is the
 region its disc passed over, kept on a coarser grid of tiles whose border tiles
 reach far out (a robot's disc reaches past the walls). Capsules are recorded in a
-fixed buffer and folded into the sets every ``_FOLD_STEPS`` steps: each run of a
-robot's consecutive capsules is one polyline, swept by one GEOS buffer (round
-joins, the same ``quad_segs``) and united into the robot's tiles, one union per
-(robot, tile) instead of one per capsule. ``S_i`` is
-thus another polygonisation of the same swept region as the team's capsules: it
-contains every point within ``r*(cos(pi/(4*quad_segs)) - 0.01)`` of the robot's
-path (GEOS simplifies a buffer's input line by 1 % of the distance) and nothing
-farther than ``r`` (their areas agree to a few 1e-4), and the per-robot metrics (overlap area and ratio,
+fixed buffer and folded into the sets every ``_FOLD_STEPS`` steps: each robot's
+run of consecutive capsules is one polyline, swept by one GEOS buffer (round joins,
+the same ``quad_segs``) and united into the robot's tiles, one union per (robot,
+tile) instead of one per capsule. ``S_i`` is thus another polygonisation of the
+same swept region as the team's capsules: it contains every point within
+``r*(cos(pi/(4*quad_segs)) - 0.01)`` of the robot's path (GEOS simplifies a
+buffer's input line by 1 % of the distance) and nothing farther than ``r``, and
+the two areas agree to a few 1e-4. The per-robot metrics (overlap area and ratio,
 resweep) are computed within this one family, so that one robot alone has no
 overlap at all. Memory is bounded by the geometry, the cost of a step stays flat,
 and :meth:`TiledCoverage.robot_swept_areas` and :meth:`TiledCoverage.overlap_area`
