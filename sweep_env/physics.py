@@ -188,9 +188,8 @@ class PhysicsWorld:
         return np.array([tuple(b.position) for b in self.bodies], dtype=float).reshape(-1, 2)
 
     def _substep(self, vel: np.ndarray, in_contact: np.ndarray) -> None:
-        touching_before = self._touching
-        for i, (body, v) in enumerate(zip(self.bodies, vel, strict=True)):
-            vx, vy = float(v[0]), float(v[1])
+        touching_before = self._touching.tolist()
+        for i, (body, (vx, vy)) in enumerate(zip(self.bodies, vel.tolist(), strict=True)):
             if touching_before[i] > 0:
                 vx, vy = self._slide(body, vx, vy)
             body.velocity = (vx, vy)
@@ -235,8 +234,7 @@ class PhysicsWorld:
         vel = np.asarray(velocities, dtype=float)
         for _ in range(self.substeps):
             self._substep(vel, in_contact)
-        for body in self.bodies:
-            body.velocity = (0.0, 0.0)
+        # Velocities are set anew before every substep: no need to zero them here.
         return in_contact
 
     def step_unicycle(self, forward: np.ndarray, turn_rate: np.ndarray) -> np.ndarray:
@@ -256,8 +254,6 @@ class PhysicsWorld:
             )
             self._substep(vel, in_contact)
         self.headings = np.mod(self.headings + math.pi, 2 * math.pi) - math.pi
-        for body in self.bodies:
-            body.velocity = (0.0, 0.0)
         return in_contact
 
 
