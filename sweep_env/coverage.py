@@ -502,6 +502,12 @@ class TiledCoverage:
         if self.robot_sets:
             self._record(todo, s, e, d)
         go = np.flatnonzero(~team_done)
+        if not go.size and not with_overlap:
+            # Every capsule lies in marked cells (most steps late in an episode).
+            self._prev[todo] = np.concatenate([s, e, d[:, None]], axis=1)
+            self._had[todo] = True
+            self._commit_marks()
+            return new_area, new_overlap
         caps = None
         if with_overlap:
             caps = capsules(s, e, d, self.radius, self.quad_segs)
@@ -516,9 +522,7 @@ class TiledCoverage:
                 pv = self._prev[todo[had]]
                 prev = capsules(pv[:, 0:2], pv[:, 2:4], pv[:, 4], self.radius, self.quad_segs)
                 fresh[had] = shapely.difference(caps[had], prev)
-        self._prev[todo, 0:2] = s
-        self._prev[todo, 2:4] = e
-        self._prev[todo, 4] = d
+        self._prev[todo] = np.concatenate([s, e, d[:, None]], axis=1)
         self._had[todo] = True
         r = self.radius
         lo = np.minimum(s, e) - r

@@ -185,7 +185,7 @@ class PhysicsWorld:
     @property
     def positions(self) -> np.ndarray:
         """Robot centres, shape (n, 2) (a fresh array)."""
-        return np.array([tuple(b.position) for b in self.bodies], dtype=float).reshape(-1, 2)
+        return np.array([b.position for b in self.bodies], dtype=float).reshape(-1, 2)
 
     def _substep(self, vel: np.ndarray, in_contact: np.ndarray) -> None:
         touching_before = self._touching.tolist()
