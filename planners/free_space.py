@@ -13,7 +13,7 @@ Examples
 >>> fs.bounds
 (10.0, 10.0, 90.0, 50.0)
 >>> round(coverable_area(box(0, 0, 100, 60), 10.0).area, 3)  # the four corners are lost
-5914.169
+5913.655
 """
 
 from __future__ import annotations

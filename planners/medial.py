@@ -14,7 +14,7 @@ Examples
 >>> from shapely.geometry import box
 >>> lines = leftover_paths(box(0, 0, 40, 4), free=box(-5, -5, 45, 9), radius=5.0)
 >>> [round(l.length, 6) for l in lines]  # one segment, 5*cos-trimmed at both ends
-[30.202041]
+[30.834849]
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """plan_sweep: the paper's off-line planner as one visible pipeline (Kurabayashi et al., ICRA 1996).
 
     free space  ->  paths (contours + Voronoi lines, repeated)  ->  graph  ->  links  ->
-    Chinese Postman tour  ->  min-max cut among k robots  ->  Plan
+    Chinese Postman tour (spiral cuts where it leaves a path and comes back)  ->
+    min-max cut among k robots  ->  Plan
 
 Each step is a function of its own module and can be called alone; this module
 only strings them together, per connected part of the free space, and
@@ -21,7 +22,7 @@ from dataclasses import dataclass
 import networkx as nx
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Point, Polygon
+from shapely.geometry import LineString, Polygon
 
 from .contours import contour_rings
 from .free_space import (
@@ -35,24 +36,66 @@ from .free_space import (
 )
 from .graph import build_graph
 from .medial import leftover_paths
-from .plan import CostModel, Plan, Tour
-from .postman import component_links, postman_length_estimate, postman_tour, shortcut_edges
+from .plan import CostModel, Plan, Tour, path_discs
+from .postman import (
+    component_links,
+    euler_tour,
+    eulerian_multigraph,
+    postman_length_estimate,
+    postman_tour,
+    shortcut_edges,
+)
+from .spiral import spiral_cuts
 from .split import robot_path, split_tour
 from .visibility import FreeSpaceRouter
 
-__all__ = ["AUTO_SPACING", "PartGraph", "area_bound", "generate_paths", "graph_for_part", "plan_sweep",
+__all__ = ["AUTO_SPACING", "SPACING_TIE", "PartGraph", "area_bound", "generate_paths", "graph_for_part", "plan_sweep",
            "tour_for_part"]
 
-#: Ring spacings tried by ``spacing="auto"``, as multiples of r.
-AUTO_SPACING = (2.0, 1.8, 1.7, 1.6)
+#: Ring spacings tried by ``spacing="auto"``, as multiples of r, widest first.
+AUTO_SPACING = (2.0, 1.75, 1.6)
+#: Relative margin within which ``spacing="auto"`` prefers a wider spacing.
+SPACING_TIE = 0.01
+
+
+def _difference(a, b):
+    """``a - b``, robust to the floating-point topology failures GEOS rarely raises."""
+    try:
+        return shapely.difference(a, b)
+    except shapely.errors.GEOSException:
+        return shapely.difference(a, b, grid_size=_grid(a, b))
 
 
 def _swept(lines, radius: float):
-    geoms = [
-        shapely.buffer(ln if ln.length > 0 else Point(ln.coords[0]), radius, quad_segs=QUAD_SEGS)
-        for ln in lines
-    ]
-    return shapely.union_all(geoms) if geoms else Polygon()
+    if not lines:
+        return Polygon()
+    arr = np.asarray([ln if ln.length > 0 else shapely.points(ln.coords[0]) for ln in lines], dtype=object)
+    geoms = shapely.buffer(arr, radius, quad_segs=QUAD_SEGS)
+    ok = shapely.is_valid(geoms)
+    # GEOS may return an invalid buffer for a path that runs over itself: buffer it in pieces
+    parts = [*geoms[ok], *(g for i in np.flatnonzero(~ok) for g in path_discs(lines[i], radius, QUAD_SEGS))]
+    return _union(parts)
+
+
+def _grid(*geoms) -> float:
+    bb = shapely.total_bounds(list(geoms))
+    return 1e-9 * max(bb[2] - bb[0], bb[3] - bb[1], 1.0)
+
+
+def _union(geoms):
+    """Union, robust to the floating-point topology failures GEOS rarely meets (an exception or
+    an invalid result): then on a fine grid, and made valid if even that fails."""
+    try:
+        u = shapely.union_all(geoms)
+        if u.is_valid:
+            return u
+    except shapely.errors.GEOSException:
+        pass
+    try:
+        u = shapely.union_all(geoms, grid_size=_grid(*geoms))
+    except shapely.errors.GEOSException:
+        u = shapely.union_all([shapely.make_valid(g) for g in geoms], grid_size=_grid(*geoms))
+    return u if u.is_valid else shapely.make_valid(u)
 
 
 def generate_paths(free_part, radius: float, *, spacing: float | None = None, max_rounds: int = 6,
@@ -93,7 +136,7 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
         # A free space of zero width (a passage exactly 2r wide): its centre line.
         lines = [free_part] if isinstance(free_part, LineString) else []
     swept = _swept(lines, radius)
-    leftover = coverable.difference(swept)
+    leftover = _difference(coverable, swept)
     budget = float(uncovered_budget)
     for _ in range(max_rounds):
         target, budget = _spend_budget(leftover, budget)
@@ -103,8 +146,8 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
             break
         lines += new
         kinds += ["medial"] * len(new)
-        swept = shapely.union_all([swept, _swept(new, radius)])
-        leftover = coverable.difference(swept)
+        swept = _union([swept, _swept(new, radius)])
+        leftover = _difference(coverable, swept)
     return lines, kinds, leftover
 
 
@@ -189,6 +232,8 @@ class _PartPlan:
     graph: nx.MultiGraph
     leftover: object
     n_links: int
+    lost: float = 0.0
+    n_cuts: int = 0
 
 
 def _allocate(makespan_of, n_parts: int, k: int) -> list[int]:
@@ -236,7 +281,7 @@ def plan_sweep(
         How to weigh sweeping, moving and turning (default: the paper's length).
     spacing : float or "auto"
         Distance between contour rings, at most 2r. ``"auto"`` (default) tries
-        :data:`AUTO_SPACING` and keeps the shortest tour.
+        :data:`AUTO_SPACING` and keeps the shortest tour (the widest spacing within :data:`SPACING_TIE`).
     coverage : float
         Fraction of the coverable area the paths must sweep, in (0, 1]. Below 1
         the smallest leftover slivers, each of which would cost a spur walked
@@ -263,7 +308,7 @@ def plan_sweep(
     --------
     >>> from sweep_env.maps import builtin_map
     >>> plan = plan_sweep(builtin_map("kurabayashi1996"), 5, 15.0)
-    >>> len(plan.paths), plan.makespan <= plan.tour_length / 5
+    >>> len(plan.paths), plan.makespan <= plan.tour_length / 5 + 1e-9
     (5, True)
     """
     t_start = time.perf_counter()
@@ -320,16 +365,27 @@ def plan_sweep(
         factors = (float(spacing) / r,)
     part_plans = []
     for i, part in enumerate(parts):
-        budget = (1.0 - coverage) * shapely.buffer(part, r, quad_segs=QUAD_SEGS).area
+        part_cov = shapely.buffer(part, r, quad_segs=QUAD_SEGS)
+        budget = (1.0 - coverage) * part_cov.area
         cands = [
             graph_for_part(part, r, spacing=f * r, router=router, timings=timings, uncovered_budget=budget)
             for f in factors
         ]
-        best = min(cands, key=lambda c: c.estimate)
+        # The spiral cuts shorten the links and spurs of a wide spacing most: among tours
+        # within SPACING_TIE of the shortest, the widest spacing (listed first) wins.
+        shortest = min(c.estimate for c in cands)
+        best = next(c for c in cands if c.estimate <= shortest * (1 + SPACING_TIE))
         t = time.perf_counter()
-        tour = postman_tour(best.graph, shortcuts=best.shortcuts)
-        timings["tour"] = timings.get("tour", 0.0) + time.perf_counter() - t
-        part_plans.append(_PartPlan(i, part, tour, best.graph, best.leftover, best.n_links))
+        h, ends = eulerian_multigraph(best.graph, shortcuts=best.shortcuts)
+        t1 = time.perf_counter()
+        # What the budget leaves after the unswept slivers pays for spiral cuts.
+        h, lost, n_cuts = spiral_cuts(h, part, r, budget=max(budget - best.leftover.area, 0.0), ends=ends,
+                                      coverable=part_cov)
+        t2 = time.perf_counter()
+        tour = euler_tour(h, ends)
+        timings["tour"] = timings.get("tour", 0.0) + (t1 - t) + (time.perf_counter() - t2)
+        timings["spiral"] = timings.get("spiral", 0.0) + t2 - t1
+        part_plans.append(_PartPlan(i, part, tour, best.graph, best.leftover, best.n_links, lost, n_cuts))
 
     t = time.perf_counter()
     paths = [LineString()] * k
@@ -347,7 +403,8 @@ def plan_sweep(
         def makespan_of(i, n):
             return max(p.cost(cost_model) for p in pieces_of(i, n))
 
-        counts = _allocate(makespan_of, len(parts), k)
+        # one part takes every robot (its makespan does not grow with more of them)
+        counts = [k] if len(parts) == 1 else _allocate(makespan_of, len(parts), k)
         robot = 0
         assignment = []
         for i, n in enumerate(counts):
@@ -372,12 +429,13 @@ def plan_sweep(
         turn[robot] = float(p.turning)
     timings["split"] = time.perf_counter() - t
 
-    coverable = coverable_area(poly, r)
+    # one part: its coverable area is the map's (the same buffer of the same free space)
+    coverable = part_cov if len(parts) == 1 else coverable_area(poly, r)
     tours = tuple(pp.tour for pp in part_plans)
     t_total = time.perf_counter() - t_start
     timings["total"] = t_total
     cov_a = float(coverable.area)
-    leftover_area = float(sum(pp.leftover.area for pp in part_plans))
+    leftover_area = float(sum(pp.leftover.area + pp.lost for pp in part_plans))
     diagnostics = {
         "n_parts": len(parts),
         "robots_per_part": [sum(1 for _, i, _ in assignment if i == j) for j in range(len(parts))],
@@ -394,6 +452,7 @@ def plan_sweep(
         "graph_nodes": sum(pp.graph.number_of_nodes() for pp in part_plans),
         "graph_edges": sum(pp.graph.number_of_edges() for pp in part_plans),
         "links": sum(pp.n_links for pp in part_plans),
+        "spiral_cuts": sum(pp.n_cuts for pp in part_plans),
         "timings": timings,
     }
     plan = Plan(

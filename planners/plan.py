@@ -25,7 +25,7 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Point
 
-__all__ = ["CostModel", "Tour", "Plan", "turning_angles"]
+__all__ = ["CostModel", "Tour", "Plan", "path_discs", "turning_angles"]
 
 
 @dataclass(frozen=True)
@@ -44,8 +44,9 @@ class CostModel:
 
     Examples
     --------
-    >>> CostModel.time(speed=2.0, turn_rate=math.pi / 12)  # the paper's experimental robots
-    CostModel(alpha=0.5, beta=0.5, turn_cost=3.819718634205488)
+    >>> m = CostModel.time(speed=2.0, turn_rate=math.pi / 12)  # the paper's experimental robots
+    >>> m.alpha, m.beta, round(m.turn_cost, 9)
+    (0.5, 0.5, 3.819718634)
     """
 
     alpha: float = 1.0
@@ -152,6 +153,30 @@ class Tour:
         return LineString(self.coords) if len(self.coords) >= 2 else LineString()
 
 
+def path_discs(path: LineString, radius: float, quad_segs: int) -> list:
+    """The ground a disc sweeps along a path, as valid polygons.
+
+    GEOS may return an invalid buffer for a long path that runs over itself; such a
+    path is buffered in pieces.
+
+    Examples
+    --------
+    >>> [round(g.area, 3) for g in path_discs(LineString([(0, 0), (10, 0)]), 1.0, 16)]
+    [23.137]
+    """
+    if path.length <= 0:
+        return [Point(path.coords[0]).buffer(radius, quad_segs=quad_segs)]
+    g = path.buffer(radius, quad_segs=quad_segs)
+    if g.is_valid:
+        return [g]
+    c = np.asarray(path.coords)
+    if len(c) <= 3:
+        return [shapely.make_valid(g)]
+    mid = len(c) // 2
+    return [*path_discs(LineString(c[: mid + 1]), radius, quad_segs),
+            *path_discs(LineString(c[mid:]), radius, quad_segs)]
+
+
 def _line_to_list(line: LineString) -> list[list[float]]:
     return [] if line.is_empty else np.asarray(line.coords).tolist()
 
@@ -242,12 +267,15 @@ class Plan:
 
     def swept_area(self, *, quad_segs: int = 16):
         """Union of the discs swept along all paths (the start points included)."""
-        parts = [
-            (p if p.length > 0 else Point(p.coords[0])).buffer(self.radius, quad_segs=quad_segs)
-            for p in self.paths
-            if not p.is_empty
-        ]
-        return shapely.union_all(parts) if parts else shapely.Polygon()
+        parts = [g for p in self.paths if not p.is_empty for g in path_discs(p, self.radius, quad_segs)]
+        if not parts:
+            return shapely.Polygon()
+        try:
+            return shapely.union_all(parts)
+        except shapely.errors.GEOSException:
+            # floating-point topology failure of the overlay: snap to a fine grid and retry
+            b = shapely.total_bounds(parts)
+            return shapely.union_all(parts, grid_size=1e-9 * max(b[2] - b[0], b[3] - b[1], 1.0))
 
     @classmethod
     def from_paths(

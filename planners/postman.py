@@ -34,7 +34,8 @@ from shapely.geometry import LineString
 from .graph import edge_coords
 from .plan import Tour
 
-__all__ = ["component_links", "odd_matching", "postman_length_estimate", "postman_tour", "shortcut_edges"]
+__all__ = ["component_links", "euler_tour", "eulerian_multigraph", "odd_matching", "postman_length_estimate",
+           "postman_tour", "shortcut_edges"]
 
 SWEEP_KINDS = frozenset({"contour", "medial"})
 
@@ -284,6 +285,89 @@ def odd_matching(g: nx.MultiGraph, *, open_path: bool = True, shortcuts=None, ne
     return pairs, (tuple(ends) if ends else None), routes
 
 
+def eulerian_multigraph(g: nx.MultiGraph, *, open_path: bool = True, shortcuts=None):
+    """The path graph with the matching's duplicates added: every vertex even but the tour's ends.
+
+    Parameters
+    ----------
+    g : networkx.MultiGraph
+        A connected path graph.
+    open_path : bool
+        Leave the best pair of odd vertices unmatched (the paper's start and goal).
+    shortcuts : list of (u, v, length), optional
+        Optional straight moves the duplicated paths may use (see :func:`shortcut_edges`).
+
+    Returns
+    -------
+    h : networkx.MultiGraph
+        Duplicated edges carry ``repeat=True``; a shortcut becomes a ``"link"`` edge.
+    ends : tuple (s, t) or None
+        The open tour's start and goal.
+
+    Raises
+    ------
+    ValueError
+        If the graph is empty or not connected.
+
+    Examples
+    --------
+    >>> from planners.graph import build_graph
+    >>> g = build_graph([LineString([(0, 0), (4, 0)]), LineString([(4, 0), (4, 3)]),
+    ...                  LineString([(4, 0), (8, 0)])], ["contour"] * 3)
+    >>> h, ends = eulerian_multigraph(g)
+    >>> h.number_of_edges(), sorted(h.degree(e) for e in ends)
+    (4, [1, 1])
+    """
+    if g.number_of_edges() == 0:
+        raise ValueError("the path graph has no edges: nothing to sweep")
+    if not nx.is_connected(g):
+        raise ValueError(
+            f"the path graph has {nx.number_connected_components(g)} components: join them first "
+            "(component_links)"
+        )
+    pairs, ends, routes = odd_matching(g, open_path=open_path, shortcuts=shortcuts)
+    short = {frozenset((u, v)): w for u, v, w in shortcuts or ()}
+    h = nx.MultiGraph(g)
+    for u, v in pairs:
+        route = routes[(u, v)]
+        for a, b in zip(route[:-1], route[1:], strict=True):
+            # duplicate the cheapest connection between a and b: a path edge or a shortcut
+            key = min(g[a][b], key=lambda k: g[a][b][k]["weight"]) if g.has_edge(a, b) else None
+            w_short = short.get(frozenset((a, b)), np.inf)
+            if key is not None and g.edges[a, b, key]["weight"] <= w_short:
+                h.add_edge(a, b, **{**g.edges[a, b, key], "repeat": True})
+            else:
+                c = np.array([g.nodes[a]["xy"], g.nodes[b]["xy"]], float)
+                h.add_edge(a, b, weight=w_short, coords=c, start=a, kind="link", edge_id=-1,
+                           repeat=True)
+    return h, ends
+
+
+def euler_tour(h: nx.MultiGraph, ends=None, *, start=None) -> Tour:
+    """Walk an Eulerian multigraph (see :func:`eulerian_multigraph`) into a Tour.
+
+    An open walk runs from ``ends[0]`` to ``ends[1]``; a closed one starts at
+    ``start`` (default: the smallest vertex).
+
+    Examples
+    --------
+    >>> from planners.graph import build_graph
+    >>> g = build_graph([LineString([(0, 0), (4, 0)]), LineString([(4, 0), (4, 3)])], ["contour"] * 2)
+    >>> euler_tour(*eulerian_multigraph(g)).length
+    7.0
+    """
+    if ends is not None:
+        source = ends[0]
+    elif start is not None and start in h:
+        source = start
+    else:
+        source = min(h.nodes)
+    walk = list(nx.eulerian_path(h, source=source, keys=True)) if ends else list(
+        nx.eulerian_circuit(h, source=source, keys=True)
+    )
+    return _walk_to_tour(h, walk)
+
+
 def postman_tour(g: nx.MultiGraph, *, start=None, open_path: bool = True, shortcuts=None) -> Tour:
     """Weight-optimal Chinese Postman tour of a connected path graph.
 
@@ -309,38 +393,8 @@ def postman_tour(g: nx.MultiGraph, *, start=None, open_path: bool = True, shortc
     ValueError
         If the graph is empty or not connected.
     """
-    if g.number_of_edges() == 0:
-        raise ValueError("the path graph has no edges: nothing to sweep")
-    if not nx.is_connected(g):
-        raise ValueError(
-            f"the path graph has {nx.number_connected_components(g)} components: join them first "
-            "(component_links)"
-        )
-    pairs, ends, routes = odd_matching(g, open_path=open_path, shortcuts=shortcuts)
-    short = {frozenset((u, v)): w for u, v, w in shortcuts or ()}
-    h = nx.MultiGraph(g)
-    for u, v in pairs:
-        route = routes[(u, v)]
-        for a, b in zip(route[:-1], route[1:], strict=True):
-            # duplicate the cheapest connection between a and b: a path edge or a shortcut
-            key = min(g[a][b], key=lambda k: g[a][b][k]["weight"]) if g.has_edge(a, b) else None
-            w_short = short.get(frozenset((a, b)), np.inf)
-            if key is not None and g.edges[a, b, key]["weight"] <= w_short:
-                h.add_edge(a, b, **{**g.edges[a, b, key], "repeat": True})
-            else:
-                c = np.array([g.nodes[a]["xy"], g.nodes[b]["xy"]], float)
-                h.add_edge(a, b, weight=w_short, coords=c, start=a, kind="link", edge_id=-1,
-                           repeat=True)
-    if ends is not None:
-        source = ends[0]
-    elif start is not None and start in h:
-        source = start
-    else:
-        source = min(h.nodes)
-    walk = list(nx.eulerian_path(h, source=source, keys=True)) if ends else list(
-        nx.eulerian_circuit(h, source=source, keys=True)
-    )
-    return _walk_to_tour(h, walk)
+    h, ends = eulerian_multigraph(g, open_path=open_path, shortcuts=shortcuts)
+    return euler_tour(h, ends, start=start)
 
 
 def _walk_to_tour(h: nx.MultiGraph, walk) -> Tour:

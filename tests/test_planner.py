@@ -13,8 +13,7 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon, box
 
 from planners import CostModel, Plan, plan_sweep
-from planners.free_space import coverable_area, free_space
-from planners.free_space import area_bound
+from planners.free_space import area_bound, coverable_area, free_space
 from sweep_env.maps import SMALL_MAPS, builtin_map, validate_area
 
 TOL = 1e-6
@@ -254,3 +253,64 @@ def test_deterministic_across_processes():
         for seed in (1, 2, 3)
     }
     assert len(outs) == 1
+
+
+def _measured_coverage(plan, area, r):
+    cov = coverable_area(area, r)
+    return plan.swept_area(quad_segs=16).intersection(cov).area / cov.area
+
+
+@pytest.mark.parametrize("name", ["kurabayashi1996", "office"])
+def test_spiral_cuts_shorten_the_tour_within_the_coverage_budget(name, monkeypatch):
+    import planners.pipeline as pipeline
+
+    area = builtin_map(name)
+    plan = plan_sweep(area, 5, 15.0)
+    assert plan.diagnostics["spiral_cuts"] > 0
+    # the coverage the plan promises (0.9995 by default) holds for what the robots really sweep
+    assert plan.diagnostics["coverage"] >= 0.9995 - 1e-12
+    assert _measured_coverage(plan, area, 15.0) >= 0.9995 - 1e-5
+    _check_plan(plan, area, 5, 15.0)
+    # the same pipeline without the cuts: a longer tour
+    monkeypatch.setattr(pipeline, "spiral_cuts", lambda h, *a, **k: (h, 0.0, 0))
+    uncut = plan_sweep(area, 5, 15.0)
+    assert uncut.diagnostics["spiral_cuts"] == 0
+    assert plan.tour_length < uncut.tour_length - 2 * 15.0
+
+
+def test_tour_quality_on_the_builtin_maps():
+    # T / area bound at r = 15: regression guard for the target (geometric mean <= 1.25
+    # over the built-in maps with the warehouse; the five small maps alone measured 1.275)
+    ratios = {name: plan_sweep(builtin_map(name), 5, 15.0).diagnostics["tour_over_bound"] for name in SMALL_MAPS}
+    assert ratios["kurabayashi1996"] <= 1.31
+    assert ratios["pillar_hall"] <= 1.47  # its C-space edge alone is 1.50 x the area bound; ring 0 cuts pay
+    assert math.exp(np.mean(np.log(list(ratios.values())))) <= 1.28
+
+
+# Found by the property test: a rung re-aimed from a swept edge that the matching had duplicated
+# (the duplicate kept the old geometry and could take the sweeping pass), and two polygons whose
+# path buffers GEOS could not union (an invalid buffer, a topology exception).
+_REGRESSION = [
+    (shapely.normalize(box(0, 0, 158, 150).difference(shapely.union_all(
+        [Point(126, 67).buffer(24, quad_segs=6), box(44, 29.5, 54, 34.5), box(29, 65.5, 63, 82.5)]))).wkt, 5, 7.0),
+    ("POLYGON ((0 0, 0 102.5, 190 102.5, 190 0, 0 0), (85.47819522304808 42.23909761152404, "
+     "96.52180477695192 42.23909761152404, 96.52180477695192 47.76090238847596, 85.47819522304808 "
+     "47.76090238847596, 85.47819522304808 42.23909761152404), (57.34519599223983 26.735097996119915, "
+     "82.65480400776018 26.735097996119915, 82.65480400776018 39.38990200388009, 57.34519599223983 "
+     "39.38990200388009, 57.34519599223983 26.735097996119915), (108 35, 134 35, 121 61, 108 35))",
+     1, 8.205251776134041),
+    ("POLYGON ((0 0, 0 101, 152 101, 152 0, 0 0), (114 38.5, 124 38.5, 124 43.5, 114 43.5, 114 38.5), "
+     "(78.47819522304808 40.23909761152404, 89.52180477695192 40.23909761152404, 89.52180477695192 "
+     "45.76090238847596, 78.47819522304808 45.76090238847596, 78.47819522304808 40.23909761152404), "
+     "(57.34519599223983 27.235097996119915, 80.65480400776018 27.235097996119915, 80.65480400776018 "
+     "38.88990200388009, 57.34519599223983 38.88990200388009, 57.34519599223983 27.235097996119915))",
+     1, 8.205251776134041),
+]
+
+
+@pytest.mark.parametrize(("wkt", "k", "r"), _REGRESSION)
+def test_regressions_keep_the_promised_coverage(wkt, k, r):
+    area = shapely.from_wkt(wkt)
+    plan = plan_sweep(area, k, r)
+    _check_plan(plan, area, k, r)
+    assert _measured_coverage(plan, area, r) >= 0.9995 - 1e-5

@@ -16,7 +16,8 @@ from planners.free_space import free_space
 from planners.graph import build_graph
 from planners.medial import leftover_paths, medial_axis, thin_axis
 from planners.pipeline import generate_paths
-from planners.postman import component_links, odd_matching, postman_tour
+from planners.postman import component_links, euler_tour, eulerian_multigraph, odd_matching, postman_tour
+from planners.spiral import spiral_cuts
 
 
 def test_graph_splits_at_crossings_and_rings_are_loops():
@@ -186,3 +187,96 @@ def test_spur_reaches_a_small_piece_from_the_paths():
     assert sp.length == pytest.approx(23.0 - 0.98 * 10.0, abs=0.05)
     # a piece too large for one disc gets no spur
     assert spur(box(30, 30, 70, 70), 10.0, ring, free) is None
+
+
+# -- spiral cuts -------------------------------------------------------------------------------
+
+
+def _square(a, b):
+    return LineString([(a, a), (b, a), (b, b), (a, b), (a, a)])
+
+
+def _nested_rings(open_path=False):
+    """Four square rings 15 apart (1.5 r for r = 10), joined by three links, and its postman multigraph."""
+    rings = [_square(0, 120), _square(15, 105), _square(30, 90), _square(45, 75)]
+    links = [LineString([(60, 0), (60, 15)]), LineString([(15, 60), (30, 60)]), LineString([(60, 75), (60, 90)])]
+    g = build_graph(rings + links, ["contour"] * 4 + ["link"] * 3)
+    h, ends = eulerian_multigraph(g, open_path=open_path)
+    return g, h, ends
+
+
+def _sweep_cover(h, r):
+    lines = [LineString(d["coords"]) for *_, d in h.edges(data=True)
+             if d["kind"] in ("contour", "medial") and not d.get("repeat", False)]
+    return shapely.union_all(shapely.buffer(lines, r, quad_segs=64))
+
+
+def _weight(h):
+    return sum(w for *_, w in h.edges(data="weight"))
+
+
+def test_spiral_cuts_turn_doubled_links_into_rungs_for_free():
+    _, h, ends = _nested_rings()
+    assert euler_tour(h, ends).length == pytest.approx(1290.0)  # rings 1080, three links walked twice
+    before = _weight(h)
+    h2, lost, n = spiral_cuts(h, box(0, 0, 120, 120), 10.0, budget=0.0, cuts=(1.4,), rounds=1)
+    assert _weight(h) == before  # the input is not changed
+    # rings 1 and 2 have rings on both sides: their cuts cost no coverage. The link between them
+    # becomes two parallel rungs (2 * 14 shorter); the outer links get one cut each, on ring 1 or
+    # ring 2 (a rung from the cut point: 14 + 15 - hypot(14, 15) shorter each).
+    assert n == 4 and lost == 0.0
+    saved = before - _weight(h2)
+    assert saved == pytest.approx(28 + 2 * (14 + 15 - math.hypot(14, 15)), abs=1e-9)
+    assert euler_tour(h2, ends).length == pytest.approx(1290.0 - saved, abs=1e-9)
+    assert all(d % 2 == 0 for _, d in h2.degree()) and nx.is_connected(h2)
+    # the link between rings 1 (x = 15) and 2 (x = 30) is now two horizontal rungs
+    between = [d["coords"] for *_, d in h2.edges(data=True) if d["weight"] == pytest.approx(15.0)
+               and sorted((d["coords"][0][0], d["coords"][-1][0])) == [15.0, 30.0]]
+    ys = sorted(c[0][1] for c in between)
+    assert len(between) == 2 and ys[1] - ys[0] == pytest.approx(14.0)  # two rungs, 1.4 r apart
+    # nothing the rings swept is lost (measured on finer discs than the cuts' own check)
+    cov = shapely.buffer(box(0, 0, 120, 120), 10.0, quad_segs=16)
+    gone = cov.intersection(_sweep_cover(h, 10.0)).difference(_sweep_cover(h2, 10.0)).area
+    assert gone < 1e-6
+
+
+def test_spiral_cuts_charge_losses_to_the_budget():
+    # two rings: every cut leaves a lens at the wall or inside the inner ring unswept
+    rings = [_square(0, 100), _square(20, 80)]
+    g = build_graph(rings + [LineString([(50, 0), (50, 20)])], ["contour", "contour", "link"])
+    h, ends = eulerian_multigraph(g, open_path=False)
+    free = box(0, 0, 100, 100)
+    cov = shapely.buffer(free, 12.0, quad_segs=16)
+    h0, lost0, n0 = spiral_cuts(h, free, 12.0, budget=0.0, coverable=cov)
+    assert (n0, lost0) == (0, 0.0) and _weight(h0) == _weight(h)
+    h1, lost1, n1 = spiral_cuts(h, free, 12.0, budget=40.0, coverable=cov)
+    assert n1 >= 1 and 0.0 < lost1 <= 40.0
+    assert _weight(h1) < _weight(h)
+    # the charged loss never understates what is really lost
+    gone = cov.intersection(_sweep_cover(h, 12.0)).difference(_sweep_cover(h1, 12.0)).area
+    assert gone <= lost1 + 1e-6
+    assert all(d % 2 == 0 for _, d in h1.degree()) and nx.is_connected(h1)
+
+
+def test_spiral_cuts_keep_the_open_tour_ends():
+    _, h, ends = _nested_rings(open_path=True)
+    h2, lost, n = spiral_cuts(h, box(0, 0, 120, 120), 10.0, budget=0.0, ends=ends)
+    assert n >= 1 and lost == 0.0
+    odd = sorted(v for v, d in h2.degree() if d % 2)
+    assert odd == sorted(ends)
+    tour = euler_tour(h2, ends)
+    assert tuple(tour.coords[0]) in {tuple(h2.nodes[e]["xy"]) for e in ends}
+    assert tour.length == pytest.approx(_weight(h2))
+    # every re-aimed edge stays in the free space
+    assert all(box(0, 0, 120, 120).buffer(1e-9).covers(LineString(d["coords"])) for *_, d in h2.edges(data=True))
+
+
+def test_spiral_cuts_reject_bad_input():
+    _, h, ends = _nested_rings()
+    free = box(0, 0, 120, 120)
+    with pytest.raises(ValueError, match="budget"):
+        spiral_cuts(h, free, 10.0, budget=-1.0)
+    with pytest.raises(ValueError, match="radius"):
+        spiral_cuts(h, free, 0.0, budget=1.0)
+    with pytest.raises(ValueError, match="cuts"):
+        spiral_cuts(h, free, 10.0, budget=1.0, cuts=())
