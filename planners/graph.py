@@ -16,6 +16,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import networkx as nx
@@ -27,7 +28,7 @@ __all__ = ["build_graph", "edge_coords", "graph_lines"]
 
 
 def _cumlen(c: np.ndarray) -> np.ndarray:
-    d = np.diff(c, axis=0)
+    d = c[1:] - c[:-1]
     return np.concatenate([[0.0], np.cumsum(np.hypot(d[:, 0], d[:, 1]))])
 
 
@@ -35,9 +36,9 @@ def _substring(c: np.ndarray, cum: np.ndarray, a: float, b: float) -> np.ndarray
     """Vertices of the polyline between arc lengths a <= b (end points interpolated)."""
     i = int(np.searchsorted(cum, a, side="right"))
     j = int(np.searchsorted(cum, b, side="left"))
-    pa = np.array([np.interp(a, cum, c[:, 0]), np.interp(a, cum, c[:, 1])])
-    pb = np.array([np.interp(b, cum, c[:, 0]), np.interp(b, cum, c[:, 1])])
-    return np.vstack([pa, c[i:j], pb])
+    ab = (a, b)
+    x, y = np.interp(ab, cum, c[:, 0]), np.interp(ab, cum, c[:, 1])
+    return np.concatenate([[(x[0], y[0])], c[i:j], [(x[1], y[1])]])
 
 
 def _dedupe(x: np.ndarray, tol: float) -> np.ndarray:
@@ -58,10 +59,12 @@ class _Nodes:
         self.xy: list[np.ndarray] = []
 
     def get(self, p: np.ndarray) -> int:
-        key = (int(np.floor(p[0] / self.tol)), int(np.floor(p[1] / self.tol)))
-        for dx in (-1, 0, 1):
-            for dy in (-1, 0, 1):
-                for n in self.cells.get((key[0] + dx, key[1] + dy), ()):
+        kx, ky = math.floor(float(p[0]) / self.tol), math.floor(float(p[1]) / self.tol)
+        key = (kx, ky)
+        cells = self.cells
+        for cx in (kx - 1, kx, kx + 1):
+            for cy in (ky - 1, ky, ky + 1):
+                for n in cells.get((cx, cy), ()):
                     if np.hypot(*(self.xy[n] - p)) <= self.tol:
                         return n
         n = len(self.xy)
@@ -130,8 +133,18 @@ def build_graph(lines: Sequence[LineString], kinds: Sequence[str], *, tol: float
         tol = 1e-7 * max(b[2] - b[0], b[3] - b[1], 1.0)
     nodes = _Nodes(tol)
     contacts = _contacts(lines, tol)
+    # where each contact lies along its line, for every line in one call
+    counts = np.array([len(p) for p in contacts])
+    along = [np.zeros(0)] * len(lines)
+    if counts.sum():
+        owner = np.repeat(np.arange(len(lines)), counts)
+        ok = shapely.get_type_id(lines[owner]) == shapely.GeometryType.LINESTRING
+        proj = np.full(len(owner), np.nan)
+        pts_all = np.asarray([p for pts in contacts for p in pts], float)
+        proj[ok] = shapely.line_locate_point(lines[owner[ok]], shapely.points(pts_all[ok]))
+        along = np.split(proj, np.cumsum(counts)[:-1])
     eid = 0
-    for line, kind, pts in zip(lines, kinds, contacts, strict=True):
+    for line, kind, cut_at in zip(lines, kinds, along, strict=True):
         c = np.asarray(line.coords, float)
         if len(c) == 0:
             continue
@@ -142,8 +155,7 @@ def build_graph(lines: Sequence[LineString], kinds: Sequence[str], *, tol: float
             g.add_node(n, xy=nodes.xy[n])
             continue
         closed = bool(np.hypot(*(c[0] - c[-1])) <= tol)
-        cuts = [float(line.project(shapely.Point(p))) for p in pts]
-        cuts = np.clip(np.asarray(cuts + ([] if closed else [0.0, L])), 0.0, L)
+        cuts = np.clip(np.concatenate([cut_at, [] if closed else [0.0, L]]), 0.0, L)
         cuts[cuts <= tol] = 0.0
         cuts[cuts >= L - tol] = 0.0 if closed else L
         cuts = _dedupe(cuts, tol)

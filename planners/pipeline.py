@@ -99,7 +99,7 @@ def _union(geoms):
 
 
 def generate_paths(free_part, radius: float, *, spacing: float | None = None, max_rounds: int = 6,
-                   coverable=None, uncovered_budget: float = 0.0):
+                   coverable=None, uncovered_budget: float = 0.0, rings=None):
     """Step 1 (paper 3.1a): contour rings, then Voronoi lines on what is left, repeated.
 
     Parameters
@@ -116,6 +116,8 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
     uncovered_budget : float
         Area that may stay unswept: the smallest leftover pieces up to this
         total get no path (each would cost a spur walked twice).
+    rings : list of LineString, optional
+        ``contour_rings(free_part, spacing)`` if already computed.
 
     Returns
     -------
@@ -130,7 +132,7 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
         raise ValueError(f"spacing must be in (0, 2r] = (0, {2 * radius:g}], got {spacing!r}")
     if coverable is None:
         coverable = shapely.buffer(free_part, radius, quad_segs=QUAD_SEGS)
-    lines = contour_rings(free_part, s)
+    lines = contour_rings(free_part, s) if rings is None else list(rings)
     kinds = ["contour"] * len(lines)
     if free_part.area <= 0 and not lines:
         # A free space of zero width (a passage exactly 2r wide): its centre line.
@@ -177,12 +179,15 @@ class PartGraph:
 
 
 def graph_for_part(free_part, radius: float, *, spacing=None, router=None, timings=None,
-                   shortcut_reach: float = 3.0, uncovered_budget: float = 0.0) -> PartGraph:
-    """Paths (3.1a), their graph (3.1b) and the links joining its components (3.1c)."""
+                   shortcut_reach: float = 3.0, uncovered_budget: float = 0.0, rings=None) -> PartGraph:
+    """Paths (3.1a), their graph (3.1b) and the links joining its components (3.1c).
+
+    ``rings``: the contour rings for ``spacing`` if already computed (see :func:`generate_paths`).
+    """
     timings = {} if timings is None else timings
     t0 = time.perf_counter()
     lines, kinds, leftover = generate_paths(free_part, radius, spacing=spacing,
-                                            uncovered_budget=uncovered_budget)
+                                            uncovered_budget=uncovered_budget, rings=rings)
     t1 = time.perf_counter()
     g = build_graph(lines, kinds)
     links = component_links(g, free_part, router=router)
@@ -367,10 +372,18 @@ def plan_sweep(
     for i, part in enumerate(parts):
         part_cov = shapely.buffer(part, r, quad_segs=QUAD_SEGS)
         budget = (1.0 - coverage) * part_cov.area
-        cands = [
-            graph_for_part(part, r, spacing=f * r, router=router, timings=timings, uncovered_budget=budget)
-            for f in factors
-        ]
+        cands, by_rings = [], {}
+        for f in factors:
+            # everything after the rings depends on the rings alone: spacings that give the same
+            # rings (the offsets vanish after the same ring) give the same graph
+            t = time.perf_counter()
+            rings = contour_rings(part, f * r)
+            key = tuple(shapely.to_wkb(np.asarray(rings, dtype=object)).tolist()) if rings else ()
+            timings["paths"] = timings.get("paths", 0.0) + time.perf_counter() - t
+            if key not in by_rings:
+                by_rings[key] = graph_for_part(part, r, spacing=f * r, router=router, timings=timings,
+                                               uncovered_budget=budget, rings=rings)
+            cands.append(by_rings[key])
         # The spiral cuts shorten the links and spurs of a wide spacing most: among tours
         # within SPACING_TIE of the shortest, the widest spacing (listed first) wins.
         shortest = min(c.estimate for c in cands)

@@ -75,16 +75,23 @@ CUT_LENGTHS = (1.4, 0.6)
 
 
 def _cumlen(c: np.ndarray) -> np.ndarray:
-    d = np.diff(c, axis=0)
+    d = c[1:] - c[:-1]
     return np.concatenate([[0.0], np.cumsum(np.hypot(d[:, 0], d[:, 1]))])
 
 
 def _trim(c: np.ndarray, g: float):
     """Split polyline ``c`` at arc length ``g``: (dropped head, kept tail), both including the cut point."""
-    cum = _cumlen(c)
+    # the cut lies near the start of a long path: measure only as far as it
+    n, k = len(c), 8
+    while True:
+        head = c[:k]
+        cum = _cumlen(head)
+        if cum[-1] > g or k >= n:
+            break
+        k *= 4
     i = int(np.searchsorted(cum, g, side="right"))
-    p = np.array([np.interp(g, cum, c[:, 0]), np.interp(g, cum, c[:, 1])])
-    return np.vstack([c[:i], p]), np.vstack([p, c[i:]])
+    p = np.array([[np.interp(g, cum, head[:, 0]), np.interp(g, cum, head[:, 1])]])
+    return np.concatenate([c[:i], p]), np.concatenate([p, c[i:]])
 
 
 def _ends_near(c: np.ndarray, reach: float) -> list[np.ndarray]:
@@ -104,6 +111,79 @@ def _ends(h: nx.MultiGraph, u):
         out.append((v, k, c, d, False))
         if v == u:
             out.append((v, k, c[::-1], d, True))
+    return out
+
+
+def _segments_of(lines) -> np.ndarray:
+    """The segments ``(x0, y0, x1, y1)`` of an array of LineStrings (parts kept apart)."""
+    coords, idx = shapely.get_coordinates(lines, return_index=True)
+    same = idx[1:] == idx[:-1]
+    return np.hstack([coords[:-1][same], coords[1:][same]])
+
+
+def _polyline_segments(polylines) -> np.ndarray:
+    """The segments of coordinate arrays, as :func:`_segments_of` gives them for their LineStrings."""
+    return np.vstack([np.hstack([c[:-1], c[1:]]) for c in polylines])
+
+
+def _geos_point_segment(px, py, ax, ay, bx, by):
+    """GEOS's point-to-segment distance (``Distance::pointToSegment``), operation for operation."""
+    ex, ey = bx - ax, by - ay
+    len2 = ex * ex + ey * ey
+    pax, pay = px - ax, py - ay
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (pax * ex + pay * ey) / len2
+        perp = np.abs(((ay - py) * ex - (ax - px) * ey) / len2) * np.sqrt(len2)
+    da = np.sqrt(pax * pax + pay * pay)
+    pbx, pby = px - bx, py - by
+    db = np.sqrt(pbx * pbx + pby * pby)
+    return np.where((t <= 0.0) | ((ax == bx) & (ay == by)), da, np.where(t >= 1.0, db, perp))
+
+
+def _within(pts: np.ndarray, segs: np.ndarray, d: float, size: float | None = None) -> np.ndarray:
+    """Which points lie within ``d`` of a segment: ``shapely.dwithin(points, lines, d)`` without
+    making a geometry per point (that costs more than the test). A quick squared distance decides
+    all but the points within a round-off margin of the threshold, which GEOS's own arithmetic
+    decides, so the answers are dwithin's (a point at exactly ``d`` aside). ``size``: the largest
+    coordinate magnitude (default: of these points and segments)."""
+    out = np.zeros(len(pts), bool)
+    if len(pts) == 0 or len(segs) == 0:
+        return out
+    # segments whose box is farther than d from every point cannot count (a margin for round-off)
+    pad = d * (1 + 1e-6)
+    x, y = pts[:, 0], pts[:, 1]
+    lo, hi = (x.min() - pad, y.min() - pad), (x.max() + pad, y.max() + pad)
+    s = segs[(np.maximum(segs[:, 0], segs[:, 2]) >= lo[0]) & (np.minimum(segs[:, 0], segs[:, 2]) <= hi[0])
+             & (np.maximum(segs[:, 1], segs[:, 3]) >= lo[1]) & (np.minimum(segs[:, 1], segs[:, 3]) <= hi[1])]
+    if len(s) == 0:
+        return out
+    ax, ay = s[:, 0], s[:, 1]
+    ex, ey = s[:, 2] - ax, s[:, 3] - ay
+    len2 = ex * ex + ey * ey
+    inv = 1.0 / np.where(len2 > 0, len2, np.inf)
+    dx = pts[:, :1] - ax
+    dy = pts[:, 1:] - ay
+    t = dx * ex
+    t += dy * ey
+    t *= inv
+    np.maximum(t, 0.0, out=t)
+    np.minimum(t, 1.0, out=t)
+    dx -= t * ex
+    dy -= t * ey
+    dx *= dx
+    dy *= dy
+    dx += dy
+    d2 = dx.min(axis=1)
+    # far above the round-off of either formula at these coordinates
+    if size is None:
+        size = max(float(np.abs(pts).max()), float(np.abs(s).max()))
+    eps = 1e-9 * d + 1e-12 * size
+    out = d2 <= max(d - eps, 0.0) ** 2
+    unsure = np.flatnonzero(~out & (d2 <= (d + eps) ** 2))
+    if len(unsure):
+        q = pts[unsure]
+        dist = _geos_point_segment(q[:, :1], q[:, 1:], ax, ay, s[:, 2], s[:, 3])
+        out[unsure] = (dist <= d).any(axis=1)
     return out
 
 
@@ -282,8 +362,10 @@ def spiral_cuts(
     toks = np.array(sorted(token_geom), dtype=int)
     tree = shapely.STRtree([token_geom[t] for t in toks]) if len(toks) else None
     min_gain = _MIN_GAIN * r
+    reach = r * (1 - 1e-9)  # a sample counts as swept within this distance of a path
     free_eps = 1e-6 * r * r
     window_pad = max(cuts, default=0.0) * r + 2.2 * r
+    size = float(np.abs(shapely.bounds(coverable)).max()) + window_pad  # bounds every sample and path
     state = {"next": max(h.nodes) + 1, "lost": 0.0, "eid": max(eid_count) + 1}
     version: dict[int, int] = {}
 
@@ -306,8 +388,9 @@ def spiral_cuts(
         # the re-aimed edge becomes a path of its own (a rung): it sweeps the gap the cut leaves
         return removed, skip, [kept, new_b]
 
-    def prepare(u):
-        """Ways to cut at u that shorten the tour, with the sample points of what each drops.
+    def prepare(u, samples=True):
+        """Ways to cut at u that shorten the tour, with the sample points of what each drops
+        (without ``samples``: the options only).
 
         An option is (gain, estimate, end a, end b, i, head, kept): end a is the path the
         piece ``head`` is dropped from (``kept`` stays), end b the edge re-aimed from the
@@ -347,8 +430,8 @@ def spiral_cuts(
                     key = (ida, f) if len(skip) == 1 else (ida, f, idb, i)
                     items.append((opt, key, removed, skip, extra))
         stamp = tuple(sorted(version.get(t, 0) for t in own)), len(ends_u)
-        if not items:
-            return {"u": u, "items": [], "groups": {}, "stamp": stamp}
+        if not items or not samples:
+            return {"u": u, "items": items, "groups": {}, "stamp": stamp}
         _, lines = near(u)
         groups: dict = {}
         covers: dict = {}
@@ -357,7 +440,7 @@ def spiral_cuts(
                 sk = frozenset(skip)
                 if sk not in covers:
                     parts = shapely.get_parts(np.asarray([g for t, g in lines.items() if t not in sk], dtype=object))
-                    covers[sk] = shapely.multilinestrings(parts) if len(parts) else None
+                    covers[sk] = _segments_of(parts) if len(parts) else None
                 pts, w = _samples(removed, r)
                 groups[key] = [pts, w, covers[sk], None]
         return {"u": u, "items": items, "groups": groups, "stamp": stamp}
@@ -377,17 +460,9 @@ def spiral_cuts(
                 keep = inside[at:at + n]
                 at += n
                 g[0], g[1] = g[0][keep], g[1][keep]
-            todo = [g for g in grps if len(g[0]) and g[2] is not None]
-            hit = (shapely.dwithin(shapely.points(np.vstack([g[0] for g in todo])),
-                                   np.concatenate([np.full(len(g[0]), g[2], dtype=object) for g in todo]),
-                                   r * (1 - 1e-9)) if todo else np.zeros(0, bool))
-            at = 0
             for g in grps:
-                g[3] = np.zeros(len(g[0]), bool)
-            for g in todo:
-                g[3] = hit[at:at + len(g[0])]
-                at += len(g[0])
-        misses, pts, geoms = [], [], []
+                g[3] = _within(g[0], g[2], reach, size) if g[2] is not None else np.zeros(len(g[0]), bool)
+        misses, covered = [], []
         for p in preps:
             kept_near: dict = {}
             for _, key, _, _, extra in p["items"]:
@@ -397,33 +472,32 @@ def spiral_cuts(
                 if len(miss):
                     ka = (key[0], key[1])  # one kept path for every option of one dropped piece
                     if ka not in kept_near:
-                        kept_near[ka] = [LineString(e) for e in _ends_near(extra[0], 2.5 * r)]
-                    geom = shapely.multilinestrings([*kept_near[ka], *(LineString(e) for c in extra[1:]
-                                                                        for e in _ends_near(c, 2.5 * r))])
-                    pts.append(q[miss])
-                    geoms.append(np.full(len(miss), geom, dtype=object))
-        covered = (shapely.dwithin(shapely.points(np.vstack(pts)), np.concatenate(geoms), r * (1 - 1e-9))
-                   if pts else np.zeros(0, bool))
-        out, at, n = {}, 0, 0
+                        kept_near[ka] = _polyline_segments(_ends_near(extra[0], 2.5 * r))
+                    segs = np.vstack([kept_near[ka], *(_polyline_segments(_ends_near(c, 2.5 * r)) for c in extra[1:])])
+                    covered.append(_within(q[miss], segs, reach, size))
+                else:
+                    covered.append(np.zeros(0, bool))
+        out, n = {}, 0
         for p in preps:
             found = []
             for opt, key, *_ in p["items"]:
                 miss = misses[n]
+                lost = float(p["groups"][key][1][miss[~covered[n]]].sum())
                 n += 1
-                lost = float(p["groups"][key][1][miss[~covered[at:at + len(miss)]]].sum())
-                at += len(miss)
                 found.append((opt[0], _EST_BIAS * lost, *opt[2:], p["stamp"]))
             out[p["u"]] = found
         return out
 
-    def exact_loss(u, opt) -> float:
+    def exact_loss(u, opt, memo) -> float:
         """The coverable area the cut leaves unswept, on polygonised discs that never understate it:
         the dropped ones circumscribe the true disc, the remaining ones are inscribed in it."""
-        ends_u = {(e[3]["_tok"], e[4]): e for e in _ends(h, u)}
+        # the graph does not change between the cuts measured at one vertex: its ends and paths once
+        if not memo:
+            win, lines = near(u)
+            memo.extend([{(e[3]["_tok"], e[4]): e for e in _ends(h, u)}, lines, shapely.clip_by_rect(coverable, *win)])
+        ends_u, lines, cov_win = memo
         removed, skip, extra = removed_of(opt, ends_u)
-        win, lines = near(u)
-        region = shapely.intersection(shapely.buffer(LineString(removed), r * _R_EXACT, quad_segs=_EXACT_SEGS),
-                                      shapely.clip_by_rect(coverable, *win))
+        region = shapely.intersection(shapely.buffer(LineString(removed), r * _R_EXACT, quad_segs=_EXACT_SEGS), cov_win)
         if region.is_empty:
             return 0.0
         x0, y0, x1, y1 = region.bounds
@@ -483,14 +557,14 @@ def spiral_cuts(
         option keeps the estimate of the one it replaces (same ends, same length) or none."""
         if u not in h:
             return []
-        own = {d["_tok"] for *_, d, _ in _ends(h, u)}
+        own = {t for *_, t in h.edges(u, data="_tok")}
         stamp = (tuple(sorted(version.get(t, 0) for t in own)), h.degree(u))
         hit = cache.get(u)
         if hit is None or hit[0] != stamp:
             if estimate or hit is None:
                 cache[u] = (stamp, evaluate([prepare(u)]).get(u, []))
             else:
-                p = prepare(u)
+                p = prepare(u, samples=False)
                 old = {(o[2], o[3], round(float(np.hypot(*(o[5][-1] - o[5][0]))), 6)): o[1] for o in hit[1]}
                 cache[u] = (stamp, [] if p is None else [
                     (opt[0], old.get((opt[2], opt[3], round(float(np.hypot(*(opt[5][-1] - opt[5][0]))), 6)), 0.0),
@@ -557,9 +631,10 @@ def spiral_cuts(
             if tried.get(u) is opts:
                 continue  # these options were measured and turned down: nothing changed at u since
             tried[u] = opts
+            memo: list = []
             for o in [o for o in ranked(opts, lam) if o[1] <= free_eps or o[1] <= _EST_BIAS * left][:_TRIES]:
                 try:
-                    lost = exact_loss(u, o)
+                    lost = exact_loss(u, o, memo)
                 except shapely.errors.GEOSException:
                     continue  # a floating-point topology failure: leave this cut out
                 if lost > budget - state["lost"] + free_eps:

@@ -17,7 +17,7 @@ from planners.graph import build_graph
 from planners.medial import leftover_paths, medial_axis, thin_axis
 from planners.pipeline import generate_paths
 from planners.postman import component_links, euler_tour, eulerian_multigraph, odd_matching, postman_tour
-from planners.spiral import spiral_cuts
+from planners.spiral import _within, spiral_cuts
 
 
 def test_graph_splits_at_crossings_and_rings_are_loops():
@@ -162,6 +162,19 @@ def test_generate_paths_covers_cross():
         generate_paths(free, 15.0, spacing=31.0)
 
 
+def test_generate_paths_takes_precomputed_rings():
+    from sweep_env.maps import builtin_map
+
+    free = free_space(builtin_map("kurabayashi1996"), 15.0)
+    rings = contour_rings(free, 26.25)
+    fresh = generate_paths(free, 15.0, spacing=26.25, uncovered_budget=20.0)
+    given = generate_paths(free, 15.0, spacing=26.25, uncovered_budget=20.0, rings=rings)
+    assert given[1] == fresh[1] and len(given[0]) == len(fresh[0]) > len(rings)
+    assert all(shapely.equals_exact(a, b, 0.0) for a, b in zip(given[0], fresh[0], strict=True))
+    assert given[2].area == fresh[2].area
+    assert len(rings) == len(contour_rings(free, 26.25))  # the caller's list is not extended
+
+
 def test_contour_rings_of_square():
     rings = contour_rings(box(10, 10, 90, 90), 20.0)
     assert [r.length for r in rings] == pytest.approx([320.0, 160.0])
@@ -269,6 +282,26 @@ def test_spiral_cuts_keep_the_open_tour_ends():
     assert tour.length == pytest.approx(_weight(h2))
     # every re-aimed edge stays in the free space
     assert all(box(0, 0, 120, 120).buffer(1e-9).covers(LineString(d["coords"])) for *_, d in h2.edges(data=True))
+
+
+def test_spiral_sample_test_agrees_with_shapely_dwithin():
+    # the vectorised within-distance test that the loss estimates use gives dwithin's answers
+    rng = np.random.default_rng(7)
+    for _ in range(60):
+        segs = rng.uniform(0, 100, (int(rng.integers(1, 12)), 4))
+        segs[0, 2:] = segs[0, :2]  # a zero-length segment (a point to visit)
+        pts = rng.uniform(-20, 120, (300, 2))
+        d = float(rng.uniform(1, 40))
+        lines = shapely.multilinestrings([LineString(s.reshape(2, 2)) for s in segs])
+        want = shapely.dwithin(shapely.points(pts), lines, d)
+        np.testing.assert_array_equal(_within(pts, segs, d), want)
+        # points on the threshold's very edge, decided by GEOS's own arithmetic
+        near = shapely.get_coordinates(shapely.line_interpolate_point(
+            shapely.boundary(shapely.buffer(LineString(segs[-1].reshape(2, 2)), d, quad_segs=8)),
+            np.linspace(0, 1, 50), normalized=True))
+        np.testing.assert_array_equal(_within(near, segs, d), shapely.dwithin(shapely.points(near), lines, d))
+    assert not _within(np.zeros((0, 2)), segs, 1.0).size
+    assert not _within(pts, np.zeros((0, 4)), 1.0).any()
 
 
 def test_spiral_cuts_reject_bad_input():
