@@ -50,7 +50,7 @@ from .split import robot_path, split_tour
 from .visibility import FreeSpaceRouter
 
 __all__ = ["AUTO_SPACING", "SPACING_TIE", "PartGraph", "area_bound", "generate_paths", "graph_for_part", "plan_sweep",
-           "tour_for_part"]
+           "tour_for_part", "unswept_area"]
 
 #: Ring spacings tried by ``spacing="auto"``, as multiples of r, widest first.
 AUTO_SPACING = (2.0, 1.75, 1.6)
@@ -151,6 +151,29 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
         swept = _union([swept, _swept(new, radius)])
         leftover = _difference(coverable, swept)
     return lines, kinds, leftover
+
+
+def unswept_area(tour: Tour, radius: float, coverable) -> float:
+    """Area of ``coverable`` that the sweeping segments of ``tour`` leave unswept.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from shapely.geometry import box
+    >>> t = Tour(np.array([[0.0, 5.0], [20.0, 5.0], [20.0, 15.0]]), np.array([True, False]), np.array([0, 1]))
+    >>> unswept_area(t, 5.0, box(0, 0, 20, 10))  # the drive along y = 5 sweeps the strip
+    0.0
+    >>> round(unswept_area(t, 5.0, box(0, 0, 20, 15)), 6)  # the move up does not sweep
+    100.0
+    """
+    c = np.asarray(tour.coords)
+    flags = np.asarray(tour.sweeping, dtype=int)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], flags, [0]])))
+    discs = [g for a, b in zip(edges[::2], edges[1::2], strict=True)
+             for g in path_discs(LineString(c[a:b + 1]), radius, QUAD_SEGS)]
+    if not discs:
+        return float(coverable.area)
+    return float(shapely.difference(coverable, shapely.union_all(discs)).area)
 
 
 def _spend_budget(leftover, budget: float):
@@ -392,10 +415,19 @@ def plan_sweep(
         h, ends = eulerian_multigraph(best.graph, shortcuts=best.shortcuts)
         t1 = time.perf_counter()
         # What the budget leaves after the unswept slivers pays for spiral cuts.
-        h, lost, n_cuts = spiral_cuts(h, part, r, budget=max(budget - best.leftover.area, 0.0), ends=ends,
-                                      coverable=part_cov)
+        h_cut, lost, n_cuts = spiral_cuts(h, part, r, budget=max(budget - best.leftover.area, 0.0), ends=ends,
+                                          coverable=part_cov)
         t2 = time.perf_counter()
-        tour = euler_tour(h, ends)
+        tour = euler_tour(h_cut, ends)
+        if n_cuts:
+            # Each cut's loss is measured in a window around it; the whole cut tour is checked once,
+            # on what its sweeping segments alone sweep, and the uncut tour kept if it falls short.
+            missing = unswept_area(tour, r, part_cov)
+            if missing > budget * (1 + 1e-9):
+                lost, n_cuts = 0.0, 0
+                tour = euler_tour(h, ends)
+            else:
+                lost = missing - best.leftover.area
         timings["tour"] = timings.get("tour", 0.0) + (t1 - t) + (time.perf_counter() - t2)
         timings["spiral"] = timings.get("spiral", 0.0) + t2 - t1
         part_plans.append(_PartPlan(i, part, tour, best.graph, best.leftover, best.n_links, lost, n_cuts))

@@ -288,9 +288,12 @@ def test_tour_quality_on_the_builtin_maps():
 
 
 # Found by the property test: a rung re-aimed from a swept edge that the matching had duplicated
-# (the duplicate kept the old geometry and could take the sweeping pass), and two polygons whose
-# path buffers GEOS could not union (an invalid buffer, a topology exception).
+# (the duplicate kept the old geometry and could take the sweeping pass), two polygons whose
+# path buffers GEOS could not union (an invalid buffer, a topology exception), and a rectangle
+# whose spiral cuts, each measured in its own window, together left 99.865 % swept: the
+# whole-tour check now keeps the uncut tour there.
 _REGRESSION = [
+    ("POLYGON ((0 0, 0 107.43818182843027, 95 107.43818182843027, 95 0, 0 0))", 1, 6.163969363915436),
     (shapely.normalize(box(0, 0, 158, 150).difference(shapely.union_all(
         [Point(126, 67).buffer(24, quad_segs=6), box(44, 29.5, 54, 34.5), box(29, 65.5, 63, 82.5)]))).wkt, 5, 7.0),
     ("POLYGON ((0 0, 0 102.5, 190 102.5, 190 0, 0 0), (85.47819522304808 42.23909761152404, "
@@ -313,4 +316,6 @@ def test_regressions_keep_the_promised_coverage(wkt, k, r):
     area = shapely.from_wkt(wkt)
     plan = plan_sweep(area, k, r)
     _check_plan(plan, area, k, r)
-    assert _measured_coverage(plan, area, r) >= 0.9995 - 1e-5
+    measured = _measured_coverage(plan, area, r)
+    assert measured >= 0.9995 - 1e-5
+    assert plan.diagnostics["coverage"] == pytest.approx(measured, abs=2e-5)  # honest diagnostics
