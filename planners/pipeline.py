@@ -16,7 +16,10 @@ Mobile Robots", Proc. IEEE ICRA 1996, pp. 1744-1749.
 
 from __future__ import annotations
 
+import os
+import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import networkx as nx
@@ -243,12 +246,16 @@ class _LazyRouter:
 
     def __init__(self, free, timings: dict):
         self._free, self._timings, self._router = free, timings, None
+        self._lock = threading.Lock()  # spacing candidates are built in threads
 
     def __getattr__(self, name):
-        if self._router is None:
-            t = time.perf_counter()
-            self._router = FreeSpaceRouter(self._free)
-            self._timings["router"] = time.perf_counter() - t
+        if name.startswith("_"):
+            raise AttributeError(name)
+        with self._lock:
+            if self._router is None:
+                t = time.perf_counter()
+                self._router = FreeSpaceRouter(self._free)
+                self._timings["router"] = time.perf_counter() - t
         return getattr(self._router, name)
 
 
@@ -395,7 +402,7 @@ def plan_sweep(
     for i, part in enumerate(parts):
         part_cov = shapely.buffer(part, r, quad_segs=QUAD_SEGS)
         budget = (1.0 - coverage) * part_cov.area
-        cands, by_rings = [], {}
+        keys, todo = [], {}
         for f in factors:
             # everything after the rings depends on the rings alone: spacings that give the same
             # rings (the offsets vanish after the same ring) give the same graph
@@ -403,10 +410,28 @@ def plan_sweep(
             rings = contour_rings(part, f * r)
             key = tuple(shapely.to_wkb(np.asarray(rings, dtype=object)).tolist()) if rings else ()
             timings["paths"] = timings.get("paths", 0.0) + time.perf_counter() - t
-            if key not in by_rings:
-                by_rings[key] = graph_for_part(part, r, spacing=f * r, router=router, timings=timings,
-                                               uncovered_budget=budget, rings=rings)
-            cands.append(by_rings[key])
+            keys.append(key)
+            todo.setdefault(key, (f, rings))
+
+        def build(item, part=part, budget=budget):
+            f, rings = item
+            own: dict[str, float] = {}
+            pg = graph_for_part(part, r, spacing=f * r, router=router, timings=own, uncovered_budget=budget,
+                                rings=rings)
+            return pg, own
+
+        # The candidates are independent and GEOS releases the GIL: build them side by side.
+        workers = min(len(todo), os.cpu_count() or 1)
+        if workers > 1:
+            with ThreadPoolExecutor(max_workers=workers) as pool:
+                built = list(pool.map(build, todo.values()))
+        else:
+            built = [build(item) for item in todo.values()]
+        for _, own in built:
+            for name, v in own.items():
+                timings[name] = timings.get(name, 0.0) + v
+        by_rings = {key: pg for key, (pg, _) in zip(todo, built, strict=True)}
+        cands = [by_rings[key] for key in keys]
         # The spiral cuts shorten the links and spurs of a wide spacing most: among tours
         # within SPACING_TIE of the shortest, the widest spacing (listed first) wins.
         shortest = min(c.estimate for c in cands)
