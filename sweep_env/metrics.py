@@ -51,8 +51,10 @@ class EpisodeMetrics:
         Coverable area swept by two robots or more (``None`` when the environment
         keeps no per-robot swept sets: ``robot_sets=False``; so too the next two).
     overlap_ratio : float or None
-        ``sum_i swept_i / covered_area - 1`` over the coverable region (0 when no two
-        robots swept the same ground; 0 before anything is swept).
+        ``sum_i area(S_i) / area(union_i S_i) - 1`` over the coverable region, with
+        ``S_i`` robot i's own swept set (0 when no two robots swept the same ground;
+        0 before anything is swept). The union agrees with ``covered_area`` up to
+        polygonisation (a few 1e-4).
     resweep_area : float or None
         Sum over robots of ``2*r*path_length_i + A_disc - area(S_i)``: the area a robot's
         sweep disc passed over more than once (0 for straight driving).
