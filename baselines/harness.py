@@ -109,6 +109,11 @@ class RunSpec:
             raise ValueError(f"RunSpec.radius must be a finite number > 0, got {self.radius!r}")
         if not (isinstance(self.max_time, (int, float)) and math.isfinite(self.max_time) and self.max_time > 0):
             raise ValueError(f"RunSpec.max_time must be a finite number of seconds > 0, got {self.max_time!r}")
+        if self.env_kwargs.get("robot_sets", True) is not True:
+            raise ValueError(
+                "RunSpec.env_kwargs must not set robot_sets: a record scores each team's overlap and "
+                "resweep, which need the per-robot swept sets (robot_sets=False is for training)"
+            )
 
 
 def _make_env(spec: RunSpec, render_mode=None):

@@ -176,6 +176,8 @@ def test_runspec_validation():
         RunSpec("planned", n_robots=0)
     with pytest.raises(ValueError, match="max_time"):
         RunSpec("planned", max_time=-1)
+    with pytest.raises(ValueError, match="robot_sets"):
+        RunSpec("planned", env_kwargs={"robot_sets": False})
     with pytest.raises(ValueError, match="unknown policy"):
         make_policy("nope")
 
