@@ -14,7 +14,6 @@ from baselines.follow import PathFollower
 from baselines.harness import POLICIES, RECORD_KEYS, RunSpec, make_policy, register_policy, run_episode, run_many
 from baselines.policy import ObservationReader, Policy
 
-
 # -- the follower ----------------------------------------------------------------
 
 def test_follower_tracks_corners_exactly():
@@ -186,8 +185,8 @@ def test_compare_cli_tiny(tmp_path, capsys):
     out = tmp_path / "runs.json"
     csv = tmp_path / "runs.csv"
     rc = compare_main(["--map", "cross", "--robots", "2", "--seeds", "2", "--policies", "planned", "random_walk",
-                       "--max-time", "10", "--json", str(out), "--csv", str(csv), "--plots", str(tmp_path / "plots"), "--gif",
-                       "--processes", "1", "--quiet"])
+                       "--max-time", "10", "--json", str(out), "--csv", str(csv), "--plots", str(tmp_path / "plots"),
+                       "--gif", "--processes", "1", "--quiet"])
     assert rc == 0
     text = capsys.readouterr().out
     assert "== cross ==" in text and "planned" in text and "random_walk" in text
