@@ -172,11 +172,8 @@ def unswept_area(tour: Tour, radius: float, coverable) -> float:
     c = np.asarray(tour.coords)
     flags = np.asarray(tour.sweeping, dtype=int)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], flags, [0]])))
-    discs = [g for a, b in zip(edges[::2], edges[1::2], strict=True)
-             for g in path_discs(LineString(c[a:b + 1]), radius, QUAD_SEGS)]
-    if not discs:
-        return float(coverable.area)
-    return float(shapely.difference(coverable, shapely.union_all(discs)).area)
+    runs = [LineString(c[a:b + 1]) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+    return float(_difference(coverable, _swept(runs, radius)).area)
 
 
 def _spend_budget(leftover, budget: float):

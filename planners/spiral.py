@@ -52,7 +52,7 @@ import shapely
 from shapely.geometry import LineString
 
 from .free_space import QUAD_SEGS
-from .graph import edge_coords
+from .graph import _cumlen, edge_coords
 from .postman import SWEEP_KINDS
 
 __all__ = ["CUT_LENGTHS", "spiral_cuts"]
@@ -72,11 +72,6 @@ _TRIES = 4
 
 #: Lengths of the dropped piece tried at each vertex, as multiples of r, longest first.
 CUT_LENGTHS = (1.4, 0.6)
-
-
-def _cumlen(c: np.ndarray) -> np.ndarray:
-    d = c[1:] - c[:-1]
-    return np.concatenate([[0.0], np.cumsum(np.hypot(d[:, 0], d[:, 1]))])
 
 
 def _trim(c: np.ndarray, g: float):

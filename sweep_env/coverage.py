@@ -372,7 +372,6 @@ class TiledCoverage:
         self._ncx = int(grid.nx * per[0] + 2 * pad[0])
         self._ncy = int(grid.ny * per[1] + 2 * pad[1])
         n = self._ncx * self._ncy
-        self._nc = np.array([self._ncx, self._ncy])
         self._apo = self.radius * math.cos(math.pi / (4 * self.quad_segs)) * (1.0 - 1e-7)
         # Every vertex of a capsule is r from its segment, so the capsule is too.
         self._reach = self.radius * (1.0 + 1e-9)
@@ -498,14 +497,17 @@ class TiledCoverage:
         if todo.size == 0:
             return new_area, new_overlap
         s, e, d = starts[todo], ends[todo], directions[todo]
-        team_done = self._mark_cells(s, e)
+        team_done, touched, counts = self._mark_cells(s, e)
         if self.robot_sets:
             self._record(todo, s, e, d)
         go = np.flatnonzero(~team_done)
+        # The previous capsules (for the overlap term) are read before they are replaced.
+        had = self._had[todo]
+        pv = self._prev[todo[had]] if with_overlap and had.any() else None
+        self._prev[todo] = np.concatenate([s, e, d[:, None]], axis=1)
+        self._had[todo] = True
         if not go.size and not with_overlap:
             # Every capsule lies in marked cells (most steps late in an episode).
-            self._prev[todo] = np.concatenate([s, e, d[:, None]], axis=1)
-            self._had[todo] = True
             self._commit_marks()
             return new_area, new_overlap
         caps = None
@@ -517,13 +519,9 @@ class TiledCoverage:
         if with_overlap:
             # What each capsule adds beyond the robot's previous one (all of it at first).
             fresh = caps.copy()
-            had = self._had[todo]
-            if had.any():
-                pv = self._prev[todo[had]]
+            if pv is not None:
                 prev = capsules(pv[:, 0:2], pv[:, 2:4], pv[:, 4], self.radius, self.quad_segs)
                 fresh[had] = shapely.difference(caps[had], prev)
-        self._prev[todo] = np.concatenate([s, e, d[:, None]], axis=1)
-        self._had[todo] = True
         r = self.radius
         lo = np.minimum(s, e) - r
         hi = np.maximum(s, e) + r
@@ -556,7 +554,6 @@ class TiledCoverage:
             # certify the cells they touch, so the next capsules there need none.
             idle = go[new_area[todo[go]] == 0.0]
             if idle.size:
-                touched, counts = self._touched_by
                 ends = np.cumsum(counts)
                 sel = np.concatenate([touched[e - c:e] for e, c in zip(ends[idle], counts[idle], strict=True)])
                 self._certify(sel)
@@ -578,17 +575,17 @@ class TiledCoverage:
 
     def _mark_cells(self, p0, p1):
         """Which capsules ``p0[j] -> p1[j]`` lie in marked cells (swept or never
-        coverable); the cells they fill are kept for :meth:`_commit_marks` (so the
-        tests see the marks before this step). Capsules reaching out of the raster, or
-        very long ones, take the exact path.
+        coverable), and the cells each one touches (concatenated, with their counts);
+        the cells they fill are kept for :meth:`_commit_marks` (so the tests see the
+        marks before this step). Capsules reaching out of the raster, or very long
+        ones, take the exact path.
         """
         done, _, cells, touched, n_touched = capsule_cells(
             p0, p1, self.radius, self._corg, self._h, self._ncx, self._ncy,
             self._apo * self._apo, self._reach * self._reach, _MAX_SPAN, self._cell_done,
         )
         self._pending_marks = (cells, touched)
-        self._touched_by = (touched, n_touched)
-        return done
+        return done, touched, n_touched
 
     def _certify(self, cells: np.ndarray) -> None:
         """Mark the cells wholly inside their tile's ``W`` (an exact ``covers`` test on
@@ -713,11 +710,9 @@ class TiledCoverage:
         run = np.cumsum(brk) - 1
         # The points of a run: the start of its first capsule, then every end point;
         # a point equal to the one before (a robot standing still) is dropped.
-        pts = np.concatenate([p0[brk], p1])
-        pid = np.concatenate([run[brk], run])
-        seq = np.concatenate([np.flatnonzero(brk) - 0.5, np.arange(len(rob), dtype=float)])
-        o = np.lexsort((seq, pid))
-        pts, pid = pts[o], pid[o]
+        first = np.flatnonzero(brk)
+        pts = np.insert(p1, first, p0[brk], axis=0)
+        pid = np.insert(run, first, run[brk])
         keep = np.ones(len(pts), dtype=bool)
         keep[1:] = (pid[1:] != pid[:-1]) | np.any(pts[1:] != pts[:-1], axis=1)
         pts, pid = pts[keep], pid[keep]
@@ -876,21 +871,16 @@ class TiledCoverage:
         [0.0, 1.0, -1.0]
         """
         xy = np.ascontiguousarray(xy, dtype=float).reshape(-1, 2)
-        val, code, cell = classify_samples(
+        val, code, edge, cell = classify_samples(
             xy, self._corg, self._h, self._ncx, self._ncy, self._cell_out_area,
             self._cell_in_area, self._cell_done, self._cell_clean, self._cell_touched,
         )
-        check = np.flatnonzero(code == 1)
+        check = np.flatnonzero(edge)
         if check.size:
-            # The exact point-in-area test only where a cell reaches out of the area;
-            # points inside it are then classified like the others.
-            inside = shapely.intersects_xy(self._area_p, xy[check, 0], xy[check, 1])
-            p, c = check[inside], cell[check[inside]]
-            marked = self._cell_done[c]
-            val[p[marked]] = 1.0
-            blank = ~marked & self._cell_clean[c] & ~self._cell_touched[c]
-            val[p[blank]] = 0.0
-            code[p[~marked & ~blank]] = 2
+            # The exact point-in-area test only where a cell reaches out of the area.
+            out = check[~shapely.intersects_xy(self._area_p, xy[check, 0], xy[check, 1])]
+            val[out] = -1.0
+            code[out] = 0
         rest = np.flatnonzero(code == 2)
         if rest.size:
             p = xy[rest]

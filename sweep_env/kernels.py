@@ -164,31 +164,30 @@ def tile_pairs(lo, hi, origin, tile, nx, ny):
     ``single`` tells whether the box lies inside that one tile of the grid.
     """
     m = lo.shape[0]
-    a = np.empty((m, 2), np.int64)
+    a = np.empty((m, 2), np.int64)  # clamped first and last tile per axis
     b = np.empty((m, 2), np.int64)
+    one = np.empty(m, np.bool_)  # the box lies inside one tile of the grid
     total = 0
     for j in range(m):
+        one[j] = True
         for d in range(2):
-            a[j, d] = int(math.floor((lo[j, d] - origin[d]) / tile[d]))
-            b[j, d] = int(math.floor((hi[j, d] - origin[d]) / tile[d]))
-        total += (min(max(b[j, 0], 0), nx - 1) - min(max(a[j, 0], 0), nx - 1) + 1) * (
-            min(max(b[j, 1], 0), ny - 1) - min(max(a[j, 1], 0), ny - 1) + 1)
+            n = nx if d == 0 else ny
+            aa = int(math.floor((lo[j, d] - origin[d]) / tile[d]))
+            bb = int(math.floor((hi[j, d] - origin[d]) / tile[d]))
+            one[j] = one[j] and aa == bb and aa >= 0 and bb < n
+            a[j, d] = min(max(aa, 0), n - 1)
+            b[j, d] = min(max(bb, 0), n - 1)
+        total += (b[j, 0] - a[j, 0] + 1) * (b[j, 1] - a[j, 1] + 1)
     pc = np.empty(total, np.int64)
     pt = np.empty(total, np.int64)
     single = np.empty(total, np.bool_)
     k = 0
     for j in range(m):
-        one = (a[j, 0] == b[j, 0] and a[j, 1] == b[j, 1] and a[j, 0] >= 0 and a[j, 1] >= 0
-               and b[j, 0] < nx and b[j, 1] < ny)
-        x0 = min(max(a[j, 0], 0), nx - 1)
-        x1 = min(max(b[j, 0], 0), nx - 1)
-        y0 = min(max(a[j, 1], 0), ny - 1)
-        y1 = min(max(b[j, 1], 0), ny - 1)
-        for ix in range(x0, x1 + 1):
-            for iy in range(y0, y1 + 1):
+        for ix in range(a[j, 0], b[j, 0] + 1):
+            for iy in range(a[j, 1], b[j, 1] + 1):
                 pc[k] = j
                 pt[k] = ix * ny + iy
-                single[k] = one
+                single[k] = one[j]
                 k += 1
     return pc, pt, single
 
@@ -250,13 +249,15 @@ def classify_samples(xy, corg, h, ncx, ncy, cell_out_area, cell_in_area, cell_do
     """Coverage samples settled by the cell raster alone.
 
     Returns ``val`` (-1 outside the raster or in a cell wholly outside the area, 1 in
-    a marked cell, 0 in a wholly coverable cell no capsule has touched) and ``code``:
-    0 settled, 1 needs the exact point-in-area test first (the cell crosses the
-    area's boundary), 2 needs the exact test against the swept geometry.
+    a marked cell, 0 in a wholly coverable cell no capsule has touched), ``code`` (2
+    where only the exact test against the swept geometry can tell, else 0),
+    ``edge`` (the cell crosses the area's boundary: the value holds only if the
+    exact point-in-area test puts the point inside) and each point's ``cell``.
     """
     n = xy.shape[0]
     val = np.full(n, -1.0)
     code = np.zeros(n, np.int8)
+    edge = np.zeros(n, np.bool_)
     cell = np.zeros(n, np.int64)
     for p in range(n):
         fx = (xy[p, 0] - corg[0]) / h[0]
@@ -271,15 +272,14 @@ def classify_samples(xy, corg, h, ncx, ncy, cell_out_area, cell_in_area, cell_do
         cell[p] = c
         if cell_out_area[c]:
             continue
-        if not cell_in_area[c]:
-            code[p] = 1
-        elif cell_done[c]:
+        edge[p] = not cell_in_area[c]
+        if cell_done[c]:
             val[p] = 1.0
         elif cell_clean[c] and not cell_touched[c]:
             val[p] = 0.0
         else:
             code[p] = 2
-    return val, code, cell
+    return val, code, edge, cell
 
 
 @njit(cache=True, nogil=True)

@@ -209,37 +209,12 @@ def cast_rays(
     >>> cast_rays(np.zeros((1, 2)), np.array([[0.0, np.pi]]), a, b, 1.0, 8.0)
     array([[5., 8.]])
     """
-    k, n = angles.shape
-    dx, dy = np.cos(angles), np.sin(angles)  # (k, n)
-    best = np.full((k, n), float(ray_range))
-    if len(seg_a):
-        # Ray o + t*d meets segment a + s*e where t = (a-o) x e / (d x e), s = (a-o) x d / (d x e).
-        ex = seg_b[:, 0] - seg_a[:, 0]
-        ey = seg_b[:, 1] - seg_a[:, 1]
-        ax = seg_a[None, :, 0] - origins[:, None, 0]  # (k, m)
-        ay = seg_a[None, :, 1] - origins[:, None, 1]
-        num_t = (ax * ey - ay * ex)[:, None, :]  # (k, 1, m): the same for all rays of a robot
-        dxx, dyy = dx[:, :, None], dy[:, :, None]
-        denom = dxx * ey - dyy * ex  # (k, n, m)
-        num_s = ax[:, None, :] * dyy - ay[:, None, :] * dxx
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = num_t / denom
-            s = num_s / denom
-        t[~((t >= 0) & (s >= 0) & (s <= 1))] = np.inf  # parallel rays give nan: no hit
-        best = np.minimum(best, t.min(axis=2))
-    if k > 1:
-        rel = origins[None, :, :] - origins[:, None, :]  # (k, k, 2): centre j seen from i
-        proj = dx[:, :, None] * rel[None, :, :, 0].reshape(k, 1, k) + dy[:, :, None] * rel[
-            :, :, 1
-        ].reshape(k, 1, k)
-        d2 = (rel[:, :, 0] ** 2 + rel[:, :, 1] ** 2)[:, None, :]
-        disc = proj * proj - (d2 - robot_radius * robot_radius)
-        with np.errstate(invalid="ignore"):
-            t = proj - np.sqrt(disc)
-        t[~((disc >= 0) & (t >= 0))] = np.inf
-        t[np.arange(k), :, np.arange(k)] = np.inf
-        best = np.minimum(best, t.min(axis=2))
-    return best
+    a = np.ascontiguousarray(seg_a, dtype=float).reshape(-1, 2)
+    e = np.ascontiguousarray(seg_b, dtype=float).reshape(-1, 2) - a
+    ang = np.asarray(angles, dtype=float)
+    inf = np.full_like(a, np.inf)  # no culling
+    return ray_distances(np.ascontiguousarray(origins, dtype=float).reshape(-1, 2), np.cos(ang), np.sin(ang),
+                         a, e, -inf, inf, float(robot_radius), float(ray_range))
 
 
 class RayCaster:

@@ -363,22 +363,59 @@ def test_memory_stays_flat_once_the_area_is_swept():
     assert marks[3000] - marks[1000] < 0.25 * 2000 * 2 * 48
 
 
+def _reference_rays(origins, angles, seg_a, seg_b, robot_radius, ray_range):
+    """Independent numpy ray casting: the closed-form ray/segment and ray/disc hits."""
+    k, n = angles.shape
+    dx, dy = np.cos(angles), np.sin(angles)  # (k, n)
+    best = np.full((k, n), float(ray_range))
+    if len(seg_a):
+        # Ray o + t*d meets segment a + s*e where t = (a-o) x e / (d x e), s = (a-o) x d / (d x e).
+        ex = seg_b[:, 0] - seg_a[:, 0]
+        ey = seg_b[:, 1] - seg_a[:, 1]
+        ax = seg_a[None, :, 0] - origins[:, None, 0]  # (k, m)
+        ay = seg_a[None, :, 1] - origins[:, None, 1]
+        num_t = (ax * ey - ay * ex)[:, None, :]  # (k, 1, m): the same for all rays of a robot
+        dxx, dyy = dx[:, :, None], dy[:, :, None]
+        denom = dxx * ey - dyy * ex  # (k, n, m)
+        num_s = ax[:, None, :] * dyy - ay[:, None, :] * dxx
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = num_t / denom
+            s = num_s / denom
+        t[~((t >= 0) & (s >= 0) & (s <= 1))] = np.inf  # parallel rays give nan: no hit
+        best = np.minimum(best, t.min(axis=2))
+    if k > 1:
+        rel = origins[None, :, :] - origins[:, None, :]  # (k, k, 2): centre j seen from i
+        proj = dx[:, :, None] * rel[None, :, :, 0].reshape(k, 1, k) + dy[:, :, None] * rel[
+            :, :, 1
+        ].reshape(k, 1, k)
+        d2 = (rel[:, :, 0] ** 2 + rel[:, :, 1] ** 2)[:, None, :]
+        disc = proj * proj - (d2 - robot_radius * robot_radius)
+        with np.errstate(invalid="ignore"):
+            t = proj - np.sqrt(disc)
+        t[~((disc >= 0) & (t >= 0))] = np.inf
+        t[np.arange(k), :, np.arange(k)] = np.inf
+        best = np.minimum(best, t.min(axis=2))
+    return best
+
+
 def test_ray_caster_matches_cast_rays():
     from sweep_env.observations import RayCaster, cast_rays
 
     rng = np.random.default_rng(3)
-    seg_a = rng.uniform(0, 100, (40, 2))  # more than RayCaster.cull_above: culling runs
+    seg_a = rng.uniform(0, 100, (40, 2))  # many out of range of some robots: culling runs
     seg_b = seg_a + rng.normal(0, 15, (40, 2))
     seg_b[0] = seg_a[0] + [10.0, 0.0]  # a ray along +x is parallel to this one
     angles = 2 * math.pi * np.arange(12) / 12
     caster = RayCaster(seg_a, seg_b, 2.0, 30.0, angles=angles)
     for _ in range(20):
         pos = rng.uniform(-20, 120, (4, 2))
-        ref = cast_rays(pos, np.broadcast_to(angles, (4, 12)), seg_a, seg_b, 2.0, 30.0)
+        ref = _reference_rays(pos, np.broadcast_to(angles, (4, 12)), seg_a, seg_b, 2.0, 30.0)
         assert np.allclose(caster.cast(pos), ref, rtol=0, atol=1e-9)
+        assert np.allclose(cast_rays(pos, np.broadcast_to(angles, (4, 12)), seg_a, seg_b, 2.0, 30.0), ref,
+                           rtol=0, atol=1e-9)
         turned = angles[None, :] + rng.uniform(-3, 3, (4, 1))
         assert np.allclose(caster.cast(pos, turned),
-                           cast_rays(pos, turned, seg_a, seg_b, 2.0, 30.0), rtol=0, atol=1e-9)
+                           _reference_rays(pos, turned, seg_a, seg_b, 2.0, 30.0), rtol=0, atol=1e-9)
     assert (caster.cast(rng.uniform(-20, 120, (4, 2))) <= 30.0).all()
     with pytest.raises(ValueError, match="no fixed angles"):
         RayCaster(seg_a, seg_b, 2.0, 30.0).cast(pos)
