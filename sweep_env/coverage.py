@@ -78,6 +78,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from .kernels import capsule_cells, classify_samples, tile_pairs
+from .rings import RingStore, boxes_inside, piece_areas, points_inside
 
 __all__ = ["TiledCoverage", "capsules", "coverable_region", "disc_area"]
 
@@ -182,12 +183,24 @@ def capsules(starts, ends, directions, radius: float, quad_segs: int = 8) -> np.
 #: simplification (and past ``_SIMPLIFY_MIN``): fewer vertices, cheaper unions.
 _SIMPLIFY_MIN = 48
 _SIMPLIFY_GROWTH = 1.3
+#: A piece whose area outside its tile's geometry is at most this fraction of its
+#: own area adds nothing to be measured (it is far below the polygonisation's
+#: error) and is not united.
+_GAIN_TOL = 1e-10
 #: Steps of capsules recorded before they are folded into the per-robot sets.
 _FOLD_STEPS = 64
 #: Upper bound on the cells of the acceleration raster, and on the cells per side
 #: of a capsule's box that it tests (longer capsules take the exact path only).
 _MAX_CELLS = 250_000
 _MAX_SPAN = 48
+
+
+def _polygons(coords: np.ndarray, offsets: np.ndarray, which: np.ndarray) -> np.ndarray:
+    """Shapely polygons of the closed rings ``coords[offsets[j]:offsets[j+1]]``, ``j`` in ``which``."""
+    n = offsets[which + 1] - offsets[which]
+    first = np.repeat(offsets[which] - np.concatenate([[0], np.cumsum(n)[:-1]]), n)
+    idx = np.arange(int(n.sum())) + first
+    return shapely.polygons(shapely.linearrings(coords[idx], indices=np.repeat(np.arange(len(which)), n)))
 
 
 #: Per-robot tiles are this many team tiles wide.
@@ -271,10 +284,6 @@ class TiledCoverage:
     True
     """
 
-    #: Test pieces against already-swept ground before uniting them (pays off once
-    #: much is swept); a class switch so benchmarks can compare.
-    skip_covered = True
-
     def __init__(
         self,
         area: Polygon,
@@ -327,6 +336,9 @@ class TiledCoverage:
         # Tiles wholly coverable: nothing to clip against the coverable region there.
         self._full = self._static_area <= 1e-12 * self._rect_area
         self._static = static
+        # The tiles' geometry as flat rings for the compiled queries, from the static parts.
+        self._rings0 = RingStore(grid.n)
+        self._rings0.set(np.arange(grid.n), static)
         # Vertices closer than this to the line through their neighbours are dropped
         # (collinear points left on tile borders and along straight drives).
         self._tol = 1e-9 * self.radius
@@ -413,7 +425,8 @@ class TiledCoverage:
         k = self.n_robots
         self._W = self._static.copy()
         self._W_area = self._static_area.copy()
-        self._prepared = np.zeros(n, dtype=bool)
+        self._rings = RingStore(n)
+        self._rings.copy_from(self._rings0)
         self._W_ver = np.zeros(n, dtype=np.int64)  # bumped whenever a tile's W changes
         self._limit_W = np.full(n, _SIMPLIFY_MIN)
         # Last capsule of each robot (start xy, end xy, direction), for the overlap term.
@@ -510,13 +523,8 @@ class TiledCoverage:
             # Every capsule lies in marked cells (most steps late in an episode).
             self._commit_marks()
             return new_area, new_overlap
-        caps = None
         if with_overlap:
             caps = capsules(s, e, d, self.radius, self.quad_segs)
-        elif go.size:
-            caps = np.empty(len(todo), dtype=object)
-            caps[go] = capsules(s[go], e[go], d[go], self.radius, self.quad_segs)
-        if with_overlap:
             # What each capsule adds beyond the robot's previous one (all of it at first).
             fresh = caps.copy()
             if pv is not None:
@@ -534,20 +542,19 @@ class TiledCoverage:
         else:
             pc = np.zeros(0, dtype=int)
         if pc.size:
-            pieces = caps[pc]
-            cut = np.flatnonzero(~single)
-            if cut.size:
-                tlo, thi = self._lo, self._hi
-                for j in cut:  # clip_by_rect takes one rectangle per call
-                    t = pt[j]
-                    pieces[j] = shapely.clip_by_rect(
-                        pieces[j], tlo[t, 0], tlo[t, 1], thi[t, 0], thi[t, 1]
-                    )
-                ok = ~shapely.is_empty(pieces)
-                if not ok.all():
-                    pc, pt, pieces = pc[ok], pt[ok], pieces[ok]
-            gain = self._apply(pt, pieces)
-            np.add.at(new_area, todo[pc], gain)
+            # Build the pieces (capsules clipped to their tiles) and measure how much of
+            # each its tile holds already, in one compiled call; only pieces that add
+            # ground go to GEOS.
+            dd = e - s
+            still = np.hypot(dd[:, 0], dd[:, 1]) <= 1e-9 * r  # a plain disc, as in capsules()
+            coords, offsets, p_area, held = piece_areas(
+                pc, pt, s, e, d, still, r, _arc_offsets(self.quad_segs), self._lo, self._hi, ~single,
+                *self._rings.arrays(),
+            )
+            adds = np.flatnonzero(p_area - held > _GAIN_TOL * p_area)
+            if adds.size:
+                gain = self._apply(pt[adds], _polygons(coords, offsets, adds))
+                np.add.at(new_area, todo[pc[adds]], gain)
         self._commit_marks()
         if go.size:
             # Capsules that needed polygon work but added nothing lie on swept ground:
@@ -588,8 +595,8 @@ class TiledCoverage:
         return done, touched, n_touched
 
     def _certify(self, cells: np.ndarray) -> None:
-        """Mark the cells wholly inside their tile's ``W`` (an exact ``covers`` test on
-        the prepared tile; a cell is tested again only after its tile changed)."""
+        """Mark the cells wholly inside their tile's ``W`` (an exact test on the tile's
+        rings; a cell is tested again only after its tile changed)."""
         cells = cells[~self._cell_done[cells]]
         if not cells.size:
             return
@@ -603,11 +610,8 @@ class TiledCoverage:
                 return
         self._cell_ver[cells] = ver
         ix, iy = np.divmod(cells, self._ncy)
-        x0 = self._corg[0] + ix * self._h[0]
-        y0 = self._corg[1] + iy * self._h[1]
-        boxes = shapely.box(x0, y0, x0 + self._h[0], y0 + self._h[1])
-        self._prepare(t)
-        self._cell_done[cells[shapely.covers(self._W[t], boxes)]] = True
+        lo = self._corg + np.stack([ix, iy], axis=1) * self._h
+        self._cell_done[cells[boxes_inside(lo, self._h, t, *self._rings.arrays())]] = True
 
     def _commit_marks(self) -> None:
         if self._pending_marks is not None:
@@ -640,16 +644,6 @@ class TiledCoverage:
         for sel in rounds:
             t = tiles[sel]
             p = pieces[sel]
-            # Ground already swept (common late in an episode) needs no union; tiles
-            # near robots are kept prepared for the observation patch anyway.
-            prepared = np.flatnonzero(self._prepared[t]) if self.skip_covered else ()
-            if len(prepared):
-                done = np.zeros(len(t), dtype=bool)
-                done[prepared] = shapely.covers(W[t[prepared]], p[prepared])
-                if done.any():
-                    sel, t, p = sel[~done], t[~done], p[~done]
-                    if not len(t):
-                        continue
             try:
                 w = shapely.union(W[t], p)
             except shapely.errors.GEOSException:
@@ -670,7 +664,7 @@ class TiledCoverage:
             gain[sel] = wa - W_area[t]
             W[t] = w
             W_area[t] = wa
-            self._prepared[t] = False
+            self._rings.set(t, w)
             self._W_ver[t] += 1
         return gain
 
@@ -825,15 +819,8 @@ class TiledCoverage:
 
     def _done_in(self, xy: np.ndarray, tt: np.ndarray) -> np.ndarray:
         """``done`` for points ``xy`` known to lie in tiles ``tt`` (all >= 0)."""
-        self._prepare(tt)
-        return shapely.intersects_xy(self._W[tt], xy[:, 0], xy[:, 1])
-
-    def _prepare(self, tiles: np.ndarray) -> None:
-        stale = ~self._prepared[tiles]
-        if stale.any():
-            todo = np.unique(tiles[stale])
-            shapely.prepare(self._W[todo])
-            self._prepared[todo] = True
+        return points_inside(np.ascontiguousarray(xy, dtype=float), np.asarray(tt, dtype=np.int64),
+                             *self._rings.arrays())
 
     def done(self, xy) -> np.ndarray:
         """Points already swept by the team *or* never coverable (``True``), shape (n,).

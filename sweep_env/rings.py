@@ -1,0 +1,562 @@
+"""Tiles' swept geometry as flat ring arrays, and the compiled exact queries on them.
+
+:class:`~sweep_env.coverage.TiledCoverage` unites each capsule piece into its
+tile's shapely geometry with GEOS (the one operation that builds geometry), but a
+step asks many more questions than it makes unions: does this piece add anything,
+is this cell wholly swept, is this sample point swept. Asked of shapely, each
+question costs a GEOS call of tens of microseconds (and a ``prepare`` after every
+change). :class:`RingStore` keeps a copy of every tile's geometry as its rings'
+vertices in one array, refreshed after each union, and the compiled kernels here
+answer those questions from it:
+
+- :func:`piece_areas` builds the capsule pieces (the capsule polygon clipped to
+  its tile, in the same vertex order as :func:`sweep_env.coverage.capsules`) and
+  the area of each piece's intersection with its tile's geometry, by
+  Sutherland-Hodgman clipping of every ring against the convex piece (the signed
+  area of a clipped ring is the area of the ring's region inside the piece, for
+  shells and holes alike, degenerate contacts included);
+- :func:`boxes_inside`: whether cells lie wholly inside the geometry (no boundary
+  edge meets the closed box, and its centre is inside);
+- :func:`points_inside`: point membership by crossing parity over the rings.
+
+Rings are stored open (the closing vertex dropped), one block per tile; a tile
+changed by a union gets a new block at the end, and the store is compacted when
+full, so memory stays bounded.
+
+Examples
+--------
+>>> import numpy as np
+>>> from shapely.geometry import box
+>>> store = RingStore(2)
+>>> store.set(np.array([0, 1]), np.array([box(0, 0, 10, 10).difference(box(4, 4, 6, 6)),
+...                                       box(10, 0, 20, 10)], dtype=object))
+>>> inside = points_inside(np.array([[1.0, 1.0], [5.0, 5.0], [15.0, 5.0]]), np.array([0, 0, 1]),
+...                        *store.arrays())
+>>> inside.tolist()
+[True, False, True]
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+from numba import njit
+
+__all__ = ["RingStore", "boxes_inside", "piece_areas", "points_inside"]
+
+
+class RingStore:
+    """Every tile's geometry as open rings in flat arrays (see the module docstring).
+
+    Parameters
+    ----------
+    n_tiles : int
+        Number of tiles.
+    capacity : int
+        Initial vertex capacity (grows, and is compacted, as needed).
+    """
+
+    def __init__(self, n_tiles: int, capacity: int = 1 << 16):
+        self.n_tiles = int(n_tiles)
+        self.xy = np.empty((capacity, 2))
+        self.n_xy = 0
+        self.ring_start = np.empty(capacity // 8, dtype=np.int64)
+        self.ring_len = np.empty(capacity // 8, dtype=np.int64)
+        self.ring_box = np.empty((capacity // 8, 4))
+        self.n_rings = 0
+        self.tile_first = np.zeros(self.n_tiles, dtype=np.int64)  # first ring of a tile
+        self.tile_count = np.zeros(self.n_tiles, dtype=np.int64)  # its number of rings
+
+    def arrays(self):
+        """The arrays the kernels read: vertices, ring starts, lengths, boxes, tile blocks."""
+        return self.xy, self.ring_start, self.ring_len, self.ring_box, self.tile_first, self.tile_count
+
+    def copy_from(self, other: RingStore) -> None:
+        """Become a copy of ``other`` (the same tiles)."""
+        self.xy = other.xy.copy()
+        self.n_xy = other.n_xy
+        self.ring_start = other.ring_start.copy()
+        self.ring_len = other.ring_len.copy()
+        self.ring_box = other.ring_box.copy()
+        self.n_rings = other.n_rings
+        self.tile_first = other.tile_first.copy()
+        self.tile_count = other.tile_count.copy()
+
+    def set(self, tiles: np.ndarray, geoms: np.ndarray) -> None:
+        """Store ``geoms[j]`` (polygonal; other parts ignored) as tile ``tiles[j]``'s rings
+        (the tiles distinct)."""
+        tiles = np.asarray(tiles, dtype=np.int64)
+        # Shells counter-clockwise, holes clockwise: signed areas then add up.
+        geoms = shapely.orient_polygons(geoms)
+        kind = shapely.get_type_id(geoms)
+        if not np.all((kind == 3) | (kind == 6)):  # keep only the polygonal parts
+            parts, owner = shapely.get_parts(geoms, return_index=True)
+            parts = parts[shapely.get_type_id(parts) == 3]
+            owner = owner[shapely.get_type_id(shapely.get_parts(geoms)) == 3]
+            geoms = shapely.multipolygons(parts, indices=owner, out=np.empty(len(geoms), dtype=object))
+            geoms[shapely.is_missing(geoms)] = shapely.from_wkt("POLYGON EMPTY")
+        coords, owner = shapely.get_coordinates(geoms, return_index=True)
+        self._ensure(len(coords), len(coords) // 3 + 1)
+        n_xy, n_rings = _append_rings(
+            coords, owner, tiles, True, self.xy, self.n_xy, self.ring_start, self.ring_len, self.ring_box,
+            self.n_rings, self.tile_first, self.tile_count,
+        )
+        if n_xy < 0:
+            # A ring passes its first vertex again and the rings of a polygon touch
+            # there: read ring by ring instead (slower, and never ambiguous).
+            parts, powner = shapely.get_parts(geoms, return_index=True)
+            rings, rpart = shapely.get_rings(parts, return_index=True)
+            coords, rid = shapely.get_coordinates(rings, return_index=True)
+            n_xy, n_rings = _append_rings(
+                coords, rid, tiles[powner[rpart]], False, self.xy, self.n_xy, self.ring_start,
+                self.ring_len, self.ring_box, self.n_rings, self.tile_first, self.tile_count,
+            )
+        self.n_xy, self.n_rings = n_xy, n_rings
+
+    def _ensure(self, n_xy: int, n_rings: int) -> None:
+        if self.n_xy + n_xy <= len(self.xy) and self.n_rings + n_rings <= len(self.ring_start):
+            return
+        self._compact()
+        need_xy = self.n_xy + n_xy
+        need_r = self.n_rings + n_rings
+        if need_xy > len(self.xy) // 2 or need_r > len(self.ring_start) // 2:
+            # Mostly live data: grow instead of compacting again soon.
+            cap = max(2 * len(self.xy), 2 * need_xy)
+            xy = np.empty((cap, 2))
+            xy[:self.n_xy] = self.xy[:self.n_xy]
+            self.xy = xy
+            rcap = max(2 * len(self.ring_start), 2 * need_r)
+            for name in ("ring_start", "ring_len"):
+                arr = np.empty(rcap, dtype=np.int64)
+                arr[:self.n_rings] = getattr(self, name)[:self.n_rings]
+                setattr(self, name, arr)
+            box = np.empty((rcap, 4))
+            box[:self.n_rings] = self.ring_box[:self.n_rings]
+            self.ring_box = box
+
+    def _compact(self) -> None:
+        """Move every tile's current block to the front, in tile order."""
+        live = np.flatnonzero(self.tile_count)
+        if not len(live):
+            self.n_xy = self.n_rings = 0
+            return
+        ring_ids = np.concatenate([np.arange(self.tile_first[t], self.tile_first[t] + self.tile_count[t])
+                                   for t in live.tolist()])
+        lens = self.ring_len[ring_ids]
+        starts = self.ring_start[ring_ids]
+        vid = np.concatenate([np.arange(s, s + n) for s, n in zip(starts.tolist(), lens.tolist(), strict=True)])
+        self.xy[:len(vid)] = self.xy[vid]
+        new_start = np.concatenate([[0], np.cumsum(lens)[:-1]])
+        k = len(ring_ids)
+        self.ring_box[:k] = self.ring_box[ring_ids]
+        self.ring_start[:k] = new_start
+        self.ring_len[:k] = lens
+        self.tile_first[live] = np.concatenate([[0], np.cumsum(self.tile_count[live])[:-1]])
+        self.n_xy, self.n_rings = len(vid), k
+
+
+@njit(cache=True, nogil=True)
+def _append_rings(coords, owner, tiles, split, xy, n_xy, ring_start, ring_len, ring_box, n_rings,
+                  tile_first, tile_count):
+    """Append the closed rings in ``coords`` (of geometry ``owner[i]``, stored as tile
+    ``tiles[owner[i]]``) as open rings, each tile's rings one block.
+
+    With ``split`` a ring ends where its first vertex comes back (rings of one
+    geometry follow each other); if that reading fails (a ring passes its first
+    vertex twice and the geometry's next ring touches it there), nothing is kept
+    and ``(-1, -1)`` is returned. Without it every owner is one ring. Returns the
+    new vertex and ring counts.
+    """
+    for j in range(tiles.shape[0]):
+        tile_count[tiles[j]] = 0
+    i = 0
+    n = coords.shape[0]
+    while i < n:
+        g = owner[i]
+        x0 = coords[i, 0]
+        y0 = coords[i, 1]
+        j = i + 1
+        if split:
+            while j < n and owner[j] == g and not (coords[j, 0] == x0 and coords[j, 1] == y0):
+                j += 1
+            if j == n or owner[j] != g:
+                # Not closed: undo (the tile blocks written so far are rewritten by the caller).
+                for q in range(tiles.shape[0]):
+                    tile_count[tiles[q]] = 0
+                return -1, -1
+        else:
+            while j < n and owner[j] == g:
+                j += 1
+            j -= 1  # the closing vertex
+        # coords[i:j] is the open ring, coords[j] its closing vertex
+        m = j - i
+        if m >= 3:
+            t = tiles[g]
+            if tile_count[t] == 0:
+                tile_first[t] = n_rings
+            ring_start[n_rings] = n_xy
+            ring_len[n_rings] = m
+            bx0 = by0 = np.inf
+            bx1 = by1 = -np.inf
+            for q in range(i, j):
+                x = coords[q, 0]
+                y = coords[q, 1]
+                xy[n_xy, 0] = x
+                xy[n_xy, 1] = y
+                n_xy += 1
+                bx0 = min(bx0, x)
+                by0 = min(by0, y)
+                bx1 = max(bx1, x)
+                by1 = max(by1, y)
+            ring_box[n_rings, 0] = bx0
+            ring_box[n_rings, 1] = by0
+            ring_box[n_rings, 2] = bx1
+            ring_box[n_rings, 3] = by1
+            n_rings += 1
+            tile_count[t] += 1
+        i = j + 1
+    return n_xy, n_rings
+
+
+# ------------------------------------------------------------------ clipping
+@njit(cache=True, nogil=True)
+def _clip_line(xs, ys, n, ax, ay, bx, by, ox, oy):
+    """Sutherland-Hodgman pass: the part of the closed polygon ``xs, ys`` (``n``
+    vertices, open) left of the directed line ``a -> b``, into ``ox, oy``."""
+    m = 0
+    ex = bx - ax
+    ey = by - ay
+    px = xs[n - 1]
+    py = ys[n - 1]
+    sp = ex * (py - ay) - ey * (px - ax)
+    for i in range(n):
+        qx = xs[i]
+        qy = ys[i]
+        sq = ex * (qy - ay) - ey * (qx - ax)
+        if (sp >= 0.0) != (sq >= 0.0):
+            t = sp / (sp - sq)
+            ox[m] = px + t * (qx - px)
+            oy[m] = py + t * (qy - py)
+            m += 1
+        if sq >= 0.0:
+            ox[m] = qx
+            oy[m] = qy
+            m += 1
+        px, py, sp = qx, qy, sq
+    return m
+
+
+@njit(cache=True, nogil=True)
+def _clip_axis(xs, ys, n, axis, bound, keep_above, ox, oy):
+    """Sutherland-Hodgman pass against an axis-aligned line (exact crossing values
+    on the line itself)."""
+    m = 0
+    pv = xs[n - 1] if axis == 0 else ys[n - 1]
+    px = xs[n - 1]
+    py = ys[n - 1]
+    pin = pv >= bound if keep_above else pv <= bound
+    for i in range(n):
+        qx = xs[i]
+        qy = ys[i]
+        qv = qx if axis == 0 else qy
+        qin = qv >= bound if keep_above else qv <= bound
+        if pin != qin:
+            t = (bound - pv) / (qv - pv)
+            if axis == 0:
+                ox[m] = bound
+                oy[m] = py + t * (qy - py)
+            else:
+                ox[m] = px + t * (qx - px)
+                oy[m] = bound
+            m += 1
+        if qin:
+            ox[m] = qx
+            oy[m] = qy
+            m += 1
+        px, py, pv, pin = qx, qy, qv, qin
+    return m
+
+
+@njit(cache=True, nogil=True)
+def _area(xs, ys, n):
+    """Signed (shoelace) area of the closed polygon ``xs, ys`` (``n`` vertices, open)."""
+    if n < 3:
+        return 0.0
+    s = 0.0
+    x0 = xs[0]
+    y0 = ys[0]
+    for i in range(1, n - 1):
+        s += (xs[i] - x0) * (ys[i + 1] - y0) - (xs[i + 1] - x0) * (ys[i] - y0)
+    return 0.5 * s
+
+
+@njit(cache=True, nogil=True)
+def _box_clip(xs, ys, n, x0, y0, x1, y1, bx, by):
+    """Clip in place (``xs, ys`` and scratch ``bx, by``, both large enough) to a box."""
+    n = _clip_axis(xs, ys, n, 0, x0, True, bx, by)
+    if n == 0:
+        return 0
+    n = _clip_axis(bx, by, n, 0, x1, False, xs, ys)
+    if n == 0:
+        return 0
+    n = _clip_axis(xs, ys, n, 1, y0, True, bx, by)
+    if n == 0:
+        return 0
+    return _clip_axis(bx, by, n, 1, y1, False, xs, ys)
+
+
+@njit(cache=True, nogil=True)
+def _ring_in_convex(rx, ry, n, cx, cy, k, box, sa, sb, sc, sd):
+    """Signed area of the region of one ring inside the convex CCW polygon ``cx, cy``
+    (``k`` vertices, open) whose bounding box is ``box``. ``sa..sd`` are scratch
+    arrays; a pass needs at most twice its input's vertices, and larger scratch is
+    allocated here when that could overflow them."""
+    if 2 * n + 8 > sa.shape[0]:
+        size = 4 * n + 16
+        sa, sb, sc, sd = np.empty(size), np.empty(size), np.empty(size), np.empty(size)
+    for i in range(n):
+        sa[i] = rx[i]
+        sb[i] = ry[i]
+    m = n
+    src_x, src_y, dst_x, dst_y = sa, sb, sc, sd
+    for e in range(4 + k):
+        if 2 * m + 8 > dst_x.shape[0]:
+            size = 4 * m + 16
+            nx, ny = np.empty(size), np.empty(size)
+            nx[:m] = src_x[:m]
+            ny[:m] = src_y[:m]
+            src_x, src_y = nx, ny
+            dst_x, dst_y = np.empty(size), np.empty(size)
+        if e < 4:  # first the box: cheap, and it leaves only the ring's nearby part
+            m = _clip_axis(src_x, src_y, m, e // 2, box[(e % 2) * 2 + e // 2], e % 2 == 0, dst_x, dst_y)
+        else:
+            a = e - 4
+            b = a + 1 if a + 1 < k else 0
+            m = _clip_line(src_x, src_y, m, cx[a], cy[a], cx[b], cy[b], dst_x, dst_y)
+        if m < 3:
+            return 0.0
+        src_x, src_y, dst_x, dst_y = dst_x, dst_y, src_x, src_y
+    return _area(src_x, src_y, m)
+
+
+@njit(cache=True, nogil=True)
+def _region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box, tile_first, tile_count,
+                      sa, sb, sc, sd):
+    """Area of tile ``t``'s region inside the convex polygon (every ring's signed part)."""
+    total = 0.0
+    f = tile_first[t]
+    for q in range(f, f + tile_count[t]):
+        rb = ring_box[q]
+        if rb[0] > box[2] or rb[2] < box[0] or rb[1] > box[3] or rb[3] < box[1]:
+            continue
+        s = ring_start[q]
+        n = ring_len[q]
+        total += _ring_in_convex(xy[s:s + n, 0], xy[s:s + n, 1], n, cx, cy, k, box, sa, sb, sc, sd)
+    return total
+
+
+@njit(cache=True, nogil=True)
+def piece_areas(pc, pt, p0, p1, phi, still, radius, arc, tlo, thi, clip,
+                xy, ring_start, ring_len, ring_box, tile_first, tile_count):
+    """Capsule pieces and how much of each its tile's geometry already holds.
+
+    Pair ``j`` is capsule ``pc[j]`` (segment ``p0 -> p1``, disc oriented by ``phi``,
+    a plain disc where ``still``) in tile ``pt[j]``, clipped to the tile's box
+    ``tlo..thi`` where ``clip[j]``.
+
+    Returns
+    -------
+    coords : float array, shape (total, 2)
+        The pieces' closed rings, one after the other (CCW, consecutive duplicate
+        vertices removed).
+    offsets : int array, shape (m + 1,)
+        Piece ``j``'s ring is ``coords[offsets[j]:offsets[j+1]]``.
+    area : float array, shape (m,)
+        Area of each piece.
+    held : float array, shape (m,)
+        Area of each piece inside its tile's geometry.
+    """
+    m = pc.shape[0]
+    na = arc.shape[0]
+    kmax = 2 * na + 8
+    cap = kmax + 1
+    coords = np.empty((m * cap, 2))
+    offsets = np.zeros(m + 1, np.int64)
+    area = np.zeros(m)
+    held = np.zeros(m)
+    cx = np.empty(2 * kmax)
+    cy = np.empty(2 * kmax)
+    bx = np.empty(2 * kmax)
+    by = np.empty(2 * kmax)
+    size = 1024
+    sa = np.empty(size)
+    sb = np.empty(size)
+    sc = np.empty(size)
+    sd = np.empty(size)
+    box = np.empty(4)
+    pos = 0
+    for j in range(m):
+        c = pc[j]
+        t = pt[j]
+        k = 0
+        ax, ay = p0[c, 0], p0[c, 1]
+        ex, ey = p1[c, 0], p1[c, 1]
+        for i in range(na):
+            ang = phi[c] + arc[i]
+            cx[k] = ex + radius * math.cos(ang)
+            cy[k] = ey + radius * math.sin(ang)
+            k += 1
+        if still[c]:
+            for i in range(1, na - 1):
+                ang = phi[c] + arc[i]
+                cx[k] = ax - radius * math.cos(ang)
+                cy[k] = ay - radius * math.sin(ang)
+                k += 1
+        else:
+            for i in range(na):
+                ang = phi[c] + arc[i]
+                cx[k] = ax - radius * math.cos(ang)
+                cy[k] = ay - radius * math.sin(ang)
+                k += 1
+        if clip[j]:
+            k = _box_clip(cx, cy, k, tlo[t, 0], tlo[t, 1], thi[t, 0], thi[t, 1], bx, by)
+        # Drop consecutive duplicates (clipping repeats points on the box).
+        w = 0
+        for i in range(k):
+            if w > 0 and cx[i] == cx[w - 1] and cy[i] == cy[w - 1]:
+                continue
+            cx[w] = cx[i]
+            cy[w] = cy[i]
+            w += 1
+        while w > 1 and cx[w - 1] == cx[0] and cy[w - 1] == cy[0]:
+            w -= 1
+        k = w
+        offsets[j] = pos
+        if k < 3:
+            offsets[j + 1] = pos
+            continue
+        box[0] = box[1] = np.inf
+        box[2] = box[3] = -np.inf
+        for i in range(k):
+            coords[pos + i, 0] = cx[i]
+            coords[pos + i, 1] = cy[i]
+            box[0] = min(box[0], cx[i])
+            box[1] = min(box[1], cy[i])
+            box[2] = max(box[2], cx[i])
+            box[3] = max(box[3], cy[i])
+        coords[pos + k, 0] = cx[0]
+        coords[pos + k, 1] = cy[0]
+        pos += k + 1
+        offsets[j + 1] = pos
+        area[j] = _area(cx, cy, k)
+        held[j] = _region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box,
+                                    tile_first, tile_count, sa, sb, sc, sd)
+    return coords[:pos], offsets, area, held
+
+
+# ------------------------------------------------------------------ membership
+@njit(cache=True, nogil=True)
+def _parity(x, y, t, xy, ring_start, ring_len, ring_box, tile_first, tile_count):
+    inside = False
+    f = tile_first[t]
+    for q in range(f, f + tile_count[t]):
+        rb = ring_box[q]
+        if x < rb[0] or x > rb[2] or y < rb[1] or y > rb[3]:
+            continue
+        s = ring_start[q]
+        n = ring_len[q]
+        px = xy[s + n - 1, 0]
+        py = xy[s + n - 1, 1]
+        for i in range(s, s + n):
+            qx = xy[i, 0]
+            qy = xy[i, 1]
+            if (qy > y) != (py > y):
+                xc = px + (y - py) * (qx - px) / (qy - py)
+                if x < xc:
+                    inside = not inside
+            px = qx
+            py = qy
+    return inside
+
+
+@njit(cache=True, nogil=True)
+def points_inside(pts, tiles, xy, ring_start, ring_len, ring_box, tile_first, tile_count):
+    """Whether each point ``pts[j]`` lies inside tile ``tiles[j]``'s region
+    (crossing parity; a point on the boundary may go either way)."""
+    out = np.zeros(pts.shape[0], np.bool_)
+    for j in range(pts.shape[0]):
+        out[j] = _parity(pts[j, 0], pts[j, 1], tiles[j], xy, ring_start, ring_len, ring_box,
+                         tile_first, tile_count)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _segment_meets_box(ax, ay, bx, by, x0, y0, x1, y1):
+    t0 = 0.0
+    t1 = 1.0
+    dx = bx - ax
+    dy = by - ay
+    for side in range(4):
+        if side == 0:
+            p, q = -dx, ax - x0
+        elif side == 1:
+            p, q = dx, x1 - ax
+        elif side == 2:
+            p, q = -dy, ay - y0
+        else:
+            p, q = dy, y1 - ay
+        if p == 0.0:
+            if q < 0.0:
+                return False
+        else:
+            r = q / p
+            if p < 0.0:
+                if r > t0:
+                    t0 = r
+            elif r < t1:
+                t1 = r
+            if t0 > t1:
+                return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def boxes_inside(lo, h, tiles, xy, ring_start, ring_len, ring_box, tile_first, tile_count):
+    """Whether each closed box ``lo[j] .. lo[j] + h`` lies wholly inside tile
+    ``tiles[j]``'s region: no boundary edge meets the box and its centre is inside
+    (exact; a box merely touched by the boundary counts as not inside)."""
+    m = lo.shape[0]
+    out = np.zeros(m, np.bool_)
+    for j in range(m):
+        x0 = lo[j, 0]
+        y0 = lo[j, 1]
+        x1 = x0 + h[0]
+        y1 = y0 + h[1]
+        t = tiles[j]
+        hit = False
+        f = tile_first[t]
+        for q in range(f, f + tile_count[t]):
+            rb = ring_box[q]
+            if rb[0] > x1 or rb[2] < x0 or rb[1] > y1 or rb[3] < y0:
+                continue
+            s = ring_start[q]
+            n = ring_len[q]
+            px = xy[s + n - 1, 0]
+            py = xy[s + n - 1, 1]
+            for i in range(s, s + n):
+                qx = xy[i, 0]
+                qy = xy[i, 1]
+                if not (max(px, qx) < x0 or min(px, qx) > x1 or max(py, qy) < y0 or min(py, qy) > y1):
+                    if _segment_meets_box(px, py, qx, qy, x0, y0, x1, y1):
+                        hit = True
+                        break
+                px = qx
+                py = qy
+            if hit:
+                break
+        if not hit:
+            out[j] = _parity(0.5 * (x0 + x1), 0.5 * (y0 + y1), t, xy, ring_start, ring_len, ring_box,
+                             tile_first, tile_count)
+    return out
