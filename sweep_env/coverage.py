@@ -77,8 +77,8 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from .kernels import capsule_cells, classify_samples, tile_pairs
-from .rings import RingStore, boxes_inside, piece_areas, points_inside
+from .kernels import capsule_cells, capsule_pieces, certify_cells, sample_values, tile_pairs
+from .rings import RingStore, points_inside
 
 __all__ = ["TiledCoverage", "capsules", "coverable_region", "disc_area"]
 
@@ -358,6 +358,8 @@ class TiledCoverage:
         shapely.prepare(area_p)
         self._area_p = area_p
         self._in_area = shapely.covers(area_p, rects)
+        self._area_rings = RingStore(1)
+        self._area_rings.set(np.zeros(1, dtype=np.int64), np.array([area], dtype=object))
         self._init_cells(grid, rects)
         self.reset()
 
@@ -530,43 +532,32 @@ class TiledCoverage:
             if pv is not None:
                 prev = capsules(pv[:, 0:2], pv[:, 2:4], pv[:, 4], self.radius, self.quad_segs)
                 fresh[had] = shapely.difference(caps[had], prev)
-        r = self.radius
-        lo = np.minimum(s, e) - r
-        hi = np.maximum(s, e) + r
         if go.size:
-            pc, pt, single = self._pairs(lo[go], hi[go])
-            pc = go[pc]
-            keep = self._live[pt]
-            if not keep.all():
-                pc, pt, single = pc[keep], pt[keep], single[keep]
-        else:
-            pc = np.zeros(0, dtype=int)
-        if pc.size:
-            # Build the pieces (capsules clipped to their tiles) and measure how much of
-            # each its tile holds already, in one compiled call; only pieces that add
-            # ground go to GEOS.
-            dd = e - s
-            still = np.hypot(dd[:, 0], dd[:, 1]) <= 1e-9 * r  # a plain disc, as in capsules()
-            coords, offsets, p_area, held = piece_areas(
-                pc, pt, s, e, d, still, r, _arc_offsets(self.quad_segs), self._lo, self._hi, ~single,
-                *self._rings.arrays(),
+            # The pieces (capsules clipped to their tiles) and how much of each its
+            # tile holds already, in one compiled call: only pieces that add ground
+            # go to GEOS.
+            pc, pt, coords, offsets, p_area, held = capsule_pieces(
+                s[go], e[go], d[go], self.radius, _arc_offsets(self.quad_segs), self.origin, self.tile,
+                self.nx, self.ny, self._live, self._lo, self._hi, self._rings.arrays(),
             )
             adds = np.flatnonzero(p_area - held > _GAIN_TOL * p_area)
             if adds.size:
                 gain = self._apply(pt[adds], _polygons(coords, offsets, adds))
-                np.add.at(new_area, todo[pc[adds]], gain)
+                np.add.at(new_area, todo[go[pc[adds]]], gain)
+                self.covered_area += float(gain.sum())
         self._commit_marks()
         if go.size:
             # Capsules that needed polygon work but added nothing lie on swept ground:
             # certify the cells they touch, so the next capsules there need none.
-            idle = go[new_area[todo[go]] == 0.0]
-            if idle.size:
-                ends = np.cumsum(counts)
-                sel = np.concatenate([touched[e - c:e] for e, c in zip(ends[idle], counts[idle], strict=True)])
-                self._certify(sel)
+            idle = ~team_done & (new_area[todo] == 0.0)
+            if idle.any():
+                certify_cells(touched, counts, idle, self._cell_done, self._cell_ver, self._cell_tile,
+                              self._W_ver, self._corg, self._h, self._ncy, self._rings.arrays())
         if with_overlap:
             # Only coverable ground counts: clip where a capsule may reach ground that
             # is not coverable (outside the grid, or a tile not wholly coverable).
+            lo = np.minimum(s, e) - self.radius
+            hi = np.maximum(s, e) + self.radius
             inside = np.all(lo >= self.origin, axis=1) & np.all(hi <= self._grid_hi, axis=1)
             pc_all, pt_all, _ = self._pairs(lo, hi)
             clean = np.ones(len(todo), dtype=bool)
@@ -576,8 +567,6 @@ class TiledCoverage:
             if not clean.all():
                 f_area[~clean] = shapely.area(shapely.intersection(fresh[~clean], self.coverable))
             new_overlap[todo] = np.maximum(0.0, f_area - new_area[todo])
-        if pc.size:  # only a union changes the tiles
-            self.covered_area = float(np.sum(self._W_area) - self._static_total)
         return new_area, new_overlap
 
     def _mark_cells(self, p0, p1):
@@ -593,25 +582,6 @@ class TiledCoverage:
         )
         self._pending_marks = (cells, touched)
         return done, touched, n_touched
-
-    def _certify(self, cells: np.ndarray) -> None:
-        """Mark the cells wholly inside their tile's ``W`` (an exact test on the tile's
-        rings; a cell is tested again only after its tile changed)."""
-        cells = cells[~self._cell_done[cells]]
-        if not cells.size:
-            return
-        cells = np.unique(cells)
-        t = self._cell_tile[cells]
-        ver = self._W_ver[t]
-        fresh = self._cell_ver[cells] != ver
-        if not fresh.all():
-            cells, t, ver = cells[fresh], t[fresh], ver[fresh]
-            if not cells.size:
-                return
-        self._cell_ver[cells] = ver
-        ix, iy = np.divmod(cells, self._ncy)
-        lo = self._corg + np.stack([ix, iy], axis=1) * self._h
-        self._cell_done[cells[boxes_inside(lo, self._h, t, *self._rings.arrays())]] = True
 
     def _commit_marks(self) -> None:
         if self._pending_marks is not None:
@@ -858,22 +828,11 @@ class TiledCoverage:
         [0.0, 1.0, -1.0]
         """
         xy = np.ascontiguousarray(xy, dtype=float).reshape(-1, 2)
-        val, code, edge, cell = classify_samples(
-            xy, self._corg, self._h, self._ncx, self._ncy, self._cell_out_area,
-            self._cell_in_area, self._cell_done, self._cell_clean, self._cell_touched,
+        return sample_values(
+            xy, self._corg, self._h, self._ncx, self._ncy, self._cell_out_area, self._cell_in_area,
+            self._cell_done, self._cell_clean, self._cell_touched, self._cell_tile, self._area_rings.arrays(),
+            self._rings.arrays(),
         )
-        check = np.flatnonzero(edge)
-        if check.size:
-            # The exact point-in-area test only where a cell reaches out of the area.
-            out = check[~shapely.intersects_xy(self._area_p, xy[check, 0], xy[check, 1])]
-            val[out] = -1.0
-            code[out] = 0
-        rest = np.flatnonzero(code == 2)
-        if rest.size:
-            p = xy[rest]
-            # A cell inside the bounds lies in one tile (whole cells per tile).
-            val[rest] = self._done_in(p, self._cell_tile[cell[rest]])
-        return val
 
     def covered(self, xy) -> np.ndarray:
         """Points of the coverable region swept by the team (``True``), shape (n,).

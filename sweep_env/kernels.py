@@ -27,7 +27,12 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["capsule_cells", "classify_samples", "neighbor_block", "ray_distances", "tile_pairs"]
+from .rings import _area, _box_clip, _parity, box_inside, region_in_convex
+
+__all__ = [
+    "capsule_cells", "capsule_pieces", "certify_cells", "neighbor_block", "ray_distances", "sample_values",
+    "tile_pairs",
+]
 
 
 @njit(cache=True, nogil=True)
@@ -193,6 +198,145 @@ def tile_pairs(lo, hi, origin, tile, nx, ny):
 
 
 @njit(cache=True, nogil=True)
+def capsule_pieces(p0, p1, phi, radius, arc, origin, tile, nx, ny, live, tlo, thi, tile_rings):
+    """Capsule pieces and how much of each its tile's geometry already holds.
+
+    Capsule ``c`` is the segment ``p0[c] -> p1[c]`` buffered by ``radius``, the
+    polygon of :func:`sweep_env.coverage.capsules` (``arc``: its cap's angles; a
+    plain disc where the segment is shorter than ``1e-9*radius``). Each capsule is
+    cut into one piece per ``live`` tile of the grid (``origin``, ``tile`` size,
+    ``nx*ny`` tiles, boxes ``tlo..thi``) its bounding box meets, clipped to the
+    tile unless the box lies inside it; ``tile_rings`` are the tiles' geometry
+    (:meth:`sweep_env.rings.RingStore.arrays`).
+
+    Returns
+    -------
+    pc, pt : int arrays, shape (m,)
+        Capsule and tile of each piece.
+    coords : float array, shape (total, 2)
+        The pieces' closed rings, one after the other (CCW, consecutive duplicate
+        vertices removed).
+    offsets : int array, shape (m + 1,)
+        Piece ``j``'s ring is ``coords[offsets[j]:offsets[j+1]]``.
+    area : float array, shape (m,)
+        Area of each piece.
+    held : float array, shape (m,)
+        Area of each piece inside its tile's geometry.
+    """
+    lo = np.empty_like(p0)
+    hi = np.empty_like(p0)
+    still = np.empty(p0.shape[0], np.bool_)
+    for c in range(p0.shape[0]):
+        for d in range(2):
+            lo[c, d] = min(p0[c, d], p1[c, d]) - radius
+            hi[c, d] = max(p0[c, d], p1[c, d]) + radius
+        still[c] = math.hypot(p1[c, 0] - p0[c, 0], p1[c, 1] - p0[c, 1]) <= 1e-9 * radius
+    pc, pt, single = tile_pairs(lo, hi, origin, tile, nx, ny)
+    keep = live[pt]
+    pc, pt, clip = pc[keep], pt[keep], ~single[keep]
+    m = pc.shape[0]
+    na = arc.shape[0]
+    kmax = 2 * na + 8
+    cap = kmax + 1
+    coords = np.empty((m * cap, 2))
+    offsets = np.zeros(m + 1, np.int64)
+    area = np.zeros(m)
+    held = np.zeros(m)
+    cx = np.empty(2 * kmax)
+    cy = np.empty(2 * kmax)
+    bx = np.empty(2 * kmax)
+    by = np.empty(2 * kmax)
+    size = 1024
+    sa = np.empty(size)
+    sb = np.empty(size)
+    sc = np.empty(size)
+    sd = np.empty(size)
+    box = np.empty(4)
+    pos = 0
+    for j in range(m):
+        c = pc[j]
+        t = pt[j]
+        k = 0
+        ax, ay = p0[c, 0], p0[c, 1]
+        ex, ey = p1[c, 0], p1[c, 1]
+        for i in range(na):
+            ang = phi[c] + arc[i]
+            cx[k] = ex + radius * math.cos(ang)
+            cy[k] = ey + radius * math.sin(ang)
+            k += 1
+        if still[c]:
+            for i in range(1, na - 1):
+                ang = phi[c] + arc[i]
+                cx[k] = ax - radius * math.cos(ang)
+                cy[k] = ay - radius * math.sin(ang)
+                k += 1
+        else:
+            for i in range(na):
+                ang = phi[c] + arc[i]
+                cx[k] = ax - radius * math.cos(ang)
+                cy[k] = ay - radius * math.sin(ang)
+                k += 1
+        if clip[j]:
+            k = _box_clip(cx, cy, k, tlo[t, 0], tlo[t, 1], thi[t, 0], thi[t, 1], bx, by)
+        # Drop consecutive duplicates (clipping repeats points on the box).
+        w = 0
+        for i in range(k):
+            if w > 0 and cx[i] == cx[w - 1] and cy[i] == cy[w - 1]:
+                continue
+            cx[w] = cx[i]
+            cy[w] = cy[i]
+            w += 1
+        while w > 1 and cx[w - 1] == cx[0] and cy[w - 1] == cy[0]:
+            w -= 1
+        k = w
+        offsets[j] = pos
+        if k < 3:
+            offsets[j + 1] = pos
+            continue
+        box[0] = box[1] = np.inf
+        box[2] = box[3] = -np.inf
+        for i in range(k):
+            coords[pos + i, 0] = cx[i]
+            coords[pos + i, 1] = cy[i]
+            box[0] = min(box[0], cx[i])
+            box[1] = min(box[1], cy[i])
+            box[2] = max(box[2], cx[i])
+            box[3] = max(box[3], cy[i])
+        coords[pos + k, 0] = cx[0]
+        coords[pos + k, 1] = cy[0]
+        pos += k + 1
+        offsets[j + 1] = pos
+        area[j] = _area(cx, cy, k)
+        held[j] = region_in_convex(t, cx, cy, k, box, *tile_rings, sa, sb, sc, sd)
+    return pc, pt, coords[:pos], offsets, area, held
+
+
+@njit(cache=True, nogil=True)
+def certify_cells(touched, counts, idle, cell_done, cell_ver, cell_tile, tile_ver, corg, h, ncy, tile_rings):
+    """Mark the cells touched by the ``idle`` capsules (``touched``: every capsule's
+    cells, ``counts`` per capsule) that lie wholly inside their tile's geometry
+    (:func:`sweep_env.rings.boxes_inside`). A cell is tested once per version of its
+    tile (``cell_ver`` against ``tile_ver``), so repeats cost nothing."""
+    start = 0
+    for c in range(counts.shape[0]):
+        stop = start + counts[c]
+        if idle[c]:
+            for q in range(start, stop):
+                cell = touched[q]
+                if cell_done[cell]:
+                    continue
+                t = cell_tile[cell]
+                if cell_ver[cell] == tile_ver[t]:
+                    continue
+                cell_ver[cell] = tile_ver[t]
+                x0 = corg[0] + (cell // ncy) * h[0]
+                y0 = corg[1] + (cell % ncy) * h[1]
+                if box_inside(x0, y0, x0 + h[0], y0 + h[1], t, *tile_rings):
+                    cell_done[cell] = True
+        start = stop
+
+
+@njit(cache=True, nogil=True)
 def ray_distances(origins, dx, dy, seg_a, seg_e, smin, smax, robot_radius, ray_range):
     """Distance along each ray to the first wall segment or other robot's disc, capped.
 
@@ -244,24 +388,25 @@ def ray_distances(origins, dx, dy, seg_a, seg_e, smin, smax, robot_radius, ray_r
 
 
 @njit(cache=True, nogil=True)
-def classify_samples(xy, corg, h, ncx, ncy, cell_out_area, cell_in_area, cell_done,
-                     cell_clean, cell_touched):
-    """Coverage samples settled by the cell raster alone.
+def sample_values(xy, corg, h, ncx, ncy, cell_out_area, cell_in_area, cell_done, cell_clean,
+                  cell_touched, cell_tile, area_rings, tile_rings):
+    """Coverage samples: -1 outside the area, 1 swept or never coverable, 0 not yet swept.
 
-    Returns ``val`` (-1 outside the raster or in a cell wholly outside the area, 1 in
-    a marked cell, 0 in a wholly coverable cell no capsule has touched), ``code`` (2
-    where only the exact test against the swept geometry can tell, else 0),
-    ``edge`` (the cell crosses the area's boundary: the value holds only if the
-    exact point-in-area test puts the point inside) and each point's ``cell``.
+    The cell raster settles most points (outside the raster or in a cell wholly
+    outside the area: -1; in a marked cell: 1; in a wholly coverable cell no capsule
+    has touched: 0). A point in a cell that crosses the area's boundary is tested
+    against the area's rings (``area_rings``, the arrays of a one-tile
+    :class:`~sweep_env.rings.RingStore`), and a point the raster cannot settle
+    against its tile's swept geometry (``tile_rings``; a cell inside the bounds
+    lies in one tile, ``cell_tile``).
     """
     n = xy.shape[0]
     val = np.full(n, -1.0)
-    code = np.zeros(n, np.int8)
-    edge = np.zeros(n, np.bool_)
-    cell = np.zeros(n, np.int64)
     for p in range(n):
-        fx = (xy[p, 0] - corg[0]) / h[0]
-        fy = (xy[p, 1] - corg[1]) / h[1]
+        x = xy[p, 0]
+        y = xy[p, 1]
+        fx = (x - corg[0]) / h[0]
+        fy = (y - corg[1]) / h[1]
         if not (fx >= 0.0 and fy >= 0.0):
             continue  # also rejects nan
         ix = int(fx)
@@ -269,17 +414,17 @@ def classify_samples(xy, corg, h, ncx, ncy, cell_out_area, cell_in_area, cell_do
         if ix >= ncx or iy >= ncy:
             continue
         c = ix * ncy + iy
-        cell[p] = c
         if cell_out_area[c]:
             continue
-        edge[p] = not cell_in_area[c]
+        if not cell_in_area[c] and not _parity(x, y, 0, *area_rings):
+            continue
         if cell_done[c]:
             val[p] = 1.0
         elif cell_clean[c] and not cell_touched[c]:
             val[p] = 0.0
         else:
-            code[p] = 2
-    return val, code, edge, cell
+            val[p] = 1.0 if _parity(x, y, cell_tile[c], *tile_rings) else 0.0
+    return val
 
 
 @njit(cache=True, nogil=True)

@@ -9,12 +9,10 @@ change). :class:`RingStore` keeps a copy of every tile's geometry as its rings'
 vertices in one array, refreshed after each union, and the compiled kernels here
 answer those questions from it:
 
-- :func:`piece_areas` builds the capsule pieces (the capsule polygon clipped to
-  its tile, in the same vertex order as :func:`sweep_env.coverage.capsules`) and
-  the area of each piece's intersection with its tile's geometry, by
-  Sutherland-Hodgman clipping of every ring against the convex piece (the signed
-  area of a clipped ring is the area of the ring's region inside the piece, for
-  shells and holes alike, degenerate contacts included);
+- :func:`region_in_convex`: the area of a tile's region inside a convex polygon,
+  by Sutherland-Hodgman clipping of every ring against it (the signed area of a
+  clipped ring is the area of the ring's region inside the polygon, for shells and
+  holes alike, degenerate contacts included);
 - :func:`boxes_inside`: whether cells lie wholly inside the geometry (no boundary
   edge meets the closed box, and its centre is inside);
 - :func:`points_inside`: point membership by crossing parity over the rings.
@@ -44,7 +42,7 @@ import numpy as np
 import shapely
 from numba import njit
 
-__all__ = ["RingStore", "boxes_inside", "piece_areas", "points_inside"]
+__all__ = ["RingStore", "boxes_inside", "points_inside", "region_in_convex"]
 
 
 class RingStore:
@@ -342,9 +340,11 @@ def _ring_in_convex(rx, ry, n, cx, cy, k, box, sa, sb, sc, sd):
 
 
 @njit(cache=True, nogil=True)
-def _region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box, tile_first, tile_count,
-                      sa, sb, sc, sd):
-    """Area of tile ``t``'s region inside the convex polygon (every ring's signed part)."""
+def region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box, tile_first, tile_count,
+                     sa, sb, sc, sd):
+    """Area of tile ``t``'s region inside the convex CCW polygon ``cx, cy`` (``k``
+    vertices, open; bounding box ``box``): the sum of every ring's signed part.
+    ``sa..sd`` are scratch arrays (any size; larger ones are made when needed)."""
     total = 0.0
     f = tile_first[t]
     for q in range(f, f + tile_count[t]):
@@ -355,105 +355,6 @@ def _region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box, til
         n = ring_len[q]
         total += _ring_in_convex(xy[s:s + n, 0], xy[s:s + n, 1], n, cx, cy, k, box, sa, sb, sc, sd)
     return total
-
-
-@njit(cache=True, nogil=True)
-def piece_areas(pc, pt, p0, p1, phi, still, radius, arc, tlo, thi, clip,
-                xy, ring_start, ring_len, ring_box, tile_first, tile_count):
-    """Capsule pieces and how much of each its tile's geometry already holds.
-
-    Pair ``j`` is capsule ``pc[j]`` (segment ``p0 -> p1``, disc oriented by ``phi``,
-    a plain disc where ``still``) in tile ``pt[j]``, clipped to the tile's box
-    ``tlo..thi`` where ``clip[j]``.
-
-    Returns
-    -------
-    coords : float array, shape (total, 2)
-        The pieces' closed rings, one after the other (CCW, consecutive duplicate
-        vertices removed).
-    offsets : int array, shape (m + 1,)
-        Piece ``j``'s ring is ``coords[offsets[j]:offsets[j+1]]``.
-    area : float array, shape (m,)
-        Area of each piece.
-    held : float array, shape (m,)
-        Area of each piece inside its tile's geometry.
-    """
-    m = pc.shape[0]
-    na = arc.shape[0]
-    kmax = 2 * na + 8
-    cap = kmax + 1
-    coords = np.empty((m * cap, 2))
-    offsets = np.zeros(m + 1, np.int64)
-    area = np.zeros(m)
-    held = np.zeros(m)
-    cx = np.empty(2 * kmax)
-    cy = np.empty(2 * kmax)
-    bx = np.empty(2 * kmax)
-    by = np.empty(2 * kmax)
-    size = 1024
-    sa = np.empty(size)
-    sb = np.empty(size)
-    sc = np.empty(size)
-    sd = np.empty(size)
-    box = np.empty(4)
-    pos = 0
-    for j in range(m):
-        c = pc[j]
-        t = pt[j]
-        k = 0
-        ax, ay = p0[c, 0], p0[c, 1]
-        ex, ey = p1[c, 0], p1[c, 1]
-        for i in range(na):
-            ang = phi[c] + arc[i]
-            cx[k] = ex + radius * math.cos(ang)
-            cy[k] = ey + radius * math.sin(ang)
-            k += 1
-        if still[c]:
-            for i in range(1, na - 1):
-                ang = phi[c] + arc[i]
-                cx[k] = ax - radius * math.cos(ang)
-                cy[k] = ay - radius * math.sin(ang)
-                k += 1
-        else:
-            for i in range(na):
-                ang = phi[c] + arc[i]
-                cx[k] = ax - radius * math.cos(ang)
-                cy[k] = ay - radius * math.sin(ang)
-                k += 1
-        if clip[j]:
-            k = _box_clip(cx, cy, k, tlo[t, 0], tlo[t, 1], thi[t, 0], thi[t, 1], bx, by)
-        # Drop consecutive duplicates (clipping repeats points on the box).
-        w = 0
-        for i in range(k):
-            if w > 0 and cx[i] == cx[w - 1] and cy[i] == cy[w - 1]:
-                continue
-            cx[w] = cx[i]
-            cy[w] = cy[i]
-            w += 1
-        while w > 1 and cx[w - 1] == cx[0] and cy[w - 1] == cy[0]:
-            w -= 1
-        k = w
-        offsets[j] = pos
-        if k < 3:
-            offsets[j + 1] = pos
-            continue
-        box[0] = box[1] = np.inf
-        box[2] = box[3] = -np.inf
-        for i in range(k):
-            coords[pos + i, 0] = cx[i]
-            coords[pos + i, 1] = cy[i]
-            box[0] = min(box[0], cx[i])
-            box[1] = min(box[1], cy[i])
-            box[2] = max(box[2], cx[i])
-            box[3] = max(box[3], cy[i])
-        coords[pos + k, 0] = cx[0]
-        coords[pos + k, 1] = cy[0]
-        pos += k + 1
-        offsets[j + 1] = pos
-        area[j] = _area(cx, cy, k)
-        held[j] = _region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box,
-                                    tile_first, tile_count, sa, sb, sc, sd)
-    return coords[:pos], offsets, area, held
 
 
 # ------------------------------------------------------------------ membership
@@ -523,6 +424,30 @@ def _segment_meets_box(ax, ay, bx, by, x0, y0, x1, y1):
 
 
 @njit(cache=True, nogil=True)
+def box_inside(x0, y0, x1, y1, t, xy, ring_start, ring_len, ring_box, tile_first, tile_count):
+    """Whether the closed box ``x0..x1, y0..y1`` lies wholly inside tile ``t``'s region."""
+    f = tile_first[t]
+    for q in range(f, f + tile_count[t]):
+        rb = ring_box[q]
+        if rb[0] > x1 or rb[2] < x0 or rb[1] > y1 or rb[3] < y0:
+            continue
+        s = ring_start[q]
+        n = ring_len[q]
+        px = xy[s + n - 1, 0]
+        py = xy[s + n - 1, 1]
+        for i in range(s, s + n):
+            qx = xy[i, 0]
+            qy = xy[i, 1]
+            if not (max(px, qx) < x0 or min(px, qx) > x1 or max(py, qy) < y0 or min(py, qy) > y1):
+                if _segment_meets_box(px, py, qx, qy, x0, y0, x1, y1):
+                    return False
+            px = qx
+            py = qy
+    return _parity(0.5 * (x0 + x1), 0.5 * (y0 + y1), t, xy, ring_start, ring_len, ring_box,
+                   tile_first, tile_count)
+
+
+@njit(cache=True, nogil=True)
 def boxes_inside(lo, h, tiles, xy, ring_start, ring_len, ring_box, tile_first, tile_count):
     """Whether each closed box ``lo[j] .. lo[j] + h`` lies wholly inside tile
     ``tiles[j]``'s region: no boundary edge meets the box and its centre is inside
@@ -530,33 +455,6 @@ def boxes_inside(lo, h, tiles, xy, ring_start, ring_len, ring_box, tile_first, t
     m = lo.shape[0]
     out = np.zeros(m, np.bool_)
     for j in range(m):
-        x0 = lo[j, 0]
-        y0 = lo[j, 1]
-        x1 = x0 + h[0]
-        y1 = y0 + h[1]
-        t = tiles[j]
-        hit = False
-        f = tile_first[t]
-        for q in range(f, f + tile_count[t]):
-            rb = ring_box[q]
-            if rb[0] > x1 or rb[2] < x0 or rb[1] > y1 or rb[3] < y0:
-                continue
-            s = ring_start[q]
-            n = ring_len[q]
-            px = xy[s + n - 1, 0]
-            py = xy[s + n - 1, 1]
-            for i in range(s, s + n):
-                qx = xy[i, 0]
-                qy = xy[i, 1]
-                if not (max(px, qx) < x0 or min(px, qx) > x1 or max(py, qy) < y0 or min(py, qy) > y1):
-                    if _segment_meets_box(px, py, qx, qy, x0, y0, x1, y1):
-                        hit = True
-                        break
-                px = qx
-                py = qy
-            if hit:
-                break
-        if not hit:
-            out[j] = _parity(0.5 * (x0 + x1), 0.5 * (y0 + y1), t, xy, ring_start, ring_len, ring_box,
-                             tile_first, tile_count)
+        out[j] = box_inside(lo[j, 0], lo[j, 1], lo[j, 0] + h[0], lo[j, 1] + h[1], tiles[j], xy, ring_start,
+                            ring_len, ring_box, tile_first, tile_count)
     return out
