@@ -72,6 +72,7 @@ True
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import shapely
@@ -201,6 +202,19 @@ def _polygons(coords: np.ndarray, offsets: np.ndarray, which: np.ndarray) -> np.
     first = np.repeat(offsets[which] - np.concatenate([[0], np.cumsum(n)[:-1]]), n)
     idx = np.arange(int(n.sum())) + first
     return shapely.polygons(shapely.linearrings(coords[idx], indices=np.repeat(np.arange(len(which)), n)))
+
+
+#: The per-robot sets are folded on this one worker thread, shared by every
+#: coverage in the process (GEOS releases the GIL): a step's results never depend
+#: on them, and every read of them waits for the folds queued before it.
+_FOLDER: ThreadPoolExecutor | None = None
+
+
+def _folder() -> ThreadPoolExecutor:
+    global _FOLDER
+    if _FOLDER is None:
+        _FOLDER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sweep-fold")
+    return _FOLDER
 
 
 #: Per-robot tiles are this many team tiles wide.
@@ -421,8 +435,19 @@ class TiledCoverage:
         self._cell_out_area = out_area
 
     # ------------------------------------------------------------------ state
+    #: Fold the per-robot sets on the worker thread (``False``: in the step itself).
+    fold_in_background = True
+
+    def __getstate__(self):
+        self._wait_folds()
+        state = self.__dict__.copy()
+        state["_folds"] = []
+        return state
+
     def reset(self) -> None:
         """Forget everything swept (start of an episode)."""
+        self._wait_folds()
+        self._folds: list = []  # folds queued on the worker, oldest first
         n = self.nx * self.ny
         k = self.n_robots
         self._W = self._static.copy()
@@ -653,17 +678,35 @@ class TiledCoverage:
     def _fold(self) -> None:
         """Unite the recorded motion into the per-robot tiled sets, empty the record.
 
+        The batch is handed to the worker thread (or folded here, see
+        :attr:`fold_in_background`); :meth:`_wait_folds` waits for every queued one.
+        """
+        n_log = self._n_log
+        if not n_log:
+            return
+        rows = self._log[:n_log].copy()
+        self._n_log = 0
+        if self.fold_in_background:
+            self._folds = [f for f in self._folds if not f.done() or f.exception() is not None]
+            self._folds.append(_folder().submit(self._fold_rows, rows))
+        else:
+            self._fold_rows(rows)
+
+    def _wait_folds(self) -> None:
+        """Wait for the queued folds (and raise what failed in one)."""
+        folds = getattr(self, "_folds", ())
+        while folds:
+            folds.pop(0).result()
+
+    def _fold_rows(self, rows: np.ndarray) -> None:
+        """Fold the capsule records ``rows`` (robot, start xy, end xy, direction).
+
         Each robot's recorded capsules form a run (one polyline; a robot standing
         still records nothing, so the run goes on where it moves again), swept as one
         GEOS buffer (round caps and joins, ``quad_segs`` pinned) and united into each
         per-robot tile it reaches: one buffer per robot and one union per (robot,
         tile) per fold, instead of one union per capsule.
         """
-        n_log = self._n_log
-        if not n_log:
-            return
-        rows = self._log[:n_log]
-        self._n_log = 0
         robots = rows[:, 0].astype(np.int64)
         order = np.argsort(robots, kind="stable")  # robot by robot, in time order
         rob = robots[order]
@@ -717,6 +760,7 @@ class TiledCoverage:
                 "for robot_swept_areas() and overlap_area()"
             )
         self._fold()
+        self._wait_folds()
         dirty = self._S_dirty
         if not dirty.any():
             return
