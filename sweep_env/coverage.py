@@ -78,8 +78,16 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from .kernels import capsule_cells, capsule_pieces, certify_cells, sample_values, tile_pairs
-from .rings import RingStore, points_inside
+from .kernels import (
+    capsule_cells,
+    capsule_pieces,
+    certify_cells,
+    piece_held,
+    sample_values,
+    tile_pairs,
+    unite_capsule,
+)
+from .rings import RingStore, points_inside, region_in_box
 
 __all__ = ["TiledCoverage", "capsules", "coverable_region", "disc_area"]
 
@@ -183,7 +191,7 @@ def capsules(starts, ends, directions, radius: float, quad_segs: int = 8) -> np.
 #: count grows past ``_SIMPLIFY_GROWTH`` times the count after the last
 #: simplification (and past ``_SIMPLIFY_MIN``): fewer vertices, cheaper unions.
 _SIMPLIFY_MIN = 48
-_SIMPLIFY_GROWTH = 1.3
+_SIMPLIFY_GROWTH = 2.0
 #: A piece whose area outside its tile's geometry is at most this fraction of its
 #: own area adds nothing to be measured (it is far below the polygonisation's
 #: error) and is not united.
@@ -356,6 +364,9 @@ class TiledCoverage:
         # Vertices closer than this to the line through their neighbours are dropped
         # (collinear points left on tile borders and along straight drives).
         self._tol = 1e-9 * self.radius
+        # The compiled union gives up on vertices this close to the other boundary.
+        self._eps = 1e-9 * self.radius
+        self._rect = np.concatenate([grid.lo, grid.hi], axis=1)
         # Per-robot swept sets live on a coarser grid (they are updated in batches,
         # where fewer, larger tiles mean fewer clipped pieces to unite).
         rgrid = _Grid(area.bounds, _ROBOT_TILES * size)
@@ -454,6 +465,7 @@ class TiledCoverage:
         self._W_area = self._static_area.copy()
         self._rings = RingStore(n)
         self._rings.copy_from(self._rings0)
+        self._stale = np.zeros(n, dtype=bool)  # the shapely copy of a tile lags its rings
         self._W_ver = np.zeros(n, dtype=np.int64)  # bumped whenever a tile's W changes
         self._limit_W = np.full(n, _SIMPLIFY_MIN)
         # Last capsule of each robot (start xy, end xy, direction), for the overlap term.
@@ -567,8 +579,10 @@ class TiledCoverage:
             )
             adds = np.flatnonzero(p_area - held > _GAIN_TOL * p_area)
             if adds.size:
-                gain = self._apply(pt[adds], _polygons(coords, offsets, adds))
-                np.add.at(new_area, todo[go[pc[adds]]], gain)
+                c = go[pc[adds]]
+                gain = self._unite(s[c], e[c], d[c], pt[adds], coords, offsets[adds], offsets[adds + 1],
+                                   p_area[adds], held[adds])
+                np.add.at(new_area, todo[c], gain)
                 self.covered_area += float(gain.sum())
         self._commit_marks()
         if go.size:
@@ -615,53 +629,70 @@ class TiledCoverage:
             self._cell_done[cells] = True
             self._pending_marks = None
 
-    def _apply(self, tiles: np.ndarray, pieces: np.ndarray) -> np.ndarray:
-        """Unite ``pieces[j]`` into tile ``tiles[j]`` in order; return each one's area gain.
+    def _unite(self, s, e, d, tiles, coords, starts, stops, p_area, held) -> np.ndarray:
+        """Unite capsule ``j`` (``s[j] -> e[j]``, whole) into tile ``tiles[j]``, in
+        order; return the area each adds inside its tile.
 
-        A tile hit several times is updated in rounds (its first piece in the first
-        round, ...), so each round is one vectorised union over distinct tiles and
-        the result equals processing the pairs one by one.
+        ``coords[starts[j]:stops[j]]`` is the capsule's piece (clipped to the tile), of area
+        ``p_area[j]``, of which ``held[j]`` lay in the tile's region before this
+        step. The compiled union (:func:`sweep_env.kernels.unite_capsule`) is tried
+        first and checked against that; GEOS unites where it gives up.
         """
         gain = np.zeros(len(tiles))
-        # The rank of each piece among the pieces of its tile (a handful per step:
-        # plain Python beats numpy's grouping here).
-        seen: dict = {}
-        rank = []
-        for t in tiles.tolist():
-            seen[t] = seen.get(t, -1) + 1
-            rank.append(seen[t])
-        if len(seen) == len(rank):
-            rounds = [np.arange(len(tiles))]
-        else:
-            rank = np.array(rank)
-            rounds = [np.flatnonzero(rank == rnd) for rnd in range(max(seen.values()) + 1)]
-        W, W_area = self._W, self._W_area
-        for sel in rounds:
-            t = tiles[sel]
-            p = pieces[sel]
-            try:
-                w = shapely.union(W[t], p)
-            except shapely.errors.GEOSException:
-                # Robustness fallback for near-degenerate noding: repair and retry.
-                w = shapely.union(shapely.make_valid(W[t]), shapely.make_valid(p))
-            n = shapely.get_num_coordinates(w)
-            big = n > self._limit_W[t]
-            if big.any():
-                s = shapely.simplify(w[big], self._tol, preserve_topology=False)
-                bad = ~shapely.is_valid(s)
-                if bad.any():
-                    s[bad] = shapely.make_valid(s[bad])
-                w[big] = s
-                self._limit_W[t[big]] = np.maximum(
-                    _SIMPLIFY_MIN, (_SIMPLIFY_GROWTH * shapely.get_num_coordinates(s)).astype(int)
-                )
-            wa = shapely.area(w)
-            gain[sel] = wa - W_area[t]
-            W[t] = w
-            W_area[t] = wa
-            self._rings.set(t, w)
+        rings = self._rings
+        arc = _arc_offsets(self.quad_segs)
+        changed: set = set()
+        for j, t in enumerate(tiles.tolist()):
+            if t in changed:
+                # A second piece in a tile changed this step: measure it again.
+                held_j = piece_held(t, coords[starts[j]:stops[j]], rings.arrays())
+                if p_area[j] - held_j <= _GAIN_TOL * p_area[j]:
+                    continue
+            else:
+                held_j = held[j]
+            expect = p_area[j] - held_j
+            ok, out, lens, g = unite_capsule(
+                t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], self.radius, arc, self._rect[t], expect,
+                1e-9 * p_area[j] + 1e-12, rings.arrays(), self._eps,
+            )
+            if ok and len(out) <= self._limit_W[t]:
+                rings.set_rings(t, out, lens)
+                self._stale[t] = True
+            else:
+                g = self._geos_unite(t, capsules(s[j:j + 1], e[j:j + 1], d[j:j + 1], self.radius, self.quad_segs)[0])
+            gain[j] = g
+            self._W_area[t] += g
             self._W_ver[t] += 1
+            changed.add(t)
         return gain
+
+    def _geometry(self, t: int):
+        """Tile ``t``'s region as a shapely geometry (rebuilt from its rings when stale)."""
+        if self._stale[t]:
+            self._W[t] = self._rings.geometry(t)
+            self._stale[t] = False
+        return self._W[t]
+
+    def _geos_unite(self, t: int, capsule) -> float:
+        """Unite ``capsule`` into tile ``t`` with GEOS; trim what lies outside the tile
+        and drop collinear vertices when the geometry has grown. Returns the area
+        gained inside the tile."""
+        w0 = self._geometry(t)
+        try:
+            w = shapely.union(w0, capsule)
+        except shapely.errors.GEOSException:
+            # Robustness fallback for near-degenerate noding: repair and retry.
+            w = shapely.union(shapely.make_valid(w0), shapely.make_valid(capsule))
+        if shapely.get_num_coordinates(w) > self._limit_W[t]:
+            x0, y0, x1, y1 = self._rect[t]
+            w = shapely.simplify(shapely.clip_by_rect(w, x0, y0, x1, y1), self._tol, preserve_topology=False)
+            if not shapely.is_valid(w):
+                w = shapely.make_valid(w)
+            self._limit_W[t] = max(_SIMPLIFY_MIN, int(_SIMPLIFY_GROWTH * shapely.get_num_coordinates(w)))
+        self._W[t] = w
+        self._stale[t] = False
+        self._rings.set(np.array([t]), np.array([w], dtype=object))
+        return float(region_in_box(t, self._rect[t], *self._rings.arrays())) - self._W_area[t]
 
     # ------------------------------------------------------ per-robot sets
     def _record(self, robots, starts, ends, directions) -> None:
@@ -895,5 +926,8 @@ class TiledCoverage:
 
     def swept_geometry(self):
         """The team's swept coverable region as one shapely geometry (for plots and checks)."""
-        parts = shapely.difference(self._W[self._live], self._static[self._live])
-        return shapely.union_all(parts)
+        live = np.flatnonzero(self._live)
+        w = np.array([self._geometry(t) for t in live.tolist()], dtype=object)
+        r = self._rect[live]
+        w = np.array([shapely.clip_by_rect(g, *b) for g, b in zip(w, r.tolist(), strict=True)], dtype=object)
+        return shapely.union_all(shapely.difference(w, self._static[live]))

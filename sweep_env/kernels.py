@@ -27,11 +27,12 @@ import math
 import numpy as np
 from numba import njit
 
-from .rings import _area, _box_clip, _parity, box_inside, region_in_convex
+from .clipper import unite_convex
+from .rings import _area, _box_clip, _parity, box_inside, region_in_box, region_in_convex, ring_in_box
 
 __all__ = [
-    "capsule_cells", "capsule_pieces", "certify_cells", "neighbor_block", "ray_distances", "sample_values",
-    "tile_pairs",
+    "capsule_cells", "capsule_pieces", "certify_cells", "neighbor_block", "piece_held", "ray_distances",
+    "sample_values", "tile_pairs", "unite_capsule",
 ]
 
 
@@ -198,6 +199,27 @@ def tile_pairs(lo, hi, origin, tile, nx, ny):
 
 
 @njit(cache=True, nogil=True)
+def _capsule_ring(ax, ay, ex, ey, phi, still, radius, arc, cx, cy):
+    """The capsule of ``a -> e`` into ``cx, cy`` (open, CCW; the vertices of
+    :func:`sweep_env.coverage.capsules`); returns its vertex count."""
+    na = arc.shape[0]
+    k = 0
+    for i in range(na):
+        ang = phi + arc[i]
+        cx[k] = ex + radius * math.cos(ang)
+        cy[k] = ey + radius * math.sin(ang)
+        k += 1
+    lo = 1 if still else 0
+    hi = na - 1 if still else na
+    for i in range(lo, hi):
+        ang = phi + arc[i]
+        cx[k] = ax - radius * math.cos(ang)
+        cy[k] = ay - radius * math.sin(ang)
+        k += 1
+    return k
+
+
+@njit(cache=True, nogil=True)
 def capsule_pieces(p0, p1, phi, radius, arc, origin, tile, nx, ny, live, tlo, thi, tile_rings):
     """Capsule pieces and how much of each its tile's geometry already holds.
 
@@ -252,41 +274,24 @@ def capsule_pieces(p0, p1, phi, radius, arc, origin, tile, nx, ny, live, tlo, th
     sc = np.empty(size)
     sd = np.empty(size)
     box = np.empty(4)
+    tiny = 1e-12 * radius
     pos = 0
     for j in range(m):
         c = pc[j]
         t = pt[j]
-        k = 0
-        ax, ay = p0[c, 0], p0[c, 1]
-        ex, ey = p1[c, 0], p1[c, 1]
-        for i in range(na):
-            ang = phi[c] + arc[i]
-            cx[k] = ex + radius * math.cos(ang)
-            cy[k] = ey + radius * math.sin(ang)
-            k += 1
-        if still[c]:
-            for i in range(1, na - 1):
-                ang = phi[c] + arc[i]
-                cx[k] = ax - radius * math.cos(ang)
-                cy[k] = ay - radius * math.sin(ang)
-                k += 1
-        else:
-            for i in range(na):
-                ang = phi[c] + arc[i]
-                cx[k] = ax - radius * math.cos(ang)
-                cy[k] = ay - radius * math.sin(ang)
-                k += 1
+        k = _capsule_ring(p0[c, 0], p0[c, 1], p1[c, 0], p1[c, 1], phi[c], still[c], radius, arc, cx, cy)
         if clip[j]:
             k = _box_clip(cx, cy, k, tlo[t, 0], tlo[t, 1], thi[t, 0], thi[t, 1], bx, by)
-        # Drop consecutive duplicates (clipping repeats points on the box).
+        # Drop consecutive (near) duplicates: clipping repeats points on the box, or
+        # leaves a vertex a rounding error from the crossing next to it.
         w = 0
         for i in range(k):
-            if w > 0 and cx[i] == cx[w - 1] and cy[i] == cy[w - 1]:
+            if w > 0 and abs(cx[i] - cx[w - 1]) <= tiny and abs(cy[i] - cy[w - 1]) <= tiny:
                 continue
             cx[w] = cx[i]
             cy[w] = cy[i]
             w += 1
-        while w > 1 and cx[w - 1] == cx[0] and cy[w - 1] == cy[0]:
+        while w > 1 and abs(cx[w - 1] - cx[0]) <= tiny and abs(cy[w - 1] - cy[0]) <= tiny:
             w -= 1
         k = w
         offsets[j] = pos
@@ -309,6 +314,48 @@ def capsule_pieces(p0, p1, phi, radius, arc, origin, tile, nx, ny, live, tlo, th
         area[j] = _area(cx, cy, k)
         held[j] = region_in_convex(t, cx, cy, k, box, *tile_rings, sa, sb, sc, sd)
     return pc, pt, coords[:pos], offsets, area, held
+
+
+@njit(cache=True, nogil=True)
+def piece_held(t, ring, tile_rings):
+    """Area of the convex piece ``ring`` (closed) inside tile ``t``'s region."""
+    k = ring.shape[0] - 1
+    cx = ring[:k, 0].copy()
+    cy = ring[:k, 1].copy()
+    box = np.array([cx.min(), cy.min(), cx.max(), cy.max()])
+    size = 1024
+    return region_in_convex(t, cx, cy, k, box, *tile_rings, np.empty(size), np.empty(size),
+                            np.empty(size), np.empty(size))
+
+
+@njit(cache=True, nogil=True)
+def unite_capsule(t, ax, ay, ex, ey, phi, radius, arc, rect, expect, tol, tile_rings, eps):
+    """Unite the capsule ``a -> e`` (whole, not clipped) into tile ``t``'s region with
+    :func:`sweep_env.clipper.unite_convex`, and check the area it adds inside the
+    tile's box ``rect`` (x0, y0, x1, y1) against ``expect`` (within ``tol``).
+
+    Returns ``ok``, the new rings and their lengths (as ``unite_convex``), and the
+    area gained inside the box.
+    """
+    na = arc.shape[0]
+    cx = np.empty(2 * na)
+    cy = np.empty(2 * na)
+    still = math.hypot(ex - ax, ey - ay) <= 1e-9 * radius
+    k = _capsule_ring(ax, ay, ex, ey, phi, still, radius, arc, cx, cy)
+    ok, out, lens, _ = unite_convex(t, cx[:k], cy[:k], *tile_rings, eps)
+    if not ok:
+        return ok, out, lens, 0.0
+    before = region_in_box(t, rect, *tile_rings)
+    after = 0.0
+    start = 0
+    for q in range(lens.shape[0]):
+        n = lens[q] - 1
+        after += ring_in_box(out[start:start + n, 0], out[start:start + n, 1], n, rect)
+        start += lens[q]
+    gain = after - before
+    if abs(gain - expect) > tol:
+        return False, out, lens, 0.0
+    return True, out, lens, gain
 
 
 @njit(cache=True, nogil=True)

@@ -36,13 +36,13 @@ Examples
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import shapely
 from numba import njit
 
-__all__ = ["RingStore", "boxes_inside", "points_inside", "region_in_convex"]
+__all__ = [
+    "RingStore", "box_inside", "boxes_inside", "points_inside", "region_in_box", "region_in_convex", "ring_in_box",
+]
 
 
 class RingStore:
@@ -91,9 +91,17 @@ class RingStore:
         kind = shapely.get_type_id(geoms)
         if not np.all((kind == 3) | (kind == 6)):  # keep only the polygonal parts
             parts, owner = shapely.get_parts(geoms, return_index=True)
-            parts = parts[shapely.get_type_id(parts) == 3]
-            owner = owner[shapely.get_type_id(shapely.get_parts(geoms)) == 3]
-            geoms = shapely.multipolygons(parts, indices=owner, out=np.empty(len(geoms), dtype=object))
+            kind = shapely.get_type_id(parts)
+            while np.any(kind >= 4):  # collections (make_valid nests them): flatten
+                multi = kind >= 4
+                sub, sub_owner = shapely.get_parts(parts[multi], return_index=True)
+                parts = np.concatenate([parts[~multi], sub])
+                owner = np.concatenate([owner[~multi], owner[multi][sub_owner]])
+                kind = shapely.get_type_id(parts)
+            poly = kind == 3
+            order = np.argsort(owner[poly], kind="stable")
+            geoms = shapely.multipolygons(parts[poly][order], indices=owner[poly][order],
+                                          out=np.empty(len(geoms), dtype=object))
             geoms[shapely.is_missing(geoms)] = shapely.from_wkt("POLYGON EMPTY")
         coords, owner = shapely.get_coordinates(geoms, return_index=True)
         self._ensure(len(coords), len(coords) // 3 + 1)
@@ -112,6 +120,39 @@ class RingStore:
                 self.ring_len, self.ring_box, self.n_rings, self.tile_first, self.tile_count,
             )
         self.n_xy, self.n_rings = n_xy, n_rings
+
+    def set_rings(self, tile: int, coords: np.ndarray, lens: np.ndarray) -> None:
+        """Store the closed rings ``coords`` (``lens[i]`` vertices each, closing vertex
+        included; oriented: shells counter-clockwise, holes clockwise) as ``tile``'s."""
+        self._ensure(len(coords), len(lens))
+        owner = np.repeat(np.arange(len(lens)), lens)
+        self.n_xy, self.n_rings = _append_rings(
+            coords, owner, np.full(len(lens), tile, dtype=np.int64), False, self.xy, self.n_xy,
+            self.ring_start, self.ring_len, self.ring_box, self.n_rings, self.tile_first, self.tile_count,
+        )
+        if not len(lens):
+            self.tile_count[tile] = 0
+
+    def geometry(self, tile: int):
+        """Tile ``tile``'s region as a shapely geometry (holes assigned to the smallest
+        shell around them)."""
+        f, c = int(self.tile_first[tile]), int(self.tile_count[tile])
+        rings = [self.xy[self.ring_start[q]:self.ring_start[q] + self.ring_len[q]] for q in range(f, f + c)]
+        area = np.array([_area(r[:, 0].copy(), r[:, 1].copy(), len(r)) for r in rings])
+        shells = [r for r, a in zip(rings, area, strict=True) if a > 0]
+        holes = [r for r, a in zip(rings, area, strict=True) if a < 0]
+        if not shells:
+            return shapely.from_wkt("POLYGON EMPTY")
+        if len(shells) == 1:
+            return shapely.Polygon(shells[0], holes)
+        polys = np.array([shapely.Polygon(sh) for sh in shells], dtype=object)
+        size = shapely.area(polys)
+        own: list = [[] for _ in shells]
+        for h in holes:
+            around = np.flatnonzero(shapely.contains_xy(polys, h[0, 0], h[0, 1]))
+            if len(around):
+                own[around[np.argmin(size[around])]].append(h)
+        return shapely.MultiPolygon([shapely.Polygon(sh, hs) for sh, hs in zip(shells, own, strict=True)])
 
     def _ensure(self, n_xy: int, n_rings: int) -> None:
         if self.n_xy + n_xy <= len(self.xy) and self.n_rings + n_rings <= len(self.ring_start):
@@ -318,6 +359,7 @@ def _ring_in_convex(rx, ry, n, cx, cy, k, box, sa, sb, sc, sd):
         sa[i] = rx[i]
         sb[i] = ry[i]
     m = n
+    tiny = 1e-12 * (box[2] - box[0] + box[3] - box[1])
     src_x, src_y, dst_x, dst_y = sa, sb, sc, sd
     for e in range(4 + k):
         if 2 * m + 8 > dst_x.shape[0]:
@@ -332,6 +374,8 @@ def _ring_in_convex(rx, ry, n, cx, cy, k, box, sa, sb, sc, sd):
         else:
             a = e - 4
             b = a + 1 if a + 1 < k else 0
+            if abs(cx[b] - cx[a]) + abs(cy[b] - cy[a]) <= tiny:
+                continue  # a rounding-sized edge has no direction to clip by
             m = _clip_line(src_x, src_y, m, cx[a], cy[a], cx[b], cy[b], dst_x, dst_y)
         if m < 3:
             return 0.0
@@ -354,6 +398,51 @@ def region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box, tile
         s = ring_start[q]
         n = ring_len[q]
         total += _ring_in_convex(xy[s:s + n, 0], xy[s:s + n, 1], n, cx, cy, k, box, sa, sb, sc, sd)
+    return total
+
+
+@njit(cache=True, nogil=True)
+def ring_in_box(rx, ry, n, rect):
+    """Signed area of one ring's region (``n`` vertices, open) inside the box ``rect``
+    (x0, y0, x1, y1)."""
+    size = 2 * n + 16
+    sa = np.empty(size)
+    sb = np.empty(size)
+    for i in range(n):
+        sa[i] = rx[i]
+        sb[i] = ry[i]
+    m = n
+    src_x, src_y, dst_x, dst_y = sa, sb, np.empty(size), np.empty(size)
+    for e in range(4):
+        if 2 * m + 8 > dst_x.shape[0]:
+            grow = 4 * m + 16
+            nx, ny = np.empty(grow), np.empty(grow)
+            nx[:m] = src_x[:m]
+            ny[:m] = src_y[:m]
+            src_x, src_y = nx, ny
+            dst_x, dst_y = np.empty(grow), np.empty(grow)
+        m = _clip_axis(src_x, src_y, m, e // 2, rect[(e % 2) * 2 + e // 2], e % 2 == 0, dst_x, dst_y)
+        if m < 3:
+            return 0.0
+        src_x, src_y, dst_x, dst_y = dst_x, dst_y, src_x, src_y
+    return _area(src_x, src_y, m)
+
+
+@njit(cache=True, nogil=True)
+def region_in_box(t, rect, xy, ring_start, ring_len, ring_box, tile_first, tile_count):
+    """Area of tile ``t``'s region inside the box ``rect`` (x0, y0, x1, y1)."""
+    total = 0.0
+    f = tile_first[t]
+    for q in range(f, f + tile_count[t]):
+        rb = ring_box[q]
+        if rb[0] > rect[2] or rb[2] < rect[0] or rb[1] > rect[3] or rb[3] < rect[1]:
+            continue
+        s = ring_start[q]
+        n = ring_len[q]
+        if rb[0] >= rect[0] and rb[2] <= rect[2] and rb[1] >= rect[1] and rb[3] <= rect[3]:
+            total += _area(xy[s:s + n, 0], xy[s:s + n, 1], n)
+        else:
+            total += ring_in_box(xy[s:s + n, 0], xy[s:s + n, 1], n, rect)
     return total
 
 

@@ -1,0 +1,357 @@
+"""The union of a convex polygon into a region of rings, compiled, with a checked fallback.
+
+A step of :class:`~sweep_env.coverage.TiledCoverage` unites a few convex capsule
+pieces into their tiles' swept regions. GEOS's overlay costs some 40 us per call
+before it looks at a vertex; this kernel does the one case the step needs, a
+convex polygon ``P`` into a region ``W`` given as oriented rings (shells
+counter-clockwise, holes clockwise, pairwise non-crossing; see
+:class:`~sweep_env.rings.RingStore`), in a few microseconds:
+
+1. every edge of ``W`` near ``P`` is intersected with ``P``'s edges (``P`` convex:
+   a point is inside when it is left of every edge);
+2. the crossings are ordered along each ring and along ``P``; the union's boundary
+   follows ``W`` outside ``P`` and ``P`` outside ``W``, switching at every crossing
+   (both regions lie to the left of their rings, holes included);
+3. rings of ``W`` that ``P``'s boundary does not cross are kept unless they lie
+   inside ``P``; ``P`` itself is a new ring when it crosses nothing and lies
+   outside ``W``.
+
+The kernel does not guess in degenerate cases. It gives up (returns ``ok =
+False``) whenever a vertex of either polygon lies within ``eps`` of the other's
+boundary, two crossings on one edge are closer than ``eps``, or the crossings do
+not alternate in and out as they must. The caller checks the result (the area it
+adds against an independent measurement) and unites with GEOS when either fails.
+
+Examples
+--------
+>>> import numpy as np
+>>> from shapely.geometry import box
+>>> from sweep_env.rings import RingStore
+>>> store = RingStore(1)
+>>> store.set(np.array([0]), np.array([box(0, 0, 10, 10)], dtype=object))
+>>> p = np.array([[5.0, 2.0], [15.0, 2.0], [15.0, 8.0], [5.0, 8.0]])
+>>> ok, xy, lens, gain = unite_convex(0, p[:, 0].copy(), p[:, 1].copy(), *store.arrays(), 1e-9)
+>>> bool(ok), lens.tolist(), round(gain, 9)
+(True, [9], 30.0)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .rings import _area
+
+__all__ = ["unite_convex"]
+
+
+@njit(cache=True, nogil=True)
+def _side(cx, cy, k, x, y, inv_len):
+    """Least signed distance of ``(x, y)`` to the lines of the convex CCW polygon's
+    edges (positive inside)."""
+    best = np.inf
+    for e in range(k):
+        f = e + 1 if e + 1 < k else 0
+        d = ((cx[f] - cx[e]) * (y - cy[e]) - (cy[f] - cy[e]) * (x - cx[e])) * inv_len[e]
+        if d < best:
+            best = d
+    return best
+
+
+@njit(cache=True, nogil=True)
+def _point_segment(x, y, ax, ay, bx, by):
+    dx = bx - ax
+    dy = by - ay
+    ll = dx * dx + dy * dy
+    t = 0.0 if ll == 0.0 else ((x - ax) * dx + (y - ay) * dy) / ll
+    t = min(1.0, max(0.0, t))
+    ex = ax + t * dx - x
+    ey = ay + t * dy - y
+    return math.sqrt(ex * ex + ey * ey)
+
+
+@njit(cache=True, nogil=True)
+def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile_count, eps):
+    """Rings of tile ``t``'s region united with the convex CCW polygon ``px, py`` (open).
+
+    Returns ``ok``, the new rings (closed, one after the other), their vertex
+    counts (closing vertex included) and the area gained; when ``ok`` is False the
+    caller must unite otherwise.
+    """
+    k = px.shape[0]
+    fail = (False, np.empty((0, 2)), np.empty(0, np.int64), 0.0)
+    inv_len = np.empty(k)
+    bx0 = by0 = np.inf
+    bx1 = by1 = -np.inf
+    for e in range(k):
+        f = e + 1 if e + 1 < k else 0
+        ll = math.hypot(px[f] - px[e], py[f] - py[e])
+        if ll <= eps:
+            return fail
+        inv_len[e] = 1.0 / ll
+        bx0 = min(bx0, px[e])
+        by0 = min(by0, py[e])
+        bx1 = max(bx1, px[e])
+        by1 = max(by1, py[e])
+    p_area = _area(px, py, k)
+    first = tile_first[t]
+    nr = tile_count[t]
+    # Which rings P's box meets (with a margin): only they can change.
+    near = np.zeros(nr, np.bool_)
+    total = 0
+    for q in range(nr):
+        rb = ring_box[first + q]
+        near[q] = not (rb[0] > bx1 + eps or rb[2] < bx0 - eps or rb[1] > by1 + eps or rb[3] < by0 - eps)
+        total += ring_len[first + q]
+    # Vertices of P near the region's boundary: give up.
+    for q in range(nr):
+        if not near[q]:
+            continue
+        s = ring_start[first + q]
+        n = ring_len[first + q]
+        for i in range(n):
+            j = i + 1 if i + 1 < n else 0
+            ax, ay = xy[s + i, 0], xy[s + i, 1]
+            bx, by = xy[s + j, 0], xy[s + j, 1]
+            if max(ax, bx) < bx0 - eps or min(ax, bx) > bx1 + eps or max(ay, by) < by0 - eps or min(ay, by) > by1 + eps:
+                continue
+            for e in range(k):
+                if _point_segment(px[e], py[e], ax, ay, bx, by) <= eps:
+                    return fail
+    # Crossings of the region's rings with P's boundary.
+    cap = 64
+    n_ring = np.empty(cap, np.int64)   # ring (index in the tile's block)
+    n_edge = np.empty(cap, np.int64)   # edge of the ring
+    n_t = np.empty(cap)                # parameter along that edge
+    n_pe = np.empty(cap, np.int64)     # edge of P
+    n_pu = np.empty(cap)               # parameter along P's edge
+    n_x = np.empty(cap)
+    n_y = np.empty(cap)
+    n_in = np.empty(cap, np.bool_)     # the ring enters P here
+    m = 0
+    inside_ring = np.zeros(nr, np.bool_)  # ring wholly inside P (if it has no crossing)
+    crossed = np.zeros(nr, np.bool_)
+    for q in range(nr):
+        if not near[q]:
+            continue
+        s = ring_start[first + q]
+        n = ring_len[first + q]
+        sd_prev = _side(px, py, k, xy[s + n - 1, 0], xy[s + n - 1, 1], inv_len)
+        all_in = True
+        for i in range(n):
+            # edge from vertex i-1 to vertex i is handled with vertex i; record it as edge i-1
+            ax, ay = xy[s + (i - 1 if i > 0 else n - 1), 0], xy[s + (i - 1 if i > 0 else n - 1), 1]
+            bx, by = xy[s + i, 0], xy[s + i, 1]
+            sd = _side(px, py, k, bx, by, inv_len)
+            if abs(sd) <= eps:
+                return fail
+            if sd < 0.0:
+                all_in = False
+            ei = i - 1 if i > 0 else n - 1
+            if sd_prev > 0.0 and sd > 0.0:
+                sd_prev = sd
+                continue  # inside P: no crossing (P is convex)
+            if max(ax, bx) < bx0 or min(ax, bx) > bx1 or max(ay, by) < by0 or min(ay, by) > by1:
+                sd_prev = sd
+                continue
+            dx = bx - ax
+            dy = by - ay
+            for e in range(k):
+                f = e + 1 if e + 1 < k else 0
+                ex = px[f] - px[e]
+                ey = py[f] - py[e]
+                oa = ex * (ay - py[e]) - ey * (ax - px[e])
+                ob = ex * (by - py[e]) - ey * (bx - px[e])
+                if (oa > 0.0) == (ob > 0.0):
+                    continue
+                # The edge crosses the line of P's edge e: where, along both?
+                tt = oa / (oa - ob)
+                xx = ax + tt * dx
+                yy = ay + tt * dy
+                uu = ((xx - px[e]) * ex + (yy - py[e]) * ey) * inv_len[e] * inv_len[e]
+                el = 1.0 / inv_len[e]
+                if uu * el < -eps or (uu - 1.0) * el > eps:
+                    continue  # off P's edge
+                if uu * el <= eps or (1.0 - uu) * el <= eps:
+                    return fail  # at a vertex of P
+                if m == cap:
+                    cap *= 2
+                    n_ring = np.concatenate((n_ring, np.empty(cap - m, np.int64)))
+                    n_edge = np.concatenate((n_edge, np.empty(cap - m, np.int64)))
+                    n_t = np.concatenate((n_t, np.empty(cap - m)))
+                    n_pe = np.concatenate((n_pe, np.empty(cap - m, np.int64)))
+                    n_pu = np.concatenate((n_pu, np.empty(cap - m)))
+                    n_x = np.concatenate((n_x, np.empty(cap - m)))
+                    n_y = np.concatenate((n_y, np.empty(cap - m)))
+                    n_in = np.concatenate((n_in, np.empty(cap - m, np.bool_)))
+                n_ring[m] = q
+                n_edge[m] = ei
+                n_t[m] = tt
+                n_pe[m] = e
+                n_pu[m] = uu
+                n_x[m] = xx
+                n_y[m] = yy
+                n_in[m] = ob > 0.0  # from the right of P's edge (outside) to its left
+                m += 1
+                crossed[q] = True
+            sd_prev = sd
+        inside_ring[q] = all_in
+    # Order the crossings along the rings and along P.
+    key_w = np.empty(m)
+    key_p = np.empty(m)
+    for j in range(m):
+        key_w[j] = n_ring[j] * 1e12 + n_edge[j] + n_t[j] * 0.5  # t in (0, 1)
+        key_p[j] = n_pe[j] + n_pu[j] * 0.5
+    ow = np.argsort(key_w)
+    op = np.argsort(key_p)
+    next_w = np.empty(m, np.int64)
+    next_p = np.empty(m, np.int64)
+    # Along each ring: consecutive crossings alternate in and out, and are distinct.
+    j = 0
+    while j < m:
+        q = n_ring[ow[j]]
+        j1 = j
+        while j1 < m and n_ring[ow[j1]] == q:
+            j1 += 1
+        cnt = j1 - j
+        if cnt % 2 == 1:
+            return fail
+        s = ring_start[first + q]
+        for a in range(j, j1):
+            b = a + 1 if a + 1 < j1 else j
+            ja, jb = ow[a], ow[b]
+            if n_in[ja] == n_in[jb]:
+                return fail
+            if n_edge[ja] == n_edge[jb] and cnt > 1:
+                ii = s + n_edge[ja]
+                i2 = s + (n_edge[ja] + 1 if n_edge[ja] + 1 < ring_len[first + q] else 0)
+                el = math.hypot(xy[i2, 0] - xy[ii, 0], xy[i2, 1] - xy[ii, 1])
+                if abs(n_t[jb] - n_t[ja]) * el <= eps:
+                    return fail
+            next_w[ja] = jb
+        j = j1
+    for a in range(m):
+        b = a + 1 if a + 1 < m else 0
+        ja, jb = op[a], op[b]
+        if m > 1 and n_in[ja] == n_in[jb]:
+            return fail
+        if m > 1 and n_pe[ja] == n_pe[jb] and abs(n_pu[jb] - n_pu[ja]) / inv_len[n_pe[ja]] <= eps:
+            return fail
+        next_p[ja] = jb
+    # Output: untouched and uncrossed rings, then the traced ones.
+    out = np.empty((total + nr + (k + 2) * (m + 1) + m + 2, 2))
+    lens = np.empty(nr + m + 1, np.int64)
+    pos = 0
+    nl = 0
+    area_old = 0.0
+    area_new = 0.0
+    for q in range(nr):
+        s = ring_start[first + q]
+        n = ring_len[first + q]
+        a_q = _area(xy[s:s + n, 0], xy[s:s + n, 1], n)
+        area_old += a_q
+        if near[q] and not crossed[q] and inside_ring[q]:
+            continue  # swallowed by P
+        if near[q] and crossed[q]:
+            continue  # traced below
+        for i in range(n):
+            out[pos + i, 0] = xy[s + i, 0]
+            out[pos + i, 1] = xy[s + i, 1]
+        out[pos + n, 0] = xy[s, 0]
+        out[pos + n, 1] = xy[s, 1]
+        pos += n + 1
+        lens[nl] = n + 1
+        nl += 1
+        area_new += a_q
+    if m == 0:
+        # P crosses no ring: it is a new ring unless it lies inside the region.
+        inside = False
+        for q in range(nr):
+            s = ring_start[first + q]
+            n = ring_len[first + q]
+            rb = ring_box[first + q]
+            x, y = px[0], py[0]
+            if x < rb[0] or x > rb[2] or y < rb[1] or y > rb[3]:
+                continue
+            cx = xy[s + n - 1, 0]
+            cy = xy[s + n - 1, 1]
+            for i in range(s, s + n):
+                qx = xy[i, 0]
+                qy = xy[i, 1]
+                if (qy > y) != (cy > y):
+                    if x < cx + (y - cy) * (qx - cx) / (qy - cy):
+                        inside = not inside
+                cx = qx
+                cy = qy
+        if not inside:
+            for i in range(k):
+                out[pos + i, 0] = px[i]
+                out[pos + i, 1] = py[i]
+            out[pos + k, 0] = px[0]
+            out[pos + k, 1] = py[0]
+            pos += k + 1
+            lens[nl] = k + 1
+            nl += 1
+            area_new += p_area
+    else:
+        seen = np.zeros(m, np.bool_)
+        for j0 in range(m):
+            if seen[j0] or n_in[j0]:
+                continue  # start where the ring leaves P
+            start = pos
+            j = j0
+            steps = 0
+            while True:
+                seen[j] = True
+                # along the ring from crossing j (leaving P) to the next one (entering P)
+                out[pos, 0] = n_x[j]
+                out[pos, 1] = n_y[j]
+                pos += 1
+                q = n_ring[j]
+                s = ring_start[first + q]
+                n = ring_len[first + q]
+                jn = next_w[j]
+                i = n_edge[j]
+                same = n_edge[jn] == i and n_t[jn] > n_t[j]
+                if not same:
+                    while True:
+                        i = i + 1 if i + 1 < n else 0
+                        out[pos, 0] = xy[s + i, 0]
+                        out[pos, 1] = xy[s + i, 1]
+                        pos += 1
+                        if i == n_edge[jn]:
+                            break
+                seen[jn] = True
+                # along P from crossing jn (the ring enters P, P leaves the region) onward
+                out[pos, 0] = n_x[jn]
+                out[pos, 1] = n_y[jn]
+                pos += 1
+                jp = next_p[jn]
+                e = n_pe[jn]
+                same = n_pe[jp] == e and n_pu[jp] > n_pu[jn]
+                if not same:
+                    while True:
+                        e = e + 1 if e + 1 < k else 0
+                        out[pos, 0] = px[e]
+                        out[pos, 1] = py[e]
+                        pos += 1
+                        if e == n_pe[jp]:
+                            break
+                j = jp
+                steps += 1
+                if n_in[j] or steps > m:
+                    return fail
+                if j == j0:
+                    break
+            # close the ring
+            out[pos, 0] = out[start, 0]
+            out[pos, 1] = out[start, 1]
+            pos += 1
+            lens[nl] = pos - start
+            nl += 1
+            area_new += _area(out[start:pos - 1, 0], out[start:pos - 1, 1], pos - 1 - start)
+        if not seen.all():
+            return fail
+    return True, out[:pos].copy(), lens[:nl].copy(), area_new - area_old
