@@ -16,10 +16,14 @@ counter-clockwise, holes clockwise, pairwise non-crossing; see
    inside ``P``; ``P`` itself is a new ring when it crosses nothing and lies
    outside ``W``.
 
-The kernel does not guess in degenerate cases. It gives up (returns ``ok =
-False``) whenever a vertex of either polygon lies within ``eps`` of the other's
-boundary, two crossings on one edge are closer than ``eps``, or the crossings do
-not alternate in and out as they must. The caller checks the result (the area it
+Degenerate contacts are common: consecutive capsules of a straight drive share
+two vertices, and the new capsule's side edges continue the old one's. They are
+decided as if ``P`` were shrunk by an infinitesimal factor towards its centroid
+(simulation of simplicity): a vertex of ``W`` within ``eps`` of a line of ``P``'s
+lies outside ``P``, and a vertex of ``P`` within ``eps`` of a line of ``W``'s lies
+on the side its centroid does. The kernel gives up (returns ``ok = False``) where
+that does not decide (two crossings at one point of an edge, a centroid on the
+line too) or the crossings do not alternate in and out as they must. The caller checks the result (the area it
 adds against an independent measurement) and unites with GEOS when either fails.
 
 Examples
@@ -61,15 +65,13 @@ def _side(cx, cy, k, x, y, inv_len):
 
 
 @njit(cache=True, nogil=True)
-def _point_segment(x, y, ax, ay, bx, by):
-    dx = bx - ax
-    dy = by - ay
-    ll = dx * dx + dy * dy
-    t = 0.0 if ll == 0.0 else ((x - ax) * dx + (y - ay) * dy) / ll
-    t = min(1.0, max(0.0, t))
-    ex = ax + t * dx - x
-    ey = ay + t * dy - y
-    return math.sqrt(ex * ex + ey * ey)
+def _put(out, pos, start, x, y, eps):
+    """Append a vertex to the ring begun at ``start``, unless it repeats the last one."""
+    if pos > start and abs(out[pos - 1, 0] - x) + abs(out[pos - 1, 1] - y) <= eps:
+        return pos
+    out[pos, 0] = x
+    out[pos, 1] = y
+    return pos + 1
 
 
 @njit(cache=True, nogil=True)
@@ -105,22 +107,18 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
         rb = ring_box[first + q]
         near[q] = not (rb[0] > bx1 + eps or rb[2] < bx0 - eps or rb[1] > by1 + eps or rb[3] < by0 - eps)
         total += ring_len[first + q]
-    # Vertices of P near the region's boundary: give up.
-    for q in range(nr):
-        if not near[q]:
-            continue
-        s = ring_start[first + q]
-        n = ring_len[first + q]
-        for i in range(n):
-            j = i + 1 if i + 1 < n else 0
-            ax, ay = xy[s + i, 0], xy[s + i, 1]
-            bx, by = xy[s + j, 0], xy[s + j, 1]
-            if max(ax, bx) < bx0 - eps or min(ax, bx) > bx1 + eps or max(ay, by) < by0 - eps or min(ay, by) > by1 + eps:
-                continue
-            for e in range(k):
-                if _point_segment(px[e], py[e], ax, ay, bx, by) <= eps:
-                    return fail
-    # Crossings of the region's rings with P's boundary.
+    # Degenerate contacts (a vertex on the other boundary: consecutive capsules of a
+    # straight drive share two vertices) are decided as if P were shrunk by an
+    # infinitesimal factor towards its centroid (simulation of simplicity): a
+    # vertex of the region within eps of a line of P's lies outside P; a vertex of
+    # P within eps of a line of the region's moves towards the centroid.
+    mx = 0.0
+    my = 0.0
+    for e in range(k):
+        mx += px[e]
+        my += py[e]
+    mx /= k
+    my /= k
     cap = 64
     n_ring = np.empty(cap, np.int64)   # ring (index in the tile's block)
     n_edge = np.empty(cap, np.int64)   # edge of the ring
@@ -133,49 +131,66 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
     m = 0
     inside_ring = np.zeros(nr, np.bool_)  # ring wholly inside P (if it has no crossing)
     crossed = np.zeros(nr, np.bool_)
+    side = np.empty(256)  # each vertex's least distance inside P's edge lines
     for q in range(nr):
         if not near[q]:
             continue
         s = ring_start[first + q]
         n = ring_len[first + q]
-        sd_prev = _side(px, py, k, xy[s + n - 1, 0], xy[s + n - 1, 1], inv_len)
+        if side.shape[0] < n:
+            side = np.empty(2 * n)
         all_in = True
         for i in range(n):
-            # edge from vertex i-1 to vertex i is handled with vertex i; record it as edge i-1
-            ax, ay = xy[s + (i - 1 if i > 0 else n - 1), 0], xy[s + (i - 1 if i > 0 else n - 1), 1]
-            bx, by = xy[s + i, 0], xy[s + i, 1]
-            sd = _side(px, py, k, bx, by, inv_len)
-            if abs(sd) <= eps:
-                return fail
-            if sd < 0.0:
+            x, y = xy[s + i, 0], xy[s + i, 1]
+            if x < bx0 - eps or x > bx1 + eps or y < by0 - eps or y > by1 + eps:
+                side[i] = -1.0  # outside P's box: outside P
+            else:
+                side[i] = _side(px, py, k, x, y, inv_len)
+            if side[i] <= eps:
                 all_in = False
-            ei = i - 1 if i > 0 else n - 1
-            if sd_prev > 0.0 and sd > 0.0:
-                sd_prev = sd
-                continue  # inside P: no crossing (P is convex)
-            if max(ax, bx) < bx0 or min(ax, bx) > bx1 or max(ay, by) < by0 or min(ay, by) > by1:
-                sd_prev = sd
+        for i in range(n):
+            j2 = i + 1 if i + 1 < n else 0
+            if side[i] > eps and side[j2] > eps:
+                continue  # inside P (convex): no crossing
+            ax, ay = xy[s + i, 0], xy[s + i, 1]
+            bx, by = xy[s + j2, 0], xy[s + j2, 1]
+            if max(ax, bx) < bx0 - eps or min(ax, bx) > bx1 + eps or max(ay, by) < by0 - eps or min(ay, by) > by1 + eps:
                 continue
             dx = bx - ax
             dy = by - ay
+            wl = math.hypot(dx, dy)
+            if wl <= eps:
+                return fail
             for e in range(k):
                 f = e + 1 if e + 1 < k else 0
                 ex = px[f] - px[e]
                 ey = py[f] - py[e]
+                el = 1.0 / inv_len[e]
+                # the region's end points against P's edge line (on it: outside)
                 oa = ex * (ay - py[e]) - ey * (ax - px[e])
                 ob = ex * (by - py[e]) - ey * (bx - px[e])
-                if (oa > 0.0) == (ob > 0.0):
+                a_in = oa > eps * el
+                b_in = ob > eps * el
+                if a_in == b_in:
                     continue
-                # The edge crosses the line of P's edge e: where, along both?
-                tt = oa / (oa - ob)
-                xx = ax + tt * dx
-                yy = ay + tt * dy
-                uu = ((xx - px[e]) * ex + (yy - py[e]) * ey) * inv_len[e] * inv_len[e]
-                el = 1.0 / inv_len[e]
-                if uu * el < -eps or (uu - 1.0) * el > eps:
-                    continue  # off P's edge
-                if uu * el <= eps or (1.0 - uu) * el <= eps:
-                    return fail  # at a vertex of P
+                # P's end points against the region's edge line (on it: towards the centroid)
+                oc = dx * (py[e] - ay) - dy * (px[e] - ax)
+                od = dx * (py[f] - ay) - dy * (px[f] - ax)
+                if abs(oc) <= eps * wl:
+                    oc = dx * (my - py[e]) - dy * (mx - px[e])
+                    if abs(oc) <= eps * wl:
+                        return fail
+                if abs(od) <= eps * wl:
+                    od = dx * (my - py[f]) - dy * (mx - px[f])
+                    if abs(od) <= eps * wl:
+                        return fail
+                if (oc > 0.0) == (od > 0.0):
+                    continue
+                # They cross; where (in the limit, on the unperturbed segments)?
+                den = oa - ob
+                tt = 0.5 if den == 0.0 else min(1.0, max(0.0, oa / den))
+                den = oc - od
+                uu = 0.5 if den == 0.0 else min(1.0, max(0.0, oc / den))
                 if m == cap:
                     cap *= 2
                     n_ring = np.concatenate((n_ring, np.empty(cap - m, np.int64)))
@@ -187,16 +202,15 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
                     n_y = np.concatenate((n_y, np.empty(cap - m)))
                     n_in = np.concatenate((n_in, np.empty(cap - m, np.bool_)))
                 n_ring[m] = q
-                n_edge[m] = ei
+                n_edge[m] = i
                 n_t[m] = tt
                 n_pe[m] = e
                 n_pu[m] = uu
-                n_x[m] = xx
-                n_y[m] = yy
-                n_in[m] = ob > 0.0  # from the right of P's edge (outside) to its left
+                n_x[m] = ax + tt * dx
+                n_y[m] = ay + tt * dy
+                n_in[m] = b_in  # from the outside of P's edge to its inside
                 m += 1
                 crossed[q] = True
-            sd_prev = sd
         inside_ring[q] = all_in
     # Order the crossings along the rings and along P.
     key_w = np.empty(m)
@@ -272,7 +286,9 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
             s = ring_start[first + q]
             n = ring_len[first + q]
             rb = ring_box[first + q]
-            x, y = px[0], py[0]
+            # a point just inside P by its first vertex (off any boundary through it)
+            x = px[0] + 1e-3 * (mx - px[0])
+            y = py[0] + 1e-3 * (my - py[0])
             if x < rb[0] or x > rb[2] or y < rb[1] or y > rb[3]:
                 continue
             cx = xy[s + n - 1, 0]
@@ -306,9 +322,7 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
             while True:
                 seen[j] = True
                 # along the ring from crossing j (leaving P) to the next one (entering P)
-                out[pos, 0] = n_x[j]
-                out[pos, 1] = n_y[j]
-                pos += 1
+                pos = _put(out, pos, start, n_x[j], n_y[j], eps)
                 q = n_ring[j]
                 s = ring_start[first + q]
                 n = ring_len[first + q]
@@ -318,25 +332,19 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
                 if not same:
                     while True:
                         i = i + 1 if i + 1 < n else 0
-                        out[pos, 0] = xy[s + i, 0]
-                        out[pos, 1] = xy[s + i, 1]
-                        pos += 1
+                        pos = _put(out, pos, start, xy[s + i, 0], xy[s + i, 1], eps)
                         if i == n_edge[jn]:
                             break
                 seen[jn] = True
                 # along P from crossing jn (the ring enters P, P leaves the region) onward
-                out[pos, 0] = n_x[jn]
-                out[pos, 1] = n_y[jn]
-                pos += 1
+                pos = _put(out, pos, start, n_x[jn], n_y[jn], eps)
                 jp = next_p[jn]
                 e = n_pe[jn]
                 same = n_pe[jp] == e and n_pu[jp] > n_pu[jn]
                 if not same:
                     while True:
                         e = e + 1 if e + 1 < k else 0
-                        out[pos, 0] = px[e]
-                        out[pos, 1] = py[e]
-                        pos += 1
+                        pos = _put(out, pos, start, px[e], py[e], eps)
                         if e == n_pe[jp]:
                             break
                 j = jp
@@ -345,7 +353,13 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
                     return fail
                 if j == j0:
                     break
-            # close the ring
+            # close the ring (a crossing at a vertex repeats it: drop the repeat)
+            while pos - 1 > start and (abs(out[pos - 1, 0] - out[start, 0])
+                                       + abs(out[pos - 1, 1] - out[start, 1])) <= eps:
+                pos -= 1
+            if pos - start < 3:
+                pos = start  # nothing left of it
+                continue
             out[pos, 0] = out[start, 0]
             out[pos, 1] = out[start, 1]
             pos += 1

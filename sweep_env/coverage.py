@@ -12,16 +12,27 @@ area of the polygonised disc (:func:`disc_area`).
 Coverage is measured on the *coverable* region, the morphological opening
 ``area.buffer(-r).buffer(r)`` (all that a disc of radius ``r`` inside the area can
 touch). The bounding box of the area is cut into square tiles (side about
-``5*r``); each tile keeps its own small shapely geometry, and a step touches only
-the tiles its capsules overlap, so the cost of a step does not grow with the
-episode (larger tiles: fewer pieces per capsule, more vertices per union). Each
-tile keeps ``W``: the team's swept region united with the tile's
-*static* part ``tile \\ coverable`` (what can never be covered). The covered
-coverable area of the tile is ``area(W) - area(static)``, so one union per capsule
-piece gives both the new geometry and, by the change of area, the robot's newly
-covered area. Within a step robots are processed in index order (``robot_0``
-first): when two robots reach the same fresh ground in one step the lower index
-is credited.
+``5*r``); each tile keeps its own geometry, and a step touches only the tiles its
+capsules overlap, so the cost of a step does not grow with the episode. Each tile
+keeps ``W``: the union of the tile's *static* part ``tile \\ coverable`` (what
+can never be covered) with every capsule that reached the tile, whole (trimmed to
+the tile's box whenever it has grown to twice its vertices). The covered coverable
+area of the tile is ``area(W & tile) - area(static)``. A capsule's *piece* (the
+capsule clipped to the tile) whose area lies wholly in ``W`` adds nothing; the
+others are united into ``W``, and the change of ``area(W & tile)`` is the robot's
+newly covered area. Within a step robots are processed in index order
+(``robot_0`` first): when two robots reach the same fresh ground in one step the
+lower index is credited.
+
+``W`` is kept as flat arrays of its rings (:class:`sweep_env.rings.RingStore`),
+which compiled kernels query: the area of a piece inside ``W``
+(Sutherland-Hodgman clipping of every ring against the convex piece), point and
+cell membership. A union is done by :func:`sweep_env.clipper.unite_convex`,
+which gives up on (near-)degenerate contacts (a vertex within ``1e-9*r`` of the
+other boundary, as in straight drives, where consecutive capsules share
+vertices) and whose result is checked against the independently measured area
+the piece adds; where it gives up, or the check fails, GEOS unites. A shapely
+copy of ``W`` is rebuilt from the rings only when GEOS or a caller needs it.
 
 A fine raster of cells (side about ``r/3``, whole cells per tile) speeds the exact
 work up without approximating anything. A cell is *marked* only when it lies
@@ -31,10 +42,11 @@ wholly outside the coverable region; a cell is *touched* when some capsule may
 meet it (a superset). A capsule all of whose touched cells are marked is covered
 already: it adds nothing and needs no polygon work (most steps late in an
 episode). A capsule that needed polygon work and added nothing *certifies* the
-cells it touched: those wholly inside the tile's geometry (an exact ``covers``
-test, repeated only after the tile changed) are marked too. The observation patch
-reads marked cells as swept and untouched, wholly coverable cells as unswept;
-only the remaining points query the tiles. The raster loops are compiled
+cells it touched: those wholly inside the tile's geometry (no edge of ``W``
+meets the cell and its centre is inside; tested again only after the tile
+changed) are marked too. The observation patch reads marked cells as swept and
+untouched, wholly coverable cells as unswept; only the remaining points are
+tested against the rings. The raster loops are compiled
 (:mod:`sweep_env.kernels`).
 
 Each robot's own swept set ``S_i`` (for the overlap and resweep metrics) is the
@@ -43,7 +55,9 @@ reach far out (a robot's disc reaches past the walls). Capsules are recorded in 
 fixed buffer and folded into the sets every ``_FOLD_STEPS`` steps: each robot's
 run of consecutive capsules is one polyline, swept by one GEOS buffer (round joins,
 the same ``quad_segs``) and united into the robot's tiles, one union per (robot,
-tile) instead of one per capsule. ``S_i`` is thus another polygonisation of the
+tile) instead of one per capsule. The folds run on a worker thread (GEOS
+releases the GIL): nothing a step returns depends on them, and every read of the
+per-robot sets first waits for the folds queued before it. ``S_i`` is thus another polygonisation of the
 same swept region as the team's capsules: it contains every point within
 ``r*(cos(pi/(4*quad_segs)) - 0.01)`` of the robot's path (GEOS simplifies a
 buffer's input line by 1 % of the distance) and nothing farther than ``r``, and
@@ -86,6 +100,7 @@ from .kernels import (
     sample_values,
     tile_pairs,
     unite_capsule,
+    unite_pieces,
 )
 from .rings import RingStore, points_inside, region_in_box
 
@@ -202,14 +217,6 @@ _FOLD_STEPS = 64
 #: of a capsule's box that it tests (longer capsules take the exact path only).
 _MAX_CELLS = 250_000
 _MAX_SPAN = 48
-
-
-def _polygons(coords: np.ndarray, offsets: np.ndarray, which: np.ndarray) -> np.ndarray:
-    """Shapely polygons of the closed rings ``coords[offsets[j]:offsets[j+1]]``, ``j`` in ``which``."""
-    n = offsets[which + 1] - offsets[which]
-    first = np.repeat(offsets[which] - np.concatenate([[0], np.cumsum(n)[:-1]]), n)
-    idx = np.arange(int(n.sum())) + first
-    return shapely.polygons(shapely.linearrings(coords[idx], indices=np.repeat(np.arange(len(which)), n)))
 
 
 #: The per-robot sets are folded on this one worker thread, shared by every
@@ -633,27 +640,27 @@ class TiledCoverage:
         """Unite capsule ``j`` (``s[j] -> e[j]``, whole) into tile ``tiles[j]``, in
         order; return the area each adds inside its tile.
 
-        ``coords[starts[j]:stops[j]]`` is the capsule's piece (clipped to the tile), of area
-        ``p_area[j]``, of which ``held[j]`` lay in the tile's region before this
-        step. The compiled union (:func:`sweep_env.kernels.unite_capsule`) is tried
-        first and checked against that; GEOS unites where it gives up.
+        ``coords[starts[j]:stops[j]]`` is the capsule's piece (clipped to the tile), of
+        area ``p_area[j]``, of which ``held[j]`` lay in the tile's region before this
+        step. The compiled union (:func:`sweep_env.kernels.unite_pieces`) does them
+        all, checked against that, in one call; the pieces it leaves (it gave up, or
+        the tile needs trimming) are done here one by one, with GEOS where needed.
         """
-        gain = np.zeros(len(tiles))
         rings = self._rings
         arc = _arc_offsets(self.quad_segs)
-        changed: set = set()
-        for j, t in enumerate(tiles.tolist()):
-            if t in changed:
-                # A second piece in a tile changed this step: measure it again.
-                held_j = piece_held(t, coords[starts[j]:stops[j]], rings.arrays())
-                if p_area[j] - held_j <= _GAIN_TOL * p_area[j]:
-                    continue
-            else:
-                held_j = held[j]
-            expect = p_area[j] - held_j
+        status, gain, rings.n_xy, rings.n_rings = unite_pieces(
+            s, e, d, tiles, coords, starts, stops, p_area, held, self.radius, arc, self._rect, self._limit_W,
+            _GAIN_TOL, self._eps, *rings.arrays(), rings.n_xy, rings.n_rings, self._W_area, self._W_ver,
+            self._stale,
+        )
+        for j in np.flatnonzero(status == 1).tolist():
+            t = int(tiles[j])
+            held_j = piece_held(t, coords[starts[j]:stops[j]], rings.arrays())
+            if p_area[j] - held_j <= _GAIN_TOL * p_area[j]:
+                continue
             ok, out, lens, g = unite_capsule(
-                t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], self.radius, arc, self._rect[t], expect,
-                1e-9 * p_area[j] + 1e-12, rings.arrays(), self._eps,
+                t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], self.radius, arc, self._rect[t],
+                p_area[j] - held_j, 1e-9 * p_area[j] + 1e-12, rings.arrays(), self._eps,
             )
             if ok and len(out) <= self._limit_W[t]:
                 rings.set_rings(t, out, lens)
@@ -663,7 +670,6 @@ class TiledCoverage:
             gain[j] = g
             self._W_area[t] += g
             self._W_ver[t] += 1
-            changed.add(t)
         return gain
 
     def _geometry(self, t: int):

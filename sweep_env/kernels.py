@@ -28,11 +28,20 @@ import numpy as np
 from numba import njit
 
 from .clipper import unite_convex
-from .rings import _area, _box_clip, _parity, box_inside, region_in_box, region_in_convex, ring_in_box
+from .rings import (
+    _append_rings,
+    _area,
+    _box_clip,
+    _parity,
+    box_inside,
+    region_in_box,
+    region_in_convex,
+    ring_in_box,
+)
 
 __all__ = [
     "capsule_cells", "capsule_pieces", "certify_cells", "neighbor_block", "piece_held", "ray_distances",
-    "sample_values", "tile_pairs", "unite_capsule",
+    "sample_values", "tile_pairs", "unite_capsule", "unite_pieces",
 ]
 
 
@@ -356,6 +365,65 @@ def unite_capsule(t, ax, ay, ex, ey, phi, radius, arc, rect, expect, tol, tile_r
     if abs(gain - expect) > tol:
         return False, out, lens, 0.0
     return True, out, lens, gain
+
+
+@njit(cache=True, nogil=True)
+def unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held, radius, arc, rect, limit, gain_tol,
+                 eps, xy, ring_start, ring_len, ring_box, tile_first, tile_count, n_xy, n_rings,
+                 w_area, w_ver, stale):
+    """Unite capsule ``j`` (``s[j] -> e[j]``, direction ``d[j]``) into tile
+    ``tiles[j]`` for every ``j`` in order, with :func:`unite_capsule`, storing the new
+    rings in place (the :class:`~sweep_env.rings.RingStore` arrays; its counts
+    ``n_xy``, ``n_rings`` are returned) and updating each tile's area, version and
+    stale flag.
+
+    ``coords[starts[j]:stops[j]]`` is the capsule's piece in its tile, of area
+    ``p_area[j]``, ``held[j]`` of it inside the tile's region before the step (a
+    piece in a tile changed earlier in the loop is measured again). Returns each
+    piece's ``status`` (0 united, 2 nothing to add, 1 left to the caller: the
+    kernel gave up, the tile would outgrow ``limit`` or the store; the tile's later
+    pieces are left too, to keep the order), the areas gained and the counts.
+    """
+    m = tiles.shape[0]
+    status = np.zeros(m, np.int8)
+    gain = np.zeros(m)
+    changed = np.zeros(w_area.shape[0], np.bool_)
+    blocked = np.zeros(w_area.shape[0], np.bool_)
+    for j in range(m):
+        t = tiles[j]
+        if blocked[t]:
+            status[j] = 1
+            continue
+        rings = (xy, ring_start, ring_len, ring_box, tile_first, tile_count)
+        h = held[j]
+        if changed[t]:
+            h = piece_held(t, coords[starts[j]:stops[j]], rings)
+        if p_area[j] - h <= gain_tol * p_area[j]:
+            status[j] = 2
+            continue
+        ok, out, lens, g = unite_capsule(t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], radius, arc, rect[t],
+                                         p_area[j] - h, 1e-9 * p_area[j] + 1e-12, rings, eps)
+        if (not ok or out.shape[0] > limit[t] or n_xy + out.shape[0] > xy.shape[0]
+                or n_rings + lens.shape[0] > ring_start.shape[0]):
+            status[j] = 1
+            blocked[t] = True
+            continue
+        owner = np.empty(out.shape[0], np.int64)
+        pos = 0
+        for q in range(lens.shape[0]):
+            for _ in range(lens[q]):
+                owner[pos] = q
+                pos += 1
+        n_xy, n_rings = _append_rings(out, owner, np.full(lens.shape[0], t, np.int64), False, xy, n_xy,
+                                      ring_start, ring_len, ring_box, n_rings, tile_first, tile_count)
+        if lens.shape[0] == 0:
+            tile_count[t] = 0
+        gain[j] = g
+        w_area[t] += g
+        w_ver[t] += 1
+        stale[t] = True
+        changed[t] = True
+    return status, gain, n_xy, n_rings
 
 
 @njit(cache=True, nogil=True)

@@ -135,7 +135,7 @@ def test_one_robot_alone_overlaps_nothing_and_geometry_queries_check_input():
 
 
 @pytest.mark.parametrize("name", ["coverage", "env", "kernels", "maps", "metrics", "observations",
-                                  "physics", "procgen", "rewards", "rings"])
+                                  "physics", "procgen", "rewards", "rings", "clipper"])
 def test_docstring_examples(name):
     import doctest
     import importlib
