@@ -3,11 +3,13 @@
 Prints, in one run on this machine:
 
 1. ``env.step`` steps/s with 5 robots on ``kurabayashi1996`` (physics, exact coverage
-   and observations included), by default and with ``robot_sets=False`` (no per-robot
+   and observations included), by default, with the per-robot sets folded inside the
+   step instead of on their worker thread, and with ``robot_sets=False`` (no per-robot
    swept sets: the team's coverage only), next to MPE ``simple_spread`` with 5 agents
    (package ``mpe2``; skipped with a note if it is not installed) and next to bare
    pymunk stepping of the same bodies and walls (the floor), all interleaved run by
-   run so that the machine's load affects each alike;
+   run so that the machine's load affects each alike; in wall time and in CPU time
+   (all threads of the process), and how many unions the compiled kernel did;
 2. flat cost: median step time over steps 4000-5000 against steps 100-1000 of one
    long episode on the large ``warehouse`` map (robots keep reaching new ground);
 3. scale: steps/s for 1, 5, 20 and 50 robots on ``warehouse``;
@@ -50,29 +52,88 @@ class BounceWalk:
         return {a: np.array([c[i], s[i]], dtype=np.float32) for i, a in enumerate(agents)}
 
 
-def step_times(env, steps, seed=0):
-    """Per-step wall times (s) of ``steps`` steps of a BounceWalk episode."""
+def step_times(env, steps, seed=0, cpu=None):
+    """Per-step wall times (s) of ``steps`` steps of a BounceWalk episode (and, into
+    the list ``cpu``, the CPU time of the process over the whole loop)."""
     _, infos = env.reset(seed=seed)
     policy = BounceWalk(env.unwrapped.n_robots, seed)
     out = np.empty(steps)
+    c0 = time.process_time()
     for t in range(steps):
         act = policy.actions(env.possible_agents, infos)
         t0 = time.perf_counter()
         _, _, _, _, infos = env.step(act)
         out[t] = time.perf_counter() - t0
         if not env.agents:
-            return out[: t + 1]
+            out = out[: t + 1]
+            break
+    if cpu is not None:
+        env.unwrapped._cov._wait_folds()  # the worker's share belongs to these steps
+        cpu.append(time.process_time() - c0)
     return out
 
 
-def sweep_rate(steps, repeats, n_robots=5, area="kurabayashi1996", seed0=0, **kwargs):
+def sweep_rate(steps, repeats, n_robots=5, area="kurabayashi1996", seed0=0, cpu=None, fold_inline=False,
+               **kwargs):
     rates = []
     for r in range(repeats):
         env = sweep_env.parallel_env(area=area, n_robots=n_robots, coverage_goal=1.0,
                                      max_cycles=10**9, **kwargs)
-        times = step_times(env, steps, seed=seed0 + r)
+        if fold_inline:
+            env.unwrapped._cov.fold_in_background = False
+        times = step_times(env, steps, seed=seed0 + r, cpu=cpu)
+        if cpu is not None:
+            cpu[-1] = len(times) / cpu[-1]  # steps per CPU second
         rates.append(len(times) / times.sum())
     return float(np.median(rates))
+
+
+def union_paths(steps, seed=0):
+    """Unions done by the compiled kernel and by GEOS in one BounceWalk episode."""
+    env = sweep_env.parallel_env(area="kurabayashi1996", n_robots=5, coverage_goal=1.0, max_cycles=10**9)
+    cov = env.unwrapped._cov
+    count = {"geos": 0}
+    geos = cov._geos_unite
+
+    def counted(*args):
+        count["geos"] += 1
+        return geos(*args)
+
+    cov._geos_unite = counted
+    from sweep_env import kernels
+
+    total = {"n": 0}
+    unite = kernels.unite_pieces
+
+    def pieces(*args):
+        out = unite(*args)
+        total["n"] += int(np.sum(out[0] != 2))
+        return out
+
+    import sweep_env.coverage as coverage_module
+
+    coverage_module.unite_pieces = pieces
+    try:
+        step_times(env, steps, seed=seed)
+    finally:
+        coverage_module.unite_pieces = unite
+    return total["n"], count["geos"]
+
+
+def mpe_cpu_rate(steps):
+    """MPE steps per CPU second (one run)."""
+    try:
+        from mpe2 import simple_spread_v3
+    except ImportError:
+        return None
+    env = simple_spread_v3.parallel_env(N=5, max_cycles=10**9, continuous_actions=True)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    acts = [{a: rng.uniform(0, 1, 5).astype(np.float32) for a in env.agents} for _ in range(64)]
+    c0 = time.process_time()
+    for t in range(steps):
+        env.step(acts[t % 64])
+    return steps / (time.process_time() - c0)
 
 
 def mpe_rate(steps, repeats):
@@ -157,7 +218,7 @@ def breakdown(steps, repeats, area="kurabayashi1996"):
         env = sweep_env.parallel_env(area=area, n_robots=5, coverage_goal=1.0, max_cycles=10**9)
         _, infos = env.reset(seed=r)
         u = env.unwrapped
-        acc = dict.fromkeys(("coverage", "fold", "observations", "physics"), 0.0)
+        acc = dict.fromkeys(("coverage", "fold", "fold_worker", "observations", "physics"), 0.0)
 
         def timed(obj, name, key, acc=acc):
             f = getattr(obj, name)
@@ -172,6 +233,7 @@ def breakdown(steps, repeats, area="kurabayashi1996"):
 
         timed(u._cov, "add", "coverage")
         timed(u._cov, "_fold", "fold")
+        timed(u._cov, "_fold_rows", "fold_worker")
         timed(u, "_observe", "observations")
         timed(u._physics, "step_omni", "physics")
         policy = BounceWalk(5, r)
@@ -186,7 +248,8 @@ def breakdown(steps, repeats, area="kurabayashi1996"):
         t0 = time.perf_counter()
         u.metrics()
         end = time.perf_counter() - t0
-        acc["coverage"] -= acc["fold"]  # the fold runs inside add()
+        u._cov._wait_folds()
+        acc["coverage"] -= acc["fold"]  # queuing the fold runs inside add()
         rest = total - acc["coverage"] - acc["fold"] - acc["observations"] - acc["physics"]
         rows.append({**{k: v / done * 1e6 for k, v in acc.items()}, "rest": rest / done * 1e6,
                      "total": total / done * 1e6, "metrics_ms": end * 1e3})
@@ -201,29 +264,44 @@ def main(argv=None):
     steps, reps = (300, 3) if q else (2000, 5)
 
     print(f"== throughput, 5 robots on kurabayashi1996 (median of {reps} runs of {steps} steps)")
-    rows = {"env": [], "lean": [], "mpe": [], "pymunk": []}
+    rows = {"env": [], "inline": [], "lean": [], "mpe": [], "pymunk": []}
+    cpu = {"env": [], "inline": [], "lean": [], "mpe": []}
     for r in range(reps):  # interleaved: each run of each sees the same load
-        rows["env"].append(sweep_rate(steps, 1, seed0=r))
-        rows["lean"].append(sweep_rate(steps, 1, seed0=r, robot_sets=False))
+        rows["env"].append(sweep_rate(steps, 1, seed0=r, cpu=cpu["env"]))
+        rows["inline"].append(sweep_rate(steps, 1, seed0=r, cpu=cpu["inline"], fold_inline=True))
+        rows["lean"].append(sweep_rate(steps, 1, seed0=r, cpu=cpu["lean"], robot_sets=False))
         rows["mpe"].append(mpe_rate(steps, 1))
+        cpu["mpe"].append(mpe_cpu_rate(steps))
         rows["pymunk"].append(pymunk_rate(steps, 1))
-    env_r, lean_r, phy_r = (float(np.median(rows[k])) for k in ("env", "lean", "pymunk"))
-    mpe_r = None if rows["mpe"][0] is None else float(np.median(rows["mpe"]))
-    print(f"sweep_v0 env.step                      {env_r:10.0f} steps/s")
-    print(f"sweep_v0 env.step, robot_sets=False    {lean_r:10.0f} steps/s")
-    if mpe_r is None:
-        print("MPE simple_spread (N=5)                not installed (pip install mpe2)")
-    else:
-        ratio = np.median(np.array(rows["env"]) / np.array(rows["mpe"]))
-        lean_ratio = np.median(np.array(rows["lean"]) / np.array(rows["mpe"]))
-        print(f"MPE simple_spread (N=5)                {mpe_r:10.0f} steps/s   sweep_v0 / MPE = "
-              f"{ratio:.2f} (robot_sets=False: {lean_ratio:.2f}; medians of per-run ratios)")
-    print(f"bare pymunk, same bodies               {phy_r:10.0f} steps/s   sweep_v0 / pymunk = {env_r / phy_r:.3f}")
+    have_mpe = rows["mpe"][0] is not None
+    labels = {"env": "sweep_v0 env.step", "inline": "  ... folds inside the step",
+              "lean": "  ... robot_sets=False", "mpe": "MPE simple_spread (N=5)"}
+    print(f"{'':38s} {'steps/s':>9s} {'/ MPE':>6s} {'CPU steps/s':>12s} {'/ MPE':>6s}")
+    for key in ("env", "inline", "lean", "mpe"):
+        if key == "mpe" and not have_mpe:
+            print("MPE simple_spread (N=5)                not installed (pip install mpe2)")
+            continue
+        wall = float(np.median(rows[key]))
+        c = float(np.median(cpu[key]))
+        if have_mpe:
+            # medians of per-run ratios (each pair of runs saw the same load)
+            rw = np.median(np.array(rows[key]) / np.array(rows["mpe"]))
+            rc = np.median(np.array(cpu[key]) / np.array(cpu["mpe"]))
+            print(f"{labels[key]:38s} {wall:9.0f} {rw:6.2f} {c:12.0f} {rc:6.2f}")
+        else:
+            print(f"{labels[key]:38s} {wall:9.0f} {'':6s} {c:12.0f}")
+    phy_r = float(np.median(rows["pymunk"]))
+    env_r = float(np.median(rows["env"]))
+    print(f"bare pymunk, same bodies               {phy_r:9.0f}   sweep_v0 / pymunk = {env_r / phy_r:.3f}")
+    n_union, n_geos = union_paths(steps)
+    print(f"unions in one episode: {n_union}, of which GEOS did {n_geos} "
+          f"(the compiled kernel gave up, or a tile was trimmed)")
 
     b = breakdown(steps, reps)
     print(f"\n== one step, 5 robots on kurabayashi1996 (us per step, median of {reps} runs)")
-    for key in ("coverage", "fold", "observations", "physics", "rest", "total"):
-        label = {"coverage": "team coverage", "fold": "per-robot sets (batched fold)"}.get(key, key)
+    for key in ("coverage", "fold", "observations", "physics", "rest", "total", "fold_worker"):
+        label = {"coverage": "team coverage", "fold": "per-robot sets (queue a fold)",
+                 "fold_worker": "(the folds, on the worker)"}.get(key, key)
         print(f"{label:30s} {b[key]:8.0f}")
     print(f"{'metrics() after the episode':30s} {b['metrics_ms']:8.1f} ms")
 

@@ -34,9 +34,9 @@ Examples
 >>> store = RingStore(1)
 >>> store.set(np.array([0]), np.array([box(0, 0, 10, 10)], dtype=object))
 >>> p = np.array([[5.0, 2.0], [15.0, 2.0], [15.0, 8.0], [5.0, 8.0]])
->>> ok, xy, lens, gain = unite_convex(0, p[:, 0].copy(), p[:, 1].copy(), *store.arrays(), 1e-9)
->>> bool(ok), lens.tolist(), round(gain, 9)
-(True, [9], 30.0)
+>>> ok, xy, lens, kept, gain = unite_convex(0, p[:, 0].copy(), p[:, 1].copy(), *store.arrays(), 1e-9)
+>>> bool(ok), lens.tolist(), kept.tolist(), round(gain, 9)
+(True, [9], [False], 30.0)
 """
 
 from __future__ import annotations
@@ -78,12 +78,13 @@ def _put(out, pos, start, x, y, eps):
 def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile_count, eps):
     """Rings of tile ``t``'s region united with the convex CCW polygon ``px, py`` (open).
 
-    Returns ``ok``, the new rings (closed, one after the other), their vertex
-    counts (closing vertex included) and the area gained; when ``ok`` is False the
-    caller must unite otherwise.
+    Returns ``ok``; the new rings (closed, one after the other) and their vertex
+    counts (closing vertex included); which of the tile's rings are kept as they
+    are (the region is the kept rings and the new ones); and the area gained. When
+    ``ok`` is False the caller must unite otherwise.
     """
     k = px.shape[0]
-    fail = (False, np.empty((0, 2)), np.empty(0, np.int64), 0.0)
+    fail = (False, np.empty((0, 2)), np.empty(0, np.int64), np.zeros(tile_count[t], np.bool_), 0.0)
     inv_len = np.empty(k)
     bx0 = by0 = np.inf
     bx1 = by1 = -np.inf
@@ -102,11 +103,9 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
     nr = tile_count[t]
     # Which rings P's box meets (with a margin): only they can change.
     near = np.zeros(nr, np.bool_)
-    total = 0
     for q in range(nr):
         rb = ring_box[first + q]
         near[q] = not (rb[0] > bx1 + eps or rb[2] < bx0 - eps or rb[1] > by1 + eps or rb[3] < by0 - eps)
-        total += ring_len[first + q]
     # Degenerate contacts (a vertex on the other boundary: consecutive capsules of a
     # straight drive share two vertices) are decided as if P were shrunk by an
     # infinitesimal factor towards its centroid (simulation of simplicity): a
@@ -254,31 +253,22 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
         if m > 1 and n_pe[ja] == n_pe[jb] and abs(n_pu[jb] - n_pu[ja]) / inv_len[n_pe[ja]] <= eps:
             return fail
         next_p[ja] = jb
-    # Output: untouched and uncrossed rings, then the traced ones.
-    out = np.empty((total + nr + (k + 2) * (m + 1) + m + 2, 2))
-    lens = np.empty(nr + m + 1, np.int64)
-    pos = 0
-    nl = 0
-    area_old = 0.0
+    # Output: which rings stay as they are, and the new ones (traced, or P itself).
+    kept = np.ones(nr, np.bool_)
+    traced = 0
+    area_old = 0.0  # of the rings replaced or swallowed
     area_new = 0.0
     for q in range(nr):
-        s = ring_start[first + q]
-        n = ring_len[first + q]
-        a_q = _area(xy[s:s + n, 0], xy[s:s + n, 1], n)
-        area_old += a_q
-        if near[q] and not crossed[q] and inside_ring[q]:
-            continue  # swallowed by P
-        if near[q] and crossed[q]:
-            continue  # traced below
-        for i in range(n):
-            out[pos + i, 0] = xy[s + i, 0]
-            out[pos + i, 1] = xy[s + i, 1]
-        out[pos + n, 0] = xy[s, 0]
-        out[pos + n, 1] = xy[s, 1]
-        pos += n + 1
-        lens[nl] = n + 1
-        nl += 1
-        area_new += a_q
+        if near[q] and (crossed[q] or inside_ring[q]):
+            kept[q] = False  # traced below, or swallowed by P
+            s = ring_start[first + q]
+            n = ring_len[first + q]
+            area_old += _area(xy[s:s + n, 0], xy[s:s + n, 1], n)
+            traced += n
+    out = np.empty((traced + (k + 2) * (m + 1) + m + 2, 2))
+    lens = np.empty(m + 1, np.int64)
+    pos = 0
+    nl = 0
     if m == 0:
         # P crosses no ring: it is a new ring unless it lies inside the region.
         inside = False
@@ -368,4 +358,4 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
             area_new += _area(out[start:pos - 1, 0], out[start:pos - 1, 1], pos - 1 - start)
         if not seen.all():
             return fail
-    return True, out[:pos].copy(), lens[:nl].copy(), area_new - area_old
+    return True, out[:pos].copy(), lens[:nl].copy(), kept, area_new - area_old

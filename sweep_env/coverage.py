@@ -86,6 +86,7 @@ True
 from __future__ import annotations
 
 import math
+import os
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -230,6 +231,23 @@ def _folder() -> ThreadPoolExecutor:
     if _FOLDER is None:
         _FOLDER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sweep-fold")
     return _FOLDER
+
+
+def _drain_folds() -> None:
+    """Finish every queued fold (the queue is first in, first out)."""
+    if _FOLDER is not None:
+        _FOLDER.submit(int).result()
+
+
+def _forget_folder() -> None:
+    global _FOLDER
+    _FOLDER = None
+
+
+# A forked child (multiprocessing's default on Linux) gets the memory but not the
+# worker thread: finish the folds before forking, so no state is half-folded, and
+# let the child start its own worker.
+os.register_at_fork(before=_drain_folds, after_in_child=_forget_folder)
 
 
 #: Per-robot tiles are this many team tiles wide.
@@ -658,12 +676,13 @@ class TiledCoverage:
             held_j = piece_held(t, coords[starts[j]:stops[j]], rings.arrays())
             if p_area[j] - held_j <= _GAIN_TOL * p_area[j]:
                 continue
-            ok, out, lens, g = unite_capsule(
+            ok, out, lens, kept, g = unite_capsule(
                 t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], self.radius, arc, self._rect[t],
                 p_area[j] - held_j, 1e-9 * p_area[j] + 1e-12, rings.arrays(), self._eps,
             )
-            if ok and len(out) <= self._limit_W[t]:
-                rings.set_rings(t, out, lens)
+            size = len(out) + rings.ring_len[rings.tile_first[t]:rings.tile_first[t] + len(kept)][kept].sum()
+            if ok and size <= self._limit_W[t]:
+                rings.set_rings(t, out, lens, kept)
                 self._stale[t] = True
             else:
                 g = self._geos_unite(t, capsules(s[j:j + 1], e[j:j + 1], d[j:j + 1], self.radius, self.quad_segs)[0])

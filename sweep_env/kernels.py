@@ -29,13 +29,12 @@ from numba import njit
 
 from .clipper import unite_convex
 from .rings import (
-    _append_rings,
     _area,
     _box_clip,
     _parity,
     box_inside,
-    region_in_box,
     region_in_convex,
+    replace_block,
     ring_in_box,
 )
 
@@ -343,28 +342,34 @@ def unite_capsule(t, ax, ay, ex, ey, phi, radius, arc, rect, expect, tol, tile_r
     :func:`sweep_env.clipper.unite_convex`, and check the area it adds inside the
     tile's box ``rect`` (x0, y0, x1, y1) against ``expect`` (within ``tol``).
 
-    Returns ``ok``, the new rings and their lengths (as ``unite_convex``), and the
-    area gained inside the box.
+    Returns ``ok``, the new rings, their lengths and the kept rings (as
+    ``unite_convex``), and the area gained inside the box.
     """
     na = arc.shape[0]
     cx = np.empty(2 * na)
     cy = np.empty(2 * na)
     still = math.hypot(ex - ax, ey - ay) <= 1e-9 * radius
     k = _capsule_ring(ax, ay, ex, ey, phi, still, radius, arc, cx, cy)
-    ok, out, lens, _ = unite_convex(t, cx[:k], cy[:k], *tile_rings, eps)
+    ok, out, lens, kept, _ = unite_convex(t, cx[:k], cy[:k], *tile_rings, eps)
     if not ok:
-        return ok, out, lens, 0.0
-    before = region_in_box(t, rect, *tile_rings)
-    after = 0.0
+        return ok, out, lens, kept, 0.0
+    # The area gained in the box: the new rings' less the replaced rings'.
+    xy, ring_start, ring_len = tile_rings[0], tile_rings[1], tile_rings[2]
+    f = tile_rings[4][t]
+    gain = 0.0
+    for q in range(kept.shape[0]):
+        if not kept[q]:
+            s = ring_start[f + q]
+            n = ring_len[f + q]
+            gain -= ring_in_box(xy[s:s + n, 0], xy[s:s + n, 1], n, rect)
     start = 0
     for q in range(lens.shape[0]):
         n = lens[q] - 1
-        after += ring_in_box(out[start:start + n, 0], out[start:start + n, 1], n, rect)
+        gain += ring_in_box(out[start:start + n, 0], out[start:start + n, 1], n, rect)
         start += lens[q]
-    gain = after - before
     if abs(gain - expect) > tol:
-        return False, out, lens, 0.0
-    return True, out, lens, gain
+        return False, out, lens, kept, 0.0
+    return True, out, lens, kept, gain
 
 
 @njit(cache=True, nogil=True)
@@ -401,23 +406,20 @@ def unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held, radius, ar
         if p_area[j] - h <= gain_tol * p_area[j]:
             status[j] = 2
             continue
-        ok, out, lens, g = unite_capsule(t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], radius, arc, rect[t],
-                                         p_area[j] - h, 1e-9 * p_area[j] + 1e-12, rings, eps)
-        if (not ok or out.shape[0] > limit[t] or n_xy + out.shape[0] > xy.shape[0]
-                or n_rings + lens.shape[0] > ring_start.shape[0]):
+        ok, out, lens, kept, g = unite_capsule(t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], radius, arc,
+                                               rect[t], p_area[j] - h, 1e-9 * p_area[j] + 1e-12, rings, eps)
+        size = out.shape[0]
+        f = tile_first[t]
+        for q in range(kept.shape[0]):
+            if kept[q]:
+                size += ring_len[f + q]
+        if (not ok or size > limit[t] or n_xy + out.shape[0] > xy.shape[0]
+                or n_rings + lens.shape[0] + kept.shape[0] > ring_start.shape[0]):
             status[j] = 1
             blocked[t] = True
             continue
-        owner = np.empty(out.shape[0], np.int64)
-        pos = 0
-        for q in range(lens.shape[0]):
-            for _ in range(lens[q]):
-                owner[pos] = q
-                pos += 1
-        n_xy, n_rings = _append_rings(out, owner, np.full(lens.shape[0], t, np.int64), False, xy, n_xy,
-                                      ring_start, ring_len, ring_box, n_rings, tile_first, tile_count)
-        if lens.shape[0] == 0:
-            tile_count[t] = 0
+        n_xy, n_rings = replace_block(t, kept, out, lens, xy, n_xy, ring_start, ring_len, ring_box, n_rings,
+                                      tile_first, tile_count)
         gain[j] = g
         w_area[t] += g
         w_ver[t] += 1

@@ -41,7 +41,7 @@ import shapely
 from numba import njit
 
 __all__ = [
-    "RingStore", "box_inside", "boxes_inside", "points_inside", "region_in_box", "region_in_convex", "ring_in_box",
+    "RingStore", "replace_block", "box_inside", "boxes_inside", "points_inside", "region_in_box", "region_in_convex", "ring_in_box",
 ]
 
 
@@ -121,17 +121,18 @@ class RingStore:
             )
         self.n_xy, self.n_rings = n_xy, n_rings
 
-    def set_rings(self, tile: int, coords: np.ndarray, lens: np.ndarray) -> None:
-        """Store the closed rings ``coords`` (``lens[i]`` vertices each, closing vertex
-        included; oriented: shells counter-clockwise, holes clockwise) as ``tile``'s."""
-        self._ensure(len(coords), len(lens))
-        owner = np.repeat(np.arange(len(lens)), lens)
-        self.n_xy, self.n_rings = _append_rings(
-            coords, owner, np.full(len(lens), tile, dtype=np.int64), False, self.xy, self.n_xy,
-            self.ring_start, self.ring_len, self.ring_box, self.n_rings, self.tile_first, self.tile_count,
+    def set_rings(self, tile: int, coords: np.ndarray, lens: np.ndarray, kept=None) -> None:
+        """Make ``tile``'s rings its ``kept`` ones (a bool per current ring; default
+        none) and the closed rings ``coords`` (``lens[i]`` vertices each, closing
+        vertex included; oriented: shells counter-clockwise, holes clockwise)."""
+        if kept is None:
+            kept = np.zeros(int(self.tile_count[tile]), dtype=bool)
+        self._ensure(len(coords), len(lens) + len(kept))
+        self.n_xy, self.n_rings = replace_block(
+            int(tile), kept, np.asarray(coords, dtype=float), np.asarray(lens, dtype=np.int64), self.xy,
+            self.n_xy, self.ring_start, self.ring_len, self.ring_box, self.n_rings, self.tile_first,
+            self.tile_count,
         )
-        if not len(lens):
-            self.tile_count[tile] = 0
 
     def geometry(self, tile: int):
         """Tile ``tile``'s region as a shapely geometry (holes assigned to the smallest
@@ -256,6 +257,51 @@ def _append_rings(coords, owner, tiles, split, xy, n_xy, ring_start, ring_len, r
             n_rings += 1
             tile_count[t] += 1
         i = j + 1
+    return n_xy, n_rings
+
+
+@njit(cache=True, nogil=True)
+def replace_block(t, kept, coords, lens, xy, n_xy, ring_start, ring_len, ring_box, n_rings, tile_first,
+                  tile_count):
+    """Tile ``t``'s rings become its ``kept`` rings (their vertices stay where they
+    are) and the closed rings ``coords`` (``lens`` each, closing vertex included),
+    as a new block of ring entries. The caller makes sure the arrays have room.
+    Returns the new vertex and ring counts."""
+    f = tile_first[t]
+    first = n_rings
+    for q in range(kept.shape[0]):
+        if kept[q]:
+            ring_start[n_rings] = ring_start[f + q]
+            ring_len[n_rings] = ring_len[f + q]
+            for c in range(4):
+                ring_box[n_rings, c] = ring_box[f + q, c]
+            n_rings += 1
+    pos = 0
+    for q in range(lens.shape[0]):
+        m = lens[q] - 1
+        if m >= 3:
+            ring_start[n_rings] = n_xy
+            ring_len[n_rings] = m
+            bx0 = by0 = np.inf
+            bx1 = by1 = -np.inf
+            for i in range(pos, pos + m):
+                x = coords[i, 0]
+                y = coords[i, 1]
+                xy[n_xy, 0] = x
+                xy[n_xy, 1] = y
+                n_xy += 1
+                bx0 = min(bx0, x)
+                by0 = min(by0, y)
+                bx1 = max(bx1, x)
+                by1 = max(by1, y)
+            ring_box[n_rings, 0] = bx0
+            ring_box[n_rings, 1] = by0
+            ring_box[n_rings, 2] = bx1
+            ring_box[n_rings, 3] = by1
+            n_rings += 1
+        pos += lens[q]
+    tile_first[t] = first
+    tile_count[t] = n_rings - first
     return n_xy, n_rings
 
 
