@@ -41,7 +41,8 @@ import shapely
 from numba import njit
 
 __all__ = [
-    "RingStore", "replace_block", "box_inside", "boxes_inside", "points_inside", "region_in_box", "region_in_convex", "ring_in_box",
+    "RingStore", "box_inside", "boxes_inside", "points_inside", "region_in_box", "region_in_convex", "replace_block",
+    "ring_in_box",
 ]
 
 
