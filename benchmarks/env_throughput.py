@@ -3,13 +3,12 @@
 Prints, in one run on this machine:
 
 1. ``env.step`` steps/s with 5 robots on ``kurabayashi1996`` (physics, exact coverage
-   and observations included), by default, with the per-robot sets folded inside the
-   step instead of on their worker thread, and with ``robot_sets=False`` (no per-robot
+   and observations included), by default and with ``robot_sets=False`` (no per-robot
    swept sets: the team's coverage only), next to MPE ``simple_spread`` with 5 agents
    (package ``mpe2``; skipped with a note if it is not installed) and next to bare
    pymunk stepping of the same bodies and walls (the floor), all interleaved run by
-   run so that the machine's load affects each alike; in wall time and in CPU time
-   (all threads of the process), and how many unions the compiled kernel did;
+   run so that the machine's load affects each alike; in wall time and in CPU time,
+   and how many unions the compiled kernel did;
 2. flat cost: median step time over steps 4000-5000 against steps 100-1000 of one
    long episode on the large ``warehouse`` map (robots keep reaching new ground);
 3. scale: steps/s for 1, 5, 20 and 50 robots on ``warehouse``;
@@ -68,19 +67,15 @@ def step_times(env, steps, seed=0, cpu=None):
             out = out[: t + 1]
             break
     if cpu is not None:
-        env.unwrapped._cov._wait_folds()  # the worker's share belongs to these steps
         cpu.append(time.process_time() - c0)
     return out
 
 
-def sweep_rate(steps, repeats, n_robots=5, area="kurabayashi1996", seed0=0, cpu=None, fold_inline=False,
-               **kwargs):
+def sweep_rate(steps, repeats, n_robots=5, area="kurabayashi1996", seed0=0, cpu=None, **kwargs):
     rates = []
     for r in range(repeats):
         env = sweep_env.parallel_env(area=area, n_robots=n_robots, coverage_goal=1.0,
                                      max_cycles=10**9, **kwargs)
-        if fold_inline:
-            env.unwrapped._cov.fold_in_background = False
         times = step_times(env, steps, seed=seed0 + r, cpu=cpu)
         if cpu is not None:
             cpu[-1] = len(times) / cpu[-1]  # steps per CPU second
@@ -218,7 +213,7 @@ def breakdown(steps, repeats, area="kurabayashi1996"):
         env = sweep_env.parallel_env(area=area, n_robots=5, coverage_goal=1.0, max_cycles=10**9)
         _, infos = env.reset(seed=r)
         u = env.unwrapped
-        acc = dict.fromkeys(("coverage", "fold", "fold_worker", "observations", "physics"), 0.0)
+        acc = dict.fromkeys(("coverage", "fold", "observations", "physics"), 0.0)
 
         def timed(obj, name, key, acc=acc):
             f = getattr(obj, name)
@@ -233,7 +228,6 @@ def breakdown(steps, repeats, area="kurabayashi1996"):
 
         timed(u._cov, "add", "coverage")
         timed(u._cov, "_fold", "fold")
-        timed(u._cov, "_fold_rows", "fold_worker")
         timed(u, "_observe", "observations")
         timed(u._physics, "step_omni", "physics")
         policy = BounceWalk(5, r)
@@ -248,8 +242,7 @@ def breakdown(steps, repeats, area="kurabayashi1996"):
         t0 = time.perf_counter()
         u.metrics()
         end = time.perf_counter() - t0
-        u._cov._wait_folds()
-        acc["coverage"] -= acc["fold"]  # queuing the fold runs inside add()
+        acc["coverage"] -= acc["fold"]  # the fold runs inside add()
         rest = total - acc["coverage"] - acc["fold"] - acc["observations"] - acc["physics"]
         rows.append({**{k: v / done * 1e6 for k, v in acc.items()}, "rest": rest / done * 1e6,
                      "total": total / done * 1e6, "metrics_ms": end * 1e3})
@@ -264,20 +257,18 @@ def main(argv=None):
     steps, reps = (300, 3) if q else (2000, 5)
 
     print(f"== throughput, 5 robots on kurabayashi1996 (median of {reps} runs of {steps} steps)")
-    rows = {"env": [], "inline": [], "lean": [], "mpe": [], "pymunk": []}
-    cpu = {"env": [], "inline": [], "lean": [], "mpe": []}
+    rows = {"env": [], "lean": [], "mpe": [], "pymunk": []}
+    cpu = {"env": [], "lean": [], "mpe": []}
     for r in range(reps):  # interleaved: each run of each sees the same load
         rows["env"].append(sweep_rate(steps, 1, seed0=r, cpu=cpu["env"]))
-        rows["inline"].append(sweep_rate(steps, 1, seed0=r, cpu=cpu["inline"], fold_inline=True))
         rows["lean"].append(sweep_rate(steps, 1, seed0=r, cpu=cpu["lean"], robot_sets=False))
         rows["mpe"].append(mpe_rate(steps, 1))
         cpu["mpe"].append(mpe_cpu_rate(steps))
         rows["pymunk"].append(pymunk_rate(steps, 1))
     have_mpe = rows["mpe"][0] is not None
-    labels = {"env": "sweep_v0 env.step", "inline": "  ... folds inside the step",
-              "lean": "  ... robot_sets=False", "mpe": "MPE simple_spread (N=5)"}
+    labels = {"env": "sweep_v0 env.step", "lean": "  ... robot_sets=False", "mpe": "MPE simple_spread (N=5)"}
     print(f"{'':38s} {'steps/s':>9s} {'/ MPE':>6s} {'CPU steps/s':>12s} {'/ MPE':>6s}")
-    for key in ("env", "inline", "lean", "mpe"):
+    for key in ("env", "lean", "mpe"):
         if key == "mpe" and not have_mpe:
             print("MPE simple_spread (N=5)                not installed (pip install mpe2)")
             continue
@@ -299,9 +290,8 @@ def main(argv=None):
 
     b = breakdown(steps, reps)
     print(f"\n== one step, 5 robots on kurabayashi1996 (us per step, median of {reps} runs)")
-    for key in ("coverage", "fold", "observations", "physics", "rest", "total", "fold_worker"):
-        label = {"coverage": "team coverage", "fold": "per-robot sets (queue a fold)",
-                 "fold_worker": "(the folds, on the worker)"}.get(key, key)
+    for key in ("coverage", "fold", "observations", "physics", "rest", "total"):
+        label = {"coverage": "team coverage", "fold": "per-robot sets (batched fold)"}.get(key, key)
         print(f"{label:30s} {b[key]:8.0f}")
     print(f"{'metrics() after the episode':30s} {b['metrics_ms']:8.1f} ms")
 

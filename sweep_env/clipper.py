@@ -22,8 +22,9 @@ decided as if ``P`` were shrunk by an infinitesimal factor towards its centroid
 (simulation of simplicity): a vertex of ``W`` within ``eps`` of a line of ``P``'s
 lies outside ``P``, and a vertex of ``P`` within ``eps`` of a line of ``W``'s lies
 on the side its centroid does. The kernel gives up (returns ``ok = False``) where
-that does not decide (two crossings at one point of an edge, a centroid on the
-line too) or the crossings do not alternate in and out as they must. The caller checks the result (the area it
+that does not decide (collinear edges that overlap, two crossings at one point of
+an edge, a centroid on the line too) or the crossings do not alternate in and out
+as they must. The caller checks the result (the area it
 adds against an independent measurement) and unites with GEOS when either fails.
 
 Examples
@@ -170,6 +171,13 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
                 ob = ex * (by - py[e]) - ey * (bx - px[e])
                 a_in = oa > eps * el
                 b_in = ob > eps * el
+                if abs(oa) <= eps * el and abs(ob) <= eps * el:
+                    # collinear edges: overlapping (not just end to end) is beyond the
+                    # perturbation (it would leave rings touching along an edge)
+                    ua = ((ax - px[e]) * ex + (ay - py[e]) * ey) * inv_len[e]
+                    ub = ((bx - px[e]) * ex + (by - py[e]) * ey) * inv_len[e]
+                    if min(max(ua, ub), el) - max(min(ua, ub), 0.0) > eps:
+                        return fail
                 if a_in == b_in:
                     continue
                 # P's end points against the region's edge line (on it: towards the centroid)
@@ -273,6 +281,8 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
         # P crosses no ring: it is a new ring unless it lies inside the region.
         inside = False
         for q in range(nr):
+            if not kept[q]:
+                continue  # swallowed by P: inside P, so not a boundary P could lie within
             s = ring_start[first + q]
             n = ring_len[first + q]
             rb = ring_box[first + q]

@@ -55,9 +55,7 @@ reach far out (a robot's disc reaches past the walls). Capsules are recorded in 
 fixed buffer and folded into the sets every ``_FOLD_STEPS`` steps: each robot's
 run of consecutive capsules is one polyline, swept by one GEOS buffer (round joins,
 the same ``quad_segs``) and united into the robot's tiles, one union per (robot,
-tile) instead of one per capsule. The folds run on a worker thread (GEOS
-releases the GIL): nothing a step returns depends on them, and every read of the
-per-robot sets first waits for the folds queued before it. ``S_i`` is thus another polygonisation of the
+tile) instead of one per capsule. ``S_i`` is thus another polygonisation of the
 same swept region as the team's capsules: it contains every point within
 ``r*(cos(pi/(4*quad_segs)) - 0.01)`` of the robot's path (GEOS simplifies a
 buffer's input line by 1 % of the distance) and nothing farther than ``r``, and
@@ -86,8 +84,6 @@ True
 from __future__ import annotations
 
 import math
-import os
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import shapely
@@ -218,36 +214,6 @@ _FOLD_STEPS = 64
 #: of a capsule's box that it tests (longer capsules take the exact path only).
 _MAX_CELLS = 250_000
 _MAX_SPAN = 48
-
-
-#: The per-robot sets are folded on this one worker thread, shared by every
-#: coverage in the process (GEOS releases the GIL): a step's results never depend
-#: on them, and every read of them waits for the folds queued before it.
-_FOLDER: ThreadPoolExecutor | None = None
-
-
-def _folder() -> ThreadPoolExecutor:
-    global _FOLDER
-    if _FOLDER is None:
-        _FOLDER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sweep-fold")
-    return _FOLDER
-
-
-def _drain_folds() -> None:
-    """Finish every queued fold (the queue is first in, first out)."""
-    if _FOLDER is not None:
-        _FOLDER.submit(int).result()
-
-
-def _forget_folder() -> None:
-    global _FOLDER
-    _FOLDER = None
-
-
-# A forked child (multiprocessing's default on Linux) gets the memory but not the
-# worker thread: finish the folds before forking, so no state is half-folded, and
-# let the child start its own worker.
-os.register_at_fork(before=_drain_folds, after_in_child=_forget_folder)
 
 
 #: Per-robot tiles are this many team tiles wide.
@@ -471,19 +437,8 @@ class TiledCoverage:
         self._cell_out_area = out_area
 
     # ------------------------------------------------------------------ state
-    #: Fold the per-robot sets on the worker thread (``False``: in the step itself).
-    fold_in_background = True
-
-    def __getstate__(self):
-        self._wait_folds()
-        state = self.__dict__.copy()
-        state["_folds"] = []
-        return state
-
     def reset(self) -> None:
         """Forget everything swept (start of an episode)."""
-        self._wait_folds()
-        self._folds: list = []  # folds queued on the worker, oldest first
         n = self.nx * self.ny
         k = self.n_robots
         self._W = self._static.copy()
@@ -732,27 +687,12 @@ class TiledCoverage:
         self._n_log += m
 
     def _fold(self) -> None:
-        """Unite the recorded motion into the per-robot tiled sets, empty the record.
-
-        The batch is handed to the worker thread (or folded here, see
-        :attr:`fold_in_background`); :meth:`_wait_folds` waits for every queued one.
-        """
+        """Unite the recorded motion into the per-robot tiled sets, empty the record."""
         n_log = self._n_log
         if not n_log:
             return
-        rows = self._log[:n_log].copy()
         self._n_log = 0
-        if self.fold_in_background:
-            self._folds = [f for f in self._folds if not f.done() or f.exception() is not None]
-            self._folds.append(_folder().submit(self._fold_rows, rows))
-        else:
-            self._fold_rows(rows)
-
-    def _wait_folds(self) -> None:
-        """Wait for the queued folds (and raise what failed in one)."""
-        folds = getattr(self, "_folds", ())
-        while folds:
-            folds.pop(0).result()
+        self._fold_rows(self._log[:n_log])
 
     def _fold_rows(self, rows: np.ndarray) -> None:
         """Fold the capsule records ``rows`` (robot, start xy, end xy, direction).
@@ -816,7 +756,6 @@ class TiledCoverage:
                 "for robot_swept_areas() and overlap_area()"
             )
         self._fold()
-        self._wait_folds()
         dirty = self._S_dirty
         if not dirty.any():
             return

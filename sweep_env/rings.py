@@ -146,7 +146,8 @@ class RingStore:
         if not shells:
             return shapely.from_wkt("POLYGON EMPTY")
         if len(shells) == 1:
-            return shapely.Polygon(shells[0], holes)
+            g = shapely.Polygon(shells[0], holes)
+            return g if shapely.is_valid(g) else shapely.make_valid(g, method="structure")
         polys = np.array([shapely.Polygon(sh) for sh in shells], dtype=object)
         size = shapely.area(polys)
         own: list = [[] for _ in shells]
@@ -154,7 +155,9 @@ class RingStore:
             around = np.flatnonzero(shapely.contains_xy(polys, h[0, 0], h[0, 1]))
             if len(around):
                 own[around[np.argmin(size[around])]].append(h)
-        return shapely.MultiPolygon([shapely.Polygon(sh, hs) for sh, hs in zip(shells, own, strict=True)])
+        g = shapely.MultiPolygon([shapely.Polygon(sh, hs) for sh, hs in zip(shells, own, strict=True)])
+        # Rings may touch along an edge where a union met degenerate input: mend it.
+        return g if shapely.is_valid(g) else shapely.make_valid(g, method="structure")
 
     def _ensure(self, n_xy: int, n_rings: int) -> None:
         if self.n_xy + n_xy <= len(self.xy) and self.n_rings + n_rings <= len(self.ring_start):
