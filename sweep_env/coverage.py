@@ -216,6 +216,17 @@ _MAX_CELLS = 250_000
 _MAX_SPAN = 48
 
 
+def _clip(geom, rect: np.ndarray):
+    """``geom`` clipped to the box ``rect`` (x0, y0, x1, y1). GEOS's rectangle
+    clipper can fail on valid input whose vertices are a rounding error apart (it
+    builds a ring of three points); the general intersection then does it."""
+    x0, y0, x1, y1 = (float(v) for v in rect)
+    try:
+        return shapely.clip_by_rect(geom, x0, y0, x1, y1)
+    except shapely.errors.GEOSException:
+        return shapely.intersection(geom, shapely.box(x0, y0, x1, y1))
+
+
 #: Per-robot tiles are this many team tiles wide.
 _ROBOT_TILES = 6
 
@@ -664,8 +675,7 @@ class TiledCoverage:
             # Robustness fallback for near-degenerate noding: repair and retry.
             w = shapely.union(shapely.make_valid(w0), shapely.make_valid(capsule))
         if shapely.get_num_coordinates(w) > self._limit_W[t]:
-            x0, y0, x1, y1 = self._rect[t]
-            w = shapely.simplify(shapely.clip_by_rect(w, x0, y0, x1, y1), self._tol, preserve_topology=False)
+            w = shapely.simplify(_clip(w, self._rect[t]), self._tol, preserve_topology=False)
             if not shapely.is_valid(w):
                 w = shapely.make_valid(w)
             self._limit_W[t] = max(_SIMPLIFY_MIN, int(_SIMPLIFY_GROWTH * shapely.get_num_coordinates(w)))
@@ -893,5 +903,5 @@ class TiledCoverage:
         live = np.flatnonzero(self._live)
         w = np.array([self._geometry(t) for t in live.tolist()], dtype=object)
         r = self._rect[live]
-        w = np.array([shapely.clip_by_rect(g, *b) for g, b in zip(w, r.tolist(), strict=True)], dtype=object)
+        w = np.array([_clip(g, b) for g, b in zip(w, r, strict=True)], dtype=object)
         return shapely.union_all(shapely.difference(w, self._static[live]))
