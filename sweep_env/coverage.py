@@ -199,9 +199,10 @@ def capsules(starts, ends, directions, radius: float, quad_segs: int = 8) -> np.
     return out
 
 
-#: A tile's geometry is simplified (collinear vertices removed) whenever its vertex
-#: count grows past ``_SIMPLIFY_GROWTH`` times the count after the last
-#: simplification (and past ``_SIMPLIFY_MIN``): fewer vertices, cheaper unions.
+#: A tile's geometry (whole capsules, reaching past the tile) is trimmed to the
+#: tile's box and rid of collinear vertices, with GEOS, whenever its vertex count
+#: grows past ``_SIMPLIFY_GROWTH`` times the count after the last trim (and past
+#: ``_SIMPLIFY_MIN``): fewer vertices, cheaper unions and queries.
 _SIMPLIFY_MIN = 48
 _SIMPLIFY_GROWTH = 2.0
 #: A piece whose area outside its tile's geometry is at most this fraction of its
