@@ -217,15 +217,21 @@ _MAX_CELLS = 250_000
 _MAX_SPAN = 48
 
 
-def _clip(geom, rect: np.ndarray):
-    """``geom`` clipped to the box ``rect`` (x0, y0, x1, y1). GEOS's rectangle
-    clipper can fail on valid input whose vertices are a rounding error apart (it
-    builds a ring of three points); the general intersection then does it."""
+def _clip(geom, rect):
+    """``geom`` clipped to the box ``rect`` (x0, y0, x1, y1), valid.
+
+    GEOS's rectangle clipper (``clip_by_rect``) is not used: on valid input with a
+    vertex on the box's corner it can return a valid polygon of the wrong area, or an
+    invalid one, and it can raise on vertices a rounding error apart. The general
+    overlay does not.
+    """
     x0, y0, x1, y1 = (float(v) for v in rect)
+    box = shapely.box(x0, y0, x1, y1)
     try:
-        return shapely.clip_by_rect(geom, x0, y0, x1, y1)
+        out = shapely.intersection(geom, box)
     except shapely.errors.GEOSException:
-        return shapely.intersection(geom, shapely.box(x0, y0, x1, y1))
+        out = shapely.intersection(shapely.make_valid(geom), box)
+    return out if shapely.is_valid(out) else shapely.make_valid(out)
 
 
 #: Per-robot tiles are this many team tiles wide.
@@ -458,6 +464,7 @@ class TiledCoverage:
         self._rings = RingStore(n)
         self._rings.copy_from(self._rings0)
         self._stale = np.zeros(n, dtype=bool)  # the shapely copy of a tile lags its rings
+        self._untracked = np.zeros(n, dtype=bool)  # a capsule too long for the raster met the tile
         self._W_ver = np.zeros(n, dtype=np.int64)  # bumped whenever a tile's W changes
         self._limit_W = np.full(n, _SIMPLIFY_MIN)
         # Last capsule of each robot (start xy, end xy, direction), for the overlap term.
@@ -607,10 +614,17 @@ class TiledCoverage:
         marks before this step). Capsules reaching out of the raster, or very long
         ones, take the exact path.
         """
-        done, _, cells, touched, n_touched = capsule_cells(
+        done, fits, cells, touched, n_touched = capsule_cells(
             p0, p1, self.radius, self._corg, self._h, self._ncx, self._ncy,
             self._apo * self._apo, self._reach * self._reach, _MAX_SPAN, self._cell_done,
         )
+        if not fits.all():
+            # The raster does not know which cells these touched: their tiles' cells
+            # are no longer known to be untouched.
+            r = self.radius
+            lo = np.minimum(p0[~fits], p1[~fits]) - r
+            hi = np.maximum(p0[~fits], p1[~fits]) + r
+            self._untracked[self._pairs(lo, hi)[1]] = True
         self._pending_marks = (cells, touched)
         return done, touched, n_touched
 
@@ -752,7 +766,7 @@ class TiledCoverage:
         inside = np.all((b[pc, 0:2] >= elo) & (b[pc, 2:4] <= ehi), axis=1)
         pieces = swept[pc]
         for j in np.flatnonzero(~inside):
-            pieces[j] = shapely.clip_by_rect(pieces[j], elo[j, 0], elo[j, 1], ehi[j, 0], ehi[j, 1])
+            pieces[j] = _clip(pieces[j], (elo[j, 0], elo[j, 1], ehi[j, 0], ehi[j, 1]))
         ok = ~shapely.is_empty(pieces)
         key = movers[pc[ok]] * rgrid.n + pt[ok]
         S = self._S.reshape(-1)
@@ -880,8 +894,8 @@ class TiledCoverage:
         xy = np.ascontiguousarray(xy, dtype=float).reshape(-1, 2)
         return sample_values(
             xy, self._corg, self._h, self._ncx, self._ncy, self._cell_out_area, self._cell_in_area,
-            self._cell_done, self._cell_clean, self._cell_touched, self._cell_tile, self._area_rings.arrays(),
-            self._rings.arrays(),
+            self._cell_done, self._cell_clean, self._cell_touched, self._cell_tile, self._untracked,
+            self._area_rings.arrays(), self._rings.arrays(),
         )
 
     def covered(self, xy) -> np.ndarray:

@@ -506,12 +506,13 @@ def ray_distances(origins, dx, dy, seg_a, seg_e, smin, smax, robot_radius, ray_r
 
 @njit(cache=True, nogil=True)
 def sample_values(xy, corg, h, ncx, ncy, cell_out_area, cell_in_area, cell_done, cell_clean,
-                  cell_touched, cell_tile, area_rings, tile_rings):
+                  cell_touched, cell_tile, untracked, area_rings, tile_rings):
     """Coverage samples: -1 outside the area, 1 swept or never coverable, 0 not yet swept.
 
     The cell raster settles most points (outside the raster or in a cell wholly
     outside the area: -1; in a marked cell: 1; in a wholly coverable cell no capsule
-    has touched: 0). A point in a cell that crosses the area's boundary is tested
+    has touched, in a tile no capsule too long for the raster (``untracked``) met: 0).
+    A point in a cell that crosses the area's boundary is tested
     against the area's rings (``area_rings``, the arrays of a one-tile
     :class:`~sweep_env.rings.RingStore`), and a point the raster cannot settle
     against its tile's swept geometry (``tile_rings``; a cell inside the bounds
@@ -537,7 +538,7 @@ def sample_values(xy, corg, h, ncx, ncy, cell_out_area, cell_in_area, cell_done,
             continue
         if cell_done[c]:
             val[p] = 1.0
-        elif cell_clean[c] and not cell_touched[c]:
+        elif cell_clean[c] and not cell_touched[c] and not untracked[cell_tile[c]]:
             val[p] = 0.0
         else:
             val[p] = 1.0 if _parity(x, y, cell_tile[c], *tile_rings) else 0.0

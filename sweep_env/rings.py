@@ -152,7 +152,9 @@ class RingStore:
         size = shapely.area(polys)
         own: list = [[] for _ in shells]
         for h in holes:
-            around = np.flatnonzero(shapely.contains_xy(polys, h[0, 0], h[0, 1]))
+            # a point strictly inside the hole (its first vertex may lie on its shell)
+            inner = shapely.point_on_surface(shapely.Polygon(h))
+            around = np.flatnonzero(shapely.contains(polys, inner))
             if len(around):
                 own[around[np.argmin(size[around])]].append(h)
         g = shapely.MultiPolygon([shapely.Polygon(sh, hs) for sh, hs in zip(shells, own, strict=True)])
