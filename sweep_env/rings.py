@@ -152,11 +152,15 @@ class RingStore:
         size = shapely.area(polys)
         own: list = [[] for _ in shells]
         for h in holes:
-            # a point strictly inside the hole (its first vertex may lie on its shell)
-            inner = shapely.point_on_surface(shapely.Polygon(h))
-            around = np.flatnonzero(shapely.contains(polys, inner))
-            if len(around):
-                own[around[np.argmin(size[around])]].append(h)
+            # A hole's vertex may lie on its shell (touching it): test its edges'
+            # midpoints until one lies strictly inside a shell (islands in the hole
+            # lie inside the hole, not on its edges).
+            mid = 0.5 * (h + np.roll(h, -1, axis=0))
+            for x, y in mid.tolist():
+                around = np.flatnonzero(shapely.contains_xy(polys, x, y))
+                if len(around):
+                    own[around[np.argmin(size[around])]].append(h)
+                    break
         g = shapely.MultiPolygon([shapely.Polygon(sh, hs) for sh, hs in zip(shells, own, strict=True)])
         # Rings may touch along an edge where a union met degenerate input: mend it.
         return g if shapely.is_valid(g) else shapely.make_valid(g, method="structure")
