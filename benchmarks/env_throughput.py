@@ -285,8 +285,7 @@ def main(argv=None):
     env_r = float(np.median(rows["env"]))
     print(f"bare pymunk, same bodies               {phy_r:9.0f}   sweep_v0 / pymunk = {env_r / phy_r:.3f}")
     n_union, n_geos = union_paths(steps)
-    print(f"unions in one episode: {n_union}, of which GEOS did {n_geos} "
-          f"(the compiled kernel gave up, or a tile was trimmed)")
+    print(f"unions in one episode: {n_union}, of which GEOS did {n_geos} (where the compiled kernel gave up)")
 
     b = breakdown(steps, reps)
     print(f"\n== one step, 5 robots on kurabayashi1996 (us per step, median of {reps} runs)")

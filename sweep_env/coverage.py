@@ -661,10 +661,12 @@ class TiledCoverage:
                 t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], self.radius, arc, self._rect[t],
                 p_area[j] - held_j, 1e-9 * p_area[j] + 1e-12, rings.arrays(), self._eps,
             )
-            size = len(out) + rings.ring_len[rings.tile_first[t]:rings.tile_first[t] + len(kept)][kept].sum()
-            if ok and size <= self._limit_W[t]:
+            if ok:
+                size = len(out) + rings.ring_len[rings.tile_first[t]:rings.tile_first[t] + len(kept)][kept].sum()
                 rings.set_rings(t, out, lens, kept)
                 self._stale[t] = True
+                if size > self._limit_W[t]:
+                    g = self._trim(t) - self._W_area[t]
             else:
                 g = self._geos_unite(t, capsules(s[j:j + 1], e[j:j + 1], d[j:j + 1], self.radius, self.quad_segs)[0])
             gain[j] = g
@@ -680,24 +682,32 @@ class TiledCoverage:
         return self._W[t]
 
     def _geos_unite(self, t: int, capsule) -> float:
-        """Unite ``capsule`` into tile ``t`` with GEOS; trim what lies outside the tile
-        and drop collinear vertices when the geometry has grown. Returns the area
-        gained inside the tile."""
+        """Unite ``capsule`` into tile ``t`` with GEOS (trimmed by :meth:`_trim` when it
+        has grown). Returns the area gained inside the tile."""
         w0 = self._geometry(t)
         try:
             w = shapely.union(w0, capsule)
         except shapely.errors.GEOSException:
             # Robustness fallback for near-degenerate noding: repair and retry.
             w = shapely.union(shapely.make_valid(w0), shapely.make_valid(capsule))
-        if shapely.get_num_coordinates(w) > self._limit_W[t]:
-            w = shapely.simplify(_clip(w, self._rect[t]), self._tol, preserve_topology=False)
-            if not shapely.is_valid(w):
-                w = shapely.make_valid(w)
-            self._limit_W[t] = max(_SIMPLIFY_MIN, int(_SIMPLIFY_GROWTH * shapely.get_num_coordinates(w)))
         self._W[t] = w
         self._stale[t] = False
         self._rings.set(np.array([t]), np.array([w], dtype=object))
+        if shapely.get_num_coordinates(w) > self._limit_W[t]:
+            return self._trim(t) - self._W_area[t]
         return float(region_in_box(t, self._rect[t], *self._rings.arrays())) - self._W_area[t]
+
+    def _trim(self, t: int) -> float:
+        """Trim tile ``t``'s geometry to its box and drop collinear vertices (GEOS);
+        returns its area in the box."""
+        w = shapely.simplify(_clip(self._geometry(t), self._rect[t]), self._tol, preserve_topology=False)
+        if not shapely.is_valid(w):
+            w = shapely.make_valid(w)
+        self._limit_W[t] = max(_SIMPLIFY_MIN, int(_SIMPLIFY_GROWTH * shapely.get_num_coordinates(w)))
+        self._W[t] = w
+        self._stale[t] = False
+        self._rings.set(np.array([t]), np.array([w], dtype=object))
+        return float(region_in_box(t, self._rect[t], *self._rings.arrays()))
 
     # ------------------------------------------------------ per-robot sets
     def _record(self, robots, starts, ends, directions) -> None:
