@@ -47,7 +47,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .rings import _area
+from .rings import _area, ring_parity
 
 __all__ = ["unite_convex"]
 
@@ -283,24 +283,14 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
         for q in range(nr):
             if not kept[q]:
                 continue  # swallowed by P: inside P, so not a boundary P could lie within
-            s = ring_start[first + q]
-            n = ring_len[first + q]
             rb = ring_box[first + q]
             # a point just inside P by its first vertex (off any boundary through it)
             x = px[0] + 1e-3 * (mx - px[0])
             y = py[0] + 1e-3 * (my - py[0])
             if x < rb[0] or x > rb[2] or y < rb[1] or y > rb[3]:
                 continue
-            cx = xy[s + n - 1, 0]
-            cy = xy[s + n - 1, 1]
-            for i in range(s, s + n):
-                qx = xy[i, 0]
-                qy = xy[i, 1]
-                if (qy > y) != (cy > y):
-                    if x < cx + (y - cy) * (qx - cx) / (qy - cy):
-                        inside = not inside
-                cx = qx
-                cy = qy
+            if ring_parity(x, y, xy, ring_start[first + q], ring_len[first + q]):
+                inside = not inside
         if not inside:
             for i in range(k):
                 out[pos + i, 0] = px[i]

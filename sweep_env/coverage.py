@@ -360,7 +360,6 @@ class TiledCoverage:
         rects = shapely.box(grid.lo[:, 0], grid.lo[:, 1], grid.hi[:, 0], grid.hi[:, 1])
         static = shapely.difference(rects, self.coverable)
         self._static_area = shapely.area(static)
-        self._static_total = float(np.sum(self._static_area))
         self._rect_area = shapely.area(rects)
         # A tile with no coverable part never changes: skip it in every update.
         self._live = (self._rect_area - self._static_area) > 1e-12 * self._rect_area
@@ -643,7 +642,8 @@ class TiledCoverage:
         area ``p_area[j]``, of which ``held[j]`` lay in the tile's region before this
         step. The compiled union (:func:`sweep_env.kernels.unite_pieces`) does them
         all, checked against that, in one call; the pieces it leaves (it gave up, or
-        the tile needs trimming) are done here one by one, with GEOS where needed.
+        the store was full) are done here one by one, with GEOS where needed, and the
+        tiles it grew past their limit are trimmed.
         """
         rings = self._rings
         arc = _arc_offsets(self.quad_segs)
@@ -652,15 +652,17 @@ class TiledCoverage:
             _GAIN_TOL, self._eps, *rings.arrays(), rings.n_xy, rings.n_rings, self._W_area, self._W_ver,
             self._stale,
         )
-        for j in np.flatnonzero(status == 1).tolist():
+        for j in np.flatnonzero((status == 1) | (status == 3)).tolist():
             t = int(tiles[j])
-            held_j = piece_held(t, coords[starts[j]:stops[j]], rings.arrays())
-            if p_area[j] - held_j <= _GAIN_TOL * p_area[j]:
-                continue
-            ok, out, lens, kept, g = unite_capsule(
-                t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], self.radius, arc, self._rect[t],
-                p_area[j] - held_j, 1e-9 * p_area[j] + 1e-12, rings.arrays(), self._eps,
-            )
+            ok = False
+            if status[j] == 3:  # not tried yet on the tile as it is now
+                held_j = piece_held(t, coords[starts[j]:stops[j]], rings.arrays())
+                if p_area[j] - held_j <= _GAIN_TOL * p_area[j]:
+                    continue
+                ok, out, lens, kept, g = unite_capsule(
+                    t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], self.radius, arc, self._rect[t],
+                    p_area[j] - held_j, 1e-9 * p_area[j] + 1e-12, rings.arrays(), self._eps,
+                )
             if ok:
                 size = len(out) + rings.ring_len[rings.tile_first[t]:rings.tile_first[t] + len(kept)][kept].sum()
                 rings.set_rings(t, out, lens, kept)
@@ -670,6 +672,14 @@ class TiledCoverage:
             else:
                 g = self._geos_unite(t, capsules(s[j:j + 1], e[j:j + 1], d[j:j + 1], self.radius, self.quad_segs)[0])
             gain[j] = g
+            self._W_area[t] += g
+            self._W_ver[t] += 1
+        grown = np.flatnonzero(status == 4)
+        for t in np.unique(tiles[grown]).tolist():
+            # Trimming moves the area in the box by rounding only; credit it to the
+            # tile's last piece, so the credited areas still add up to the coverage.
+            g = self._trim(t) - self._W_area[t]
+            gain[grown[tiles[grown] == t][-1]] += g
             self._W_area[t] += g
             self._W_ver[t] += 1
         return gain

@@ -31,6 +31,7 @@ from .clipper import unite_convex
 from .rings import (
     _area,
     _box_clip,
+    _crosses,
     _parity,
     box_inside,
     region_in_convex,
@@ -148,26 +149,6 @@ def _point_box2(x, y, x0, y0, x1, y1):
     ex = max(x0 - x, 0.0, x - x1)
     ey = max(y0 - y, 0.0, y - y1)
     return ex * ex + ey * ey
-
-
-@njit(cache=True, nogil=True)
-def _crosses(sx, sy, dx, dy, x0, y0, x1, y1):
-    """Whether the segment ``s + t*d``, ``0 <= t <= 1``, meets the box (Liang-Barsky)."""
-    t0 = 0.0
-    t1 = 1.0
-    for p, q in ((-dx, sx - x0), (dx, x1 - sx), (-dy, sy - y0), (dy, y1 - sy)):
-        if p == 0.0:
-            if q < 0.0:
-                return False
-        else:
-            t = q / p
-            if p < 0.0:
-                t0 = max(t0, t)
-            else:
-                t1 = min(t1, t)
-            if t0 > t1:
-                return False
-    return True
 
 
 @njit(cache=True, nogil=True)
@@ -385,9 +366,10 @@ def unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held, radius, ar
     ``coords[starts[j]:stops[j]]`` is the capsule's piece in its tile, of area
     ``p_area[j]``, ``held[j]`` of it inside the tile's region before the step (a
     piece in a tile changed earlier in the loop is measured again). Returns each
-    piece's ``status`` (0 united, 2 nothing to add, 1 left to the caller: the
-    kernel gave up, the tile would outgrow ``limit`` or the store; the tile's later
-    pieces are left too, to keep the order), the areas gained and the counts.
+    piece's ``status`` (0 united; 4 united, and the tile has outgrown ``limit``:
+    the caller trims it; 2 nothing to add; 1 the kernel gave up: the caller
+    unites otherwise; 3 left to the caller because the store is full or an earlier
+    piece of the tile was left, to keep the order), the areas gained and the counts.
     """
     m = tiles.shape[0]
     status = np.zeros(m, np.int8)
@@ -397,7 +379,7 @@ def unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held, radius, ar
     for j in range(m):
         t = tiles[j]
         if blocked[t]:
-            status[j] = 1
+            status[j] = 3
             continue
         rings = (xy, ring_start, ring_len, ring_box, tile_first, tile_count)
         h = held[j]
@@ -413,13 +395,18 @@ def unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held, radius, ar
         for q in range(kept.shape[0]):
             if kept[q]:
                 size += ring_len[f + q]
-        if (not ok or size > limit[t] or n_xy + out.shape[0] > xy.shape[0]
-                or n_rings + lens.shape[0] + kept.shape[0] > ring_start.shape[0]):
+        if not ok:
             status[j] = 1
+            blocked[t] = True
+            continue
+        if n_xy + out.shape[0] > xy.shape[0] or n_rings + lens.shape[0] + kept.shape[0] > ring_start.shape[0]:
+            status[j] = 3
             blocked[t] = True
             continue
         n_xy, n_rings = replace_block(t, kept, out, lens, xy, n_xy, ring_start, ring_len, ring_box, n_rings,
                                       tile_first, tile_count)
+        if size > limit[t]:
+            status[j] = 4
         gain[j] = g
         w_area[t] += g
         w_ver[t] += 1

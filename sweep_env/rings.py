@@ -42,7 +42,7 @@ from numba import njit
 
 __all__ = [
     "RingStore", "box_inside", "boxes_inside", "points_inside", "region_in_box", "region_in_convex", "replace_block",
-    "ring_in_box",
+    "ring_in_box", "ring_parity",
 ]
 
 
@@ -208,6 +208,31 @@ class RingStore:
 
 
 @njit(cache=True, nogil=True)
+def _push_ring(coords, i0, m, xy, n_xy, ring_start, ring_len, ring_box, r):
+    """Store ``coords[i0:i0+m]`` as ring entry ``r`` at vertex ``n_xy`` (with its box);
+    returns the new vertex count."""
+    ring_start[r] = n_xy
+    ring_len[r] = m
+    bx0 = by0 = np.inf
+    bx1 = by1 = -np.inf
+    for i in range(i0, i0 + m):
+        x = coords[i, 0]
+        y = coords[i, 1]
+        xy[n_xy, 0] = x
+        xy[n_xy, 1] = y
+        n_xy += 1
+        bx0 = min(bx0, x)
+        by0 = min(by0, y)
+        bx1 = max(bx1, x)
+        by1 = max(by1, y)
+    ring_box[r, 0] = bx0
+    ring_box[r, 1] = by0
+    ring_box[r, 2] = bx1
+    ring_box[r, 3] = by1
+    return n_xy
+
+
+@njit(cache=True, nogil=True)
 def _append_rings(coords, owner, tiles, split, xy, n_xy, ring_start, ring_len, ring_box, n_rings,
                   tile_first, tile_count):
     """Append the closed rings in ``coords`` (of geometry ``owner[i]``, stored as tile
@@ -246,24 +271,7 @@ def _append_rings(coords, owner, tiles, split, xy, n_xy, ring_start, ring_len, r
             t = tiles[g]
             if tile_count[t] == 0:
                 tile_first[t] = n_rings
-            ring_start[n_rings] = n_xy
-            ring_len[n_rings] = m
-            bx0 = by0 = np.inf
-            bx1 = by1 = -np.inf
-            for q in range(i, j):
-                x = coords[q, 0]
-                y = coords[q, 1]
-                xy[n_xy, 0] = x
-                xy[n_xy, 1] = y
-                n_xy += 1
-                bx0 = min(bx0, x)
-                by0 = min(by0, y)
-                bx1 = max(bx1, x)
-                by1 = max(by1, y)
-            ring_box[n_rings, 0] = bx0
-            ring_box[n_rings, 1] = by0
-            ring_box[n_rings, 2] = bx1
-            ring_box[n_rings, 3] = by1
+            n_xy = _push_ring(coords, i, m, xy, n_xy, ring_start, ring_len, ring_box, n_rings)
             n_rings += 1
             tile_count[t] += 1
         i = j + 1
@@ -290,24 +298,7 @@ def replace_block(t, kept, coords, lens, xy, n_xy, ring_start, ring_len, ring_bo
     for q in range(lens.shape[0]):
         m = lens[q] - 1
         if m >= 3:
-            ring_start[n_rings] = n_xy
-            ring_len[n_rings] = m
-            bx0 = by0 = np.inf
-            bx1 = by1 = -np.inf
-            for i in range(pos, pos + m):
-                x = coords[i, 0]
-                y = coords[i, 1]
-                xy[n_xy, 0] = x
-                xy[n_xy, 1] = y
-                n_xy += 1
-                bx0 = min(bx0, x)
-                by0 = min(by0, y)
-                bx1 = max(bx1, x)
-                by1 = max(by1, y)
-            ring_box[n_rings, 0] = bx0
-            ring_box[n_rings, 1] = by0
-            ring_box[n_rings, 2] = bx1
-            ring_box[n_rings, 3] = by1
+            n_xy = _push_ring(coords, pos, m, xy, n_xy, ring_start, ring_len, ring_box, n_rings)
             n_rings += 1
         pos += lens[q]
     tile_first[t] = first
@@ -460,28 +451,11 @@ def region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box, tile
 @njit(cache=True, nogil=True)
 def ring_in_box(rx, ry, n, rect):
     """Signed area of one ring's region (``n`` vertices, open) inside the box ``rect``
-    (x0, y0, x1, y1)."""
+    (x0, y0, x1, y1): :func:`_ring_in_convex` with no edges beyond the box."""
     size = 2 * n + 16
-    sa = np.empty(size)
-    sb = np.empty(size)
-    for i in range(n):
-        sa[i] = rx[i]
-        sb[i] = ry[i]
-    m = n
-    src_x, src_y, dst_x, dst_y = sa, sb, np.empty(size), np.empty(size)
-    for e in range(4):
-        if 2 * m + 8 > dst_x.shape[0]:
-            grow = 4 * m + 16
-            nx, ny = np.empty(grow), np.empty(grow)
-            nx[:m] = src_x[:m]
-            ny[:m] = src_y[:m]
-            src_x, src_y = nx, ny
-            dst_x, dst_y = np.empty(grow), np.empty(grow)
-        m = _clip_axis(src_x, src_y, m, e // 2, rect[(e % 2) * 2 + e // 2], e % 2 == 0, dst_x, dst_y)
-        if m < 3:
-            return 0.0
-        src_x, src_y, dst_x, dst_y = dst_x, dst_y, src_x, src_y
-    return _area(src_x, src_y, m)
+    none = np.empty(0)
+    return _ring_in_convex(rx, ry, n, none, none, 0, rect, np.empty(size), np.empty(size), np.empty(size),
+                           np.empty(size))
 
 
 @njit(cache=True, nogil=True)
@@ -504,6 +478,25 @@ def region_in_box(t, rect, xy, ring_start, ring_len, ring_box, tile_first, tile_
 
 # ------------------------------------------------------------------ membership
 @njit(cache=True, nogil=True)
+def ring_parity(x, y, xy, s, n):
+    """Whether the ray from ``(x, y)`` towards +x crosses the ring ``xy[s:s+n]`` an odd
+    number of times."""
+    odd = False
+    px = xy[s + n - 1, 0]
+    py = xy[s + n - 1, 1]
+    for i in range(s, s + n):
+        qx = xy[i, 0]
+        qy = xy[i, 1]
+        if (qy > y) != (py > y):
+            xc = px + (y - py) * (qx - px) / (qy - py)
+            if x < xc:
+                odd = not odd
+        px = qx
+        py = qy
+    return odd
+
+
+@njit(cache=True, nogil=True)
 def _parity(x, y, t, xy, ring_start, ring_len, ring_box, tile_first, tile_count):
     inside = False
     f = tile_first[t]
@@ -511,19 +504,8 @@ def _parity(x, y, t, xy, ring_start, ring_len, ring_box, tile_first, tile_count)
         rb = ring_box[q]
         if x < rb[0] or x > rb[2] or y < rb[1] or y > rb[3]:
             continue
-        s = ring_start[q]
-        n = ring_len[q]
-        px = xy[s + n - 1, 0]
-        py = xy[s + n - 1, 1]
-        for i in range(s, s + n):
-            qx = xy[i, 0]
-            qy = xy[i, 1]
-            if (qy > y) != (py > y):
-                xc = px + (y - py) * (qx - px) / (qy - py)
-                if x < xc:
-                    inside = not inside
-            px = qx
-            py = qy
+        if ring_parity(x, y, xy, ring_start[q], ring_len[q]):
+            inside = not inside
     return inside
 
 
@@ -539,30 +521,20 @@ def points_inside(pts, tiles, xy, ring_start, ring_len, ring_box, tile_first, ti
 
 
 @njit(cache=True, nogil=True)
-def _segment_meets_box(ax, ay, bx, by, x0, y0, x1, y1):
+def _crosses(sx, sy, dx, dy, x0, y0, x1, y1):
+    """Whether the segment ``s + t*d``, ``0 <= t <= 1``, meets the box (Liang-Barsky)."""
     t0 = 0.0
     t1 = 1.0
-    dx = bx - ax
-    dy = by - ay
-    for side in range(4):
-        if side == 0:
-            p, q = -dx, ax - x0
-        elif side == 1:
-            p, q = dx, x1 - ax
-        elif side == 2:
-            p, q = -dy, ay - y0
-        else:
-            p, q = dy, y1 - ay
+    for p, q in ((-dx, sx - x0), (dx, x1 - sx), (-dy, sy - y0), (dy, y1 - sy)):
         if p == 0.0:
             if q < 0.0:
                 return False
         else:
-            r = q / p
+            t = q / p
             if p < 0.0:
-                if r > t0:
-                    t0 = r
-            elif r < t1:
-                t1 = r
+                t0 = max(t0, t)
+            else:
+                t1 = min(t1, t)
             if t0 > t1:
                 return False
     return True
@@ -584,7 +556,7 @@ def box_inside(x0, y0, x1, y1, t, xy, ring_start, ring_len, ring_box, tile_first
             qx = xy[i, 0]
             qy = xy[i, 1]
             if not (max(px, qx) < x0 or min(px, qx) > x1 or max(py, qy) < y0 or min(py, qy) > y1):
-                if _segment_meets_box(px, py, qx, qy, x0, y0, x1, y1):
+                if _crosses(px, py, qx - px, qy - py, x0, y0, x1, y1):
                     return False
             px = qx
             py = qy
