@@ -137,8 +137,8 @@ def _plots(plot_dir: Path, records: list[dict], specs: list[RunSpec], goal: floa
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from planners.plot import ROBOT_COLORS
-    from sweep_env.maps import load_area
+    from areas import load_area
+    from areas.palette import robot_color
 
     plot_dir.mkdir(parents=True, exist_ok=True)
     written = []
@@ -155,7 +155,7 @@ def _plots(plot_dir: Path, records: list[dict], specs: list[RunSpec], goal: floa
                 c = np.asarray(r["coverage_curve"], float)
                 curves.append(np.interp(grid, c[:, 0], c[:, 1]))
             mean = np.mean(curves, axis=0)
-            ax.plot(grid, 100 * mean, color=ROBOT_COLORS[j % len(ROBOT_COLORS)], lw=2 if "planned" in pol else 1.4,
+            ax.plot(grid, 100 * mean, color=robot_color(j), lw=2 if "planned" in pol else 1.4,
                     label=pol)
         ax.axhline(100 * goal, color="0.5", ls=":", lw=1)
         # show the race, not the long tail: up to a little after the slowest policy reached the goal
@@ -185,7 +185,7 @@ def _plots(plot_dir: Path, records: list[dict], specs: list[RunSpec], goal: floa
                     ax.fill(*h.xy, facecolor="#777", edgecolor="#333", lw=0.8)
                 tr = np.asarray(r["trajectory"], float)
                 for i in range(tr.shape[1]):
-                    ax.plot(tr[:, i, 0], tr[:, i, 1], color=ROBOT_COLORS[i % len(ROBOT_COLORS)], lw=0.8)
+                    ax.plot(tr[:, i, 0], tr[:, i, 1], color=robot_color(i), lw=0.8)
                 ax.set_title(f"{r['policy']}: {100 * r['coverage']:.1f} %", fontsize=9)
                 ax.set_aspect("equal")
                 ax.set_xticks([])
@@ -237,7 +237,7 @@ def main(argv=None) -> int:
         _parser().error("the sb3 policy needs --sb3-model FILE")
     policy_kwargs = {"sb3": {"model": args.sb3_model}} if args.sb3_model else {}
     try:
-        from sweep_env.maps import load_area
+        from areas import load_area
 
         for m in args.map:
             if m != "random":

@@ -18,8 +18,8 @@ import time
 import numpy as np
 import shapely
 
+from areas import builtin_map
 from sweep_env.coverage import TiledCoverage, capsules
-from sweep_env.maps import builtin_map
 
 
 def motion(area, n, steps, seed=0, step_len=2.0, clearance=9.5):

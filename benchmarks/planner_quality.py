@@ -20,15 +20,14 @@ import platform
 import time
 from pathlib import Path
 
+from areas import SMALL_MAPS, builtin_map, coverable_region, free_space
 from planners import plan_boustrophedon, plan_sweep
-from planners.free_space import coverable_area, free_space
-from sweep_env.maps import SMALL_MAPS, builtin_map
 
 PAPER = {15.0: (1584.0, 314.2), 30.0: (881.0, 175.6)}
 
 
 def _coverage(plan, area, r):
-    cov = coverable_area(area, r)
+    cov = coverable_region(area, r)
     return plan.swept_area(quad_segs=16).intersection(cov).area / cov.area
 
 
@@ -88,7 +87,7 @@ def main(argv=None):
     for r, (t_paper, c_paper) in PAPER.items():
         if r in args.radius and "kurabayashi1996" in args.maps:
             area = builtin_map("kurabayashi1996")
-            bound = (coverable_area(area, r).area - math.pi * r * r) / (2 * r)
+            bound = (coverable_region(area, r).area - math.pi * r * r) / (2 * r)
             print(f"paper Table 2, r = {r:g}: T = {t_paper:g}, max C_i = {c_paper:g} "
                   f"(T / bound of the reconstruction {t_paper / bound:.3f}; its map differs)")
     if args.json:

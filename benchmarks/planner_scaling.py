@@ -13,8 +13,8 @@ import platform
 import statistics
 import time
 
+from areas import builtin_map
 from planners import plan_sweep
-from sweep_env.maps import builtin_map
 
 CASES = [
     ("kurabayashi1996", 30.0),

@@ -21,7 +21,7 @@ import numpy as np
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
-from sweep_env.maps import builtin_map  # noqa: E402
+from areas import builtin_map  # noqa: E402
 from sweep_env.render import Renderer  # noqa: E402
 
 N_ROBOTS = 5

@@ -20,9 +20,8 @@ import time
 import numpy as np
 import shapely
 
-from planners.free_space import free_space
+from areas import builtin_map, free_space, map_names
 from planners.visibility import FreeSpaceRouter
-from sweep_env.maps import builtin_map, map_names
 
 
 def _points_in(free, n: int, rng) -> np.ndarray:

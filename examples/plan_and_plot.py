@@ -14,9 +14,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+from areas import load_area  # noqa: E402
 from planners import plan_sweep  # noqa: E402
 from planners.plot import plot_plan  # noqa: E402
-from sweep_env.maps import load_area  # noqa: E402
 
 
 def main(argv=None):

@@ -1,6 +1,6 @@
 """planners: the off-line cooperative sweeping planner of Kurabayashi et al. (ICRA 1996).
 
->>> from sweep_env.maps import builtin_map
+>>> from areas import builtin_map
 >>> from planners import plan_sweep
 >>> plan = plan_sweep(builtin_map("kurabayashi1996"), n_robots=5, radius=15.0)
 >>> len(plan.paths)
@@ -8,8 +8,7 @@
 """
 
 from .boustrophedon import plan_boustrophedon
-from .free_space import area_bound
 from .pipeline import plan_sweep
 from .plan import CostModel, Plan, Tour
 
-__all__ = ["CostModel", "Plan", "Tour", "area_bound", "plan_boustrophedon", "plan_sweep"]
+__all__ = ["CostModel", "Plan", "Tour", "plan_boustrophedon", "plan_sweep"]

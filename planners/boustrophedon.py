@@ -42,15 +42,8 @@ import shapely
 from shapely.geometry import LineString, Polygon
 from shapely.ops import substring
 
-from planners.free_space import (
-    QUAD_SEGS,
-    area_bound,
-    check_cost_model,
-    check_starts,
-    coverable_area,
-    free_parts,
-    validate_inputs,
-)
+from areas import QUAD_SEGS, area_bound, coverable_region, free_parts
+from planners.inputs import check_cost_model, check_starts, validate_inputs
 from planners.plan import Plan, Tour
 from planners.split import robot_path, split_tour
 from planners.visibility import FreeSpaceRouter
@@ -587,13 +580,13 @@ def plan_boustrophedon(
     Raises
     ------
     TypeError, ValueError
-        For bad input (see :func:`planners.free_space.validate_inputs`), a
+        For bad input (see :func:`planners.inputs.validate_inputs`), a
         spacing above 2r, start positions outside the free space, or a free
         space that falls into separate parts (the message lists them).
 
     Examples
     --------
-    >>> from sweep_env.maps import builtin_map
+    >>> from areas import builtin_map
     >>> plan = plan_boustrophedon(builtin_map("cross"), 3, 15.0)
     >>> bool(plan.diagnostics["coverage"] >= 0.999)
     True
@@ -648,7 +641,7 @@ def plan_boustrophedon(
         tours=(tour,),
         starts=None if st is None else [tuple(map(float, p)) for p in st],
     )
-    cover = coverable_area(poly, r)
+    cover = coverable_region(poly, r)
     uncovered = float(shapely.difference(cover, plan.swept_area(quad_segs=QUAD_SEGS)).area)
     timings["coverage"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t0

@@ -11,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from sweep_env.maps import load_area, map_names
+from areas import load_area, map_names
 
 from .boustrophedon import plan_boustrophedon
 from .pipeline import plan_sweep

@@ -20,7 +20,7 @@ from __future__ import annotations
 import shapely
 from shapely.geometry import LinearRing, LineString, MultiPolygon, Polygon
 
-from .free_space import QUAD_SEGS
+from areas import QUAD_SEGS
 
 __all__ = ["contour_rings", "polygon_rings"]
 
@@ -46,7 +46,7 @@ def contour_rings(free, spacing: float, *, quad_segs: int = QUAD_SEGS, max_rings
     Parameters
     ----------
     free : Polygon or MultiPolygon
-        The free space of the disc centre (see :func:`planners.free_space.free_space`).
+        The free space of the disc centre (see :func:`areas.free_space`).
     spacing : float
         Distance between neighbouring rings, at most ``2 r``.
     quad_segs : int

@@ -27,17 +27,11 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
 
+from areas import QUAD_SEGS, area_bound, coverable_region, free_parts
+
 from .contours import contour_rings
-from .free_space import (
-    QUAD_SEGS,
-    area_bound,
-    check_cost_model,
-    check_starts,
-    coverable_area,
-    free_parts,
-    validate_inputs,
-)
 from .graph import build_graph
+from .inputs import check_cost_model, check_starts, validate_inputs
 from .medial import leftover_paths
 from .plan import CostModel, Plan, Tour, path_discs
 from .postman import (
@@ -52,7 +46,7 @@ from .spiral import spiral_cuts
 from .split import robot_path, split_tour
 from .visibility import FreeSpaceRouter
 
-__all__ = ["AUTO_SPACING", "SPACING_TIE", "PartGraph", "area_bound", "generate_paths", "graph_for_part", "plan_sweep",
+__all__ = ["AUTO_SPACING", "SPACING_TIE", "PartGraph", "generate_paths", "graph_for_part", "plan_sweep",
            "tour_for_part", "unswept_area"]
 
 #: Ring spacings tried by ``spacing="auto"``, as multiples of r, widest first.
@@ -332,13 +326,13 @@ def plan_sweep(
     Raises
     ------
     TypeError, ValueError
-        For bad input (see :func:`planners.free_space.validate_inputs`), and when
+        For bad input (see :func:`planners.inputs.validate_inputs`), and when
         the free space splits into more parts than there are robots (or than
         there are robots starting in them).
 
     Examples
     --------
-    >>> from sweep_env.maps import builtin_map
+    >>> from areas import builtin_map
     >>> plan = plan_sweep(builtin_map("kurabayashi1996"), 5, 15.0)
     >>> len(plan.paths), plan.makespan <= plan.tour_length / 5 + 1e-9
     (5, True)
@@ -497,7 +491,7 @@ def plan_sweep(
     timings["split"] = time.perf_counter() - t
 
     # one part: its coverable area is the map's (the same buffer of the same free space)
-    coverable = part_cov if len(parts) == 1 else coverable_area(poly, r)
+    coverable = part_cov if len(parts) == 1 else coverable_region(poly, r)
     tours = tuple(pp.tour for pp in part_plans)
     t_total = time.perf_counter() - t_start
     timings["total"] = t_total

@@ -4,7 +4,7 @@ Examples
 --------
 >>> import matplotlib
 >>> matplotlib.use("Agg")
->>> from sweep_env.maps import builtin_map
+>>> from areas import builtin_map
 >>> from planners import plan_sweep
 >>> area = builtin_map("cross")
 >>> fig = plot_plan(plan_sweep(area, 3, 15.0), area)
@@ -17,10 +17,9 @@ from __future__ import annotations
 import numpy as np
 from shapely.geometry import MultiPolygon, Polygon
 
-__all__ = ["plot_plan", "ROBOT_COLORS"]
+from areas.palette import robot_color
 
-#: Colour-blind-safe cycle (Okabe & Ito) for robot paths.
-ROBOT_COLORS = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000"]
+__all__ = ["plot_plan"]
 
 
 def _fill(ax, geom, **kw):
@@ -57,7 +56,7 @@ def plot_plan(plan, area, *, ax=None, show_swept: bool = True, title: str | None
     for hole in area.interiors:
         ax.fill(*hole.xy, facecolor="#777777", edgecolor="#333333", hatch="///", lw=1)
     for i, path in enumerate(plan.paths):
-        color = ROBOT_COLORS[i % len(ROBOT_COLORS)]
+        color = robot_color(i)
         if path.is_empty:
             continue
         if show_swept:

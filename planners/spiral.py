@@ -51,7 +51,8 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString
 
-from .free_space import QUAD_SEGS
+from areas import QUAD_SEGS
+
 from .graph import _cumlen, edge_coords
 from .postman import SWEEP_KINDS
 

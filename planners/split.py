@@ -34,7 +34,7 @@ from numbers import Integral
 import numpy as np
 from shapely.geometry import LineString
 
-from planners.free_space import check_starts
+from planners.inputs import check_starts
 from planners.plan import CostModel, Tour, turning_angles
 
 __all__ = [

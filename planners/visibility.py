@@ -64,7 +64,7 @@ class FreeSpaceRouter:
     ----------
     free : shapely.geometry.Polygon or MultiPolygon
         Where a robot's centre may go (the C-space of the sweeping disc, e.g.
-        :func:`planners.free_space.free_space`). Holes are obstacles.
+        :func:`areas.free_space`). Holes are obstacles.
     tolerance : float, optional
         Points this close outside the free space are snapped onto it, and paths
         leave it by at most ``tolerance / 5``. Default: 1e-6 of the diagonal of
@@ -77,7 +77,7 @@ class FreeSpaceRouter:
     ----------
     parts : list of Polygon
         The connected parts of the free space, largest first (the order of
-        :func:`planners.free_space.free_parts`); :meth:`part_of` indexes them.
+        :func:`areas.free_parts`); :meth:`part_of` indexes them.
     nodes : ndarray, shape (V, 2)
         The graph's way points (the vertices of the reduced free space).
     tolerance : float
@@ -505,7 +505,7 @@ def _check_free(free) -> list[Polygon]:
     if not isinstance(free, (Polygon, MultiPolygon)):
         raise TypeError(
             f"free must be a shapely Polygon or MultiPolygon (the free space, e.g. "
-            f"planners.free_space.free_space(area, r)), got {type(free).__name__}"
+            f"areas.free_space(area, r)), got {type(free).__name__}"
         )
     if free.is_empty:
         raise ValueError("free space is empty: there is nowhere to route")

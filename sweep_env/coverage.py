@@ -72,10 +72,11 @@ Examples
 --------
 >>> import numpy as np
 >>> from shapely.geometry import box
+>>> from areas import disc_area
 >>> area = box(0, 0, 100, 60)
 >>> cov = TiledCoverage(area, n_robots=1, radius=10.0)
 >>> new, overlap = cov.add(np.array([[20.0, 30.0]]), np.array([[70.0, 30.0]]), np.zeros(1))
->>> bool(np.isclose(new[0], 2 * 10.0 * 50.0 + disc_area(10.0)))
+>>> bool(np.isclose(new[0], 2 * 10.0 * 50.0 + disc_area(10.0, 8)))
 True
 >>> cov.covered(np.array([[45.0, 30.0], [45.0, 55.0]])).tolist()
 [True, False]
@@ -89,6 +90,8 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from areas import coverable_region
+
 from .kernels import (
     capsule_cells,
     capsule_pieces,
@@ -101,34 +104,7 @@ from .kernels import (
 )
 from .rings import RingStore, points_inside, region_in_box
 
-__all__ = ["TiledCoverage", "capsules", "coverable_region", "disc_area"]
-
-
-def disc_area(radius: float, quad_segs: int = 8) -> float:
-    """Area of the disc of ``radius`` polygonised with ``quad_segs`` segments per quarter.
-
-    Examples
-    --------
-    >>> round(disc_area(1.0, quad_segs=8), 6)  # a regular 32-gon
-    3.121445
-    """
-    n = 4 * quad_segs
-    return 0.5 * n * radius * radius * math.sin(2.0 * math.pi / n)
-
-
-def coverable_region(area: Polygon, radius: float, quad_segs: int = 8):
-    """All a disc of ``radius`` inside ``area`` can touch: ``area.buffer(-r).buffer(r)``.
-
-    Examples
-    --------
-    >>> from shapely.geometry import box
-    >>> c = coverable_region(box(0, 0, 10, 10), 1.0)
-    >>> bool(c.within(box(0, 0, 10, 10))) and c.area < 100.0
-    True
-    """
-    return shapely.buffer(
-        shapely.buffer(area, -radius, quad_segs=quad_segs), radius, quad_segs=quad_segs
-    )
+__all__ = ["TiledCoverage", "capsules"]
 
 
 _ARCS: dict = {}
@@ -166,8 +142,9 @@ def capsules(starts, ends, directions, radius: float, quad_segs: int = 8) -> np.
     Examples
     --------
     >>> import numpy as np
+    >>> from areas import disc_area
     >>> c = capsules([[0, 0]], [[10, 0]], [0.0], 1.0)
-    >>> bool(np.isclose(c[0].area, 2 * 10 + disc_area(1.0)))
+    >>> bool(np.isclose(c[0].area, 2 * 10 + disc_area(1.0, 8)))
     True
     """
     p0 = np.asarray(starts, dtype=float).reshape(-1, 2)
@@ -340,7 +317,7 @@ class TiledCoverage:
         self.n_robots = int(n_robots)
         self.area = area
         self.coverable = (
-            coverable_region(area, self.radius, self.quad_segs) if coverable is None else coverable
+            coverable_region(area, self.radius) if coverable is None else coverable
         )
         self.coverable_area = float(self.coverable.area)
         if not self.coverable_area > 0:
@@ -530,8 +507,9 @@ class TiledCoverage:
         >>> import numpy as np
         >>> from shapely.geometry import box
         >>> cov = TiledCoverage(box(0, 0, 100, 100), n_robots=1, radius=10.0)
+        >>> from areas import disc_area
         >>> new, _ = cov.add(np.array([[50.0, 50.0]]), np.array([[50.0, 50.0]]), np.zeros(1))
-        >>> bool(np.isclose(new[0], disc_area(10.0)))
+        >>> bool(np.isclose(new[0], disc_area(10.0, 8)))
         True
         """
         starts = np.asarray(starts, dtype=float)

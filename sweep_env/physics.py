@@ -31,10 +31,9 @@ import math
 
 import numpy as np
 import pymunk
-import shapely
 from shapely.geometry import Polygon
 
-__all__ = ["PhysicsWorld", "boundary_segments", "free_space", "substeps_for"]
+__all__ = ["PhysicsWorld", "boundary_segments", "substeps_for"]
 
 ROBOT = 1
 WALL = 2
@@ -264,15 +263,3 @@ def boundary_segments(area: Polygon) -> np.ndarray:
         c = np.asarray(ring.coords)
         out.append(np.stack([c[:-1], c[1:]], axis=1))
     return np.concatenate(out, axis=0) if out else np.zeros((0, 2, 2))
-
-
-def free_space(area: Polygon, clearance: float, quad_segs: int = 8):
-    """Where a robot centre may be placed: ``area.buffer(-clearance)`` (pinned ``quad_segs``).
-
-    Examples
-    --------
-    >>> from shapely.geometry import box
-    >>> free_space(box(0, 0, 10, 10), 1.0).area
-    64.0
-    """
-    return shapely.buffer(area, -clearance, quad_segs=quad_segs)

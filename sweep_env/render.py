@@ -25,7 +25,7 @@ pygame is imported only when a :class:`Renderer` is made, and imageio only in
 Examples
 --------
 >>> import numpy as np
->>> from sweep_env.maps import builtin_map
+>>> from areas import builtin_map
 >>> from sweep_env.render import Renderer
 >>> r = Renderer(builtin_map("kurabayashi1996"), sweep_radius=15.0, n_robots=2, width_px=160)
 >>> r.add_sweeps(np.array([[20.0, 20.0], [180.0, 180.0]]), np.array([[60.0, 20.0], [180.0, 140.0]]))
@@ -37,7 +37,6 @@ Examples
 
 from __future__ import annotations
 
-import colorsys
 import math
 import os
 from numbers import Real
@@ -45,14 +44,14 @@ from pathlib import Path
 
 import numpy as np
 
-from sweep_env.maps import validate_area
+from areas import validate_area
+from areas.palette import robot_colors
 
 __all__ = [
     "HEADER_PX",
     "RENDER_INSTALL_HINT",
     "DependencyNotInstalled",
     "Renderer",
-    "robot_colors",
     "write_video",
 ]
 
@@ -74,10 +73,6 @@ _TRAIL_PX = 1.0
 _BATCH = 128
 # Sweep radius in blocks of the swept layers (see Renderer.block).
 _SWEEP_RADIUS_PX = 16.0
-_TAB10 = [
-    (31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
-    (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207),
-]
 
 
 class DependencyNotInstalled(ImportError):
@@ -94,24 +89,6 @@ def _import_pygame():
             f"rendering needs pygame, which is not installed: run `{RENDER_INSTALL_HINT}`"
         ) from exc
     return pygame
-
-
-def robot_colors(n: int) -> np.ndarray:
-    """Distinct colours for ``n`` robots as an ``(n, 3)`` uint8 array.
-
-    The first ten are matplotlib's ``tab10``; further ones step round the hue
-    circle by the golden ratio.
-
-    Examples
-    --------
-    >>> robot_colors(2).tolist()
-    [[31, 119, 180], [255, 127, 14]]
-    """
-    out = list(_TAB10[:n])
-    for i in range(len(out), n):
-        h = (0.13 + 0.618033988749895 * i) % 1.0
-        out.append(tuple(int(round(255 * c)) for c in colorsys.hsv_to_rgb(h, 0.75, 0.85)))
-    return np.array(out, dtype=np.uint8).reshape(n, 3)
 
 
 def _raster_mask(area, x0: float, y1: float, scale: float, w: int, h: int) -> np.ndarray:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import pettingzoo
 from pettingzoo.utils import parallel_to_aec, wrappers
 
-from sweep_env.env import SweepEnv
+from sweep_env.sweep import SweepEnv
 
 __all__ = ["ENV_ID", "SweepEnv", "env", "parallel_env", "raw_env"]
 
@@ -51,32 +51,20 @@ def env(**kwargs):
     return wrappers.OrderEnforcingWrapper(raw_env(**kwargs))
 
 
-def _bind_package_names() -> None:
-    """Make ``sweep_env.env`` the AEC constructor, not the ``sweep_env/env.py`` module.
-
-    Importing the submodule ``sweep_env.env`` binds that name on the package;
-    rebinding it here keeps ``sweep_env.env(...)`` the PettingZoo entry point
-    (``from sweep_env.env import SweepEnv`` still works through ``sys.modules``).
-    """
-    import sweep_env as package
-
-    package.env = env
-    package.parallel_env = parallel_env
-    package.SweepEnv = SweepEnv
-
-
-_bind_package_names()
-
-
 def _register() -> None:
-    """Register both API forms with PettingZoo's registry, if this PettingZoo has one."""
-    register = getattr(pettingzoo, "register", None)
-    registries = {
-        "parallel": getattr(pettingzoo, "parallel_registry", None),
-        "aec": getattr(pettingzoo, "aec_registry", None),
-    }
-    if register is None or None in registries.values():
-        return
+    """Register both API forms with PettingZoo's registry (PettingZoo >= 1.28 has one).
+
+    A PettingZoo without the registry, or one that refuses the id, is an error: the
+    README promises ``pettingzoo.make("parallel", ENV_ID)``.
+    """
+    try:
+        register = pettingzoo.register
+        registries = {"parallel": pettingzoo.parallel_registry, "aec": pettingzoo.aec_registry}
+    except AttributeError as exc:
+        raise ImportError(
+            f"pettingzoo {getattr(pettingzoo, '__version__', '?')} has no environment registry: "
+            "sweep_env needs pettingzoo>=1.28 (pip install -U 'pettingzoo>=1.28')"
+        ) from exc
     for kind, entry in (("parallel", "parallel_env"), ("aec", "env")):
         if ENV_ID not in registries[kind]:
             register(kind, ENV_ID, entry_point=f"sweep_env.sweep_v0:{entry}")

@@ -11,10 +11,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon, box
 
+from areas import SMALL_MAPS, builtin_map, coverable_region, free_space
 from planners.boustrophedon import boustrophedon_cells, plan_boustrophedon, sweep_segments
-from planners.free_space import coverable_area, free_space
 from planners.plan import CostModel, Plan
-from sweep_env.maps import SMALL_MAPS, builtin_map
 
 R = 15.0
 
@@ -26,7 +25,7 @@ def _tol(geom) -> float:
 
 def _coverage(area, plan: Plan, r: float) -> float:
     """Swept fraction of the coverable area, computed here from the paths alone."""
-    cover = coverable_area(area, r)
+    cover = coverable_region(area, r)
     discs = [
         shapely.buffer(p if p.length > 0 else Point(p.coords[0]), r, quad_segs=16)
         for p in plan.paths
@@ -129,7 +128,7 @@ class TestBuiltinMaps:
         assert set(d["angles_tried"]) >= {0.0, 45.0, 90.0, 135.0}
         assert plan.tour_length == pytest.approx(min(d["angles_tried"].values()))
         assert d["angles_tried"][round(d["angle"], 9)] == pytest.approx(plan.tour_length)
-        cover = coverable_area(area, R).area
+        cover = coverable_region(area, R).area
         assert d["area_bound_tour"] == pytest.approx((cover - math.pi * R * R) / (2 * R))
         assert d["area_bound_makespan"] == pytest.approx((cover - 5 * math.pi * R * R) / (10 * R))
         assert plan.makespan >= d["area_bound_makespan"]

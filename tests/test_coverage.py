@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, Polygon, box
 
 import sweep_env
-from sweep_env.coverage import TiledCoverage, capsules, coverable_region, disc_area
+from areas import coverable_region, disc_area
+from sweep_env.coverage import TiledCoverage, capsules
 
 Q = 8
 
@@ -47,7 +48,7 @@ def _check_robot_sets(cov, path, r, coverable):
 
 
 def test_disc_area_is_the_polygonised_disc():
-    assert disc_area(15.0) == pytest.approx(shapely.Point(0, 0).buffer(15.0, quad_segs=Q).area,
+    assert disc_area(15.0, Q) == pytest.approx(shapely.Point(0, 0).buffer(15.0, quad_segs=Q).area,
                                             rel=1e-12)
     assert disc_area(1.0, quad_segs=2) == pytest.approx(2.0 * math.sqrt(2.0) * 1.0, rel=1e-12)
 
@@ -59,14 +60,14 @@ def test_capsule_equals_geos_segment_buffer(theta):
     mine = capsules([p0], [p1], [theta], 3.0)[0]
     ref = shapely.buffer(LineString([p0, p1]), 3.0, quad_segs=Q)
     assert mine.is_valid
-    assert mine.area == pytest.approx(2 * 3.0 * 7.5 + disc_area(3.0), rel=1e-12)
+    assert mine.area == pytest.approx(2 * 3.0 * 7.5 + disc_area(3.0, Q), rel=1e-12)
     assert mine.symmetric_difference(ref).area < 1e-9
 
 
 def test_zero_length_capsule_is_the_disc():
     c = capsules([[1.0, 2.0]], [[1.0, 2.0]], [0.7], 2.0)[0]
     assert c.is_valid and shapely.get_num_coordinates(c) == 4 * Q + 1
-    assert c.area == pytest.approx(disc_area(2.0), rel=1e-12)
+    assert c.area == pytest.approx(disc_area(2.0, Q), rel=1e-12)
 
 
 def test_straight_drive_across_tiles_covers_2rL_plus_disc():
@@ -78,7 +79,7 @@ def test_straight_drive_across_tiles_covers_2rL_plus_disc():
     for a, b in zip(xs[:-1], xs[1:], strict=True):
         new, _ = cov.add(np.array([[a, 50.0]]), np.array([[b, 50.0]]), np.zeros(1))
         total += new[0]
-    expected = 2 * r * (xs[-1] - xs[0]) + disc_area(r)
+    expected = 2 * r * (xs[-1] - xs[0]) + disc_area(r, Q)
     assert cov.covered_area == pytest.approx(expected, rel=1e-9)
     assert total == pytest.approx(expected, rel=1e-9)
     assert cov.robot_swept_areas()[0] == pytest.approx(expected, rel=1e-9)
@@ -93,7 +94,7 @@ def test_straight_drive_in_the_env_covers_2rL_plus_disc():
     m = env.unwrapped.metrics()
     L = 200.0
     assert m["path_lengths"][0] == pytest.approx(L, rel=1e-6)
-    assert m["covered_area"] == pytest.approx(2 * 15.0 * L + disc_area(15.0), rel=1e-6)
+    assert m["covered_area"] == pytest.approx(2 * 15.0 * L + disc_area(15.0, Q), rel=1e-6)
     assert m["resweep_area"] == pytest.approx(0.0, abs=1e-6 * L * 30)
 
 
@@ -102,7 +103,7 @@ def test_first_robot_in_index_order_gets_the_credit():
     s = np.array([[50.0, 100.0], [50.0, 100.0]])
     e = np.array([[90.0, 100.0], [90.0, 100.0]])
     new, overlap = cov.add(s, e, np.zeros(2))
-    cap = 2 * 10.0 * 40.0 + disc_area(10.0)
+    cap = 2 * 10.0 * 40.0 + disc_area(10.0, Q)
     assert new[0] == pytest.approx(cap, rel=1e-9) and new[1] == pytest.approx(0.0, abs=1e-9)
     assert overlap[0] == pytest.approx(0.0, abs=1e-9)
     assert overlap[1] == pytest.approx(cap, rel=1e-9)
@@ -167,7 +168,7 @@ def test_tiles_match_a_brute_force_union(ep):
         credited += new
         for i, c in enumerate(capsules(a, b, direction, r)):
             caps[i].append(c)
-    coverable = coverable_region(area, r, Q)
+    coverable = coverable_region(area, r)
     per_robot = [shapely.intersection(shapely.union_all(c), coverable) for c in caps]
     team = shapely.union_all(per_robot)
     tol = 1e-7 * max(1.0, coverable.area)
@@ -286,7 +287,7 @@ def test_per_robot_sets_stay_exact_across_many_folds():
         credited += new
         for i, c in enumerate(capsules(path[t], path[t + 1], dirs[t], r)):
             caps[i].append(c)
-    coverable = coverable_region(area, r, Q)
+    coverable = coverable_region(area, r)
     own = [shapely.union_all(c) for c in caps]
     per_robot = [shapely.intersection(g, coverable) for g in own]
     team = shapely.union_all(per_robot)
@@ -310,7 +311,7 @@ def test_raster_marks_are_exact_and_samples_agree_with_brute_force():
     cov = TiledCoverage(area, n_robots=k, radius=r)
     for t in range(len(dirs)):
         cov.add(path[t], path[t + 1], dirs[t], with_overlap=False)
-    coverable = coverable_region(area, r, Q)
+    coverable = coverable_region(area, r)
     swept = shapely.union_all(capsules(path[:-1].reshape(-1, 2), path[1:].reshape(-1, 2),
                                        dirs.reshape(-1), r))
     grid_box = box(*area.bounds)

@@ -64,14 +64,6 @@ def test_package_names_are_the_constructors():
     assert sweep_env.SweepEnv is sweep_v0.SweepEnv
 
 
-def test_maps_import_does_not_load_physics():
-    # planners load maps: they must not pay for pymunk or numba's compiler
-    code = "import sys, planners, sweep_env.maps; print('pymunk' in sys.modules, 'numba' in sys.modules)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "False False"
-
-
 def test_registry():
     import pettingzoo
 
@@ -221,7 +213,7 @@ def test_default_starts_are_seeded_feasible_and_apart():
     pos = env.unwrapped.positions
     import shapely
 
-    assert shapely.contains_xy(env.unwrapped.free_space, pos[:, 0], pos[:, 1]).all()
+    assert shapely.contains_xy(env.unwrapped.body_free_space, pos[:, 0], pos[:, 1]).all()
     d = np.hypot(*(pos[:, None, :] - pos[None, :, :]).transpose(2, 0, 1))
     assert d[~np.eye(8, dtype=bool)].min() >= 2 * env.unwrapped.robot_radius
 

@@ -10,12 +10,13 @@ import shapely
 from shapely.geometry import box
 
 import sweep_env
-from sweep_env.coverage import capsules, disc_area
+from areas import QUAD_SEGS, disc_area
+from sweep_env.coverage import capsules
 from sweep_env.metrics import METRIC_KEYS, EpisodeMetrics
 from sweep_env.rewards import local_rewards, mix_team
 
 R = 15.0
-A_DISC = disc_area(R)
+A_DISC = disc_area(R, 8)
 EAST = np.array([1.0, 0.0], dtype=np.float32)
 WEST = np.array([-1.0, 0.0], dtype=np.float32)
 
@@ -172,6 +173,7 @@ def test_blocked_robots_free_space_is_well_defined():
     env = _env(1, area=box(0, 0, 100, 100))
     u = env.unwrapped
     clearance = u.robot_radius + u._physics.wall_thickness
-    assert u.free_space.area == pytest.approx((100 - 2 * clearance) ** 2, rel=1e-9)
-    assert shapely.equals(u.coverable, box(0, 0, 100, 100).buffer(-R, quad_segs=8)
-                          .buffer(R, quad_segs=8))
+    assert u.body_free_space.area == pytest.approx((100 - 2 * clearance) ** 2, rel=1e-9)
+    # the one definition of the coverable region, shared with the planners
+    assert shapely.equals(u.coverable, box(0, 0, 100, 100).buffer(-R, quad_segs=QUAD_SEGS)
+                          .buffer(R, quad_segs=QUAD_SEGS))

@@ -134,8 +134,8 @@ def test_one_robot_alone_overlaps_nothing_and_geometry_queries_check_input():
         TiledCoverage(box(0, 0, 10, 10), 1, 1.0, robot_sets=1)
 
 
-@pytest.mark.parametrize("name", ["coverage", "env", "kernels", "maps", "metrics", "observations",
-                                  "physics", "procgen", "rewards", "rings", "clipper"])
+@pytest.mark.parametrize("name", ["coverage", "sweep", "kernels", "metrics", "observations",
+                                  "physics", "rewards", "rings", "clipper"])
 def test_docstring_examples(name):
     import doctest
     import importlib

@@ -12,9 +12,8 @@ from hypothesis import HealthCheck, given, note, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon, box
 
+from areas import SMALL_MAPS, area_bound, builtin_map, coverable_region, free_space, validate_area
 from planners import CostModel, Plan, plan_sweep
-from planners.free_space import area_bound, coverable_area, free_space
-from sweep_env.maps import SMALL_MAPS, builtin_map, validate_area
 
 TOL = 1e-6
 
@@ -33,7 +32,7 @@ def _check_plan(plan: Plan, area: Polygon, k: int, r: float, *, starts=None):
         # (the sag of a 16-segment arc is 0.12 % of r; GEOS offsets of thin features were seen at 0.19 %)
         assert p.distance(area.boundary) >= 0.995 * r - 1e-9 * scale
     # coverage of the coverable area
-    cov = coverable_area(area, r)
+    cov = coverable_region(area, r)
     swept = plan.swept_area(quad_segs=16)
     frac = swept.intersection(cov).area / cov.area
     assert frac >= 0.999, f"coverage {frac:.5f}"
@@ -94,7 +93,7 @@ def test_json_round_trip(tmp_path):
 
 def test_rectangle_corners_never_coverable():
     area = box(0, 0, 100, 60)
-    cov = coverable_area(area, 10.0)
+    cov = coverable_region(area, 10.0)
     assert cov.area == pytest.approx(6000 - 4 * (100 - math.pi * 100 / 4), rel=1e-3)
 
 
@@ -245,7 +244,7 @@ def test_deterministic_across_processes():
     import subprocess
     import sys
 
-    code = ("from sweep_env.maps import builtin_map; from planners import plan_sweep; "
+    code = ("from areas import builtin_map; from planners import plan_sweep; "
             "p = plan_sweep(builtin_map('kurabayashi1996'), 5, 15.0); print(repr(p.costs), p.tour_length)")
     outs = {
         subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
@@ -256,7 +255,7 @@ def test_deterministic_across_processes():
 
 
 def _measured_coverage(plan, area, r):
-    cov = coverable_area(area, r)
+    cov = coverable_region(area, r)
     return plan.swept_area(quad_segs=16).intersection(cov).area / cov.area
 
 

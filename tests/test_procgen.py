@@ -11,15 +11,15 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
-from sweep_env.procgen import QUAD_SEGS, RandomLayout, random_area, random_layout
+from areas import QUAD_SEGS, coverable_region, free_space
+from areas.procgen import RandomLayout, random_area, random_layout
 
 SEEDS = st.integers(min_value=0, max_value=2**32 - 1)
 FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 def _coverable_fraction(area: Polygon, r: float) -> float:
-    free = area.buffer(-r, quad_segs=QUAD_SEGS)
-    return free.buffer(r, quad_segs=QUAD_SEGS).area / area.area
+    return coverable_region(area, r).area / area.area
 
 
 @FAST
@@ -28,7 +28,7 @@ def test_area_is_valid_connected_and_coverable(seed):
     area = random_area(seed)
     assert isinstance(area, Polygon)
     assert area.is_valid and area.area > 0
-    free = area.buffer(-15.0, quad_segs=QUAD_SEGS)
+    free = free_space(area, 15.0)
     assert free.geom_type == "Polygon" and not free.is_empty
     assert _coverable_fraction(area, 15.0) >= 0.6
     # The default size is drawn in [10, 26.7] sweep radii per side.
@@ -41,7 +41,7 @@ def test_area_is_valid_connected_and_coverable(seed):
 @given(seed=SEEDS, r=st.floats(min_value=2.0, max_value=40.0))
 def test_connected_for_any_radius(seed, r):
     layout = random_layout(seed, sweep_radius=r)
-    free = layout.area.buffer(-r, quad_segs=QUAD_SEGS)
+    free = free_space(layout.area, r)
     assert free.geom_type == "Polygon"
     assert layout.coverable_fraction == pytest.approx(_coverable_fraction(layout.area, r), abs=1e-9)
     assert layout.coverable_fraction >= 0.6
@@ -107,7 +107,7 @@ def test_options_walls_obstacles_size():
     # Many obstacles asked for: some are dropped, the guarantees hold.
     crowded = random_layout(2, walls=False, obstacles=60, size=200.0)
     assert 0 < len(crowded.obstacles) <= 60
-    assert crowded.area.buffer(-15.0, quad_segs=QUAD_SEGS).geom_type == "Polygon"
+    assert free_space(crowded.area, 15.0).geom_type == "Polygon"
     assert crowded.coverable_fraction >= 0.6
     strict = random_layout(2, walls=False, obstacles=60, size=200.0, min_coverable=0.9)
     assert _coverable_fraction(strict.area, 15.0) >= 0.9

@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 import shapely
 
-from sweep_env.maps import builtin_map
+from areas import builtin_map
+from areas.palette import robot_colors
 from sweep_env.render import (
     HEADER_PX,
     DependencyNotInstalled,
     Renderer,
-    robot_colors,
     write_video,
 )
 

@@ -11,8 +11,8 @@ import pytest
 import shapely
 from shapely.geometry import LineString, Point, Polygon, box
 
+from areas import free_space
 from planners.contours import contour_rings
-from planners.free_space import free_space
 from planners.graph import build_graph
 from planners.medial import leftover_paths, medial_axis, thin_axis
 from planners.pipeline import generate_paths
@@ -151,7 +151,7 @@ def test_leftover_paths_inside_free_space():
 
 
 def test_generate_paths_covers_cross():
-    from sweep_env.maps import builtin_map
+    from areas import builtin_map
 
     area = builtin_map("cross")
     free = free_space(area, 15.0)
@@ -163,7 +163,7 @@ def test_generate_paths_covers_cross():
 
 
 def test_generate_paths_takes_precomputed_rings():
-    from sweep_env.maps import builtin_map
+    from areas import builtin_map
 
     free = free_space(builtin_map("kurabayashi1996"), 15.0)
     rings = contour_rings(free, 26.25)

@@ -12,9 +12,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
 
-from planners.free_space import free_space
+from areas import SMALL_MAPS, builtin_map, free_space
 from planners.visibility import FreeSpaceRouter
-from sweep_env.maps import SMALL_MAPS, builtin_map
 
 R = 15.0
 

@@ -9,8 +9,8 @@
 2. obstacles of several shapes (rectangles, triangles, discs, L-shapes, each at
    a random angle) placed inside the rooms;
 3. a check of the result: the free space of the sweeping disc,
-   ``area.buffer(-sweep_radius, quad_segs=8)``, must be one connected Polygon and
-   the coverable area (its ``buffer(sweep_radius, quad_segs=8)``) must be at least
+   ``areas.free_space(area, sweep_radius)``, must be one connected Polygon and
+   the coverable area (``areas.coverable_region``) must be at least
    ``min_coverable`` of the area. Obstacles that cut the free space apart or eat
    too much coverage are dropped until the check passes.
 
@@ -22,13 +22,14 @@ This module needs shapely and numpy only.
 
 Examples
 --------
->>> from sweep_env.procgen import random_area
+>>> from areas import random_area
 >>> area = random_area(7)
 >>> area.is_valid and area.geom_type == "Polygon"
 True
 >>> random_area(7).equals_exact(area, tolerance=0.0)
 True
->>> area.buffer(-15.0, quad_segs=8).geom_type  # one connected free space
+>>> from areas import free_space
+>>> free_space(area, 15.0).geom_type  # one connected free space
 'Polygon'
 """
 
@@ -42,13 +43,11 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon, box
 
-from sweep_env.maps import validate_area
+from .region import coverable_region, free_space
+from .validation import validate_area
 
-__all__ = ["QUAD_SEGS", "RandomLayout", "random_area", "random_layout"]
+__all__ = ["RandomLayout", "random_area", "random_layout"]
 
-#: Segments per quarter circle in every buffer of this module (and of the checks
-#: its callers are promised), pinned because shapely's two buffer entry points differ.
-QUAD_SEGS = 8
 
 # Side lengths of a drawn map, in sweep radii (150-400 units for the default radius 15).
 _SIZE_RANGE = (10.0, 80.0 / 3.0)
@@ -57,7 +56,8 @@ _SIZE_LIMITS = (6.0, 200.0)
 _MAX_OBSTACLES = 24
 _LAYOUT_TRIES = 6
 _REPAIR_ROUNDS = 8
-_DISC_SEGMENTS = 4 * QUAD_SEGS
+# Disc obstacles are 32-gons (8 segments a quarter), as the built-in pillars.
+_DISC_SEGMENTS = 32
 
 
 @dataclass(frozen=True)
@@ -68,7 +68,7 @@ class RandomLayout:
     ----------
     area : Polygon
         The work area (``shell - walls - obstacles``), normalised as
-        :func:`sweep_env.maps.validate_area` returns it.
+        :func:`areas.validate_area` returns it.
     sweep_radius : float
         The radius the area was checked for.
     size : tuple of float
@@ -85,7 +85,7 @@ class RandomLayout:
     obstacles : tuple of Polygon
         The obstacles that were kept, before they were merged with each other and the walls.
     coverable_fraction : float
-        ``area.buffer(-r).buffer(r).area / area.area`` with ``quad_segs=8``.
+        ``coverable_region(area, r).area / area.area`` (:mod:`areas.region`).
     """
 
     area: Polygon
@@ -452,10 +452,10 @@ def _canonical(geom):
 
 def _check(area, r: float, min_coverable: float):
     """Free space, whether it is one Polygon, and the coverable fraction."""
-    free = area.buffer(-r, quad_segs=QUAD_SEGS)
+    free = free_space(area, r)
     if free.is_empty:
         return free, False, 0.0
-    cover = free.buffer(r, quad_segs=QUAD_SEGS).area / area.area
+    cover = coverable_region(area, r).area / area.area
     ok = isinstance(area, Polygon) and isinstance(free, Polygon) and cover >= min_coverable
     return free, ok, cover
 
@@ -610,7 +610,7 @@ def random_area(
         the same polygon bit for bit.
     sweep_radius : float
         Radius of the sweeping disc the area must suit: doorways are wider than
-        its diameter and the free space ``area.buffer(-sweep_radius, quad_segs=8)``
+        its diameter and the free space ``free_space(area, sweep_radius)``
         is one connected Polygon.
     size : None, float or (float, float)
         Width and height of the bounding rectangle. None draws each side in
@@ -627,7 +627,7 @@ def random_area(
         ``0.25 * sweep_radius``.
     min_coverable : float
         Least fraction of the area the disc must be able to cover (the opening
-        ``free.buffer(sweep_radius, quad_segs=8)``), in (0, 0.95].
+        ``coverable_region(area, sweep_radius)``), in (0, 0.95].
 
     Returns
     -------
@@ -652,7 +652,7 @@ def random_area(
     >>> area = random_area(11, sweep_radius=10.0, size=(200.0, 150.0))
     >>> area.bounds[2] <= 200.0 and area.bounds[3] <= 150.0
     True
-    >>> area.buffer(-10.0, quad_segs=8).geom_type
+    >>> free_space(area, 10.0).geom_type
     'Polygon'
     """
     return random_layout(

@@ -9,7 +9,6 @@ The step is orchestration only: actions -> :mod:`sweep_env.physics` ->
 from __future__ import annotations
 
 import math
-from numbers import Real
 
 import numpy as np
 import shapely
@@ -18,8 +17,9 @@ from gymnasium.utils import EzPickle, seeding
 from pettingzoo import ParallelEnv
 from shapely.geometry import Polygon
 
-from sweep_env.coverage import TiledCoverage, coverable_region, disc_area
-from sweep_env.maps import DEFAULT_MAP, load_area
+from areas import DEFAULT_MAP, coverable_region, disc_area, free_space, load_area
+from areas.checks import check_bool, check_fraction, check_int, check_number
+from sweep_env.coverage import TiledCoverage
 from sweep_env.metrics import EpisodeMetrics
 from sweep_env.observations import (
     OBS_BLOCKS,
@@ -28,32 +28,12 @@ from sweep_env.observations import (
     nearest_neighbors,
     patch_offsets,
 )
-from sweep_env.physics import PhysicsWorld, boundary_segments, free_space
+from sweep_env.physics import PhysicsWorld, boundary_segments
 from sweep_env.rewards import local_rewards, mix_team
 
 __all__ = ["SweepEnv", "KINEMATICS"]
 
 KINEMATICS = ("omni", "unicycle")
-
-
-def _number(value, name: str, *, positive: bool = True, allow_zero: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    if positive and not (v > 0 or (allow_zero and v == 0)):
-        bound = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name} must be {bound}, got {value!r}")
-    return v
-
-
-def _integer(value, name: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
-    if value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
-    return int(value)
 
 
 class SweepEnv(ParallelEnv, EzPickle):
@@ -129,7 +109,7 @@ class SweepEnv(ParallelEnv, EzPickle):
     completion_time (see :class:`sweep_env.metrics.EpisodeMetrics`).
 
     ## Arguments
-    - ``area``: a built-in map name (``sweep_env.maps.map_names()``), a shapely
+    - ``area``: a built-in map name (``areas.map_names()``), a shapely
       Polygon (holes are obstacles), WKT text or a WKT/GeoJSON path, or ``"random"``
       for a procedural area drawn at every reset from the reset seed (default
       ``"kurabayashi1996"``).
@@ -211,36 +191,28 @@ class SweepEnv(ParallelEnv, EzPickle):
             robot_sets=robot_sets,
         )
         # ---- check every argument before any work
-        self.n_robots = _integer(n_robots, "n_robots", 1)
-        self._r = _number(sweep_radius, "sweep_radius")
-        rr = 0.6 * self._r if robot_radius is None else _number(robot_radius, "robot_radius")
+        self.n_robots = check_int(n_robots, "n_robots", minimum=1)
+        self._r = check_number(sweep_radius, "sweep_radius")
+        rr = 0.6 * self._r if robot_radius is None else check_number(robot_radius, "robot_radius")
         if rr > self._r:
             raise ValueError(
                 f"robot_radius ({rr}) must not exceed sweep_radius ({self._r}): the sweeping "
                 "disc covers the robot; leave robot_radius=None for 0.6*sweep_radius"
             )
         self._rr = rr
-        self._max_speed = _number(max_speed, "max_speed")
-        self._dt = _number(dt, "dt")
-        self.max_cycles = _integer(max_cycles, "max_cycles", 1)
-        goal = _number(coverage_goal, "coverage_goal")
-        if goal > 1.0:
-            raise ValueError(f"coverage_goal is a fraction in (0, 1], got {coverage_goal!r}")
-        self.coverage_goal = goal
+        self._max_speed = check_number(max_speed, "max_speed")
+        self._dt = check_number(dt, "dt")
+        self.max_cycles = check_int(max_cycles, "max_cycles", minimum=1)
+        self.coverage_goal = check_fraction(coverage_goal, "coverage_goal")
         if kinematics not in KINEMATICS:
             raise ValueError(f"kinematics must be one of {KINEMATICS}, got {kinematics!r}")
         self._kinematics = kinematics
-        self._max_turn_rate = _number(max_turn_rate, "max_turn_rate")
-        self.overlap_weight = _number(overlap_weight, "overlap_weight", allow_zero=True)
-        self.collision_weight = _number(collision_weight, "collision_weight", allow_zero=True)
-        ratio = _number(team_ratio, "team_ratio", allow_zero=True)
-        if ratio > 1.0:
-            raise ValueError(f"team_ratio must lie in [0, 1], got {team_ratio!r}")
-        self.team_ratio = ratio
-        self._quad_segs = _integer(quad_segs, "quad_segs", 1)
-        if not isinstance(robot_sets, bool):
-            raise TypeError(f"robot_sets must be True or False, got {robot_sets!r}")
-        self.robot_sets = robot_sets
+        self._max_turn_rate = check_number(max_turn_rate, "max_turn_rate")
+        self.overlap_weight = check_number(overlap_weight, "overlap_weight", minimum=0.0)
+        self.collision_weight = check_number(collision_weight, "collision_weight", minimum=0.0)
+        self.team_ratio = check_fraction(team_ratio, "team_ratio", allow_zero=True)
+        self._quad_segs = check_int(quad_segs, "quad_segs", minimum=1)
+        self.robot_sets = check_bool(robot_sets, "robot_sets")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {self.metadata['render_modes']}, "
@@ -303,8 +275,9 @@ class SweepEnv(ParallelEnv, EzPickle):
         return self._coverable
 
     @property
-    def free_space(self):
-        """Where a robot centre may be placed: ``area.buffer(-(robot_radius + wall))``."""
+    def body_free_space(self):
+        """Where a robot's centre may be placed: the free space of its body,
+        ``areas.free_space(area, robot_radius + wall thickness)``."""
         return self._free
 
     @property
@@ -377,14 +350,14 @@ class SweepEnv(ParallelEnv, EzPickle):
     # ------------------------------------------------------------- world
     def _build_world(self, area: Polygon) -> None:
         r, q = self._r, self._quad_segs
-        coverable = coverable_region(area, r, q)
+        coverable = coverable_region(area, r)
         if not coverable.area > 0:
             raise ValueError(
                 f"no part of the area is coverable with sweep_radius={r}: every passage is "
                 "narrower than 2*sweep_radius; use a smaller sweep_radius"
             )
         physics = PhysicsWorld(area, robot_radius=self._rr, max_speed=self._max_speed, dt=self._dt)
-        free = free_space(area, self._rr + physics.wall_thickness, q)
+        free = free_space(area, self._rr + physics.wall_thickness)
         if free.is_empty:
             raise ValueError(
                 f"robots of radius {self._rr} do not fit anywhere in the area; "
@@ -446,7 +419,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         if "area" in options:
             self._resolve_area_option(options["area"])
         if self._random_area:
-            from sweep_env.procgen import random_area
+            from areas.procgen import random_area
 
             self._build_world(random_area(rng, sweep_radius=self._r))
 
@@ -455,7 +428,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         headings = rng.uniform(-math.pi, math.pi, size=k)
         if options.get("start_headings") is not None:
             for agent, h in self._per_agent(options["start_headings"], "start_headings").items():
-                headings[self._index[agent]] = _number(
+                headings[self._index[agent]] = check_number(
                     h, f"start_headings[{agent!r}]", positive=False
                 )
         self._physics.place(starts, headings)

@@ -10,7 +10,7 @@ import pytest
 import shapely
 from shapely.geometry import Polygon, box, mapping
 
-from sweep_env.maps import DEFAULT_MAP, builtin_map, load_area, map_names, read_area_file, validate_area
+from areas import DEFAULT_MAP, builtin_map, load_area, map_names, read_area_file, validate_area
 
 
 def test_names_and_default():
@@ -107,8 +107,12 @@ def test_validate():
     assert shapely.equals(validate_area(cw), cw)
 
 
-def test_maps_do_not_import_pymunk():
-    code = ("import sys, sweep_env.maps, planners, planners.cli; "
-            "planners.plan_sweep(sweep_env.maps.builtin_map('cross'), 2, 15.0); "
-            "assert 'pymunk' not in sys.modules, 'pymunk imported'")
-    subprocess.run([sys.executable, "-c", code], check=True)
+def test_layers_areas_and_planners_never_load_the_simulation():
+    # areas sits below both packages and planners never imports sweep_env: neither
+    # pays for pymunk, numba's compiler, gymnasium or pettingzoo
+    code = ("import sys, areas, planners, planners.cli; "
+            "planners.plan_sweep(areas.builtin_map('cross'), 2, 15.0); "
+            "print(sorted(m for m in ('pymunk', 'numba', 'gymnasium', 'pettingzoo', 'sweep_env', 'baselines') "
+            "if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -1,0 +1,90 @@
+"""Checks of the planners' input, before any work: the area, the radius, the robots, their starts.
+
+The geometry itself (free space, coverable region, area bound) lives in
+:mod:`areas.region`, shared with the environment.
+
+Examples
+--------
+>>> from shapely.geometry import box
+>>> area, k, r, free = validate_inputs(box(0, 0, 100, 60), 2, 10.0)
+>>> k, r, round(free.area, 6)
+(2, 10.0, 3200.0)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from areas import free_space, validate_area
+from areas.checks import check_int, check_number
+
+__all__ = [
+    "check_cost_model",
+    "check_radius",
+    "check_robots",
+    "check_starts",
+    "validate_inputs",
+]
+
+
+def check_radius(radius) -> float:
+    """Validate a sweep radius (map units) and return it as float."""
+    return check_number(radius, "radius")
+
+
+def check_robots(n_robots) -> int:
+    """Validate the number of robots and return it as int."""
+    return check_int(n_robots, "n_robots", minimum=1)
+
+
+def check_starts(starts, k: int):
+    """Validate robot start positions: None, or a finite (k, 2) array."""
+    if starts is None:
+        return None
+    try:
+        arr = np.asarray(starts, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("starts must be a sequence of (x, y) start positions, one per robot") from None
+    if arr.shape != (k, 2):
+        raise ValueError(f"starts must have shape ({k}, 2), one (x, y) per robot, got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError("starts contains NaN or infinite coordinates; give finite start positions")
+    return arr
+
+
+def check_cost_model(cost_model, speed=None, turn_rate=None):
+    """The cost model from ``cost_model`` or the ``speed``/``turn_rate`` shorthand (default: length)."""
+    from .plan import CostModel
+
+    if speed is None and turn_rate is not None:
+        raise ValueError("turn_rate needs speed: give speed (map units per second) too")
+    if cost_model is None:
+        return CostModel.time(speed, turn_rate) if speed is not None else CostModel()
+    if speed is not None or turn_rate is not None:
+        raise ValueError("give either cost_model or speed/turn_rate, not both")
+    if not isinstance(cost_model, CostModel):
+        raise TypeError(f"cost_model must be a planners.CostModel, got {type(cost_model).__name__}")
+    return cost_model
+
+
+def validate_inputs(area, n_robots, radius):
+    """Check planner input before any work; return ``(area, k, r, free)``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a non-polygon, an invalid or empty polygon, non-finite coordinates,
+        a bad radius or robot count, and a radius so large that the disc fits
+        nowhere in the area.
+    """
+    poly = validate_area(area)
+    r = check_radius(radius)
+    k = check_robots(n_robots)
+    free = free_space(poly, r)
+    if free.is_empty or free.area <= 0 and free.length <= 0:
+        minx, miny, maxx, maxy = poly.bounds
+        raise ValueError(
+            f"a disc of radius {r:g} fits nowhere in the work area (bounds {minx:g},{miny:g} – "
+            f"{maxx:g},{maxy:g}); nothing is coverable: use a smaller radius"
+        )
+    return poly, k, r, free
