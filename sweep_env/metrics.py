@@ -6,14 +6,15 @@ Examples
 ...                    overlap_area=0.0, overlap_ratio=0.0, resweep_area=0.0, collisions=0,
 ...                    wall_contacts=1, contact_time=0.2, blocked_distance=1.5,
 ...                    path_lengths=(10.0, 12.0), time=3.0, completion_time=None)
->>> m.to_dict()["path_lengths"]
-[10.0, 12.0]
+>>> m.to_dict()["path_lengths"], m.repairs
+([10.0, 12.0], {})
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
+
+from areas.checks import check_int, check_number
 
 __all__ = ["METRIC_KEYS", "EpisodeMetrics"]
 
@@ -32,6 +33,7 @@ METRIC_KEYS = (
     "path_lengths",
     "time",
     "completion_time",
+    "repairs",
 )
 
 
@@ -73,6 +75,12 @@ class EpisodeMetrics:
         Simulated seconds elapsed.
     completion_time : float or None
         First time coverage reached the goal, ``None`` if it has not.
+    repairs : dict of str to int
+        Fallbacks that changed a result during the episode, ``{name: count}`` with
+        only non-zero counts (``{}`` when none happened; the default). The
+        environment reports its coverage tracker's (``TiledCoverage.repairs``, e.g.
+        a union retried on a grid), merged with its own; a fallback that gives the
+        same answer is not a repair.
     """
 
     coverage: float
@@ -88,32 +96,32 @@ class EpisodeMetrics:
     path_lengths: tuple
     time: float
     completion_time: float | None
+    repairs: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        object.__setattr__(self, "path_lengths", tuple(float(x) for x in self.path_lengths))
+        def number(name, value, **bounds):
+            return check_number(value, f"EpisodeMetrics.{name}", **bounds)
+
+        put = object.__setattr__
+        put(self, "path_lengths", tuple(number("path_lengths", x, minimum=0.0) for x in self.path_lengths))
         for name in ("covered_area", "coverable_area", "overlap_area", "contact_time",
                      "blocked_distance", "time"):
             v = getattr(self, name)
-            if v is None and name == "overlap_area":
-                continue
-            if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"EpisodeMetrics.{name} must be finite and >= 0, got {v!r}")
+            if not (v is None and name == "overlap_area"):
+                put(self, name, number(name, v, minimum=0.0))
         for name in ("collisions", "wall_contacts"):
-            v = getattr(self, name)
-            if int(v) != v or v < 0:
-                raise ValueError(f"EpisodeMetrics.{name} must be a count >= 0, got {v!r}")
-            object.__setattr__(self, name, int(v))
-        if not (0.0 <= self.coverage <= 1.0 + 1e-9):
-            raise ValueError(f"EpisodeMetrics.coverage must lie in [0, 1], got {self.coverage!r}")
-        if any(not (math.isfinite(x) and x >= 0) for x in self.path_lengths):
-            raise ValueError(f"EpisodeMetrics.path_lengths must be >= 0, got {self.path_lengths}")
-        if self.completion_time is not None and not self.completion_time >= 0:
-            raise ValueError(
-                f"EpisodeMetrics.completion_time must be >= 0 or None, got {self.completion_time!r}"
-            )
+            put(self, name, check_int(getattr(self, name), f"EpisodeMetrics.{name}", minimum=0))
+        # round-off of an area ratio may pass 1 by a few ulps
+        put(self, "coverage", number("coverage", self.coverage, minimum=0.0, maximum=1.0 + 1e-9))
+        if self.completion_time is not None:
+            put(self, "completion_time", number("completion_time", self.completion_time, minimum=0.0))
+        if not isinstance(self.repairs, dict):
+            raise TypeError(f"EpisodeMetrics.repairs must be a dict {{name: count}}, got {self.repairs!r}")
+        put(self, "repairs", {str(k): check_int(v, f"EpisodeMetrics.repairs[{k!r}]", minimum=1)
+                              for k, v in sorted(self.repairs.items())})
 
     def to_dict(self) -> dict:
-        """Plain dict with the keys ``METRIC_KEYS`` (``path_lengths`` as a list).
+        """Plain dict with the keys ``METRIC_KEYS`` (``path_lengths`` as a list, ``repairs`` a copy).
 
         Examples
         --------
@@ -122,4 +130,5 @@ class EpisodeMetrics:
         """
         d = asdict(self)
         d["path_lengths"] = list(self.path_lengths)
+        d["repairs"] = dict(self.repairs)
         return {k: d[k] for k in METRIC_KEYS}

@@ -7,7 +7,8 @@ order (``OBS_BLOCKS``):
 block      size               content
 ========== ================== ===============================================================
 position   2                  own centre, mapped from the area's bounds to [-1, 1]
-velocity   2                  own achieved velocity (last step) / ``max_speed``
+velocity   2                  own achieved velocity (last step) / ``max_speed``, clipped to
+                              [-2, 2] (``VELOCITY_BOUND``: contacts can push a robot faster)
 heading    2                  (cos, sin) of own heading
 neighbors  3 * n_neighbors    nearest other robots, nearest first: (dx, dy) / map size and a
                               validity flag 1; missing neighbours are (0, 0, 0)
@@ -36,16 +37,18 @@ slice(12, 20, None)
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from gymnasium import spaces
 
+from areas.checks import check_int, check_number
+
 from .kernels import neighbor_block, ray_distances
 
 __all__ = [
     "OBS_BLOCKS",
+    "VELOCITY_BOUND",
     "ObservationSpec",
     "RayCaster",
     "cast_rays",
@@ -54,6 +57,10 @@ __all__ = [
 ]
 
 OBS_BLOCKS = ("position", "velocity", "heading", "neighbors", "rays", "patch")
+#: Bound of the velocity block, in units of ``max_speed``: a robot pushed by a contact
+#: can move faster than commanded (random rollouts reach about 1.25), so the block is
+#: clipped to ``[-VELOCITY_BOUND, VELOCITY_BOUND]``.
+VELOCITY_BOUND = 2.0
 
 
 @dataclass(frozen=True)
@@ -102,16 +109,11 @@ class ObservationSpec:
         if not blocks:
             raise ValueError(f"obs_blocks is empty: choose at least one of {OBS_BLOCKS}")
         object.__setattr__(self, "blocks", tuple(b for b in OBS_BLOCKS if b in blocks))
-        for name, minimum in (("n_neighbors", 0), ("n_rays", 0), ("patch_size", 1)):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < minimum:
-                raise ValueError(f"{name} must be an integer >= {minimum}, got {v!r}")
+        for name in ("n_neighbors", "n_rays"):
+            object.__setattr__(self, name, check_int(getattr(self, name), name, minimum=0))
+        object.__setattr__(self, "patch_size", check_int(self.patch_size, "patch_size", minimum=1))
         for name in ("ray_range", "patch_extent"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.number)):
-                raise TypeError(f"{name} must be a number, got {type(v).__name__}")
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+            object.__setattr__(self, name, check_number(getattr(self, name), name))
 
     def block_sizes(self) -> dict:
         """Size of each selected block, in order."""
@@ -143,8 +145,8 @@ class ObservationSpec:
         low, high = [], []
         bounds = {
             "position": (-1.0, 1.0),
-            # Contacts can push a robot faster than commanded, so this block is unbounded.
-            "velocity": (-np.inf, np.inf),
+            # Contacts can push a robot faster than commanded: the environment clips this block.
+            "velocity": (-VELOCITY_BOUND, VELOCITY_BOUND),
             "heading": (-1.0, 1.0),
             "neighbors": (-1.0, 1.0),
             "rays": (0.0, 1.0),
@@ -252,10 +254,8 @@ class RayCaster:
                 f"seg_a and seg_b must have the same shape (m, 2), got {self.seg_a.shape} "
                 f"and {self.seg_b.shape}"
             )
-        if not (math.isfinite(ray_range) and ray_range > 0):
-            raise ValueError(f"ray_range must be a positive finite number, got {ray_range!r}")
-        self.robot_radius = float(robot_radius)
-        self.ray_range = float(ray_range)
+        self.robot_radius = check_number(robot_radius, "robot_radius")
+        self.ray_range = check_number(ray_range, "ray_range")
         self._e = self.seg_b - self.seg_a
         self._smin = np.minimum(self.seg_a, self.seg_b) - self.ray_range
         self._smax = np.maximum(self.seg_a, self.seg_b) + self.ray_range

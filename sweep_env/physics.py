@@ -7,7 +7,9 @@ kinematic: at every substep the body's velocity is *set* from the command, so a
 robot does what it is told unless a contact stops it, and nothing is teleported
 or clamped. The number of substeps per step is chosen so that a robot moves at
 most ``min(2.5, 0.5 * robot_radius)`` per substep, which keeps fast robots from
-tunnelling through walls.
+tunnelling through walls. A step may take at most ``max_substeps`` substeps
+(default :data:`MAX_SUBSTEPS`, 1000): more is refused with a ``ValueError`` rather
+than simulated for minutes.
 
 Contacts are counted with pymunk 7's ``Space.on_collision`` callbacks: a robot-robot
 ``begin`` is a collision, a robot-wall ``begin`` a wall contact, and a robot is *in
@@ -33,24 +35,60 @@ import numpy as np
 import pymunk
 from shapely.geometry import Polygon
 
-__all__ = ["PhysicsWorld", "boundary_segments", "substeps_for"]
+from areas.checks import check_int, check_number
+
+__all__ = ["MAX_SUBSTEPS", "PhysicsWorld", "boundary_segments", "substeps_for"]
 
 ROBOT = 1
 WALL = 2
 #: Largest distance a robot may travel in one substep (world units), whatever its size.
 MAX_SUBSTEP_TRAVEL = 2.5
+#: Default cap on substeps per step (``max_substeps``): a step of 1000 substeps
+#: already costs milliseconds per robot; pass a larger ``max_substeps`` to lift it.
+MAX_SUBSTEPS = 1000
 
 
-def substeps_for(max_speed: float, dt: float, robot_radius: float) -> int:
+def substeps_for(max_speed: float, dt: float, robot_radius: float, *,
+                 max_substeps: int = MAX_SUBSTEPS) -> int:
     """Substeps per step so each moves at most ``min(2.5, 0.5*robot_radius)``.
+
+    Parameters
+    ----------
+    max_speed, dt, robot_radius : float
+        Largest speed (units/s), step duration (s) and robot radius (units), all > 0.
+    max_substeps : int
+        Most substeps a step may take (default :data:`MAX_SUBSTEPS`).
+
+    Raises
+    ------
+    ValueError
+        If a step would need more than ``max_substeps`` substeps (for example
+        ``dt=1e6``): use a smaller ``dt`` or ``max_speed``, or pass a larger
+        ``max_substeps``.
 
     Examples
     --------
     >>> substeps_for(20.0, 0.1, 9.0), substeps_for(2000.0, 0.05, 9.0)
     (1, 40)
+    >>> substeps_for(20.0, 1e6, 9.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: a step of dt=1e+06 s at max_speed=20 needs 8000000 physics substeps ...
     """
+    max_speed = check_number(max_speed, "max_speed")
+    dt = check_number(dt, "dt")
+    robot_radius = check_number(robot_radius, "robot_radius")
+    max_substeps = check_int(max_substeps, "max_substeps", minimum=1)
     limit = min(MAX_SUBSTEP_TRAVEL, 0.5 * robot_radius)
-    return max(1, math.ceil(max_speed * dt / limit - 1e-12))
+    need = max_speed * dt / limit - 1e-12
+    if need > max_substeps:
+        raise ValueError(
+            f"a step of dt={dt:g} s at max_speed={max_speed:g} needs {math.ceil(need)} physics "
+            f"substeps (a robot moves at most {limit:g} units per substep), more than "
+            f"max_substeps={max_substeps}: use a smaller dt or max_speed, or pass a larger "
+            "max_substeps to lift the limit"
+        )
+    return max(1, math.ceil(need))
 
 
 class PhysicsWorld:
@@ -66,6 +104,9 @@ class PhysicsWorld:
         Largest commanded speed (units per second), used to choose substeps.
     dt : float
         Step duration (seconds).
+    max_substeps : int, optional
+        Most substeps a step may take (default :data:`MAX_SUBSTEPS`); see
+        :func:`substeps_for`.
     wall_thickness : float, optional
         Radius of the static wall segments (default ``0.05 * robot_radius``).
         Walls are drawn on the area boundary, so a robot touching a wall keeps
@@ -85,14 +126,16 @@ class PhysicsWorld:
         robot_radius: float,
         max_speed: float,
         dt: float,
+        max_substeps: int = MAX_SUBSTEPS,
         wall_thickness: float | None = None,
     ):
+        self.substeps = substeps_for(max_speed, dt, robot_radius, max_substeps=max_substeps)
         self.robot_radius = float(robot_radius)
         self.dt = float(dt)
-        self.substeps = substeps_for(max_speed, dt, robot_radius)
         self.sub_dt = self.dt / self.substeps
         self.wall_thickness = (
-            0.05 * self.robot_radius if wall_thickness is None else float(wall_thickness)
+            0.05 * self.robot_radius if wall_thickness is None
+            else check_number(wall_thickness, "wall_thickness")
         )
         self.space = pymunk.Space()
         self.space.iterations = 10

@@ -39,12 +39,12 @@ from __future__ import annotations
 
 import math
 import os
-from numbers import Real
 from pathlib import Path
 
 import numpy as np
 
 from areas import validate_area
+from areas.checks import check_int, check_number
 from areas.palette import robot_colors
 
 __all__ = [
@@ -251,31 +251,22 @@ class Renderer:
 
     def __init__(self, area, *, sweep_radius, n_robots, render_mode="rgb_array", width_px=640, fps=20):
         area = validate_area(area)
-        if isinstance(sweep_radius, bool) or not isinstance(sweep_radius, Real):
-            raise TypeError(f"sweep_radius must be a number, got {type(sweep_radius).__name__}")
-        if not (math.isfinite(sweep_radius) and sweep_radius > 0):
-            raise ValueError(f"sweep_radius must be finite and > 0, got {sweep_radius!r}")
-        if isinstance(n_robots, bool) or not isinstance(n_robots, (int, np.integer)):
-            raise TypeError(f"n_robots must be an int >= 1, got {type(n_robots).__name__}")
-        if not 1 <= n_robots <= 32767:
-            raise ValueError(f"n_robots must be between 1 and 32767, got {n_robots}")
+        sweep_radius = check_number(sweep_radius, "sweep_radius")
+        # int16 robot ids in the swept layers
+        n_robots = check_int(n_robots, "n_robots", minimum=1, maximum=32767)
         if render_mode not in self.metadata_render_modes:
             raise ValueError(
                 f"render_mode must be one of {self.metadata_render_modes}, got {render_mode!r}"
             )
-        if isinstance(width_px, bool) or not isinstance(width_px, (int, np.integer)):
-            raise TypeError(f"width_px must be an int, got {type(width_px).__name__}")
-        if not 32 <= width_px <= 8192:
-            raise ValueError(f"width_px must be between 32 and 8192, got {width_px}")
-        if isinstance(fps, bool) or not isinstance(fps, Real) or not (math.isfinite(fps) and fps > 0):
-            raise ValueError(f"fps must be a finite number > 0, got {fps!r}")
+        width_px = check_int(width_px, "width_px", minimum=32, maximum=8192)
+        fps = check_number(fps, "fps")
         self._pg = _import_pygame()  # fail at construction, not at the first frame
 
         self.area = area
-        self.sweep_radius = float(sweep_radius)
-        self.n_robots = int(n_robots)
+        self.sweep_radius = sweep_radius
+        self.n_robots = n_robots
         self.render_mode = render_mode
-        self.fps = float(fps)
+        self.fps = fps
 
         bx0, by0, bx1, by1 = area.bounds
         pad = 0.03 * max(bx1 - bx0, by1 - by0)
@@ -468,10 +459,7 @@ class Renderer:
             head = np.asarray(headings, dtype=float).reshape(-1)
             if head.shape != (n,) or not np.isfinite(head).all():
                 raise ValueError(f"headings must be {n} finite angles in radians (or None)")
-        if isinstance(robot_radius, bool) or not isinstance(robot_radius, Real):
-            raise TypeError(f"robot_radius must be a number, got {type(robot_radius).__name__}")
-        if not (math.isfinite(robot_radius) and robot_radius > 0):
-            raise ValueError(f"robot_radius must be finite and > 0, got {robot_radius!r}")
+        robot_radius = check_number(robot_radius, "robot_radius")
         if not isinstance(info_text, str):
             raise TypeError(f"info_text must be a str, got {type(info_text).__name__}")
 
@@ -483,7 +471,7 @@ class Renderer:
         canvas.blit(pg.image.frombuffer(rgb.tobytes(), (self.width, self.map_height), "RGB"),
                     (0, HEADER_PX))
         self._draw_outline(canvas)
-        self._draw_robots(canvas, pos, None if headings is None else head, float(robot_radius))
+        self._draw_robots(canvas, pos, None if headings is None else head, robot_radius)
         self._draw_header(canvas, info_text)
 
         if self.render_mode == "human":
@@ -581,8 +569,7 @@ def write_video(frames, path, fps=20):
     suffix = p.suffix.lower()
     if suffix not in (".gif", ".mp4"):
         raise ValueError(f"video path must end in .gif or .mp4, got {str(p)!r}")
-    if isinstance(fps, bool) or not isinstance(fps, Real) or not (math.isfinite(fps) and fps > 0):
-        raise ValueError(f"fps must be a finite number > 0, got {fps!r}")
+    fps = check_number(fps, "fps")
     frames = list(frames)
     if not frames:
         raise ValueError("no frames to write: collect env.render() results first")

@@ -23,12 +23,13 @@ from sweep_env.coverage import TiledCoverage
 from sweep_env.metrics import EpisodeMetrics
 from sweep_env.observations import (
     OBS_BLOCKS,
+    VELOCITY_BOUND,
     ObservationSpec,
     RayCaster,
     nearest_neighbors,
     patch_offsets,
 )
-from sweep_env.physics import PhysicsWorld, boundary_segments
+from sweep_env.physics import MAX_SUBSTEPS, PhysicsWorld, boundary_segments, substeps_for
 from sweep_env.rewards import local_rewards, mix_team
 
 __all__ = ["SweepEnv", "KINEMATICS"]
@@ -71,13 +72,17 @@ class SweepEnv(ParallelEnv, EzPickle):
     | block     | size           | content                                                |
     |-----------|----------------|--------------------------------------------------------|
     | position  | 2              | centre, area bounds mapped to [-1, 1]                  |
-    | velocity  | 2              | achieved velocity of the last step / ``max_speed``     |
+    | velocity  | 2              | achieved velocity of the last step / ``max_speed``,    |
+    |           |                | clipped to [-2, 2] (``observations.VELOCITY_BOUND``)   |
     | heading   | 2              | (cos, sin) of the heading                              |
     | neighbors | 3*n_neighbors  | nearest robots: (dx, dy) / map size, valid flag        |
     | rays      | n_rays         | distance to wall/obstacle/robot / ``ray_range``, <= 1  |
     | patch     | patch_size**2  | coverage samples within +-``patch_extent``: 0 to sweep,|
     |           |                | 1 swept or never coverable, -1 outside the area        |
 
+    The velocity block is bounded because a robot pushed by a contact can move
+    faster than ``max_speed`` (random rollouts reach about 1.25); beyond twice
+    ``max_speed`` a component is clipped to +-2.
     Rays and patch are world-aligned for omni robots and turn with the robot for
     unicycle robots (the frame of their actions); see :mod:`sweep_env.observations`.
     ``state()`` is the concatenation of all robots' observations in agent order
@@ -106,7 +111,11 @@ class SweepEnv(ParallelEnv, EzPickle):
     ``env.unwrapped.metrics()`` returns :meth:`EpisodeMetrics.to_dict`: coverage,
     covered_area, coverable_area, overlap_area, overlap_ratio, resweep_area,
     collisions, wall_contacts, contact_time, blocked_distance, path_lengths, time,
-    completion_time (see :class:`sweep_env.metrics.EpisodeMetrics`).
+    completion_time, repairs (see :class:`sweep_env.metrics.EpisodeMetrics`).
+    ``repairs`` counts the fallbacks that changed a result this episode
+    (``{name: count}``, only non-zero counters, ``{}`` when none happened): those
+    of the coverage tracker (``TiledCoverage.repairs``); the environment itself
+    has no result-changing fallback.
 
     ## Arguments
     - ``area``: a built-in map name (``areas.map_names()``), a shapely
@@ -117,12 +126,18 @@ class SweepEnv(ParallelEnv, EzPickle):
       a robot on a path planned for the sweep radius clears the walls).
     - ``max_speed`` (20 units/s), ``max_turn_rate`` (pi rad/s, unicycle), ``dt`` (0.1 s),
       ``max_cycles`` (3000), ``coverage_goal`` (0.99), ``kinematics`` ("omni").
+    - ``max_substeps`` (1000, ``sweep_env.physics.MAX_SUBSTEPS``): the physics moves a
+      robot at most ``min(2.5, 0.5*robot_radius)`` per substep; a ``dt`` and
+      ``max_speed`` that need more substeps per step than this raise ``ValueError``
+      (pass a larger ``max_substeps`` to lift the limit).
     - ``overlap_weight`` (0: covered ground already earns nothing; a positive weight
       also penalises sweeping it again), ``collision_weight`` (0.001), ``team_ratio`` (0).
     - ``obs_blocks`` (all of ``position, velocity, heading, neighbors, rays, patch``),
       ``n_neighbors`` (2), ``n_rays`` (16), ``ray_range`` (``4*sweep_radius``),
       ``patch_size`` (9), ``patch_extent`` (``3*sweep_radius``).
-    - ``render_mode`` (None, "human" or "rgb_array"), ``quad_segs`` (8: segments per
+    - ``render_mode`` (None, "human" or "rgb_array"; "human" draws the window in every
+      ``reset()`` and ``step()``, paced to ``metadata["render_fps"]`` = ``1/dt``, real
+      time), ``quad_segs`` (8: segments per
       quarter circle in every buffer), ``robot_sets`` (True: keep each robot's own swept
       set for the overlap_area, overlap_ratio and resweep_area metrics; False skips
       that polygon work, for faster training, and those three metrics are ``None``).
@@ -148,6 +163,8 @@ class SweepEnv(ParallelEnv, EzPickle):
     True
     """
 
+    #: Class defaults; each instance's ``metadata`` is a copy whose ``render_fps``
+    #: is ``1/dt`` (10 for the default ``dt``), so frames play in real time.
     metadata = {
         "name": "sweep_v0",
         "render_modes": ["human", "rgb_array"],
@@ -179,6 +196,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         render_mode: str | None = None,
         quad_segs: int = 8,
         robot_sets: bool = True,
+        max_substeps: int = MAX_SUBSTEPS,
     ):
         EzPickle.__init__(
             self, area=area, n_robots=n_robots, sweep_radius=sweep_radius,
@@ -188,7 +206,7 @@ class SweepEnv(ParallelEnv, EzPickle):
             team_ratio=team_ratio, obs_blocks=obs_blocks, n_neighbors=n_neighbors,
             n_rays=n_rays, ray_range=ray_range, patch_size=patch_size,
             patch_extent=patch_extent, render_mode=render_mode, quad_segs=quad_segs,
-            robot_sets=robot_sets,
+            robot_sets=robot_sets, max_substeps=max_substeps,
         )
         # ---- check every argument before any work
         self.n_robots = check_int(n_robots, "n_robots", minimum=1)
@@ -202,6 +220,9 @@ class SweepEnv(ParallelEnv, EzPickle):
         self._rr = rr
         self._max_speed = check_number(max_speed, "max_speed")
         self._dt = check_number(dt, "dt")
+        # Refuse a step the physics would take minutes over (dt=1e6) before any work.
+        self._max_substeps = check_int(max_substeps, "max_substeps", minimum=1)
+        substeps_for(self._max_speed, self._dt, self._rr, max_substeps=self._max_substeps)
         self.max_cycles = check_int(max_cycles, "max_cycles", minimum=1)
         self.coverage_goal = check_fraction(coverage_goal, "coverage_goal")
         if kinematics not in KINEMATICS:
@@ -219,6 +240,7 @@ class SweepEnv(ParallelEnv, EzPickle):
                 f"got {render_mode!r}"
             )
         self.render_mode = render_mode
+        self.metadata = {**type(self).metadata, "render_fps": 1.0 / self._dt}
         self._obs_spec = ObservationSpec(
             blocks=tuple(obs_blocks) if not isinstance(obs_blocks, str) else obs_blocks,
             n_neighbors=n_neighbors,
@@ -356,7 +378,8 @@ class SweepEnv(ParallelEnv, EzPickle):
                 f"no part of the area is coverable with sweep_radius={r}: every passage is "
                 "narrower than 2*sweep_radius; use a smaller sweep_radius"
             )
-        physics = PhysicsWorld(area, robot_radius=self._rr, max_speed=self._max_speed, dt=self._dt)
+        physics = PhysicsWorld(area, robot_radius=self._rr, max_speed=self._max_speed, dt=self._dt,
+                               max_substeps=self._max_substeps)
         free = free_space(area, self._rr + physics.wall_thickness)
         if free.is_empty:
             raise ValueError(
@@ -446,6 +469,8 @@ class SweepEnv(ParallelEnv, EzPickle):
         if self.render_mode is not None:
             self._ensure_renderer().reset()
         self._obs = self._observe()
+        if self.render_mode == "human":
+            self.render()
         obs = {a: self._obs[i] for i, a in enumerate(self.agents)}
         infos = {
             a: {
@@ -603,6 +628,8 @@ class SweepEnv(ParallelEnv, EzPickle):
             for a in agents:
                 infos[a]["metrics"] = m
             self.agents = []
+        if self.render_mode == "human":
+            self.render()
         return obs, rewards, terms, truncs, infos
 
     # ------------------------------------------------------- observations
@@ -615,7 +642,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         if "position" in blocks:
             parts.append(2.0 * (pos - self._lo) / self._span - 1.0)
         if "velocity" in blocks:
-            parts.append(self._vel / self._max_speed)
+            parts.append(np.clip(self._vel / self._max_speed, -VELOCITY_BOUND, VELOCITY_BOUND))
         if "heading" in blocks:
             hs = np.empty((len(pos), 2))
             np.cos(self._heading, out=hs[:, 0])
@@ -661,7 +688,8 @@ class SweepEnv(ParallelEnv, EzPickle):
         (0.0, [0.0])
         """
         if self._metrics_cache is not None:
-            return dict(self._metrics_cache, path_lengths=list(self._metrics_cache["path_lengths"]))
+            m = self._metrics_cache
+            return dict(m, path_lengths=list(m["path_lengths"]), repairs=dict(m["repairs"]))
         cov = self._cov
         covered = min(cov.covered_area, cov.coverable_area)
         overlap_area = overlap_ratio = resweep = None
@@ -685,9 +713,14 @@ class SweepEnv(ParallelEnv, EzPickle):
             path_lengths=tuple(self._path_len),
             time=self._steps * self._dt,
             completion_time=self._completion_time,
+            repairs=self._repairs(),
         ).to_dict()
         self._metrics_cache = m
-        return dict(m, path_lengths=list(m["path_lengths"]))
+        return dict(m, path_lengths=list(m["path_lengths"]), repairs=dict(m["repairs"]))
+
+    def _repairs(self) -> dict:
+        # The coverage tracker's result-changing fallbacks; the environment has none of its own.
+        return {name: n for name, n in dict(getattr(self._cov, "repairs", {})).items() if n}
 
     def _resweep_area(self) -> float:
         # 2*r*L_i + A_disc is what robot i's disc would sweep driving L_i without ever

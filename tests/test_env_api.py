@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import os
 import pickle
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -17,13 +19,13 @@ from shapely.geometry import box
 
 import sweep_env
 from sweep_env import sweep_v0
-from sweep_env.observations import OBS_BLOCKS
+from sweep_env.observations import OBS_BLOCKS, VELOCITY_BOUND
+from sweep_env.physics import MAX_SUBSTEPS
 
 ROOT = Path(__file__).resolve().parents[1]
-HAS_RENDER = importlib.util.find_spec("sweep_env.render") is not None
-HAS_PROCGEN = importlib.util.find_spec("sweep_env.procgen") is not None
 
-pytestmark = pytest.mark.filterwarnings("ignore:.*observation space value is.*infinity")
+# PettingZoo's checks warn about unbounded spaces: every block is bounded, so such a warning fails.
+pytestmark = pytest.mark.filterwarnings("error:.*space value is.*infinity")
 
 
 def test_parallel_api():
@@ -38,7 +40,6 @@ def test_max_cycles():
     max_cycles_test(sweep_v0)
 
 
-@pytest.mark.filterwarnings("ignore:.*state space value is.*infinity")
 def test_state():
     state_test(sweep_env.env(max_cycles=10), sweep_env.parallel_env(max_cycles=10))
     env = sweep_env.parallel_env(n_robots=3)
@@ -49,8 +50,29 @@ def test_state():
     assert np.array_equal(s, obs.reshape(-1))
 
 
-@pytest.mark.skipif(not HAS_RENDER, reason="sweep_env.render is not available")
+def test_spaces_are_bounded_and_the_velocity_block_clipped():
+    env = sweep_env.parallel_env(n_robots=2)
+    for space in (env.observation_space("robot_0"), env.state_space):
+        assert np.isfinite(space.low).all() and np.isfinite(space.high).all()
+    vel = env.unwrapped.observation_layout["velocity"]
+    space = env.observation_space("robot_0")
+    assert space.low[vel].tolist() == [-VELOCITY_BOUND] * 2 and space.high[vel].tolist() == [VELOCITY_BOUND] * 2
+    env.reset(seed=0, options={"start_positions": {"robot_0": (40.0, 40.0), "robot_1": (160.0, 40.0)}})
+    obs, *_ = env.step({"robot_0": np.array([1.0, 0.0], np.float32), "robot_1": np.array([0.0, 0.6], np.float32)})
+    assert obs["robot_0"][vel] == pytest.approx([1.0, 0.0], abs=1e-6)  # achieved / max_speed
+    assert obs["robot_1"][vel] == pytest.approx([0.0, 0.6], abs=1e-6)
+    # A robot shoved faster than twice max_speed (no contact in a test does it reliably,
+    # so the achieved velocity is set directly) reads the bound, inside the space.
+    u = env.unwrapped
+    u._vel = np.array([[10.0 * u.max_speed, -3.0 * u.max_speed], [0.5 * u.max_speed, 0.0]])
+    seen = u._observe()
+    assert seen[0, vel].tolist() == [VELOCITY_BOUND, -VELOCITY_BOUND]
+    assert seen[1, vel].tolist() == [0.5, 0.0]
+    assert all(space.contains(row) for row in seen)
+
+
 def test_render():
+    pytest.importorskip("pygame")
     render_test(lambda render_mode=None: sweep_env.env(render_mode=render_mode, max_cycles=5))
     env = sweep_env.parallel_env(render_mode="rgb_array", n_robots=2)
     env.reset(seed=0)
@@ -64,20 +86,105 @@ def test_package_names_are_the_constructors():
     assert sweep_env.SweepEnv is sweep_v0.SweepEnv
 
 
-def test_registry():
+def test_human_mode_draws_in_reset_and_step(monkeypatch):
+    pygame = pytest.importorskip("pygame")
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    kw = dict(n_robots=2, max_cycles=3, dt=0.01)  # render_fps = 100: the window paces quickly
+    human = sweep_env.parallel_env(render_mode="human", **kw)
+    frames = sweep_env.parallel_env(render_mode="rgb_array", **kw)
+    assert human.metadata["render_fps"] == pytest.approx(100.0)
+    drawn = []
+    real_render = human.render
+    monkeypatch.setattr(human, "render", lambda: drawn.append(real_render()))
+
+    def window():
+        return np.transpose(pygame.surfarray.array3d(pygame.display.get_surface()), (1, 0, 2))
+
+    human.reset(seed=4)
+    frames.reset(seed=4)
+    assert drawn == [None]  # reset() drew the first frame, without a render() call by the user
+    assert np.array_equal(window(), frames.render())
+    for a, b in zip(human.possible_agents, frames.possible_agents, strict=True):
+        human.action_space(a).seed(1)
+        frames.action_space(b).seed(1)
+    while human.agents:
+        human.step({a: human.action_space(a).sample() for a in human.agents})
+        frames.step({a: frames.action_space(a).sample() for a in frames.agents})
+        assert np.array_equal(window(), frames.render())  # step() drew the new state
+    assert drawn == [None] * 4
+    human.close()
+    frames.close()
+
+
+def test_registry_makes_both_forms():
     import pettingzoo
 
-    if not hasattr(pettingzoo, "register"):
-        pytest.skip("this PettingZoo has no registry")
-    par = pettingzoo.make("parallel", sweep_v0.ENV_ID, n_robots=2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # make() warns when the entry point gives the wrong type
+        par = pettingzoo.make("parallel", sweep_v0.ENV_ID, n_robots=2)
+        aec = pettingzoo.make("aec", sweep_v0.ENV_ID, n_robots=2)
     assert isinstance(par, sweep_env.SweepEnv) and par.possible_agents == ["robot_0", "robot_1"]
-    aec = pettingzoo.make("aec", sweep_v0.ENV_ID, n_robots=2)
+    assert isinstance(aec, pettingzoo.AECEnv)
     assert aec.unwrapped.possible_agents == ["robot_0", "robot_1"]
+    assert pettingzoo.spec("parallel", sweep_v0.ENV_ID).entry_point == "sweep_env.sweep_v0:parallel_env"
+    assert pettingzoo.spec("aec", sweep_v0.ENV_ID).entry_point == "sweep_env.sweep_v0:env"
+    par.reset(seed=0)
+    aec.reset(seed=0)
+    assert aec.agent_selection == "robot_0"
+
+
+def test_importing_the_package_registers_it():
+    # a fresh interpreter: nothing but `import sweep_env` put the id in the registry
+    code = ("import pettingzoo, sweep_env; "
+            "env = pettingzoo.make('parallel', 'coopsweep/sweep-v0', n_robots=3, max_cycles=2); "
+            "obs, _ = env.reset(seed=0); "
+            "print(type(env).__name__, sorted(obs), env.max_cycles)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["SweepEnv", "['robot_0',", "'robot_1',", "'robot_2']", "2"]
+
+
+def test_a_pettingzoo_without_a_registry_is_an_import_error(monkeypatch):
+    import pettingzoo
+
+    monkeypatch.delattr(pettingzoo, "register")
+    with pytest.raises(ImportError, match=r"pettingzoo>=1\.28"):
+        sweep_v0._register()
+
+
+def test_render_fps_follows_dt():
+    slow = sweep_env.parallel_env(n_robots=1, dt=0.25)
+    fast = sweep_env.parallel_env(n_robots=1, dt=0.05)
+    assert slow.metadata["render_fps"] == 4.0 and fast.metadata["render_fps"] == 20.0
+    assert sweep_env.parallel_env(n_robots=1).metadata["render_fps"] == 10.0
+    assert sweep_env.SweepEnv.metadata["render_fps"] == 10  # the class default is not changed
+    assert slow.metadata is not fast.metadata
+    assert sweep_env.env(n_robots=1, dt=0.5).metadata["render_fps"] == 2.0  # the AEC form too
+
+
+def test_substeps_per_step_are_bounded():
+    # dt=1e6 would need 8e6 physics substeps per step: refused at once, with the way out
+    with pytest.raises(ValueError, match=rf"8000000 physics substeps.*max_substeps={MAX_SUBSTEPS}.*larger"):
+        sweep_env.parallel_env(dt=1e6)
+    with pytest.raises(ValueError, match="max_substeps"):
+        sweep_env.parallel_env(area="random", max_speed=1e9)  # before any area is drawn
+    # 20 units/s for 1 s with robot_radius 9 is 8 substeps of 2.5 units
+    with pytest.raises(ValueError, match="needs 8 physics substeps"):
+        sweep_env.parallel_env(n_robots=1, dt=1.0, max_substeps=7)
+    env = sweep_env.parallel_env(n_robots=1, dt=1.0, max_substeps=8, area=box(0, 0, 300, 300))
+    assert env.unwrapped._physics.substeps == 8
+    env.reset(seed=0, options={"start_positions": {"robot_0": (100.0, 100.0)}})
+    _, _, _, _, infos = env.step({"robot_0": np.array([1.0, 0.0], np.float32)})
+    assert infos["robot_0"]["position"] == pytest.approx((120.0, 100.0))
+    with pytest.raises(TypeError, match="max_substeps"):
+        sweep_env.parallel_env(max_substeps=10.0)
 
 
 def test_metadata_and_cached_spaces():
     env = sweep_env.parallel_env(n_robots=3)
     assert env.metadata["name"] == "sweep_v0"
+    assert env.metadata["render_fps"] == 1.0 / env.unwrapped.dt
     assert env.metadata["is_parallelizable"] is True
     assert set(env.metadata["render_modes"]) == {"human", "rgb_array"}
     assert env.possible_agents == ["robot_0", "robot_1", "robot_2"]
@@ -224,7 +331,6 @@ def test_too_many_robots_is_a_clear_error():
         env.reset(seed=0)
 
 
-@pytest.mark.skipif(not HAS_PROCGEN, reason="sweep_env.procgen is not available")
 def test_random_area_changes_with_the_seed():
     env = sweep_env.parallel_env(area="random", n_robots=2, max_cycles=3)
     env.reset(seed=0)
@@ -256,8 +362,10 @@ def test_rollout_example(tmp_path):
                               "PATH": "/usr/bin:/bin", "PYTHONPATH": str(ROOT)})
     assert out.returncode == 0, out.stderr
     assert '"coverage"' in out.stdout and '"time": 0.6' in out.stdout
-    if HAS_RENDER and importlib.util.find_spec("pygame") is not None:
+    if importlib.util.find_spec("pygame") is not None:  # the render extra
         assert gif.exists() and gif.stat().st_size > 0
+    else:
+        assert "no GIF written" in out.stdout and not gif.exists()
 
 
 @pytest.mark.parametrize("area", ["kurabayashi1996", "random"])
