@@ -24,10 +24,17 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString
 
-__all__ = ["build_graph", "edge_coords", "graph_lines"]
+__all__ = ["arc_lengths", "build_graph", "edge_coords", "graph_lines"]
 
 
-def _cumlen(c: np.ndarray) -> np.ndarray:
+def arc_lengths(c: np.ndarray) -> np.ndarray:
+    """Arc length at each vertex of polyline ``c`` (n, 2), from 0 at its start.
+
+    Examples
+    --------
+    >>> arc_lengths(np.array([[0.0, 0.0], [3.0, 4.0], [3.0, 5.0]])).tolist()
+    [0.0, 5.0, 6.0]
+    """
     d = c[1:] - c[:-1]
     return np.concatenate([[0.0], np.cumsum(np.hypot(d[:, 0], d[:, 1]))])
 
@@ -148,7 +155,7 @@ def build_graph(lines: Sequence[LineString], kinds: Sequence[str], *, tol: float
         c = np.asarray(line.coords, float)
         if len(c) == 0:
             continue
-        cum = _cumlen(c)
+        cum = arc_lengths(c)
         L = float(cum[-1])
         if L <= tol:
             n = nodes.get(c[0])
@@ -176,7 +183,7 @@ def build_graph(lines: Sequence[LineString], kinds: Sequence[str], *, tol: float
             u, v = nodes.get(pc[0]), nodes.get(pc[-1])
             for n in (u, v):
                 g.add_node(n, xy=nodes.xy[n])
-            w = float(_cumlen(pc)[-1])
+            w = float(arc_lengths(pc)[-1])
             g.add_edge(u, v, weight=w, coords=pc, start=u, kind=kind, edge_id=eid)
             eid += 1
     return g

@@ -19,12 +19,19 @@ from areas import free_space, validate_area
 from areas.checks import check_int, check_number
 
 __all__ = [
+    "MAX_AREA_RATIO",
     "check_cost_model",
     "check_radius",
     "check_robots",
     "check_starts",
+    "check_work",
     "validate_inputs",
 ]
+
+#: The largest work area / r² (and area / spacing²) the planners take on by default. Their work
+#: grows faster than this ratio: kurabayashi1996 at r = 1.5 (ratio 17,000) plans in about 40 s and
+#: 170 MB on a 2-core machine; at r = 1e-3 on ``cross`` (ratio 1.8e10) it would never finish.
+MAX_AREA_RATIO = 20_000.0
 
 
 def check_radius(radius) -> float:
@@ -67,19 +74,45 @@ def check_cost_model(cost_model, speed=None, turn_rate=None):
     return cost_model
 
 
-def validate_inputs(area, n_robots, radius):
+def check_work(area, length: float, name: str, max_area_ratio: float = MAX_AREA_RATIO) -> None:
+    """Refuse a problem whose work area / ``length``² exceeds ``max_area_ratio`` (a bound on the work).
+
+    ``length`` is the sweep radius or the spacing of the paths (``name`` says which).
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> check_work(box(0, 0, 100, 100), 1.0, "radius")
+    >>> check_work(box(0, 0, 1000, 1000), 1.0, "radius")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: work area / radius^2 = 1e+06 is above the limit max_area_ratio = 20000 ...
+    """
+    limit = check_number(max_area_ratio, "max_area_ratio")
+    ratio = float(area.area) / (length * length)
+    if ratio > limit:
+        raise ValueError(
+            f"work area / {name}^2 = {ratio:.4g} is above the limit max_area_ratio = {limit:g} (planning time "
+            f"and memory grow faster than it): use a {name} of at least {(area.area / limit) ** 0.5:.3g} here, "
+            f"or pass a larger max_area_ratio to plan it anyway"
+        )
+
+
+def validate_inputs(area, n_robots, radius, *, max_area_ratio: float = MAX_AREA_RATIO):
     """Check planner input before any work; return ``(area, k, r, free)``.
 
     Raises
     ------
     TypeError, ValueError
         For a non-polygon, an invalid or empty polygon, non-finite coordinates,
-        a bad radius or robot count, and a radius so large that the disc fits
+        a bad radius or robot count, a work area / r² above ``max_area_ratio``
+        (see :func:`check_work`), and a radius so large that the disc fits
         nowhere in the area.
     """
     poly = validate_area(area)
     r = check_radius(radius)
     k = check_robots(n_robots)
+    check_work(poly, r, "radius", max_area_ratio)
     free = free_space(poly, r)
     if free.is_empty or free.area <= 0 and free.length <= 0:
         minx, miny, maxx, maxy = poly.bounds

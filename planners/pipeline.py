@@ -21,6 +21,7 @@ import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import networkx as nx
 import numpy as np
@@ -31,7 +32,7 @@ from areas import QUAD_SEGS, area_bound, coverable_region, free_parts
 
 from .contours import contour_rings
 from .graph import build_graph
-from .inputs import check_cost_model, check_starts, validate_inputs
+from .inputs import MAX_AREA_RATIO, check_cost_model, check_starts, check_work, validate_inputs
 from .medial import leftover_paths
 from .plan import CostModel, Plan, Tour, path_discs
 from .postman import (
@@ -42,8 +43,9 @@ from .postman import (
     postman_tour,
     shortcut_edges,
 )
+from .repairs import Repairs, count
 from .spiral import spiral_cuts
-from .split import robot_path, split_tour
+from .split import Piece, robot_path, split_tour
 from .visibility import FreeSpaceRouter
 
 __all__ = ["AUTO_SPACING", "SPACING_TIE", "PartGraph", "generate_paths", "graph_for_part", "plan_sweep",
@@ -55,48 +57,58 @@ AUTO_SPACING = (2.0, 1.75, 1.6)
 SPACING_TIE = 0.01
 
 
-def _difference(a, b):
-    """``a - b``, robust to the floating-point topology failures GEOS rarely raises."""
+def _grid(*geoms) -> float:
+    bb = shapely.total_bounds(list(geoms))
+    return 1e-9 * max(bb[2] - bb[0], bb[3] - bb[1], 1.0)
+
+
+def _difference(a, b, repairs: Repairs | None = None):
+    """``a - b``; on a floating-point topology failure (GEOS rarely raises one), on a fine grid
+    (counted as ``"difference.grid"``)."""
     try:
         return shapely.difference(a, b)
     except shapely.errors.GEOSException:
+        count(repairs, "difference.grid")
         return shapely.difference(a, b, grid_size=_grid(a, b))
 
 
-def _swept(lines, radius: float):
+def _swept(lines, radius: float, repairs: Repairs | None = None):
+    """The ground discs of ``radius`` sweep along ``lines`` (a point for a zero-length line)."""
     if not lines:
         return Polygon()
     arr = np.asarray([ln if ln.length > 0 else shapely.points(ln.coords[0]) for ln in lines], dtype=object)
     geoms = shapely.buffer(arr, radius, quad_segs=QUAD_SEGS)
     ok = shapely.is_valid(geoms)
     # GEOS may return an invalid buffer for a path that runs over itself: buffer it in pieces
-    parts = [*geoms[ok], *(g for i in np.flatnonzero(~ok) for g in path_discs(lines[i], radius, QUAD_SEGS))]
-    return _union(parts)
+    parts = [*geoms[ok], *(g for i in np.flatnonzero(~ok)
+                           for g in path_discs(lines[i], radius, QUAD_SEGS, repairs=repairs))]
+    return _union(parts, repairs)
 
 
-def _grid(*geoms) -> float:
-    bb = shapely.total_bounds(list(geoms))
-    return 1e-9 * max(bb[2] - bb[0], bb[3] - bb[1], 1.0)
-
-
-def _union(geoms):
-    """Union, robust to the floating-point topology failures GEOS rarely meets (an exception or
-    an invalid result): then on a fine grid, and made valid if even that fails."""
+def _union(geoms, repairs: Repairs | None = None):
+    """Union; on a floating-point topology failure GEOS rarely meets (an exception or an invalid
+    result), on a fine grid (``"union.grid"``), with its inputs made valid if even that fails
+    (``"union.make_valid_inputs"``), and the result made valid if it still is not (``"union.make_valid"``)."""
     try:
         u = shapely.union_all(geoms)
         if u.is_valid:
             return u
     except shapely.errors.GEOSException:
         pass
+    count(repairs, "union.grid")
     try:
         u = shapely.union_all(geoms, grid_size=_grid(*geoms))
     except shapely.errors.GEOSException:
+        count(repairs, "union.make_valid_inputs")
         u = shapely.union_all([shapely.make_valid(g) for g in geoms], grid_size=_grid(*geoms))
-    return u if u.is_valid else shapely.make_valid(u)
+    if u.is_valid:
+        return u
+    count(repairs, "union.make_valid")
+    return shapely.make_valid(u)
 
 
 def generate_paths(free_part, radius: float, *, spacing: float | None = None, max_rounds: int = 6,
-                   coverable=None, uncovered_budget: float = 0.0, rings=None):
+                   coverable=None, uncovered_budget: float = 0.0, rings=None, repairs: Repairs | None = None):
     """Step 1 (paper 3.1a): contour rings, then Voronoi lines on what is left, repeated.
 
     Parameters
@@ -115,6 +127,8 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
         total get no path (each would cost a spur walked twice).
     rings : list of LineString, optional
         ``contour_rings(free_part, spacing)`` if already computed.
+    repairs : Repairs, optional
+        Counts the overlay fallbacks (see :mod:`planners.repairs`).
 
     Returns
     -------
@@ -123,6 +137,13 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
         ``"contour"`` or ``"medial"`` for each line.
     leftover : Polygon or MultiPolygon
         Coverable area the paths do not sweep.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> lines, kinds, leftover = generate_paths(box(10, 10, 90, 50), 10.0)
+    >>> kinds[0], round(leftover.area, 6)
+    ('contour', 0.0)
     """
     s = 2.0 * radius if spacing is None else float(spacing)
     if not 0 < s <= 2.0 * radius * (1 + 1e-12):
@@ -132,10 +153,10 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
     lines = contour_rings(free_part, s) if rings is None else list(rings)
     kinds = ["contour"] * len(lines)
     if free_part.area <= 0 and not lines:
-        # A free space of zero width (a passage exactly 2r wide): its centre line.
+        # A free space of zero width: its centre line.
         lines = [free_part] if isinstance(free_part, LineString) else []
-    swept = _swept(lines, radius)
-    leftover = _difference(coverable, swept)
+    swept = _swept(lines, radius, repairs)
+    leftover = _difference(coverable, swept, repairs)
     budget = float(uncovered_budget)
     for _ in range(max_rounds):
         target, budget = _spend_budget(leftover, budget)
@@ -145,12 +166,12 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
             break
         lines += new
         kinds += ["medial"] * len(new)
-        swept = _union([swept, _swept(new, radius)])
-        leftover = _difference(coverable, swept)
+        swept = _union([swept, _swept(new, radius, repairs)], repairs)
+        leftover = _difference(coverable, swept, repairs)
     return lines, kinds, leftover
 
 
-def unswept_area(tour: Tour, radius: float, coverable) -> float:
+def unswept_area(tour: Tour, radius: float, coverable, *, repairs: Repairs | None = None) -> float:
     """Area of ``coverable`` that the sweeping segments of ``tour`` leave unswept.
 
     Examples
@@ -167,7 +188,7 @@ def unswept_area(tour: Tour, radius: float, coverable) -> float:
     flags = np.asarray(tour.sweeping, dtype=int)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], flags, [0]])))
     runs = [LineString(c[a:b + 1]) for a, b in zip(edges[::2], edges[1::2], strict=True)]
-    return float(_difference(coverable, _swept(runs, radius)).area)
+    return float(_difference(coverable, _swept(runs, radius, repairs), repairs).area)
 
 
 def _spend_budget(leftover, budget: float):
@@ -184,6 +205,10 @@ def _spend_budget(leftover, budget: float):
     return shapely.union_all(keep) if keep else Polygon(), budget
 
 
+def _add_time(timings: dict, name: str, seconds: float) -> None:
+    timings[name] = timings.get(name, 0.0) + seconds
+
+
 @dataclass
 class PartGraph:
     """Steps 1-2 for one part of the free space: its path graph before the tour."""
@@ -196,7 +221,8 @@ class PartGraph:
 
 
 def graph_for_part(free_part, radius: float, *, spacing=None, router=None, timings=None,
-                   shortcut_reach: float = 3.0, uncovered_budget: float = 0.0, rings=None) -> PartGraph:
+                   shortcut_reach: float = 3.0, uncovered_budget: float = 0.0, rings=None,
+                   repairs: Repairs | None = None) -> PartGraph:
     """Paths (3.1a), their graph (3.1b) and the links joining its components (3.1c).
 
     ``rings``: the contour rings for ``spacing`` if already computed (see :func:`generate_paths`).
@@ -204,7 +230,7 @@ def graph_for_part(free_part, radius: float, *, spacing=None, router=None, timin
     timings = {} if timings is None else timings
     t0 = time.perf_counter()
     lines, kinds, leftover = generate_paths(free_part, radius, spacing=spacing,
-                                            uncovered_budget=uncovered_budget, rings=rings)
+                                            uncovered_budget=uncovered_budget, rings=rings, repairs=repairs)
     t1 = time.perf_counter()
     g = build_graph(lines, kinds)
     links = component_links(g, free_part, router=router)
@@ -213,8 +239,8 @@ def graph_for_part(free_part, radius: float, *, spacing=None, router=None, timin
     shortcuts = shortcut_edges(g, free_part, reach=shortcut_reach * radius)
     estimate = postman_length_estimate(g, shortcuts=shortcuts)
     t2 = time.perf_counter()
-    for k, v in (("paths", t1 - t0), ("graph", t2 - t1)):
-        timings[k] = timings.get(k, 0.0) + v
+    _add_time(timings, "paths", t1 - t0)
+    _add_time(timings, "graph", t2 - t1)
     return PartGraph(g, shortcuts, leftover, len(links), estimate)
 
 
@@ -227,7 +253,7 @@ def tour_for_part(free_part, radius: float, *, timings=None, **options):
     pg = graph_for_part(free_part, radius, timings=timings, **options)
     t = time.perf_counter()
     tour = postman_tour(pg.graph, shortcuts=pg.shortcuts)
-    timings["tour"] = timings.get("tour", 0.0) + time.perf_counter() - t
+    _add_time(timings, "tour", time.perf_counter() - t)
     return tour, pg.graph, pg.leftover, pg.n_links
 
 
@@ -250,16 +276,181 @@ class _LazyRouter:
         return getattr(self._router, name)
 
 
+# ---------------------------------------------------------------------------
+# the steps of plan_sweep
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Request:
+    """What plan_sweep was asked, checked."""
+
+    area: Polygon
+    k: int
+    r: float
+    free: object  # the free space, Polygon or MultiPolygon
+    cost_model: CostModel
+    starts: np.ndarray | None
+    factors: tuple  # ring spacings to try, as multiples of r
+    coverage: float
+
+
 @dataclass
 class _PartPlan:
+    """The tour of one connected part of the free space."""
+
     index: int
     part: Polygon
+    coverable: Polygon
     tour: Tour
     graph: nx.MultiGraph
     leftover: object
     n_links: int
     lost: float = 0.0
     n_cuts: int = 0
+
+
+class _Assignment(NamedTuple):
+    """One robot's piece of one part's tour."""
+
+    robot: int
+    part: int
+    piece: Piece
+
+
+def _check_request(area, n_robots, radius, *, starts, cost_model, spacing, coverage, speed, turn_rate,
+                   max_area_ratio) -> _Request:
+    """Step 0: every argument, before any work."""
+    poly, k, r, free = validate_inputs(area, n_robots, radius, max_area_ratio=max_area_ratio)
+    cost_model = check_cost_model(cost_model, speed, turn_rate)
+    start_arr = check_starts(starts, k)
+    if isinstance(coverage, bool) or not isinstance(coverage, (int, float)) or not 0 < coverage <= 1:
+        raise ValueError(f"coverage must be a fraction in (0, 1], got {coverage!r}")
+    # Ring spacing: 2r leaves corner diamonds that cost spurs; a slightly tighter
+    # spacing can be shorter overall, so by default the shortest tour of a few wins.
+    if spacing is None or (isinstance(spacing, str) and spacing == "auto"):
+        factors = AUTO_SPACING
+    elif isinstance(spacing, bool) or not isinstance(spacing, (int, float)) or not 0 < spacing <= 2 * r:
+        raise ValueError(f"spacing must be 'auto' or a ring spacing in (0, 2r] = (0, {2 * r:g}], got {spacing!r}")
+    else:
+        check_work(poly, float(spacing), "spacing", max_area_ratio)
+        factors = (float(spacing) / r,)
+    return _Request(poly, k, r, free, cost_model, start_arr, factors, float(coverage))
+
+
+def _listing(parts, indices) -> str:
+    reps = {i: parts[i].representative_point() for i in indices}
+    return "; ".join(f"part {i}: area {parts[i].area:.4g}, at ({reps[i].x:.4g}, {reps[i].y:.4g})" for i in indices)
+
+
+def _robots_for_parts(req: _Request, parts, router):
+    """Step 1: which robots may serve which part of the free space (the part each starts in, or None)."""
+    k, r = req.k, req.r
+    part_of = None
+    if req.starts is not None:
+        part_of = router.part_of(req.starts)
+        bad = np.flatnonzero(part_of < 0)
+        if len(bad):
+            raise ValueError(
+                f"start positions of robots {bad.tolist()} are not in the free space of a disc of radius "
+                f"{r:g} (at least r from every wall and obstacle): move them inside"
+            )
+    if len(parts) <= 1:
+        return part_of
+    if part_of is None and k < len(parts):
+        raise ValueError(
+            f"for radius {r:g} the free space splits into {len(parts)} parts (a passage is at most "
+            f"2r = {2 * r:g} wide) and {k} robots can sweep at most {k} of them; unreached: "
+            f"{_listing(parts, range(k, len(parts)))}. Use n_robots >= {len(parts)} or a smaller radius"
+        )
+    if part_of is not None:
+        missing = sorted(set(range(len(parts))) - set(part_of.tolist()))
+        if missing:
+            raise ValueError(
+                f"for radius {r:g} the free space splits into {len(parts)} parts and no robot starts in "
+                f"{len(missing)} of them ({_listing(parts, missing)}); {len(parts)} robots are needed, one "
+                f"starting in each part"
+            )
+    return part_of
+
+
+def _candidates(part, req: _Request, router, budget: float, timings: dict, repairs: Repairs) -> list[PartGraph]:
+    """Step 2: the path graph for each ring spacing (one per spacing, in the order tried)."""
+    r = req.r
+    keys, todo = [], {}
+    for f in req.factors:
+        # everything after the rings depends on the rings alone: spacings that give the same
+        # rings (the offsets vanish after the same ring) give the same graph
+        t = time.perf_counter()
+        rings = contour_rings(part, f * r)
+        key = tuple(shapely.to_wkb(np.asarray(rings, dtype=object)).tolist()) if rings else ()
+        _add_time(timings, "paths", time.perf_counter() - t)
+        keys.append(key)
+        todo.setdefault(key, (f, rings))
+
+    def build(item):
+        f, rings = item
+        own: dict[str, float] = {}
+        pg = graph_for_part(part, r, spacing=f * r, router=router, timings=own, uncovered_budget=budget,
+                            rings=rings, repairs=repairs)
+        return pg, own
+
+    # The candidates are independent and GEOS releases the GIL: build them side by side.
+    workers = min(len(todo), os.cpu_count() or 1)
+    if workers > 1:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            built = list(pool.map(build, todo.values()))
+    else:
+        built = [build(item) for item in todo.values()]
+    for _, own in built:
+        for name, v in own.items():
+            _add_time(timings, name, v)
+    by_rings = {key: pg for key, (pg, _) in zip(todo, built, strict=True)}
+    return [by_rings[key] for key in keys]
+
+
+def _pick_candidate(cands: list[PartGraph]) -> PartGraph:
+    """Step 3: the spiral cuts shorten the links and spurs of a wide spacing most: among tours
+    within SPACING_TIE of the shortest, the widest spacing (listed first) wins."""
+    shortest = min(c.estimate for c in cands)
+    return next(c for c in cands if c.estimate <= shortest * (1 + SPACING_TIE))
+
+
+def _cut_tour(best: PartGraph, part, r: float, budget: float, coverable, timings: dict, repairs: Repairs):
+    """Step 4: the postman tour, shortened by spiral cuts within what the budget leaves.
+
+    Returns ``(tour, lost, n_cuts)``.
+    """
+    t = time.perf_counter()
+    h, ends = eulerian_multigraph(best.graph, shortcuts=best.shortcuts)
+    t1 = time.perf_counter()
+    # What the budget leaves after the unswept slivers pays for spiral cuts.
+    h_cut, lost, n_cuts = spiral_cuts(h, part, r, budget=max(budget - best.leftover.area, 0.0), ends=ends,
+                                      coverable=coverable, repairs=repairs)
+    t2 = time.perf_counter()
+    tour = euler_tour(h_cut, ends)
+    if n_cuts:
+        # Each cut's loss is measured in a window around it; the whole cut tour is checked once,
+        # on what its sweeping segments alone sweep, and the uncut tour kept if it falls short
+        # (the designed check, not a repair).
+        missing = unswept_area(tour, r, coverable, repairs=repairs)
+        if missing > budget * (1 + 1e-9):
+            lost, n_cuts = 0.0, 0
+            tour = euler_tour(h, ends)
+        else:
+            lost = missing - best.leftover.area
+    _add_time(timings, "tour", (t1 - t) + (time.perf_counter() - t2))
+    _add_time(timings, "spiral", t2 - t1)
+    return tour, lost, n_cuts
+
+
+def _plan_part(index: int, part, req: _Request, router, timings: dict, repairs: Repairs) -> _PartPlan:
+    """Steps 2-4 for one connected part of the free space."""
+    coverable = shapely.buffer(part, req.r, quad_segs=QUAD_SEGS)
+    budget = (1.0 - req.coverage) * coverable.area
+    best = _pick_candidate(_candidates(part, req, router, budget, timings, repairs))
+    tour, lost, n_cuts = _cut_tour(best, part, req.r, budget, coverable, timings, repairs)
+    return _PartPlan(index, part, coverable, tour, best.graph, best.leftover, best.n_links, lost, n_cuts)
 
 
 def _allocate(makespan_of, n_parts: int, k: int) -> list[int]:
@@ -278,6 +469,62 @@ def _allocate(makespan_of, n_parts: int, k: int) -> list[int]:
     return counts
 
 
+def _split_among_robots(part_plans: list[_PartPlan], req: _Request, part_of, router) -> list[_Assignment]:
+    """Step 5: the min-max cut of each part's tour among its robots (paper 3.2)."""
+    cm = req.cost_model
+    if req.starts is not None:
+        assignment = []
+        for i, pp in enumerate(part_plans):
+            members = np.flatnonzero(part_of == i)
+            pieces = split_tour(pp.tour, len(members), cost_model=cm, starts=req.starts[members],
+                                approach=router.approach(req.starts[members]))
+            assignment += [_Assignment(int(members[p.robot]), i, p) for p in pieces]
+        return assignment
+    cache: dict[tuple[int, int], list[Piece]] = {}
+
+    def pieces_of(part: int, n: int) -> list[Piece]:
+        if (part, n) not in cache:
+            cache[(part, n)] = split_tour(part_plans[part].tour, n, cost_model=cm)
+        return cache[(part, n)]
+
+    def makespan_of(part: int, n: int) -> float:
+        return max(p.cost(cm) for p in pieces_of(part, n))
+
+    # one part takes every robot (its makespan does not grow with more of them)
+    counts = [req.k] if len(part_plans) == 1 else _allocate(makespan_of, len(part_plans), req.k)
+    parts = [i for i, n in enumerate(counts) for _ in range(n)]
+    pieces = [p for i, n in enumerate(counts) for p in pieces_of(i, n)]
+    return [_Assignment(robot, i, p) for robot, (i, p) in enumerate(zip(parts, pieces, strict=True))]
+
+
+def _diagnostics(req: _Request, part_plans: list[_PartPlan], assignment: list[_Assignment], coverable,
+                 timings: dict, repairs: Repairs) -> dict:
+    """Step 6: what the plan reports beside its paths."""
+    r, k = req.r, req.k
+    cov_a = float(coverable.area)
+    leftover_area = float(sum(pp.leftover.area + pp.lost for pp in part_plans))
+    return {
+        "n_parts": len(part_plans),
+        "robots_per_part": [sum(1 for a in assignment if a.part == j) for j in range(len(part_plans))],
+        "part_tour_lengths": [pp.tour.length for pp in part_plans],
+        "coverable_area": cov_a,
+        "work_area": float(req.area.area),
+        "uncovered_area": leftover_area,
+        "coverage": 1.0 - leftover_area / cov_a if cov_a > 0 else 1.0,
+        "area_bound_tour": area_bound(cov_a, r, 1),
+        "area_bound_makespan": area_bound(cov_a, r, k),
+        # Ground within reach of a wall is swept only from the C-space edge itself, so a
+        # near-complete sweep drives (almost) all of it: a second lower bound on T.
+        "boundary_bound_tour": float(req.free.boundary.length),
+        "graph_nodes": sum(pp.graph.number_of_nodes() for pp in part_plans),
+        "graph_edges": sum(pp.graph.number_of_edges() for pp in part_plans),
+        "links": sum(pp.n_links for pp in part_plans),
+        "spiral_cuts": sum(pp.n_cuts for pp in part_plans),
+        "repairs": repairs.as_dict(),
+        "timings": timings,
+    }
+
+
 def plan_sweep(
     area,
     n_robots: int,
@@ -289,6 +536,7 @@ def plan_sweep(
     coverage: float = 0.9995,
     speed: float | None = None,
     turn_rate: float | None = None,
+    max_area_ratio: float = MAX_AREA_RATIO,
 ) -> Plan:
     """Plan a cooperative sweep of ``area`` by ``n_robots`` discs of radius ``radius``.
 
@@ -315,20 +563,25 @@ def plan_sweep(
     speed, turn_rate : float, optional
         Shorthand for ``cost_model=CostModel.time(speed, turn_rate)``: balance
         completion time (length/speed + turning/turn_rate) instead of length.
+    max_area_ratio : float
+        The largest work area / r² (and area / spacing²) planned: the work grows
+        faster than that ratio (:data:`planners.inputs.MAX_AREA_RATIO`, the
+        default, takes about a minute). Raise it to plan larger problems.
 
     Returns
     -------
     Plan
         ``plan.paths`` (k LineStrings in driving order), ``plan.costs``,
         ``plan.sweep_lengths``, ``plan.deadhead_lengths``, ``plan.tour_length``,
-        ``plan.makespan`` and ``plan.diagnostics``.
+        ``plan.makespan`` and ``plan.diagnostics`` (``"repairs"``: the
+        result-changing geometry fallbacks that happened, see :mod:`planners.repairs`).
 
     Raises
     ------
     TypeError, ValueError
-        For bad input (see :func:`planners.inputs.validate_inputs`), and when
-        the free space splits into more parts than there are robots (or than
-        there are robots starting in them).
+        For bad input (see :func:`planners.inputs.validate_inputs`), a problem
+        larger than ``max_area_ratio``, and when the free space splits into more
+        parts than there are robots (or than there are robots starting in them).
 
     Examples
     --------
@@ -336,195 +589,42 @@ def plan_sweep(
     >>> plan = plan_sweep(builtin_map("kurabayashi1996"), 5, 15.0)
     >>> len(plan.paths), plan.makespan <= plan.tour_length / 5 + 1e-9
     (5, True)
+    >>> plan.diagnostics["repairs"]
+    {}
     """
     t_start = time.perf_counter()
-    poly, k, r, free = validate_inputs(area, n_robots, radius)
-    cost_model = check_cost_model(cost_model, speed, turn_rate)
-    start_arr = check_starts(starts, k)
-    if isinstance(coverage, bool) or not isinstance(coverage, (int, float)) or not 0 < coverage <= 1:
-        raise ValueError(f"coverage must be a fraction in (0, 1], got {coverage!r}")
-    parts = free_parts(free)
+    req = _check_request(area, n_robots, radius, starts=starts, cost_model=cost_model, spacing=spacing,
+                         coverage=coverage, speed=speed, turn_rate=turn_rate, max_area_ratio=max_area_ratio)
     timings: dict[str, float] = {}
-
-    router = _LazyRouter(free, timings)
-
-    # Which robots may serve which part.
-    if start_arr is not None:
-        part_of = router.part_of(start_arr)
-        bad = np.flatnonzero(part_of < 0)
-        if len(bad):
-            raise ValueError(
-                f"start positions of robots {bad.tolist()} are not in the free space of a disc of radius "
-                f"{r:g} (at least r from every wall and obstacle): move them inside"
-            )
-    if len(parts) > 1:
-        reps = [p.representative_point() for p in parts]
-        if start_arr is None and k < len(parts):
-            listing = "; ".join(
-                f"part {i}: area {p.area:.4g}, at ({q.x:.4g}, {q.y:.4g})"
-                for i, (p, q) in enumerate(zip(parts, reps, strict=True))
-                if i >= k
-            )
-            raise ValueError(
-                f"for radius {r:g} the free space splits into {len(parts)} parts (a passage is narrower than "
-                f"2r = {2 * r:g}) and {k} robots can sweep at most {k} of them; unreached: {listing}. "
-                f"Use n_robots >= {len(parts)} or a smaller radius"
-            )
-        if start_arr is not None:
-            missing = sorted(set(range(len(parts))) - set(part_of.tolist()))
-            if missing:
-                listing = "; ".join(
-                    f"part {i}: area {parts[i].area:.4g}, at ({reps[i].x:.4g}, {reps[i].y:.4g})" for i in missing
-                )
-                raise ValueError(
-                    f"for radius {r:g} the free space splits into {len(parts)} parts and no robot starts in "
-                    f"{len(missing)} of them ({listing}); {len(parts)} robots are needed, one starting in each part"
-                )
-
-    # Ring spacing: 2r leaves corner diamonds that cost spurs; a slightly tighter
-    # spacing can be shorter overall, so by default the shortest tour of a few wins.
-    if spacing is None or (isinstance(spacing, str) and spacing == "auto"):
-        factors = AUTO_SPACING
-    elif isinstance(spacing, bool) or not isinstance(spacing, (int, float)) or not 0 < spacing <= 2 * r:
-        raise ValueError(f"spacing must be 'auto' or a ring spacing in (0, 2r] = (0, {2 * r:g}], got {spacing!r}")
-    else:
-        factors = (float(spacing) / r,)
-    part_plans = []
-    for i, part in enumerate(parts):
-        part_cov = shapely.buffer(part, r, quad_segs=QUAD_SEGS)
-        budget = (1.0 - coverage) * part_cov.area
-        keys, todo = [], {}
-        for f in factors:
-            # everything after the rings depends on the rings alone: spacings that give the same
-            # rings (the offsets vanish after the same ring) give the same graph
-            t = time.perf_counter()
-            rings = contour_rings(part, f * r)
-            key = tuple(shapely.to_wkb(np.asarray(rings, dtype=object)).tolist()) if rings else ()
-            timings["paths"] = timings.get("paths", 0.0) + time.perf_counter() - t
-            keys.append(key)
-            todo.setdefault(key, (f, rings))
-
-        def build(item, part=part, budget=budget):
-            f, rings = item
-            own: dict[str, float] = {}
-            pg = graph_for_part(part, r, spacing=f * r, router=router, timings=own, uncovered_budget=budget,
-                                rings=rings)
-            return pg, own
-
-        # The candidates are independent and GEOS releases the GIL: build them side by side.
-        workers = min(len(todo), os.cpu_count() or 1)
-        if workers > 1:
-            with ThreadPoolExecutor(max_workers=workers) as pool:
-                built = list(pool.map(build, todo.values()))
-        else:
-            built = [build(item) for item in todo.values()]
-        for _, own in built:
-            for name, v in own.items():
-                timings[name] = timings.get(name, 0.0) + v
-        by_rings = {key: pg for key, (pg, _) in zip(todo, built, strict=True)}
-        cands = [by_rings[key] for key in keys]
-        # The spiral cuts shorten the links and spurs of a wide spacing most: among tours
-        # within SPACING_TIE of the shortest, the widest spacing (listed first) wins.
-        shortest = min(c.estimate for c in cands)
-        best = next(c for c in cands if c.estimate <= shortest * (1 + SPACING_TIE))
-        t = time.perf_counter()
-        h, ends = eulerian_multigraph(best.graph, shortcuts=best.shortcuts)
-        t1 = time.perf_counter()
-        # What the budget leaves after the unswept slivers pays for spiral cuts.
-        h_cut, lost, n_cuts = spiral_cuts(h, part, r, budget=max(budget - best.leftover.area, 0.0), ends=ends,
-                                          coverable=part_cov)
-        t2 = time.perf_counter()
-        tour = euler_tour(h_cut, ends)
-        if n_cuts:
-            # Each cut's loss is measured in a window around it; the whole cut tour is checked once,
-            # on what its sweeping segments alone sweep, and the uncut tour kept if it falls short.
-            missing = unswept_area(tour, r, part_cov)
-            if missing > budget * (1 + 1e-9):
-                lost, n_cuts = 0.0, 0
-                tour = euler_tour(h, ends)
-            else:
-                lost = missing - best.leftover.area
-        timings["tour"] = timings.get("tour", 0.0) + (t1 - t) + (time.perf_counter() - t2)
-        timings["spiral"] = timings.get("spiral", 0.0) + t2 - t1
-        part_plans.append(_PartPlan(i, part, tour, best.graph, best.leftover, best.n_links, lost, n_cuts))
+    repairs = Repairs()
+    router = _LazyRouter(req.free, timings)
+    parts = free_parts(req.free)
+    part_of = _robots_for_parts(req, parts, router)
+    part_plans = [_plan_part(i, part, req, router, timings, repairs) for i, part in enumerate(parts)]
 
     t = time.perf_counter()
-    paths = [LineString()] * k
-    l1 = [0.0] * k
-    l2 = [0.0] * k
-    turn = [0.0] * k
-    if start_arr is None:
-        cache: dict[tuple[int, int], list] = {}
-
-        def pieces_of(i, n):
-            if (i, n) not in cache:
-                cache[(i, n)] = split_tour(part_plans[i].tour, n, cost_model=cost_model)
-            return cache[(i, n)]
-
-        def makespan_of(i, n):
-            return max(p.cost(cost_model) for p in pieces_of(i, n))
-
-        # one part takes every robot (its makespan does not grow with more of them)
-        counts = [k] if len(parts) == 1 else _allocate(makespan_of, len(parts), k)
-        robot = 0
-        assignment = []
-        for i, n in enumerate(counts):
-            for p in pieces_of(i, n):
-                assignment.append((robot, i, p))
-                robot += 1
-    else:
-        assignment = []
-        for i, pp in enumerate(part_plans):
-            members = np.flatnonzero(part_of == i)
-            pieces = split_tour(
-                pp.tour, len(members), cost_model=cost_model, starts=start_arr[members],
-                approach=router.approach(start_arr[members]),
-            )
-            for p in pieces:
-                assignment.append((int(members[p.robot]), i, p))
-    for robot, i, p in assignment:
-        tour = part_plans[i].tour
-        paths[robot] = robot_path(tour, p)
-        l1[robot] = float(p.sweep_length)
-        l2[robot] = float(p.deadhead_length)
-        turn[robot] = float(p.turning)
+    assignment = _split_among_robots(part_plans, req, part_of, router)
+    paths, l1, l2, turn = [LineString()] * req.k, [0.0] * req.k, [0.0] * req.k, [0.0] * req.k
+    for a in assignment:
+        paths[a.robot] = robot_path(part_plans[a.part].tour, a.piece)
+        l1[a.robot] = float(a.piece.sweep_length)
+        l2[a.robot] = float(a.piece.deadhead_length)
+        turn[a.robot] = float(a.piece.turning)
     timings["split"] = time.perf_counter() - t
 
     # one part: its coverable area is the map's (the same buffer of the same free space)
-    coverable = part_cov if len(parts) == 1 else coverable_region(poly, r)
-    tours = tuple(pp.tour for pp in part_plans)
-    t_total = time.perf_counter() - t_start
-    timings["total"] = t_total
-    cov_a = float(coverable.area)
-    leftover_area = float(sum(pp.leftover.area + pp.lost for pp in part_plans))
-    diagnostics = {
-        "n_parts": len(parts),
-        "robots_per_part": [sum(1 for _, i, _ in assignment if i == j) for j in range(len(parts))],
-        "part_tour_lengths": [t.length for t in tours],
-        "coverable_area": cov_a,
-        "work_area": float(poly.area),
-        "uncovered_area": leftover_area,
-        "coverage": 1.0 - leftover_area / cov_a if cov_a > 0 else 1.0,
-        "area_bound_tour": area_bound(cov_a, r, 1),
-        "area_bound_makespan": area_bound(cov_a, r, k),
-        # Ground within reach of a wall is swept only from the C-space edge itself, so a
-        # near-complete sweep drives (almost) all of it: a second lower bound on T.
-        "boundary_bound_tour": float(free.boundary.length),
-        "graph_nodes": sum(pp.graph.number_of_nodes() for pp in part_plans),
-        "graph_edges": sum(pp.graph.number_of_edges() for pp in part_plans),
-        "links": sum(pp.n_links for pp in part_plans),
-        "spiral_cuts": sum(pp.n_cuts for pp in part_plans),
-        "timings": timings,
-    }
+    coverable = part_plans[0].coverable if len(parts) == 1 else coverable_region(req.area, req.r)
+    timings["total"] = time.perf_counter() - t_start
+    diagnostics = _diagnostics(req, part_plans, assignment, coverable, timings, repairs)
     plan = Plan(
         paths=paths,
         sweep_lengths=l1,
         deadhead_lengths=l2,
         turning=turn,
-        radius=r,
-        cost_model=cost_model,
-        tours=tours,
-        starts=None if start_arr is None else [tuple(map(float, s)) for s in start_arr],
+        radius=req.r,
+        cost_model=req.cost_model,
+        tours=tuple(pp.tour for pp in part_plans),
+        starts=None if req.starts is None else [tuple(map(float, s)) for s in req.starts],
         diagnostics=diagnostics,
         graph=part_plans[0].graph if len(part_plans) == 1 else [pp.graph for pp in part_plans],
     )

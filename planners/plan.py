@@ -25,6 +25,8 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Point
 
+from .repairs import count
+
 __all__ = ["CostModel", "Tour", "Plan", "path_discs", "turning_angles"]
 
 
@@ -153,11 +155,13 @@ class Tour:
         return LineString(self.coords) if len(self.coords) >= 2 else LineString()
 
 
-def path_discs(path: LineString, radius: float, quad_segs: int) -> list:
+def path_discs(path: LineString, radius: float, quad_segs: int, *, repairs=None) -> list:
     """The ground a disc sweeps along a path, as valid polygons.
 
     GEOS may return an invalid buffer for a long path that runs over itself; such a
-    path is buffered in pieces.
+    path is buffered in pieces (counted as ``"buffer.pieces"`` into ``repairs``, a
+    :class:`planners.repairs.Repairs`), and a piece of at most two segments that is
+    still invalid is made valid (``"buffer.make_valid"``).
 
     Examples
     --------
@@ -171,10 +175,12 @@ def path_discs(path: LineString, radius: float, quad_segs: int) -> list:
         return [g]
     c = np.asarray(path.coords)
     if len(c) <= 3:
+        count(repairs, "buffer.make_valid")
         return [shapely.make_valid(g)]
+    count(repairs, "buffer.pieces")
     mid = len(c) // 2
-    return [*path_discs(LineString(c[: mid + 1]), radius, quad_segs),
-            *path_discs(LineString(c[mid:]), radius, quad_segs)]
+    return [*path_discs(LineString(c[: mid + 1]), radius, quad_segs, repairs=repairs),
+            *path_discs(LineString(c[mid:]), radius, quad_segs, repairs=repairs)]
 
 
 def _line_to_list(line: LineString) -> list[list[float]]:
@@ -265,15 +271,21 @@ class Plan:
             return float(sum(t.length for t in self.tours))
         return float(sum(self.lengths))
 
-    def swept_area(self, *, quad_segs: int = 16):
-        """Union of the discs swept along all paths (the start points included)."""
-        parts = [g for p in self.paths if not p.is_empty for g in path_discs(p, self.radius, quad_segs)]
+    def swept_area(self, *, quad_segs: int = 16, repairs=None):
+        """Union of the discs swept along all paths (the start points included).
+
+        ``repairs`` (a :class:`planners.repairs.Repairs`, optional) counts the fallbacks that
+        change the answer: buffers built in pieces, the union retried on a grid (``"union.grid"``).
+        """
+        parts = [g for p in self.paths if not p.is_empty
+                 for g in path_discs(p, self.radius, quad_segs, repairs=repairs)]
         if not parts:
             return shapely.Polygon()
         try:
             return shapely.union_all(parts)
         except shapely.errors.GEOSException:
             # floating-point topology failure of the overlay: snap to a fine grid and retry
+            count(repairs, "union.grid")
             b = shapely.total_bounds(parts)
             return shapely.union_all(parts, grid_size=1e-9 * max(b[2] - b[0], b[3] - b[1], 1.0))
 

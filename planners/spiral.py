@@ -53,8 +53,9 @@ from shapely.geometry import LineString
 
 from areas import QUAD_SEGS
 
-from .graph import _cumlen, edge_coords
+from .graph import arc_lengths, edge_coords
 from .postman import SWEEP_KINDS
+from .repairs import count
 
 __all__ = ["CUT_LENGTHS", "spiral_cuts"]
 
@@ -81,7 +82,7 @@ def _trim(c: np.ndarray, g: float):
     n, k = len(c), 8
     while True:
         head = c[:k]
-        cum = _cumlen(head)
+        cum = arc_lengths(head)
         if cum[-1] > g or k >= n:
             break
         k *= 4
@@ -93,7 +94,7 @@ def _trim(c: np.ndarray, g: float):
 def _ends_near(c: np.ndarray, reach: float) -> list[np.ndarray]:
     """The first and the last ``reach`` of a polyline (all of it if it is short): the parts of a
     path starting at a cut that can sweep the ground near it (a ring comes back to the cut)."""
-    L = float(_cumlen(c)[-1])
+    L = float(arc_lengths(c)[-1])
     if L <= 2 * reach:
         return [c]
     return [_trim(c, reach)[0], _trim(c[::-1], reach)[0]]
@@ -231,7 +232,7 @@ def _stencil(length: float, cap: bool = True):
 def _samples_polyline(line: np.ndarray, r: float, cap: bool = True):
     """Samples across the strip of a polyline, at offsets dense towards the rim, and (with
     ``cap``) of the half disc behind its start."""
-    cum = _cumlen(line)
+    cum = arc_lengths(line)
     L = float(cum[-1])
     pts, w = [], []
     if L > 0:
@@ -270,6 +271,7 @@ def spiral_cuts(
     cuts=CUT_LENGTHS,
     rounds: int = 2,
     tol: float = 1e-7,
+    repairs=None,
 ):
     """Cut paths where the tour leaves them for an excursion, within an unswept-area budget.
 
@@ -295,6 +297,8 @@ def spiral_cuts(
         Rounds of cutting: each may cut again the corners the previous one made.
     tol : float
         Containment tolerance, relative to the map size.
+    repairs : Repairs, optional
+        Counts the cuts left out because GEOS failed to measure them (``"spiral.cut_skipped"``).
 
     Returns
     -------
@@ -411,7 +415,7 @@ def spiral_cuts(
                     if idb == ida or (kb == ka and vb == va):
                         continue
                     m = min(len(cb), 4)
-                    gains = g + _cumlen(cb[:m])[1:] - np.hypot(*(cb[1:m] - p).T)
+                    gains = g + arc_lengths(cb[:m])[1:] - np.hypot(*(cb[1:m] - p).T)
                     for i in np.argsort(-gains, kind="stable"):
                         if gains[i] <= min_gain:
                             break
@@ -518,12 +522,12 @@ def spiral_cuts(
         h.remove_edge(u, vb, kb)
         other_a = u if va == u else va
         other_b = u if vb == u else vb
-        ka2 = h.add_edge(up, other_a, **{**da, "coords": kept, "start": up, "weight": float(_cumlen(kept)[-1])})
+        ka2 = h.add_edge(up, other_a, **{**da, "coords": kept, "start": up, "weight": float(arc_lengths(kept)[-1])})
         # The re-aimed edge sweeps as a path of its own; a sweeping edge whose duplicates keep the
         # old geometry gets a new id too, or the tour could mark a duplicate as its sweeping pass.
         own_id = db["kind"] in SWEEP_KINDS and not db.get("repeat", False) and eid_count[db["edge_id"]] == 1
         rung = db if own_id else {**db, "kind": "medial", "repeat": False, "edge_id": state["eid"]}
-        kb2 = h.add_edge(up, other_b, **{**rung, "coords": new_b, "start": up, "weight": float(_cumlen(new_b)[-1])})
+        kb2 = h.add_edge(up, other_b, **{**rung, "coords": new_b, "start": up, "weight": float(arc_lengths(new_b)[-1])})
         if h.degree(u) == 0:
             h.remove_node(u)
         elif not nx.has_path(h, up, u):
@@ -632,7 +636,8 @@ def spiral_cuts(
                 try:
                     lost = exact_loss(u, o, memo)
                 except shapely.errors.GEOSException:
-                    continue  # a floating-point topology failure: leave this cut out
+                    count(repairs, "spiral.cut_skipped")  # a floating-point topology failure: leave this cut out
+                    continue
                 if lost > budget - state["lost"] + free_eps:
                     continue
                 if apply(u, o):
