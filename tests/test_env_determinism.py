@@ -1,13 +1,19 @@
-"""Same seed and actions give bit-identical episodes (thousands of steps)."""
+"""Same seed and actions give bit-identical episodes (thousands of steps), in one process and across processes."""
 
 from __future__ import annotations
 
 import hashlib
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 
 import sweep_env
+
+ROOT = Path(__file__).resolve().parents[1]
 
 STEPS = 2000
 
@@ -60,3 +66,41 @@ def test_reset_with_the_same_seed_replays_and_another_seed_differs():
     other = _digest(env, actions, seed=2)
     assert first == again
     assert first[0] != other[0]
+
+
+# One episode per area kind, random actions from the action spaces seeded like the env:
+# prints a digest of every observation, reward, termination and truncation, then the metrics.
+_EPISODES = """
+import hashlib, sys
+import numpy as np
+import sweep_env
+
+for kw in (dict(area="kurabayashi1996", n_robots=4, max_cycles=400),
+           dict(area="random", n_robots=3, max_cycles=150, kinematics="unicycle")):
+    env = sweep_env.parallel_env(**kw)
+    h = hashlib.sha256()
+    obs, _ = env.reset(seed=21)
+    for i, a in enumerate(env.possible_agents):
+        env.action_space(a).seed(100 + i)
+        h.update(obs[a].tobytes())
+    while env.agents:
+        obs, rew, term, trunc, _ = env.step({a: env.action_space(a).sample() for a in env.agents})
+        for a in env.possible_agents:
+            h.update(obs[a].tobytes())
+            h.update(np.float64(rew[a]).tobytes())
+            h.update(bytes([term[a], trunc[a]]))
+    print(h.hexdigest(), repr(sorted(env.unwrapped.metrics().items())))
+"""
+
+
+def test_deterministic_across_processes():
+    # two fresh interpreters with different string-hash seeds: nothing in an episode
+    # (physics, coverage, observations, the random area) may depend on the process
+    outs = [
+        subprocess.run([sys.executable, "-c", _EPISODES], capture_output=True, text=True, check=True, cwd=ROOT,
+                       env={**os.environ, "PYTHONPATH": str(ROOT), "PYTHONHASHSEED": str(seed)}).stdout
+        for seed in (1, 2)
+    ]
+    lines = outs[0].splitlines()
+    assert len(lines) == 2 and "'time', 40.0" in lines[0] and "'time', 15.0" in lines[1]  # both ran to the end
+    assert outs[0] == outs[1]

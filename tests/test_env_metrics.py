@@ -48,6 +48,7 @@ def test_straight_drive_every_metric():
     assert m["path_lengths"] == [pytest.approx(20.0, rel=1e-9)]
     assert m["time"] == pytest.approx(1.0)
     assert m["completion_time"] is None
+    assert m["repairs"] == {}  # nothing was mended on the way
     assert infos["robot_0"]["position"] == pytest.approx((70.0, 100.0))
 
 
@@ -86,6 +87,7 @@ def test_parallel_lanes_overlap_exactly_their_shared_strip():
     assert m["resweep_area"] == pytest.approx(0.0, abs=1e-5)
     # without penalties the team's rewards add up to the coverage
     assert sum(total.values()) == pytest.approx(m["coverage"], rel=1e-9)
+    assert m["repairs"] == {}
 
 
 def test_overlap_penalty_and_team_ratio():
@@ -137,6 +139,7 @@ def test_completion_time_and_termination():
     assert step == need
     assert m["completion_time"] == pytest.approx(need * 0.1)
     assert m["coverage"] >= 0.1 and m == env.unwrapped.metrics()
+    assert m["repairs"] == {}
 
 
 def test_truncation_carries_metrics():
@@ -155,10 +158,33 @@ def test_metrics_dataclass_validates():
                 contact_time=0.0, blocked_distance=0.0, path_lengths=[1.0], time=1.0,
                 completion_time=None)
     assert EpisodeMetrics(**good).to_dict()["path_lengths"] == [1.0]
+    assert EpisodeMetrics(**good).repairs == {}  # the default
+    mended = EpisodeMetrics(**good, repairs={"union_on_grid": 2, "dropped_hole": 1})
+    assert list(mended.to_dict()["repairs"].items()) == [("dropped_hole", 1), ("union_on_grid", 2)]
+    assert mended.to_dict()["repairs"] is not mended.repairs  # a copy
     for key, bad in [("coverage", 1.5), ("collisions", -1), ("covered_area", math.nan),
-                     ("path_lengths", [-1.0]), ("completion_time", -2.0)]:
+                     ("path_lengths", [-1.0]), ("completion_time", -2.0), ("repairs", {"x": 0})]:
         with pytest.raises(ValueError, match=key):
             EpisodeMetrics(**dict(good, **{key: bad}))
+    for key, bad in [("collisions", 1.5), ("time", "1"), ("repairs", [("x", 1)])]:
+        with pytest.raises(TypeError, match=key):
+            EpisodeMetrics(**dict(good, **{key: bad}))
+
+
+def test_metrics_repairs_are_the_coverage_trackers_and_copied(monkeypatch):
+    env = _env(1)
+    env.reset(seed=0)
+    env.step({"robot_0": EAST})
+    u = env.unwrapped
+    assert u.metrics()["repairs"] == {}
+    # whatever the tracker counts is reported, zero counters left out; the cached dict is not shared
+    monkeypatch.setattr(type(u._cov), "repairs", property(lambda self: {"grid_union": 3, "make_valid": 0}),
+                        raising=False)
+    env.step({"robot_0": EAST})
+    m = u.metrics()
+    assert m["repairs"] == {"grid_union": 3}
+    m["repairs"]["grid_union"] = 99
+    assert u.metrics()["repairs"] == {"grid_union": 3}
 
 
 def test_reward_functions():

@@ -10,7 +10,7 @@ import shapely
 from shapely.geometry import box
 
 import sweep_env
-from sweep_env.physics import PhysicsWorld, boundary_segments, substeps_for
+from sweep_env.physics import MAX_SUBSTEPS, PhysicsWorld, boundary_segments, substeps_for
 
 
 def test_substeps_bound_the_travel_per_substep():
@@ -21,6 +21,17 @@ def test_substeps_bound_the_travel_per_substep():
         n = substeps_for(speed, dt, rr)
         assert speed * dt / n <= min(2.5, 0.5 * rr) + 1e-12
         assert n == 1 or speed * dt / (n - 1) > min(2.5, 0.5 * rr)
+    # the documented cap, and how to lift it
+    assert substeps_for(2500.0, 1.0, 9.0) == MAX_SUBSTEPS == 1000
+    with pytest.raises(ValueError, match=r"needs 1001 physics substeps.*max_substeps=1000.*larger max_substeps"):
+        substeps_for(2502.5, 1.0, 9.0)
+    assert substeps_for(2502.5, 1.0, 9.0, max_substeps=1001) == 1001
+    with pytest.raises(ValueError, match="max_substeps=5"):
+        PhysicsWorld(box(0, 0, 100, 100), robot_radius=5.0, max_speed=100.0, dt=1.0, max_substeps=5)
+    for args, words in [((0.0, 0.1, 9.0), "max_speed"), ((20.0, float("inf"), 9.0), "dt"),
+                        ((20.0, 0.1, -1.0), "robot_radius")]:
+        with pytest.raises(ValueError, match=words):
+            substeps_for(*args)
 
 
 def test_boundary_segments_cover_every_ring():

@@ -1,8 +1,6 @@
-"""Tests of procedural work areas (sweep_env.procgen)."""
+"""Tests of procedural work areas (areas.procgen); their speed is measured in benchmarks/procgen_speed.py."""
 
 from __future__ import annotations
-
-import time
 
 import numpy as np
 import pytest
@@ -159,12 +157,3 @@ def test_layout_validates_itself():
     with pytest.raises(TypeError, match="area"):
         RandomLayout(**{**good.__dict__, "area": "POLYGON"})
 
-
-def test_speed_typical_area_under_20_ms():
-    random_area(0)  # warm up
-    times = []
-    for seed in range(60):
-        t0 = time.perf_counter()
-        random_area(seed)
-        times.append(time.perf_counter() - t0)
-    assert np.median(times) < 0.020, f"median {np.median(times) * 1e3:.1f} ms per area"
