@@ -332,41 +332,41 @@ class TiledCoverage:
         self._grid = grid
         self.nx, self.ny = grid.nx, grid.ny
         self.origin, self.tile = grid.origin, grid.tile
-        self._lo, self._hi = grid.lo, grid.hi
-        self._grid_hi = np.array(area.bounds[2:])
+        self._tile_lo, self._tile_hi = grid.lo, grid.hi
+        self._bounds_hi = np.array(area.bounds[2:])
         rects = shapely.box(grid.lo[:, 0], grid.lo[:, 1], grid.hi[:, 0], grid.hi[:, 1])
         static = shapely.difference(rects, self.coverable)
-        self._static_area = shapely.area(static)
-        self._rect_area = shapely.area(rects)
+        self._tile_static_area = shapely.area(static)
+        self._tile_box_area = shapely.area(rects)
         # A tile with no coverable part never changes: skip it in every update.
-        self._live = (self._rect_area - self._static_area) > 1e-12 * self._rect_area
+        self._tile_live = (self._tile_box_area - self._tile_static_area) > 1e-12 * self._tile_box_area
         # Tiles wholly coverable: nothing to clip against the coverable region there.
-        self._full = self._static_area <= 1e-12 * self._rect_area
-        self._static = static
+        self._tile_full = self._tile_static_area <= 1e-12 * self._tile_box_area
+        self._tile_static = static
         # The tiles' geometry as flat rings for the compiled queries, from the static parts.
-        self._rings0 = RingStore(grid.n)
-        self._rings0.set(np.arange(grid.n), static)
+        self._static_rings = RingStore(grid.n)
+        self._static_rings.set(np.arange(grid.n), static)
         # Vertices closer than this to the line through their neighbours are dropped
         # (collinear points left on tile borders and along straight drives).
-        self._tol = 1e-9 * self.radius
+        self._simplify_tol = 1e-9 * self.radius
         # The compiled union gives up on vertices this close to the other boundary.
-        self._eps = 1e-9 * self.radius
-        self._rect = np.concatenate([grid.lo, grid.hi], axis=1)
+        self._union_eps = 1e-9 * self.radius
+        self._tile_box = np.concatenate([grid.lo, grid.hi], axis=1)
         # Per-robot swept sets live on a coarser grid (they are updated in batches,
         # where fewer, larger tiles mean fewer clipped pieces to unite).
         rgrid = _Grid(area.bounds, _ROBOT_TILES * size)
-        self._rgrid = rgrid
+        self._robot_grid = rgrid
         rrects = shapely.box(rgrid.lo[:, 0], rgrid.lo[:, 1], rgrid.hi[:, 0], rgrid.hi[:, 1])
         rcov = shapely.intersection(rrects, self.coverable)
         full = np.abs(shapely.area(rcov) - shapely.area(rrects)) <= 1e-12 * shapely.area(rrects)
         # Where a robot's set needs no clipping against the coverable region.
-        self._plain = full & ~rgrid.border
-        self._cov_tiles = rcov
+        self._robot_tile_plain = full & ~rgrid.border
+        self._robot_tile_coverable = rcov
         # Point classification for observation samples: tiles wholly inside the area
         # need no point-in-area test.
         area_p = Polygon(area)  # own copy so preparing it is private
         shapely.prepare(area_p)
-        self._area_p = area_p
+        self._area_prepared = area_p
         self._in_area = shapely.covers(area_p, rects)
         self._area_rings = RingStore(1)
         self._area_rings.set(np.zeros(1, dtype=np.int64), np.array([area], dtype=object))
@@ -388,23 +388,23 @@ class TiledCoverage:
         # Whole cells per tile, so that a cell inside the bounds lies in one tile.
         per = np.maximum(1, np.ceil(grid.tile / h0)).astype(int)
         h = grid.tile / per
-        self._h = h
+        self._cell_size = h
         # A margin of cells around the bounds holds every capsule of a robot inside
         # the area (its disc reaches past the walls by less than r).
         pad = np.ceil(self.radius / h).astype(int) + 4
-        self._corg = np.array([x0, y0], dtype=float) - pad * h
-        self._ncx = int(grid.nx * per[0] + 2 * pad[0])
-        self._ncy = int(grid.ny * per[1] + 2 * pad[1])
-        n = self._ncx * self._ncy
-        self._apo = self.radius * math.cos(math.pi / (4 * self.quad_segs)) * (1.0 - 1e-7)
+        self._cell_origin = np.array([x0, y0], dtype=float) - pad * h
+        self._cells_x = int(grid.nx * per[0] + 2 * pad[0])
+        self._cells_y = int(grid.ny * per[1] + 2 * pad[1])
+        n = self._cells_x * self._cells_y
+        self._inscribed_radius = self.radius * math.cos(math.pi / (4 * self.quad_segs)) * (1.0 - 1e-7)
         # Every vertex of a capsule is r from its segment, so the capsule is too.
-        self._reach = self.radius * (1.0 + 1e-9)
+        self._capsule_reach = self.radius * (1.0 + 1e-9)
         # Static cell classes: wholly never coverable, wholly inside / outside the area.
         static = np.zeros(n, dtype=bool)
         in_area = np.zeros(n, dtype=bool)
         out_area = np.zeros(n, dtype=bool)
-        cx, cy = np.meshgrid(np.arange(self._ncx), np.arange(self._ncy), indexing="ij")
-        clo = self._corg + np.stack([cx.ravel(), cy.ravel()], axis=1) * h
+        cx, cy = np.meshgrid(np.arange(self._cells_x), np.arange(self._cells_y), indexing="ij")
+        clo = self._cell_origin + np.stack([cx.ravel(), cy.ravel()], axis=1) * h
         chi = clo + h
         cells = shapely.box(clo[:, 0], clo[:, 1], chi[:, 0], chi[:, 1])
         mid = clo + 0.5 * h
@@ -413,7 +413,7 @@ class TiledCoverage:
         tile = grid.tile_of(np.clip(mid, [x0, y0], [x1, y1]))
         # Cells within tiles wholly coverable and inside the area need no tests.
         easy = ~out & np.all((clo >= grid.lo[tile]) & (chi <= grid.hi[tile]), axis=1)
-        easy &= self._full[tile] & self._in_area[tile]
+        easy &= self._tile_full[tile] & self._in_area[tile]
         in_area[easy] = True
         clean = easy.copy()
         hard = np.flatnonzero(~easy & ~out)
@@ -422,8 +422,8 @@ class TiledCoverage:
             shapely.prepare(cov)
             static[hard] = shapely.disjoint(cov, cells[hard])
             clean[hard] = shapely.covers(cov, cells[hard])
-            in_area[hard] = shapely.covers(self._area_p, cells[hard])
-            out_area[hard] = shapely.disjoint(self._area_p, cells[hard])
+            in_area[hard] = shapely.covers(self._area_prepared, cells[hard])
+            out_area[hard] = shapely.disjoint(self._area_prepared, cells[hard])
         self._cell_static = static
         self._cell_tile = tile  # a cell inside the bounds lies in one tile
         self._cell_clean = clean  # wholly coverable
@@ -435,17 +435,17 @@ class TiledCoverage:
         """Forget everything swept (start of an episode)."""
         n = self.nx * self.ny
         k = self.n_robots
-        self._W = self._static.copy()
-        self._W_area = self._static_area.copy()
+        self._swept_tiles = self._tile_static.copy()
+        self._tile_area = self._tile_static_area.copy()
         self._rings = RingStore(n)
-        self._rings.copy_from(self._rings0)
-        self._stale = np.zeros(n, dtype=bool)  # the shapely copy of a tile lags its rings
+        self._rings.copy_from(self._static_rings)
+        self._geom_stale = np.zeros(n, dtype=bool)  # the shapely copy of a tile lags its rings
         self._untracked = np.zeros(n, dtype=bool)  # a capsule too long for the raster met the tile
-        self._W_ver = np.zeros(n, dtype=np.int64)  # bumped whenever a tile's W changes
-        self._limit_W = np.full(n, _SIMPLIFY_MIN)
+        self._tile_version = np.zeros(n, dtype=np.int64)  # bumped whenever a tile's W changes
+        self._vertex_limit = np.full(n, _SIMPLIFY_MIN)
         # Last capsule of each robot (start xy, end xy, direction), for the overlap term.
-        self._prev = np.zeros((k, 5))
-        self._had = np.zeros(k, dtype=bool)
+        self._prev_capsule = np.zeros((k, 5))
+        self._has_prev = np.zeros(k, dtype=bool)
         self._cell_done = self._cell_static.copy()
         # Cells some capsule may have met (a superset): the others hold nothing swept.
         self._cell_touched = np.zeros_like(self._cell_static)
@@ -453,16 +453,16 @@ class TiledCoverage:
         self._cell_ver = np.full(self._cell_static.shape, -1, dtype=np.int64)
         # Capsules not yet folded into the per-robot sets: robot, start xy, end xy,
         # direction. A fixed buffer, folded when full, keeps memory flat.
-        self._log = np.empty((_FOLD_STEPS * k, 6))
-        self._n_log = 0
+        self._capsule_log = np.empty((_FOLD_STEPS * k, 6))
+        self._n_logged = 0
         # Per-robot tiled swept sets (empty polygons at first) and cached areas.
         empty = shapely.from_wkt("POLYGON EMPTY")
-        m = self._rgrid.n
-        self._S = np.full((k, m), empty, dtype=object)
-        self._S_area = np.zeros((k, m))
-        self._S_cov = np.full((k, m), empty, dtype=object)
-        self._S_cov_area = np.zeros((k, m))
-        self._S_dirty = np.zeros((k, m), dtype=bool)
+        m = self._robot_grid.n
+        self._robot_swept = np.full((k, m), empty, dtype=object)
+        self._robot_swept_area = np.zeros((k, m))
+        self._robot_cov = np.full((k, m), empty, dtype=object)
+        self._robot_cov_area = np.zeros((k, m))
+        self._robot_dirty = np.zeros((k, m), dtype=bool)
         self._multi_area = np.zeros(m)
         self._union_area = np.zeros(m)
         self._multi_dirty = np.zeros(m, dtype=bool)
@@ -521,7 +521,7 @@ class TiledCoverage:
         # A robot that stands still sweeps its disc, which lies inside its previous
         # capsule (same orientation): nothing changes, so skip it.
         still = (starts[:, 0] == ends[:, 0]) & (starts[:, 1] == ends[:, 1])
-        todo = np.flatnonzero(~(still & self._had))
+        todo = np.flatnonzero(~(still & self._has_prev))
         if todo.size == 0:
             return new_area, new_overlap
         s, e, d = starts[todo], ends[todo], directions[todo]
@@ -530,10 +530,10 @@ class TiledCoverage:
             self._record(todo, s, e, d)
         go = np.flatnonzero(~team_done)
         # The previous capsules (for the overlap term) are read before they are replaced.
-        had = self._had[todo]
-        pv = self._prev[todo[had]] if with_overlap and had.any() else None
-        self._prev[todo] = np.concatenate([s, e, d[:, None]], axis=1)
-        self._had[todo] = True
+        had = self._has_prev[todo]
+        pv = self._prev_capsule[todo[had]] if with_overlap and had.any() else None
+        self._prev_capsule[todo] = np.concatenate([s, e, d[:, None]], axis=1)
+        self._has_prev[todo] = True
         if not go.size and not with_overlap:
             # Every capsule lies in marked cells (most steps late in an episode).
             self._commit_marks()
@@ -551,7 +551,7 @@ class TiledCoverage:
             # go to GEOS.
             pc, pt, coords, offsets, p_area, held = capsule_pieces(
                 s[go], e[go], d[go], self.radius, _arc_offsets(self.quad_segs), self.origin, self.tile,
-                self.nx, self.ny, self._live, self._lo, self._hi, self._rings.arrays(),
+                self.nx, self.ny, self._tile_live, self._tile_lo, self._tile_hi, self._rings.arrays(),
             )
             adds = np.flatnonzero(p_area - held > _GAIN_TOL * p_area)
             if adds.size:
@@ -567,16 +567,17 @@ class TiledCoverage:
             idle = ~team_done & (new_area[todo] == 0.0)
             if idle.any():
                 certify_cells(touched, counts, idle, self._cell_done, self._cell_ver, self._cell_tile,
-                              self._W_ver, self._corg, self._h, self._ncy, self._rings.arrays())
+                              self._tile_version, self._cell_origin, self._cell_size, self._cells_y,
+                              self._rings.arrays())
         if with_overlap:
             # Only coverable ground counts: clip where a capsule may reach ground that
             # is not coverable (outside the grid, or a tile not wholly coverable).
             lo = np.minimum(s, e) - self.radius
             hi = np.maximum(s, e) + self.radius
-            inside = np.all(lo >= self.origin, axis=1) & np.all(hi <= self._grid_hi, axis=1)
+            inside = np.all(lo >= self.origin, axis=1) & np.all(hi <= self._bounds_hi, axis=1)
             pc_all, pt_all, _ = self._pairs(lo, hi)
             clean = np.ones(len(todo), dtype=bool)
-            np.logical_and.at(clean, pc_all, self._full[pt_all] & self._live[pt_all])
+            np.logical_and.at(clean, pc_all, self._tile_full[pt_all] & self._tile_live[pt_all])
             clean &= inside
             f_area = shapely.area(fresh)
             if not clean.all():
@@ -592,8 +593,9 @@ class TiledCoverage:
         ones, take the exact path.
         """
         done, fits, cells, touched, n_touched = capsule_cells(
-            p0, p1, self.radius, self._corg, self._h, self._ncx, self._ncy,
-            self._apo * self._apo, self._reach * self._reach, _MAX_SPAN, self._cell_done,
+            p0, p1, self.radius, self._cell_origin, self._cell_size, self._cells_x, self._cells_y,
+            self._inscribed_radius * self._inscribed_radius, self._capsule_reach * self._capsule_reach,
+            _MAX_SPAN, self._cell_done,
         )
         if not fits.all():
             # The raster does not know which cells these touched: their tiles' cells
@@ -626,9 +628,9 @@ class TiledCoverage:
         rings = self._rings
         arc = _arc_offsets(self.quad_segs)
         status, gain, rings.n_xy, rings.n_rings = unite_pieces(
-            s, e, d, tiles, coords, starts, stops, p_area, held, self.radius, arc, self._rect, self._limit_W,
-            _GAIN_TOL, self._eps, *rings.arrays(), rings.n_xy, rings.n_rings, self._W_area, self._W_ver,
-            self._stale,
+            s, e, d, tiles, coords, starts, stops, p_area, held, self.radius, arc, self._tile_box, self._vertex_limit,
+            _GAIN_TOL, self._union_eps, *rings.arrays(), rings.n_xy, rings.n_rings, self._tile_area, self._tile_version,
+            self._geom_stale,
         )
         for j in np.flatnonzero((status == 1) | (status == 3)).tolist():
             t = int(tiles[j])
@@ -638,36 +640,36 @@ class TiledCoverage:
                 if p_area[j] - held_j <= _GAIN_TOL * p_area[j]:
                     continue
                 ok, out, lens, kept, g = unite_capsule(
-                    t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], self.radius, arc, self._rect[t],
-                    p_area[j] - held_j, 1e-9 * p_area[j] + 1e-12, rings.arrays(), self._eps,
+                    t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], self.radius, arc, self._tile_box[t],
+                    p_area[j] - held_j, 1e-9 * p_area[j] + 1e-12, rings.arrays(), self._union_eps,
                 )
             if ok:
                 size = len(out) + rings.ring_len[rings.tile_first[t]:rings.tile_first[t] + len(kept)][kept].sum()
                 rings.set_rings(t, out, lens, kept)
-                self._stale[t] = True
-                if size > self._limit_W[t]:
-                    g = self._trim(t) - self._W_area[t]
+                self._geom_stale[t] = True
+                if size > self._vertex_limit[t]:
+                    g = self._trim(t) - self._tile_area[t]
             else:
                 g = self._geos_unite(t, capsules(s[j:j + 1], e[j:j + 1], d[j:j + 1], self.radius, self.quad_segs)[0])
             gain[j] = g
-            self._W_area[t] += g
-            self._W_ver[t] += 1
+            self._tile_area[t] += g
+            self._tile_version[t] += 1
         grown = np.flatnonzero(status == 4)
         for t in np.unique(tiles[grown]).tolist():
             # Trimming moves the area in the box by rounding only; credit it to the
             # tile's last piece, so the credited areas still add up to the coverage.
-            g = self._trim(t) - self._W_area[t]
+            g = self._trim(t) - self._tile_area[t]
             gain[grown[tiles[grown] == t][-1]] += g
-            self._W_area[t] += g
-            self._W_ver[t] += 1
+            self._tile_area[t] += g
+            self._tile_version[t] += 1
         return gain
 
     def _geometry(self, t: int):
         """Tile ``t``'s region as a shapely geometry (rebuilt from its rings when stale)."""
-        if self._stale[t]:
-            self._W[t] = self._rings.geometry(t)
-            self._stale[t] = False
-        return self._W[t]
+        if self._geom_stale[t]:
+            self._swept_tiles[t] = self._rings.geometry(t)
+            self._geom_stale[t] = False
+        return self._swept_tiles[t]
 
     def _geos_unite(self, t: int, capsule) -> float:
         """Unite ``capsule`` into tile ``t`` with GEOS (trimmed by :meth:`_trim` when it
@@ -678,44 +680,44 @@ class TiledCoverage:
         except shapely.errors.GEOSException:
             # Robustness fallback for near-degenerate noding: repair and retry.
             w = shapely.union(shapely.make_valid(w0), shapely.make_valid(capsule))
-        self._W[t] = w
-        self._stale[t] = False
+        self._swept_tiles[t] = w
+        self._geom_stale[t] = False
         self._rings.set(np.array([t]), np.array([w], dtype=object))
-        if shapely.get_num_coordinates(w) > self._limit_W[t]:
-            return self._trim(t) - self._W_area[t]
-        return float(region_in_box(t, self._rect[t], *self._rings.arrays())) - self._W_area[t]
+        if shapely.get_num_coordinates(w) > self._vertex_limit[t]:
+            return self._trim(t) - self._tile_area[t]
+        return float(region_in_box(t, self._tile_box[t], *self._rings.arrays())) - self._tile_area[t]
 
     def _trim(self, t: int) -> float:
         """Trim tile ``t``'s geometry to its box and drop collinear vertices (GEOS);
         returns its area in the box."""
-        w = shapely.simplify(_clip(self._geometry(t), self._rect[t]), self._tol, preserve_topology=False)
+        w = shapely.simplify(_clip(self._geometry(t), self._tile_box[t]), self._simplify_tol, preserve_topology=False)
         if not shapely.is_valid(w):
             w = shapely.make_valid(w)
-        self._limit_W[t] = max(_SIMPLIFY_MIN, int(_SIMPLIFY_GROWTH * shapely.get_num_coordinates(w)))
-        self._W[t] = w
-        self._stale[t] = False
+        self._vertex_limit[t] = max(_SIMPLIFY_MIN, int(_SIMPLIFY_GROWTH * shapely.get_num_coordinates(w)))
+        self._swept_tiles[t] = w
+        self._geom_stale[t] = False
         self._rings.set(np.array([t]), np.array([w], dtype=object))
-        return float(region_in_box(t, self._rect[t], *self._rings.arrays()))
+        return float(region_in_box(t, self._tile_box[t], *self._rings.arrays()))
 
     # ------------------------------------------------------ per-robot sets
     def _record(self, robots, starts, ends, directions) -> None:
         m = len(robots)
-        if self._n_log + m > len(self._log):
+        if self._n_logged + m > len(self._capsule_log):
             self._fold()
-        rows = self._log[self._n_log:self._n_log + m]
+        rows = self._capsule_log[self._n_logged:self._n_logged + m]
         rows[:, 0] = robots
         rows[:, 1:3] = starts
         rows[:, 3:5] = ends
         rows[:, 5] = directions
-        self._n_log += m
+        self._n_logged += m
 
     def _fold(self) -> None:
         """Unite the recorded motion into the per-robot tiled sets, empty the record."""
-        n_log = self._n_log
+        n_log = self._n_logged
         if not n_log:
             return
-        self._n_log = 0
-        self._fold_rows(self._log[:n_log])
+        self._n_logged = 0
+        self._fold_rows(self._capsule_log[:n_log])
 
     def _fold_rows(self, rows: np.ndarray) -> None:
         """Fold the capsule records ``rows`` (robot, start xy, end xy, direction).
@@ -757,7 +759,7 @@ class TiledCoverage:
             shapely.geometrycollections(geoms, indices=np.searchsorted(movers, run_robot)),
             self.radius, quad_segs=self.quad_segs,
         )
-        rgrid = self._rgrid
+        rgrid = self._robot_grid
         b = shapely.bounds(swept)
         pc, pt, _ = rgrid.pairs(b[:, 0:2], b[:, 2:4])
         elo, ehi = rgrid.elo[pt], rgrid.ehi[pt]
@@ -767,9 +769,9 @@ class TiledCoverage:
             pieces[j] = _clip(pieces[j], (elo[j, 0], elo[j, 1], ehi[j, 0], ehi[j, 1]))
         ok = ~shapely.is_empty(pieces)
         key = movers[pc[ok]] * rgrid.n + pt[ok]
-        S = self._S.reshape(-1)
-        S[key] = shapely.union(S[key], pieces[ok])
-        self._S_dirty.reshape(-1)[key] = True
+        sets = self._robot_swept.reshape(-1)
+        sets[key] = shapely.union(sets[key], pieces[ok])
+        self._robot_dirty.reshape(-1)[key] = True
         self._multi_dirty[np.unique(key % rgrid.n)] = True
 
     def _refresh_robot_sets(self) -> None:
@@ -779,29 +781,29 @@ class TiledCoverage:
                 "for robot_swept_areas() and overlap_area()"
             )
         self._fold()
-        dirty = self._S_dirty
+        dirty = self._robot_dirty
         if not dirty.any():
             return
         i, t = np.nonzero(dirty)
-        g = self._S[i, t]
-        self._S_area[i, t] = shapely.area(g)
-        plain = self._plain[t]
+        g = self._robot_swept[i, t]
+        self._robot_swept_area[i, t] = shapely.area(g)
+        plain = self._robot_tile_plain[t]
         cov = g.copy()
         if (~plain).any():
-            cov[~plain] = shapely.intersection(g[~plain], self._cov_tiles[t[~plain]])
-        self._S_cov[i, t] = cov
-        self._S_cov_area[i, t] = shapely.area(cov)
+            cov[~plain] = shapely.intersection(g[~plain], self._robot_tile_coverable[t[~plain]])
+        self._robot_cov[i, t] = cov
+        self._robot_cov_area[i, t] = shapely.area(cov)
         dirty[:] = False
 
     def robot_swept_areas(self) -> np.ndarray:
         """Coverable area swept by each robot, shape (n_robots,)."""
         self._refresh_robot_sets()
-        return self._S_cov_area.sum(axis=1)
+        return self._robot_cov_area.sum(axis=1)
 
     def robot_swept_areas_unclipped(self) -> np.ndarray:
         """Area of each robot's swept set (its capsules' union, walls ignored), shape (n_robots,)."""
         self._refresh_robot_sets()
-        return self._S_area.sum(axis=1)
+        return self._robot_swept_area.sum(axis=1)
 
     def overlap_area(self) -> float:
         """Coverable area swept by two robots or more (from the per-robot sets)."""
@@ -820,17 +822,17 @@ class TiledCoverage:
         if int(robot) != robot or not 0 <= robot < self.n_robots:
             raise ValueError(f"robot must be an index in [0, {self.n_robots}), got {robot!r}")
         self._refresh_robot_sets()
-        parts = self._S_cov[int(robot)] if coverable_only else self._S[int(robot)]
+        parts = self._robot_cov[int(robot)] if coverable_only else self._robot_swept[int(robot)]
         return shapely.union_all(parts)
 
     def _refresh_overlap(self) -> None:
         self._refresh_robot_sets()
         for t in np.flatnonzero(self._multi_dirty):
-            live = self._S_cov_area[:, t] > 0
-            sets = self._S_cov[live, t]
+            live = self._robot_cov_area[:, t] > 0
+            sets = self._robot_cov[live, t]
             multi = union = 0.0
             if len(sets) == 1:
-                union = float(self._S_cov_area[live, t][0])
+                union = float(self._robot_cov_area[live, t][0])
             elif len(sets) > 1:
                 acc = sets[0]
                 pairs = []
@@ -891,8 +893,8 @@ class TiledCoverage:
         """
         xy = np.ascontiguousarray(xy, dtype=float).reshape(-1, 2)
         return sample_values(
-            xy, self._corg, self._h, self._ncx, self._ncy, self._cell_out_area, self._cell_in_area,
-            self._cell_done, self._cell_clean, self._cell_touched, self._cell_tile, self._untracked,
+            xy, self._cell_origin, self._cell_size, self._cells_x, self._cells_y, self._cell_out_area,
+            self._cell_in_area, self._cell_done, self._cell_clean, self._cell_touched, self._cell_tile, self._untracked,
             self._area_rings.arrays(), self._rings.arrays(),
         )
 
@@ -913,8 +915,8 @@ class TiledCoverage:
 
     def swept_geometry(self):
         """The team's swept coverable region as one shapely geometry (for plots and checks)."""
-        live = np.flatnonzero(self._live)
+        live = np.flatnonzero(self._tile_live)
         w = np.array([self._geometry(t) for t in live.tolist()], dtype=object)
-        r = self._rect[live]
+        r = self._tile_box[live]
         w = np.array([_clip(g, b) for g, b in zip(w, r, strict=True)], dtype=object)
-        return shapely.union_all(shapely.difference(w, self._static[live]))
+        return shapely.union_all(shapely.difference(w, self._tile_static[live]))

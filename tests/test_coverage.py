@@ -317,9 +317,9 @@ def test_raster_marks_are_exact_and_samples_agree_with_brute_force():
     grid_box = box(*area.bounds)
     done_region = shapely.union(shapely.intersection(swept, grid_box),
                                 shapely.difference(grid_box, coverable))
-    h = cov._h
-    lo = cov._corg + np.stack(np.unravel_index(np.arange(cov._ncx * cov._ncy),
-                                               (cov._ncx, cov._ncy)), axis=1) * h
+    h = cov._cell_size
+    lo = cov._cell_origin + np.stack(np.unravel_index(np.arange(cov._cells_x * cov._cells_y),
+                                               (cov._cells_x, cov._cells_y)), axis=1) * h
     cells = shapely.box(lo[:, 0], lo[:, 1], lo[:, 0] + h[0], lo[:, 1] + h[1])
     inside = shapely.intersects(grid_box, cells) & ~shapely.touches(grid_box, cells)
     marked = cov._cell_done & inside
