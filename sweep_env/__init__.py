@@ -6,11 +6,20 @@ own environments. Work areas come from :mod:`areas` (``areas.load_area``,
 ``areas.map_names``), which this package uses and never the other way round.
 
 Importing this package registers the environment with PettingZoo's registry as
-``coopsweep/sweep-v0``::
+``coopsweep/sweep-v0`` (both forms; a PettingZoo without a registry is an
+``ImportError``).
 
-    import pettingzoo
-    import sweep_env
-    env = pettingzoo.make("parallel", "coopsweep/sweep-v0", n_robots=3)
+Examples
+--------
+>>> import pettingzoo
+>>> import sweep_env
+>>> env = pettingzoo.make("parallel", "coopsweep/sweep-v0", n_robots=3)
+>>> env.possible_agents
+['robot_0', 'robot_1', 'robot_2']
+>>> aec = pettingzoo.make("aec", "coopsweep/sweep-v0", n_robots=3)
+>>> aec.reset(seed=0)
+>>> aec.agent_selection
+'robot_0'
 """
 
 from sweep_env.sweep import SweepEnv
