@@ -36,6 +36,7 @@ from __future__ import annotations
 import math
 import time
 from numbers import Real
+from typing import NamedTuple
 
 import numpy as np
 import shapely
@@ -43,8 +44,9 @@ from shapely.geometry import LineString, Polygon
 from shapely.ops import substring
 
 from areas import QUAD_SEGS, area_bound, coverable_region, free_parts
-from planners.inputs import check_cost_model, check_starts, validate_inputs
+from planners.inputs import MAX_AREA_RATIO, check_cost_model, check_starts, check_work, validate_inputs
 from planners.plan import Plan, Tour
+from planners.repairs import Repairs
 from planners.split import robot_path, split_tour
 from planners.visibility import FreeSpaceRouter
 
@@ -118,7 +120,7 @@ def _check_connected(free, r: float):
     )
     raise ValueError(
         f"the free space splits into {len(parts)} separate parts at radius {r:g} (a passage is "
-        f"narrower than 2r = {2 * r:g}): {desc}. plan_boustrophedon sweeps one connected free "
+        f"at most 2r = {2 * r:g} wide): {desc}. plan_boustrophedon sweeps one connected free "
         "space; use planners.plan_sweep, which distributes robots among the parts, or a "
         "smaller radius"
     )
@@ -284,8 +286,29 @@ class _Chunks:
         return Tour(c, np.concatenate(self.sweep), np.concatenate(self.edges))
 
 
-def _cell_variants(cell: np.ndarray, conn_len):
-    """The four ways to drive a cell: (entry, exit, connection length, order, first side).
+class _Variant(NamedTuple):
+    """One way to drive a cell: its entry and exit corners, the length of its inner connections,
+    the order of its segments and the side the first one starts at."""
+
+    entry: int
+    exit: int
+    cost: float
+    order: list
+    side: int
+
+
+class _Item(NamedTuple):
+    """A piece of the tour: a sweep segment (``data`` its points) or a ring loop (``data`` is
+    (ring index, arc length of the entry)), entered at ``entry`` and left at ``exit``."""
+
+    kind: str
+    data: object
+    entry: np.ndarray
+    exit: np.ndarray
+
+
+def _cell_variants(cell: np.ndarray, conn_len) -> list[_Variant]:
+    """The four ways to drive a cell.
 
     Entry and exit are corner numbers.
 
@@ -307,7 +330,7 @@ def _cell_variants(cell: np.ndarray, conn_len):
             last_end = 1 - s
             entry = side if up else 2 + side
             exit_ = 2 + last_end if up else last_end
-            out.append((entry, exit_, cost, order, side))
+            out.append(_Variant(entry, exit_, cost, order, side))
     return out
 
 
@@ -317,19 +340,87 @@ def _ring_points(ring: LineString, radius: float) -> np.ndarray:
     return np.linspace(0.0, ring.length, n, endpoint=False)
 
 
+def _cell_connections(cells, router: FreeSpaceRouter) -> list[list[tuple]]:
+    """Per cell, per pair of neighbouring segments j, j+1: the shortest paths joining their
+    start ends (side 0) and their finish ends (side 1)."""
+    return [[tuple(router.path(cell[j, s], cell[j + 1, s]) for s in (0, 1)) for j in range(len(cell) - 1)]
+            for cell in cells]
+
+
+def _cells_in_order(cells, conn, variants, order, dist):
+    """The sweep segments of the ordered cells with the moves between them.
+
+    Returns ``(items, moves, lengths)``: ``moves[g]`` is the move into ``items[g]`` (None: to be
+    routed), ``lengths[g]`` its length.
+    """
+    items, moves, lengths = [], [], []
+    last_exit = None  # corner index where the previous cell was left
+    for c, v in order:
+        cell, var = cells[c], variants[c][v]
+        if last_exit is not None:
+            moves.append(None)
+            lengths.append(float(dist[last_exit, 4 * c + var.entry]))
+        s = var.side
+        for t, j in enumerate(var.order):
+            seg = cell[j] if s == 0 else cell[j][::-1]
+            if t > 0:
+                move = conn[c][min(j, var.order[t - 1])][s]  # at the side where both meet
+                if var.order[t - 1] > j:  # stored from the lower segment to the upper
+                    move = LineString(np.asarray(move.coords)[::-1])
+                moves.append(move)
+                lengths.append(move.length)
+            items.append(_Item("seg", seg, seg[0], seg[-1]))
+            s = 1 - s
+        last_exit = 4 * c + var.exit
+    if items:
+        moves.insert(0, None)
+        lengths.insert(0, 0.0)
+    return items, moves, lengths
+
+
+def _add_rings(items, moves, lengths, rings, router: FreeSpaceRouter, radius: float):
+    """Rings go where they cost least: at a sweep segment's end lying on the ring they cost
+    nothing, else at one of a few points spread along it."""
+    ends = np.array([p for it in items for p in (it.entry, it.exit)]).reshape(-1, 2)
+    tiny = 1e-9 * router.size
+    for ri in sorted(range(len(rings)), key=lambda i: -rings[i].length):
+        ring = rings[ri]
+        at = _ring_points(ring, radius)
+        if len(ends):
+            on = ends[shapely.distance(ring, shapely.points(ends)) <= 1e3 * tiny]
+            at = np.concatenate([at, shapely.line_locate_point(ring, shapely.points(on))])
+        xy = shapely.get_coordinates(shapely.line_interpolate_point(ring, at))
+        items, moves, lengths = _insert_ring(items, moves, lengths, ri, xy, at, router)
+    return items, moves, lengths
+
+
+def _drive(items, moves, rings, router: FreeSpaceRouter) -> Tour:
+    """The items and the moves between them as one tour (moves not yet routed are routed now)."""
+    chunks = _Chunks(1e-9 * router.size)
+    prev_exit = None
+    for edge, (it, move) in enumerate(zip(items, moves, strict=True)):
+        if prev_exit is not None:
+            if move is None:
+                move = router.path(prev_exit, it.entry)
+            chunks.add(np.asarray(move.coords), False, -1)
+        if it.kind == "seg":
+            chunks.add(it.data, True, edge)
+            prev_exit = it.exit
+        else:
+            ri, d0 = it.data
+            loop = _ring_from(rings[ri], d0)
+            chunks.add(loop, True, edge)
+            prev_exit = loop[-1]
+    return chunks.tour()
+
+
 def _build_tour(
     free: Polygon, router: FreeSpaceRouter, radius: float, spacing: float, angle: float
 ):
     """One open tour for sweep direction ``angle``: cells, rings and connections."""
     levels = sweep_segments(free, radius, spacing, angle)
     cells = boustrophedon_cells(levels, angle)
-    # internal connections of each cell, both sides
-    conn = []  # per cell: list over j of (path side 0, path side 1)
-    for cell in cells:
-        cp = []
-        for j in range(len(cell) - 1):
-            cp.append(tuple(router.path(cell[j, s], cell[j + 1, s]) for s in (0, 1)))
-        conn.append(cp)
+    conn = _cell_connections(cells, router)
     variants = [
         _cell_variants(cell, [(p0.length, p1.length) for p0, p1 in cp])
         for cell, cp in zip(cells, conn, strict=True)
@@ -340,72 +431,15 @@ def _build_tour(
     corner_xy = corner_xy.reshape(-1, 2)
     dist = router.distances(corner_xy, corner_xy) if n_c else np.zeros((0, 0))
     order = _order_cells(variants, dist, n_c)
-
-    # Flatten into sweep segments with the moves between them: items[g] is
-    # (kind, data, entry, exit); moves[g] is the move into items[g] (None: to
-    # be routed), lengths[g] its length.
-    items, moves, lengths = [], [], []
-    last_exit = None  # corner index where the previous cell was left
-    for c, v in order:
-        cell = cells[c]
-        _, _, _, seq, side = variants[c][v]
-        if last_exit is not None:
-            moves.append(None)
-            lengths.append(float(dist[last_exit, 4 * c + variants[c][v][0]]))
-        s = side
-        for t, j in enumerate(seq):
-            seg = cell[j] if s == 0 else cell[j][::-1]
-            if t > 0:
-                move = conn[c][min(j, seq[t - 1])][s]  # at the side where both meet
-                if seq[t - 1] > j:  # stored from the lower segment to the upper
-                    move = LineString(np.asarray(move.coords)[::-1])
-                moves.append(move)
-                lengths.append(move.length)
-            items.append(("seg", seg, seg[0], seg[-1]))
-            s = 1 - s
-        last_exit = 4 * c + variants[c][v][1]
-    if items:
-        moves.insert(0, None)
-        lengths.insert(0, 0.0)
-
-    # Rings go where they cost least: at a sweep segment's end lying on the
-    # ring they cost nothing, else at one of a few points spread along it.
+    items, moves, lengths = _cells_in_order(cells, conn, variants, order, dist)
     rings = [free.exterior, *free.interiors]
-    ends = np.array([p for it in items for p in (it[2], it[3])]).reshape(-1, 2)
-    tiny = 1e-9 * router.size
-    for ri in sorted(range(len(rings)), key=lambda i: -rings[i].length):
-        ring = rings[ri]
-        at = _ring_points(ring, radius)
-        if len(ends):
-            on = ends[shapely.distance(ring, shapely.points(ends)) <= 1e3 * tiny]
-            at = np.concatenate([at, shapely.line_locate_point(ring, shapely.points(on))])
-        xy = shapely.get_coordinates(shapely.line_interpolate_point(ring, at))
-        items, moves, lengths = _insert_ring(items, moves, lengths, ri, xy, at, router)
-
-    chunks = _Chunks(tiny)
-    edge = 0
-    prev_exit = None
-    for it, move in zip(items, moves, strict=True):
-        kind, data, entry = it[0], it[1], it[2]
-        if prev_exit is not None:
-            if move is None:
-                move = router.path(prev_exit, entry)
-            chunks.add(np.asarray(move.coords), False, -1)
-        if kind == "seg":
-            chunks.add(data, True, edge)
-            prev_exit = it[3]
-        else:
-            ri, d0 = data
-            loop = _ring_from(rings[ri], d0)
-            chunks.add(loop, True, edge)
-            prev_exit = loop[-1]
-        edge += 1
+    items, moves, _ = _add_rings(items, moves, lengths, rings, router, radius)
     info = {
         "n_levels": len(levels),
         "n_segments": int(sum(len(lv) for lv in levels)),
         "n_cells": n_c,
     }
-    return chunks.tour(), info
+    return _drive(items, moves, rings, router), info
 
 
 def _ring_from(ring, d0: float) -> np.ndarray:
@@ -422,9 +456,9 @@ def _order_cells(variants, dist: np.ndarray, n_c: int):
     """Greedy nearest-entry order of the cells, best over the first cell and variant tried."""
     if n_c == 0:
         return []
-    entry = np.array([[4 * c + variants[c][v][0] for v in range(4)] for c in range(n_c)])  # (C, 4)
-    exit_ = np.array([[4 * c + variants[c][v][1] for v in range(4)] for c in range(n_c)])
-    inner = np.array([[variants[c][v][2] for v in range(4)] for c in range(n_c)])
+    entry = np.array([[4 * c + variants[c][v].entry for v in range(4)] for c in range(n_c)])  # (C, 4)
+    exit_ = np.array([[4 * c + variants[c][v].exit for v in range(4)] for c in range(n_c)])
+    inner = np.array([[variants[c][v].cost for v in range(4)] for c in range(n_c)])
     starts = [(c, v) for c in range(n_c) for v in range(4)]
     if len(starts) > _ORDER_STARTS:  # spread the first cells over the whole list
         pick = np.linspace(0, len(starts) - 1, _ORDER_STARTS).round().astype(int)
@@ -462,9 +496,9 @@ def _insert_ring(items, moves, lengths, ri: int, cand: np.ndarray, at: np.ndarra
     paths, and the best of those is taken.
     """
     if not items:
-        return [("ring", (ri, float(at[0])), cand[0], cand[0])], [None], [0.0]
-    exits = np.array([it[3] for it in items])
-    entries = np.array([it[2] for it in items])
+        return [_Item("ring", (ri, float(at[0])), cand[0], cand[0])], [None], [0.0]
+    exits = np.array([it.exit for it in items])
+    entries = np.array([it.entry for it in items])
     n = len(items)
 
     def euclid(a, b):
@@ -494,7 +528,7 @@ def _insert_ring(items, moves, lengths, ri: int, cand: np.ndarray, at: np.ndarra
     old = np.array([lengths[g] if 0 < g < n else 0.0 for g in g_top])
     k = int(np.argmin(d_in + d_out - old))
     g, p = int(g_top[k]), int(p_top[k])
-    ring_item = ("ring", (ri, float(at[p])), cand[p], cand[p])
+    ring_item = _Item("ring", (ri, float(at[p])), cand[p], cand[p])
     if g == n:
         return [*items, ring_item], [*moves, None], [*lengths, float(d_in[k])]
     first = 0.0 if g == 0 else float(d_in[k])
@@ -521,6 +555,42 @@ def _candidate_angles(area: Polygon) -> list[float]:
     return angles
 
 
+def _best_tour(free, router: FreeSpaceRouter, r: float, spacing: float, angles):
+    """The shortest tour over the sweep directions ``angles`` (the first of equals wins).
+
+    Returns ``(tour, info, angle, tried)``, ``tried`` mapping each angle to its tour length.
+    """
+    tried: dict[float, float] = {}
+    best = None
+    for a in angles:
+        tour, info = _build_tour(free, router, r, spacing, a)
+        tried[round(a, 9)] = tour.length
+        if best is None or tour.length < best[0].length - 1e-9 * max(1.0, tour.length):
+            best = (tour, info, a)
+    return (*best, tried)
+
+
+def _split_plan(tour: Tour, k: int, r: float, cm, starts, router: FreeSpaceRouter) -> Plan:
+    """The min-max cut of the tour among k robots, as a Plan (diagnostics still to fill)."""
+    approach = None if starts is None else router.approach(starts)
+    pieces = split_tour(tour, k, cost_model=cm, starts=starts, approach=approach)
+    paths = [LineString()] * k
+    L1, L2, th = [0.0] * k, [0.0] * k, [0.0] * k
+    for p in pieces:
+        paths[p.robot] = robot_path(tour, p)
+        L1[p.robot], L2[p.robot], th[p.robot] = p.sweep_length, p.deadhead_length, p.turning
+    return Plan(
+        paths=paths,
+        sweep_lengths=L1,
+        deadhead_lengths=L2,
+        turning=th,
+        radius=r,
+        cost_model=cm,
+        tours=(tour,),
+        starts=None if starts is None else [tuple(map(float, p)) for p in starts],
+    )
+
+
 # ---------------------------------------------------------------------------
 # public entry point
 # ---------------------------------------------------------------------------
@@ -537,6 +607,7 @@ def plan_boustrophedon(
     cost_model=None,
     speed=None,
     turn_rate=None,
+    max_area_ratio=MAX_AREA_RATIO,
 ) -> Plan:
     """Plan direction-parallel sweeping for k robots (the paper's Fig. 6 comparison).
 
@@ -562,6 +633,9 @@ def plan_boustrophedon(
         How pieces are weighed when the tour is cut (default: length).
     speed, turn_rate : float, optional
         Shorthand for ``cost_model=CostModel.time(speed, turn_rate)``, as in
+        :func:`planners.plan_sweep`.
+    max_area_ratio : float
+        The largest work area / r² (and area / spacing²) planned, as in
         :func:`planners.plan_sweep`.
 
     Returns
@@ -595,8 +669,9 @@ def plan_boustrophedon(
     """
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    poly, k, r, free = validate_inputs(area, n_robots, radius)
+    poly, k, r, free = validate_inputs(area, n_robots, radius, max_area_ratio=max_area_ratio)
     s = _check_spacing(spacing, r)
+    check_work(poly, s, "spacing", max_area_ratio)
     angles = _check_angle(angle)
     cm = check_cost_model(cost_model, speed, turn_rate)
     free = _check_connected(free, r)
@@ -608,41 +683,17 @@ def plan_boustrophedon(
     timings["router"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    if angles is None:
-        angles = _candidate_angles(poly)
-    tried: dict[float, float] = {}
-    best = None
-    for a in angles:
-        tour, info = _build_tour(free, router, r, s, a)
-        tried[round(a, 9)] = tour.length
-        if best is None or tour.length < best[0].length - 1e-9 * max(1.0, tour.length):
-            best = (tour, info, a)
-    tour, info, a_best = best
+    tour, info, a_best, tried = _best_tour(free, router, r, s, _candidate_angles(poly) if angles is None else angles)
     timings["tour"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    approach = None if st is None else router.approach(st)
-    pieces = split_tour(tour, k, cost_model=cm, starts=st, approach=approach)
-    paths = [LineString()] * k
-    L1, L2, th = [0.0] * k, [0.0] * k, [0.0] * k
-    for p in pieces:
-        paths[p.robot] = robot_path(tour, p)
-        L1[p.robot], L2[p.robot], th[p.robot] = p.sweep_length, p.deadhead_length, p.turning
+    plan = _split_plan(tour, k, r, cm, st, router)
     timings["split"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    plan = Plan(
-        paths=paths,
-        sweep_lengths=L1,
-        deadhead_lengths=L2,
-        turning=th,
-        radius=r,
-        cost_model=cm,
-        tours=(tour,),
-        starts=None if st is None else [tuple(map(float, p)) for p in st],
-    )
+    repairs = Repairs()
     cover = coverable_region(poly, r)
-    uncovered = float(shapely.difference(cover, plan.swept_area(quad_segs=QUAD_SEGS)).area)
+    uncovered = float(shapely.difference(cover, plan.swept_area(quad_segs=QUAD_SEGS, repairs=repairs)).area)
     timings["coverage"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t0
     bound = area_bound(cover.area, r, 1)
@@ -662,6 +713,7 @@ def plan_boustrophedon(
             "area_bound_makespan": area_bound(cover.area, r, k),
             "tour_over_bound": tour.length / bound if bound > 0 else None,
             "router_nodes": len(router.nodes),
+            "repairs": repairs.as_dict(),
             "timings": timings,
         }
     )

@@ -2,18 +2,24 @@
 
     sweep-plan MAP --robots K --radius R [--out plan.json] [--png plan.png]
 
-MAP is a built-in map name (``sweep-plan --list``) or a WKT/GeoJSON file.
+MAP is a built-in map name (``sweep-plan --list``) or a WKT/GeoJSON file. It prints
+the work area, the coverable area (what a disc of radius R can touch at all), the
+share of the coverable area the plan sweeps, the tour length T, the makespan and T
+over the area bound. Output files are checked before the planning starts.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import tempfile
 from pathlib import Path
 
 from areas import load_area, map_names
 
 from .boustrophedon import plan_boustrophedon
+from .inputs import MAX_AREA_RATIO
 from .pipeline import plan_sweep
 
 
@@ -28,52 +34,99 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--turn-rate", type=float, default=None, help="with --speed: turn rate in rad/s")
     p.add_argument("--out", type=Path, help="write the plan as JSON here")
     p.add_argument("--png", type=Path, help="write a figure of the plan here")
+    p.add_argument("--max-area-ratio", type=float, default=MAX_AREA_RATIO,
+                   help=f"refuse a work area / r^2 above this (default {MAX_AREA_RATIO:g}: about a minute)")
     p.add_argument("--list", action="store_true", help="list the built-in maps and exit")
     return p
 
 
-def main(argv=None) -> int:
-    args = _parser().parse_args(argv)
-    if args.list:
-        print("\n".join(map_names()))
-        return 0
-    if args.map is None:
-        _parser().error("give a MAP (a built-in name or a WKT/GeoJSON file); --list shows the names")
-    if args.turn_rate is not None and args.speed is None:
-        _parser().error("--turn-rate needs --speed")
+def _check_output(path: Path, what: str) -> None:
+    """Fail before any planning if ``path`` cannot be written (its missing parent folders are made)."""
+    if path.is_dir():
+        raise ValueError(f"{what} {path} is a directory: give a file name")
     try:
-        area = load_area(args.map)
-        planner = plan_sweep if args.planner == "contour" else plan_boustrophedon
-        plan = planner(area, args.robots, args.radius,
-                       **({"speed": args.speed, "turn_rate": args.turn_rate} if args.speed else {}))
-    except (TypeError, ValueError) as exc:
-        print(f"sweep-plan: error: {exc}", file=sys.stderr)
-        return 2
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"{what} {path}: cannot make its folder ({exc.strerror or exc})") from None
+    try:
+        if path.exists() and not path.is_file():
+            # a device or pipe: try one byte without blocking (/dev/full refuses it, /dev/null takes it)
+            fd = os.open(path, os.O_WRONLY | os.O_NONBLOCK)
+            try:
+                os.write(fd, b"\n")
+            finally:
+                os.close(fd)
+        elif path.exists():
+            with open(path, "ab"):
+                pass
+        else:
+            with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".sweep-plan-"):
+                pass
+    except OSError as exc:
+        raise ValueError(f"{what} {path} is not writable ({exc.strerror or exc})") from None
+
+
+def _report(plan, args) -> None:
     d = plan.diagnostics
+    work, cov = d["work_area"], d["coverable_area"]
+    bound = d["area_bound_tour"]
     print(f"map {args.map}: {args.robots} robots, radius {args.radius:g}, planner {args.planner}")
-    print(f"tour length T = {plan.tour_length:.1f}   area bound = {d['area_bound_tour']:.1f}   "
-          f"T / bound = {plan.tour_length / d['area_bound_tour']:.3f}")
-    print(f"coverage of the coverable area: {100 * d['coverage']:.3f} %   planning time {d['timings']['total']:.3f} s")
+    print(f"work area {work:.1f}   coverable area {cov:.1f} ({100 * cov / work:.2f} % of the work area)")
+    if cov < 0.99 * work:
+        print(f"  {work - cov:.1f} of the work area is out of reach of a disc of radius {args.radius:g} "
+              f"(corners, and passages at most 2r = {2 * args.radius:g} wide)")
+    print(f"covered {100 * d['coverage']:.3f} % of the coverable area ({cov - d['uncovered_area']:.1f} of {cov:.1f})")
+    ratio = f"{plan.tour_length / bound:.3f}" if bound > 0 else "n/a"
+    print(f"tour length T = {plan.tour_length:.1f}   area bound = {bound:.1f}   T / bound = {ratio}")
     print(f"{'robot':>5} {'C_i':>9} {'L1 sweep':>9} {'L2 move':>9} {'turn rad':>9}")
     for i, (c, a, b, t) in enumerate(zip(plan.costs, plan.sweep_lengths, plan.deadhead_lengths, plan.turning,
                                          strict=True)):
         print(f"{i:>5} {c:>9.1f} {a:>9.1f} {b:>9.1f} {t:>9.2f}")
-    print(f"max C_i = {plan.makespan:.1f}   T / k = {plan.tour_length / args.robots:.1f}")
-    for path in (args.out, args.png):
-        if path is not None:
-            path.parent.mkdir(parents=True, exist_ok=True)
-    if args.out:
-        plan.to_json(args.out)
-        print(f"wrote {args.out}")
-    if args.png:
-        import matplotlib
+    print(f"makespan max C_i = {plan.makespan:.1f}   T / k = {plan.tour_length / args.robots:.1f}   "
+          f"planning time {d['timings']['total']:.3f} s")
+    if d.get("repairs"):
+        print(f"geometry repairs: {d['repairs']}")
 
-        matplotlib.use("Agg")
-        from .plot import plot_plan
 
-        fig = plot_plan(plan, area)
-        fig.savefig(args.png, dpi=120, bbox_inches="tight")
-        print(f"wrote {args.png}")
+def main(argv=None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.list:
+        print("\n".join(map_names()))
+        return 0
+    if args.map is None:
+        parser.error("give a MAP (a built-in name or a WKT/GeoJSON file); --list shows the names")
+    if args.turn_rate is not None and args.speed is None:
+        parser.error("--turn-rate needs --speed")
+    try:
+        for path, what in ((args.out, "--out"), (args.png, "--png")):
+            if path is not None:
+                _check_output(path, what)
+        area = load_area(args.map)
+        planner = plan_sweep if args.planner == "contour" else plan_boustrophedon
+        options = {} if args.speed is None else {"speed": args.speed, "turn_rate": args.turn_rate}
+        plan = planner(area, args.robots, args.radius, max_area_ratio=args.max_area_ratio, **options)
+    except (TypeError, ValueError) as exc:
+        print(f"sweep-plan: error: {exc}", file=sys.stderr)
+        return 2
+    _report(plan, args)
+    try:
+        if args.out:
+            plan.to_json(args.out)
+            print(f"wrote {args.out}")
+        if args.png:
+            import matplotlib
+
+            matplotlib.use("Agg")
+            from .plot import plot_plan
+
+            fig = plot_plan(plan, area)
+            fig.savefig(args.png, dpi=120, bbox_inches="tight")
+            print(f"wrote {args.png}")
+    except OSError as exc:
+        print(f"sweep-plan: error: cannot write {exc.filename or 'the output'}: {exc.strerror or exc}",
+              file=sys.stderr)
+        return 2
     return 0
 
 

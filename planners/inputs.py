@@ -94,7 +94,7 @@ def check_work(area, length: float, name: str, max_area_ratio: float = MAX_AREA_
         raise ValueError(
             f"work area / {name}^2 = {ratio:.4g} is above the limit max_area_ratio = {limit:g} (planning time "
             f"and memory grow faster than it): use a {name} of at least {(area.area / limit) ** 0.5:.3g} here, "
-            f"or pass a larger max_area_ratio to plan it anyway"
+            f"or pass a larger max_area_ratio (sweep-plan --max-area-ratio) to plan it anyway"
         )
 
 
