@@ -210,6 +210,7 @@ def test_human_mode_headless(area, monkeypatch):
         (lambda r: r.render(np.zeros((3, 3)), None, 1.0), ValueError, "positions"),
         (lambda r: r.render(FAR, np.zeros(2), 1.0), ValueError, "headings"),
         (lambda r: r.render(FAR, None, -1.0), ValueError, "robot_radius"),
+        (lambda r: r.render(FAR, None, "8"), TypeError, "robot_radius"),
         (lambda r: r.render(FAR, None, 1.0, info_text=3), TypeError, "info_text"),
     ],
 )
@@ -226,7 +227,12 @@ def test_bad_calls(renderer, call, exc, words):
         ({"n_robots": 2.0}, TypeError, "n_robots"),
         ({"render_mode": "ansi"}, ValueError, "render_mode"),
         ({"width_px": 8}, ValueError, "width_px"),
+        ({"width_px": 320.0}, TypeError, "width_px"),
+        ({"n_robots": 40000}, ValueError, "n_robots must be <= 32767"),
+        ({"sweep_radius": float("nan")}, ValueError, "sweep_radius must be a finite number"),
+        ({"sweep_radius": "15"}, TypeError, "sweep_radius"),
         ({"fps": 0}, ValueError, "fps"),
+        ({"fps": True}, TypeError, "fps"),
     ],
 )
 def test_bad_construction(area, kwargs, exc, words):
