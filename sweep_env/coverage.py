@@ -194,21 +194,30 @@ _MAX_CELLS = 250_000
 _MAX_SPAN = 48
 
 
-def _clip(geom, rect):
+def _clip(geom, rect, repairs: dict):
     """``geom`` clipped to the box ``rect`` (x0, y0, x1, y1), valid.
 
     GEOS's rectangle clipper (``clip_by_rect``) is not used: on valid input with a
     vertex on the box's corner it can return a valid polygon of the wrong area, or an
     invalid one, and it can raise on vertices a rounding error apart. The general
-    overlay does not.
+    overlay does not. A retry on repaired input and a repaired result are counted in
+    ``repairs``.
     """
     x0, y0, x1, y1 = (float(v) for v in rect)
     box = shapely.box(x0, y0, x1, y1)
     try:
         out = shapely.intersection(geom, box)
     except shapely.errors.GEOSException:
+        _count(repairs, "clip_retried_on_make_valid")
         out = shapely.intersection(shapely.make_valid(geom), box)
-    return out if shapely.is_valid(out) else shapely.make_valid(out)
+    if shapely.is_valid(out):
+        return out
+    _count(repairs, "clip_result_made_valid")
+    return shapely.make_valid(out)
+
+
+def _count(repairs: dict, name: str) -> None:
+    repairs[name] = repairs.get(name, 0) + 1
 
 
 #: Per-robot tiles are this many team tiles wide.
@@ -418,7 +427,7 @@ class TiledCoverage:
         clean = easy.copy()
         hard = np.flatnonzero(~easy & ~out)
         if hard.size:
-            cov = Polygon(self.coverable) if isinstance(self.coverable, Polygon) else shapely.make_valid(self.coverable)
+            cov = shapely.from_wkb(shapely.to_wkb(self.coverable))  # own copy so preparing it is private
             shapely.prepare(cov)
             static[hard] = shapely.disjoint(cov, cells[hard])
             clean[hard] = shapely.covers(cov, cells[hard])
@@ -435,6 +444,7 @@ class TiledCoverage:
         """Forget everything swept (start of an episode)."""
         n = self.nx * self.ny
         k = self.n_robots
+        self._repairs: dict[str, int] = {}
         self._swept_tiles = self._tile_static.copy()
         self._tile_area = self._tile_static_area.copy()
         self._rings = RingStore(n)
@@ -467,6 +477,30 @@ class TiledCoverage:
         self._union_area = np.zeros(m)
         self._multi_dirty = np.zeros(m, dtype=bool)
         self.covered_area = 0.0
+
+    @property
+    def repairs(self) -> dict[str, int]:
+        """Fallbacks this episode that may have changed a result, by name (only non-zero
+        counts; ``{}`` when none happened; cleared by :meth:`reset`).
+
+        ``union_retried_on_make_valid``: a GEOS union raised and was retried on repaired
+        input; ``clip_retried_on_make_valid``, ``clip_result_made_valid``: the same for
+        clipping to a tile's box, or its result was invalid and repaired;
+        ``trim_made_valid``: a trimmed tile was invalid and repaired;
+        ``reach_retried_on_make_valid``: cutting a capsule to the ground reachable within
+        the area raised and was retried on repaired input. A compiled union that gives up
+        and leaves the piece to GEOS is not a repair (GEOS computes the same union).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from shapely.geometry import box
+        >>> cov = TiledCoverage(box(0, 0, 100, 100), n_robots=1, radius=10.0)
+        >>> _ = cov.add(np.array([[20.0, 50.0]]), np.array([[80.0, 50.0]]), np.zeros(1))
+        >>> cov.repairs
+        {}
+        """
+        return {name: n for name, n in self._repairs.items() if n}
 
     @property
     def coverage(self) -> float:
@@ -678,7 +712,8 @@ class TiledCoverage:
         try:
             w = shapely.union(w0, capsule)
         except shapely.errors.GEOSException:
-            # Robustness fallback for near-degenerate noding: repair and retry.
+            # Near-degenerate noding: repair the input and retry (counted).
+            _count(self._repairs, "union_retried_on_make_valid")
             w = shapely.union(shapely.make_valid(w0), shapely.make_valid(capsule))
         self._swept_tiles[t] = w
         self._geom_stale[t] = False
@@ -690,8 +725,10 @@ class TiledCoverage:
     def _trim(self, t: int) -> float:
         """Trim tile ``t``'s geometry to its box and drop collinear vertices (GEOS);
         returns its area in the box."""
-        w = shapely.simplify(_clip(self._geometry(t), self._tile_box[t]), self._simplify_tol, preserve_topology=False)
+        w = _clip(self._geometry(t), self._tile_box[t], self._repairs)
+        w = shapely.simplify(w, self._simplify_tol, preserve_topology=False)
         if not shapely.is_valid(w):
+            _count(self._repairs, "trim_made_valid")
             w = shapely.make_valid(w)
         self._vertex_limit[t] = max(_SIMPLIFY_MIN, int(_SIMPLIFY_GROWTH * shapely.get_num_coordinates(w)))
         self._swept_tiles[t] = w
@@ -766,7 +803,7 @@ class TiledCoverage:
         inside = np.all((b[pc, 0:2] >= elo) & (b[pc, 2:4] <= ehi), axis=1)
         pieces = swept[pc]
         for j in np.flatnonzero(~inside):
-            pieces[j] = _clip(pieces[j], (elo[j, 0], elo[j, 1], ehi[j, 0], ehi[j, 1]))
+            pieces[j] = _clip(pieces[j], (elo[j, 0], elo[j, 1], ehi[j, 0], ehi[j, 1]), self._repairs)
         ok = ~shapely.is_empty(pieces)
         key = movers[pc[ok]] * rgrid.n + pt[ok]
         sets = self._robot_swept.reshape(-1)
@@ -918,5 +955,5 @@ class TiledCoverage:
         live = np.flatnonzero(self._tile_live)
         w = np.array([self._geometry(t) for t in live.tolist()], dtype=object)
         r = self._tile_box[live]
-        w = np.array([_clip(g, b) for g, b in zip(w, r, strict=True)], dtype=object)
+        w = np.array([_clip(g, b, self._repairs) for g, b in zip(w, r, strict=True)], dtype=object)
         return shapely.union_all(shapely.difference(w, self._tile_static[live]))
