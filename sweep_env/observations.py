@@ -211,6 +211,8 @@ def cast_rays(
     >>> cast_rays(np.zeros((1, 2)), np.array([[0.0, np.pi]]), a, b, 1.0, 8.0)
     array([[5., 8.]])
     """
+    robot_radius = check_number(robot_radius, "robot_radius")
+    ray_range = check_number(ray_range, "ray_range")
     a = np.ascontiguousarray(seg_a, dtype=float).reshape(-1, 2)
     e = np.ascontiguousarray(seg_b, dtype=float).reshape(-1, 2) - a
     ang = np.asarray(angles, dtype=float)
