@@ -8,6 +8,12 @@
 Prints one table per map with mean ± std over seeds: final coverage, time to
 the coverage goal (and to 90 %), overlap ratio, collisions, contact time, the
 longest path, the planned time (planned policies) and wall time.
+
+What can be checked before the runs is checked first (maps, radii, robots that
+fit, policies, seeds, output paths), with an error and exit status 2. A run that
+fails is kept as a failed record (``"status": "failed"`` and its ``"error"``),
+marked in the table and listed below it; the other runs are kept and written,
+and the exit status is 1.
 """
 
 from __future__ import annotations
@@ -16,16 +22,30 @@ import argparse
 import csv
 import json
 import math
+import os
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+import shapely
+from shapely import wkt
 
-from . import learned  # noqa: F401  (registers the learned policies: "sb3" when stable-baselines3 is installed)
-from .harness import _EXTRA, POLICIES, RECORD_KEYS, RunSpec, run_episode, run_many
+import sweep_env
+from areas import free_space, load_area
+from areas.palette import robot_color
 
-__all__ = ["format_table", "main", "summarise"]
+from .episode import run_episode
+from .harness import run_many
+from .records import RECORD_KEYS, is_failed
+from .registry import POLICIES, is_known, policy_names
+from .spec import RunSpec
+
+__all__ = ["format_table", "main", "speedups", "summarise"]
+
+#: Exit codes: every run finished; a run failed or an output could not be written; nothing ran (bad input).
+EXIT_OK, EXIT_RUN_FAILED, EXIT_USAGE = 0, 1, 2
 
 
 def _stats(values):
@@ -37,17 +57,22 @@ def _stats(values):
 
 
 def summarise(records: list[dict]) -> list[dict]:
-    """Group records by (map, n_robots, radius, policy): means, stds and counts."""
+    """Group records by (map, n_robots, radius, policy): means, stds and counts over the runs that finished.
+
+    Each row has ``runs`` (all runs of the group), ``failed`` (how many of them failed) and,
+    for each metric, ``(mean, std, count)`` over the runs that finished.
+    """
     groups: dict[tuple, list[dict]] = {}
     for r in records:
         groups.setdefault((r["map"], r["n_robots"], r["radius"], r["policy"]), []).append(r)
     rows = []
     for (m, k, rad, pol), rs in groups.items():
-        row = {"map": m, "n_robots": k, "radius": rad, "policy": pol, "runs": len(rs)}
+        ok = [r for r in rs if not is_failed(r)]
+        row = {"map": m, "n_robots": k, "radius": rad, "policy": pol, "runs": len(rs), "failed": len(rs) - len(ok)}
         for key in ("coverage", "completion_time", "overlap_ratio", "collisions", "contact_time",
                     "path_length_max", "planned_time", "wall_time"):
-            row[key] = _stats([r[key] for r in rs])
-        row["time_to_90"] = _stats([r["time_to"].get("0.9") for r in rs])
+            row[key] = _stats([r[key] for r in ok])
+        row["time_to_90"] = _stats([r["time_to"].get("0.9") for r in ok])
         rows.append(row)
     return rows
 
@@ -62,30 +87,46 @@ def _fmt(stat, fmt="{:.1f}", pct=False):
     return s + (f"±{fmt.format(std)}" if n > 1 else "")
 
 
-def format_table(rows: list[dict], goal: float, runs_per_group: dict | None = None) -> str:
-    """A text table per map of the summarised rows."""
+def format_table(rows: list[dict], goal: float) -> str:
+    """A text table per map of the summarised rows.
+
+    When a run failed, a ``failed`` column gives each group's failed runs out of its runs
+    (the metrics are over the runs that finished; a group with none shows ``—``).
+    """
+    any_failed = any(r.get("failed") for r in rows)
     out = []
     for m in dict.fromkeys(r["map"] for r in rows):
         mrows = [r for r in rows if r["map"] == m]
         out.append(f"\n== {m} ==")
         head = (f"{'policy':16s} {'k':>2} {'r':>4} {'coverage %':>12} {f'T {goal:.0%} s':>13} {'T 90% s':>12} "
                 f"{'overlap':>11} {'collisions':>11} {'contact s':>10} {'max path':>12} {'planned s':>9} "
-                f"{'wall s':>7}")
+                f"{'wall s':>7}" + (f" {'failed':>7}" if any_failed else ""))
         out.append(head)
         out.append("-" * len(head))
         for r in mrows:
+            finished = r["runs"] - r.get("failed", 0)
             done = r["completion_time"][2]
             t_goal = _fmt(r["completion_time"])
-            if done < r["runs"]:
-                t_goal = f"{t_goal} ({done}/{r['runs']})" if done else f"never ({r['runs']})"
-            out.append(
+            if finished and done < finished:
+                t_goal = f"{t_goal} ({done}/{finished})" if done else f"never ({finished})"
+            line = (
                 f"{r['policy']:16s} {r['n_robots']:>2} {r['radius']:>4g} {_fmt(r['coverage'], '{:.2f}', True):>12} "
                 f"{t_goal:>13} {_fmt(r['time_to_90']):>12} {_fmt(r['overlap_ratio'], '{:.2f}'):>11} "
                 f"{_fmt(r['collisions'], '{:.1f}'):>11} {_fmt(r['contact_time']):>10} "
                 f"{_fmt(r['path_length_max'], '{:.0f}'):>12} {_fmt(r['planned_time']):>9} "
                 f"{_fmt(r['wall_time'], '{:.2f}'):>7}"
             )
+            if any_failed:
+                failed = f"{r['failed']}/{r['runs']}" if r.get("failed") else ""
+                line += f" {failed:>7}"
+            out.append(line)
     return "\n".join(out)
+
+
+def failure_lines(records: list[dict]) -> list[str]:
+    """One line per failed run: which run, and its error."""
+    return [f"{r['map']} k={r['n_robots']} r={r['radius']:g} {r['policy']} seed {r['seed']}: {r['error']}"
+            for r in records if is_failed(r)]
 
 
 def speedups(rows: list[dict], reference: str = "planned", goal: float = 0.99,
@@ -93,7 +134,7 @@ def speedups(rows: list[dict], reference: str = "planned", goal: float = 0.99,
     """How much sooner the reference policy reaches the coverage goal (and 90 %) than each other policy.
 
     A policy that never reached the goal within the time limit gets a lower bound
-    (``> max_time / t_ref``).
+    (``> max_time / t_ref``). Failed runs are left out; a group with none finished is skipped.
     """
     lines = []
     for key in dict.fromkeys((r["map"], r["n_robots"], r["radius"]) for r in rows):
@@ -105,13 +146,16 @@ def speedups(rows: list[dict], reference: str = "planned", goal: float = 0.99,
         for r in rows:
             if (r["map"], r["n_robots"], r["radius"]) != key or r["policy"] == reference:
                 continue
+            finished = r["runs"] - r.get("failed", 0)
+            if not finished:
+                continue
             t, n_done = r["completion_time"][0], r["completion_time"][2]
-            if t is not None and n_done == r["runs"]:
+            if t is not None and n_done == finished:
                 ratio = f"{t / t_ref:.1f}x"
             elif max_time:
-                ratio = f"more than {max_time / t_ref:.1f}x ({n_done}/{r['runs']} runs reached it)"
+                ratio = f"more than {max_time / t_ref:.1f}x ({n_done}/{finished} runs reached it)"
             else:
-                ratio = f"? ({n_done}/{r['runs']} runs reached it)"
+                ratio = f"? ({n_done}/{finished} runs reached it)"
             t90 = r["time_to_90"][0]
             r90 = f"{t90 / ref['time_to_90'][0]:.1f}x" if t90 is not None and ref["time_to_90"][0] else "—"
             lines.append(f"{key[0]} k={key[1]} r={key[2]:g}: {reference} reaches {goal:.0%} {ratio} sooner than "
@@ -119,31 +163,43 @@ def speedups(rows: list[dict], reference: str = "planned", goal: float = 0.99,
     return lines
 
 
+#: Record keys written to --csv beside RECORD_KEYS (and the first-reach times of 50, 90 and 99 %).
+CSV_EXTRA_KEYS = ("error", "wall_contacts", "overlap_area", "resweep_area", "blocked_distance", "sim_time",
+                  "plan_seconds")
+_CSV_TIMES = ("0.5", "0.9", "0.99")
+
+
 def _write_csv(path: Path, records: list[dict]):
+    keys = list(RECORD_KEYS) + list(CSV_EXTRA_KEYS)
     with open(path, "w", newline="") as fh:
-        keys = list(RECORD_KEYS) + ["wall_contacts", "overlap_area", "resweep_area", "blocked_distance",
-                                    "sim_time", "plan_seconds"]
-        w = csv.DictWriter(fh, fieldnames=keys + [f"time_to_{m}" for m in ("0.5", "0.9", "0.99")])
+        w = csv.DictWriter(fh, fieldnames=keys + [f"time_to_{m}" for m in _CSV_TIMES])
         w.writeheader()
         for r in records:
             row = {k: r.get(k) for k in keys}
-            row.update({f"time_to_{m}": r["time_to"].get(m) for m in ("0.5", "0.9", "0.99")})
+            row["repairs"] = json.dumps(r.get("repairs") or {}, sort_keys=True)
+            row.update({f"time_to_{m}": r["time_to"].get(m) for m in _CSV_TIMES})
             w.writerow(row)
 
 
-def _plots(plot_dir: Path, records: list[dict], specs: list[RunSpec], goal: float):
+def _write_json(path: Path, records: list[dict]):
+    # the trajectories and the areas are plot data: left out
+    slim = [{k: v for k, v in r.items() if k not in ("trajectory", "area_wkt")} for r in records]
+    text = json.dumps(slim, indent=1)
+    with open(path, "w") as fh:
+        fh.write(text)
+
+
+def _plots(plot_dir: Path, records: list[dict], goal: float) -> list[Path]:
+    """Coverage over time per group (mean over seeds) and each policy's first-seed trajectories."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from areas import load_area
-    from areas.palette import robot_color
-
-    plot_dir.mkdir(parents=True, exist_ok=True)
+    finished = [r for r in records if not is_failed(r)]
     written = []
-    for key in dict.fromkeys((r["map"], r["n_robots"], r["radius"]) for r in records):
-        group = [r for r in records if (r["map"], r["n_robots"], r["radius"]) == key]
+    for key in dict.fromkeys((r["map"], r["n_robots"], r["radius"]) for r in finished):
+        group = [r for r in finished if (r["map"], r["n_robots"], r["radius"]) == key]
         stem = f"{Path(str(key[0])).stem}_k{key[1]}_r{key[2]:g}"
         fig, ax = plt.subplots(figsize=(7, 4.2))
         for j, pol in enumerate(dict.fromkeys(r["policy"] for r in group)):
@@ -171,8 +227,8 @@ def _plots(plot_dir: Path, records: list[dict], specs: list[RunSpec], goal: floa
         fig.savefig(p, dpi=110)
         plt.close(fig)
         written.append(p)
-        # trajectories of each policy on the map (first seed), like the paper's Fig. 11
-        area = load_area(key[0])
+        # trajectories of each policy on the map (first seed), like the paper's Fig. 11; each record
+        # carries its own area ("random" draws one per seed)
         trajs = [r for r in group if "trajectory" in r]
         if trajs:
             n = len(trajs)
@@ -180,6 +236,7 @@ def _plots(plot_dir: Path, records: list[dict], specs: list[RunSpec], goal: floa
             rows_ = math.ceil(n / cols)
             fig, axes = plt.subplots(rows_, cols, figsize=(3.4 * cols, 3.4 * rows_), squeeze=False)
             for ax, r in zip(axes.flat, trajs, strict=False):
+                area = wkt.loads(r["area_wkt"])
                 ax.fill(*area.exterior.xy, facecolor="#f4f4f4", edgecolor="#333", lw=1)
                 for h in area.interiors:
                     ax.fill(*h.xy, facecolor="#777", edgecolor="#333", lw=0.8)
@@ -202,11 +259,12 @@ def _plots(plot_dir: Path, records: list[dict], specs: list[RunSpec], goal: floa
 
 def _parser():
     p = argparse.ArgumentParser(prog="sweep-compare", description=__doc__.split("\n\n")[0])
-    p.add_argument("--map", nargs="+", default=["kurabayashi1996"], help="built-in map names or WKT/GeoJSON files")
+    p.add_argument("--map", nargs="+", default=["kurabayashi1996"],
+                   help="built-in map names, WKT/GeoJSON files, or 'random' (a procedural area per seed)")
     p.add_argument("--robots", type=int, nargs="+", default=[5])
     p.add_argument("--radius", type=float, nargs="+", default=[15.0])
     p.add_argument("--seeds", type=int, default=3, help="number of seeds (0 .. N-1)")
-    p.add_argument("--policies", nargs="+", default=list(POLICIES), help=f"from {', '.join(POLICIES)}")
+    p.add_argument("--policies", nargs="+", default=list(POLICIES), help=f"from {', '.join(policy_names())}")
     p.add_argument("--max-time", type=float, default=300.0, help="simulated seconds per episode (default 300)")
     p.add_argument("--json", type=Path, help="write one record per run here")
     p.add_argument("--csv", type=Path, help="write one row per run here")
@@ -215,33 +273,167 @@ def _parser():
     p.add_argument("--processes", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--backend", choices=("local", "ray"), default="local",
                    help="local process pool (default) or Ray tasks")
-    p.add_argument("--address", default=None, help="with --backend ray: the cluster address (default: a local Ray)")
+    p.add_argument("--address", default=None,
+                   help="with --backend ray: the cluster, HOST:PORT, ray://HOST:PORT or auto (default: a local Ray)")
     p.add_argument("--sb3-model", default=None, help="saved Stable-Baselines3 model for the sb3 policy")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
 
-def main(argv=None) -> int:
-    args = _parser().parse_args(argv)
-    if args.seeds < 1:
-        _parser().error("--seeds must be >= 1")
-    if args.gif and not args.plots:
-        _parser().error("--gif needs --plots DIR")
-    known = (*POLICIES, *_EXTRA)
-    unknown = [p for p in args.policies if p not in known]
-    if unknown:
-        _parser().error(f"unknown policies {unknown}; choose from {', '.join(known)}")
-    if args.address and args.backend != "ray":
-        _parser().error("--address needs --backend ray")
-    if "sb3" in args.policies and not args.sb3_model:
-        _parser().error("the sb3 policy needs --sb3-model FILE")
-    policy_kwargs = {"sb3": {"model": args.sb3_model}} if args.sb3_model else {}
-    try:
-        from areas import load_area
+def _check_numbers(args) -> None:
+    """The numbers' own ranges."""
+    for k in args.robots:
+        if k < 1:
+            raise ValueError(f"--robots must be >= 1, got {k}")
+    for r in args.radius:
+        if not (math.isfinite(r) and r > 0):
+            raise ValueError(f"--radius must be a finite number > 0, got {r:g}")
+    if not (math.isfinite(args.max_time) and args.max_time > 0):
+        raise ValueError(f"--max-time must be a finite number of seconds > 0, got {args.max_time:g}")
+    if args.processes is not None and args.processes < 1:
+        raise ValueError(f"--processes must be >= 1, got {args.processes}")
 
-        for m in args.map:
-            if m != "random":
-                load_area(m)
+
+def _check_runs(maps: list[str], robots: list[int], radii: list[float], seeds: int) -> float:
+    """Check that every map loads, that a sweeping disc fits in it, and that the robots can be placed
+    for every seed, as the runs will place them; return the environment's coverage goal.
+
+    Raises ``ValueError`` naming the map, the robots and the radius.
+    """
+    goal = None
+    for m in maps:
+        area = None if m == "random" else load_area(m)
+        for r in radii:
+            if area is not None and free_space(area, r).is_empty:
+                largest = shapely.maximum_inscribed_circle(area, 1e-3 * r).length
+                raise ValueError(f"--radius {r:g} is too large for the map {m}: no disc of that radius fits in it "
+                                 f"(the largest has a radius of about {largest:.4g})")
+            for k in robots:
+                env = None
+                try:
+                    env = sweep_env.parallel_env(area=m if area is None else area, n_robots=k, sweep_radius=r)
+                    for seed in range(seeds):  # the placement each run starts from
+                        env.reset(seed=seed)
+                except ValueError as exc:
+                    raise ValueError(f"the map {m} with --robots {k} --radius {r:g}: {exc}") from None
+                finally:
+                    if env is not None:
+                        goal = env.unwrapped.coverage_goal
+                        env.close()
+    return goal
+
+
+def _check_output_file(path: Path, flag: str) -> None:
+    """Check that ``path`` can be written (creating its folder), without changing an existing file."""
+    if path.is_dir():
+        raise ValueError(f"{flag} {path} is a directory: give a file name")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"{flag} {path}: cannot create its folder {path.parent} ({exc.strerror or exc})") from None
+    try:
+        if path.is_file():
+            open(path, "a").close()  # write access, contents kept
+        elif path.exists():
+            if path.is_char_device():  # /dev/null takes a byte, /dev/full refuses it
+                with open(path, "w") as fh:
+                    fh.write("\n")
+        else:
+            open(path, "x").close()
+            path.unlink()
+    except OSError as exc:
+        raise ValueError(f"{flag} {path} cannot be written ({exc.strerror or exc})") from None
+
+
+def _check_output_dir(path: Path, flag: str) -> None:
+    """Check that ``path`` is (or can be made) a folder files can be written to."""
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{flag} {path} exists and is not a directory: give a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        raise ValueError(f"{flag} {path} is not a folder files can be written to ({exc.strerror or exc})") from None
+
+
+def _check_paths(args) -> None:
+    for flag, path in (("--json", args.json), ("--csv", args.csv)):
+        if path is not None:
+            _check_output_file(path, flag)
+    if args.json is not None and args.csv is not None and os.path.abspath(args.json) == os.path.abspath(args.csv):
+        raise ValueError("--json and --csv name the same file: give two")
+    if args.plots is not None:
+        _check_output_dir(args.plots, "--plots")
+
+
+def _error(message: str) -> None:
+    print(f"sweep-compare: error: {message}", file=sys.stderr)
+
+
+def _write_outputs(args, records: list[dict], goal: float) -> bool:
+    """Write --json, --csv and --plots; False if one of them could not be written."""
+    ok = True
+    for flag, path, write in (("--json", args.json, _write_json), ("--csv", args.csv, _write_csv)):
+        if path is None:
+            continue
+        try:
+            write(path, records)
+            print(f"wrote {path}")
+        except OSError as exc:
+            _error(f"could not write {flag} {path} ({exc.strerror or exc})")
+            ok = False
+    if args.plots:
+        try:
+            for p in _plots(args.plots, records, goal):
+                print(f"wrote {p}")
+        except OSError as exc:
+            _error(f"could not write the plots in {args.plots} ({exc.strerror or exc})")
+            ok = False
+    return ok
+
+
+def _write_gifs(args, policy_kwargs: dict) -> bool:
+    """A GIF of each policy's first episode (first map, team and radius); False if one failed."""
+    from sweep_env.render import write_video
+
+    ok = True
+    for pol in args.policies:
+        s = RunSpec(pol, args.map[0], args.robots[0], args.radius[0], 0, min(args.max_time, 120.0),
+                    policy_kwargs=policy_kwargs.get(pol, {}))
+        path = args.plots / f"episode_{pol}.gif"
+        try:
+            frames: list = []
+            run_episode(s, frames=frames, frame_every=10)
+            write_video(frames, path, fps=10)
+            print(f"wrote {path}")
+        except Exception as exc:  # noqa: BLE001 - one policy's GIF does not lose the others
+            _error(f"could not record {path}: {type(exc).__name__}: {exc}")
+            ok = False
+    return ok
+
+
+def main(argv=None) -> int:
+    """Run the comparison; return 0, 1 (a run failed or an output could not be written) or 2 (bad input)."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.seeds < 1:
+        parser.error("--seeds must be >= 1")
+    if args.gif and not args.plots:
+        parser.error("--gif needs --plots DIR")
+    unknown = [p for p in args.policies if not is_known(p)]
+    if unknown:
+        parser.error(f"unknown policies {unknown}; choose from {', '.join(policy_names())}")
+    if args.address and args.backend != "ray":
+        parser.error("--address needs --backend ray")
+    if "sb3" in args.policies and not args.sb3_model:
+        parser.error("the sb3 policy needs --sb3-model FILE")
+    policy_kwargs = {"sb3": {"model": args.sb3_model}} if args.sb3_model else {}
+    # everything that can be checked before the runs: a mistake costs seconds, not the whole comparison
+    try:
+        _check_numbers(args)
+        _check_paths(args)
+        goal = _check_runs(args.map, args.robots, args.radius, args.seeds)
         specs = [
             RunSpec(pol, m, k, r, seed, args.max_time, policy_kwargs=policy_kwargs.get(pol, {}),
                     record_trajectory=bool(args.plots) and seed == 0)
@@ -249,44 +441,30 @@ def main(argv=None) -> int:
             for seed in range(args.seeds)
         ]
     except (TypeError, ValueError) as exc:
-        print(f"sweep-compare: error: {exc}", file=sys.stderr)
-        return 2
+        _error(str(exc))
+        return EXIT_USAGE
     t0 = time.perf_counter()
-    records = run_many(specs, processes=args.processes, progress=not args.quiet and sys.stderr.isatty(),
-                       backend=args.backend, address=args.address)
-    import sweep_env
-
-    goal = sweep_env.parallel_env(n_robots=1).unwrapped.coverage_goal
+    try:
+        records = run_many(specs, processes=args.processes, progress=not args.quiet and sys.stderr.isatty(),
+                           backend=args.backend, address=args.address)
+    except (ConnectionError, ImportError, ValueError) as exc:  # the backend could not start: no run ran
+        _error(str(exc))
+        return EXIT_USAGE
     rows = summarise(records)
     print(format_table(rows, goal))
     print()
     for line in speedups(rows, goal=goal, max_time=args.max_time):
         print(line)
+    failures = failure_lines(records)
+    if failures:
+        print(f"\n{len(failures)} of {len(records)} runs failed:")
+        for line in failures:
+            print(f"  {line}")
     print(f"\n{len(records)} runs in {time.perf_counter() - t0:.1f} s wall")
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        slim = [{k: v for k, v in r.items() if k != "trajectory"} for r in records]
-        args.json.write_text(json.dumps(slim, indent=1))
-        print(f"wrote {args.json}")
-    if args.csv:
-        args.csv.parent.mkdir(parents=True, exist_ok=True)
-        _write_csv(args.csv, records)
-        print(f"wrote {args.csv}")
-    if args.plots:
-        for p in _plots(args.plots, records, specs, goal):
-            print(f"wrote {p}")
-        if args.gif:
-            from sweep_env.render import write_video
-
-            for pol in args.policies:
-                s = RunSpec(pol, args.map[0], args.robots[0], args.radius[0], 0, min(args.max_time, 120.0),
-                            policy_kwargs=policy_kwargs.get(pol, {}))
-                frames: list = []
-                run_episode(s, frames=frames, frame_every=10)
-                path = args.plots / f"episode_{pol}.gif"
-                write_video(frames, path, fps=10)
-                print(f"wrote {path}")
-    return 0
+    ok = _write_outputs(args, records, goal)
+    if args.gif:
+        ok = _write_gifs(args, policy_kwargs) and ok
+    return EXIT_OK if ok and not failures else EXIT_RUN_FAILED
 
 
 if __name__ == "__main__":

@@ -70,16 +70,16 @@ class _Reactive(TeamPolicy):
 
     def reset(self, env, seed=None):
         super().reset(env, seed)
-        u = self.u
-        spec = u.observation_spec
+        sim = self.sim
+        spec = sim.observation_spec
         self.spec = spec
-        self.uni = u.kinematics == "unicycle"
+        self.uni = sim.kinematics == "unicycle"
         # the patch samples exactly where the environment takes them
         self.patch_off = patch_offsets(spec.patch_size, spec.patch_extent)
-        self.step_len = u.max_speed * u.dt
-        self.turn_step = u.max_turn_rate * u.dt
-        self.rr = u.robot_radius
-        self.r = u.sweep_radius
+        self.step_len = sim.max_speed * sim.dt
+        self.turn_step = sim.max_turn_rate * sim.dt
+        self.rr = sim.robot_radius
+        self.r = sim.sweep_radius
         self.state = {a: self._init_state(a) for a in self.agents}
         self.last_cmd = {a: 0.0 for a in self.agents}
         return None
@@ -128,8 +128,8 @@ class _Reactive(TeamPolicy):
 
     def act_one(self, agent, obs):
         direction = self.direction(agent, obs, self.state[agent])
-        self.state[agent]["t"] += self.u.dt
-        a = drive(direction, self.heading(obs), self.u.kinematics, max_turn_step=self.turn_step)
+        self.state[agent]["t"] += self.sim.dt
+        a = drive(direction, self.heading(obs), self.sim.kinematics, max_turn_step=self.turn_step)
         self.last_cmd[agent] = 0.0 if direction is None else (1.0 if not self.uni else float(a[0]))
         return a
 
@@ -245,8 +245,8 @@ class WallFollow(_Reactive):
 
     def reset(self, env, seed=None):
         out = super().reset(env, seed)
-        u = self.u
-        self.lap = self.lap_time or (u.area.exterior.length / u.max_speed)
+        sim = self.sim
+        self.lap = self.lap_time or (sim.area.exterior.length / sim.max_speed)
         return out
 
     def _init_state(self, agent):

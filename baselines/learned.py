@@ -7,21 +7,18 @@ the harness scores a learned team with the same metrics as the baselines::
 
     sweep-compare --map cross --robots 3 --policies planned sb3 --sb3-model ppo_sweep.zip
 
-Importing this module registers ``"sb3"`` with :func:`baselines.harness.register_policy`
-when stable-baselines3 is installed (``pip install coopsweep[rl]``); the model is
-loaded lazily, on the policy's construction, so the import itself stays light.
-:class:`RandomActions` (uniform random actions from the action space) is the
-reference a learned policy must beat.
+:mod:`baselines.registry` knows :class:`SB3Policy` as ``"sb3"`` when stable-baselines3 is
+installed (``pip install coopsweep[rl]``); the model is loaded on the policy's
+construction, so importing this module stays light.
+:class:`RandomActions` (uniform random actions from the action space, ``"random_actions"``)
+is the reference a learned policy must beat.
 """
 
 from __future__ import annotations
 
-import importlib.util
 from os import PathLike
 
 import numpy as np
-
-from .harness import register_policy
 
 __all__ = ["ALGORITHMS", "RandomActions", "SB3Policy", "load_sb3_model"]
 
@@ -87,7 +84,7 @@ class SB3Policy:
 
     Examples
     --------
-    >>> from baselines.harness import RunSpec, run_episode
+    >>> from baselines.episode import RunSpec, run_episode
     >>> policy = SB3Policy("ppo_sweep.zip")  # doctest: +SKIP
     >>> run_episode(RunSpec("sb3", "cross", n_robots=3), policy=policy)["coverage"]  # doctest: +SKIP
     0.93...
@@ -181,7 +178,3 @@ class RandomActions:
     def planned_time(self) -> float | None:
         return None
 
-
-register_policy("random_actions", RandomActions)
-if importlib.util.find_spec("stable_baselines3") is not None:
-    register_policy("sb3", SB3Policy)

@@ -11,7 +11,8 @@ Start positions: by default the policy re-places the robots at the starts of
 their paths (``env.reset(seed, options={"start_positions": ...})``), as in the
 paper. With ``place_robots=False``, or when those starts are infeasible for the
 robot bodies, it plans from where the robots stand and each path begins with
-the robot's way to its piece.
+the robot's way to its piece; the second case is a repair, counted in
+``policy.repairs["placement_fallback"]`` and so in the harness's record.
 """
 
 from __future__ import annotations
@@ -50,38 +51,45 @@ class PlannedSweepPolicy(TeamPolicy):
         self.time_cost = time_cost
         self.plan_options = plan_options
         self.plan = None
+        #: Fallbacks of the last reset that changed the plan, ``{name: count}`` (non-zero only):
+        #: ``"placement_fallback"`` when the robots could not be placed at the path starts and
+        #: the plan was made again from where they stand.
+        self.repairs: dict[str, int] = {}
 
     def reset(self, env, seed=None):
         super().reset(env, seed)
-        u = self.u
+        self.repairs = {}
+        sim = self.sim
         k = len(self.agents)
-        unicycle = u.kinematics == "unicycle"
+        unicycle = sim.kinematics == "unicycle"
         use_time = unicycle if self.time_cost is None else self.time_cost
-        cost = (CostModel.time(u.max_speed, u.max_turn_rate if unicycle else None) if use_time
+        cost = (CostModel.time(sim.max_speed, sim.max_turn_rate if unicycle else None) if use_time
                 else CostModel())
         fresh = None
         plan = None
         if self.place_robots:
-            plan = self.planner(u.area, k, u.sweep_radius, cost_model=cost, **self.plan_options)
-            starts = self._path_starts(plan, np.asarray(u.positions, float))
+            plan = self.planner(sim.area, k, sim.sweep_radius, cost_model=cost, **self.plan_options)
+            starts = self._path_starts(plan, np.asarray(sim.positions, float))
             try:
                 fresh, _ = env.reset(seed=seed, options={"start_positions": starts})
             except ValueError:
                 # bodies would overlap there: reset as the harness did and plan from where they stand
+                # (a repair: the plan is not the one from the path starts, so it is counted)
                 fresh, _ = env.reset(seed=seed)
                 plan = None
+                self.repairs["placement_fallback"] = self.repairs.get("placement_fallback", 0) + 1
         if plan is None:
-            starts = np.asarray(u.positions, float)
-            plan = self.planner(u.area, k, u.sweep_radius, cost_model=cost, starts=starts,
+            starts = np.asarray(sim.positions, float)
+            plan = self.planner(sim.area, k, sim.sweep_radius, cost_model=cost, starts=starts,
                                 **self.plan_options)
         self.plan = plan
         self._cost_in_seconds = use_time
         self.followers = {}
         for agent, path in zip(self.agents, plan.paths, strict=True):
-            coords = np.asarray(path.coords) if not path.is_empty else np.asarray(u.positions)[
+            coords = np.asarray(path.coords) if not path.is_empty else np.asarray(sim.positions)[
                 self.agents.index(agent)][None, :]
-            self.followers[agent] = PathFollower(coords, max_speed=u.max_speed, dt=u.dt,
-                                                 max_turn_rate=u.max_turn_rate)
+            self.followers[agent] = PathFollower(coords, max_speed=sim.max_speed, dt=sim.dt,
+                                                 max_turn_rate=sim.max_turn_rate)
         return fresh
 
     def _path_starts(self, plan, current: np.ndarray) -> dict:
@@ -100,12 +108,12 @@ class PlannedSweepPolicy(TeamPolicy):
         next position waits, or backs away if it stands in that robot's way; a
         robot done with its path makes room for any robot that comes near.
         """
-        u = self.u
+        sim = self.sim
         agents = [a for a in self.agents if a in observations]
         pos = {a: self.reader.position(observations[a]) for a in agents}
-        dt, vmax = u.dt, u.max_speed
-        reach = 2.0 * u.robot_radius + 0.25 * vmax * dt
-        uni = u.kinematics == "unicycle"
+        dt, vmax = sim.dt, sim.max_speed
+        reach = 2.0 * sim.robot_radius + 0.25 * vmax * dt
+        uni = sim.kinematics == "unicycle"
         nxt: dict[str, np.ndarray] = {}
         out = {}
         for a in agents:
@@ -154,7 +162,7 @@ class PlannedSweepPolicy(TeamPolicy):
         else:
             best = cands[0]
         c = 0.5 * best
-        return c, c * self.u.max_speed * self.u.dt
+        return c, c * self.sim.max_speed * self.sim.dt
 
     @property
     def planned_time(self) -> float | None:
@@ -162,7 +170,7 @@ class PlannedSweepPolicy(TeamPolicy):
         if self.plan is None:
             return None
         m = self.plan.makespan
-        return m if self._cost_in_seconds else m / self.u.max_speed
+        return m if self._cost_in_seconds else m / self.sim.max_speed
 
     @property
     def done(self) -> bool:

@@ -63,18 +63,18 @@ class ObservationReader:
     """
 
     def __init__(self, env):
-        u = env.unwrapped
-        self.layout: dict[str, slice] = dict(u.observation_layout)
-        minx, miny, maxx, maxy = u.bounds
+        sim = env.unwrapped
+        self.layout: dict[str, slice] = dict(sim.observation_layout)
+        minx, miny, maxx, maxy = sim.bounds
         self.centre = np.array([(minx + maxx) / 2.0, (miny + maxy) / 2.0])
         self.half = np.array([(maxx - minx) / 2.0, (maxy - miny) / 2.0])
         self.span = 2.0 * self.half
-        spec = getattr(u, "observation_spec", None)
+        spec = getattr(sim, "observation_spec", None)
         self.n_rays = spec.n_rays if spec is not None and "rays" in self.layout else 0
         self.ray_range = spec.ray_range if spec is not None else 0.0
         self.ray_base = 2.0 * np.pi * np.arange(self.n_rays) / max(self.n_rays, 1)
         # unicycle robots see rays (and the patch) in their own frame
-        self.robot_frame = u.kinematics == "unicycle"
+        self.robot_frame = sim.kinematics == "unicycle"
 
     def has(self, block: str) -> bool:
         return block in self.layout
@@ -132,7 +132,7 @@ class TeamPolicy:
         self.agents = list(env.possible_agents)
         self.reader = ObservationReader(env)
         self.rng = np.random.default_rng(seed)
-        self.u = env.unwrapped
+        self.sim = env.unwrapped  # the SweepEnv core, for the map and the robots' limits
         return None
 
     def act(self, observations: dict) -> dict:

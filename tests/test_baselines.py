@@ -9,10 +9,12 @@ import numpy as np
 import pytest
 
 import sweep_env
+from areas import map_names
 from baselines.compare import main as compare_main
 from baselines.follow import PathFollower
 from baselines.harness import POLICIES, RECORD_KEYS, RunSpec, make_policy, register_policy, run_episode, run_many
 from baselines.policy import ObservationReader, Policy
+from baselines.registry import unregister_policy
 
 # -- the follower ----------------------------------------------------------------
 
@@ -104,9 +106,20 @@ def test_observation_reader_matches_the_env():
 
 # -- the planned policy keeps its promise ------------------------------------------
 
-@pytest.mark.parametrize("area", ["kurabayashi1996", "cross", "l_room", "office"])
+_INTERFERENCE = pytest.mark.xfail(
+    strict=False,
+    reason="issue 11 (interference): on pillar_hall robots on neighbouring contour rings get in each other's way "
+           "(22 contacts) and finish at 1.24x the planned time",
+)
+
+
+@pytest.mark.parametrize("area", [pytest.param(m, marks=_INTERFERENCE) if m == "pillar_hall" else m
+                                  for m in map_names()])
 def test_planned_policy_completes_within_its_planned_time(area):
-    rec = run_episode(RunSpec("planned", area, n_robots=5, radius=15.0, seed=0, max_time=120.0))
+    # the README's claim, on every built-in map; the episode ends at the goal, so max_time only bounds a failure
+    # (warehouse plans about 312 s)
+    rec = run_episode(RunSpec("planned", area, n_robots=5, radius=15.0, seed=0, max_time=400.0))
+    assert rec["status"] == "ok" and rec["repairs"] == {}
     assert rec["coverage"] >= 0.99
     assert rec["completion_time"] is not None
     assert rec["completion_time"] <= 1.15 * rec["planned_time"]
@@ -130,15 +143,20 @@ def test_planned_beats_graze_on_the_default_map():
 
 # -- records, processes, CLI -------------------------------------------------------
 
-def _check_record(rec):
+def _check_record(rec, *, planned: bool | None = None):
+    """Check a finished run's record; ``planned``: whether it must carry a planned time (default: by name)."""
     for k in RECORD_KEYS:
         assert k in rec, k
+    assert rec["status"] == "ok" and "error" not in rec
+    assert isinstance(rec["repairs"], dict) and all(v > 0 for v in rec["repairs"].values())
     assert 0.0 <= rec["coverage"] <= 1.0
     assert rec["steps"] >= 1 and rec["wall_time"] > 0
     assert rec["overlap_ratio"] >= -1e-12 and rec["collisions"] >= 0 and rec["contact_time"] >= 0
     assert rec["path_length_max"] >= 0
     assert rec["completion_time"] is None or 0 < rec["completion_time"] <= rec["sim_time"] + 1e-9
-    assert (rec["planned_time"] is None) == (rec["policy"] not in ("planned", "boustrophedon"))
+    if planned is None:
+        planned = rec["policy"] in ("planned", "boustrophedon")
+    assert (rec["planned_time"] is not None) == planned
 
 
 def test_run_many_same_records_in_processes_and_in_process():
@@ -152,22 +170,38 @@ def test_run_many_same_records_in_processes_and_in_process():
                 assert ra[k] == rb[k], k
 
 
-def test_custom_policy_plugs_in():
-    class Still:
-        name = "still"
+class Still:
+    """A custom policy: every robot stands still."""
 
-        def reset(self, env, seed=None):
-            self.env = env
+    name = "still"
+    planned_time = None
 
-        def act(self, obs):
-            return {a: np.zeros(2, np.float32) for a in obs}
+    def reset(self, env, seed=None):
+        self.env = env
 
-        planned_time = None
+    def act(self, obs):
+        return {a: np.zeros(2, np.float32) for a in obs}
 
+
+@pytest.fixture
+def still_policy():
+    """``"still"`` registered for one test, and forgotten after it."""
     register_policy("still", Still)
-    rec = run_episode(RunSpec("still", "cross", 2, 15.0, 0, 2.0))
-    _check_record({**rec, "policy": "bounce"})
-    assert rec["path_length_max"] == 0.0
+    yield "still"
+    unregister_policy("still")
+
+
+def test_custom_policy_plugs_in(still_policy):
+    rec = run_episode(RunSpec(still_policy, "cross", 2, 15.0, 0, 2.0))
+    _check_record(rec, planned=False)
+    assert rec["policy"] == "still"
+    assert rec["path_length_max"] == 0.0 and rec["steps"] == 20
+
+
+def test_registration_does_not_leak():
+    # the fixture above unregistered "still": a later test does not see it
+    with pytest.raises(ValueError, match="unknown policy 'still'"):
+        make_policy("still")
 
 
 def test_runspec_validation():

@@ -1,0 +1,66 @@
+"""The harness's records: one flat dict per run, the ``sweep-compare --json`` contract.
+
+Every record carries the keys of :data:`RECORD_KEYS`:
+
+- ``policy``, ``map``, ``n_robots``, ``radius``, ``seed``: the run's spec;
+- ``coverage`` (fraction of the coverable area), ``completion_time`` (s to the coverage goal, None if
+  never), ``overlap_ratio``, ``collisions``, ``contact_time``, ``path_length_max``, ``planned_time``
+  (planned policies, else None), ``steps``, ``wall_time``;
+- ``status``: ``"ok"``, or ``"failed"`` for a run that raised;
+- ``repairs``: ``{name: count}`` of the fallbacks that changed a result (only non-zero counters, ``{}``
+  when none happened): the environment's (``env.unwrapped.metrics()["repairs"]``), the plan's as
+  ``"plan.<name>"`` (``plan.diagnostics["repairs"]``), and the policy's own (``policy.repairs``, e.g.
+  ``"placement_fallback"``: a planned policy that could not place the robots at its path starts and
+  re-planned from where they stand).
+
+A run that finished also carries ``wall_contacts``, ``overlap_area``, ``resweep_area``,
+``blocked_distance``, ``sim_time``, ``plan_seconds``, ``time_to`` (``{"0.5": s, ...}``: the first time
+each coverage level of :data:`MILESTONES` was reached) and ``coverage_curve`` ((time, coverage)
+samples); a run that recorded its trajectory also ``trajectory`` and ``area_wkt`` (plot data, left
+out of ``--json``). A failed run carries ``error`` (``"<type>: <message>"``), its metrics are None and
+``time_to`` and ``coverage_curve`` are empty (:func:`failed_record`).
+
+Examples
+--------
+>>> from baselines.spec import RunSpec
+>>> rec = failed_record(RunSpec("planned", "office", 1, 26.0), ValueError("free space splits"), 0.5)
+>>> rec["status"], rec["error"], rec["coverage"], rec["map"]
+('failed', 'ValueError: free space splits', None, 'office')
+"""
+
+from __future__ import annotations
+
+__all__ = ["MILESTONES", "RECORD_KEYS", "failed_record", "is_failed", "spec_fields"]
+
+#: Keys every record carries (the ``--json`` contract).
+RECORD_KEYS = (
+    "policy", "map", "n_robots", "radius", "seed", "coverage", "completion_time", "overlap_ratio",
+    "collisions", "contact_time", "path_length_max", "planned_time", "steps", "wall_time", "status", "repairs",
+)
+
+#: Coverage levels whose first-reach times every record also carries.
+MILESTONES = (0.5, 0.75, 0.9, 0.95, 0.99)
+
+# the keys of a finished run beyond RECORD_KEYS (None in a failed record)
+_MORE_METRICS = ("wall_contacts", "overlap_area", "resweep_area", "blocked_distance", "sim_time", "plan_seconds")
+
+
+def spec_fields(spec) -> dict:
+    """The record keys that come from the spec alone."""
+    return {"policy": spec.policy, "map": spec.map, "n_robots": spec.n_robots, "radius": float(spec.radius),
+            "seed": spec.seed}
+
+
+def failed_record(spec, error: BaseException, wall_time: float) -> dict:
+    """The record of a run that raised ``error``: the spec's fields, no metrics, the error's type and message."""
+    rec = {key: None for key in RECORD_KEYS}
+    rec.update(spec_fields(spec))
+    rec.update({key: None for key in _MORE_METRICS})
+    rec.update(wall_time=float(wall_time), status="failed", repairs={}, time_to={}, coverage_curve=[],
+               error=f"{type(error).__name__}: {error}")
+    return rec
+
+
+def is_failed(record: dict) -> bool:
+    """True for the record of a run that failed."""
+    return record.get("status") == "failed"
