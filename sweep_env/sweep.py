@@ -720,7 +720,7 @@ class SweepEnv(ParallelEnv, EzPickle):
 
     def _repairs(self) -> dict:
         # The coverage tracker's result-changing fallbacks; the environment has none of its own.
-        return {name: n for name, n in dict(getattr(self._cov, "repairs", {})).items() if n}
+        return {name: n for name, n in self._cov.repairs.items() if n}
 
     def _resweep_area(self) -> float:
         # 2*r*L_i + A_disc is what robot i's disc would sweep driving L_i without ever

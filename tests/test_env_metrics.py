@@ -178,8 +178,7 @@ def test_metrics_repairs_are_the_coverage_trackers_and_copied(monkeypatch):
     u = env.unwrapped
     assert u.metrics()["repairs"] == {}
     # whatever the tracker counts is reported, zero counters left out; the cached dict is not shared
-    monkeypatch.setattr(type(u._cov), "repairs", property(lambda self: {"grid_union": 3, "make_valid": 0}),
-                        raising=False)
+    monkeypatch.setattr(type(u._cov), "repairs", property(lambda self: {"grid_union": 3, "make_valid": 0}))
     env.step({"robot_0": EAST})
     m = u.metrics()
     assert m["repairs"] == {"grid_union": 3}
