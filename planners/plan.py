@@ -370,6 +370,19 @@ class Plan:
                 text = fh.read()
         return cls.from_dict(json.loads(text))
 
+    # -- export to robots and GIS tools (planners.export) -----------------
+    def to_nav2(self, path, frame_id: str = "map") -> list:
+        """One ``nav_msgs/Path`` YAML file per robot in directory ``path``; see :func:`planners.export.to_nav2`."""
+        from .export import to_nav2
+
+        return to_nav2(self, path, frame_id=frame_id)
+
+    def to_geojson(self, path=None, *, area=None) -> str:
+        """The paths (and ``area``) as a GeoJSON FeatureCollection; see :func:`planners.export.to_geojson`."""
+        from .export import to_geojson
+
+        return to_geojson(self, path, area=area)
+
 
 def _jsonable(x):
     if isinstance(x, dict):
