@@ -35,7 +35,14 @@ def _coverage(area, plan: Plan, r: float) -> float:
     return 1.0 - shapely.difference(cover, swept).area / cover.area
 
 
-def _check_plan(area, plan: Plan, k: int, r: float, *, starts=False):
+#: Repairs a random area may need, and why: GEOS sometimes returns an invalid buffer for a long path
+#: that comes back within 2r of itself, without crossing itself (a robot's zigzag); the path is then
+#: buffered in pieces. No other repair is expected anywhere here.
+_GEOS_BUFFER_REPAIRS = {"buffer.pieces"}
+
+
+def _check_plan(area, plan: Plan, k: int, r: float, *, starts=False, allow=frozenset()):
+    assert set(plan.diagnostics["repairs"]) <= set(allow), plan.diagnostics["repairs"]
     free = free_space(area, r)
     grown = shapely.buffer(free, _tol(free), quad_segs=16)
     assert len(plan.paths) == k
@@ -336,7 +343,7 @@ def test_random_areas(case):
             plan_boustrophedon(area, k, r, angle=angle)
         return
     plan = plan_boustrophedon(area, k, r, angle=angle)
-    _check_plan(area, plan, k, r)
+    _check_plan(area, plan, k, r, allow=_GEOS_BUFFER_REPAIRS)
 
 
 def test_corridor_without_levels_is_swept_by_the_boundary_pass():

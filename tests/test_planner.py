@@ -12,14 +12,16 @@ from hypothesis import HealthCheck, given, note, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon, box
 
-from areas import SMALL_MAPS, area_bound, builtin_map, coverable_region, free_space, validate_area
+from areas import SMALL_MAPS, area_bound, builtin_map, coverable_region, free_space, map_names, validate_area
 from planners import CostModel, Plan, plan_sweep
 
 TOL = 1e-6
 
 
-def _check_plan(plan: Plan, area: Polygon, k: int, r: float, *, starts=None):
+def _check_plan(plan: Plan, area: Polygon, k: int, r: float, *, starts=None, repairs=None):
     assert len(plan.paths) == k
+    # no geometry fallback changed the result, unless the caller names the one expected
+    assert plan.diagnostics["repairs"] == (repairs or {}), plan.diagnostics["repairs"]
     free = free_space(validate_area(area), r)
     scale = max(area.bounds[2] - area.bounds[0], area.bounds[3] - area.bounds[1])
     free_tol = free.buffer(TOL * scale, quad_segs=4)
@@ -235,7 +237,12 @@ def test_random_polygons(area, k, r):
         return
     k = max(k, n_parts)
     plan = plan_sweep(area, k, r)
-    _check_plan(plan, area, k, r)
+    # GEOS sometimes returns an invalid buffer for a long sweeping run that comes back within 2r of
+    # itself without crossing itself (6 of 150 random polygons here, e.g. the last _REGRESSION case):
+    # the run is buffered in pieces and "buffer.pieces" counted. No other repair is expected.
+    repairs = plan.diagnostics["repairs"]
+    assert set(repairs) <= {"buffer.pieces"}, repairs
+    _check_plan(plan, area, k, r, repairs=repairs)
 
 
 def test_deterministic_across_processes():
@@ -277,20 +284,40 @@ def test_spiral_cuts_shorten_the_tour_within_the_coverage_budget(name, monkeypat
     assert plan.tour_length < uncut.tour_length - 2 * 15.0
 
 
-def test_tour_quality_on_the_builtin_maps():
-    # T / area bound at r = 15: regression guard for the issue's target (geometric mean <= 1.25
-    # over the built-in maps with the warehouse; the five small maps alone measured 1.275)
-    ratios = {name: plan_sweep(builtin_map(name), 5, 15.0).diagnostics["tour_over_bound"] for name in SMALL_MAPS}
-    assert ratios["kurabayashi1996"] <= 1.31
-    assert ratios["pillar_hall"] <= 1.47  # its C-space edge alone is 1.50 x the area bound; ring 0 cuts pay
-    assert math.exp(np.mean(np.log(list(ratios.values())))) <= 1.28
+@pytest.fixture(scope="module")
+def plans_r15():
+    """plan_sweep on every built-in map, k = 5, r = 15 (the README's planner-quality table)."""
+    return {name: plan_sweep(builtin_map(name), 5, 15.0) for name in map_names()}
+
+
+@pytest.mark.slow
+def test_readme_claim_geometric_mean_of_tour_over_area_bound(plans_r15):
+    # README: "The geometric mean of T / area bound over the six built-in maps at r = 15 is within the
+    # 1.25 target", with every plan keeping >= 99.95 % of the coverable area
+    assert len(plans_r15) == 6
+    ratios = {name: plan.tour_length / plan.diagnostics["area_bound_tour"] for name, plan in plans_r15.items()}
+    geomean = math.exp(np.mean(np.log(list(ratios.values()))))
+    assert geomean <= 1.25, f"geometric mean {geomean:.4f} over {ratios}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", map_names())
+def test_readme_claim_coverage_of_each_builtin_map(plans_r15, name):
+    plan = plans_r15[name]
+    area = builtin_map(name)
+    assert plan.diagnostics["coverage"] >= 0.9995 - 1e-12
+    assert _measured_coverage(plan, area, 15.0) >= 0.9995
+    assert plan.diagnostics["repairs"] == {}
 
 
 # Found by the property test: a rung re-aimed from a swept edge that the matching had duplicated
 # (the duplicate kept the old geometry and could take the sweeping pass), two polygons whose
 # path buffers GEOS could not union (an invalid buffer, a topology exception), and a rectangle
 # whose spiral cuts, each measured in its own window, together left 99.865 % swept: the
-# whole-tour check now keeps the uncut tour there.
+# whole-tour check now keeps the uncut tour there. The two GEOS failures are repaired, and the
+# repairs are reported: GEOS returns an invalid buffer for two paths that run over themselves
+# (each is buffered in two pieces, "buffer.pieces"), and raises a topology exception on one union
+# of path buffers (retried on a 1e-9 grid, "union.grid").
 _REGRESSION = [
     ("POLYGON ((0 0, 0 107.43818182843027, 95 107.43818182843027, 95 0, 0 0))", 1, 6.163969363915436),
     (shapely.normalize(box(0, 0, 158, 150).difference(shapely.union_all(
@@ -307,14 +334,39 @@ _REGRESSION = [
      "(57.34519599223983 27.235097996119915, 80.65480400776018 27.235097996119915, 80.65480400776018 "
      "38.88990200388009, 57.34519599223983 38.88990200388009, 57.34519599223983 27.235097996119915))",
      1, 8.205251776134041),
+    # a simple sweeping run of 57 vertices whose GEOS buffer is invalid (a self-intersection at 45.4, 103.5)
+    ("POLYGON ((0 0, 0 197.02478769693334, 52.36423344357568 197.02478769693334, 52.36423344357568 "
+     "118.21487261816, 87.27372240595946 118.21487261816, 87.27372240595946 0, 0 0))", 2, 8.158051537924347),
 ]
 
 
-@pytest.mark.parametrize(("wkt", "k", "r"), _REGRESSION)
-def test_regressions_keep_the_promised_coverage(wkt, k, r):
+_REGRESSION_REPAIRS = [{}, {"buffer.pieces": 2}, {"union.grid": 1}, {}, {"buffer.pieces": 1}]
+
+
+@pytest.mark.parametrize(("wkt", "k", "r", "repairs"),
+                         [(*case, rep) for case, rep in zip(_REGRESSION, _REGRESSION_REPAIRS, strict=True)])
+def test_regressions_keep_the_promised_coverage(wkt, k, r, repairs):
     area = shapely.from_wkt(wkt)
     plan = plan_sweep(area, k, r)
-    _check_plan(plan, area, k, r)
+    _check_plan(plan, area, k, r, repairs=repairs)
     measured = _measured_coverage(plan, area, r)
     assert measured >= 0.9995 - 1e-5
     assert plan.diagnostics["coverage"] == pytest.approx(measured, abs=2e-5)  # honest diagnostics
+
+
+def test_repairs_are_counted_across_threads():
+    # the spacing candidates are built in threads that share one counter
+    from concurrent.futures import ThreadPoolExecutor
+
+    from planners.repairs import Repairs
+
+    rep = Repairs()
+    with ThreadPoolExecutor(max_workers=8) as pool:
+        list(pool.map(lambda i: [rep.count("union.grid") for _ in range(1000)], range(8)))
+    rep.count("buffer.pieces", 0)  # a zero count leaves no entry
+    assert rep.as_dict() == {"union.grid": 8000}
+
+
+def test_builtin_maps_need_no_repairs_at_r30():
+    for name in ("kurabayashi1996", "cross", "l_room"):
+        assert plan_sweep(builtin_map(name), 5, 30.0).diagnostics["repairs"] == {}, name
