@@ -45,6 +45,8 @@ from __future__ import annotations
 
 import functools
 import math
+from dataclasses import dataclass
+from typing import NamedTuple
 
 import networkx as nx
 import numpy as np
@@ -57,7 +59,7 @@ from .graph import arc_lengths, edge_coords
 from .postman import SWEEP_KINDS
 from .repairs import count
 
-__all__ = ["CUT_LENGTHS", "spiral_cuts"]
+__all__ = ["CUT_LENGTHS", "points_within", "spiral_cuts"]
 
 # Losses are measured on polygonised discs that never understate them: those of the remaining paths
 # are inscribed in the true disc, those of the dropped piece circumscribe it.
@@ -100,17 +102,6 @@ def _ends_near(c: np.ndarray, reach: float) -> list[np.ndarray]:
     return [_trim(c, reach)[0], _trim(c[::-1], reach)[0]]
 
 
-def _ends(h: nx.MultiGraph, u):
-    """The edge ends at ``u``: (v, key, oriented coords from u, data, is the tail of a loop); a loop gives two."""
-    out = []
-    for _, v, k, d in h.edges(u, keys=True, data=True):
-        c = edge_coords(h, u, v, k)
-        out.append((v, k, c, d, False))
-        if v == u:
-            out.append((v, k, c[::-1], d, True))
-    return out
-
-
 def _segments_of(lines) -> np.ndarray:
     """The segments ``(x0, y0, x1, y1)`` of an array of LineStrings (parts kept apart)."""
     coords, idx = shapely.get_coordinates(lines, return_index=True)
@@ -137,12 +128,26 @@ def _geos_point_segment(px, py, ax, ay, bx, by):
     return np.where((t <= 0.0) | ((ax == bx) & (ay == by)), da, np.where(t >= 1.0, db, perp))
 
 
-def _within(pts: np.ndarray, segs: np.ndarray, d: float, size: float | None = None) -> np.ndarray:
+def points_within(pts: np.ndarray, segs: np.ndarray, d: float, size: float | None = None) -> np.ndarray:
     """Which points lie within ``d`` of a segment: ``shapely.dwithin(points, lines, d)`` without
     making a geometry per point (that costs more than the test). A quick squared distance decides
     all but the points within a round-off margin of the threshold, which GEOS's own arithmetic
-    decides, so the answers are dwithin's (a point at exactly ``d`` aside). ``size``: the largest
-    coordinate magnitude (default: of these points and segments)."""
+    decides, so the answers are dwithin's (a point at exactly ``d`` aside).
+
+    Parameters
+    ----------
+    pts : ndarray (n, 2)
+    segs : ndarray (m, 4)
+        Segments as ``(x0, y0, x1, y1)``.
+    d : float
+    size : float, optional
+        The largest coordinate magnitude (default: of these points and segments).
+
+    Examples
+    --------
+    >>> points_within(np.array([[5.0, 1.0], [5.0, 3.0], [12.0, 0.0]]), np.array([[0.0, 0.0, 10.0, 0.0]]), 2.0)
+    array([ True, False,  True])
+    """
     out = np.zeros(len(pts), bool)
     if len(pts) == 0 or len(segs) == 0:
         return out
@@ -260,6 +265,447 @@ def _samples_polyline(line: np.ndarray, r: float, cap: bool = True):
     return np.vstack(pts), np.concatenate(w)
 
 
+class _End(NamedTuple):
+    """One end of an edge at a vertex."""
+
+    other: object  # the vertex at the far end
+    key: int
+    coords: np.ndarray  # oriented from the vertex
+    data: dict
+    loop_tail: bool  # the second end of a self-loop (its coordinates reversed)
+
+
+def _ends(h: nx.MultiGraph, vertex) -> list[_End]:
+    """The edge ends at ``vertex``; a self-loop gives two."""
+    out = []
+    for _, other, key, d in h.edges(vertex, keys=True, data=True):
+        c = edge_coords(h, vertex, other, key)
+        out.append(_End(other, key, c, d, False))
+        if other == vertex:
+            out.append(_End(other, key, c[::-1], d, True))
+    return out
+
+
+class _Cut(NamedTuple):
+    """A way to cut at a vertex: the piece ``head`` is dropped from the path at end ``a`` (``kept``
+    stays), and the edge at end ``b`` is re-aimed from the cut point to its vertex ``i``.
+
+    Ends are named ``(token, loop tail)``. ``estimate`` is the sampled loss (times
+    :data:`_EST_BIAS`), ``stamp`` the versions of the vertex's paths it was made for.
+    """
+
+    gain: float
+    estimate: float
+    a: tuple
+    b: tuple
+    i: int
+    head: np.ndarray
+    kept: np.ndarray
+    stamp: tuple | None = None
+
+
+class _Option(NamedTuple):
+    """A cut with what it changes: the ground it stops sweeping (``removed``, a polyline), the
+    paths whose sweep no longer counts (``skip``, tokens) and the new paths (``extra``: the kept
+    path, then the rung). Options with one ``key`` drop the same piece and share samples."""
+
+    cut: _Cut
+    key: tuple
+    removed: np.ndarray
+    skip: set
+    extra: list
+
+
+@dataclass
+class _Samples:
+    """Sample points and area weights of a dropped piece's strip; ``cover``: the segments of the
+    paths that may still sweep it, ``hit``: which points they do (filled in by the estimate)."""
+
+    points: np.ndarray
+    weights: np.ndarray
+    cover: np.ndarray | None
+    hit: np.ndarray | None = None
+
+
+@dataclass
+class _Prepared:
+    """The options at a vertex and the samples of what they drop."""
+
+    vertex: object
+    options: list
+    samples: dict
+    stamp: tuple
+
+
+def _what_changes(cut: _Cut, ends: dict):
+    """What the cut stops sweeping, the paths it changes and their new geometry."""
+    da, db, cb = ends[cut.a].data, ends[cut.b].data, ends[cut.b].coords
+    b_sweeps = db["kind"] in SWEEP_KINDS and not db.get("repeat", False)
+    new_b = np.vstack([cut.kept[:1], cb[cut.i:]])
+    removed = np.vstack([cut.head[::-1], cb[1:cut.i + 1]])[::-1] if b_sweeps else cut.head
+    skip = {da["_tok"], db["_tok"]} if b_sweeps else {da["_tok"]}
+    # the re-aimed edge becomes a path of its own (a rung): it sweeps the gap the cut leaves
+    return removed, skip, [cut.kept, new_b]
+
+
+def _cut_id(cut: _Cut) -> tuple:
+    """Names a cut across recomputations: its ends and the length of its dropped piece."""
+    return cut.a, cut.b, round(float(np.hypot(*(cut.head[-1] - cut.head[0]))), 6)
+
+
+class _Cutter:
+    """The postman multigraph being cut, with what the cuts are measured against.
+
+    Sweeping edges carry a stable token (``_tok``), so that a loss is measured against
+    the current geometry of every path (``token_geom``) after cuts nearby changed it;
+    ``version`` counts the changes of each token, and the options of a vertex are
+    recomputed when a path at it changed.
+    """
+
+    def __init__(self, h: nx.MultiGraph, free, r: float, coverable, fixed: set, cuts, tol: float):
+        self.h, self.r, self.cuts, self.tol, self.fixed = h, r, cuts, tol, fixed
+        b = shapely.bounds(free)
+        self.scale = max(b[2] - b[0], b[3] - b[1], 1.0)
+        self.free_tol = shapely.buffer(free, tol * self.scale, quad_segs=2)
+        shapely.prepare(self.free_tol)
+        self.coverable = coverable
+        shapely.prepare(coverable)
+        self.eid_count: dict[int, int] = {}
+        for *_, e in h.edges(data="edge_id"):
+            self.eid_count[e] = self.eid_count.get(e, 0) + 1
+        self.token_geom: dict[int, LineString] = {}
+        for n, (_, _, d) in enumerate(h.edges(data=True)):
+            d["_tok"] = n
+            if d["kind"] in SWEEP_KINDS and not d.get("repeat", False):
+                self.token_geom[n] = LineString(d["coords"])
+        self.toks = np.array(sorted(self.token_geom), dtype=int)
+        self.tree = shapely.STRtree([self.token_geom[t] for t in self.toks]) if len(self.toks) else None
+        self.min_gain = _MIN_GAIN * r
+        self.reach = r * (1 - 1e-9)  # a sample counts as swept within this distance of a path
+        self.free_eps = 1e-6 * r * r
+        self.window_pad = max(cuts, default=0.0) * r + 2.2 * r
+        # bounds every sample and path
+        self.size = float(np.abs(shapely.bounds(coverable)).max()) + self.window_pad
+        self.next_node = max(h.nodes) + 1
+        self.next_eid = max(self.eid_count) + 1
+        self.lost = 0.0
+        self.last_new = None  # the vertex the last cut made
+        self.version: dict[int, int] = {}
+        self.cache: dict = {}
+
+    def end_map(self, vertex) -> dict:
+        return {(e.data["_tok"], e.loop_tail): e for e in _ends(self.h, vertex)}
+
+    def window(self, vertex):
+        """Window around ``vertex`` and the sweeping paths in it, clipped: {token: geometry}."""
+        x, y = self.h.nodes[vertex]["xy"]
+        pad = self.window_pad
+        win = (x - pad, y - pad, x + pad, y + pad)
+        tree, geom = self.tree, self.token_geom
+        near_t = [t for t in self.toks[tree.query(shapely.box(*win))] if t in geom] if tree else []
+        clipped = shapely.clip_by_rect(np.asarray([geom[t] for t in near_t], dtype=object), *win)
+        return win, {t: g for t, g in zip(near_t, clipped, strict=True) if not g.is_empty}
+
+    def _reaims(self, ends: dict, ida, end_a: _End, g: float, p: np.ndarray) -> list:
+        """Per other end at the vertex, the most shortening way to re-aim it from the cut point
+        ``p`` (to one of its first vertices, staying in the free space): (gain, end, vertex)."""
+        combos = []
+        for idb, end_b in ends.items():
+            if idb == ida or (end_b.key == end_a.key and end_b.other == end_a.other):
+                continue
+            cb = end_b.coords
+            m = min(len(cb), 4)
+            gains = g + arc_lengths(cb[:m])[1:] - np.hypot(*(cb[1:m] - p).T)
+            for i in np.argsort(-gains, kind="stable"):
+                if gains[i] <= self.min_gain:
+                    break
+                if self.free_tol.covers(LineString([p, cb[i + 1]])):
+                    combos.append((float(gains[i]), idb, int(i) + 1))
+                    break
+        combos.sort(key=lambda c: (-c[0], c[1]))
+        return combos
+
+    def options(self, vertex, samples: bool = True) -> _Prepared | None:
+        """Ways to cut at ``vertex`` that shorten the tour, with the sample points of what each drops
+        (without ``samples``: the options only). Their estimates are filled in by :meth:`estimate`."""
+        h, r = self.h, self.r
+        if vertex not in h or h.degree(vertex) not in (2, 4) or vertex in self.fixed:
+            return None
+        ends = self.end_map(vertex)
+        own = {e.data["_tok"] for e in ends.values()}
+        items = []
+        for ida, end_a in ends.items():
+            da = end_a.data
+            if da["kind"] not in SWEEP_KINDS or da.get("repeat", False) or self.eid_count[da["edge_id"]] != 1:
+                continue
+            for f in self.cuts:
+                g = f * r
+                if da["weight"] <= g * (1 + 1e-9) + self.tol * self.scale:
+                    continue
+                head, kept = _trim(end_a.coords, g)
+                for gain, idb, i in self._reaims(ends, ida, end_a, g, kept[0])[:_TOP_COMBOS]:
+                    cut = _Cut(gain, 0.0, ida, idb, i, head, kept)
+                    removed, skip, extra = _what_changes(cut, ends)
+                    # the same dropped piece whatever non-sweeping edge is re-aimed
+                    key = (ida, f) if len(skip) == 1 else (ida, f, idb, i)
+                    items.append(_Option(cut, key, removed, skip, extra))
+        stamp = tuple(sorted(self.version.get(t, 0) for t in own)), len(ends)
+        if not items or not samples:
+            return _Prepared(vertex, items, {}, stamp)
+        _, lines = self.window(vertex)
+        groups: dict = {}
+        covers: dict = {}
+        for opt in items:
+            if opt.key not in groups:
+                sk = frozenset(opt.skip)
+                if sk not in covers:
+                    parts = shapely.get_parts(np.asarray([g for t, g in lines.items() if t not in sk], dtype=object))
+                    covers[sk] = _segments_of(parts) if len(parts) else None
+                pts, w = _samples(opt.removed, r)
+                groups[opt.key] = _Samples(pts, w, covers[sk])
+        return _Prepared(vertex, items, groups, stamp)
+
+    def estimate(self, preps) -> dict:
+        """Estimated losses of the prepared options of many vertices, in three vectorised tests:
+        which samples are coverable, which the other paths sweep, and which of the rest the
+        option's own kept path and rung sweep. Returns {vertex: [cut, ...]}."""
+        r, reach, size = self.r, self.reach, self.size
+        preps = [p for p in preps if p is not None]
+        groups = [g for p in preps for g in p.samples.values()]
+        if groups:
+            pts = np.vstack([g.points for g in groups])
+            inside = shapely.contains_xy(self.coverable, pts[:, 0], pts[:, 1])
+            at = 0
+            for g in groups:
+                n = len(g.points)
+                keep = inside[at:at + n]
+                at += n
+                g.points, g.weights = g.points[keep], g.weights[keep]
+            for g in groups:
+                no_cover = g.cover is None
+                g.hit = np.zeros(len(g.points), bool) if no_cover else points_within(g.points, g.cover, reach, size)
+        misses, covered = [], []
+        for p in preps:
+            kept_near: dict = {}
+            for opt in p.options:
+                g = p.samples[opt.key]
+                miss = np.flatnonzero(~g.hit)
+                misses.append(miss)
+                if len(miss):
+                    ka = (opt.key[0], opt.key[1])  # one kept path for every option of one dropped piece
+                    if ka not in kept_near:
+                        kept_near[ka] = _polyline_segments(_ends_near(opt.extra[0], 2.5 * r))
+                    segs = np.vstack([kept_near[ka],
+                                      *(_polyline_segments(_ends_near(c, 2.5 * r)) for c in opt.extra[1:])])
+                    covered.append(points_within(g.points[miss], segs, reach, size))
+                else:
+                    covered.append(np.zeros(0, bool))
+        out, n = {}, 0
+        for p in preps:
+            found = []
+            for opt in p.options:
+                miss = misses[n]
+                lost = float(p.samples[opt.key].weights[miss[~covered[n]]].sum())
+                n += 1
+                found.append(opt.cut._replace(estimate=_EST_BIAS * lost, stamp=p.stamp))
+            out[p.vertex] = found
+        return out
+
+    def exact_loss(self, vertex, cut: _Cut, memo: list) -> float:
+        """The coverable area the cut leaves unswept, on polygonised discs that never understate it:
+        the dropped ones circumscribe the true disc, the remaining ones are inscribed in it."""
+        r = self.r
+        # the graph does not change between the cuts measured at one vertex: its ends and paths once
+        if not memo:
+            win, lines = self.window(vertex)
+            memo.extend([self.end_map(vertex), lines, shapely.clip_by_rect(self.coverable, *win)])
+        ends, lines, cov_win = memo
+        removed, skip, extra = _what_changes(cut, ends)
+        region = shapely.intersection(shapely.buffer(LineString(removed), r * _R_EXACT, quad_segs=_EXACT_SEGS), cov_win)
+        if region.is_empty:
+            return 0.0
+        x0, y0, x1, y1 = region.bounds
+        box = (x0 - r, y0 - r, x1 + r, y1 + r)
+        geoms = [*(g for t, g in lines.items() if t not in skip), *(LineString(c) for c in extra)]
+        geoms = [g for g in shapely.clip_by_rect(np.asarray(geoms, dtype=object), *box) if not g.is_empty]
+        if geoms:
+            region = shapely.difference(region, shapely.union_all(shapely.buffer(geoms, r, quad_segs=_EXACT_SEGS)))
+        return float(region.area)
+
+    def apply(self, vertex, cut: _Cut) -> bool:
+        """Make the cut: a new vertex at the cut point takes the kept path and the re-aimed edge.
+        False (and nothing changed) if the ends are gone or the excursion would come loose."""
+        h = self.h
+        ends = self.end_map(vertex)
+        if cut.a not in ends or cut.b not in ends:
+            return False
+        end_a, end_b = ends[cut.a], ends[cut.b]
+        da, db = end_a.data, end_b.data
+        kept = cut.kept
+        new_b = np.vstack([kept[:1], end_b.coords[cut.i:]])
+        new = self.next_node
+        h.add_node(new, xy=kept[0].copy())
+        h.remove_edge(vertex, end_a.other, end_a.key)
+        h.remove_edge(vertex, end_b.other, end_b.key)
+        ka2 = h.add_edge(new, end_a.other,
+                         **{**da, "coords": kept, "start": new, "weight": float(arc_lengths(kept)[-1])})
+        # The re-aimed edge sweeps as a path of its own; a sweeping edge whose duplicates keep the
+        # old geometry gets a new id too, or the tour could mark a duplicate as its sweeping pass.
+        own_id = db["kind"] in SWEEP_KINDS and not db.get("repeat", False) and self.eid_count[db["edge_id"]] == 1
+        rung = db if own_id else {**db, "kind": "medial", "repeat": False, "edge_id": self.next_eid}
+        kb2 = h.add_edge(new, end_b.other,
+                         **{**rung, "coords": new_b, "start": new, "weight": float(arc_lengths(new_b)[-1])})
+        if h.degree(vertex) == 0:
+            h.remove_node(vertex)
+        elif not nx.has_path(h, new, vertex):
+            # the excursion and the rest meet only at the vertex: undo
+            h.remove_edge(new, end_a.other, ka2)
+            h.remove_edge(new, end_b.other, kb2)
+            h.remove_node(new)
+            h.add_edge(vertex, end_a.other, key=end_a.key, **da)
+            h.add_edge(vertex, end_b.other, key=end_b.key, **db)
+            return False
+        self.next_node += 1
+        if rung is not db:
+            self.eid_count[self.next_eid] = 1
+            self.next_eid += 1
+        for t in (da["_tok"], db["_tok"]):
+            self.version[t] = self.version.get(t, 0) + 1
+        self.token_geom[da["_tok"]] = LineString(kept)
+        self.token_geom[db["_tok"]] = LineString(new_b)
+        self.last_new = new
+        return True
+
+    def current(self, vertex, estimate: bool = True) -> list:
+        """The options at ``vertex``, recomputed when a path at it changed (a cut nearby changes only
+        their losses, which are measured again before a cut is made). Without ``estimate`` a
+        recomputed option keeps the estimate of the one it replaces (same ends, same length) or none."""
+        h = self.h
+        if vertex not in h:
+            return []
+        own = {t for *_, t in h.edges(vertex, data="_tok")}
+        stamp = (tuple(sorted(self.version.get(t, 0) for t in own)), h.degree(vertex))
+        hit = self.cache.get(vertex)
+        if hit is None or hit[0] != stamp:
+            if estimate or hit is None:
+                self.cache[vertex] = (stamp, self.estimate([self.options(vertex)]).get(vertex, []))
+            else:
+                p = self.options(vertex, samples=False)
+                old = {_cut_id(c): c.estimate for c in hit[1]}
+                self.cache[vertex] = (stamp, [] if p is None else [
+                    opt.cut._replace(estimate=old.get(_cut_id(opt.cut), 0.0), stamp=p.stamp) for opt in p.options])
+        return self.cache[vertex][1]
+
+    def refresh(self, vertices) -> dict:
+        """Options of many vertices at once (one batch of coverage tests): {vertex: cuts}, non-empty."""
+        preps = [self.options(v) for v in vertices if v in self.h]
+        menus = self.estimate(preps)
+        for p in preps:
+            if p is not None:
+                self.cache[p.vertex] = ((p.stamp[0], self.h.degree(p.vertex)), menus[p.vertex])
+        return {v: m for v in vertices if (m := self.current(v))}
+
+    def finish(self) -> nx.MultiGraph:
+        for *_, d in self.h.edges(data=True):
+            d.pop("_tok", None)
+        return self.h
+
+
+# -- which cuts to make: one price per unit area of loss spends the budget ---------------------
+
+
+def _value(cut: _Cut, lam: float, free_eps: float) -> float:
+    """Gain less the priced loss; a free cut (no loss) before any other."""
+    return cut.gain - lam * cut.estimate if cut.estimate > free_eps else cut.gain + 1e12
+
+
+def _spend(menus: dict, lam: float, free_eps: float) -> float:
+    """The estimated loss of the best cut at every vertex that is worth it at price ``lam``."""
+    total = 0.0
+    for opts in menus.values():
+        o = max(opts, key=lambda o: _value(o, lam, free_eps))
+        if _value(o, lam, free_eps) > 0 and o.estimate > free_eps:
+            total += o.estimate
+    return total
+
+
+def _price(menus: dict, left: float, r: float, free_eps: float) -> float:
+    """The least price per unit area at which the estimated losses fit ``left``."""
+    if left <= 0 or not menus:
+        return math.inf
+    lo, hi = 1e-6 / r, 1e6 / r
+    if _spend(menus, lo, free_eps) <= left:
+        return lo
+    for _ in range(30):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (lo, mid) if _spend(menus, mid, free_eps) <= left else (mid, hi)
+    return hi
+
+
+def _ranked(opts: list, lam: float, free_eps: float) -> list:
+    """The cuts worth making at price ``lam``, best first (free ones by gain, then by value)."""
+    ok = [o for o in opts if _value(o, lam, free_eps) > 0]
+    return sorted(ok, key=lambda o: (o.estimate <= free_eps, _value(o, lam, free_eps) if o.estimate > free_eps
+                                     else o.gain), reverse=True)
+
+
+def _try_vertex(cutter: _Cutter, vertex, opts: list, lam: float, budget: float, repairs) -> bool:
+    """Measure the best few cuts at ``vertex`` exactly and make the first that fits the budget."""
+    free_eps = cutter.free_eps
+    left = budget - cutter.lost
+    memo: list = []
+    affordable = [o for o in _ranked(opts, lam, free_eps) if o.estimate <= free_eps or o.estimate <= _EST_BIAS * left]
+    for o in affordable[:_TRIES]:
+        try:
+            lost = cutter.exact_loss(vertex, o, memo)
+        except shapely.errors.GEOSException:
+            count(repairs, "spiral.cut_skipped")  # a floating-point topology failure: leave this cut out
+            continue
+        if lost > budget - cutter.lost + free_eps:
+            continue
+        if cutter.apply(vertex, o):
+            cutter.lost += lost
+            return True
+    return False
+
+
+def _cut_rounds(cutter: _Cutter, budget: float, rounds: int, repairs) -> int:
+    """Rounds of cutting; returns the number of cuts made."""
+    free_eps = cutter.free_eps
+    cands = sorted(v for v, deg in cutter.h.degree() if deg in (2, 4) and v not in cutter.fixed)
+    batch = cutter.refresh(cands)
+
+    def order(t):
+        first, vertex = t
+        return bool(first) and first[0].estimate <= free_eps, first[0].gain if first else -1.0, vertex
+
+    n_cuts = 0
+    cut_done: set = set()
+    tried: dict = {}
+    for _ in range(rounds):
+        # Each round prices what is left of the budget; the next one may cut again the corners
+        # this one made, and still take the cuts this one could not afford.
+        lam = _price(batch, budget - cutter.lost, cutter.r, free_eps)
+        touched = []
+        for first, vertex in sorted(((_ranked(m, lam, free_eps), v) for v, m in batch.items()), key=order,
+                                    reverse=True):
+            if not first:
+                continue
+            opts = cutter.current(vertex, estimate=False)
+            if tried.get(vertex) is opts:
+                continue  # these options were measured and turned down: nothing changed here since
+            tried[vertex] = opts
+            if _try_vertex(cutter, vertex, opts, lam, budget, repairs):
+                n_cuts += 1
+                touched += [vertex, cutter.last_new]
+                cut_done.add(vertex)
+        batch = cutter.refresh(sorted(set(touched)))
+        batch.update({v: m for v in cands if v not in cut_done and v not in batch and (m := cutter.current(v))})
+        if not touched or not batch:
+            break
+    return n_cuts
+
+
 def spiral_cuts(
     h: nx.MultiGraph,
     free,
@@ -342,314 +788,8 @@ def spiral_cuts(
     if h.number_of_edges() == 0:
         return h, 0.0, 0
     r = float(radius)
-    b = shapely.bounds(free)
-    scale = max(b[2] - b[0], b[3] - b[1], 1.0)
-    free_tol = shapely.buffer(free, tol * scale, quad_segs=2)
-    shapely.prepare(free_tol)
     if coverable is None:
         coverable = shapely.buffer(free, r, quad_segs=QUAD_SEGS)
-    shapely.prepare(coverable)
-    fixed = set(ends or ())
-    eid_count: dict[int, int] = {}
-    for *_, e in h.edges(data="edge_id"):
-        eid_count[e] = eid_count.get(e, 0) + 1
-    # Sweeping geometry by a stable token, so losses are measured against the current paths.
-    token_geom: dict[int, LineString] = {}
-    for n, (_, _, d) in enumerate(h.edges(data=True)):
-        d["_tok"] = n
-        if d["kind"] in SWEEP_KINDS and not d.get("repeat", False):
-            token_geom[n] = LineString(d["coords"])
-    toks = np.array(sorted(token_geom), dtype=int)
-    tree = shapely.STRtree([token_geom[t] for t in toks]) if len(toks) else None
-    min_gain = _MIN_GAIN * r
-    reach = r * (1 - 1e-9)  # a sample counts as swept within this distance of a path
-    free_eps = 1e-6 * r * r
-    window_pad = max(cuts, default=0.0) * r + 2.2 * r
-    size = float(np.abs(shapely.bounds(coverable)).max()) + window_pad  # bounds every sample and path
-    state = {"next": max(h.nodes) + 1, "lost": 0.0, "eid": max(eid_count) + 1}
-    version: dict[int, int] = {}
-
-    def near(u):
-        """Window around u and the sweeping paths in it, clipped: {token: geometry}."""
-        x, y = h.nodes[u]["xy"]
-        win = (x - window_pad, y - window_pad, x + window_pad, y + window_pad)
-        near_t = [t for t in toks[tree.query(shapely.box(*win))] if t in token_geom] if tree else []
-        clipped = shapely.clip_by_rect(np.asarray([token_geom[t] for t in near_t], dtype=object), *win)
-        return win, {t: g for t, g in zip(near_t, clipped, strict=True) if not g.is_empty}
-
-    def removed_of(opt, ends_u):
-        """What the cut stops sweeping, the paths it changes and their new geometry."""
-        gain, est, ida, idb, i, head, kept = opt[:7]
-        da, db, cb = ends_u[ida][3], ends_u[idb][3], ends_u[idb][2]
-        b_sweeps = db["kind"] in SWEEP_KINDS and not db.get("repeat", False)
-        new_b = np.vstack([kept[:1], cb[i:]])
-        removed = np.vstack([head[::-1], cb[1:i + 1]])[::-1] if b_sweeps else head
-        skip = {da["_tok"], db["_tok"]} if b_sweeps else {da["_tok"]}
-        # the re-aimed edge becomes a path of its own (a rung): it sweeps the gap the cut leaves
-        return removed, skip, [kept, new_b]
-
-    def prepare(u, samples=True):
-        """Ways to cut at u that shorten the tour, with the sample points of what each drops
-        (without ``samples``: the options only).
-
-        An option is (gain, estimate, end a, end b, i, head, kept): end a is the path the
-        piece ``head`` is dropped from (``kept`` stays), end b the edge re-aimed from the
-        cut point to its vertex i. The estimates are filled in by :func:`evaluate`.
-        """
-        if u not in h or h.degree(u) not in (2, 4) or u in fixed:
-            return None
-        ends_u = {(e[3]["_tok"], e[4]): e for e in _ends(h, u)}
-        own = {e[3]["_tok"] for e in ends_u.values()}
-        items = []
-        for ida, (va, ka, ca, da, _) in ends_u.items():
-            if da["kind"] not in SWEEP_KINDS or da.get("repeat", False) or eid_count[da["edge_id"]] != 1:
-                continue
-            for f in cuts:
-                g = f * r
-                if da["weight"] <= g * (1 + 1e-9) + tol * scale:
-                    continue
-                head, kept = _trim(ca, g)
-                p = kept[0]
-                combos = []
-                for idb, (vb, kb, cb, _, _) in ends_u.items():
-                    if idb == ida or (kb == ka and vb == va):
-                        continue
-                    m = min(len(cb), 4)
-                    gains = g + arc_lengths(cb[:m])[1:] - np.hypot(*(cb[1:m] - p).T)
-                    for i in np.argsort(-gains, kind="stable"):
-                        if gains[i] <= min_gain:
-                            break
-                        if free_tol.covers(LineString([p, cb[i + 1]])):
-                            combos.append((float(gains[i]), idb, int(i) + 1))
-                            break
-                combos.sort(key=lambda c: (-c[0], c[1]))
-                for gain, idb, i in combos[:_TOP_COMBOS]:
-                    opt = (gain, 0.0, ida, idb, i, head, kept)
-                    removed, skip, extra = removed_of(opt, ends_u)
-                    # the same dropped piece whatever non-sweeping edge is re-aimed
-                    key = (ida, f) if len(skip) == 1 else (ida, f, idb, i)
-                    items.append((opt, key, removed, skip, extra))
-        stamp = tuple(sorted(version.get(t, 0) for t in own)), len(ends_u)
-        if not items or not samples:
-            return {"u": u, "items": items, "groups": {}, "stamp": stamp}
-        _, lines = near(u)
-        groups: dict = {}
-        covers: dict = {}
-        for _, key, removed, skip, _ in items:
-            if key not in groups:
-                sk = frozenset(skip)
-                if sk not in covers:
-                    parts = shapely.get_parts(np.asarray([g for t, g in lines.items() if t not in sk], dtype=object))
-                    covers[sk] = _segments_of(parts) if len(parts) else None
-                pts, w = _samples(removed, r)
-                groups[key] = [pts, w, covers[sk], None]
-        return {"u": u, "items": items, "groups": groups, "stamp": stamp}
-
-    def evaluate(preps) -> dict:
-        """Estimated losses of the prepared options of many vertices, in three vectorised tests:
-        which samples are coverable, which the other paths sweep, and which of the rest the
-        option's own kept path and rung sweep."""
-        preps = [p for p in preps if p is not None]
-        grps = [g for p in preps for g in p["groups"].values()]
-        if grps:
-            pts = np.vstack([g[0] for g in grps])
-            inside = shapely.contains_xy(coverable, pts[:, 0], pts[:, 1])
-            at = 0
-            for g in grps:
-                n = len(g[0])
-                keep = inside[at:at + n]
-                at += n
-                g[0], g[1] = g[0][keep], g[1][keep]
-            for g in grps:
-                g[3] = _within(g[0], g[2], reach, size) if g[2] is not None else np.zeros(len(g[0]), bool)
-        misses, covered = [], []
-        for p in preps:
-            kept_near: dict = {}
-            for _, key, _, _, extra in p["items"]:
-                q, w, _, hit_k = p["groups"][key]
-                miss = np.flatnonzero(~hit_k)
-                misses.append(miss)
-                if len(miss):
-                    ka = (key[0], key[1])  # one kept path for every option of one dropped piece
-                    if ka not in kept_near:
-                        kept_near[ka] = _polyline_segments(_ends_near(extra[0], 2.5 * r))
-                    segs = np.vstack([kept_near[ka], *(_polyline_segments(_ends_near(c, 2.5 * r)) for c in extra[1:])])
-                    covered.append(_within(q[miss], segs, reach, size))
-                else:
-                    covered.append(np.zeros(0, bool))
-        out, n = {}, 0
-        for p in preps:
-            found = []
-            for opt, key, *_ in p["items"]:
-                miss = misses[n]
-                lost = float(p["groups"][key][1][miss[~covered[n]]].sum())
-                n += 1
-                found.append((opt[0], _EST_BIAS * lost, *opt[2:], p["stamp"]))
-            out[p["u"]] = found
-        return out
-
-    def exact_loss(u, opt, memo) -> float:
-        """The coverable area the cut leaves unswept, on polygonised discs that never understate it:
-        the dropped ones circumscribe the true disc, the remaining ones are inscribed in it."""
-        # the graph does not change between the cuts measured at one vertex: its ends and paths once
-        if not memo:
-            win, lines = near(u)
-            memo.extend([{(e[3]["_tok"], e[4]): e for e in _ends(h, u)}, lines, shapely.clip_by_rect(coverable, *win)])
-        ends_u, lines, cov_win = memo
-        removed, skip, extra = removed_of(opt, ends_u)
-        region = shapely.intersection(shapely.buffer(LineString(removed), r * _R_EXACT, quad_segs=_EXACT_SEGS), cov_win)
-        if region.is_empty:
-            return 0.0
-        x0, y0, x1, y1 = region.bounds
-        box = (x0 - r, y0 - r, x1 + r, y1 + r)
-        geoms = [*(g for t, g in lines.items() if t not in skip), *(LineString(c) for c in extra)]
-        geoms = [g for g in shapely.clip_by_rect(np.asarray(geoms, dtype=object), *box) if not g.is_empty]
-        if geoms:
-            region = shapely.difference(region, shapely.union_all(shapely.buffer(geoms, r, quad_segs=_EXACT_SEGS)))
-        return float(region.area)
-
-    def apply(u, opt) -> bool:
-        gain, est, ida, idb, i, head, kept, _ = opt
-        ends_u = {(e[3]["_tok"], e[4]): e for e in _ends(h, u)}
-        if ida not in ends_u or idb not in ends_u:
-            return False
-        va, ka, ca, da, _ = ends_u[ida]
-        vb, kb, cb, db, _ = ends_u[idb]
-        new_b = np.vstack([kept[:1], cb[i:]])
-        up = state["next"]
-        h.add_node(up, xy=kept[0].copy())
-        h.remove_edge(u, va, ka)
-        h.remove_edge(u, vb, kb)
-        other_a = u if va == u else va
-        other_b = u if vb == u else vb
-        ka2 = h.add_edge(up, other_a, **{**da, "coords": kept, "start": up, "weight": float(arc_lengths(kept)[-1])})
-        # The re-aimed edge sweeps as a path of its own; a sweeping edge whose duplicates keep the
-        # old geometry gets a new id too, or the tour could mark a duplicate as its sweeping pass.
-        own_id = db["kind"] in SWEEP_KINDS and not db.get("repeat", False) and eid_count[db["edge_id"]] == 1
-        rung = db if own_id else {**db, "kind": "medial", "repeat": False, "edge_id": state["eid"]}
-        kb2 = h.add_edge(up, other_b, **{**rung, "coords": new_b, "start": up, "weight": float(arc_lengths(new_b)[-1])})
-        if h.degree(u) == 0:
-            h.remove_node(u)
-        elif not nx.has_path(h, up, u):
-            # the excursion and the rest meet only at u: undo
-            h.remove_edge(up, other_a, ka2)
-            h.remove_edge(up, other_b, kb2)
-            h.remove_node(up)
-            h.add_edge(u, va, key=ka, **da)
-            h.add_edge(u, vb, key=kb, **db)
-            return False
-        state["next"] += 1
-        if rung is not db:
-            eid_count[state["eid"]] = 1
-            state["eid"] += 1
-        for t in (da["_tok"], db["_tok"]):
-            version[t] = version.get(t, 0) + 1
-        token_geom[da["_tok"]] = LineString(kept)
-        token_geom[db["_tok"]] = LineString(new_b)
-        state["last"] = up
-        return True
-
-    cache: dict = {}
-
-    def current(u, estimate=True):
-        """The options at u, recomputed when a path at u changed (a cut nearby changes only their
-        losses, which are measured again before a cut is made). Without ``estimate`` a recomputed
-        option keeps the estimate of the one it replaces (same ends, same length) or none."""
-        if u not in h:
-            return []
-        own = {t for *_, t in h.edges(u, data="_tok")}
-        stamp = (tuple(sorted(version.get(t, 0) for t in own)), h.degree(u))
-        hit = cache.get(u)
-        if hit is None or hit[0] != stamp:
-            if estimate or hit is None:
-                cache[u] = (stamp, evaluate([prepare(u)]).get(u, []))
-            else:
-                p = prepare(u, samples=False)
-                old = {(o[2], o[3], round(float(np.hypot(*(o[5][-1] - o[5][0]))), 6)): o[1] for o in hit[1]}
-                cache[u] = (stamp, [] if p is None else [
-                    (opt[0], old.get((opt[2], opt[3], round(float(np.hypot(*(opt[5][-1] - opt[5][0]))), 6)), 0.0),
-                     *opt[2:], p["stamp"]) for opt, *_ in p["items"]])
-        return cache[u][1]
-
-    def refresh(us):
-        """Options of many vertices at once (one batch of coverage tests)."""
-        preps = [prepare(u) for u in us if u in h]
-        menus = evaluate(preps)
-        for p in preps:
-            if p is not None:
-                cache[p["u"]] = ((p["stamp"][0], h.degree(p["u"])), menus[p["u"]])
-        return {u: m for u in us if (m := current(u))}
-
-    cands = sorted(v for v, deg in h.degree() if deg in (2, 4) and v not in fixed)
-    menus = refresh(cands)
-
-    def value(o, lam):
-        return o[0] - lam * o[1] if o[1] > free_eps else o[0] + 1e12
-
-    def spend(menus, lam):
-        total = 0.0
-        for opts in menus.values():
-            o = max(opts, key=lambda o: value(o, lam))
-            if value(o, lam) > 0 and o[1] > free_eps:
-                total += o[1]
-        return total
-
-    def price(menus, left):
-        """The least price per unit area at which the estimated losses fit ``left``."""
-        if left <= 0 or not menus:
-            return math.inf
-        lo, hi = 1e-6 / r, 1e6 / r
-        if spend(menus, lo) <= left:
-            return lo
-        for _ in range(30):
-            mid = math.sqrt(lo * hi)
-            lo, hi = (lo, mid) if spend(menus, mid) <= left else (mid, hi)
-        return hi
-
-    def ranked(opts, lam):
-        ok = [o for o in opts if value(o, lam) > 0]
-        return sorted(ok, key=lambda o: (o[1] <= free_eps, value(o, lam) if o[1] > free_eps else o[0]),
-                      reverse=True)
-
-    def key(t):
-        return bool(t[0]) and t[0][0][1] <= free_eps, t[0][0][0] if t[0] else -1.0, t[1]
-
-    n_cuts = 0
-    batch = menus
-    cut_done: set = set()
-    tried: dict = {}
-    for _ in range(rounds):
-        # Each round prices what is left of the budget; the next one may cut again the corners
-        # this one made, and still take the cuts this one could not afford.
-        lam = price(batch, budget - state["lost"])
-        touched = []
-        for first, u in sorted(((ranked(m, lam), u) for u, m in batch.items()), key=key, reverse=True):
-            if not first:
-                continue
-            left = budget - state["lost"]
-            opts = current(u, estimate=False)
-            if tried.get(u) is opts:
-                continue  # these options were measured and turned down: nothing changed at u since
-            tried[u] = opts
-            memo: list = []
-            for o in [o for o in ranked(opts, lam) if o[1] <= free_eps or o[1] <= _EST_BIAS * left][:_TRIES]:
-                try:
-                    lost = exact_loss(u, o, memo)
-                except shapely.errors.GEOSException:
-                    count(repairs, "spiral.cut_skipped")  # a floating-point topology failure: leave this cut out
-                    continue
-                if lost > budget - state["lost"] + free_eps:
-                    continue
-                if apply(u, o):
-                    state["lost"] += lost
-                    n_cuts += 1
-                    touched += [u, state["last"]]
-                    cut_done.add(u)
-                    break
-        batch = refresh(sorted(set(touched)))
-        batch.update({u: m for u in cands if u not in cut_done and u not in batch and (m := current(u))})
-        if not touched or not batch:
-            break
-    for *_, d in h.edges(data=True):
-        d.pop("_tok", None)
-    return h, state["lost"], n_cuts
+    cutter = _Cutter(h, free, r, coverable, set(ends or ()), cuts, tol)
+    n_cuts = _cut_rounds(cutter, budget, rounds, repairs)
+    return cutter.finish(), cutter.lost, n_cuts

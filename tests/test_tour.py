@@ -17,7 +17,7 @@ from planners.graph import build_graph
 from planners.medial import leftover_paths, medial_axis, thin_axis
 from planners.pipeline import generate_paths
 from planners.postman import component_links, euler_tour, eulerian_multigraph, odd_matching, postman_tour
-from planners.spiral import _within, spiral_cuts
+from planners.spiral import points_within, spiral_cuts
 
 
 def test_graph_splits_at_crossings_and_rings_are_loops():
@@ -294,14 +294,14 @@ def test_spiral_sample_test_agrees_with_shapely_dwithin():
         d = float(rng.uniform(1, 40))
         lines = shapely.multilinestrings([LineString(s.reshape(2, 2)) for s in segs])
         want = shapely.dwithin(shapely.points(pts), lines, d)
-        np.testing.assert_array_equal(_within(pts, segs, d), want)
+        np.testing.assert_array_equal(points_within(pts, segs, d), want)
         # points on the threshold's very edge, decided by GEOS's own arithmetic
         near = shapely.get_coordinates(shapely.line_interpolate_point(
             shapely.boundary(shapely.buffer(LineString(segs[-1].reshape(2, 2)), d, quad_segs=8)),
             np.linspace(0, 1, 50), normalized=True))
-        np.testing.assert_array_equal(_within(near, segs, d), shapely.dwithin(shapely.points(near), lines, d))
-    assert not _within(np.zeros((0, 2)), segs, 1.0).size
-    assert not _within(pts, np.zeros((0, 4)), 1.0).any()
+        np.testing.assert_array_equal(points_within(near, segs, d), shapely.dwithin(shapely.points(near), lines, d))
+    assert not points_within(np.zeros((0, 2)), segs, 1.0).size
+    assert not points_within(pts, np.zeros((0, 4)), 1.0).any()
 
 
 def test_spiral_cuts_reject_bad_input():
