@@ -642,7 +642,10 @@ class SweepEnv(ParallelEnv, EzPickle):
         if "position" in blocks:
             parts.append(2.0 * (pos - self._lo) / self._span - 1.0)
         if "velocity" in blocks:
-            parts.append(np.clip(self._vel / self._max_speed, -VELOCITY_BOUND, VELOCITY_BOUND))
+            vel = self._vel / self._max_speed
+            # in place: np.clip's Python wrapper alone costs several microseconds on a (k, 2) array
+            np.minimum(vel, VELOCITY_BOUND, out=vel)
+            parts.append(np.maximum(vel, -VELOCITY_BOUND, out=vel))
         if "heading" in blocks:
             hs = np.empty((len(pos), 2))
             np.cos(self._heading, out=hs[:, 0])
