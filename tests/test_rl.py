@@ -166,10 +166,114 @@ def test_ray_backend_gives_the_process_pool_records(local_ray, trained):
     assert local_ray.is_initialized()
     assert len(pool) == len(on_ray) == len(specs)
     for a, b in zip(pool, on_ray, strict=True):
+        assert a["status"] == b["status"] == "ok", (a.get("error"), b.get("error"))
         for key in RECORD_KEYS:
             if key != "wall_time":
                 assert a[key] == b[key], (a["policy"], a["seed"], key)
         assert a["coverage_curve"] == b["coverage_curve"]
+
+
+@pytest.mark.parametrize("start_method", ["spawn", "forkserver"])
+def test_learned_policies_run_in_spawned_workers(trained, start_method):
+    # the learned policies come from the registry in the worker itself, under the start methods that do not
+    # inherit the parent's memory (forkserver is the default on Python 3.14 and macOS, spawn on Windows)
+    import multiprocessing
+
+    if start_method not in multiprocessing.get_all_start_methods():
+        pytest.skip(f"{start_method} is not available on this platform")
+    d, _ = trained
+    specs = [RunSpec("random_actions", "cross", 2, 15.0, seed=3, max_time=1.0),
+             RunSpec("sb3", "cross", 3, 15.0, seed=0, max_time=1.0, policy_kwargs={"model": str(d / "ppo.zip")})]
+    here = [run_episode(s) for s in specs]
+    there = run_many(specs, processes=2, progress=False, start_method=start_method)
+    for a, b in zip(here, there, strict=True):
+        assert b["status"] == "ok", b.get("error")
+        for key in RECORD_KEYS:
+            if key != "wall_time":
+                assert a[key] == b[key], (a["policy"], key)
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def no_ray():
+    """Ray importable and not initialised (and shut down after the test, in case it started)."""
+    ray = pytest.importorskip("ray")
+    if ray.is_initialized():
+        ray.shutdown()
+    yield ray
+    ray.shutdown()
+
+
+def test_ray_address_with_nothing_listening_fails_fast_and_clearly(no_ray, monkeypatch):
+    from baselines.ray_backend import connect_ray
+
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    port = _free_port()
+    with pytest.raises(ConnectionError, match=rf"no Ray cluster at 127.0.0.1:{port}: .*did not answer within 1 s"):
+        connect_ray(f"127.0.0.1:{port}", connect_timeout=1.0)
+    with pytest.raises(ConnectionError, match=rf"no Ray cluster at ray://127.0.0.1:{port}"):
+        connect_ray(f"ray://127.0.0.1:{port}", connect_timeout=1.0)
+    # Ray lets RAY_ADDRESS override the address given; the check follows it and says so
+    monkeypatch.setenv("RAY_ADDRESS", f"127.0.0.1:{port}")
+    with pytest.raises(ConnectionError, match=r"\(from RAY_ADDRESS\)"):
+        connect_ray("auto", connect_timeout=1.0)
+    assert not no_ray.is_initialized()
+
+
+def test_ray_auto_with_no_cluster_is_a_clear_error(no_ray, monkeypatch):
+    from ray._private.services import find_gcs_addresses
+
+    from baselines.ray_backend import connect_ray
+
+    if find_gcs_addresses():
+        pytest.skip("a Ray cluster runs on this machine: 'auto' would join it")
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    with pytest.raises(ConnectionError, match="could not join a Ray cluster at auto: .*ray start --head"):
+        connect_ray("auto")
+
+
+def test_ray_client_address_needs_ray_client(no_ray, monkeypatch):
+    import importlib.util
+
+    from baselines.ray_backend import connect_ray
+
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    find_spec = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "grpc" else find_spec(name, *a))
+    with pytest.raises(ImportError, match=r"needs Ray Client.*coopsweep\[ray\]"):
+        connect_ray("ray://127.0.0.1:10001")
+
+
+def test_ray_addresses_are_checked(no_ray):
+    from baselines.ray_backend import connect_ray
+
+    for bad in ("", "   ", 42):
+        with pytest.raises(ValueError, match="must be a Ray address"):
+            connect_ray(bad)
+    with pytest.raises(ValueError, match="unknown scheme"):
+        connect_ray("http://127.0.0.1:6379")
+    with pytest.raises(ValueError, match="cannot read a host and port"):
+        connect_ray("127.0.0.1:notaport")
+
+
+def test_sweep_compare_on_ray_with_no_cluster(no_ray, monkeypatch, tmp_path, capsys):
+    from baselines.compare import main as compare_main
+
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    port = _free_port()
+    js = tmp_path / "rec.json"
+    assert compare_main(["--map", "cross", "--robots", "2", "--seeds", "1", "--max-time", "1", "--policies", "bounce",
+                         "--backend", "ray", "--address", f"127.0.0.1:{port}", "--json", str(js), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"sweep-compare: error: no Ray cluster at 127.0.0.1:{port}")
+    assert not js.exists()
 
 
 def test_run_many_checks_the_backend():
