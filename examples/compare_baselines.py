@@ -3,14 +3,17 @@
     python examples/compare_baselines.py [--map kurabayashi1996] [--seeds 3] [--max-time 300]
 
 The same as ``sweep-compare``, spelled out: describe runs as RunSpecs, run them
-over a process pool, summarise and print the table.
+over a process pool, summarise and print the table. A run that fails comes back
+as a failed record (``"status": "failed"`` and its ``"error"``); it is listed, and
+the script exits with status 1.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 
-from baselines.compare import format_table, speedups, summarise
+from baselines.compare import failure_lines, format_table, speedups, summarise
 from baselines.harness import POLICIES, RunSpec, run_many
 
 
@@ -31,8 +34,10 @@ def main(argv=None):
     print(format_table(rows, goal=0.99))
     for line in speedups(rows, max_time=args.max_time):
         print(line)
+    for line in failure_lines(records):
+        print(f"failed: {line}")
     return records
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(1 if any(r["status"] == "failed" for r in main()) else 0)
