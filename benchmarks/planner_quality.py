@@ -1,6 +1,11 @@
 """Plan quality: tour length T, max C_i and T / area bound on the built-in maps, beside the paper.
 
-    python benchmarks/planner_quality.py [--robots 5] [--radius 15 30] [--json out.json]
+    python benchmarks/planner_quality.py [--robots 5] [--radius 15 30] [--json out.json] [--check]
+
+With ``--check`` it exits 1 unless the README's claims hold: the geometric mean of
+T / area bound of the contour planner over the built-in maps at r = 15 is at most
+1.25, every plan sweeps at least 99.95 % of the coverable area, and none needed a
+geometry repair.
 
 The area bound is (coverable - pi r^2) / (2r): a disc sweeps at most 2r of new
 area per unit length, so no tour is shorter. The C-space edge (the boundary of
@@ -17,6 +22,7 @@ import argparse
 import json
 import math
 import platform
+import sys
 import time
 from pathlib import Path
 
@@ -24,6 +30,8 @@ from areas import SMALL_MAPS, builtin_map, coverable_region, free_space
 from planners import plan_boustrophedon, plan_sweep
 
 PAPER = {15.0: (1584.0, 314.2), 30.0: (881.0, 175.6)}
+#: The README's claims that ``--check`` tests.
+TARGET_GEOMEAN, TARGET_RADIUS, MIN_COVERAGE = 1.25, 15.0, 0.9995
 
 
 def _coverage(plan, area, r):
@@ -51,9 +59,35 @@ def run(maps, k, radii, planners):
                     "max_C": plan.makespan, "T_over_k": plan.tour_length / k,
                     "T_over_bound": plan.tour_length / bound, "coverage": _coverage(plan, area, r),
                     "T_over_both": plan.tour_length / max(bound, edge),
+                    "repairs": plan.diagnostics["repairs"],
                     "seconds": dt,
                 })
     return rows
+
+
+def geometric_mean(values) -> float:
+    values = list(values)
+    return math.exp(sum(math.log(x) for x in values) / len(values))
+
+
+def check(rows) -> list[str]:
+    """The README's claims that do not hold for these rows (empty when all do)."""
+    failed = []
+    ratios = [row["T_over_bound"] for row in rows
+              if row.get("radius") == TARGET_RADIUS and row["planner"] == "contour" and "T" in row]
+    if not ratios:
+        failed.append(f"no contour plan at r = {TARGET_RADIUS:g} to check")
+    elif geometric_mean(ratios) > TARGET_GEOMEAN:
+        failed.append(f"geometric mean T / area bound {geometric_mean(ratios):.4f} > {TARGET_GEOMEAN}")
+    for row in rows:
+        if "T" not in row:
+            continue
+        where = f"{row['map']} r = {row['radius']:g} {row['planner']}"
+        if row["coverage"] < MIN_COVERAGE:
+            failed.append(f"{where}: coverage {row['coverage']:.5f} < {MIN_COVERAGE}")
+        if row["repairs"]:
+            failed.append(f"{where}: geometry repairs {row['repairs']}")
+    return failed
 
 
 def main(argv=None):
@@ -62,6 +96,7 @@ def main(argv=None):
     ap.add_argument("--radius", type=float, nargs="+", default=[15.0, 30.0])
     ap.add_argument("--maps", nargs="+", default=list(SMALL_MAPS) + ["warehouse"])
     ap.add_argument("--json", type=Path)
+    ap.add_argument("--check", action="store_true", help="exit 1 unless the README's claims hold")
     args = ap.parse_args(argv)
     planners = {"contour": plan_sweep, "boustrophedon": plan_boustrophedon}
     rows = run(args.maps, args.robots, args.radius, planners)
@@ -82,7 +117,7 @@ def main(argv=None):
             for key, what in (("T_over_bound", "T/area bound"), ("T_over_both", "T/max(area bound, C-space edge)")):
                 ratios = [row[key] for row in rows if row.get("radius") == r and row["planner"] == label and "T" in row]
                 if ratios:
-                    gm = math.exp(sum(math.log(x) for x in ratios) / len(ratios))
+                    gm = geometric_mean(ratios)
                     print(f"geometric mean {what}, r = {r:g}, {label}: {gm:.3f} over {len(ratios)} maps")
     for r, (t_paper, c_paper) in PAPER.items():
         if r in args.radius and "kurabayashi1996" in args.maps:
@@ -92,7 +127,14 @@ def main(argv=None):
                   f"(T / bound of the reconstruction {t_paper / bound:.3f}; its map differs)")
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1))
+    if args.check:
+        failed = check(rows)
+        for line in failed:
+            print(f"CHECK FAILED: {line}")
+        print("check: the README's claims hold" if not failed else f"check: {len(failed)} claims fail")
+        return 1 if failed else 0
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

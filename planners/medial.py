@@ -59,11 +59,11 @@ def thin_axis(piece: Polygon, radius: float) -> LineString | None:
         return None
     reach = math.sqrt(max(radius * radius - half_w * half_w, 0.0))
     centre = xy.mean(axis=0)
-    u = e0 / l0 if l0 > 0 else np.array([1.0, 0.0])
+    axis = e0 / l0 if l0 > 0 else np.array([1.0, 0.0])  # unit vector along the long side
     half = l0 / 2.0 - reach
     if half <= VISIT_LENGTH * radius / 2:
-        return _visit(centre, radius, u)
-    return LineString([centre - u * half, centre + u * half])
+        return _visit(centre, radius, axis)
+    return LineString([centre - axis * half, centre + axis * half])
 
 
 #: A leftover one disc covers is visited by a segment this long (times r): it must

@@ -90,21 +90,21 @@ def _union(geoms, repairs: Repairs | None = None):
     result), on a fine grid (``"union.grid"``), with its inputs made valid if even that fails
     (``"union.make_valid_inputs"``), and the result made valid if it still is not (``"union.make_valid"``)."""
     try:
-        u = shapely.union_all(geoms)
-        if u.is_valid:
-            return u
+        merged = shapely.union_all(geoms)
+        if merged.is_valid:
+            return merged
     except shapely.errors.GEOSException:
         pass
     count(repairs, "union.grid")
     try:
-        u = shapely.union_all(geoms, grid_size=_grid(*geoms))
+        merged = shapely.union_all(geoms, grid_size=_grid(*geoms))
     except shapely.errors.GEOSException:
         count(repairs, "union.make_valid_inputs")
-        u = shapely.union_all([shapely.make_valid(g) for g in geoms], grid_size=_grid(*geoms))
-    if u.is_valid:
-        return u
+        merged = shapely.union_all([shapely.make_valid(g) for g in geoms], grid_size=_grid(*geoms))
+    if merged.is_valid:
+        return merged
     count(repairs, "union.make_valid")
-    return shapely.make_valid(u)
+    return shapely.make_valid(merged)
 
 
 def generate_paths(free_part, radius: float, *, spacing: float | None = None, max_rounds: int = 6,
