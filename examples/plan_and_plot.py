@@ -2,8 +2,9 @@
 
     python examples/plan_and_plot.py [--map kurabayashi1996|FILE] [--robots 5] [--radius 15] [--png plan.png]
 
-Prints the tour length T, each robot's cost C_i (sweeping and moving parts), the
-makespan beside T / k and the area bound, then saves the figure.
+Prints the work area, the coverable area and the share of it swept, the tour length
+T, each robot's cost C_i (sweeping and moving parts), the makespan beside T / k and
+the area bound, then saves the figure.
 """
 
 from __future__ import annotations
@@ -29,7 +30,10 @@ def main(argv=None):
 
     area = load_area(args.map)
     plan = plan_sweep(area, args.robots, args.radius)
-    bound = plan.diagnostics["area_bound_tour"]
+    d = plan.diagnostics
+    bound = d["area_bound_tour"]
+    print(f"work area {d['work_area']:.1f}, coverable {d['coverable_area']:.1f}, "
+          f"covered {100 * d['coverage']:.3f} % of the coverable area")
     print(f"T = {plan.tour_length:.1f} (area bound {bound:.1f}, ratio {plan.tour_length / bound:.3f})")
     for i, (c, l1, l2) in enumerate(zip(plan.costs, plan.sweep_lengths, plan.deadhead_lengths, strict=True)):
         print(f"robot {i}: C = {c:.1f} = sweep {l1:.1f} + move {l2:.1f}")
