@@ -156,6 +156,18 @@ def test_parts_need_enough_robots():
         plan_sweep(_dumbbell(), 1, 15.0)
 
 
+def test_passage_exactly_2r_wide_is_closed_and_said_so():
+    # areas.region: a passage exactly 2r wide counts as closed; the message says "at most 2r wide"
+    from planners import plan_boustrophedon
+
+    area = shapely.union_all([box(0, 0, 100, 100), box(100, 40, 140, 70), box(140, 0, 240, 100)])
+    with pytest.raises(ValueError, match=r"splits into 2 parts \(a passage is at most 2r = 30 wide\)"):
+        plan_sweep(area, 1, 15.0)
+    with pytest.raises(ValueError, match=r"at most 2r = 30 wide"):
+        plan_boustrophedon(area, 1, 15.0)
+    assert plan_sweep(area, 1, 14.99).diagnostics["n_parts"] == 1  # a hair narrower disc passes
+
+
 def test_parts_robots_distributed():
     area = _dumbbell()
     plan = plan_sweep(area, 4, 15.0)
