@@ -54,8 +54,9 @@ def env(**kwargs):
 def _register() -> None:
     """Register both API forms with PettingZoo's registry (PettingZoo >= 1.28 has one).
 
-    A PettingZoo without the registry, or one that refuses the id, is an error: the
-    README promises ``pettingzoo.make("parallel", ENV_ID)``.
+    A PettingZoo without the registry, one that refuses the id, or the id already
+    taken by another entry point is an ``ImportError``: the README promises
+    ``pettingzoo.make("parallel", ENV_ID)``. Registering again (a reload) is harmless.
     """
     try:
         register = pettingzoo.register
@@ -66,8 +67,15 @@ def _register() -> None:
             "sweep_env needs pettingzoo>=1.28 (pip install -U 'pettingzoo>=1.28')"
         ) from exc
     for kind, entry in (("parallel", "parallel_env"), ("aec", "env")):
-        if ENV_ID not in registries[kind]:
-            register(kind, ENV_ID, entry_point=f"sweep_env.sweep_v0:{entry}")
+        entry_point = f"sweep_env.sweep_v0:{entry}"
+        taken = registries[kind].get(ENV_ID)
+        if taken is None:
+            register(kind, ENV_ID, entry_point=entry_point)
+        elif taken.entry_point != entry_point:  # the same id made by someone else's code
+            raise ImportError(
+                f"PettingZoo's {kind} registry already has {ENV_ID!r} for {taken.entry_point!r}, not "
+                f"{entry_point!r}: remove the other registration"
+            )
 
 
 _register()

@@ -145,9 +145,15 @@ def test_importing_the_package_registers_it():
     assert out.stdout.split() == ["SweepEnv", "['robot_0',", "'robot_1',", "'robot_2']", "2"]
 
 
-def test_a_pettingzoo_without_a_registry_is_an_import_error(monkeypatch):
+def test_a_failed_registration_is_an_import_error(monkeypatch):
     import pettingzoo
 
+    sweep_v0._register()  # again: the same entry points, nothing changes
+    assert pettingzoo.spec("parallel", sweep_v0.ENV_ID).entry_point == "sweep_env.sweep_v0:parallel_env"
+    monkeypatch.setitem(pettingzoo.aec_registry, sweep_v0.ENV_ID,
+                        pettingzoo.EnvSpec(sweep_v0.ENV_ID, entry_point="elsewhere:env"))
+    with pytest.raises(ImportError, match="already has 'coopsweep/sweep-v0' for 'elsewhere:env'"):
+        sweep_v0._register()
     monkeypatch.delattr(pettingzoo, "register")
     with pytest.raises(ImportError, match=r"pettingzoo>=1\.28"):
         sweep_v0._register()
