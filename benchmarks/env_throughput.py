@@ -71,11 +71,13 @@ def step_times(env, steps, seed=0, cpu=None):
     return out
 
 
-def sweep_rate(steps, repeats, n_robots=5, area="kurabayashi1996", seed0=0, cpu=None, **kwargs):
+def sweep_rate(steps, repeats, n_robots=5, area="kurabayashi1996", seed0=0, cpu=None, compiled_union=True,
+               **kwargs):
     rates = []
     for r in range(repeats):
         env = sweep_env.parallel_env(area=area, n_robots=n_robots, coverage_goal=1.0,
                                      max_cycles=10**9, **kwargs)
+        env.unwrapped.coverage_tracker.compiled_union = compiled_union
         times = step_times(env, steps, seed=seed0 + r, cpu=cpu)
         if cpu is not None:
             cpu[-1] = len(times) / cpu[-1]  # steps per CPU second
@@ -257,18 +259,20 @@ def main(argv=None):
     steps, reps = (300, 3) if q else (2000, 5)
 
     print(f"== throughput, 5 robots on kurabayashi1996 (median of {reps} runs of {steps} steps)")
-    rows = {"env": [], "lean": [], "mpe": [], "pymunk": []}
-    cpu = {"env": [], "lean": [], "mpe": []}
+    rows = {"env": [], "lean": [], "geos": [], "mpe": [], "pymunk": []}
+    cpu = {"env": [], "lean": [], "geos": [], "mpe": []}
     for r in range(reps):  # interleaved: each run of each sees the same load
         rows["env"].append(sweep_rate(steps, 1, seed0=r, cpu=cpu["env"]))
         rows["lean"].append(sweep_rate(steps, 1, seed0=r, cpu=cpu["lean"], robot_sets=False))
+        rows["geos"].append(sweep_rate(steps, 1, seed0=r, cpu=cpu["geos"], compiled_union=False))
         rows["mpe"].append(mpe_rate(steps, 1))
         cpu["mpe"].append(mpe_cpu_rate(steps))
         rows["pymunk"].append(pymunk_rate(steps, 1))
     have_mpe = rows["mpe"][0] is not None
-    labels = {"env": "sweep_v0 env.step", "lean": "  ... robot_sets=False", "mpe": "MPE simple_spread (N=5)"}
+    labels = {"env": "sweep_v0 env.step", "lean": "  ... robot_sets=False",
+              "geos": "  ... compiled_union=False (GEOS)", "mpe": "MPE simple_spread (N=5)"}
     print(f"{'':38s} {'steps/s':>9s} {'/ MPE':>6s} {'CPU steps/s':>12s} {'/ MPE':>6s}")
-    for key in ("env", "lean", "mpe"):
+    for key in ("env", "lean", "geos", "mpe"):
         if key == "mpe" and not have_mpe:
             print("MPE simple_spread (N=5)                not installed (pip install mpe2)")
             continue
@@ -281,6 +285,10 @@ def main(argv=None):
             print(f"{labels[key]:38s} {wall:9.0f} {rw:6.2f} {c:12.0f} {rc:6.2f}")
         else:
             print(f"{labels[key]:38s} {wall:9.0f} {'':6s} {c:12.0f}")
+    # what the compiled union buys: the share of a step's time it saves (per-run pairs)
+    saved = 1.0 - np.array(rows["geos"]) / np.array(rows["env"])  # 1 - t_kernel / t_geos
+    print(f"compiled union saves {100 * np.median(saved):.1f} % of a step (median over runs; "
+          f"runs {', '.join(f'{100 * x:.1f}' for x in saved)} %)")
     phy_r = float(np.median(rows["pymunk"]))
     env_r = float(np.median(rows["env"]))
     print(f"bare pymunk, same bodies               {phy_r:9.0f}   sweep_v0 / pymunk = {env_r / phy_r:.3f}")

@@ -47,7 +47,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .rings import _area, ring_parity
+from .rings import _area, region_in_convex, ring_parity
 
 __all__ = ["unite_convex"]
 
@@ -73,6 +73,109 @@ def _put(out, pos, start, x, y, eps):
     out[pos, 0] = x
     out[pos, 1] = y
     return pos + 1
+
+
+@njit(cache=True, nogil=True)
+def _point_segment2(x, y, ax, ay, bx, by):
+    """Squared distance from ``(x, y)`` to the segment ``a -> b``."""
+    dx = bx - ax
+    dy = by - ay
+    ll = dx * dx + dy * dy
+    t = 0.0 if ll == 0.0 else min(1.0, max(0.0, ((x - ax) * dx + (y - ay) * dy) / ll))
+    ex = ax + t * dx - x
+    ey = ay + t * dy - y
+    return ex * ex + ey * ey
+
+
+@njit(cache=True, nogil=True)
+def _segments_meet(ax, ay, bx, by, cx, cy, dx, dy, eps2):
+    """Whether the segments ``a -> b`` and ``c -> d`` cross or come within ``sqrt(eps2)``."""
+    o1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    o2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+    o3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+    o4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+    if ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)) and ((o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0)):
+        return True
+    return (_point_segment2(ax, ay, cx, cy, dx, dy) <= eps2 or _point_segment2(bx, by, cx, cy, dx, dy) <= eps2
+            or _point_segment2(cx, cy, ax, ay, bx, by) <= eps2 or _point_segment2(dx, dy, ax, ay, bx, by) <= eps2)
+
+
+@njit(cache=True, nogil=True)
+def _rings_apart(out, lens, n_new, kept, first, xy, ring_start, ring_len, ring_box, x0, y0, x1, y1, eps):
+    """Whether the new rings (``out``, ``lens[:n_new]`` vertices each, closed) are simple
+    and stay more than ``eps`` apart from each other and from the kept rings, within the
+    box ``x0..x1, y0..y1`` (P's, grown by ``eps``; elsewhere the rings are the region's
+    as it was). Edges next to each other on a ring may meet only at their shared
+    vertex (no spike folding back within ``eps``)."""
+    # the edges meeting the box: end points, ring and position on it, ring length
+    n_edges = 0
+    for q in range(n_new):
+        n_edges += lens[q] - 1
+    for q in range(kept.shape[0]):
+        if kept[q]:
+            n_edges += ring_len[first + q]
+    ex0 = np.empty(n_edges)
+    ey0 = np.empty(n_edges)
+    ex1 = np.empty(n_edges)
+    ey1 = np.empty(n_edges)
+    ering = np.empty(n_edges, np.int64)
+    epos = np.empty(n_edges, np.int64)
+    elen = np.empty(n_edges, np.int64)
+    m = 0
+    start = 0
+    for q in range(n_new):
+        n = lens[q] - 1
+        for i in range(n):
+            ax, ay = out[start + i, 0], out[start + i, 1]
+            bx, by = out[start + i + 1, 0], out[start + i + 1, 1]
+            if max(ax, bx) < x0 or min(ax, bx) > x1 or max(ay, by) < y0 or min(ay, by) > y1:
+                continue
+            ex0[m], ey0[m], ex1[m], ey1[m] = ax, ay, bx, by
+            ering[m], epos[m], elen[m] = q, i, n
+            m += 1
+        start += lens[q]
+    n_new_edges = m
+    for q in range(kept.shape[0]):
+        if not kept[q]:
+            continue
+        rb = ring_box[first + q]
+        if rb[0] > x1 or rb[2] < x0 or rb[1] > y1 or rb[3] < y0:
+            continue
+        s = ring_start[first + q]
+        n = ring_len[first + q]
+        for i in range(n):
+            j = i + 1 if i + 1 < n else 0
+            ax, ay = xy[s + i, 0], xy[s + i, 1]
+            bx, by = xy[s + j, 0], xy[s + j, 1]
+            if max(ax, bx) < x0 or min(ax, bx) > x1 or max(ay, by) < y0 or min(ay, by) > y1:
+                continue
+            ex0[m], ey0[m], ex1[m], ey1[m] = ax, ay, bx, by
+            ering[m], epos[m], elen[m] = n_new + q, i, n
+            m += 1
+    eps2 = eps * eps
+    for a in range(n_new_edges):
+        ax, ay, bx, by = ex0[a], ey0[a], ex1[a], ey1[a]
+        for b in range(a + 1, m):
+            cx, cy, dx, dy = ex0[b], ey0[b], ex1[b], ey1[b]
+            if (max(cx, dx) < min(ax, bx) - eps or min(cx, dx) > max(ax, bx) + eps
+                    or max(cy, dy) < min(ay, by) - eps or min(cy, dy) > max(ay, by) + eps):
+                continue
+            if ering[a] == ering[b]:
+                n = elen[a]
+                step = (epos[b] - epos[a]) % n
+                if step == 1:  # b follows a: they share a's end point
+                    if (_point_segment2(dx, dy, ax, ay, bx, by) <= eps2
+                            or _point_segment2(ax, ay, cx, cy, dx, dy) <= eps2):
+                        return False
+                    continue
+                if step == n - 1:  # a follows b
+                    if (_point_segment2(cx, cy, ax, ay, bx, by) <= eps2
+                            or _point_segment2(bx, by, cx, cy, dx, dy) <= eps2):
+                        return False
+                    continue
+            if _segments_meet(ax, ay, bx, by, cx, cy, dx, dy, eps2):
+                return False
+    return True
 
 
 @njit(cache=True, nogil=True)
@@ -358,4 +461,20 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
             area_new += _area(out[start:pos - 1, 0], out[start:pos - 1, 1], pos - 1 - start)
         if not seen.all():
             return fail
-    return True, out[:pos].copy(), lens[:nl].copy(), kept, area_new - area_old
+    # Exact or give up: the rings must stay apart (no ring touching itself or another)
+    # and add the area that clipping the region by P measures independently.
+    if not _rings_apart(out, lens, nl, kept, first, xy, ring_start, ring_len, ring_box,
+                        bx0 - eps, by0 - eps, bx1 + eps, by1 + eps, eps):
+        return fail
+    box = np.empty(4)
+    box[0] = bx0
+    box[1] = by0
+    box[2] = bx1
+    box[3] = by1
+    scratch = 256
+    held = region_in_convex(t, px, py, k, box, xy, ring_start, ring_len, ring_box, tile_first, tile_count,
+                            np.empty(scratch), np.empty(scratch), np.empty(scratch), np.empty(scratch))
+    gain = area_new - area_old
+    if abs(gain - (p_area - held)) > 1e-9 * (p_area + abs(area_old)) + eps * eps:
+        return fail
+    return True, out[:pos].copy(), lens[:nl].copy(), kept, gain

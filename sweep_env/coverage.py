@@ -648,6 +648,11 @@ class TiledCoverage:
             self._cell_done[cells] = True
             self._pending_marks = None
 
+    #: Unite with the compiled kernel (which gives up to GEOS where it cannot be exact);
+    #: ``False`` unites every piece with GEOS (the same geometry to rounding), to measure
+    #: what the kernel buys (``benchmarks/env_throughput.py``).
+    compiled_union = True
+
     def _unite(self, s, e, d, tiles, coords, starts, stops, p_area, held) -> np.ndarray:
         """Unite capsule ``j`` (``s[j] -> e[j]``, whole) into tile ``tiles[j]``, in
         order; return the area each adds inside its tile.
@@ -661,11 +666,14 @@ class TiledCoverage:
         """
         rings = self._rings
         arc = _arc_offsets(self.quad_segs)
-        status, gain, rings.n_xy, rings.n_rings = unite_pieces(
-            s, e, d, tiles, coords, starts, stops, p_area, held, self.radius, arc, self._tile_box, self._vertex_limit,
-            _GAIN_TOL, self._union_eps, *rings.arrays(), rings.n_xy, rings.n_rings, self._tile_area, self._tile_version,
-            self._geom_stale,
-        )
+        if not self.compiled_union:  # every piece to GEOS
+            status, gain = np.ones(len(tiles), dtype=np.int8), np.zeros(len(tiles))
+        else:
+            status, gain, rings.n_xy, rings.n_rings = unite_pieces(
+                s, e, d, tiles, coords, starts, stops, p_area, held, self.radius, arc, self._tile_box,
+                self._vertex_limit, _GAIN_TOL, self._union_eps, *rings.arrays(), rings.n_xy, rings.n_rings,
+                self._tile_area, self._tile_version, self._geom_stale,
+            )
         for j in np.flatnonzero((status == 1) | (status == 3)).tolist():
             t = int(tiles[j])
             ok = False
