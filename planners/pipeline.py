@@ -48,7 +48,7 @@ from .spiral import spiral_cuts
 from .split import Piece, robot_path, split_tour
 from .visibility import FreeSpaceRouter
 
-__all__ = ["AUTO_SPACING", "SPACING_TIE", "PartGraph", "generate_paths", "graph_for_part", "plan_sweep",
+__all__ = ["AUTO_SPACING", "SPACING_TIE", "PartGraph", "PartTour", "generate_paths", "graph_for_part", "plan_sweep",
            "tour_for_part", "unswept_area"]
 
 #: Ring spacings tried by ``spacing="auto"``, as multiples of r, widest first.
@@ -244,17 +244,31 @@ def graph_for_part(free_part, radius: float, *, spacing=None, router=None, timin
     return PartGraph(g, shortcuts, leftover, len(links), estimate)
 
 
-def tour_for_part(free_part, radius: float, *, timings=None, **options):
-    """Steps 1-3 for one connected part of the free space: paths, graph, links, postman tour.
+class PartTour(NamedTuple):
+    """What :func:`tour_for_part` returns."""
 
-    Returns ``(tour, graph, leftover, n_links)``.
+    tour: Tour
+    graph: nx.MultiGraph
+    leftover: object  # the coverable area the paths leave unswept
+    n_links: int
+
+
+def tour_for_part(free_part, radius: float, *, timings=None, **options) -> PartTour:
+    """Steps 1-3 for one connected part of the free space: paths, graph, links, postman tour (no cuts).
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> part = tour_for_part(box(10, 10, 190, 90), 10.0)  # a free space 180 x 80, rings 2r apart
+    >>> round(part.leftover.area, 6), part.n_links  # Voronoi lines sweep the rest; two links join them
+    (0.0, 2)
     """
     timings = {} if timings is None else timings
     pg = graph_for_part(free_part, radius, timings=timings, **options)
     t = time.perf_counter()
     tour = postman_tour(pg.graph, shortcuts=pg.shortcuts)
     _add_time(timings, "tour", time.perf_counter() - t)
-    return tour, pg.graph, pg.leftover, pg.n_links
+    return PartTour(tour, pg.graph, pg.leftover, pg.n_links)
 
 
 class _LazyRouter:
