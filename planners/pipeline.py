@@ -6,7 +6,19 @@
 
 Each step is a function of its own module and can be called alone; this module
 only strings them together, per connected part of the free space, and
-distributes the robots among the parts.
+distributes the robots among the parts. :func:`plan_sweep` reads as its steps:
+
+    _check_request        every argument, before any work (bounded by max_area_ratio)
+    _robots_for_parts     which robots may serve which part of the free space
+    per part (_plan_part):
+      _candidates         the path graph for each ring spacing (built side by side in threads)
+      _pick_candidate     the shortest estimated tour, the widest spacing on a tie
+      _cut_tour           the postman tour with spiral cuts, checked once against the budget
+    _split_among_robots   the min-max cut of each part's tour among its robots
+    _diagnostics          coverage, bounds, graph size, repairs, timings
+
+Fallbacks that change a result are counted into ``plan.diagnostics["repairs"]``
+(see :mod:`planners.repairs`).
 
 References
 ----------
