@@ -42,7 +42,7 @@ from .records import RECORD_KEYS, is_failed
 from .registry import POLICIES, is_known, policy_names
 from .spec import RunSpec
 
-__all__ = ["format_table", "main", "speedups", "summarise"]
+__all__ = ["failure_lines", "format_table", "main", "speedups", "summarise"]
 
 #: Exit codes: every run finished; a run failed or an output could not be written; nothing ran (bad input).
 EXIT_OK, EXIT_RUN_FAILED, EXIT_USAGE = 0, 1, 2

@@ -76,7 +76,8 @@ def run_many(specs: Iterable[RunSpec], *, processes: int | None = None, progress
     -------
     list of dict
         One record per spec; a run that raised gives a record with ``"status": "failed"`` and
-        its ``"error"`` (see :func:`baselines.records.failed_record`).
+        its ``"error"`` (see :func:`baselines.records.failed_record`). A worker process that dies
+        (killed, out of memory) fails the runs the pool still held, with ``BrokenProcessPool``.
 
     Raises
     ------

@@ -17,6 +17,7 @@ is the reference a learned policy must beat.
 from __future__ import annotations
 
 from os import PathLike
+from pathlib import Path
 
 import numpy as np
 
@@ -47,8 +48,6 @@ def load_sb3_model(path: str | PathLike, algo: str = "ppo"):
     ...
     ValueError: no SB3 model file at 'no_such_model.zip' ...
     """
-    from pathlib import Path
-
     if not isinstance(algo, str) or algo.lower() not in ALGORITHMS:
         raise ValueError(f"algo must be one of {ALGORITHMS}, got {algo!r}")
     p = Path(path)
