@@ -91,6 +91,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from areas import coverable_region
+from areas.checks import check_number
 
 from .kernels import (
     capsule_cells,
@@ -223,6 +224,158 @@ def _count(repairs: dict, name: str) -> None:
 #: Per-robot tiles are this many team tiles wide.
 _ROBOT_TILES = 6
 
+#: Default distance (in units of ``r``) that robot centres keep from every wall: the
+#: environment's default robot (``0.6*r``) plus its wall (5 % of that) is ``0.63*r``,
+#: less a margin for contact slop. Only a performance setting: segments closer to a
+#: wall are tested exactly.
+_CLEARANCE = 0.62
+#: Segments per quarter circle of the reach test's buffers (inflated so that the
+#: polygons contain, or lie within, the exact round sets).
+_REACH_QUAD_SEGS = 32
+
+
+class _WallReach:
+    """Which capsules may reach through a wall, and the part of one that does not.
+
+    A robot sweeps only ground it can reach within the area: of a capsule ``C`` of
+    segment ``s``, the components of ``C & area`` that meet ``s``. The others lie
+    behind a wall or obstacle thin enough for the disc to reach over it.
+
+    The exact pre-test, computed once per map: let ``d`` be a clearance and
+    ``L = r - d``. If a component ``X`` of ``C & area`` misses ``s``, take a point
+    ``p`` of ``s`` whose polygonised disc meets ``X`` and the point ``x`` of that part
+    of ``X`` nearest to ``p``: the ground between ``x`` and ``p`` next to ``x`` is
+    wall, so the area's boundary at ``x`` is an edge whose outward normal points at
+    ``p``, or a convex corner with ``p`` in its normal cone, and the ray from ``x``
+    towards ``p`` re-enters the area before ``p``. If ``p`` is at least ``d`` from
+    every wall, that ray crosses at most ``L`` of wall: ``x`` is on *thin* boundary
+    (a boundary point whose outward normal ray re-enters the area within ``L``) and
+    ``p`` is within ``r`` of it. So a segment lying wholly in the *safe* region (at
+    least ``d`` from every wall and more than ``r`` from all thin boundary) sweeps
+    its capsule's ``C & area`` whole. Thick obstacles' corners are not thin (their
+    normal rays leave into the obstacle); thin walls, the jambs of thin walls and
+    narrow gaps of wall between parts of the area are.
+
+    Parameters
+    ----------
+    area : shapely.geometry.Polygon
+    radius : float
+        Sweep radius ``r``.
+    clearance : float
+        ``d``: distance from every wall beyond which a segment counts as clear.
+    """
+
+    def __init__(self, area: Polygon, radius: float, clearance: float, coverable):
+        self.area = area
+        self.radius = radius
+        self.clearance = clearance
+        slack = 1.0 / math.cos(math.pi / (4 * _REACH_QUAD_SEGS)) * (1.0 + 1e-9)
+        self.thin = _thin_boundary(area, (radius - clearance) * (1.0 + 1e-6))
+        # The polygonised erosion reaches past the exact one (its arcs' chords cut
+        # inside the circles): erode a little more. The grown thin boundary must
+        # contain the exact one: grow a little more.
+        clear = shapely.buffer(area, -clearance * slack, quad_segs=_REACH_QUAD_SEGS)
+        if not self.thin.is_empty:
+            near = shapely.buffer(self.thin, radius * slack, quad_segs=_REACH_QUAD_SEGS)
+            clear = shapely.difference(clear, near)
+        self.safe = clear
+        shapely.prepare(self.safe)
+        # Reached ground is connected within the area or the coverable region: the
+        # coverable region's polygonised arcs poke past the area's convex wall corners
+        # by slivers, and a capsule not cut is credited those too.
+        self._ground = shapely.union(area, coverable)
+
+    @property
+    def everywhere_safe(self) -> bool:
+        """No boundary is thin: only segments closer than ``clearance`` to a wall need the exact cut."""
+        return self.thin.is_empty
+
+    def unsafe(self, starts: np.ndarray, ends: np.ndarray, known_safe: np.ndarray | None = None) -> np.ndarray:
+        """Segments not lying wholly in the safe region (their capsules may reach
+        through a wall), bool array. ``known_safe`` marks those already shown safe."""
+        out = np.ones(len(starts), dtype=bool)
+        if known_safe is not None:
+            out &= ~known_safe
+        todo = np.flatnonzero(out)
+        if todo.size:
+            a, b = starts[todo], ends[todo]
+            moving = np.any(a != b, axis=1)
+            geoms = np.empty(len(todo), dtype=object)
+            if moving.any():
+                geoms[moving] = shapely.linestrings(np.stack([a[moving], b[moving]], axis=1))
+            if (~moving).any():
+                geoms[~moving] = shapely.points(a[~moving])
+            out[todo] = ~shapely.covers(self.safe, geoms)
+        return out
+
+    def reachable(self, capsule, start, end, repairs: dict):
+        """The part of ``capsule`` reachable from its segment within the area, or
+        ``None`` when that is all of ``capsule & area``."""
+        try:
+            inside = shapely.intersection(capsule, self._ground)
+        except shapely.errors.GEOSException:
+            _count(repairs, "reach_retried_on_make_valid")
+            inside = shapely.intersection(shapely.make_valid(capsule), shapely.make_valid(self._ground))
+        parts = shapely.get_parts(inside)
+        parts = parts[shapely.get_type_id(parts) == shapely.GeometryType.POLYGON]
+        seg = shapely.LineString([start, end]) if np.any(start != end) else shapely.Point(start)
+        keep = shapely.intersects(parts, seg)
+        if keep.all() and len(parts) == shapely.get_num_geometries(inside):
+            return None
+        return shapely.MultiPolygon(list(parts[keep]))
+
+
+def _thin_boundary(area: Polygon, reach: float):
+    """The boundary points of ``area`` whose outward normal ray (any ray of the normal
+    cone at a convex corner) re-enters the area within ``reach``, as segments of its
+    edges and corner points (a superset: each part of an edge's swept strip that the
+    area meets is projected back on the edge whole)."""
+    parts = []
+    if not reach > 0:
+        return shapely.GeometryCollection()
+    oriented = shapely.geometry.polygon.orient(area, 1.0)  # the area lies left of every ring
+    for ring in (oriented.exterior, *oriented.interiors):
+        xy = np.asarray(ring.coords)[:-1]
+        keep = np.any(xy != np.roll(xy, 1, axis=0), axis=1)
+        xy = xy[keep]
+        if len(xy) < 3:
+            continue
+        a = xy
+        d = np.roll(xy, -1, axis=0) - a
+        length = np.hypot(d[:, 0], d[:, 1])
+        t = d / length[:, None]
+        n = np.stack([t[:, 1], -t[:, 0]], axis=1)  # right of the edge: out of the area
+        # Each edge swept out along its normal by reach: any area inside is a normal
+        # ray's re-entry (the positive-area test ignores the shared edge itself).
+        b = a + d
+        rects = shapely.polygons(np.stack([a, b, b + reach * n, a + reach * n, a], axis=1))
+        hit = shapely.intersection(rects, area)
+        thin = shapely.area(hit) > 1e-9 * reach * length
+        for j in np.flatnonzero(thin).tolist():
+            # The normal rays that re-enter: each part of the hit, projected on the edge.
+            for part in shapely.get_parts(hit[j]).tolist():
+                if not part.area > 0:  # the shared edge itself, or a touch
+                    continue
+                s = np.clip((shapely.get_coordinates(part) - a[j]) @ t[j], 0.0, length[j])
+                lo, hi = float(s.min()), float(s.max())
+                parts.append(shapely.LineString([a[j] + lo * t[j], a[j] + hi * t[j]]) if hi > lo
+                             else shapely.Point(a[j] + lo * t[j]))
+        # Convex corners (left turns): the fan of normals between the two edges'.
+        n_in = np.roll(n, 1, axis=0)
+        d_in = np.roll(d, 1, axis=0)
+        turn = d_in[:, 0] * d[:, 1] - d_in[:, 1] * d[:, 0]
+        for j in np.flatnonzero(turn > 0).tolist():
+            th0 = math.atan2(n_in[j, 1], n_in[j, 0])
+            sweep = (math.atan2(n[j, 1], n[j, 0]) - th0) % (2 * math.pi)
+            k = max(1, math.ceil(sweep / (math.pi / 32)))
+            ang = th0 + sweep * np.arange(k + 1) / k
+            rad = reach / math.cos(0.5 * sweep / k)  # the fan polygon holds the exact sector
+            fan = np.concatenate([a[j:j + 1], a[j] + rad * np.stack([np.cos(ang), np.sin(ang)], axis=1),
+                                  a[j:j + 1]])
+            if shapely.area(shapely.intersection(shapely.Polygon(fan), area)) > 1e-9 * reach * reach:
+                parts.append(shapely.Point(a[j]))
+    return shapely.union_all(parts) if parts else shapely.GeometryCollection()
+
 
 class _Grid:
     """Square-ish tiles spanning ``bounds``; border tiles also have a stretched copy
@@ -289,6 +442,13 @@ class TiledCoverage:
         Keep each robot's own swept set (default ``True``), which
         :meth:`robot_swept_areas` and :meth:`overlap_area` need. ``False`` tracks the
         team's geometry only: a step then does no per-robot polygon work at all.
+    clearance : float, optional
+        Distance that robot centres keep from every wall (default ``0.62*r``, just
+        under the environment's default robot plus wall). It changes no result, only
+        the cost: a capsule is cut to the ground its segment reaches within the area
+        (a disc does not sweep through a wall) after an exact test, and segments
+        closer than ``clearance`` to a wall, or within ``r`` of a wall thinner than
+        ``r - clearance``, take that test.
 
     Examples
     --------
@@ -311,6 +471,7 @@ class TiledCoverage:
         tile_size: float | None = None,
         coverable=None,
         robot_sets: bool = True,
+        clearance: float | None = None,
     ):
         if not isinstance(robot_sets, bool):
             raise TypeError(f"robot_sets must be True or False, got {robot_sets!r}")
@@ -337,6 +498,9 @@ class TiledCoverage:
         size = 5.0 * self.radius if tile_size is None else float(tile_size)
         if not (math.isfinite(size) and size > 0):
             raise ValueError(f"tile_size must be a positive finite number, got {tile_size!r}")
+        self.clearance = (_CLEARANCE * self.radius if clearance is None
+                          else check_number(clearance, "clearance", minimum=0.0))
+        self._reach = _WallReach(area, self.radius, self.clearance, self.coverable)
         grid = _Grid(area.bounds, size)
         self._grid = grid
         self.nx, self.ny = grid.nx, grid.ny
@@ -433,6 +597,12 @@ class TiledCoverage:
             clean[hard] = shapely.covers(cov, cells[hard])
             in_area[hard] = shapely.covers(self._area_prepared, cells[hard])
             out_area[hard] = shapely.disjoint(self._area_prepared, cells[hard])
+        # Cells wholly in the region where a segment's capsule cannot reach through a wall.
+        safe = np.zeros(n, dtype=bool)
+        inner = np.flatnonzero(in_area)
+        if inner.size:
+            safe[inner] = shapely.covers(self._reach.safe, cells[inner])
+        self._cell_safe = safe
         self._cell_static = static
         self._cell_tile = tile  # a cell inside the bounds lies in one tile
         self._cell_clean = clean  # wholly coverable
@@ -456,15 +626,22 @@ class TiledCoverage:
         # Last capsule of each robot (start xy, end xy, direction), for the overlap term.
         self._prev_capsule = np.zeros((k, 5))
         self._has_prev = np.zeros(k, dtype=bool)
+        # Its reachable part when the capsule was cut at a wall (None: not cut).
+        self._prev_reach = np.full(k, None, dtype=object)
+        # Capsules this episode tested exactly for reaching through a wall, and cut.
+        self.reach_tests = 0
+        self.reach_cuts = 0
         self._cell_done = self._cell_static.copy()
         # Cells some capsule may have met (a superset): the others hold nothing swept.
         self._cell_touched = np.zeros_like(self._cell_static)
         # Version of its tile's W at which a cell was last tested for certification.
         self._cell_ver = np.full(self._cell_static.shape, -1, dtype=np.int64)
         # Capsules not yet folded into the per-robot sets: robot, start xy, end xy,
-        # direction. A fixed buffer, folded when full, keeps memory flat.
-        self._capsule_log = np.empty((_FOLD_STEPS * k, 6))
+        # direction, cut at a wall (1) or not (0). A fixed buffer, folded when full,
+        # keeps memory flat. The cut capsules' reachable parts, in log order.
+        self._capsule_log = np.empty((_FOLD_STEPS * k, 7))
         self._n_logged = 0
+        self._logged_cuts: list = []
         # Per-robot tiled swept sets (empty polygons at first) and cached areas.
         empty = shapely.from_wkt("POLYGON EMPTY")
         m = self._robot_grid.n
@@ -473,6 +650,10 @@ class TiledCoverage:
         self._robot_cov = np.full((k, m), empty, dtype=object)
         self._robot_cov_area = np.zeros((k, m))
         self._robot_dirty = np.zeros((k, m), dtype=bool)
+        # What a robot reached within the area, for robots that had a capsule cut at a
+        # wall (``_robot_reach_split``); the others reached all of their swept set.
+        self._robot_reach_split = np.zeros(k, dtype=bool)
+        self._robot_reach = np.full((k, m), empty, dtype=object)
         self._multi_area = np.zeros(m)
         self._union_area = np.zeros(m)
         self._multi_dirty = np.zeros(m, dtype=bool)
@@ -559,14 +740,20 @@ class TiledCoverage:
         if todo.size == 0:
             return new_area, new_overlap
         s, e, d = starts[todo], ends[todo], directions[todo]
-        team_done, touched, counts = self._mark_cells(s, e)
+        # A disc does not sweep through a wall: capsules that may reach through one are
+        # cut to the ground their segment reaches within the area (None: not cut).
+        reach = self._reachable_parts(s, e, d)
+        cut = np.array([g is not None for g in reach], dtype=bool)
+        team_done, touched, counts = self._mark_cells(s, e, cut)
         if self.robot_sets:
-            self._record(todo, s, e, d)
+            self._record(todo, s, e, d, reach)
         go = np.flatnonzero(~team_done)
         # The previous capsules (for the overlap term) are read before they are replaced.
         had = self._has_prev[todo]
         pv = self._prev_capsule[todo[had]] if with_overlap and had.any() else None
+        pv_reach = self._prev_reach[todo[had]]
         self._prev_capsule[todo] = np.concatenate([s, e, d[:, None]], axis=1)
+        self._prev_reach[todo] = reach
         self._has_prev[todo] = True
         if not go.size and not with_overlap:
             # Every capsule lies in marked cells (most steps late in an episode).
@@ -574,22 +761,36 @@ class TiledCoverage:
             return new_area, new_overlap
         if with_overlap:
             caps = capsules(s, e, d, self.radius, self.quad_segs)
+            caps[cut] = reach[cut]
             # What each capsule adds beyond the robot's previous one (all of it at first).
             fresh = caps.copy()
             if pv is not None:
                 prev = capsules(pv[:, 0:2], pv[:, 2:4], pv[:, 4], self.radius, self.quad_segs)
+                was_cut = np.array([g is not None for g in pv_reach], dtype=bool)
+                prev[was_cut] = pv_reach[was_cut]
                 fresh[had] = shapely.difference(caps[had], prev)
-        if go.size:
+        # Robots in index order: a run of capsules not cut is united in one compiled
+        # call, a cut capsule's reachable part by GEOS.
+        kind = cut[go]
+        for run in np.split(go, np.flatnonzero(kind[1:] != kind[:-1]) + 1):
+            if not run.size:
+                continue
+            if cut[run[0]]:
+                for j in run.tolist():
+                    g = self._unite_part(reach[j])
+                    new_area[todo[j]] += g
+                    self.covered_area += g
+                continue
             # The pieces (capsules clipped to their tiles) and how much of each its
             # tile holds already, in one compiled call: only pieces that add ground
             # go to GEOS.
             pc, pt, coords, offsets, p_area, held = capsule_pieces(
-                s[go], e[go], d[go], self.radius, _arc_offsets(self.quad_segs), self.origin, self.tile,
+                s[run], e[run], d[run], self.radius, _arc_offsets(self.quad_segs), self.origin, self.tile,
                 self.nx, self.ny, self._tile_live, self._tile_lo, self._tile_hi, self._rings.arrays(),
             )
             adds = np.flatnonzero(p_area - held > _GAIN_TOL * p_area)
             if adds.size:
-                c = go[pc[adds]]
+                c = run[pc[adds]]
                 gain = self._unite(s[c], e[c], d[c], pt[adds], coords, offsets[adds], offsets[adds + 1],
                                    p_area[adds], held[adds])
                 np.add.at(new_area, todo[c], gain)
@@ -612,25 +813,28 @@ class TiledCoverage:
             pc_all, pt_all, _ = self._pairs(lo, hi)
             clean = np.ones(len(todo), dtype=bool)
             np.logical_and.at(clean, pc_all, self._tile_full[pt_all] & self._tile_live[pt_all])
-            clean &= inside
+            clean &= inside & ~cut
             f_area = shapely.area(fresh)
             if not clean.all():
                 f_area[~clean] = shapely.area(shapely.intersection(fresh[~clean], self.coverable))
             new_overlap[todo] = np.maximum(0.0, f_area - new_area[todo])
         return new_area, new_overlap
 
-    def _mark_cells(self, p0, p1):
+    def _mark_cells(self, p0, p1, cut):
         """Which capsules ``p0[j] -> p1[j]`` lie in marked cells (swept or never
         coverable), and the cells each one touches (concatenated, with their counts);
         the cells they fill are kept for :meth:`_commit_marks` (so the tests see the
         marks before this step). Capsules reaching out of the raster, or very long
-        ones, take the exact path.
+        ones, take the exact path. A capsule ``cut`` at a wall fills no cell (its
+        cells may lie behind the wall): cells are marked only from what is credited.
         """
-        done, fits, cells, touched, n_touched = capsule_cells(
-            p0, p1, self.radius, self._cell_origin, self._cell_size, self._cells_x, self._cells_y,
-            self._inscribed_radius * self._inscribed_radius, self._capsule_reach * self._capsule_reach,
-            _MAX_SPAN, self._cell_done,
-        )
+        args = (self.radius, self._cell_origin, self._cell_size, self._cells_x, self._cells_y,
+                self._inscribed_radius * self._inscribed_radius, self._capsule_reach * self._capsule_reach,
+                _MAX_SPAN, self._cell_done)
+        done, fits, cells, touched, n_touched = capsule_cells(p0, p1, *args)
+        if cut.any():
+            whole = ~cut
+            cells = capsule_cells(p0[whole], p1[whole], *args)[2] if whole.any() else cells[:0]
         if not fits.all():
             # The raster does not know which cells these touched: their tiles' cells
             # are no longer known to be untouched.
@@ -640,6 +844,52 @@ class TiledCoverage:
             self._untracked[self._pairs(lo, hi)[1]] = True
         self._pending_marks = (cells, touched)
         return done, touched, n_touched
+
+    def _unsafe(self, p0, p1) -> np.ndarray:
+        """Segments whose capsules may reach through a wall (not shown to lie wholly in
+        the safe region of :class:`_WallReach`): first by the raster (a short segment
+        whose box lies in safe cells), then exactly."""
+        org, h = self._cell_origin, self._cell_size
+        a = np.floor((np.minimum(p0, p1) - org) / h).astype(np.int64)
+        b = np.floor((np.maximum(p0, p1) - org) / h).astype(np.int64)
+        small = np.all((a >= 0) & (b < (self._cells_x, self._cells_y)) & (b - a <= 1), axis=1)
+        if not small.all():
+            a[~small] = b[~small] = 0  # cell 0 lies outside the area: never safe
+        cy, safe = self._cells_y, self._cell_safe
+        known = (safe[a[:, 0] * cy + a[:, 1]] & safe[b[:, 0] * cy + b[:, 1]]
+                 & safe[a[:, 0] * cy + b[:, 1]] & safe[b[:, 0] * cy + a[:, 1]])
+        if known.all():
+            return ~known
+        return self._reach.unsafe(p0, p1, known)
+
+    def _reachable_parts(self, p0, p1, phi) -> np.ndarray:
+        """Per capsule, its part reachable within the area, or None where that is all
+        of it (object array): the components of ``capsule & area`` that meet the
+        segment, computed only for the capsules :meth:`_unsafe` cannot clear."""
+        out = np.full(len(p0), None, dtype=object)
+        test = np.flatnonzero(self._unsafe(p0, p1))
+        if test.size:
+            self.reach_tests += int(test.size)
+            caps = capsules(p0[test], p1[test], phi[test], self.radius, self.quad_segs)
+            for j, c in zip(test.tolist(), caps, strict=True):
+                out[j] = self._reach.reachable(c, p0[j], p1[j], self._repairs)
+            self.reach_cuts += sum(out[j] is not None for j in test.tolist())
+        return out
+
+    def _unite_part(self, part) -> float:
+        """Unite ``part`` (a capsule cut at a wall) into every live tile it reaches, with
+        GEOS; returns the coverable area gained."""
+        if part.is_empty:
+            return 0.0
+        b = np.asarray(part.bounds, dtype=float).reshape(1, 4)
+        tiles = self._pairs(b[:, 0:2], b[:, 2:4])[1]
+        total = 0.0
+        for t in tiles[self._tile_live[tiles]].tolist():
+            g = self._geos_unite(t, part)
+            self._tile_area[t] += g
+            self._tile_version[t] += 1
+            total += g
+        return total
 
     def _commit_marks(self) -> None:
         if self._pending_marks is not None:
@@ -745,7 +995,7 @@ class TiledCoverage:
         return float(region_in_box(t, self._tile_box[t], *self._rings.arrays()))
 
     # ------------------------------------------------------ per-robot sets
-    def _record(self, robots, starts, ends, directions) -> None:
+    def _record(self, robots, starts, ends, directions, reach) -> None:
         m = len(robots)
         if self._n_logged + m > len(self._capsule_log):
             self._fold()
@@ -754,6 +1004,10 @@ class TiledCoverage:
         rows[:, 1:3] = starts
         rows[:, 3:5] = ends
         rows[:, 5] = directions
+        cut = np.array([g is not None for g in reach], dtype=bool)
+        rows[:, 6] = cut
+        if cut.any():
+            self._logged_cuts.extend(reach[cut].tolist())
         self._n_logged += m
 
     def _fold(self) -> None:
@@ -762,17 +1016,50 @@ class TiledCoverage:
         if not n_log:
             return
         self._n_logged = 0
-        self._fold_rows(self._capsule_log[:n_log])
+        cuts, self._logged_cuts = self._logged_cuts, []
+        self._fold_rows(self._capsule_log[:n_log], cuts)
 
-    def _fold_rows(self, rows: np.ndarray) -> None:
-        """Fold the capsule records ``rows`` (robot, start xy, end xy, direction).
+    def _fold_rows(self, rows: np.ndarray, cuts: list) -> None:
+        """Fold the capsule records ``rows`` (robot, start xy, end xy, direction, cut),
+        ``cuts`` the reachable parts of the rows cut at a wall, in order.
 
         Each robot's recorded capsules form a run (one polyline; a robot standing
         still records nothing, so the run goes on where it moves again), swept as one
         GEOS buffer (round caps and joins, ``quad_segs`` pinned) and united into each
         per-robot tile it reaches: one buffer per robot and one union per (robot,
-        tile) per fold, instead of one union per capsule.
+        tile) per fold, instead of one union per capsule. That is the robot's swept
+        set, walls ignored. A robot that ever had a capsule cut at a wall also keeps
+        what it reached within the area: the runs of its capsules not cut, and the
+        cut capsules' reachable parts.
         """
+        robots = rows[:, 0].astype(np.int64)
+        cut = rows[:, 6] > 0
+        if cut.any():
+            # First cut for a robot: what it reached so far is all it swept.
+            first = np.unique(robots[cut])
+            first = first[~self._robot_reach_split[first]]
+            self._robot_reach[first] = self._robot_swept[first]
+            self._robot_reach_split[first] = True
+        movers, swept = self._swept_runs(rows)
+        self._unite_robot_tiles(self._robot_swept, movers, swept)
+        split = self._robot_reach_split[robots]
+        if not split.any():
+            return
+        # What the split robots reached: their capsules not cut, swept as runs, and the
+        # reachable parts of their cut ones.
+        whole = split & ~cut
+        reached = {}
+        if whole.any():
+            for i, g in zip(*self._swept_runs(rows[whole]), strict=True):
+                reached[int(i)] = [g]
+        for i, g in zip(robots[cut].tolist(), cuts, strict=True):
+            reached.setdefault(i, []).append(g)
+        owners = np.array(sorted(reached), dtype=np.int64)
+        geoms = np.array([shapely.union_all(reached[i]) for i in owners.tolist()], dtype=object)
+        self._unite_robot_tiles(self._robot_reach, owners, geoms)
+
+    def _swept_runs(self, rows: np.ndarray):
+        """The robots of capsule records ``rows`` and, per robot, the buffer of its runs."""
         robots = rows[:, 0].astype(np.int64)
         order = np.argsort(robots, kind="stable")  # robot by robot, in time order
         rob = robots[order]
@@ -804,18 +1091,23 @@ class TiledCoverage:
             shapely.geometrycollections(geoms, indices=np.searchsorted(movers, run_robot)),
             self.radius, quad_segs=self.quad_segs,
         )
+        return movers, swept
+
+    def _unite_robot_tiles(self, sets: np.ndarray, owners: np.ndarray, geoms: np.ndarray) -> None:
+        """Unite ``geoms[j]``, clipped to the per-robot tiles it reaches, into robot
+        ``owners[j]``'s tiles of ``sets`` (shape (n_robots, tiles))."""
         rgrid = self._robot_grid
-        b = shapely.bounds(swept)
+        b = shapely.bounds(geoms)
         pc, pt, _ = rgrid.pairs(b[:, 0:2], b[:, 2:4])
         elo, ehi = rgrid.elo[pt], rgrid.ehi[pt]
         inside = np.all((b[pc, 0:2] >= elo) & (b[pc, 2:4] <= ehi), axis=1)
-        pieces = swept[pc]
+        pieces = geoms[pc]
         for j in np.flatnonzero(~inside):
             pieces[j] = _clip(pieces[j], (elo[j, 0], elo[j, 1], ehi[j, 0], ehi[j, 1]), self._repairs)
         ok = ~shapely.is_empty(pieces)
-        key = movers[pc[ok]] * rgrid.n + pt[ok]
-        sets = self._robot_swept.reshape(-1)
-        sets[key] = shapely.union(sets[key], pieces[ok])
+        key = owners[pc[ok]] * rgrid.n + pt[ok]
+        flat = sets.reshape(-1)
+        flat[key] = shapely.union(flat[key], pieces[ok])
         self._robot_dirty.reshape(-1)[key] = True
         self._multi_dirty[np.unique(key % rgrid.n)] = True
 
@@ -832,6 +1124,11 @@ class TiledCoverage:
         i, t = np.nonzero(dirty)
         g = self._robot_swept[i, t]
         self._robot_swept_area[i, t] = shapely.area(g)
+        # The coverable part of what the robot reached within the area.
+        split = self._robot_reach_split[i]
+        if split.any():
+            g = g.copy()
+            g[split] = self._robot_reach[i[split], t[split]]
         plain = self._robot_tile_plain[t]
         cov = g.copy()
         if (~plain).any():
@@ -841,7 +1138,8 @@ class TiledCoverage:
         dirty[:] = False
 
     def robot_swept_areas(self) -> np.ndarray:
-        """Coverable area swept by each robot, shape (n_robots,)."""
+        """Coverable area swept by each robot (what its disc reached within the area),
+        shape (n_robots,)."""
         self._refresh_robot_sets()
         return self._robot_cov_area.sum(axis=1)
 
@@ -863,7 +1161,9 @@ class TiledCoverage:
         return float(self._union_area.sum())
 
     def robot_swept_geometry(self, robot: int, *, coverable_only: bool = True):
-        """Robot ``robot``'s own swept set as one geometry (its coverable part by default)."""
+        """Robot ``robot``'s own swept set as one geometry: by default its coverable part
+        that the robot reached within the area (the part of :meth:`robot_swept_areas`),
+        else the whole set, walls ignored (the part of :meth:`robot_swept_areas_unclipped`)."""
         if int(robot) != robot or not 0 <= robot < self.n_robots:
             raise ValueError(f"robot must be an index in [0, {self.n_robots}), got {robot!r}")
         self._refresh_robot_sets()

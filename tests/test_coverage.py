@@ -18,10 +18,26 @@ from sweep_env.coverage import TiledCoverage, capsules
 Q = 8
 
 
+def _reached(swept, ground):
+    """What the (capsule, segment) pairs ``swept`` reach within ``ground``: of each capsule,
+    the components of ``capsule & ground`` that meet its segment (a disc does not sweep
+    through a wall)."""
+    pieces = []
+    for c, seg in swept:
+        inside = shapely.get_parts(shapely.intersection(c, ground))
+        pieces += [p for p in inside if p.geom_type == "Polygon" and p.intersects(seg)]
+    return shapely.union_all(pieces) if pieces else Polygon()
+
+
+def _segments(a, b):
+    return [LineString([p, q]) if np.any(p != q) else shapely.Point(p) for p, q in zip(a, b, strict=True)]
+
+
 def _check_robot_sets(cov, path, r, coverable):
     """Each robot's own set holds everything within the inscribed radius of its path (less
-    the 1 % of r by which GEOS simplifies a buffer's input line) and nothing beyond r, and
-    the per-robot metrics are exactly those of these sets."""
+    the 1 % of r by which GEOS simplifies a buffer's input line) and nothing beyond r; what
+    it reached of the coverable region lies within r of the path too; the per-robot
+    metrics are exactly those of these parts."""
     k = path.shape[1]
     sets = []
     for i in range(k):
@@ -36,7 +52,9 @@ def _check_robot_sets(cov, path, r, coverable):
         tol = 1e-9 * max(1.0, own.area)
         assert shapely.difference(inner, own).area < tol
         assert shapely.difference(own, outer).area < tol
-        sets.append(shapely.intersection(own, coverable))
+        reached = cov.robot_swept_geometry(i)
+        assert shapely.difference(reached, shapely.intersection(outer, coverable)).area < tol
+        sets.append(reached)
     tol = 1e-9 * max(1.0, coverable.area)
     assert np.allclose(cov.robot_swept_areas(), [g.area for g in sets], rtol=0, atol=tol)
     multi = shapely.union_all([
@@ -166,15 +184,21 @@ def test_tiles_match_a_brute_force_union(ep):
         direction = np.where(moving, np.arctan2(d[:, 1], d[:, 0]), direction)
         new, _ = cov.add(a, b, direction)
         credited += new
-        for i, c in enumerate(capsules(a, b, direction, r)):
-            caps[i].append(c)
+        for i, (c, seg) in enumerate(zip(capsules(a, b, direction, r), _segments(a, b), strict=True)):
+            caps[i].append((c, seg))
     coverable = coverable_region(area, r)
-    per_robot = [shapely.intersection(shapely.union_all(c), coverable) for c in caps]
+    ground = shapely.union(area, coverable)  # the polygonised opening pokes past convex corners by slivers
+    per_robot = [shapely.intersection(_reached(c, ground), coverable) for c in caps]
     team = shapely.union_all(per_robot)
     tol = 1e-7 * max(1.0, coverable.area)
     assert cov.covered_area == pytest.approx(team.area, abs=tol)
     assert credited.sum() == pytest.approx(team.area, abs=tol)
-    _check_robot_sets(cov, path, r, coverable)
+    assert cov.repairs == {}
+    sets = _check_robot_sets(cov, path, r, coverable)
+    # the per-robot sets follow the same rule, in their own polygonisation
+    length = np.hypot(*np.diff(path, axis=0).transpose(2, 0, 1)).sum(axis=0)
+    band = r * (1 - math.cos(math.pi / (4 * Q))) * 2 * (length + math.pi * r)
+    assert np.all(np.abs([g.area for g in sets] - np.array([g.area for g in per_robot])) < band + tol)
     # point queries agree with the brute force away from boundaries
     rng = np.random.default_rng(0)
     x0, y0, x1, y1 = area.bounds
@@ -285,11 +309,13 @@ def test_per_robot_sets_stay_exact_across_many_folds():
     for t in range(len(dirs)):
         new, _ = cov.add(path[t], path[t + 1], dirs[t])
         credited += new
+        segs = _segments(path[t], path[t + 1])
         for i, c in enumerate(capsules(path[t], path[t + 1], dirs[t], r)):
-            caps[i].append(c)
+            caps[i].append((c, segs[i]))
     coverable = coverable_region(area, r)
-    own = [shapely.union_all(c) for c in caps]
-    per_robot = [shapely.intersection(g, coverable) for g in own]
+    ground = shapely.union(area, coverable)
+    own = [shapely.union_all([c for c, _ in cs]) for cs in caps]
+    per_robot = [shapely.intersection(_reached(cs, ground), coverable) for cs in caps]
     team = shapely.union_all(per_robot)
     tol = 1e-7 * coverable.area
     assert cov.covered_area == pytest.approx(team.area, abs=tol)
@@ -302,6 +328,7 @@ def test_per_robot_sets_stay_exact_across_many_folds():
     assert np.all(np.abs(cov.robot_swept_areas_unclipped() - [g.area for g in own]) < band)
     assert np.all(np.abs([g.area for g in sets] - np.array([g.area for g in per_robot])) < band)
     assert 0.3 < cov.coverage < 1.0  # a real, partial sweep
+    assert cov.repairs == {}
 
 
 def test_raster_marks_are_exact_and_samples_agree_with_brute_force():
