@@ -100,7 +100,7 @@ def load_area(spec=DEFAULT_MAP, **options) -> Polygon:
         - ``min_feature``: specks smaller than this many pixels/cells across dropped (default 3
           for a ROS map, 0 for a MovingAI map);
         - ``inflate``: grow obstacles by this distance in map units (default 0);
-        - ``smooth``: simplify within half a pixel without leaving the free pixels (default
+        - ``smooth``: simplify within one pixel without leaving the free pixels (default
           False: the exact staircase along pixel edges);
         - ``cell_size``, ``origin``: a MovingAI map's cell side and bottom-left corner.
 

@@ -132,7 +132,7 @@ def load_movingai(path: str | os.PathLike, *, cell_size: float = 1.0, origin=(0.
     inflate : float
         Map units by which blocked cells and the map's border are grown (default 0).
     smooth : bool
-        Simplify within half a cell without leaving the passable cells (default False: the
+        Simplify within one cell without leaving the passable cells (default False: the
         exact staircase).
 
     Returns

@@ -11,8 +11,8 @@ image into one shapely Polygon with holes in the map frame, in named steps:
 2. specks smaller than ``min_feature`` cells (a component whose bounding box is less than
    ``min_feature`` cells both wide and high) are dropped: free specks are discarded and
    obstacle specks (holes, including unknown cells) are filled, as sensor noise is;
-3. ``smooth``: each component simplified within half a cell and intersected with its own
-   staircase, so that it never leaves the free cells;
+3. ``smooth``: each component simplified within one cell by chords that stay inside the
+   free cells, then cut with its own staircase, so that it never leaves them;
 4. ``inflate``: obstacles grown by a distance in map units, as a costmap's inflation layer
    does (the free space eroded, with round corners); the map's border counts as an obstacle;
 5. one free component kept: the one containing ``seed_point``, or else the largest;
@@ -192,13 +192,78 @@ def _fill_specks(face: Polygon, min_feature: float) -> Polygon:
     return Polygon(face.exterior, [h for h, k in zip(holes, keep, strict=True) if k])
 
 
+def _inner_simplify(ring: np.ndarray, face, tolerance: float, window: int = 64) -> np.ndarray:
+    """Simplify a closed ring by chords that ``face`` covers, each within ``tolerance`` of what it drops.
+
+    Greedy: from each kept vertex, the chord goes to the farthest of the next ``window``
+    vertices such that every vertex it drops is within ``tolerance`` of it and the chord lies
+    in ``face`` (the candidates are tested together, vectorised). On a staircase such chords
+    join its inner corners and cut its outer ones. Every point of the old ring is within
+    ``tolerance`` of the new one.
+    """
+    n = len(ring) - 1
+    if n <= 4:
+        return ring
+    kept = [0]
+    i = 0
+    while i < n:
+        last = min(i + window, n)
+        js = np.arange(i + 2, last + 1)
+        if len(js) == 0:
+            kept.append(last)
+            break
+        a = ring[i]
+        ab = ring[js] - a                                   # (m, 2) chords
+        mid = ring[i + 1:last] - a                          # (w, 2) the vertices they may drop
+        L2 = np.einsum("ij,ij->i", ab, ab)
+        t = np.clip((ab @ mid.T) / np.where(L2 > 0, L2, 1.0)[:, None], 0.0, 1.0)   # (m, w)
+        off = mid[None, :, :] - t[:, :, None] * ab[:, None, :]
+        d = np.hypot(off[..., 0], off[..., 1])
+        dropped = np.arange(i + 1, last)[None, :] < js[:, None]
+        near = np.where(dropped, d, 0.0).max(axis=1) <= tolerance
+        ok = np.zeros(len(js), dtype=bool)
+        if near.any():
+            chords = shapely.linestrings(np.stack([np.broadcast_to(a, (near.sum(), 2)), ring[js[near]]], axis=1))
+            ok[near] = shapely.covers(face, chords)
+        i = int(js[ok][-1]) if ok.any() else i + 1
+        kept.append(i)
+    return ring[kept]
+
+
+#: How far (in cells) a smoothed boundary may stray from the staircase. Half a cell cannot
+#: be reached inside the free cells: a chord inside them that skips a staircase's outer
+#: corner passes 1/sqrt(2) cell from it (a unit step), and k/sqrt(1 + k^2) < 1 cell for a
+#: step of 1 by k. One cell lets every staircase, of any slope, become straight.
+SMOOTH_TOLERANCE = 1.0
+
+
 def _smooth(face: Polygon) -> list[Polygon]:
-    """``face`` simplified within half a cell, cut back to ``face`` so it never leaves it."""
-    simple = shapely.simplify(face, 0.5, preserve_topology=True)
-    inner = shapely.intersection(simple, face)
-    parts = [p for p in shapely.get_parts(inner) if isinstance(p, Polygon) and p.area > 0]
-    # the cut-back leaves collinear vertices where it follows the staircase: drop them
-    return [shapely.simplify(p, 0.0) for p in parts]
+    """``face`` simplified within :data:`SMOOTH_TOLERANCE` cells without leaving it.
+
+    Each ring is simplified by :func:`_inner_simplify` (chords inside the face). The shell
+    shrinks and the holes grow, so the result is the new shell minus the new holes, cut with
+    ``face`` itself: the overlay makes it valid and inside the free cells exactly, even where a
+    grown hole meets the wall in a narrow place (which may cut a corner off, so the Hausdorff
+    distance to the staircase can reach sqrt(2) cells there).
+    """
+    shapely.prepare(face)
+
+    def simple(ring):
+        coords = np.asarray(ring.coords)
+        new = _inner_simplify(coords, face, SMOOTH_TOLERANCE)
+        if len(new) < 4:
+            return shapely.polygons(coords)
+        poly = shapely.polygons(new)
+        # a chord may end where the next one turns back along it (a spike of no area): the
+        # "structure" rebuild keeps the enclosed area and drops what collapsed
+        return poly if poly.is_valid else shapely.make_valid(poly, method="structure", keep_collapsed=False)
+
+    shell = simple(face.exterior)
+    holes = [simple(h) for h in face.interiors]
+    smooth = shapely.difference(shell, shapely.union_all(holes)) if holes else shell
+    # the overlay leaves a vertex wherever it met a staircase corner on a straight line
+    return [shapely.simplify(p, 0.0) for p in shapely.get_parts(shapely.intersection(smooth, face))
+            if isinstance(p, Polygon) and p.area > 0]
 
 
 def _polygons(geom) -> list[Polygon]:
@@ -227,10 +292,13 @@ def grid_area(free: np.ndarray, frame: GridFrame, *, seed_point=None, min_featur
         Distance in map units by which obstacles (and the map's border) are grown before the
         component is chosen, as a costmap's inflation radius; 0 for none.
     smooth : bool
-        False: the exact staircase along cell edges. True: simplified within half a cell
-        (Douglas-Peucker, 0.5 cells) and then intersected with the staircase, so the result
-        lies inside the free cells by construction (a GEOS overlay of the two), within half
-        a cell of the staircase's vertices, with far fewer vertices.
+        False: the exact staircase along cell edges. True: each ring simplified greedily by
+        chords that lie inside the free cells (tested with ``covers`` on the staircase) and
+        pass within one cell (:data:`SMOOTH_TOLERANCE`) of every vertex they drop, so the
+        staircase's outer corners are cut and its inner corners kept; the result is then cut
+        with the staircase by a GEOS overlay, so it is inside the free cells by construction.
+        (Half a cell is out of reach inside the free cells: the straightest chord past a
+        unit step's outer corner is 1/sqrt(2) cell from it.)
     label : str
         What to call the map in messages (its file name).
 

@@ -307,8 +307,8 @@ def load_rosmap(path: str | os.PathLike, *, seed_point=None, min_feature: float 
         radius; default 0.
     smooth : bool
         False (default): the exact staircase along pixel edges, whose area is exactly the
-        free pixels'. True: simplified within half a pixel and cut back to the staircase, so
-        it never leaves the free pixels.
+        free pixels'. True: simplified by chords inside the free pixels, within one pixel of
+        the staircase (see :func:`areas.raster.grid_area`), so it never leaves the free pixels.
 
     Returns
     -------
@@ -434,7 +434,7 @@ def synthetic_floor_image(*, width: float = 40.0, height: float = 25.0, resoluti
         img[c1 + px(3.0):c1 + px(3.8), x:x + px(1.6)] = OCCUPIED
     # one unexplored room: its door was open but the scan never saw inside
     xs = np.linspace(left, right, 6).astype(int)
-    img[c1 + wall:bottom - wall, xs[-2] + wall:right - wall] = UNKNOWN
+    img[c1 + wall:bottom - wall, xs[-2] - wall // 2 + wall:right - wall] = UNKNOWN
     # ragged wall faces: a free pixel beside a wall turns occupied now and then
     wallish = img == OCCUPIED
     near = np.zeros_like(wallish)
