@@ -106,7 +106,7 @@ def read_movingai(path: str | os.PathLike) -> np.ndarray:
     known = np.isin(grid, list(PASSABLE + BLOCKED))
     if not known.all():
         i, j = map(int, np.argwhere(~known)[0])
-        raise ValueError(f"{str(p)!r} line {body + i + 1}, column {j + 1}: {grid[i, j]!r} is not a MovingAI "
+        raise ValueError(f"{str(p)!r} line {body + i + 1}, column {j + 1}: {str(grid[i, j])!r} is not a MovingAI "
                          f"terrain (passable {PASSABLE!r}, blocked {BLOCKED!r})")
     return np.isin(grid, list(PASSABLE))
 
