@@ -280,10 +280,34 @@ class _WallReach:
             clear = shapely.difference(clear, near)
         self.safe = clear
         shapely.prepare(self.safe)
+        # A segment lies in the safe region when an end point does and it meets no edge
+        # of it (prepared point and line queries are indexed; a prepared polygon's
+        # covers() of a line is not).
+        self._safe_edges = shapely.boundary(clear) if not clear.is_empty else shapely.GeometryCollection()
+        shapely.prepare(self._safe_edges)
         # Reached ground is connected within the area or the coverable region: the
         # coverable region's polygonised arcs poke past the area's convex wall corners
         # by slivers, and a capsule not cut is credited those too.
         self._ground = shapely.union(area, coverable)
+
+    def depth(self, xy: np.ndarray, cap: float, where: np.ndarray) -> np.ndarray:
+        """How far points ``xy`` lie inside the safe region, capped at ``cap`` (0
+        outside it, and where ``where`` is False), a little less than exact."""
+        out = np.zeros(len(xy))
+        idx = np.flatnonzero(where)
+        if not idx.size or self.safe.is_empty:
+            return out
+        idx = idx[shapely.contains_xy(self.safe, xy[idx, 0], xy[idx, 1])]
+        out[idx] = cap
+        # The nearest edge of the safe region, by an index of its segments.
+        rings = shapely.get_parts(shapely.get_parts(self._safe_edges))
+        ends, ring = shapely.get_coordinates(rings, return_index=True)
+        same = ring[1:] == ring[:-1]
+        segs = shapely.linestrings(np.stack([ends[:-1][same], ends[1:][same]], axis=1))
+        (near, _), dist = shapely.STRtree(segs).query_nearest(
+            shapely.points(xy[idx]), max_distance=cap, return_distance=True, all_matches=False)
+        out[idx[near]] = np.minimum(out[idx[near]], dist) - 1e-9 * self.radius
+        return np.maximum(out, 0.0)
 
     @property
     def everywhere_safe(self) -> bool:
@@ -299,13 +323,12 @@ class _WallReach:
         todo = np.flatnonzero(out)
         if todo.size:
             a, b = starts[todo], ends[todo]
-            moving = np.any(a != b, axis=1)
-            geoms = np.empty(len(todo), dtype=object)
+            inside = shapely.contains_xy(self.safe, a[:, 0], a[:, 1])
+            moving = inside & np.any(a != b, axis=1)
             if moving.any():
-                geoms[moving] = shapely.linestrings(np.stack([a[moving], b[moving]], axis=1))
-            if (~moving).any():
-                geoms[~moving] = shapely.points(a[~moving])
-            out[todo] = ~shapely.covers(self.safe, geoms)
+                lines = shapely.linestrings(np.stack([a[moving], b[moving]], axis=1))
+                inside[moving] = ~shapely.intersects(self._safe_edges, lines)
+            out[todo] = ~inside
         return out
 
     def reachable(self, capsule, start, end, repairs: dict):
@@ -597,12 +620,9 @@ class TiledCoverage:
             clean[hard] = shapely.covers(cov, cells[hard])
             in_area[hard] = shapely.covers(self._area_prepared, cells[hard])
             out_area[hard] = shapely.disjoint(self._area_prepared, cells[hard])
-        # Cells wholly in the region where a segment's capsule cannot reach through a wall.
-        safe = np.zeros(n, dtype=bool)
-        inner = np.flatnonzero(in_area)
-        if inner.size:
-            safe[inner] = shapely.covers(self._reach.safe, cells[inner])
-        self._cell_safe = safe
+        # How far each cell's centre lies inside the region where a segment's capsule
+        # cannot reach through a wall (capped at two cells; 0 outside it).
+        self._cell_safe_depth = self._reach.depth(mid, cap=2.0 * float(h.max()), where=in_area)
         self._cell_static = static
         self._cell_tile = tile  # a cell inside the bounds lies in one tile
         self._cell_clean = clean  # wholly coverable
@@ -847,17 +867,17 @@ class TiledCoverage:
 
     def _unsafe(self, p0, p1) -> np.ndarray:
         """Segments whose capsules may reach through a wall (not shown to lie wholly in
-        the safe region of :class:`_WallReach`): first by the raster (a short segment
-        whose box lies in safe cells), then exactly."""
+        the safe region of :class:`_WallReach`): first by the raster (the segment lies
+        within the safe depth of its start cell's centre: the disc of that radius is
+        safe and holds the segment), then exactly."""
         org, h = self._cell_origin, self._cell_size
-        a = np.floor((np.minimum(p0, p1) - org) / h).astype(np.int64)
-        b = np.floor((np.maximum(p0, p1) - org) / h).astype(np.int64)
-        small = np.all((a >= 0) & (b < (self._cells_x, self._cells_y)) & (b - a <= 1), axis=1)
-        if not small.all():
-            a[~small] = b[~small] = 0  # cell 0 lies outside the area: never safe
-        cy, safe = self._cells_y, self._cell_safe
-        known = (safe[a[:, 0] * cy + a[:, 1]] & safe[b[:, 0] * cy + b[:, 1]]
-                 & safe[a[:, 0] * cy + b[:, 1]] & safe[b[:, 0] * cy + a[:, 1]])
+        ij = np.floor((p0 - org) / h).astype(np.int64)
+        ok = np.all((ij >= 0) & (ij < (self._cells_x, self._cells_y)), axis=1)
+        if not ok.all():
+            ij[~ok] = 0  # cell 0 lies outside the area: depth 0
+        c = org + (ij + 0.5) * h
+        need = np.maximum(np.hypot(*(p0 - c).T), np.hypot(*(p1 - c).T))
+        known = self._cell_safe_depth[ij[:, 0] * self._cells_y + ij[:, 1]] > need
         if known.all():
             return ~known
         return self._reach.unsafe(p0, p1, known)
