@@ -1,0 +1,87 @@
+"""Loading and planning on ROS occupancy-grid maps of building floors (5 cm pixels).
+
+    python benchmarks/rosmap_planning.py [--sizes 12x8 20x12 40x25] [--robots 3] [--radius 0.25]
+                                         [--repeats 3] [--smooth] [--quick]
+
+For each floor size, writes :func:`areas.rosmap.synthetic_floor_map` (rooms, corridor,
+doorways, a pillared hall, tables, ragged walls, noise specks, an unexplored room) as
+PGM + YAML, then times ``load_area(yaml)`` (median of ``--repeats``) and one
+``plan_sweep(area, k, r)``, and prints a table: map, pixels, load s, plan s, T / area bound,
+coverage of the coverable area, and the planner's step timings. ``--smooth`` adds a row per
+size with ``smooth=True``. Also times tracing a 1000 x 1000 map with 1 % noise pixels.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from areas import load_area
+from areas.raster import free_faces
+from areas.rosmap import synthetic_floor_map
+from planners import plan_sweep
+
+
+def _size(text: str) -> tuple[float, float]:
+    w, h = text.lower().split("x")
+    return float(w), float(h)
+
+
+def _median_time(fn, repeats: int):
+    times, out = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--sizes", nargs="+", default=["12x8", "16x10", "20x12", "40x25"],
+                    help="floor sizes in metres, WxH (default 12x8 16x10 20x12 40x25)")
+    ap.add_argument("--robots", type=int, default=3)
+    ap.add_argument("--radius", type=float, default=0.25)
+    ap.add_argument("--repeats", type=int, default=3, help="repeats of the load (the plan runs once)")
+    ap.add_argument("--smooth", action="store_true", help="also plan on the smoothed polygon")
+    ap.add_argument("--quick", action="store_true", help="the 12 x 8 m floor only, one repeat")
+    args = ap.parse_args(argv)
+    sizes = ["12x8"] if args.quick else args.sizes
+    reps = 1 if args.quick else args.repeats
+    print(f"# ROS map planning, k = {args.robots}, r = {args.radius:g} m, 5 cm pixels; {time.strftime('%Y-%m-%d')}, "
+          f"{platform.machine()}, Python {platform.python_version()}; load: median of {reps}, plan: one run")
+    print(f"{'map':18s} {'pixels':>9} {'vertices':>8} {'load s':>7} {'plan s':>8} {'T/bound':>8} {'coverage':>9}  "
+          "steps (s)")
+    with tempfile.TemporaryDirectory() as tmp:
+        for text in sizes:
+            w, h = _size(text)
+            yaml_path = synthetic_floor_map(Path(tmp) / f"floor_{text}.yaml", width=w, height=h,
+                                            specks=int(0.3 * w * h))
+            for smooth in (False, True) if args.smooth else (False,):
+                load_s, area = _median_time(lambda p=yaml_path, s=smooth: load_area(p, smooth=s), reps)
+                t0 = time.perf_counter()
+                plan = plan_sweep(area, args.robots, args.radius)
+                plan_s = time.perf_counter() - t0
+                d = plan.diagnostics
+                steps = ", ".join(f"{k} {v:.2f}" for k, v in d["timings"].items() if k != "total")
+                rows, cols = round(h / 0.05), round(w / 0.05)
+                name = f"floor {text} m" + (" smooth" if smooth else "")
+                vertices = sum(len(r.coords) for r in [area.exterior, *area.interiors])
+                print(f"{name:18s} {f'{cols}x{rows}':>9} {vertices:>8} {load_s:>7.3f} {plan_s:>8.2f} "
+                      f"{d['tour_over_bound']:>8.3f} {100 * d['coverage']:>8.3f}%  {steps}"
+                      + (f"  repairs {d['repairs']}" if d.get("repairs") else ""), flush=True)
+    rng = np.random.default_rng(0)
+    noisy = rng.random((1000, 1000)) > 0.01
+    trace_s, faces = _median_time(lambda: free_faces(noisy), reps)
+    print(f"# tracing a 1000 x 1000 grid with 1 % noise pixels ({len(faces[0].interiors)} holes): "
+          f"{trace_s:.3f} s (median of {reps})")
+
+
+if __name__ == "__main__":
+    main()
