@@ -186,7 +186,7 @@ def _read_pixels(image_path: Path, mode: str, yaml_path: Path) -> tuple[np.ndarr
     try:
         with Image.open(image_path) as im:
             im.load()
-            img = im
+            img = im.copy()  # the pixels, independent of the file closed here
     except (UnidentifiedImageError, OSError, SyntaxError) as exc:
         raise _field_error(yaml_path, "image",
                            f"names {str(image_path)!r}, which cannot be read as an image ({exc})") from None

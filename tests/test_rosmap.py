@@ -259,6 +259,16 @@ def test_sixteen_bit_image(tmp_path):
     assert area.area == 55.0 and len(area.interiors) == 1
 
 
+@pytest.mark.parametrize("mode", ["P", "1", "LA"])
+def test_palette_bilevel_and_grey_alpha_images(tmp_path, mode):
+    img = np.full((6, 6), FREE, np.uint8)
+    img[2:5, 2:5] = OCCUPIED
+    Image.fromarray(img).convert(mode).save(tmp_path / "m.png")
+    (tmp_path / "m.yaml").write_text("image: m.png\nresolution: 1.0\norigin: [0, 0, 0]\n")
+    area = load_rosmap(tmp_path / "m.yaml")
+    assert area.area == 27.0 and len(area.interiors) == 1
+
+
 # -- the options ---------------------------------------------------------------------------------
 
 def test_specks_dropped_walls_kept(tmp_path):
