@@ -6,8 +6,8 @@ Examples
 ...                    overlap_area=0.0, overlap_ratio=0.0, resweep_area=0.0, collisions=0,
 ...                    wall_contacts=1, contact_time=0.2, blocked_distance=1.5,
 ...                    path_lengths=(10.0, 12.0), time=3.0, completion_time=None)
->>> m.to_dict()["path_lengths"], m.repairs
-([10.0, 12.0], {})
+>>> m.to_dict()["path_lengths"], m.failures, m.repairs
+([10.0, 12.0], {}, {})
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ METRIC_KEYS = (
     "path_lengths",
     "time",
     "completion_time",
+    "failures",
     "repairs",
 )
 
@@ -75,6 +76,10 @@ class EpisodeMetrics:
         Simulated seconds elapsed.
     completion_time : float or None
         First time coverage reached the goal, ``None`` if it has not.
+    failures : dict of str to float
+        The robots that failed during the episode, ``{agent: failure time}`` (the
+        scheduled time, seconds); ``{}`` when none did (the default). A failed
+        robot's path length stops growing at its failure.
     repairs : dict of str to int
         Fallbacks that changed a result during the episode, ``{name: count}`` with
         only non-zero counts (``{}`` when none happened; the default). The
@@ -96,6 +101,7 @@ class EpisodeMetrics:
     path_lengths: tuple
     time: float
     completion_time: float | None
+    failures: dict = field(default_factory=dict)
     repairs: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -115,13 +121,18 @@ class EpisodeMetrics:
         put(self, "coverage", number("coverage", self.coverage, minimum=0.0, maximum=1.0 + 1e-9))
         if self.completion_time is not None:
             put(self, "completion_time", number("completion_time", self.completion_time, minimum=0.0))
+        if not isinstance(self.failures, dict):
+            raise TypeError(f"EpisodeMetrics.failures must be a dict {{agent: time}}, got {self.failures!r}")
+        put(self, "failures", {str(k): number(f"failures[{k!r}]", v, minimum=0.0)
+                               for k, v in self.failures.items()})
         if not isinstance(self.repairs, dict):
             raise TypeError(f"EpisodeMetrics.repairs must be a dict {{name: count}}, got {self.repairs!r}")
         put(self, "repairs", {str(k): check_int(v, f"EpisodeMetrics.repairs[{k!r}]", minimum=1)
                               for k, v in sorted(self.repairs.items())})
 
     def to_dict(self) -> dict:
-        """Plain dict with the keys ``METRIC_KEYS`` (``path_lengths`` as a list, ``repairs`` a copy).
+        """Plain dict with the keys ``METRIC_KEYS`` (``path_lengths`` as a list, ``failures`` and
+        ``repairs`` copies).
 
         Examples
         --------
@@ -130,5 +141,6 @@ class EpisodeMetrics:
         """
         d = asdict(self)
         d["path_lengths"] = list(self.path_lengths)
+        d["failures"] = dict(self.failures)
         d["repairs"] = dict(self.repairs)
         return {k: d[k] for k in METRIC_KEYS}

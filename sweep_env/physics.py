@@ -15,6 +15,9 @@ Contacts are counted with pymunk 7's ``Space.on_collision`` callbacks: a robot-r
 ``begin`` is a collision, a robot-wall ``begin`` a wall contact, and a robot is *in
 contact* from a ``begin`` until the matching ``separate``.
 
+A failed robot is *retired* (:meth:`PhysicsWorld.retire`): its body leaves the
+dynamics, and a static disc may take its place, which the others meet as a wall.
+
 Examples
 --------
 >>> import numpy as np
@@ -145,6 +148,8 @@ class PhysicsWorld:
         self.space.on_collision(ROBOT, WALL, begin=self._begin_rw, separate=self._sep_rw)
         self._add_walls(area)
         self.bodies: list[pymunk.Body] = []
+        self._moving: list[tuple[int, pymunk.Body]] = []
+        self._wrecks: list[pymunk.Shape] = []  # static discs of failed robots
         self.n = 0
 
     def _add_walls(self, area: Polygon) -> None:
@@ -200,9 +205,13 @@ class PhysicsWorld:
 
     # --------------------------------------------------------------- robots
     def place(self, positions: np.ndarray, headings: np.ndarray) -> None:
-        """Remove all robots and add one per row of ``positions`` (start of an episode)."""
-        for body in self.bodies:
+        """Remove all robots (and failed robots' bodies) and add one per row of ``positions``
+        (start of an episode)."""
+        for _, body in self._moving:
             self.space.remove(body, *body.shapes)
+        if self._wrecks:
+            self.space.remove(*self._wrecks)
+        self._wrecks = []
         positions = np.asarray(positions, dtype=float).reshape(-1, 2)
         self.n = len(positions)
         self.collisions = np.zeros(self.n, dtype=np.int64)
@@ -222,7 +231,50 @@ class PhysicsWorld:
             shape.elasticity = 0.0
             self.space.add(body, shape)
             self.bodies.append(body)
+        # (index, body) of the robots that move: a retired robot leaves this list
+        self._moving = list(enumerate(self.bodies))
         self.headings = np.asarray(headings, dtype=float).reshape(-1).copy()
+
+    def retire(self, i: int, *, obstacle: bool) -> None:
+        """Take robot ``i`` out of the dynamics for good (a failed robot).
+
+        Its body leaves the space (pymunk calls the ``separate`` callbacks of its
+        contacts, so the contact counts stay balanced) and its position stays where it
+        stopped (``positions`` keeps reporting it). With ``obstacle=True`` a static disc
+        of ``robot_radius`` takes its place: the others collide with it as with a wall
+        or obstacle (a contact with it counts in ``wall_contacts``, not as a robot-robot
+        collision). With ``obstacle=False`` nothing is left: the others drive through.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from shapely.geometry import box
+        >>> world = PhysicsWorld(box(0, 0, 100, 100), robot_radius=5.0, max_speed=10.0, dt=0.1)
+        >>> world.place(np.array([[20.0, 50.0], [40.0, 50.0]]), np.zeros(2))
+        >>> world.retire(1, obstacle=True)
+        >>> world.active.tolist()
+        [True, False]
+        """
+        body = self.bodies[i]
+        if not any(j == i for j, _ in self._moving):
+            raise ValueError(f"robot {i} is already retired")
+        self.space.remove(body, *body.shapes)
+        self._moving = [(j, b) for j, b in self._moving if j != i]
+        self._touching[i] = self._wall_touching[i] = 0
+        if obstacle:
+            wreck = pymunk.Circle(self.space.static_body, self.robot_radius, offset=tuple(body.position))
+            wreck.collision_type = WALL
+            wreck.friction = 0.0
+            wreck.elasticity = 0.0
+            self.space.add(wreck)
+            self._wrecks.append(wreck)
+
+    @property
+    def active(self) -> np.ndarray:
+        """Bool array (n,): robots still in the dynamics (not retired)."""
+        out = np.zeros(self.n, dtype=bool)
+        out[[i for i, _ in self._moving]] = True
+        return out
 
     @property
     def positions(self) -> np.ndarray:
@@ -231,7 +283,9 @@ class PhysicsWorld:
 
     def _substep(self, vel: np.ndarray, in_contact: np.ndarray) -> None:
         touching_before = self._touching.tolist()
-        for i, (body, (vx, vy)) in enumerate(zip(self.bodies, vel.tolist(), strict=True)):
+        vel = vel.tolist()
+        for i, body in self._moving:
+            vx, vy = vel[i]
             if touching_before[i] > 0:
                 vx, vy = self._slide(body, vx, vy)
             body.velocity = (vx, vy)

@@ -10,7 +10,8 @@ coverage, ``new_overlap_i`` the coverable area it swept this step, outside its o
 previous capsule, that was covered already (by a team mate or by itself earlier),
 and ``collided_i`` whether it touched a robot or a wall during the step. The reward handed out mixes local and team
 reward with one ratio, as in the MPE2 scenarios:
-``reward_i = (1 - team_ratio) * local_i + team_ratio * mean(local)``.
+``reward_i = (1 - team_ratio) * local_i + team_ratio * mean(local)``, the mean taken
+over the robots acting in the step (a failed robot no longer counts).
 
 Examples
 --------
@@ -56,16 +57,35 @@ def local_rewards(
     )
 
 
-def mix_team(local: np.ndarray, team_ratio: float) -> np.ndarray:
+def mix_team(local: np.ndarray, team_ratio: float, live: np.ndarray | None = None) -> np.ndarray:
     """Blend local rewards with their team mean: ``(1 - ratio) * local + ratio * mean``.
+
+    Parameters
+    ----------
+    local : numpy.ndarray, shape (k,)
+        Each robot's local reward.
+    team_ratio : float
+        Weight of the team mean, in [0, 1].
+    live : numpy.ndarray of bool, shape (k,), optional
+        The robots of the team (those acting in the step); the mean is theirs
+        alone (None: every robot). The entries of the others are their local rewards.
 
     Examples
     --------
     >>> import numpy as np
     >>> mix_team(np.array([1.0, 0.0]), 1.0).tolist()
     [0.5, 0.5]
+    >>> mix_team(np.array([1.0, 0.0, 0.0]), 1.0, live=np.array([True, True, False])).tolist()
+    [0.5, 0.5, 0.0]
     """
     local = np.asarray(local, dtype=float)
     if team_ratio == 0.0:
         return local.copy()
-    return (1.0 - team_ratio) * local + team_ratio * float(np.mean(local))
+    if live is None:
+        return (1.0 - team_ratio) * local + team_ratio * float(np.mean(local))
+    live = np.asarray(live, dtype=bool)
+    if not live.any():
+        raise ValueError("mix_team: live marks no robot; the team mean needs at least one")
+    out = local.copy()
+    out[live] = (1.0 - team_ratio) * local[live] + team_ratio * float(np.mean(local[live]))
+    return out

@@ -32,9 +32,88 @@ from sweep_env.observations import (
 from sweep_env.physics import MAX_SUBSTEPS, PhysicsWorld, boundary_segments, substeps_for
 from sweep_env.rewards import local_rewards, mix_team
 
-__all__ = ["SweepEnv", "KINEMATICS"]
+__all__ = ["SweepEnv", "KINEMATICS", "FAILED_BODIES"]
 
 KINEMATICS = ("omni", "unicycle")
+#: What a failed robot leaves behind (``failed_body``).
+FAILED_BODIES = ("obstacle", "removed")
+#: Round-off allowance, in steps, when a failure or pause time is compared with the step ends ``n*dt``.
+_STEP_TOL = 1e-9
+_NEVER = np.iinfo(np.int64).max
+
+
+def _agent_dict(mapping, name: str, agents: list) -> dict:
+    if not isinstance(mapping, dict):
+        raise TypeError(f"{name} must be a dict {{agent: value}}, got {type(mapping).__name__}")
+    bad = [a for a in mapping if a not in agents]
+    if bad:
+        raise ValueError(f"{name} names unknown agent(s) {bad}: agents are {agents}")
+    return mapping
+
+
+def _check_failures(failures, name: str, agents: list) -> dict:
+    """``{agent: time_s}`` checked: a dict of known agents to finite times >= 0 (None: no failures)."""
+    if failures is None:
+        return {}
+    _agent_dict(failures, name, agents)
+    return {a: check_number(t, f"{name}[{a!r}] (the failure time in seconds)", minimum=0.0)
+            for a, t in failures.items()}
+
+
+def _check_pauses(pauses, name: str, agents: list) -> dict:
+    """``{agent: (time_s, duration_s) or [(time_s, duration_s), ...]}`` checked, as tuples of pairs."""
+    if pauses is None:
+        return {}
+    _agent_dict(pauses, name, agents)
+    out = {}
+    for agent, spec in pauses.items():
+        label = f"{name}[{agent!r}]"
+        if isinstance(spec, np.ndarray):
+            spec = spec.tolist()
+        if not isinstance(spec, (tuple, list)):
+            raise TypeError(f"{label} must be a (time_s, duration_s) pair or a list of such pairs, got {spec!r}")
+        pairs = [spec] if len(spec) == 2 and not any(isinstance(x, (tuple, list)) for x in spec) else spec
+        checked = []
+        for pair in pairs:
+            if not isinstance(pair, (tuple, list)) or len(pair) != 2:
+                raise TypeError(f"{label}: each pause must be a (time_s, duration_s) pair, got {pair!r}")
+            checked.append((check_number(pair[0], f"{label} time_s", minimum=0.0),
+                            check_number(pair[1], f"{label} duration_s (must be > 0)")))
+        out[agent] = tuple(checked)
+    return out
+
+
+def _moving_steps(t: float, dt: float) -> int:
+    """Steps a robot failing at ``t`` drives: those that end by ``t`` (``n*dt <= t``)."""
+    return math.floor(t / dt + _STEP_TOL)
+
+
+def _failing_step(t: float, dt: float) -> int:
+    """The step a failure at ``t`` takes effect in: the first whose end ``n*dt >= t`` (at least 1)."""
+    return max(1, math.ceil(t / dt - _STEP_TOL))
+
+
+def _rows_among(rows_of, idx, visible):
+    """Rows of the observers ``idx`` (None: all) when each sees only the robots in
+    ``visible`` (bool mask, None: all) and itself.
+
+    ``rows_of(ix)`` computes the rows of robots ``ix`` (None: all) among themselves.
+    An observer outside ``visible`` (a robot in its failing step) gets a call of its own.
+    """
+    if visible is None:
+        rows = rows_of(None)
+        return rows if idx is None else rows[idx]
+    vis = np.flatnonzero(visible)
+    rows = rows_of(vis)
+    where = {int(j): r for r, j in enumerate(vis)}
+    out = np.empty((len(idx), rows.shape[1]), dtype=rows.dtype)
+    for r, i in enumerate(idx):
+        if int(i) in where:
+            out[r] = rows[where[int(i)]]
+        else:
+            ext = np.sort(np.append(vis, i))
+            out[r] = rows_of(ext)[np.searchsorted(ext, i)]
+    return out
 
 
 class SweepEnv(ParallelEnv, EzPickle):
@@ -197,6 +276,11 @@ class SweepEnv(ParallelEnv, EzPickle):
         quad_segs: int = 8,
         robot_sets: bool = True,
         max_substeps: int = MAX_SUBSTEPS,
+        failures: dict | None = None,
+        pauses: dict | None = None,
+        failed_body: str = "obstacle",
+        action_noise: float = 0.0,
+        position_noise: float = 0.0,
     ):
         EzPickle.__init__(
             self, area=area, n_robots=n_robots, sweep_radius=sweep_radius,
@@ -206,7 +290,8 @@ class SweepEnv(ParallelEnv, EzPickle):
             team_ratio=team_ratio, obs_blocks=obs_blocks, n_neighbors=n_neighbors,
             n_rays=n_rays, ray_range=ray_range, patch_size=patch_size,
             patch_extent=patch_extent, render_mode=render_mode, quad_segs=quad_segs,
-            robot_sets=robot_sets, max_substeps=max_substeps,
+            robot_sets=robot_sets, max_substeps=max_substeps, failures=failures, pauses=pauses,
+            failed_body=failed_body, action_noise=action_noise, position_noise=position_noise,
         )
         # ---- check every argument before any work
         self.n_robots = check_int(n_robots, "n_robots", minimum=1)
@@ -234,6 +319,14 @@ class SweepEnv(ParallelEnv, EzPickle):
         self.team_ratio = check_fraction(team_ratio, "team_ratio", allow_zero=True)
         self._quad_segs = check_int(quad_segs, "quad_segs", minimum=1)
         self.robot_sets = check_bool(robot_sets, "robot_sets")
+        agents = [f"robot_{i}" for i in range(self.n_robots)]
+        self._failures = _check_failures(failures, "failures", agents)
+        self._pauses = _check_pauses(pauses, "pauses", agents)
+        if not isinstance(failed_body, str) or failed_body not in FAILED_BODIES:
+            raise ValueError(f"failed_body must be one of {FAILED_BODIES}, got {failed_body!r}")
+        self._failed_body = failed_body
+        self._action_noise = check_number(action_noise, "action_noise", minimum=0.0)
+        self._position_noise = check_number(position_noise, "position_noise", minimum=0.0)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {self.metadata['render_modes']}, "
@@ -253,7 +346,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         fixed = None if self._random_area else load_area(area)
 
         # ---- agents and spaces (cached objects: the same one every call)
-        self.possible_agents = [f"robot_{i}" for i in range(self.n_robots)]
+        self.possible_agents = agents
         self.agents = []
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
         self._obs_space = self._obs_spec.space()
@@ -439,6 +532,10 @@ class SweepEnv(ParallelEnv, EzPickle):
         # A reset that fails (bad options) ends the running episode: the world may
         # already be rebuilt, so nothing of the old episode can be stepped on.
         self.agents = []
+        failures = self._failures if "failures" not in options else _check_failures(
+            options["failures"], 'options["failures"]', self.possible_agents)
+        pauses = self._pauses if "pauses" not in options else _check_pauses(
+            options["pauses"], 'options["pauses"]', self.possible_agents)
         if "area" in options:
             self._resolve_area_option(options["area"])
         if self._random_area:
@@ -456,7 +553,14 @@ class SweepEnv(ParallelEnv, EzPickle):
                 )
         self._physics.place(starts, headings)
         self._cov.reset()
+        self._schedule(failures, pauses)
+        # The noises draw from streams of their own, spawned from the seed's sequence: they
+        # replay with the seed, and switching one on or off changes no other draw.
+        act_seq, pos_seq = rng.bit_generator.seed_seq.spawn(2)
+        self._act_rng = np.random.default_rng(act_seq)
+        self._pos_rng = np.random.default_rng(pos_seq)
         self.agents = list(self.possible_agents)
+        self._live_idx = list(range(k))
         self._pos = starts.copy()
         self._heading = headings.copy()
         self._motion_dir = headings.copy()
@@ -468,20 +572,52 @@ class SweepEnv(ParallelEnv, EzPickle):
         self._metrics_cache = None
         if self.render_mode is not None:
             self._ensure_renderer().reset()
+        self._obs_pos = self._observed(self._pos)
         self._obs = self._observe()
         if self.render_mode == "human":
             self.render()
         obs = {a: self._obs[i] for i, a in enumerate(self.agents)}
+        seen = self._obs_pos
         infos = {
             a: {
                 "position": (float(starts[i, 0]), float(starts[i, 1])),
+                "observed_position": (float(seen[i, 0]), float(seen[i, 1])),
                 "heading": float(headings[i]),
                 "new_area": 0.0,
                 "collided": False,
+                "failed": False,
+                "paused": False,
             }
             for i, a in enumerate(self.agents)
         }
         return obs, infos
+
+    def _schedule(self, failures: dict, pauses: dict) -> None:
+        """Failures and pauses of the episode as step numbers (see the class docstring)."""
+        k, dt = self.n_robots, self._dt
+        self._fail_time = dict(failures)
+        self._fail_step = np.full(k, _NEVER, dtype=np.int64)
+        self._move_steps = np.full(k, _NEVER, dtype=np.int64)
+        for agent, t in failures.items():
+            i = self._index[agent]
+            self._fail_step[i] = _failing_step(t, dt)
+            self._move_steps[i] = _moving_steps(t, dt)
+        # a pause (t, d) holds every step that overlaps (t, t + d): steps p0..p1
+        self._pause_steps = [
+            (self._index[agent], _moving_steps(t, dt) + 1, math.ceil((t + d) / dt - _STEP_TOL))
+            for agent, spans in pauses.items() for t, d in spans
+        ]
+        self._faulty = bool(failures or self._pause_steps)
+        self._alive = np.ones(k, dtype=bool)
+        self._failed = {}
+
+    def _observed(self, true: np.ndarray) -> np.ndarray:
+        """Where the robots believe they are: the true centres plus Gaussian noise of std
+        ``position_noise``, kept inside the area's bounds (the very array when noise is off)."""
+        if not self._position_noise:
+            return true
+        noisy = true + self._position_noise * self._pos_rng.standard_normal(true.shape)
+        return np.minimum(np.maximum(noisy, self._lo), self._lo + self._span, out=noisy)
 
     def _per_agent(self, mapping, name: str) -> dict:
         if not isinstance(mapping, dict):
@@ -542,29 +678,55 @@ class SweepEnv(ParallelEnv, EzPickle):
     def _commands(self, actions) -> np.ndarray:
         if not isinstance(actions, dict):
             raise TypeError(f"actions must be a dict {{agent: action}}, got {type(actions).__name__}")
-        missing = [a for a in self.agents if a not in actions]
+        agents = self.agents  # actions of failed agents (if given) are ignored
+        missing = [a for a in agents if a not in actions]
         if missing:
             raise ValueError(f"actions are missing for {missing}: give one action per live agent")
         try:
-            cmd = np.array([actions[a] for a in self.possible_agents], dtype=float)
+            cmd = np.array([actions[a] for a in agents], dtype=float)
         except (ValueError, TypeError):
             cmd = None  # ragged or non-numeric: the loop below names the agent
-        if cmd is None or cmd.shape != (self.n_robots, 2) or not np.isfinite(cmd).all():
-            for agent in self.possible_agents:
+        if cmd is None or cmd.shape != (len(agents), 2) or not np.isfinite(cmd).all():
+            for agent in agents:
                 a = np.asarray(actions[agent], dtype=float).reshape(-1)
                 if a.shape != (2,):
                     raise ValueError(f"action of {agent} must have shape (2,), got {a.shape}")
                 if not np.isfinite(a).all():
                     raise ValueError(f"action of {agent} is not finite: {a.tolist()}")
-            cmd = np.array([np.asarray(actions[a], dtype=float).reshape(2)
-                            for a in self.possible_agents])
+            cmd = np.array([np.asarray(actions[a], dtype=float).reshape(2) for a in agents])
+        if len(agents) < self.n_robots:  # failed robots are commanded to stand still
+            full = np.zeros((self.n_robots, 2))
+            full[self._live_idx] = cmd
+            cmd = full
         return np.minimum(np.maximum(cmd, -1.0), 1.0)
+
+    def _holds(self, n: int):
+        """``(held, paused, failing)`` bool arrays of step ``n``: who stands still (failed,
+        failing before its end or paused), who is paused, whose failure takes effect."""
+        k = self.n_robots
+        paused = np.zeros(k, dtype=bool)
+        for i, p0, p1 in self._pause_steps:
+            if p0 <= n <= p1:
+                paused[i] = True
+        frozen = n > self._move_steps
+        failing = self._alive & (self._fail_step <= n)
+        paused &= self._alive & ~frozen  # a robot standing still for its failure is not paused
+        return frozen | paused, paused, failing
 
     def step(self, actions):
         """Advance all robots by ``dt``; returns PettingZoo's five dicts."""
         if not self.agents:
             raise RuntimeError("the episode is over: call reset() before step()")
         cmd = self._commands(actions)
+        k = self.n_robots
+        if self._action_noise:  # drawn for every robot every step: the stream stays aligned
+            cmd += self._action_noise * self._act_rng.standard_normal((k, 2))
+            if self._kinematics == "unicycle":
+                np.minimum(np.maximum(cmd, -1.0, out=cmd), 1.0, out=cmd)
+        paused = failing = None
+        if self._faulty:
+            held, paused, failing = self._holds(self._steps + 1)
+            cmd[held] = 0.0
         start = self._pos
         phys = self._physics
         step_len = self._max_speed * self._dt
@@ -603,67 +765,118 @@ class SweepEnv(ParallelEnv, EzPickle):
             new_area, new_overlap, collided, self._cov.coverable_area,
             overlap_weight=self.overlap_weight, collision_weight=self.collision_weight,
         )
-        reward = mix_team(local, self.team_ratio)
+        agents, idx = self.agents, self._live_idx
+        # the team mean is over the robots acting in this step (a failing one included)
+        reward = mix_team(local, self.team_ratio, live=None if len(idx) == k else self._alive)
+        fails = failing is not None and failing.any()
+        if fails:
+            for i in np.flatnonzero(failing):
+                phys.retire(int(i), obstacle=self._failed_body == "obstacle")
+                agent = self.possible_agents[i]
+                self._failed[agent] = self._fail_time[agent]
+            self._alive = self._alive & ~failing
         done = self._cov.coverage >= self.coverage_goal
         if done and self._completion_time is None:
             self._completion_time = self._steps * self._dt
-        trunc = self._steps >= self.max_cycles
-        self._obs = self._observe()
-        agents = self.agents
-        obs = {a: self._obs[i] for i, a in enumerate(agents)}
-        rewards = {a: float(reward[i]) for i, a in enumerate(agents)}
-        terms = {a: bool(done) for a in agents}
-        truncs = {a: bool(trunc and not done) for a in agents}
+        trunc = self._steps >= self.max_cycles or not self._alive.any()
+        self._obs_pos = seen = self._observed(end)
+        if len(idx) == k and not fails:
+            self._obs = self._observe()
+        else:
+            self._obs = self._observe_some(idx)
+        obs = {a: self._obs[i] for a, i in zip(agents, idx, strict=True)}
+        rewards = {a: float(reward[i]) for a, i in zip(agents, idx, strict=True)}
+        if done or trunc or not fails:  # the episode's end (or its going on) decides for everyone
+            terms = {a: bool(done) for a in agents}
+            truncs = {a: bool(trunc and not done) for a in agents}
+        else:  # a failure in an episode that goes on terminates that robot only
+            terms = {a: bool(failing[i]) for a, i in zip(agents, idx, strict=True)}
+            truncs = dict.fromkeys(agents, False)
         infos = {
             a: {
                 "position": (float(end[i, 0]), float(end[i, 1])),
+                "observed_position": (float(seen[i, 0]), float(seen[i, 1])),
                 "heading": float(self._heading[i]),
                 "new_area": float(new_area[i]),
                 "collided": bool(collided[i]),
+                "failed": failing is not None and bool(failing[i]),
+                "paused": paused is not None and bool(paused[i]),
             }
-            for i, a in enumerate(agents)
+            for a, i in zip(agents, idx, strict=True)
         }
         if done or trunc:
             m = self.metrics()
             for a in agents:
                 infos[a]["metrics"] = m
             self.agents = []
+        elif fails:
+            self._live_idx = [int(i) for i in np.flatnonzero(self._alive)]
+            self.agents = [self.possible_agents[i] for i in self._live_idx]
         if self.render_mode == "human":
             self.render()
         return obs, rewards, terms, truncs, infos
 
     # ------------------------------------------------------- observations
-    def _observe(self) -> np.ndarray:
+    def _observe(self, idx=None, team=None, bodies=None) -> np.ndarray:
+        """Observation rows of robots ``idx`` (None: all), float32.
+
+        ``team`` (bool mask, None: all) are the robots listed as neighbours and
+        ``bodies`` (None: all) the robot discs the rays meet; each observer also sees
+        itself in neither. The position, neighbours and patch read the *observed*
+        positions (``position_noise``), the rays the true ones (a range sensor measures
+        from where the robot is).
+        """
         spec = self._obs_spec
-        pos = self._pos
+        seen = self._obs_pos
+        pos = seen if idx is None else seen[idx]
+        heading = self._heading if idx is None else self._heading[idx]
         parts = []
         blocks = spec.blocks
         uni = self._kinematics == "unicycle"
         if "position" in blocks:
             parts.append(2.0 * (pos - self._lo) / self._span - 1.0)
         if "velocity" in blocks:
-            vel = self._vel / self._max_speed
+            vel = (self._vel if idx is None else self._vel[idx]) / self._max_speed
             # in place: np.clip's Python wrapper alone costs several microseconds on a (k, 2) array
             np.minimum(vel, VELOCITY_BOUND, out=vel)
             parts.append(np.maximum(vel, -VELOCITY_BOUND, out=vel))
         if "heading" in blocks:
             hs = np.empty((len(pos), 2))
-            np.cos(self._heading, out=hs[:, 0])
-            np.sin(self._heading, out=hs[:, 1])
+            np.cos(heading, out=hs[:, 0])
+            np.sin(heading, out=hs[:, 1])
             parts.append(hs)
         if "neighbors" in blocks and spec.n_neighbors:
-            parts.append(nearest_neighbors(pos, spec.n_neighbors, self._span))
+            def neighbours(ix):
+                return nearest_neighbors(seen if ix is None else seen[ix], spec.n_neighbors, self._span)
+
+            parts.append(_rows_among(neighbours, idx, team))
         if "rays" in blocks and spec.n_rays:
-            angles = self._ray_angles[None, :] + self._heading[:, None] if uni else None
-            parts.append(self._rays.cast(pos, angles) * (1.0 / spec.ray_range))
+            true = self._pos
+
+            def rays(ix):
+                origins = true if ix is None else true[ix]
+                h = self._heading if ix is None else self._heading[ix]
+                return self._rays.cast(origins, self._ray_angles[None, :] + h[:, None] if uni else None)
+
+            parts.append(_rows_among(rays, idx, bodies) * (1.0 / spec.ray_range))
         if "patch" in blocks:
-            parts.append(self._patch_values(pos, uni))
+            parts.append(self._patch_values(pos, heading if uni else None))
         return np.concatenate(parts, axis=1).astype(np.float32)
 
-    def _patch_values(self, pos: np.ndarray, rotate: bool) -> np.ndarray:
+    def _observe_some(self, idx: list) -> np.ndarray:
+        """All rows, those of robots ``idx`` (the step's agents) new: the others failed
+        earlier and keep their last observation. Failed robots are no neighbours; their
+        bodies still meet the rays unless ``failed_body="removed"``."""
+        out = self._obs.copy()
+        ix = np.asarray(idx, dtype=np.intp)
+        bodies = None if self._failed_body == "obstacle" else self._alive
+        out[ix] = self._observe(ix, team=self._alive, bodies=bodies)
+        return out
+
+    def _patch_values(self, pos: np.ndarray, heading) -> np.ndarray:
         off = self._patch  # (m, 2) in the robot frame
-        if rotate:
-            c, s = np.cos(self._heading)[:, None], np.sin(self._heading)[:, None]
+        if heading is not None:  # turn with the robot
+            c, s = np.cos(heading)[:, None], np.sin(heading)[:, None]
             xs = pos[:, None, 0] + c * off[None, :, 0] - s * off[None, :, 1]
             ys = pos[:, None, 1] + s * off[None, :, 0] + c * off[None, :, 1]
             pts = np.stack([xs, ys], axis=-1).reshape(-1, 2)
@@ -692,7 +905,8 @@ class SweepEnv(ParallelEnv, EzPickle):
         """
         if self._metrics_cache is not None:
             m = self._metrics_cache
-            return dict(m, path_lengths=list(m["path_lengths"]), repairs=dict(m["repairs"]))
+            return dict(m, path_lengths=list(m["path_lengths"]), failures=dict(m["failures"]),
+                        repairs=dict(m["repairs"]))
         cov = self._cov
         covered = min(cov.covered_area, cov.coverable_area)
         overlap_area = overlap_ratio = resweep = None
@@ -716,10 +930,12 @@ class SweepEnv(ParallelEnv, EzPickle):
             path_lengths=tuple(self._path_len),
             time=self._steps * self._dt,
             completion_time=self._completion_time,
+            failures=dict(self._failed),
             repairs=self._repairs(),
         ).to_dict()
         self._metrics_cache = m
-        return dict(m, path_lengths=list(m["path_lengths"]), repairs=dict(m["repairs"]))
+        return dict(m, path_lengths=list(m["path_lengths"]), failures=dict(m["failures"]),
+                    repairs=dict(m["repairs"]))
 
     def _repairs(self) -> dict:
         # The coverage tracker's result-changing fallbacks; the environment has none of its own.
