@@ -129,7 +129,8 @@ class SweepEnv(ParallelEnv, EzPickle):
 
     ## Agents
     ``robot_0 ... robot_{n_robots-1}``, all acting at every step (parallel API;
-    ``sweep_env.env()`` gives the AEC form).
+    ``sweep_env.env()`` gives the AEC form) until one fails (see *Failures*): a failed
+    robot leaves ``env.agents`` after its failing step and is never revived.
 
     ## Action space
     ``Box(-1, 1, (2,), float32)`` per robot; values outside are clipped to the box
@@ -143,6 +144,12 @@ class SweepEnv(ParallelEnv, EzPickle):
     Omni: after clipping to the box the command's norm is capped at 1 (the
     direction is kept), so no robot drives faster than ``max_speed``. Unicycle:
     forward 0 turns in place; forward < 0 drives backwards.
+
+    ``action_noise`` (std ``sigma``, default 0) adds ``sigma * N(0, 1)`` to each
+    component of the clipped command, i.e. a Gaussian of std ``sigma * max_speed``
+    on the commanded velocity (for unicycle robots ``sigma * max_turn_rate`` on the
+    turn rate), *before* the speed cap (the omni norm cap; the unicycle box). It is
+    drawn for every robot every step; a paused or failed robot stands still anyway.
 
     ## Observation space
     One float32 ``Box`` vector per robot, the blocks of ``obs_blocks`` in this
@@ -165,7 +172,21 @@ class SweepEnv(ParallelEnv, EzPickle):
     Rays and patch are world-aligned for omni robots and turn with the robot for
     unicycle robots (the frame of their actions); see :mod:`sweep_env.observations`.
     ``state()`` is the concatenation of all robots' observations in agent order
-    (``state_space`` is the matching Box).
+    (``state_space`` is the matching Box); a failed robot's row keeps its last observation.
+
+    ``position_noise`` (std in world units, default 0): each step (and at reset)
+    every robot's *observed* position is its true centre plus independent Gaussian
+    noise of that std per coordinate, kept inside the area's bounds. The position
+    block, the neighbours block (observed positions of the others minus one's own)
+    and the patch (sampled around the observed position) read it; the rays measure
+    from the true centre (a range sensor), and the physics, the coverage and
+    ``infos["position"]`` are true. ``infos["observed_position"]`` reports it.
+
+    Failed robots (see *Failures*) are not listed as neighbours (the block lists the
+    working team); with ``failed_body="obstacle"`` their discs still stop the others'
+    rays like any obstacle, with ``"removed"`` they are gone from the rays too. A
+    robot's own last observation, in its failing step, is built the same way (it sees
+    the live others, not itself).
 
     ## Rewards
     Per robot and step: ``new_area / coverable - overlap_weight * new_overlap /
@@ -176,21 +197,56 @@ class SweepEnv(ParallelEnv, EzPickle):
     step outside its own previous capsule that was already covered (by a team mate or
     by itself earlier), ``collided`` whether
     it touched a robot or a wall during the step. The local rewards of a whole
-    episode sum to at most 1 without penalties.
+    episode sum to at most 1 without penalties. The team mean of ``team_ratio`` is
+    over the robots acting in the step (a robot in its failing step included; failed
+    robots no longer count).
+
+    ## Failures and pauses
+    ``failures={agent: time_s}`` (constructor, or the reset option of the same name
+    for one episode): the robot stops for good at ``time_s``. Times are mapped to
+    steps (step ``n`` runs from ``(n-1)*dt`` to ``n*dt``; times are compared with the
+    step ends allowing 1e-9 of a step for round-off): the robot drives in the steps
+    that end by ``time_s``, stands still from then on, and the failure *takes effect*
+    in the first step whose end is >= ``time_s`` (so ``time_s = 0`` means it never
+    moves; a ``time_s`` between step ends stops it at the step end before and
+    reports it at the step end after). In that step its ``terminations`` entry is
+    True and ``infos[agent]["failed"]`` is True; it then leaves ``env.agents``
+    (PettingZoo's convention; actions still given for it are ignored). Its body stays
+    where it stopped: ``failed_body="obstacle"`` (default) leaves a static disc of
+    ``robot_radius`` that blocks the others in the physics (touching it counts as a
+    wall contact) and stops their rays; ``"removed"`` takes it out of the world.
+    Rewards and observations of the others go on normally.
+
+    ``pauses={agent: (time_s, duration_s)}`` or ``{agent: [(time_s, duration_s), ...]}``
+    (constructor, or the reset option): the robot stands still (its command is zero;
+    it stays an agent and is not terminated) in every step that overlaps
+    ``(time_s, time_s + duration_s)``, ``round(duration_s / dt)`` steps when both are
+    multiples of ``dt``, then goes on. ``infos[agent]["paused"]`` tells it.
 
     ## Episode end
     All robots terminate when coverage >= ``coverage_goal``; all are truncated after
-    ``max_cycles`` steps. The last step's infos carry ``"metrics"``.
+    ``max_cycles`` steps, or in the step where the last working robots fail (then
+    they are truncated, not terminated, unless the goal was reached in that step; their
+    ``failed`` info is True). In a step that ends the episode, the end decides every
+    agent's terminations/truncations entry, a failing one's too. The last step's
+    infos carry ``"metrics"``.
 
     ## Infos
-    Every step (and after reset) ``infos[agent]`` has ``position`` (x, y) after the
-    step, ``heading`` (radians), ``new_area`` and ``collided``.
+    Every step (and after reset) ``infos[agent]`` has the same keys and types:
+    ``position`` (x, y) after the step (true), ``observed_position`` (x, y) (what the
+    robot observes; equal to ``position`` without ``position_noise``), ``heading``
+    (radians), ``new_area`` (float), ``collided`` (bool), ``failed`` (bool: True in
+    the step its failure takes effect) and ``paused`` (bool: a pause held it in this
+    step). Only the episode's last step adds ``"metrics"``.
 
     ## Metrics
     ``env.unwrapped.metrics()`` returns :meth:`EpisodeMetrics.to_dict`: coverage,
     covered_area, coverable_area, overlap_area, overlap_ratio, resweep_area,
     collisions, wall_contacts, contact_time, blocked_distance, path_lengths, time,
-    completion_time, repairs (see :class:`sweep_env.metrics.EpisodeMetrics`).
+    completion_time, failures, repairs (see :class:`sweep_env.metrics.EpisodeMetrics`).
+    ``failures`` is ``{agent: scheduled failure time}`` of the robots that failed so
+    far; a failed robot's path length stops at its failure; ``completion_time`` stays
+    ``None`` when the goal was not reached (all robots failed, or the step limit).
     ``repairs`` counts the fallbacks that changed a result this episode
     (``{name: count}``, only non-zero counters, ``{}`` when none happened): those
     of the coverage tracker (``TiledCoverage.repairs``); the environment itself
@@ -220,12 +276,22 @@ class SweepEnv(ParallelEnv, EzPickle):
       quarter circle in every buffer), ``robot_sets`` (True: keep each robot's own swept
       set for the overlap_area, overlap_ratio and resweep_area metrics; False skips
       that polygon work, for faster training, and those three metrics are ``None``).
+    - ``failures`` (None: none) and ``pauses`` (None: none), see *Failures and
+      pauses*; ``failed_body`` ("obstacle" or "removed"). A dict naming an unknown
+      agent, a time that is negative, not finite or not a number, a duration <= 0 or
+      something else than a dict raises ``ValueError``/``TypeError`` at once.
+    - ``action_noise`` (0) and ``position_noise`` (0), >= 0. They draw from two
+      random streams of their own, spawned from the reset seed's ``SeedSequence``:
+      episodes replay with the seed, and switching a noise on or off changes no other
+      draw (starts, headings, random areas, the other noise). With both 0 no number is
+      drawn and the environment is bit-identical to one without them.
 
     ``reset(seed=None, options=None)``; options: ``"start_positions"``
     ``{agent: (x, y)}`` (each inside the robot's free space, no two overlapping,
     else ``ValueError``), ``"start_headings"`` ``{agent: radians}``, ``"area"`` (a
-    new area spec for this and later episodes). Default starts are drawn from the
-    seed: inside the free space, not overlapping.
+    new area spec for this and later episodes), ``"failures"`` and ``"pauses"`` (for
+    this episode only, in place of the constructor's; None: none). Default starts are
+    drawn from the seed: inside the free space, not overlapping.
 
     ## Version History
     - v0: initial version.
@@ -240,6 +306,14 @@ class SweepEnv(ParallelEnv, EzPickle):
     >>> obs, rewards, terms, truncs, infos = env.step(actions)
     >>> 0.0 < env.metrics()["coverage"] < 1.0
     True
+
+    A robot that fails at t = 0 never moves and leaves the agents after the first step:
+
+    >>> env = SweepEnv(n_robots=2, failures={"robot_1": 0.0})
+    >>> _ = env.reset(seed=0)
+    >>> _, _, terms, truncs, infos = env.step({a: env.action_space(a).sample() for a in env.agents})
+    >>> terms["robot_1"], infos["robot_1"]["failed"], env.agents, env.metrics()["failures"]
+    (True, True, ['robot_0'], {'robot_1': 0.0})
     """
 
     #: Class defaults; each instance's ``metadata`` is a copy whose ``render_fps``
@@ -515,13 +589,17 @@ class SweepEnv(ParallelEnv, EzPickle):
             Seeds the environment's generator (start positions, headings, random areas).
         options : dict, optional
             ``"start_positions"``: ``{agent: (x, y)}``; ``"start_headings"``:
-            ``{agent: radians}``; ``"area"``: a new area spec (kept for later episodes).
-            Other keys are ignored (Gymnasium's convention).
+            ``{agent: radians}``; ``"area"``: a new area spec (kept for later episodes);
+            ``"failures"``: ``{agent: time_s}`` and ``"pauses"``: ``{agent: (time_s,
+            duration_s) or a list of them}`` for this episode (in place of the
+            constructor's). Other keys are ignored (Gymnasium's convention).
 
         Raises
         ------
         ValueError
-            For unknown agents or infeasible start positions.
+            For unknown agents, infeasible start positions, bad failure or pause times.
+        TypeError
+            For options, failures or pauses of the wrong type.
         """
         if seed is not None:
             self._np_random, self._np_random_seed = seeding.np_random(seed)
