@@ -45,9 +45,10 @@ from shapely.ops import substring
 
 from areas import QUAD_SEGS, area_bound, coverable_region, free_parts
 from planners.inputs import MAX_AREA_RATIO, check_cost_model, check_starts, check_work, validate_inputs
-from planners.plan import Plan, Tour
+from planners.plan import PathPiece, Plan, Tour
 from planners.repairs import Repairs
 from planners.split import robot_path, split_tour
+from planners.starts import check_clearance, enter_free_space
 from planners.visibility import FreeSpaceRouter
 
 __all__ = ["plan_boustrophedon", "sweep_segments", "boustrophedon_cells"]
@@ -95,18 +96,12 @@ def _check_angle(angle):
     return [a % 180.0]
 
 
-def _check_starts(starts, k: int, router: FreeSpaceRouter):
+def _check_starts(area, r: float, starts, k: int, clearance: float, router: FreeSpaceRouter):
+    """The starts and their entries into the free space (:mod:`planners.starts`), or (None, None)."""
     st = check_starts(starts, k)
     if st is None:
-        return None
-    outside = np.flatnonzero(router.part_of(st) < 0)
-    if len(outside):
-        shown = ", ".join(f"robot_{i} at ({st[i, 0]:g}, {st[i, 1]:g})" for i in outside[:5])
-        raise ValueError(
-            f"start positions outside the free space: {shown}; a robot's centre must keep its "
-            "radius from the walls and obstacles"
-        )
-    return st
+        return None, None
+    return st, enter_free_space(area, r, st, router, clearance=clearance)
 
 
 def _check_connected(free, r: float):
@@ -570,14 +565,16 @@ def _best_tour(free, router: FreeSpaceRouter, r: float, spacing: float, angles):
     return (*best, tried)
 
 
-def _split_plan(tour: Tour, k: int, r: float, cm, starts, router: FreeSpaceRouter) -> Plan:
+def _split_plan(tour: Tour, k: int, r: float, cm, starts, entries, router: FreeSpaceRouter, area) -> Plan:
     """The min-max cut of the tour among k robots, as a Plan (diagnostics still to fill)."""
-    approach = None if starts is None else router.approach(starts)
+    approach = None if starts is None else entries.approach(router, np.arange(k))
     pieces = split_tour(tour, k, cost_model=cm, starts=starts, approach=approach)
     paths = [LineString()] * k
+    on_tour = [None] * k
     L1, L2, th = [0.0] * k, [0.0] * k, [0.0] * k
     for p in pieces:
         paths[p.robot] = robot_path(tour, p)
+        on_tour[p.robot] = None if p.idle else PathPiece(0, p.start, p.end)
         L1[p.robot], L2[p.robot], th[p.robot] = p.sweep_length, p.deadhead_length, p.turning
     return Plan(
         paths=paths,
@@ -588,6 +585,8 @@ def _split_plan(tour: Tour, k: int, r: float, cm, starts, router: FreeSpaceRoute
         cost_model=cm,
         tours=(tour,),
         starts=None if starts is None else [tuple(map(float, p)) for p in starts],
+        pieces=tuple(on_tour),
+        area=area,
     )
 
 
@@ -604,6 +603,7 @@ def plan_boustrophedon(
     angle=None,
     spacing=None,
     starts=None,
+    start_clearance=0.0,
     cost_model=None,
     speed=None,
     turn_rate=None,
@@ -627,8 +627,13 @@ def plan_boustrophedon(
         Largest distance between neighbouring sweep lines, ``0 < spacing <= 2r``
         (default 2r; the boundary pass covers what the line ends leave).
     starts : array_like, shape (k, 2), optional
-        Robot start positions inside the free space; each robot's path then
-        begins with its shortest approach to its piece.
+        Robot start positions, anywhere inside the area at least
+        ``start_clearance`` from every wall (see :mod:`planners.starts`); each
+        robot's path then begins with its shortest approach to its piece (first
+        into the free space, inside the body's free space).
+    start_clearance : float
+        The least distance from a start to a wall, in [0, r): the robot body's
+        radius (default 0: anywhere strictly inside the area).
     cost_model : CostModel, optional
         How pieces are weighed when the tour is cut (default: length).
     speed, turn_rate : float, optional
@@ -655,7 +660,8 @@ def plan_boustrophedon(
     ------
     TypeError, ValueError
         For bad input (see :func:`planners.inputs.validate_inputs`), a
-        spacing above 2r, start positions outside the free space, or a free
+        spacing above 2r, start positions the body does not fit at or that reach no
+        part of the free space (the message names the robots), or a free
         space that falls into separate parts (the message lists them).
 
     Examples
@@ -674,12 +680,13 @@ def plan_boustrophedon(
     check_work(poly, s, "spacing", max_area_ratio)
     angles = _check_angle(angle)
     cm = check_cost_model(cost_model, speed, turn_rate)
+    clearance = check_clearance(start_clearance, r)
     free = _check_connected(free, r)
     timings["validate"] = time.perf_counter() - t0
 
     t = time.perf_counter()
     router = FreeSpaceRouter(free)
-    st = _check_starts(starts, k, router)
+    st, entries = _check_starts(poly, r, starts, k, clearance, router)
     timings["router"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -687,7 +694,7 @@ def plan_boustrophedon(
     timings["tour"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    plan = _split_plan(tour, k, r, cm, st, router)
+    plan = _split_plan(tour, k, r, cm, st, entries, router, poly)
     timings["split"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -713,6 +720,7 @@ def plan_boustrophedon(
             "area_bound_makespan": area_bound(cover.area, r, k),
             "tour_over_bound": tour.length / bound if bound > 0 else None,
             "router_nodes": len(router.nodes),
+            "start_clearance": clearance,
             "repairs": repairs.as_dict(),
             "timings": timings,
         }

@@ -46,7 +46,7 @@ from .contours import contour_rings
 from .graph import build_graph
 from .inputs import MAX_AREA_RATIO, check_cost_model, check_starts, check_work, validate_inputs
 from .medial import leftover_paths
-from .plan import CostModel, Plan, Tour, path_discs
+from .plan import CostModel, PathPiece, Plan, Tour, path_discs
 from .postman import (
     component_links,
     euler_tour,
@@ -58,6 +58,7 @@ from .postman import (
 from .repairs import Repairs, count
 from .spiral import spiral_cuts
 from .split import Piece, robot_path, split_tour
+from .starts import Entries, check_clearance, enter_free_space
 from .visibility import FreeSpaceRouter
 
 __all__ = ["AUTO_SPACING", "SPACING_TIE", "PartGraph", "PartTour", "generate_paths", "graph_for_part", "plan_sweep",
@@ -317,6 +318,7 @@ class _Request:
     free: object  # the free space, Polygon or MultiPolygon
     cost_model: CostModel
     starts: np.ndarray | None
+    start_clearance: float
     factors: tuple  # ring spacings to try, as multiples of r
     coverage: float
 
@@ -344,12 +346,13 @@ class _Assignment(NamedTuple):
     piece: Piece
 
 
-def _check_request(area, n_robots, radius, *, starts, cost_model, spacing, coverage, speed, turn_rate,
-                   max_area_ratio) -> _Request:
+def _check_request(area, n_robots, radius, *, starts, start_clearance, cost_model, spacing, coverage, speed,
+                   turn_rate, max_area_ratio) -> _Request:
     """Step 0: every argument, before any work."""
     poly, k, r, free = validate_inputs(area, n_robots, radius, max_area_ratio=max_area_ratio)
     cost_model = check_cost_model(cost_model, speed, turn_rate)
     start_arr = check_starts(starts, k)
+    clearance = check_clearance(start_clearance, r)
     if isinstance(coverage, bool) or not isinstance(coverage, (int, float)) or not 0 < coverage <= 1:
         raise ValueError(f"coverage must be a fraction in (0, 1], got {coverage!r}")
     # Ring spacing: 2r leaves corner diamonds that cost spurs; a slightly tighter
@@ -361,7 +364,7 @@ def _check_request(area, n_robots, radius, *, starts, cost_model, spacing, cover
     else:
         check_work(poly, float(spacing), "spacing", max_area_ratio)
         factors = (float(spacing) / r,)
-    return _Request(poly, k, r, free, cost_model, start_arr, factors, float(coverage))
+    return _Request(poly, k, r, free, cost_model, start_arr, clearance, factors, float(coverage))
 
 
 def _listing(parts, indices) -> str:
@@ -369,20 +372,16 @@ def _listing(parts, indices) -> str:
     return "; ".join(f"part {i}: area {parts[i].area:.4g}, at ({reps[i].x:.4g}, {reps[i].y:.4g})" for i in indices)
 
 
-def _robots_for_parts(req: _Request, parts, router):
-    """Step 1: which robots may serve which part of the free space (the part each starts in, or None)."""
+def _robots_for_parts(req: _Request, parts, router) -> tuple[np.ndarray | None, Entries | None]:
+    """Step 1: which robots may serve which part of the free space (the part each enters, or None),
+    and the entries of starts outside it (:mod:`planners.starts`)."""
     k, r = req.k, req.r
-    part_of = None
+    part_of = entries = None
     if req.starts is not None:
-        part_of = router.part_of(req.starts)
-        bad = np.flatnonzero(part_of < 0)
-        if len(bad):
-            raise ValueError(
-                f"start positions of robots {bad.tolist()} are not in the free space of a disc of radius "
-                f"{r:g} (at least r from every wall and obstacle): move them inside"
-            )
+        entries = enter_free_space(req.area, r, req.starts, router, clearance=req.start_clearance)
+        part_of = entries.part_of
     if len(parts) <= 1:
-        return part_of
+        return part_of, entries
     if part_of is None and k < len(parts):
         raise ValueError(
             f"for radius {r:g} the free space splits into {len(parts)} parts (a passage is at most "
@@ -397,7 +396,7 @@ def _robots_for_parts(req: _Request, parts, router):
                 f"{len(missing)} of them ({_listing(parts, missing)}); {len(parts)} robots are needed, one "
                 f"starting in each part"
             )
-    return part_of
+    return part_of, entries
 
 
 def _candidates(part, req: _Request, router, budget: float, timings: dict, repairs: Repairs) -> list[PartGraph]:
@@ -495,7 +494,8 @@ def _allocate(makespan_of, n_parts: int, k: int) -> list[int]:
     return counts
 
 
-def _split_among_robots(part_plans: list[_PartPlan], req: _Request, part_of, router) -> list[_Assignment]:
+def _split_among_robots(part_plans: list[_PartPlan], req: _Request, part_of, entries: Entries | None,
+                        router) -> list[_Assignment]:
     """Step 5: the min-max cut of each part's tour among its robots (paper 3.2)."""
     cm = req.cost_model
     if req.starts is not None:
@@ -503,7 +503,7 @@ def _split_among_robots(part_plans: list[_PartPlan], req: _Request, part_of, rou
         for i, pp in enumerate(part_plans):
             members = np.flatnonzero(part_of == i)
             pieces = split_tour(pp.tour, len(members), cost_model=cm, starts=req.starts[members],
-                                approach=router.approach(req.starts[members]))
+                                approach=entries.approach(router, members))
             assignment += [_Assignment(int(members[p.robot]), i, p) for p in pieces]
         return assignment
     cache: dict[tuple[int, int], list[Piece]] = {}
@@ -546,6 +546,7 @@ def _diagnostics(req: _Request, part_plans: list[_PartPlan], assignment: list[_A
         "graph_edges": sum(pp.graph.number_of_edges() for pp in part_plans),
         "links": sum(pp.n_links for pp in part_plans),
         "spiral_cuts": sum(pp.n_cuts for pp in part_plans),
+        "start_clearance": req.start_clearance,
         "repairs": repairs.as_dict(),
         "timings": timings,
     }
@@ -557,6 +558,7 @@ def plan_sweep(
     radius: float,
     *,
     starts=None,
+    start_clearance: float = 0.0,
     cost_model: CostModel | None = None,
     spacing: float | str = "auto",
     coverage: float = 0.9995,
@@ -575,8 +577,14 @@ def plan_sweep(
     radius : float
         Radius r of the sweeping disc, in map units.
     starts : array_like of shape (k, 2), optional
-        Robot start positions. Each robot's cost then includes its travel
-        (inside the free space) to the start of its piece.
+        Robot start positions: anywhere inside the area at least
+        ``start_clearance`` from every wall (see :mod:`planners.starts`). Each
+        robot's cost then includes its travel to the start of its piece: from a
+        start closer than r to a wall, first the shortest way into the free
+        space (inside the body's free space), then inside the free space.
+    start_clearance : float
+        The least distance from a start to a wall, in [0, r): the robot body's
+        radius (default 0: anywhere strictly inside the area).
     cost_model : CostModel, optional
         How to weigh sweeping, moving and turning (default: the paper's length).
     spacing : float or "auto"
@@ -606,8 +614,10 @@ def plan_sweep(
     ------
     TypeError, ValueError
         For bad input (see :func:`planners.inputs.validate_inputs`), a problem
-        larger than ``max_area_ratio``, and when the free space splits into more
-        parts than there are robots (or than there are robots starting in them).
+        larger than ``max_area_ratio``, starts the body does not fit at or that
+        reach no part of the free space (the message names the robots), and when
+        the free space splits into more parts than there are robots (or than
+        there are robots starting in them).
 
     Examples
     --------
@@ -619,20 +629,24 @@ def plan_sweep(
     {}
     """
     t_start = time.perf_counter()
-    req = _check_request(area, n_robots, radius, starts=starts, cost_model=cost_model, spacing=spacing,
-                         coverage=coverage, speed=speed, turn_rate=turn_rate, max_area_ratio=max_area_ratio)
+    req = _check_request(area, n_robots, radius, starts=starts, start_clearance=start_clearance,
+                         cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
+                         turn_rate=turn_rate, max_area_ratio=max_area_ratio)
     timings: dict[str, float] = {}
     repairs = Repairs()
     router = _LazyRouter(req.free, timings)
     parts = free_parts(req.free)
-    part_of = _robots_for_parts(req, parts, router)
+    part_of, entries = _robots_for_parts(req, parts, router)
     part_plans = [_plan_part(i, part, req, router, timings, repairs) for i, part in enumerate(parts)]
 
     t = time.perf_counter()
-    assignment = _split_among_robots(part_plans, req, part_of, router)
+    assignment = _split_among_robots(part_plans, req, part_of, entries, router)
     paths, l1, l2, turn = [LineString()] * req.k, [0.0] * req.k, [0.0] * req.k, [0.0] * req.k
+    on_tour: list[PathPiece | None] = [None] * req.k
     for a in assignment:
         paths[a.robot] = robot_path(part_plans[a.part].tour, a.piece)
+        if not a.piece.idle:
+            on_tour[a.robot] = PathPiece(a.part, a.piece.start, a.piece.end)
         l1[a.robot] = float(a.piece.sweep_length)
         l2[a.robot] = float(a.piece.deadhead_length)
         turn[a.robot] = float(a.piece.turning)
@@ -653,6 +667,8 @@ def plan_sweep(
         starts=None if req.starts is None else [tuple(map(float, s)) for s in req.starts],
         diagnostics=diagnostics,
         graph=part_plans[0].graph if len(part_plans) == 1 else [pp.graph for pp in part_plans],
+        pieces=tuple(on_tour),
+        area=req.area,
     )
     bound = diagnostics["area_bound_tour"]
     plan.diagnostics["tour_over_bound"] = plan.tour_length / bound if bound else None

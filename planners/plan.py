@@ -19,7 +19,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import shapely
@@ -27,7 +27,7 @@ from shapely.geometry import LineString, Point
 
 from .repairs import count
 
-__all__ = ["CostModel", "Tour", "Plan", "path_discs", "turning_angles"]
+__all__ = ["CostModel", "PathPiece", "Tour", "Plan", "path_discs", "turning_angles"]
 
 
 @dataclass(frozen=True)
@@ -183,6 +183,19 @@ def path_discs(path: LineString, radius: float, quad_segs: int, *, repairs=None)
             *path_discs(LineString(c[mid:]), radius, quad_segs, repairs=repairs)]
 
 
+class PathPiece(NamedTuple):
+    """Where a robot's path lies on the plan's tours: ``tours[tour]`` from arc length ``start`` to ``end``.
+
+    The path is its approach (travel from the robot's start, not sweeping) followed by
+    that stretch of the tour, so a point ``t`` along the path (``t >= approach length
+    = path.length - (end - start)``) is at arc length ``start + t - approach`` on the tour.
+    """
+
+    tour: int
+    start: float
+    end: float
+
+
 def _line_to_list(line: LineString) -> list[list[float]]:
     return [] if line.is_empty else np.asarray(line.coords).tolist()
 
@@ -213,6 +226,11 @@ class Plan:
         Robot start positions the plan accounts for, if any.
     diagnostics : dict
         Free-form facts: step timings, uncovered area, graph size, bounds.
+    pieces : tuple of PathPiece or None
+        Where each robot's path lies on ``tours`` (None for an idle robot); empty
+        for a plan made from bare paths. :func:`planners.replan` needs it.
+    area : Polygon or None
+        The work area the plan was made for (:func:`planners.replan` needs it).
     """
 
     paths: list[LineString]
@@ -225,12 +243,24 @@ class Plan:
     starts: list[tuple[float, float]] | None = None
     diagnostics: dict[str, Any] = field(default_factory=dict)
     graph: Any = field(default=None, compare=False, repr=False)
+    pieces: tuple = ()
+    area: Any = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
         k = len(self.paths)
         for name in ("sweep_lengths", "deadhead_lengths", "turning"):
             if len(getattr(self, name)) != k:
                 raise ValueError(f"Plan.{name} has {len(getattr(self, name))} entries for {k} paths")
+        if self.pieces:
+            if len(self.pieces) != k:
+                raise ValueError(f"Plan.pieces has {len(self.pieces)} entries for {k} paths")
+            pieces = tuple(None if p is None else PathPiece(int(p[0]), float(p[1]), float(p[2]))
+                           for p in self.pieces)
+            for i, p in enumerate(pieces):
+                if p is not None and not (0 <= p.tour < len(self.tours) and p.start <= p.end):
+                    raise ValueError(f"Plan.pieces[{i}] = {p} does not name a stretch of one of the "
+                                     f"{len(self.tours)} tours")
+            object.__setattr__(self, "pieces", pieces)
         for i, p in enumerate(self.paths):
             if not isinstance(p, LineString):
                 raise TypeError(f"Plan.paths[{i}] must be a LineString, got {type(p).__name__}")
@@ -332,6 +362,8 @@ class Plan:
             {"coords": t.coords.tolist(), "sweeping": t.sweeping.tolist(), "edge_ids": t.edge_ids.tolist()}
             for t in self.tours
         ]
+        d["pieces"] = [None if p is None else list(p) for p in self.pieces]
+        d["area"] = None if self.area is None else shapely.to_wkt(self.area, rounding_precision=-1)
         return d
 
     def to_json(self, path=None, **kw) -> str:
@@ -360,6 +392,8 @@ class Plan:
             tours=tours,
             starts=None if d.get("starts") is None else [tuple(s) for s in d["starts"]],
             diagnostics=dict(d.get("diagnostics") or {}),
+            pieces=tuple(None if p is None else tuple(p) for p in d.get("pieces") or ()),
+            area=None if d.get("area") is None else shapely.from_wkt(d["area"]),
         )
 
     @classmethod

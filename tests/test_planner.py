@@ -13,7 +13,8 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon, box
 
 from areas import SMALL_MAPS, area_bound, builtin_map, coverable_region, free_space, map_names, validate_area
-from planners import CostModel, Plan, plan_sweep
+from planners import CostModel, Plan, plan_boustrophedon, plan_sweep
+from planners.visibility import FreeSpaceRouter
 
 TOL = 1e-6
 
@@ -138,13 +139,80 @@ def test_bad_options():
 
 
 def test_bad_starts():
+    room = box(0, 0, 100, 100).difference(box(40, 40, 60, 60))
     with pytest.raises(ValueError, match="shape"):
-        plan_sweep(box(0, 0, 100, 100), 2, 10.0, starts=[(20, 20)])
-    with pytest.raises(ValueError, match="not in the free space"):
-        plan_sweep(box(0, 0, 100, 100), 2, 10.0, starts=[(20, 20), (1, 1)])
+        plan_sweep(room, 2, 10.0, starts=[(20, 20)])
+    with pytest.raises(ValueError, match=r"outside the work area or inside an obstacle: robot_1 at \(-1, 1\)"):
+        plan_sweep(room, 2, 10.0, starts=[(20, 20), (-1, 1)])
+    with pytest.raises(ValueError, match=r"outside the work area or inside an obstacle: robot_0 at \(50, 50\)"):
+        plan_sweep(room, 2, 10.0, starts=[(50, 50), (20, 20)])
+    with pytest.raises(ValueError, match=r"outside the work area or inside an obstacle: robot_0 at \(0, 50\)"):
+        plan_sweep(room, 2, 10.0, starts=[(0, 50), (20, 20)])  # on the wall: not strictly inside
+    with pytest.raises(ValueError, match=r"closer to a wall than start_clearance = 6.*robot_1 at \(20, 95\) is 5 "):
+        plan_sweep(room, 2, 10.0, starts=[(20, 20), (20, 95)], start_clearance=6.0)
+    for bad in (10.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="start_clearance"):
+            plan_sweep(room, 2, 10.0, starts=[(20, 20), (20, 95)], start_clearance=bad)
+    with pytest.raises(TypeError, match="start_clearance"):
+        plan_sweep(room, 2, 10.0, starts=[(20, 20), (20, 95)], start_clearance="body")
 
 
-# -- disconnected free space ---------------------------------------------------
+def _pocket_room():
+    """A 100 x 100 room with an L-shaped corridor 12 wide (closed for r = 10) leaving it to the right,
+    and a box behind an 8-wide neck at the corridor's top."""
+    return shapely.normalize(shapely.union_all([box(0, 0, 100, 100), box(100, 40, 160, 52), box(148, 52, 160, 100),
+                                                box(160, 90, 170, 98), box(170, 80, 200, 100)]))
+
+
+def _entry(path: LineString, free) -> LineString:
+    """The part of a path before it first reaches the free space (within rounding)."""
+    c = np.asarray(path.coords)
+    inside = shapely.distance(free, shapely.points(c)) <= 1e-6
+    j = int(np.argmax(inside))
+    return LineString(c[: j + 1]) if j > 0 else LineString()
+
+
+@pytest.mark.parametrize("planner", [plan_sweep, plan_boustrophedon])
+def test_starts_where_the_body_fits(planner):
+    """Starts closer than r to a wall begin with the shortest way into the free space, inside the body's
+    free space, and the cost counts it; the rest of the path keeps to the free space."""
+    area, r, c = _pocket_room(), 10.0, 3.0
+    starts = [(3.0, 3.0), (50.0, 96.0), (154.0, 95.0), (130.0, 46.0), (50.0, 50.0)]
+    plan = planner(area, 5, r, starts=starts, start_clearance=c)
+    assert plan.diagnostics["repairs"] == {}
+    free = free_space(area, r)
+    body = free_space(area, c).buffer(1e-6)
+    for i, (s, p) in enumerate(zip(starts, plan.paths, strict=True)):
+        assert not p.is_empty
+        assert p.coords[0] == s
+        entry = _entry(p, free)
+        assert entry.is_empty or body.covers(entry), i
+        rest = LineString(np.asarray(p.coords)[max(len(entry.coords) - 1, 0):])
+        assert free.buffer(1e-6).covers(rest), i
+        # the cost of the path counts every metre of it, the entry as deadhead
+        assert plan.sweep_lengths[i] + plan.deadhead_lengths[i] == pytest.approx(p.length, rel=1e-9)
+        assert plan.costs[i] == pytest.approx(p.length, rel=1e-9)
+    # straight into the free space where the segment stays in the area: the nearest point
+    assert _entry(plan.paths[0], free).length == pytest.approx(math.hypot(7, 7), abs=1e-6)
+    assert _entry(plan.paths[1], free).length == pytest.approx(6.0, abs=1e-6)
+    assert _entry(plan.paths[3], free).length == pytest.approx(free.distance(Point(130, 46)), abs=1e-6)
+    # around the corridor's corner: the shortest way in the body's free space to the room's free space, up to
+    # the router's margin (1e-3 of the diagonal per bend), against an exact router (no margin) to dense points
+    exact_router = FreeSpaceRouter(free_space(area, c), _margin=0.0)
+    targets = shapely.get_coordinates(shapely.segmentize(free.boundary, 0.05))
+    exact = exact_router.distances([(154.0, 95.0)], targets).min()
+    assert exact - 1e-6 <= _entry(plan.paths[2], free).length <= exact + 2 * 1e-3 * 250
+    assert plan.starts == [tuple(s) for s in starts]
+
+
+def test_start_behind_a_neck_the_body_does_not_pass():
+    area = _pocket_room()
+    starts = [(50.0, 50.0), (185.0, 90.0)]
+    plan_sweep(area, 2, 10.0, starts=starts, start_clearance=3.0)  # the 8-wide neck lets a body of 3 through
+    with pytest.raises(ValueError, match=r"robot_1 at \(185, 90\): the region its body fits in .* reaches no part "
+                                         r"of the free space of a disc of radius 10"):
+        plan_sweep(area, 2, 10.0, starts=starts, start_clearance=4.5)
+
 
 def _dumbbell():
     # two 100 x 100 rooms joined by a 20-wide passage: for r = 15 the free space splits
@@ -178,6 +246,18 @@ def test_parts_robots_distributed():
     for p in plan.paths:
         assert sum(q.buffer(1e-6).covers(p) for q in parts) == 1
     _check_plan(plan, area, 4, 15.0)
+
+
+def test_start_in_a_closed_passage_serves_the_part_it_enters():
+    # the dumbbell's 20-wide passage is closed for r = 15: a robot standing in it near the right room
+    # enters the right room's free space and sweeps there; the other robot takes the left room
+    area, r = _dumbbell(), 15.0
+    plan = plan_sweep(area, 2, r, starts=[(30, 30), (130, 50)])
+    assert plan.diagnostics["robots_per_part"] == [1, 1]
+    entry = _entry(plan.paths[1], free_space(area, r))
+    assert entry.length == pytest.approx(free_space(area, r).distance(Point(130, 50)), abs=1e-6)
+    assert np.asarray(plan.paths[1].coords)[len(entry.coords):, 0].min() > 140
+    assert np.asarray(plan.paths[0].coords)[:, 0].max() < 100
 
 
 def test_parts_with_starts_missing_a_part():
