@@ -66,6 +66,21 @@ def _side(cx, cy, k, x, y, inv_len):
 
 
 @njit(cache=True, nogil=True)
+def _order(keys, m):
+    """The indices that sort ``keys[:m]`` (insertion sort: a union has a few crossings,
+    and numba's own sorts cost seconds of compilation)."""
+    order = np.empty(m, np.int64)
+    for a in range(m):
+        j = a
+        b = a
+        while b > 0 and keys[order[b - 1]] > keys[j]:
+            order[b] = order[b - 1]
+            b -= 1
+        order[b] = j
+    return order
+
+
+@njit(cache=True, nogil=True)
 def _put(out, pos, start, x, y, eps):
     """Append a vertex to the ring begun at ``start``, unless it repeats the last one."""
     if pos > start and abs(out[pos - 1, 0] - x) + abs(out[pos - 1, 1] - y) <= eps:
@@ -222,7 +237,11 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
         my += py[e]
     mx /= k
     my /= k
-    cap = 64
+    # At most two crossings per edge of the region (P is convex).
+    cap = 0
+    for q in range(nr):
+        if near[q]:
+            cap += 2 * ring_len[first + q]
     n_ring = np.empty(cap, np.int64)   # ring (index in the tile's block)
     n_edge = np.empty(cap, np.int64)   # edge of the ring
     n_t = np.empty(cap)                # parameter along that edge
@@ -301,16 +320,6 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
                 tt = 0.5 if den == 0.0 else min(1.0, max(0.0, oa / den))
                 den = oc - od
                 uu = 0.5 if den == 0.0 else min(1.0, max(0.0, oc / den))
-                if m == cap:
-                    cap *= 2
-                    n_ring = np.concatenate((n_ring, np.empty(cap - m, np.int64)))
-                    n_edge = np.concatenate((n_edge, np.empty(cap - m, np.int64)))
-                    n_t = np.concatenate((n_t, np.empty(cap - m)))
-                    n_pe = np.concatenate((n_pe, np.empty(cap - m, np.int64)))
-                    n_pu = np.concatenate((n_pu, np.empty(cap - m)))
-                    n_x = np.concatenate((n_x, np.empty(cap - m)))
-                    n_y = np.concatenate((n_y, np.empty(cap - m)))
-                    n_in = np.concatenate((n_in, np.empty(cap - m, np.bool_)))
                 n_ring[m] = q
                 n_edge[m] = i
                 n_t[m] = tt
@@ -328,8 +337,8 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
     for j in range(m):
         key_w[j] = n_ring[j] * 1e12 + n_edge[j] + n_t[j] * 0.5  # t in (0, 1)
         key_p[j] = n_pe[j] + n_pu[j] * 0.5
-    ow = np.argsort(key_w)
-    op = np.argsort(key_p)
+    ow = _order(key_w, m)
+    op = _order(key_p, m)
     next_w = np.empty(m, np.int64)
     next_p = np.empty(m, np.int64)
     # Along each ring: consecutive crossings alternate in and out, and are distinct.
@@ -459,8 +468,9 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
             lens[nl] = pos - start
             nl += 1
             area_new += _area(out[start:pos - 1, 0], out[start:pos - 1, 1], pos - 1 - start)
-        if not seen.all():
-            return fail
+        for j in range(m):
+            if not seen[j]:
+                return fail
     # Exact or give up: the rings must stay apart (no ring touching itself or another)
     # and add the area that clipping the region by P measures independently.
     if not _rings_apart(out, lens, nl, kept, first, xy, ring_start, ring_len, ring_box,

@@ -234,18 +234,30 @@ def capsule_pieces(p0, p1, phi, radius, arc, origin, tile, nx, ny, live, tlo, th
     held : float array, shape (m,)
         Area of each piece inside its tile's geometry.
     """
-    lo = np.empty_like(p0)
-    hi = np.empty_like(p0)
+    lo = np.empty((p0.shape[0], 2))
+    hi = np.empty((p0.shape[0], 2))
     still = np.empty(p0.shape[0], np.bool_)
     for c in range(p0.shape[0]):
         for d in range(2):
             lo[c, d] = min(p0[c, d], p1[c, d]) - radius
             hi[c, d] = max(p0[c, d], p1[c, d]) + radius
         still[c] = math.hypot(p1[c, 0] - p0[c, 0], p1[c, 1] - p0[c, 1]) <= 1e-9 * radius
-    pc, pt, single = tile_pairs(lo, hi, origin, tile, nx, ny)
-    keep = live[pt]
-    pc, pt, clip = pc[keep], pt[keep], ~single[keep]
-    m = pc.shape[0]
+    pairs_c, pairs_t, single = tile_pairs(lo, hi, origin, tile, nx, ny)
+    # the pairs of live tiles (loops: numba's mask indexing costs seconds of compilation)
+    m = 0
+    for q in range(pairs_t.shape[0]):
+        if live[pairs_t[q]]:
+            m += 1
+    pc = np.empty(m, np.int64)
+    pt = np.empty(m, np.int64)
+    clip = np.empty(m, np.bool_)
+    m = 0
+    for q in range(pairs_t.shape[0]):
+        if live[pairs_t[q]]:
+            pc[m] = pairs_c[q]
+            pt[m] = pairs_t[q]
+            clip[m] = not single[q]
+            m += 1
     na = arc.shape[0]
     kmax = 2 * na + 8
     cap = kmax + 1
@@ -309,9 +321,18 @@ def capsule_pieces(p0, p1, phi, radius, arc, origin, tile, nx, ny, live, tlo, th
 def piece_held(t, ring, tile_rings):
     """Area of the convex piece ``ring`` (closed) inside tile ``t``'s region."""
     k = ring.shape[0] - 1
-    cx = ring[:k, 0].copy()
-    cy = ring[:k, 1].copy()
-    box = np.array([cx.min(), cy.min(), cx.max(), cy.max()])
+    cx = np.empty(k)
+    cy = np.empty(k)
+    box = np.empty(4)
+    box[0] = box[1] = np.inf
+    box[2] = box[3] = -np.inf
+    for i in range(k):
+        cx[i] = ring[i, 0]
+        cy[i] = ring[i, 1]
+        box[0] = min(box[0], cx[i])
+        box[1] = min(box[1], cy[i])
+        box[2] = max(box[2], cx[i])
+        box[3] = max(box[3], cy[i])
     size = 1024
     return region_in_convex(t, cx, cy, k, box, *tile_rings, np.empty(size), np.empty(size),
                             np.empty(size), np.empty(size))
@@ -453,7 +474,10 @@ def ray_distances(origins, dx, dy, seg_a, seg_e, smin, smax, robot_radius, ray_r
     n = dx.shape[1]
     m = seg_a.shape[0]
     rr2 = robot_radius * robot_radius
-    best = np.full((k, n), ray_range)
+    best = np.empty((k, n))
+    for i in range(k):
+        for j in range(n):
+            best[i, j] = ray_range
     for i in range(k):
         ox = origins[i, 0]
         oy = origins[i, 1]
@@ -506,8 +530,9 @@ def sample_values(xy, corg, h, ncx, ncy, cell_out_area, cell_in_area, cell_done,
     lies in one tile, ``cell_tile``).
     """
     n = xy.shape[0]
-    val = np.full(n, -1.0)
+    val = np.empty(n)
     for p in range(n):
+        val[p] = -1.0
         x = xy[p, 0]
         y = xy[p, 1]
         fx = (x - corg[0]) / h[0]
@@ -540,13 +565,24 @@ def neighbor_block(positions, n_neighbors, scale):
     out = np.zeros((k, 3 * n_neighbors), np.float32)
     m = min(n_neighbors, k - 1)
     d2 = np.empty(k)
+    order = np.empty(k, np.int64)
     for i in range(k):
         for j in range(k):
             dx = positions[j, 0] - positions[i, 0]
             dy = positions[j, 1] - positions[i, 1]
             d2[j] = dx * dx + dy * dy
         d2[i] = np.inf
-        order = np.argsort(d2, kind="mergesort")  # stable: ties by index
+        # the m nearest, ties by index: insertion into a sorted list (k is small, and
+        # numba's sorts cost seconds of compilation)
+        for j in range(k):
+            order[j] = j
+        for a in range(1, k):
+            j = order[a]
+            b = a
+            while b > 0 and d2[order[b - 1]] > d2[j]:
+                order[b] = order[b - 1]
+                b -= 1
+            order[b] = j
         for q in range(m):
             j = order[q]
             out[i, 3 * q] = (positions[j, 0] - positions[i, 0]) / scale[0]

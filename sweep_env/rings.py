@@ -381,16 +381,15 @@ def _area(xs, ys, n):
 @njit(cache=True, nogil=True)
 def _box_clip(xs, ys, n, x0, y0, x1, y1, bx, by):
     """Clip in place (``xs, ys`` and scratch ``bx, by``, both large enough) to a box."""
-    n = _clip_axis(xs, ys, n, 0, x0, True, bx, by)
-    if n == 0:
-        return 0
-    n = _clip_axis(bx, by, n, 0, x1, False, xs, ys)
-    if n == 0:
-        return 0
-    n = _clip_axis(xs, ys, n, 1, y0, True, bx, by)
-    if n == 0:
-        return 0
-    return _clip_axis(bx, by, n, 1, y1, False, xs, ys)
+    bounds = (x0, x1, y0, y1)
+    for e in range(4):  # x >= x0, x <= x1, y >= y0, y <= y1 (one compiled signature of _clip_axis)
+        if e % 2 == 0:
+            n = _clip_axis(xs, ys, n, e // 2, bounds[e], e % 2 == 0, bx, by)
+        else:
+            n = _clip_axis(bx, by, n, e // 2, bounds[e], e % 2 == 0, xs, ys)
+        if n == 0:
+            return 0
+    return n
 
 
 @njit(cache=True, nogil=True)
@@ -412,8 +411,9 @@ def _ring_in_convex(rx, ry, n, cx, cy, k, box, sa, sb, sc, sd):
         if 2 * m + 8 > dst_x.shape[0]:
             size = 4 * m + 16
             nx, ny = np.empty(size), np.empty(size)
-            nx[:m] = src_x[:m]
-            ny[:m] = src_y[:m]
+            for i in range(m):  # a loop: slice assignment pulls in numba's shape-error formatting
+                nx[i] = src_x[i]
+                ny[i] = src_y[i]
             src_x, src_y = nx, ny
             dst_x, dst_y = np.empty(size), np.empty(size)
         if e < 4:  # first the box: cheap, and it leaves only the ring's nearby part
