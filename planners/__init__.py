@@ -10,5 +10,6 @@
 from .boustrophedon import plan_boustrophedon
 from .pipeline import plan_sweep
 from .plan import CostModel, Plan, Tour
+from .replan import replan
 
-__all__ = ["CostModel", "Plan", "Tour", "plan_boustrophedon", "plan_sweep"]
+__all__ = ["CostModel", "Plan", "Tour", "plan_boustrophedon", "plan_sweep", "replan"]

@@ -587,6 +587,7 @@ def _split_plan(tour: Tour, k: int, r: float, cm, starts, entries, router: FreeS
         starts=None if starts is None else [tuple(map(float, p)) for p in starts],
         pieces=tuple(on_tour),
         area=area,
+        router=router,
     )
 
 

@@ -669,6 +669,7 @@ def plan_sweep(
         graph=part_plans[0].graph if len(part_plans) == 1 else [pp.graph for pp in part_plans],
         pieces=tuple(on_tour),
         area=req.area,
+        router=router,
     )
     bound = diagnostics["area_bound_tour"]
     plan.diagnostics["tour_over_bound"] = plan.tour_length / bound if bound else None

@@ -231,6 +231,9 @@ class Plan:
         for a plan made from bare paths. :func:`planners.replan` needs it.
     area : Polygon or None
         The work area the plan was made for (:func:`planners.replan` needs it).
+    router : FreeSpaceRouter or None
+        The free space's router the planner used, kept for :func:`planners.replan`
+        (not serialised: a plan read back builds its own).
     """
 
     paths: list[LineString]
@@ -245,6 +248,7 @@ class Plan:
     graph: Any = field(default=None, compare=False, repr=False)
     pieces: tuple = ()
     area: Any = field(default=None, compare=False, repr=False)
+    router: Any = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
         k = len(self.paths)

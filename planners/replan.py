@@ -1,0 +1,493 @@
+"""replan: after robots fail, re-split the work that is left among the robots that can still work.
+
+The work that is left is the unswept rest of the plan's tours, not the leftover
+area as a polygon: each robot's stretch of its tour from where it got to on (the
+failed robots' unfinished stretches and everyone else's). Per connected part of
+the free space those stretches, in tour order and trimmed to their sweeping
+segments, are joined by shortest links inside the free space into one *leftover
+tour*; the min-max cut of :func:`planners.split.split_tour` then divides it among
+the survivors in that part, from where they stand (each survivor's approach
+counts, as for start positions in :func:`planners.plan_sweep`). Positions may be
+anywhere a robot's body fits (:mod:`planners.starts`). Deadhead parts of the old
+paths (approaches, links, repeated passes at the ends) are not work.
+
+The result is a :class:`planners.Plan` like any other (so a re-plan can be re-planned), with an
+empty path for each robot that no longer works (or gets nothing) and
+``diagnostics["replan"]``: ``alive``, ``left_work`` (sweeping length left),
+``unreached_work`` (sweeping length in parts of the free space no survivor can
+reach: it stays unswept) and ``seconds``.
+
+Examples
+--------
+>>> from shapely.geometry import box
+>>> from planners import plan_sweep
+>>> plan = plan_sweep(box(0, 0, 200, 100), 3, 10.0)
+>>> half = [p.length / 2 for p in plan.paths]
+>>> at = [p.interpolate(d).coords[0] for p, d in zip(plan.paths, half)]
+>>> new = replan(plan, half, [0, 2], at)  # robot 1 failed half way
+>>> new.paths[1].is_empty, new.diagnostics["replan"]["alive"]
+(True, [0, 2])
+>>> bool(new.makespan < plan.makespan)  # half the work is left, for two robots instead of three
+True
+"""
+
+from __future__ import annotations
+
+import time
+from numbers import Integral
+from typing import NamedTuple
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Polygon
+
+from areas import free_space
+
+from .plan import CostModel, PathPiece, Plan, Tour, turning_angles
+from .split import split_tour
+from .starts import enter_free_space
+from .visibility import FreeSpaceRouter
+
+__all__ = ["APPROACH_POINTS", "left_stretches", "leftover_tour", "replan"]
+
+#: The cut prices a survivor's way to a point of the work left from exact distances to about
+#: ``APPROACH_POINTS`` points evenly spaced along it, ``h = length / APPROACH_POINTS`` apart
+#: (see _Prices: a price is then within h of the exact length).
+APPROACH_POINTS = 150
+
+
+def _check_plan(plan) -> None:
+    if not isinstance(plan, Plan):
+        raise TypeError(f"plan must be a planners.Plan, got {type(plan).__name__}")
+    if not plan.pieces or not isinstance(plan.area, Polygon):
+        raise ValueError(
+            "replan needs a plan that says where its paths lie on its tours and for which area (Plan.pieces, "
+            "Plan.tours, Plan.area): use a plan from plan_sweep, plan_boustrophedon or replan"
+        )
+
+
+def _check_alive(alive, k: int) -> list[int]:
+    try:
+        items = list(alive)
+    except TypeError:
+        raise TypeError(f"alive must be a sequence of robot indices, got {type(alive).__name__}") from None
+    for a in items:
+        if isinstance(a, (bool, np.bool_)) or not isinstance(a, (Integral, np.integer)):
+            raise TypeError(f"alive must hold robot indices (ints), got {a!r}")
+    bad = sorted({int(a) for a in items if not 0 <= int(a) < k})
+    if bad:
+        raise ValueError(f"alive names unknown robots {bad}: the plan has robots 0 .. {k - 1}")
+    out = sorted({int(a) for a in items})
+    if len(out) != len(items):
+        raise ValueError(f"alive names a robot more than once: {items}")
+    if not out:
+        raise ValueError("alive is empty: no robot survives to do the work that is left")
+    return out
+
+
+def _check_progress(progress, plan: Plan) -> np.ndarray:
+    k = plan.n_robots
+    try:
+        arr = np.asarray(progress, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("progress must be a sequence of numbers (arc lengths), one per robot") from None
+    if arr.shape != (k,):
+        raise ValueError(f"progress must hold one arc length per robot of the plan ({k}), got shape {arr.shape}")
+    lengths = np.asarray(plan.lengths)
+    tol = 1e-9 * np.maximum(lengths, 1.0)
+    bad = np.flatnonzero(~np.isfinite(arr) | (arr < 0) | (arr > lengths + tol))
+    if len(bad):
+        shown = ", ".join(f"robot {i}: {arr[i]:g} (path length {lengths[i]:g})" for i in bad[:5])
+        raise ValueError(f"progress out of range, each must be in [0, length of the robot's path]: {shown}")
+    return np.minimum(arr, lengths)
+
+
+def _check_positions(positions, k: int) -> np.ndarray:
+    try:
+        arr = np.asarray(positions, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("positions must be a sequence of (x, y), one per robot") from None
+    if arr.shape != (k, 2):
+        raise ValueError(f"positions must have shape ({k}, 2), one (x, y) per robot of the plan, got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError("positions contains NaN or infinite coordinates; give finite positions")
+    return arr
+
+
+def left_stretches(plan: Plan, progress) -> list[list[tuple[float, float, int]]]:
+    """The stretches ``(from, to, robot)`` (arc lengths) of each of ``plan.tours`` not driven yet.
+
+    Robot i with ``plan.pieces[i] = (j, start, end)`` and approach length
+    ``a = path.length - (end - start)`` has reached arc length
+    ``start + progress[i] - a`` of tour j (clamped to its piece): the rest of
+    its piece is left. Returned per tour, in tour order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from shapely.geometry import LineString
+    >>> t = Tour(np.array([[0.0, 0.0], [10.0, 0.0]]), np.array([True]), np.array([0]))
+    >>> plan = Plan([LineString([(0, 0), (5, 0)]), LineString([(5, 0), (10, 0)])], [5.0, 5.0], [0.0, 0.0],
+    ...             [0.0, 0.0], 1.0, tours=(t,), pieces=((0, 0.0, 5.0), (0, 5.0, 10.0)))
+    >>> left_stretches(plan, [2.0, 5.0])
+    [[(2.0, 5.0, 0)]]
+    """
+    out: list[list[tuple[float, float, int]]] = [[] for _ in plan.tours]
+    for i, piece in enumerate(plan.pieces):
+        if piece is None:
+            continue
+        span = piece.end - piece.start
+        approach = max(plan.paths[i].length - span, 0.0)
+        u = piece.start + min(max(float(progress[i]) - approach, 0.0), span)
+        if u < piece.end:
+            out[piece.tour].append((u, piece.end, i))
+    return [sorted(s) for s in out]
+
+
+class _Line(NamedTuple):
+    """A polyline with one sweeping flag and one path-graph edge id per segment."""
+
+    coords: np.ndarray
+    flags: np.ndarray
+    ids: np.ndarray
+
+    @classmethod
+    def move(cls, coords) -> _Line:
+        """A line that does not sweep (repeated points dropped)."""
+        c = np.asarray(coords, dtype=float).reshape(-1, 2)
+        if len(c) > 1:
+            c = c[np.concatenate([[True], (np.diff(c, axis=0) != 0).any(axis=1)])]
+        n = max(len(c) - 1, 0)
+        return cls(c, np.zeros(n, bool), np.full(n, -1, np.int64))
+
+    def then(self, other: _Line) -> _Line:
+        """This line, then ``other`` (which starts where this one ends, up to rounding: its first point
+        is dropped)."""
+        if len(other.coords) < 2:
+            return self
+        if len(self.coords) < 2:
+            return other
+        return _Line(np.vstack([self.coords, other.coords[1:]]), np.concatenate([self.flags, other.flags]),
+                     np.concatenate([self.ids, other.ids]))
+
+    def lengths(self):
+        """(sweeping length, moving length, turning) of the line."""
+        d = np.diff(self.coords, axis=0)
+        seg = np.hypot(d[:, 0], d[:, 1])
+        turn = float(turning_angles(self.coords).sum()) if len(self.coords) >= 3 else 0.0
+        return float(seg[self.flags].sum()), float(seg[~self.flags].sum()), turn
+
+
+def _stretch(tour: Tour, a: float, b: float) -> _Line | None:
+    """``tour`` between arc lengths a < b, trimmed to its sweeping segments (None when it sweeps nothing)."""
+    c = tour.coords
+    seg = tour.segment_lengths
+    S = np.concatenate([[0.0], np.cumsum(seg)])
+    inner = np.flatnonzero((S > a) & (S < b))
+    arcs = np.concatenate([[a], S[inner], [b]])
+
+    def at(s):
+        j = min(max(int(np.searchsorted(S, s, side="right")) - 1, 0), len(seg) - 1)
+        t = 0.0 if seg[j] <= 0 else min(max((s - S[j]) / seg[j], 0.0), 1.0)
+        return c[j] * (1 - t) + c[j + 1] * t
+
+    pts = np.vstack([at(a), c[inner], at(b)])
+    mids = 0.5 * (arcs[:-1] + arcs[1:])
+    j = np.minimum(np.maximum(np.searchsorted(S, mids, side="right") - 1, 0), len(seg) - 1)
+    flags, ids = tour.sweeping[j], tour.edge_ids[j]
+    work = np.flatnonzero(flags & (np.diff(arcs) > 0))
+    if not len(work):
+        return None
+    f, lst = int(work[0]), int(work[-1])
+    return _Line(pts[f:lst + 2], flags[f:lst + 1], ids[f:lst + 1])
+
+
+def _joined(lines, router) -> _Line | None:
+    """The lines in order, each joined to the next by the shortest link inside the free space."""
+    out = None
+    for line in lines:
+        if out is None:
+            out = line
+        else:
+            link = _Line.move(router.path(out.coords[-1], line.coords[0]).coords)
+            out = out.then(link).then(line)
+    return out
+
+
+def leftover_tour(tour: Tour, stretches, router) -> Tour | None:
+    """The stretches ``(from, to, ...)`` of ``tour`` (in order), trimmed to their sweeping segments and
+    joined by the shortest links inside the free space of ``router``: one tour (None when nothing sweeps).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from shapely.geometry import box
+    >>> t = Tour(np.array([[0.0, 5.0], [50.0, 5.0], [50.0, 15.0], [0.0, 15.0]]), np.array([True, False, True]),
+    ...          np.array([0, 1, 2]))
+    >>> left = leftover_tour(t, [(10.0, 20.0), (70.0, 90.0)], FreeSpaceRouter(box(0, 0, 50, 20)))
+    >>> left.coords.tolist(), left.sweeping.tolist()  # the move up was done; a link joins the two stretches
+    ([[10.0, 5.0], [20.0, 5.0], [40.0, 15.0], [20.0, 15.0]], [True, False, True])
+    """
+    line = _joined([p for a, b, *_ in stretches if (p := _stretch(tour, a, b)) is not None], router)
+    return None if line is None else Tour(line.coords, line.flags, line.ids)
+
+
+class _Prices:
+    """Travel lengths from a few sources to points of the work left, for the cut.
+
+    The cut asks for many points, always on sweeping segments; the router's exact
+    distances are taken once, to points about ``h = length / APPROACH_POINTS`` apart
+    along the stretches of work (each stretch's ends included), and a point asked
+    for is priced from its nearest sample q as ``d(q) + |p - q|``: within ``h`` of the
+    exact length (distances are 1-Lipschitz). The paths, and so the re-plan's costs,
+    are exact.
+    """
+
+    def __init__(self, router, lines: list[_Line], sources: np.ndarray):
+        total = sum(float(LineString(ln.coords).length) for ln in lines)
+        h = total / APPROACH_POINTS if total > 0 else 1.0
+        pts = []
+        for ln in lines:
+            geom = LineString(ln.coords)
+            n = max(int(np.ceil(geom.length / h)), 1)
+            pts.append(shapely.get_coordinates(shapely.line_interpolate_point(geom, np.linspace(0, geom.length,
+                                                                                                 n + 1))))
+        self.samples = np.vstack(pts)
+        self.tree = shapely.STRtree(shapely.points(self.samples))
+        self.dist = router.distances(sources, self.samples)
+
+    def lengths(self, rows, points: np.ndarray) -> np.ndarray:
+        q = self.tree.query_nearest(shapely.points(points), all_matches=False)[1]
+        gap = np.hypot(*(points - self.samples[q]).T)
+        return self.dist[np.ix_(rows, q)] + gap[None, :]
+
+
+class _SampledApproach:
+    """The approach ``split_tour`` takes: from each survivor's source (the end of what it does
+    first) to points of the tour it cuts, priced by :class:`_Prices` plus the survivor's cost so far."""
+
+    def __init__(self, router, prices: _Prices, rows, sources, offsets, heads):
+        self.router, self.prices, self.rows = router, prices, rows
+        self.src, self.offsets, self.heads = sources, offsets, heads
+
+    def __call__(self, points):
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        lengths = self.prices.lengths(self.rows, pts) + self.offsets[:, None]
+
+        def path(i, j):
+            link = _Line.move(self.router.path(self.src[i], pts[j]).coords)
+            return LineString(self.heads[i].then(link).coords)
+
+        return lengths, path
+
+
+class _Stretch(NamedTuple):
+    """A stretch of work left: on ``plan.tours[tour]`` from arc length ``start``, the piece of ``robot``."""
+
+    tour: int
+    start: float
+    robot: int
+    line: _Line
+
+
+def _work_by_part(plan: Plan, progress, router) -> dict[int, list[_Stretch]]:
+    """The stretches of work left, per part of the free space, in tour order."""
+    work = [_Stretch(j, a, owner, line)
+            for j, (tour, stretches) in enumerate(zip(plan.tours, left_stretches(plan, progress), strict=True))
+            for a, b, owner in stretches if (line := _stretch(tour, a, b)) is not None]
+    part_of = router.part_of(np.array([w.line.coords[0] for w in work])) if work else np.zeros(0, int)
+    out: dict[int, list[_Stretch]] = {}
+    for w, part in zip(work, part_of.tolist(), strict=True):
+        out.setdefault(int(part), []).append(w)
+    return {p: sorted(ws, key=lambda w: (w.tour, w.start)) for p, ws in sorted(out.items())}
+
+
+def _makespan(lines: dict, cm: CostModel) -> float:
+    return max((cm.path_cost(*line.lengths()) for line in lines.values()), default=0.0)
+
+
+def _plan_part(stretches: list[_Stretch], local, members, entries, cm: CostModel, r: float, router):
+    """The survivors ``local`` (indices into ``members``) in one part: their lines, the better of
+    two ways to share the work (each keeps to the stretch it stands in and the others' stretches are
+    cut among them; or the whole leftover tour is cut afresh from where they stand)."""
+    own: dict[int, _Line] = {}
+    shared = []
+    in_part = {int(members[n]): n for n in local}
+    for w in stretches:
+        if w.robot in in_part and w.robot not in own:
+            own[w.robot] = w.line
+        else:
+            shared.append(w.line)
+    keep = {n: _head(n, own.get(int(members[n])), entries, router) for n in local}
+    fresh = {n: _head(n, None, entries, router) for n in local}
+    both = bool(own) and len(local) > 1
+    if not shared and not both:
+        return keep
+    m = len(local)
+    ends = [keep[n].coords[-1] for n in local] + ([fresh[n].coords[-1] for n in local] if both else [])
+    prices = _Prices(router, [w.line for w in stretches], np.array(ends))
+    if shared:
+        chain = _joined(shared, router)
+        cut = _cut(Tour(chain.coords, chain.flags, chain.ids), [keep[n] for n in local], cm, router, prices,
+                   np.arange(m))
+        keep.update({int(local[i]): line for i, line in cut.items()})
+    if not both:
+        return keep
+    whole = _joined([w.line for w in stretches], router)
+    cut = _cut(Tour(whole.coords, whole.flags, whole.ids), [fresh[n] for n in local], cm, router, prices,
+               np.arange(m, 2 * m))
+    fresh.update({int(local[i]): line for i, line in cut.items()})
+    return fresh if _makespan(fresh, cm) < _makespan(keep, cm) * (1 - 1e-9) else keep
+
+
+def _head(n: int, own: _Line | None, entries, router) -> _Line:
+    """What survivor n (local index) does first: its entry into the free space, then (if it has one)
+    the way to its own stretch and that stretch."""
+    entry = entries.paths[n]
+    line = _Line.move(entries.starts[n:n + 1] if entry is None else entry.coords)
+    if own is None:
+        return line
+    route = _Line.move(router.path(entries.points[n], own.coords[0]).coords)
+    return line.then(route).then(own)
+
+
+def _cut(chain: Tour, heads: list[_Line], cm: CostModel, router, prices: _Prices, rows) -> dict[int, _Line]:
+    """The min-max cut of the shared tour among survivors who first do their heads: each one's piece
+    costs its head, the way from the head's end to the piece, and the piece."""
+    src = np.array([h.coords[-1] for h in heads])
+    costs = np.array([cm.path_cost(*h.lengths()) for h in heads])
+    offsets = costs / cm.beta if cm.beta > 0 else np.zeros(len(heads))  # beta = 0: moving is free
+    appr = _SampledApproach(router, prices, rows, src, offsets, heads)
+    out = {}
+    for p in split_tour(chain, len(heads), cost_model=cm, starts=src, approach=appr, improve=False):
+        if p.idle:
+            continue
+        piece = _stretch(chain, p.start, p.end)
+        if piece is None:  # pragma: no cover - a piece that is not idle sweeps
+            continue
+        link = _Line.move(router.path(src[p.robot], piece.coords[0]).coords)
+        out[p.robot] = heads[p.robot].then(link).then(piece)
+    return out
+
+
+def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | None = None) -> Plan:
+    """Re-split the work left in ``plan`` among the robots ``alive``, from where they stand.
+
+    Parameters
+    ----------
+    plan : Plan
+        A plan from :func:`planners.plan_sweep`, :func:`planners.plan_boustrophedon` or :func:`replan`.
+    progress : array_like, shape (k,)
+        How far each robot of the plan got along its own path ``plan.paths[i]``
+        (arc length, in [0, its length]).
+    alive : sequence of int
+        The robots that can still work (at least one).
+    positions : array_like, shape (k, 2)
+        Where each robot stands now. A survivor may stand anywhere its body fits
+        (inside the area, at least the plan's ``start_clearance`` from the walls); its
+        new path begins with its way into the free space, then to its new piece.
+    cost_model : CostModel, optional
+        How to weigh the new pieces (default: the plan's).
+
+    Returns
+    -------
+    Plan
+        A path for every robot of the original plan (empty for a robot not alive
+        or left without work), ``tours``: the leftover tour of each part of the
+        free space with work left, ``starts``: ``positions``, and diagnostics:
+        ``"replan"`` (``alive``, ``left_work``, ``unreached_work``, ``seconds``),
+        ``"repairs"`` (``{}``: no fallback changes a re-plan), ``n_parts``,
+        ``robots_per_part``, ``start_clearance``, ``timings``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a plan without pieces or area, no survivor, an unknown robot index,
+        progress of the wrong length, negative or beyond a path's length,
+        positions of the wrong shape or not finite, and survivors standing
+        outside the area, in an obstacle, closer than the clearance to a wall,
+        or walled off from the free space (see :mod:`planners.starts`).
+
+    Examples
+    --------
+    >>> from areas import builtin_map
+    >>> from planners import plan_sweep
+    >>> plan = plan_sweep(builtin_map("kurabayashi1996"), 5, 15.0)
+    >>> new = replan(plan, [0.0] * 5, range(5), [p.coords[0] for p in plan.paths])
+    >>> round(sum(new.sweep_lengths), 6) == round(sum(plan.sweep_lengths), 6)  # nothing done yet: all the work
+    True
+    """
+    t0 = time.perf_counter()
+    _check_plan(plan)
+    k = plan.n_robots
+    progress = _check_progress(progress, plan)
+    survivors = _check_alive(alive, k)
+    positions = _check_positions(positions, k)
+    cm = plan.cost_model if cost_model is None else cost_model
+    if not isinstance(cm, CostModel):
+        raise TypeError(f"cost_model must be a planners.CostModel, got {type(cm).__name__}")
+    r = float(plan.radius)
+    clearance = float(plan.diagnostics.get("start_clearance", 0.0))
+    timings: dict[str, float] = {}
+
+    t = time.perf_counter()
+    router = plan.router if plan.router is not None else FreeSpaceRouter(free_space(plan.area, r))
+    members = np.asarray(survivors)
+    entries = enter_free_space(plan.area, r, positions[members], router, clearance=clearance, robots=members)
+    timings["router"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    parts = _work_by_part(plan, progress, router)
+    timings["leftover"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    lines: dict[int, _Line] = {}
+    unreached = 0.0
+    for part, stretches in parts.items():
+        local = np.flatnonzero(entries.part_of == part)
+        if not len(local):  # no survivor can reach this part of the free space: its work stays undone
+            unreached += sum(w.line.lengths()[0] for w in stretches)
+            continue
+        lines.update(_plan_part(stretches, local, members, entries, cm, r, router))
+    timings["split"] = time.perf_counter() - t
+
+    paths, l1, l2, turn = [LineString()] * k, [0.0] * k, [0.0] * k, [0.0] * k
+    tours: list[Tour] = []
+    on_tour: list[PathPiece | None] = [None] * k
+    for n, line in lines.items():
+        if len(line.coords) < 2 or not line.flags.any():
+            continue  # nothing to sweep: the robot stays where it is
+        robot = int(members[n])
+        tours.append(Tour(line.coords, line.flags, line.ids))
+        paths[robot] = LineString(line.coords)
+        l1[robot], l2[robot], turn[robot] = line.lengths()
+        on_tour[robot] = PathPiece(len(tours) - 1, 0.0, tours[-1].length)
+    seconds = time.perf_counter() - t0
+    timings["total"] = seconds
+    diagnostics = {
+        "replan": {
+            "alive": survivors,
+            "left_work": float(sum(w.line.lengths()[0] for ws in parts.values() for w in ws)),
+            "unreached_work": float(unreached),
+            "seconds": seconds,
+        },
+        "n_parts": len(parts),
+        "robots_per_part": [int((entries.part_of == p).sum()) for p in sorted(parts)],
+        "start_clearance": clearance,
+        "repairs": {},  # the leftover stretches, their links and the cut need no geometry fallback
+        "timings": timings,
+    }
+    return Plan(
+        paths=paths,
+        sweep_lengths=l1,
+        deadhead_lengths=l2,
+        turning=turn,
+        radius=r,
+        cost_model=cm,
+        tours=tuple(tours),
+        starts=[tuple(map(float, p)) for p in positions],
+        diagnostics=diagnostics,
+        pieces=tuple(on_tour),
+        area=plan.area,
+        router=router,
+    )
