@@ -1,7 +1,7 @@
 """Loading and planning on ROS occupancy-grid maps of building floors (5 cm pixels).
 
     python benchmarks/rosmap_planning.py [--sizes 12x8 20x12 40x25] [--robots 3] [--radius 0.25]
-                                         [--repeats 3] [--smooth] [--quick]
+                                         [--repeats 3] [--smooth] [--quick] [--png FILE]
 
 For each floor size, writes :func:`areas.rosmap.synthetic_floor_map` (rooms, corridor,
 doorways, a pillared hall, tables, ragged walls, noise specks, an unexplored room) as
@@ -9,6 +9,7 @@ PGM + YAML, then times ``load_area(yaml)`` (median of ``--repeats``) and one
 ``plan_sweep(area, k, r)``, and prints a table: map, pixels, load s, plan s, T / area bound,
 coverage of the coverable area, and the planner's step timings. ``--smooth`` adds a row per
 size with ``smooth=True``. Also times tracing a 1000 x 1000 map with 1 % noise pixels.
+``--png`` draws the first map: its image with the traced polygon, and the plan over the image.
 """
 
 from __future__ import annotations
@@ -24,8 +25,36 @@ import numpy as np
 
 from areas import load_area
 from areas.raster import free_faces
-from areas.rosmap import synthetic_floor_map
+from areas.rosmap import read_rosmap, synthetic_floor_map
 from planners import plan_sweep
+
+
+def _figure(png: Path, yaml_path: Path, area, plan, plan_s: float) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from planners.plot import plot_plan
+
+    m = read_rosmap(yaml_path)
+    image = np.where(m.cells == 0, 1.0, np.where(m.cells < 0, 0.8, 0.0))
+    fig, (left, right) = plt.subplots(1, 2, figsize=(14, 4.8))
+    left.imshow(image, cmap="gray", vmin=0, vmax=1, extent=m.extent, interpolation="nearest")
+    for ring in [area.exterior, *area.interiors]:
+        left.plot(*ring.xy, color="#d62728", lw=0.8)
+    left.set_title(f"{yaml_path.name}: {m.cells.shape[1]} x {m.cells.shape[0]} px at {m.resolution:g} m, "
+                   f"free space traced ({len(area.interiors)} holes)", fontsize=9)
+    left.set_aspect("equal")
+    right.imshow(image, cmap="gray", vmin=0, vmax=1, extent=m.extent, interpolation="nearest", alpha=0.5)
+    d = plan.diagnostics
+    plot_plan(plan, area, ax=right, show_swept=False,
+              title=f"{plan.n_robots} robots, r = {plan.radius:g} m: planned in {plan_s:.1f} s, "
+                    f"coverage {100 * d['coverage']:.2f} %, T / bound {d['tour_over_bound']:.3f}")
+    right.title.set_fontsize(9)
+    png.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(png, dpi=130, bbox_inches="tight")
+    print(f"wrote {png}")
 
 
 def _size(text: str) -> tuple[float, float]:
@@ -51,6 +80,7 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3, help="repeats of the load (the plan runs once)")
     ap.add_argument("--smooth", action="store_true", help="also plan on the smoothed polygon")
     ap.add_argument("--quick", action="store_true", help="the 12 x 8 m floor only, one repeat")
+    ap.add_argument("--png", type=Path, help="draw the first map, its polygon and its plan here")
     args = ap.parse_args(argv)
     sizes = ["12x8"] if args.quick else args.sizes
     reps = 1 if args.quick else args.repeats
@@ -76,6 +106,8 @@ def main(argv=None):
                 print(f"{name:18s} {f'{cols}x{rows}':>9} {vertices:>8} {load_s:>7.3f} {plan_s:>8.2f} "
                       f"{d['tour_over_bound']:>8.3f} {100 * d['coverage']:>8.3f}%  {steps}"
                       + (f"  repairs {d['repairs']}" if d.get("repairs") else ""), flush=True)
+                if args.png is not None and text == sizes[0] and not smooth:
+                    _figure(args.png, yaml_path, area, plan, plan_s)
     rng = np.random.default_rng(0)
     noisy = rng.random((1000, 1000)) > 0.01
     trace_s, faces = _median_time(lambda: free_faces(noisy), reps)
