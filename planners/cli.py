@@ -1,8 +1,9 @@
 """sweep-plan: plan a cooperative sweep from the command line.
 
-    sweep-plan MAP --robots K --radius R [--out plan.json] [--png plan.png]
+    sweep-plan MAP --robots K --radius R [--out plan.json] [--png plan.png] [--nav2 DIR] [--geojson FILE]
 
-MAP is a built-in map name (``sweep-plan --list``) or a WKT/GeoJSON file. It prints
+MAP is a built-in map name (``sweep-plan --list``), a WKT/GeoJSON file, a ROS
+map_server ``.yaml`` (with its PGM/PNG image) or a MovingAI ``.map`` grid. It prints
 the work area, the coverable area (what a disc of radius R can touch at all), the
 share of the coverable area the plan sweeps, the tour length T, the makespan and T
 over the area bound. Output files are checked before the planning starts.
@@ -25,7 +26,8 @@ from .pipeline import plan_sweep
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sweep-plan", description=__doc__.split("\n\n")[0])
-    p.add_argument("map", nargs="?", help="built-in map name or WKT/GeoJSON file")
+    p.add_argument("map", nargs="?",
+                   help="built-in map name, WKT/GeoJSON file, ROS map_server .yaml or MovingAI .map file")
     p.add_argument("--robots", "-k", type=int, default=5, help="number of robots (default 5)")
     p.add_argument("--radius", "-r", type=float, default=15.0, help="sweep radius in map units (default 15)")
     p.add_argument("--planner", choices=["contour", "boustrophedon"], default="contour",
@@ -36,8 +38,29 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--png", type=Path, help="write a figure of the plan here")
     p.add_argument("--max-area-ratio", type=float, default=MAX_AREA_RATIO,
                    help=f"refuse a work area / r^2 above this (default {MAX_AREA_RATIO:g}: about a minute)")
+    p.add_argument("--nav2", type=Path, metavar="DIR",
+                   help="write one nav_msgs/Path YAML per robot (robot_<i>.yaml) into DIR, for Nav2's FollowPath")
+    p.add_argument("--frame-id", default="map", help="with --nav2: the frame of the poses (default map)")
+    p.add_argument("--geojson", type=Path, metavar="FILE", help="write the paths and the work area as GeoJSON here")
+    g = p.add_argument_group("grid maps (ROS map_server .yaml, MovingAI .map)")
+    g.add_argument("--seed-point", type=float, nargs=2, metavar=("X", "Y"),
+                   help="keep the free component containing this map point (default: the largest)")
+    g.add_argument("--min-feature", type=float, default=None,
+                   help="drop specks less than this many pixels across (default 3 for .yaml, 0 for .map)")
+    g.add_argument("--inflate", type=float, default=None, help="grow obstacles by this distance in map units")
+    g.add_argument("--smooth", action="store_true",
+                   help="simplify the free space within one pixel, never leaving the free pixels")
+    g.add_argument("--cell-size", type=float, default=None, help="a .map file's cell side in map units (default 1)")
     p.add_argument("--list", action="store_true", help="list the built-in maps and exit")
     return p
+
+
+def _grid_options(args) -> dict:
+    """The grid-map options given on the command line (load_area refuses them for other maps)."""
+    given = {"seed_point": None if args.seed_point is None else tuple(args.seed_point),
+             "min_feature": args.min_feature, "inflate": args.inflate, "cell_size": args.cell_size,
+             "smooth": True if args.smooth else None}
+    return {k: v for k, v in given.items() if v is not None}
 
 
 def _check_output(path: Path, what: str) -> None:
@@ -99,10 +122,10 @@ def main(argv=None) -> int:
     if args.turn_rate is not None and args.speed is None:
         parser.error("--turn-rate needs --speed")
     try:
-        for path, what in ((args.out, "--out"), (args.png, "--png")):
+        for path, what in ((args.out, "--out"), (args.png, "--png"), (args.geojson, "--geojson")):
             if path is not None:
                 _check_output(path, what)
-        area = load_area(args.map)
+        area = load_area(args.map, **_grid_options(args))
         planner = plan_sweep if args.planner == "contour" else plan_boustrophedon
         options = {} if args.speed is None else {"speed": args.speed, "turn_rate": args.turn_rate}
         plan = planner(area, args.robots, args.radius, max_area_ratio=args.max_area_ratio, **options)
@@ -123,9 +146,15 @@ def main(argv=None) -> int:
             fig = plot_plan(plan, area)
             fig.savefig(args.png, dpi=120, bbox_inches="tight")
             print(f"wrote {args.png}")
-    except OSError as exc:
-        print(f"sweep-plan: error: cannot write {exc.filename or 'the output'}: {exc.strerror or exc}",
-              file=sys.stderr)
+        if args.nav2:
+            files = plan.to_nav2(args.nav2, frame_id=args.frame_id)
+            print(f"wrote {len(files)} Nav2 paths to {args.nav2}")
+        if args.geojson:
+            plan.to_geojson(args.geojson, area=area)
+            print(f"wrote {args.geojson}")
+    except (OSError, ValueError) as exc:
+        what = getattr(exc, "filename", None) or "the output"
+        print(f"sweep-plan: error: cannot write {what}: {getattr(exc, 'strerror', None) or exc}", file=sys.stderr)
         return 2
     return 0
 

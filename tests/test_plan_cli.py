@@ -130,3 +130,31 @@ def test_sweep_plan_unwritable_outputs_fail_before_planning(tmp_path, capsys, mo
         assert main(["cross", *extra]) == 2, extra
         err = capsys.readouterr().err
         assert message in err and "Traceback" not in err, (extra, err)
+
+
+def test_sweep_plan_ros_map_to_nav2_and_geojson(tmp_path, capsys):
+    # a small ROS map (YAML + PGM) end to end: load, plan, write Nav2 paths and GeoJSON
+    import yaml
+    from shapely.geometry import shape
+
+    from areas.rosmap import synthetic_floor_map
+
+    yaml_path = synthetic_floor_map(tmp_path / "floor.yaml", width=8.0, height=6.0, resolution=0.05, specks=20)
+    nav, gj = tmp_path / "nav2", tmp_path / "plan.geojson"
+    args = [str(yaml_path), "-k", "2", "-r", "0.3", "--smooth", "--nav2", str(nav), "--geojson", str(gj)]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "wrote 2 Nav2 paths" in out and "coverable area" in out
+    for i in range(2):
+        doc = yaml.safe_load((nav / f"robot_{i}.yaml").read_text())
+        assert doc["header"]["frame_id"] == "map" and len(doc["poses"]) >= 2
+    feats = json.loads(gj.read_text())["features"]
+    paths = [f for f in feats if f["geometry"]["type"] == "LineString"]
+    assert sorted(f["properties"]["robot"] for f in paths) == [0, 1]
+    area = next(shape(f["geometry"]) for f in feats if f["geometry"]["type"] == "Polygon")
+    assert all(area.buffer(1e-9).covers(shape(f["geometry"])) for f in paths)
+
+
+def test_sweep_plan_grid_options_only_for_grid_maps(capsys):
+    assert main(["cross", "--inflate", "2"]) == 2
+    assert "grid map files" in capsys.readouterr().err
