@@ -10,6 +10,6 @@
 from .boustrophedon import plan_boustrophedon
 from .pipeline import plan_sweep
 from .plan import CostModel, Plan, Tour
-from .replan import replan
+from .replanning import replan
 
 __all__ = ["CostModel", "Plan", "Tour", "plan_boustrophedon", "plan_sweep", "replan"]

@@ -1,0 +1,284 @@
+"""planners.replan: the work left after failures, re-split among the survivors.
+
+Covers the work that was left (against the coverable area), optimal within its families on small tours
+(brute force), paths inside the free space (approaches inside the body's free space), nothing done and
+everyone alive gives the original work, re-plans of re-plans and of plans read back from JSON, bad input.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import LineString, Point, box
+from shapely.ops import substring
+
+import planners.replanning as replanning
+from areas import builtin_map, coverable_region, free_space
+from planners import Plan, plan_sweep, replan
+from planners.replanning import left_stretches, leftover_tour
+from planners.visibility import FreeSpaceRouter
+
+R = 15.0
+QS = 16
+
+
+@pytest.fixture(scope="module")
+def plans():
+    return {name: plan_sweep(builtin_map(name), 5, R) for name in ("kurabayashi1996", "office")}
+
+
+def _at(plan: Plan, progress, stopped=None):
+    """Where each robot stands: at its progress along its path (``stopped[i]`` for an empty path)."""
+    return [p.interpolate(d).coords[0] if not p.is_empty else stopped[i]
+            for i, (p, d) in enumerate(zip(plan.paths, progress, strict=True))]
+
+
+def _progress(plan: Plan, fraction: float):
+    t = fraction * plan.makespan  # the length cost: arc length = cost
+    return [min(t, p.length) for p in plan.paths]
+
+
+def _sweeping_runs(plan: Plan):
+    """The sweeping segments of the plan's tours, as LineStrings (their flags say what sweeps)."""
+    out = []
+    for t in plan.tours:
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], t.sweeping.astype(int), [0]])))
+        out += [LineString(t.coords[a:b + 1]) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+    return out
+
+
+def _discs(lines):
+    return shapely.union_all([ln.buffer(R, quad_segs=QS) for ln in lines if ln.length > 0])
+
+
+def _missed(plan: Plan, new: Plan, area, driven):
+    """(area of what was unswept after ``driven`` that ``new`` leaves unswept, beyond what ``plan`` itself
+    never sweeps (the slivers its coverage target leaves), the area that was unswept)."""
+    coverable = coverable_region(area, R)
+    unswept = coverable.difference(_discs(driven))
+    never = coverable.difference(_discs(_sweeping_runs(plan)))
+    return unswept.difference(_discs(_sweeping_runs(new))).difference(never).area, unswept.area
+
+
+def _check_inside(new: Plan, area, clearance=0.0):
+    free = free_space(area, R).buffer(1e-6 * 300)
+    body = (area if clearance <= 0 else free_space(area, clearance)).buffer(1e-6 * 300)
+    for i, p in enumerate(new.paths):
+        if p.is_empty:
+            continue
+        c = np.asarray(p.coords)
+        inside = shapely.covers(free, shapely.points(c))
+        j = int(np.argmax(inside))  # the way in from where the robot stands, then the free space
+        assert body.covers(LineString(c[: j + 1])) if j > 0 else True, i
+        assert free.covers(LineString(c[j:])) if len(c) - j >= 2 else True, i
+
+
+@pytest.mark.parametrize("name", ["kurabayashi1996", "office"])
+@pytest.mark.parametrize("failed", [[2], [1, 3]])
+def test_replan_covers_the_work_left(plans, name, failed):
+    plan, area = plans[name], builtin_map(name)
+    progress = _progress(plan, 0.25)
+    alive = [i for i in range(5) if i not in failed]
+    new = replan(plan, progress, alive, _at(plan, progress))
+    assert new.diagnostics["repairs"] == {}
+    assert new.diagnostics["replan"]["alive"] == alive
+    assert new.diagnostics["replan"]["unreached_work"] == 0.0
+    for i in failed:
+        assert new.paths[i].is_empty and new.costs[i] == 0.0
+    driven = [substring(p, 0, d) for p, d in zip(plan.paths, progress, strict=True) if d > 0]
+    missed, unswept = _missed(plan, new, area, driven)  # against what was left at the failures
+    assert missed <= 1e-3 * unswept, missed / unswept
+    # the work left is the sweeping length left (each metre driven did at most one metre of it)
+    total = sum(plan.sweep_lengths)
+    assert total - sum(progress) - 1e-6 * total <= new.diagnostics["replan"]["left_work"] < total
+    assert sum(new.sweep_lengths) == pytest.approx(new.diagnostics["replan"]["left_work"], rel=1e-9)
+    _check_inside(new, area)
+    # the costs say what the paths are
+    for p, l1, l2 in zip(new.paths, new.sweep_lengths, new.deadhead_lengths, strict=True):
+        assert l1 + l2 == pytest.approx(p.length, rel=1e-9, abs=1e-9)
+
+
+def test_nothing_done_everyone_alive_is_the_original_work(plans):
+    for plan in plans.values():
+        new = replan(plan, [0.0] * 5, range(5), [p.coords[0] for p in plan.paths])
+        assert sum(new.sweep_lengths) == pytest.approx(sum(plan.sweep_lengths), rel=1e-9)
+        assert new.makespan <= plan.makespan * (1 + 1e-9)
+        for a, b in zip(plan.paths, new.paths, strict=True):  # each robot keeps its own piece
+            assert np.allclose(np.asarray(a.coords), np.asarray(b.coords), atol=1e-9)
+        assert new.diagnostics["repairs"] == {}
+
+
+def test_survivor_pushed_off_its_path_near_a_wall(plans):
+    """A survivor standing closer than r to a wall first drives into the free space (inside the area at its
+    body's clearance), and its cost counts it."""
+    plan, area = plans["kurabayashi1996"], builtin_map("kurabayashi1996")
+    progress = _progress(plan, 0.25)
+    at = _at(plan, progress)
+    at[0] = (4.0, 100.0)  # 4 from the left wall
+    new = replan(plan, progress, [0, 1, 3, 4], at)
+    assert new.paths[0].coords[0] == (4.0, 100.0)
+    _check_inside(new, area)
+    assert new.deadhead_lengths[0] >= free_space(area, R).distance(Point(4, 100)) - 1e-9
+    driven = [substring(p, 0, d) for p, d in zip(plan.paths, progress, strict=True) if d > 0]
+    missed, unswept = _missed(plan, new, area, driven)
+    assert missed <= 1e-3 * unswept, missed / unswept
+
+
+def test_replan_of_a_replan_and_of_a_plan_read_back(plans):
+    plan, area = plans["office"], builtin_map("office")
+    progress = _progress(plan, 0.25)
+    first = replan(plan, progress, [0, 1, 3, 4], _at(plan, progress))
+    again = Plan.from_json(plan.to_json())
+    assert again.router is None and again.area.equals(plan.area)
+    same = replan(again, progress, [0, 1, 3, 4], _at(plan, progress))
+    assert same.makespan == pytest.approx(first.makespan, rel=1e-6)
+    # a second failure later on: the re-plan's own tours are re-planned
+    p2 = [min(0.3 * first.makespan, p.length) for p in first.paths]
+    second = replan(first, p2, [0, 3, 4], _at(first, p2, stopped=_at(plan, progress)))
+    assert second.paths[1].is_empty and second.paths[2].is_empty
+    driven = ([substring(p, 0, d) for p, d in zip(plan.paths, progress, strict=True) if d > 0]
+              + [substring(p, 0, d) for p, d in zip(first.paths, p2, strict=True) if d > 0])
+    missed, unswept = _missed(plan, second, area, driven)
+    assert missed <= 1e-3 * unswept, missed / unswept
+    _check_inside(second, area)
+
+
+# -- brute force on small tours ------------------------------------------------------------------
+
+def _trimmed_costs(tour, cuts):
+    """Length cost of the contiguous pieces between cuts (arc lengths), each trimmed to its sweeping
+    segments (first to last sweeping point), and the trimmed starts; cost 0 and start nan if empty."""
+    seg = tour.segment_lengths
+    S = np.concatenate([[0.0], np.cumsum(seg)])
+    sw = tour.sweeping & (seg > 0)
+    a, b = S[:-1][sw], S[1:][sw]  # sweeping segments
+    bounds = np.concatenate([[0.0], cuts, [S[-1]]])
+    costs, starts = [], []
+    for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
+        ov = (np.minimum(b, hi) > np.maximum(a, lo))
+        if not ov.any():
+            costs.append(0.0)
+            starts.append(np.nan)
+            continue
+        s = max(a[ov].min(), lo)
+        e = min(b[ov].max(), hi)
+        costs.append(e - s)
+        starts.append(s)
+    return np.array(costs), np.array(starts)
+
+
+def _point(tour, s):
+    return LineString(tour.coords).interpolate(s).coords[0]
+
+
+def _brute(tour, sources, offsets, router, n_grid):
+    """min over cuts (grid and vertices) and assignments of max(offset + way + piece)."""
+    S = np.concatenate([[0.0], np.cumsum(tour.segment_lengths)])
+    grid = np.unique(np.concatenate([np.linspace(0, S[-1], n_grid), S]))
+    k = len(sources)
+    best = np.inf
+    cache = {}
+    for cuts in itertools.combinations_with_replacement(grid, k - 1):
+        costs, starts = _trimmed_costs(tour, np.array(cuts))
+        pts = [None if np.isnan(s) else _point(tour, s) for s in starts]
+        for perm in itertools.permutations(range(k)):
+            worst = 0.0
+            for piece, robot in enumerate(perm):
+                if pts[piece] is None:
+                    c = offsets[robot]  # an idle robot does its own work only
+                else:
+                    key = (robot, pts[piece])
+                    if key not in cache:
+                        cache[key] = router.distance(sources[robot], pts[piece])
+                    c = offsets[robot] + cache[key] + costs[piece]
+                worst = max(worst, c)
+                if worst >= best:
+                    break
+            best = min(best, worst)
+    return best, grid
+
+
+def _families(plan, progress, alive, router):
+    """The two families replan searches: (the whole leftover in tour order, from the positions) and
+    (each survivor's own stretch first, then a piece of the dead robots' stretches)."""
+    stretches = left_stretches(plan, progress)[0]
+    whole = leftover_tour(plan.tours[0], stretches, router)
+    at = np.array(_at(plan, progress))
+    fam = [(whole, at[alive], np.zeros(len(alive)))]
+    dead = [s for s in stretches if s[2] not in alive]
+    own = {s[2]: leftover_tour(plan.tours[0], [s], router) for s in stretches if s[2] in alive}
+    if dead and all(i in own for i in alive):
+        shared = leftover_tour(plan.tours[0], dead, router)
+        ends = np.array([own[i].coords[-1] for i in alive])
+        ways = [router.distance(at[i], own[i].coords[0]) for i in alive]  # from where it stands to its stretch
+        fam.append((shared, ends, np.array([w + own[i].length for w, i in zip(ways, alive, strict=True)])))
+    return fam
+
+
+@pytest.mark.parametrize(("k", "failed", "fraction", "n_grid"), [(3, 1, 0.3, 600), (3, 0, 0.5, 600), (4, 2, 0.2, 90)])
+def test_makespan_is_the_brute_force_optimum_on_small_tours(k, failed, fraction, n_grid, monkeypatch):
+    monkeypatch.setattr(replanning, "APPROACH_POINTS", 3000)  # approach prices within 1e-3 of a tour
+    area = box(0, 0, 100, 60)
+    plan = plan_sweep(area, k, 10.0)
+    assert len(plan.tours) == 1 and len(plan.tour.coords) <= 40
+    progress = _progress(plan, fraction)
+    alive = [i for i in range(k) if i != failed]
+    new = replan(plan, progress, alive, _at(plan, progress))
+    router = FreeSpaceRouter(free_space(area, 10.0))
+    best, step = np.inf, 0.0
+    for tour, sources, offsets in _families(plan, progress, alive, router):
+        b, grid = _brute(tour, sources, offsets, router, n_grid)
+        best = min(best, b)
+        step = max(step, float(np.diff(grid).max()))
+    # the brute force on a grid is within 2 grid steps of its family's optimum (costs are 2-Lipschitz in a cut);
+    # the re-plan prices its approaches within h of the exact length and cuts to 1e-6
+    h = plan.tour.length / 3000
+    assert best - 2 * step - 1e-9 <= new.makespan <= best + 2 * h + 1e-6 * best
+
+
+# -- bad input ---------------------------------------------------------------------------------
+
+def test_bad_input(plans):
+    plan = plans["kurabayashi1996"]
+    progress = _progress(plan, 0.25)
+    at = _at(plan, progress)
+    with pytest.raises(ValueError, match="no robot survives"):
+        replan(plan, progress, [], at)
+    with pytest.raises(ValueError, match=r"unknown robots \[5\]"):
+        replan(plan, progress, [0, 5], at)
+    with pytest.raises(ValueError, match=r"unknown robots \[-1\]"):
+        replan(plan, progress, [-1, 2], at)
+    with pytest.raises(TypeError, match="ints"):
+        replan(plan, progress, [True, 2], at)
+    with pytest.raises(ValueError, match="more than once"):
+        replan(plan, progress, [1, 1], at)
+    with pytest.raises(ValueError, match=r"one arc length per robot of the plan \(5\)"):
+        replan(plan, progress[:4], [0, 1], at)
+    with pytest.raises(ValueError, match="progress out of range.*robot 2: -1"):
+        replan(plan, [0, 0, -1, 0, 0], [0, 1], at)
+    with pytest.raises(ValueError, match="progress out of range.*robot 3"):
+        replan(plan, [0, 0, 0, plan.paths[3].length + 1, 0], [0, 1], at)
+    with pytest.raises(ValueError, match="progress out of range"):
+        replan(plan, [0, 0, np.nan, 0, 0], [0, 1], at)
+    with pytest.raises(ValueError, match=r"shape \(5, 2\)"):
+        replan(plan, progress, [0, 1], at[:3])
+    with pytest.raises(ValueError, match="NaN or infinite"):
+        replan(plan, progress, [0, 1], [(np.nan, 0.0)] * 5)
+    outside = list(at)
+    outside[1] = (-5.0, 10.0)
+    with pytest.raises(ValueError, match=r"outside the work area or inside an obstacle: robot_1 at \(-5, 10\)"):
+        replan(plan, progress, [0, 1], outside)
+    inside_obstacle = list(at)
+    inside_obstacle[4] = (120.0, 80.0)  # in the rectangular obstacle
+    with pytest.raises(ValueError, match=r"robot_4 at \(120, 80\)"):
+        replan(plan, progress, [0, 4], inside_obstacle)
+    replan(plan, progress, [0, 1], inside_obstacle)  # a dead robot's position is not checked beyond shape
+    with pytest.raises(ValueError, match="Plan.pieces"):
+        replan(Plan.from_paths(plan.paths, R), progress, [0, 1], at)
+    with pytest.raises(TypeError, match="planners.Plan"):
+        replan("plan", progress, [0, 1], at)
+    with pytest.raises(TypeError, match="CostModel"):
+        replan(plan, progress, [0, 1], at, cost_model="time")
