@@ -170,7 +170,15 @@ class PhysicsWorld:
     def _robot_index(self, arbiter, which: int) -> int:
         body = arbiter.shapes[which].body
         # -1: the shape is being freed with the space (separate is still called then).
-        return -1 if body is None else body._robot_index
+        if body is None:
+            return -1
+        i = getattr(body, "_robot_index", None)
+        if i is None:
+            # Removing a robot that touches a failed robot's static disc (two circles),
+            # pymunk may hand the separate callback the shapes in the other order.
+            other = arbiter.shapes[1 - which].body
+            i = -1 if other is None else getattr(other, "_robot_index", -1)
+        return i
 
     def _begin_rr(self, arbiter, space, data):
         i, j = self._robot_index(arbiter, 0), self._robot_index(arbiter, 1)

@@ -227,7 +227,10 @@ def test_infos_and_readonly_properties():
     actions = {a: np.array([0.5, 0.0], dtype=np.float32) for a in env.agents}
     obs, rew, term, trunc, infos = env.step(actions)
     for i, a in enumerate(env.possible_agents):
-        assert set(infos[a]) >= {"position", "heading", "new_area", "collided"}
+        assert set(infos[a]) == {"position", "observed_position", "heading", "new_area", "collided", "failed",
+                                 "paused"}
+        assert infos[a]["observed_position"] == infos[a]["position"]  # no position_noise
+        assert infos[a]["failed"] is False and infos[a]["paused"] is False
         assert infos[a]["position"] == tuple(u.positions[i])
         assert env.observation_space(a).contains(obs[a])
     assert u.bounds == (0.0, 0.0, 200.0, 200.0)

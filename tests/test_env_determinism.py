@@ -1,4 +1,5 @@
-"""Same seed and actions give bit-identical episodes (thousands of steps), in one process and across processes."""
+"""Same seed and actions give bit-identical episodes (thousands of steps), in one process and across processes
+(with failures, pauses and noise too: see also tests/test_env_failures.py)."""
 
 from __future__ import annotations
 
@@ -76,7 +77,9 @@ import numpy as np
 import sweep_env
 
 for kw in (dict(area="kurabayashi1996", n_robots=4, max_cycles=400),
-           dict(area="random", n_robots=3, max_cycles=150, kinematics="unicycle")):
+           dict(area="random", n_robots=3, max_cycles=150, kinematics="unicycle"),
+           dict(area="office", n_robots=3, max_cycles=200, failures={"robot_1": 5.0}, pauses={"robot_2": (2.0, 3.0)},
+                action_noise=0.2, position_noise=2.0)):
     env = sweep_env.parallel_env(**kw)
     h = hashlib.sha256()
     obs, _ = env.reset(seed=21)
@@ -84,11 +87,12 @@ for kw in (dict(area="kurabayashi1996", n_robots=4, max_cycles=400),
         env.action_space(a).seed(100 + i)
         h.update(obs[a].tobytes())
     while env.agents:
-        obs, rew, term, trunc, _ = env.step({a: env.action_space(a).sample() for a in env.agents})
-        for a in env.possible_agents:
+        obs, rew, term, trunc, infos = env.step({a: env.action_space(a).sample() for a in env.agents})
+        for a in sorted(obs):  # a failed robot leaves the agents
             h.update(obs[a].tobytes())
             h.update(np.float64(rew[a]).tobytes())
             h.update(bytes([term[a], trunc[a]]))
+            h.update(np.array(infos[a]["observed_position"]).tobytes())
     print(h.hexdigest(), repr(sorted(env.unwrapped.metrics().items())))
 """
 
@@ -102,5 +106,6 @@ def test_deterministic_across_processes():
         for seed in (1, 2)
     ]
     lines = outs[0].splitlines()
-    assert len(lines) == 2 and "'time', 40.0" in lines[0] and "'time', 15.0" in lines[1]  # both ran to the end
+    assert len(lines) == 3 and "'time', 40.0" in lines[0] and "'time', 15.0" in lines[1]  # all ran to the end
+    assert "'time', 20.0" in lines[2] and "('failures', {'robot_1': 5.0})" in lines[2]  # failure, pause, noise
     assert outs[0] == outs[1]

@@ -13,6 +13,9 @@ from shapely.geometry import box
 
 import sweep_env
 
+# a contact callback that raises inside pymunk is only "unraisable": make it fail the test
+pytestmark = pytest.mark.filterwarnings("error::pytest.PytestUnraisableExceptionWarning")
+
 ROOM = box(0, 0, 300, 200)
 EAST = np.array([1.0, 0.0], dtype=np.float32)
 STILL = np.zeros(2, dtype=np.float32)

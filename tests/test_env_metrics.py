@@ -159,14 +159,18 @@ def test_metrics_dataclass_validates():
                 completion_time=None)
     assert EpisodeMetrics(**good).to_dict()["path_lengths"] == [1.0]
     assert EpisodeMetrics(**good).repairs == {}  # the default
+    assert EpisodeMetrics(**good).failures == {}
+    failed = EpisodeMetrics(**good, failures={"robot_1": 20})
+    assert failed.to_dict()["failures"] == {"robot_1": 20.0} and failed.to_dict()["failures"] is not failed.failures
     mended = EpisodeMetrics(**good, repairs={"union_on_grid": 2, "dropped_hole": 1})
     assert list(mended.to_dict()["repairs"].items()) == [("dropped_hole", 1), ("union_on_grid", 2)]
     assert mended.to_dict()["repairs"] is not mended.repairs  # a copy
     for key, bad in [("coverage", 1.5), ("collisions", -1), ("covered_area", math.nan),
-                     ("path_lengths", [-1.0]), ("completion_time", -2.0), ("repairs", {"x": 0})]:
+                     ("path_lengths", [-1.0]), ("completion_time", -2.0), ("repairs", {"x": 0}),
+                     ("failures", {"robot_0": -1.0})]:
         with pytest.raises(ValueError, match=key):
             EpisodeMetrics(**dict(good, **{key: bad}))
-    for key, bad in [("collisions", 1.5), ("time", "1"), ("repairs", [("x", 1)])]:
+    for key, bad in [("collisions", 1.5), ("time", "1"), ("repairs", [("x", 1)]), ("failures", [("robot_0", 1.0)])]:
         with pytest.raises(TypeError, match=key):
             EpisodeMetrics(**dict(good, **{key: bad}))
 
@@ -192,6 +196,13 @@ def test_reward_functions():
     assert np.allclose(local, [0.1, -0.03])
     assert np.allclose(mix_team(local, 0.0), local)
     assert np.allclose(mix_team(local, 1.0), [0.035, 0.035])
+    # the team mean over the live robots only; the others keep their local reward
+    three = np.array([0.3, 0.1, 0.8])
+    live = np.array([True, True, False])
+    assert np.allclose(mix_team(three, 0.5, live=live), [0.25, 0.15, 0.8])
+    assert np.array_equal(mix_team(three, 0.5, live=np.ones(3, bool)), mix_team(three, 0.5))
+    with pytest.raises(ValueError, match="no robot"):
+        mix_team(three, 0.5, live=np.zeros(3, bool))
 
 
 def test_blocked_robots_free_space_is_well_defined():

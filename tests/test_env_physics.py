@@ -187,3 +187,26 @@ def test_physics_world_direct_use():
     assert np.allclose(world.positions, [[51.0, 50.0], [20.0, 19.0]])
     world.place(np.array([[10.0, 10.0]]), np.zeros(1))  # re-placing resets the counters
     assert world.n == 1 and world.pair_collisions == 0 and len(world.space.bodies) == 1
+
+
+@pytest.mark.parametrize("obstacle", [True, False])
+@pytest.mark.filterwarnings("error::pytest.PytestUnraisableExceptionWarning")  # no callback may raise
+def test_a_retired_robot_leaves_the_dynamics(obstacle):
+    world = PhysicsWorld(box(0, 0, 100, 100), robot_radius=5.0, max_speed=10.0, dt=0.1)
+    world.place(np.array([[50.0, 50.0], [20.0, 50.0]]), np.zeros(2))
+    world.retire(0, obstacle=obstacle)
+    assert world.active.tolist() == [False, True]
+    assert len(world.space.bodies) == 1 and len(world.space.shapes) == 4 + 1 + obstacle  # walls, robot, wreck
+    for _ in range(60):  # robot 1 drives east into (or through) robot 0's place; robot 0's command is ignored
+        world.step_omni(np.array([[10.0, 0.0], [10.0, 0.0]]))
+    assert world.positions[0].tolist() == [50.0, 50.0]
+    if obstacle:
+        assert world.positions[1, 0] == pytest.approx(40.0, abs=0.2)  # discs touch
+        assert world.wall_contacts.tolist() == [0, 1] and world.pair_collisions == 0
+    else:
+        assert world.positions[1, 0] == pytest.approx(80.0, rel=1e-9)
+        assert world.wall_contacts.tolist() == [0, 0]
+    with pytest.raises(ValueError, match="already retired"):
+        world.retire(0, obstacle=obstacle)
+    world.place(np.array([[10.0, 10.0], [30.0, 30.0]]), np.zeros(2))  # a new episode clears the wreck
+    assert world.active.tolist() == [True, True] and len(world.space.shapes) == 4 + 2
