@@ -26,6 +26,11 @@ kinematics they turn with the robot (ray 0 points ahead, patch rows run along th
 heading), matching the frame the actions are given in. ``neighbors`` is always
 world-aligned.
 
+The environment decides which robots a block sees (see ``SweepEnv``): a failed robot is
+no neighbour, and its body meets the rays unless ``failed_body="removed"``; with
+``position_noise`` the position, neighbours and patch read the observed positions and
+the rays the true ones.
+
 Examples
 --------
 >>> spec = ObservationSpec(n_neighbors=2, n_rays=8, patch_size=3)
