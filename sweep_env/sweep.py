@@ -294,7 +294,10 @@ class SweepEnv(ParallelEnv, EzPickle):
     drawn from the seed: inside the free space, not overlapping.
 
     ## Version History
-    - v0: initial version.
+    - v0: initial version; later gained ``failures``, ``pauses``, ``failed_body``,
+      ``action_noise`` and ``position_noise`` and the infos ``observed_position``,
+      ``failed`` and ``paused``. All are off by default, and an episode without them is
+      bit-identical to one before they existed (hence no new version).
 
     Examples
     --------
