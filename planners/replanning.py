@@ -53,7 +53,7 @@ __all__ = ["APPROACH_POINTS", "left_stretches", "leftover_tour", "replan"]
 #: The cut prices a survivor's way to a point of the work left from exact distances to about
 #: ``APPROACH_POINTS`` points evenly spaced along it, ``h = length / APPROACH_POINTS`` apart
 #: (see _Prices: a price is then within h of the exact length).
-APPROACH_POINTS = 150
+APPROACH_POINTS = 100
 
 
 def _check_plan(plan) -> None:
@@ -269,14 +269,20 @@ class _SampledApproach:
     def __init__(self, router, prices: _Prices, rows, sources, offsets, heads):
         self.router, self.prices, self.rows = router, prices, rows
         self.src, self.offsets, self.heads = sources, offsets, heads
+        self.links: dict[tuple, _Line] = {}  # (survivor, point) -> the way there, routed once
+
+    def link(self, i: int, point) -> _Line:
+        key = (i, np.asarray(point, dtype=float).tobytes())
+        if key not in self.links:
+            self.links[key] = _Line.move(self.router.path(self.src[i], point).coords)
+        return self.links[key]
 
     def __call__(self, points):
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         lengths = self.prices.lengths(self.rows, pts) + self.offsets[:, None]
 
         def path(i, j):
-            link = _Line.move(self.router.path(self.src[i], pts[j]).coords)
-            return LineString(self.heads[i].then(link).coords)
+            return LineString(self.heads[i].then(self.link(i, pts[j])).coords)
 
         return lengths, path
 
@@ -365,8 +371,7 @@ def _cut(chain: Tour, heads: list[_Line], cm: CostModel, router, prices: _Prices
         piece = _stretch(chain, p.start, p.end)
         if piece is None:  # pragma: no cover - a piece that is not idle sweeps
             continue
-        link = _Line.move(router.path(src[p.robot], piece.coords[0]).coords)
-        out[p.robot] = heads[p.robot].then(link).then(piece)
+        out[p.robot] = heads[p.robot].then(appr.link(p.robot, piece.coords[0])).then(piece)
     return out
 
 

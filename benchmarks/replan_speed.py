@@ -1,0 +1,100 @@
+"""Speed and quality of planners.replan against plan_sweep's own time, on the same map.
+
+kurabayashi1996 and office, 5 robots, r = 15: one and two robots fail at 25 % of the planned
+time (every choice of the failed robots: 5 single failures, 10 pairs); the survivors stand where
+their paths had brought them. Reported, per map and number of failures:
+
+- ``plan_s``: plan_sweep's wall time (median of ``--repeats``);
+- ``first_s``: replan's wall time as online, the first re-plan after plan_sweep: on a plan fresh from
+  plan_sweep for each choice (its router as plan_sweep left it, so that no call profits from
+  another's caches); median over the choices;
+- ``cold_s``: the same with no router on the plan (a plan read back from JSON): replan builds one;
+- ``ratio``: first_s / plan_s (the target is below 0.2), and ``cold``: cold_s / plan_s;
+- ``makespan``: the re-plan's makespan over the no-failure makespan, median and worst over the
+  choices, and ``finish``: (25 % of the planned time + the re-plan's makespan) over the no-failure
+  makespan: when the team finishes, relative to no failure (the length cost: time = length).
+
+Timings are noisy on a shared machine: plan_sweep and replan run interleaved in one process.
+
+Run: ``python benchmarks/replan_speed.py [--repeats 3] [--json out.json]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import itertools
+import json
+import statistics
+import time
+
+from areas import builtin_map
+from planners import plan_sweep, replan
+
+MAPS = ("kurabayashi1996", "office")
+K, R, AT = 5, 15.0, 0.25
+
+
+def timed(fn, repeats: int):
+    times, out = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def scenario(plan, failed):
+    t = AT * plan.makespan
+    progress = [min(t, p.length) for p in plan.paths]
+    at = [p.interpolate(d).coords[0] for p, d in zip(plan.paths, progress, strict=True)]
+    alive = [i for i in range(plan.n_robots) if i not in failed]
+    return progress, alive, at
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3, help="timed repeats of each call (median)")
+    ap.add_argument("--json", help="write the rows to this file")
+    args = ap.parse_args(argv)
+    rows = []
+    print(f"{K} robots, r = {R:g}, failures at {AT:.0%} of the planned time; median seconds (machine shared)")
+    print(f"{'map':16s} {'fail':>4s} {'plan_s':>7s} {'first_s':>7s} {'cold_s':>7s} {'ratio':>6s} {'cold':>6s} "
+          f"{'makespan med/max':>17s} {'finish med/max':>15s}")
+    for name in MAPS:
+        area = builtin_map(name)
+        plan_s, plan = timed(lambda area=area: plan_sweep(area, K, R), args.repeats)
+        cold_plan = dataclasses.replace(plan, router=None)
+        for n_fail in (1, 2):
+            cold, first, spans, finish = [], [], [], []
+            for failed in itertools.combinations(range(K), n_fail):
+                progress, alive, at = scenario(plan, failed)
+                c, new = timed(lambda q=cold_plan, p=progress, a=alive, x=at: replan(q, p, a, x), args.repeats)
+                fresh = plan_sweep(area, K, R)  # the same plan (deterministic), its router as plan_sweep left it
+                t0 = time.perf_counter()
+                replan(fresh, progress, alive, at)
+                first.append(time.perf_counter() - t0)
+                cold.append(c)
+                spans.append(new.makespan / plan.makespan)
+                finish.append((AT * plan.makespan + new.makespan) / plan.makespan)
+            row = {
+                "map": name, "failures": n_fail, "choices": len(cold), "plan_s": plan_s,
+                "replan_first_s": statistics.median(first), "replan_cold_s": statistics.median(cold),
+                "ratio": statistics.median(first) / plan_s, "ratio_worst": max(first) / plan_s,
+                "ratio_cold": statistics.median(cold) / plan_s,
+                "makespan_ratio_median": statistics.median(spans), "makespan_ratio_max": max(spans),
+                "finish_ratio_median": statistics.median(finish), "finish_ratio_max": max(finish),
+                "no_failure_makespan": plan.makespan,
+            }
+            rows.append(row)
+            print(f"{name:16s} {n_fail:4d} {plan_s:7.3f} {row['replan_first_s']:7.3f} {row['replan_cold_s']:7.3f} "
+                  f"{row['ratio']:6.3f} {row['ratio_cold']:6.3f} "
+                  f"{row['makespan_ratio_median']:8.3f}/{row['makespan_ratio_max']:.3f} "
+                  f"{row['finish_ratio_median']:7.3f}/{row['finish_ratio_max']:.3f}")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(rows, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main()
