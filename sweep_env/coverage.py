@@ -229,6 +229,10 @@ _ROBOT_TILES = 6
 #: less a margin for contact slop. Only a performance setting: segments closer to a
 #: wall are tested exactly.
 _CLEARANCE = 0.62
+#: Sub-cells per raster cell side for the reach test's finer depths.
+_FINE = 4
+#: The safe region is the union of those for these fractions of the clearance.
+_CLEARANCE_LEVELS = (1.0, 0.75, 0.5)
 #: Segments per quarter circle of the reach test's buffers (inflated so that the
 #: polygons contain, or lie within, the exact round sets).
 _REACH_QUAD_SEGS = 32
@@ -250,9 +254,10 @@ class _WallReach:
     towards ``p`` re-enters the area before ``p``. If ``p`` is at least ``d`` from
     every wall, that ray crosses at most ``L`` of wall: ``x`` is on *thin* boundary
     (a boundary point whose outward normal ray re-enters the area within ``L``) and
-    ``p`` is within ``r`` of it. So a segment lying wholly in the *safe* region (at
-    least ``d`` from every wall and more than ``r`` from all thin boundary) sweeps
-    its capsule's ``C & area`` whole. Thick obstacles' corners are not thin (their
+    ``p`` is within ``r`` of it. So a segment lying wholly in the *safe* region (each
+    of its points, for one of a few levels of ``d`` up to the clearance, at least
+    ``d`` from every wall and more than ``r`` from all boundary thin for that ``d``)
+    sweeps its capsule's ``C & area`` whole. Thick obstacles' corners are not thin (their
     normal rays leave into the obstacle); thin walls, the jambs of thin walls and
     narrow gaps of wall between parts of the area are.
 
@@ -270,14 +275,22 @@ class _WallReach:
         self.radius = radius
         self.clearance = clearance
         slack = 1.0 / math.cos(math.pi / (4 * _REACH_QUAD_SEGS)) * (1.0 + 1e-9)
-        self.thin = _thin_boundary(area, (radius - clearance) * (1.0 + 1e-6))
-        # The polygonised erosion reaches past the exact one (its arcs' chords cut
-        # inside the circles): erode a little more. The grown thin boundary must
-        # contain the exact one: grow a little more.
-        clear = shapely.buffer(area, -clearance * slack, quad_segs=_REACH_QUAD_SEGS)
-        if not self.thin.is_empty:
-            near = shapely.buffer(self.thin, radius * slack, quad_segs=_REACH_QUAD_SEGS)
-            clear = shapely.difference(clear, near)
+        # The argument holds point by point along a segment, for any d > 0: the safe
+        # region is the union over a few levels of d (robots pushed nearer a thick wall
+        # than the clearance stay clear of the exact cut).
+        levels = []
+        for d in clearance * np.array(_CLEARANCE_LEVELS):
+            thin = _thin_boundary(area, (radius - d) * (1.0 + 1e-6))
+            # The polygonised erosion reaches past the exact one (its arcs' chords cut
+            # inside the circles): erode a little more. The grown thin boundary must
+            # contain the exact one: grow a little more.
+            clear = shapely.buffer(area, -d * slack, quad_segs=_REACH_QUAD_SEGS)
+            if not thin.is_empty:
+                clear = shapely.difference(clear, shapely.buffer(thin, radius * slack, quad_segs=_REACH_QUAD_SEGS))
+            levels.append(clear)
+            if d == clearance:
+                self.thin = thin
+        clear = shapely.union_all(levels) if clearance > 0 else shapely.Polygon()
         self.safe = clear
         shapely.prepare(self.safe)
         # A segment lies in the safe region when an end point does and it meets no edge
@@ -285,34 +298,35 @@ class _WallReach:
         # covers() of a line is not).
         self._safe_edges = shapely.boundary(clear) if not clear.is_empty else shapely.GeometryCollection()
         shapely.prepare(self._safe_edges)
+        self._edge_tree = None  # an index of the safe region's edges, for depths
+        if not clear.is_empty:
+            rings = shapely.get_parts(shapely.get_parts(self._safe_edges))
+            ends, ring = shapely.get_coordinates(rings, return_index=True)
+            same = ring[1:] == ring[:-1]
+            self._edge_tree = shapely.STRtree(shapely.linestrings(np.stack([ends[:-1][same], ends[1:][same]], axis=1)))
         # Reached ground is connected within the area or the coverable region: the
         # coverable region's polygonised arcs poke past the area's convex wall corners
         # by slivers, and a capsule not cut is credited those too.
         self._ground = shapely.union(area, coverable)
+        self._block = 2.0 * radius
+        self._origin = area.bounds[:2]
+        self._area_blocks: dict = {}
+        self._ground_blocks: dict = {}
 
     def depth(self, xy: np.ndarray, cap: float, where: np.ndarray) -> np.ndarray:
         """How far points ``xy`` lie inside the safe region, capped at ``cap`` (0
         outside it, and where ``where`` is False), a little less than exact."""
         out = np.zeros(len(xy))
         idx = np.flatnonzero(where)
-        if not idx.size or self.safe.is_empty:
+        if not idx.size or self._edge_tree is None:
             return out
         idx = idx[shapely.contains_xy(self.safe, xy[idx, 0], xy[idx, 1])]
         out[idx] = cap
-        # The nearest edge of the safe region, by an index of its segments.
-        rings = shapely.get_parts(shapely.get_parts(self._safe_edges))
-        ends, ring = shapely.get_coordinates(rings, return_index=True)
-        same = ring[1:] == ring[:-1]
-        segs = shapely.linestrings(np.stack([ends[:-1][same], ends[1:][same]], axis=1))
-        (near, _), dist = shapely.STRtree(segs).query_nearest(
+        # The nearest edge of the safe region, by the index of its segments.
+        (near, _), dist = self._edge_tree.query_nearest(
             shapely.points(xy[idx]), max_distance=cap, return_distance=True, all_matches=False)
         out[idx[near]] = np.minimum(out[idx[near]], dist) - 1e-9 * self.radius
         return np.maximum(out, 0.0)
-
-    @property
-    def everywhere_safe(self) -> bool:
-        """No boundary is thin: only segments closer than ``clearance`` to a wall need the exact cut."""
-        return self.thin.is_empty
 
     def unsafe(self, starts: np.ndarray, ends: np.ndarray, known_safe: np.ndarray | None = None) -> np.ndarray:
         """Segments not lying wholly in the safe region (their capsules may reach
@@ -331,19 +345,52 @@ class _WallReach:
             out[todo] = ~inside
         return out
 
-    def reachable(self, capsule, start, end, repairs: dict):
-        """The part of ``capsule`` reachable from its segment within the area, or
-        ``None`` when that is all of ``capsule & area``."""
+    def _local(self, geom, blocks: dict, capsule):
+        """``geom`` cut to a block around ``capsule`` (blocks of side ``2r`` grown by
+        ``2r``, cut once and kept in ``blocks``), or all of it for a capsule too long
+        for that: the capsule's overlay then sees a few edges, not the whole map's."""
+        x0, y0, x1, y1 = capsule.bounds
+        g = self._block
+        i = math.floor((x0 - self._origin[0]) / g)
+        j = math.floor((y0 - self._origin[1]) / g)
+        lx, ly = self._origin[0] + (i - 1) * g, self._origin[1] + (j - 1) * g
+        if x1 >= lx + 4 * g or y1 >= ly + 4 * g:
+            return geom
+        local = blocks.get((i, j))
+        if local is None:
+            local = blocks[(i, j)] = shapely.intersection(geom, shapely.box(lx, ly, lx + 4 * g, ly + 4 * g))
+        return local
+
+    def _parts(self, capsule, geom, blocks: dict, repairs: dict):
+        local = self._local(geom, blocks, capsule)
         try:
-            inside = shapely.intersection(capsule, self._ground)
+            inside = shapely.intersection(capsule, local)
         except shapely.errors.GEOSException:
             _count(repairs, "reach_retried_on_make_valid")
-            inside = shapely.intersection(shapely.make_valid(capsule), shapely.make_valid(self._ground))
+            inside = shapely.intersection(shapely.make_valid(capsule), shapely.make_valid(local))
         parts = shapely.get_parts(inside)
-        parts = parts[shapely.get_type_id(parts) == shapely.GeometryType.POLYGON]
+        return parts[shapely.get_type_id(parts) == shapely.GeometryType.POLYGON], shapely.get_num_geometries(inside)
+
+    def reachable(self, capsule, start, end, repairs: dict):
+        """The part of ``capsule`` reachable from its segment within the area, or
+        ``None`` when that is all of ``capsule & area``.
+
+        Decided on the area (few edges); a capsule that is cut is cut within the area
+        united with the coverable region (whose polygonised arcs poke past convex wall
+        corners by slivers that a capsule not cut is credited too).
+        """
         seg = shapely.LineString([start, end]) if np.any(start != end) else shapely.Point(start)
+        local = self._local(self.area, self._area_blocks, capsule)
+        try:
+            inside = shapely.intersection(capsule, local)
+        except shapely.errors.GEOSException:
+            inside = None
+        if inside is not None and shapely.get_type_id(inside) == shapely.GeometryType.POLYGON \
+                and shapely.intersects(inside, seg):
+            return None  # one piece, meeting the segment (the common case)
+        parts, n = self._parts(capsule, self._ground, self._ground_blocks, repairs)
         keep = shapely.intersects(parts, seg)
-        if keep.all() and len(parts) == shapely.get_num_geometries(inside):
+        if keep.all() and len(parts) == n:
             return None
         return shapely.MultiPolygon(list(parts[keep]))
 
@@ -621,8 +668,17 @@ class TiledCoverage:
             in_area[hard] = shapely.covers(self._area_prepared, cells[hard])
             out_area[hard] = shapely.disjoint(self._area_prepared, cells[hard])
         # How far each cell's centre lies inside the region where a segment's capsule
-        # cannot reach through a wall (capped at two cells; 0 outside it).
-        self._cell_safe_depth = self._reach.depth(mid, cap=2.0 * float(h.max()), where=in_area)
+        # cannot reach through a wall (capped at two cells; 0 outside it), squared, as
+        # a list: a step tests a handful of segments, in plain Python.
+        depth = self._reach.depth(mid, cap=2.0 * float(h.max()), where=in_area)
+        self._anchor_cap = 4.0 * float(h.max())
+        # Finer depths for cells near the safe region's edge, filled the first time a
+        # segment needs them (memory allocated once: the cost stays flat).
+        band = np.flatnonzero(in_area & (depth < 2.0 * float(h.max())))
+        self._fine_row = np.full(n, -1, dtype=np.int64)
+        self._fine_row[band] = np.arange(band.size)
+        self._fine_depth = np.full((band.size, _FINE * _FINE), np.nan, dtype=np.float32)
+        self._cell_safe_depth2 = (depth * depth).tolist()
         self._cell_static = static
         self._cell_tile = tile  # a cell inside the bounds lies in one tile
         self._cell_clean = clean  # wholly coverable
@@ -648,6 +704,8 @@ class TiledCoverage:
         self._has_prev = np.zeros(k, dtype=bool)
         # Its reachable part when the capsule was cut at a wall (None: not cut).
         self._prev_reach = np.full(k, None, dtype=object)
+        # Per robot, a point and its depth in the reach test's safe region (x, y, depth).
+        self._anchor = [(0.0, 0.0, -1.0)] * k
         # Capsules this episode tested exactly for reaching through a wall, and cut.
         self.reach_tests = 0
         self.reach_cuts = 0
@@ -762,8 +820,8 @@ class TiledCoverage:
         s, e, d = starts[todo], ends[todo], directions[todo]
         # A disc does not sweep through a wall: capsules that may reach through one are
         # cut to the ground their segment reaches within the area (None: not cut).
-        reach = self._reachable_parts(s, e, d)
-        cut = np.array([g is not None for g in reach], dtype=bool)
+        reach = self._reachable_parts(todo, s, e, d)
+        cut = None if reach is None else np.array([g is not None for g in reach], dtype=bool)
         team_done, touched, counts = self._mark_cells(s, e, cut)
         if self.robot_sets:
             self._record(todo, s, e, d, reach)
@@ -771,7 +829,7 @@ class TiledCoverage:
         # The previous capsules (for the overlap term) are read before they are replaced.
         had = self._has_prev[todo]
         pv = self._prev_capsule[todo[had]] if with_overlap and had.any() else None
-        pv_reach = self._prev_reach[todo[had]]
+        pv_reach = self._prev_reach[todo[had]] if pv is not None else None
         self._prev_capsule[todo] = np.concatenate([s, e, d[:, None]], axis=1)
         self._prev_reach[todo] = reach
         self._has_prev[todo] = True
@@ -781,7 +839,8 @@ class TiledCoverage:
             return new_area, new_overlap
         if with_overlap:
             caps = capsules(s, e, d, self.radius, self.quad_segs)
-            caps[cut] = reach[cut]
+            if cut is not None:
+                caps[cut] = reach[cut]  # what the disc reached, for a capsule cut at a wall
             # What each capsule adds beyond the robot's previous one (all of it at first).
             fresh = caps.copy()
             if pv is not None:
@@ -791,11 +850,14 @@ class TiledCoverage:
                 fresh[had] = shapely.difference(caps[had], prev)
         # Robots in index order: a run of capsules not cut is united in one compiled
         # call, a cut capsule's reachable part by GEOS.
-        kind = cut[go]
-        for run in np.split(go, np.flatnonzero(kind[1:] != kind[:-1]) + 1):
+        runs = [go]
+        if cut is not None and go.size:
+            kind = cut[go]
+            runs = np.split(go, np.flatnonzero(kind[1:] != kind[:-1]) + 1)
+        for run in runs:
             if not run.size:
                 continue
-            if cut[run[0]]:
+            if cut is not None and cut[run[0]]:
                 for j in run.tolist():
                     g = self._unite_part(reach[j])
                     new_area[todo[j]] += g
@@ -833,7 +895,9 @@ class TiledCoverage:
             pc_all, pt_all, _ = self._pairs(lo, hi)
             clean = np.ones(len(todo), dtype=bool)
             np.logical_and.at(clean, pc_all, self._tile_full[pt_all] & self._tile_live[pt_all])
-            clean &= inside & ~cut
+            clean &= inside
+            if cut is not None:
+                clean &= ~cut
             f_area = shapely.area(fresh)
             if not clean.all():
                 f_area[~clean] = shapely.area(shapely.intersection(fresh[~clean], self.coverable))
@@ -852,7 +916,7 @@ class TiledCoverage:
                 self._inscribed_radius * self._inscribed_radius, self._capsule_reach * self._capsule_reach,
                 _MAX_SPAN, self._cell_done)
         done, fits, cells, touched, n_touched = capsule_cells(p0, p1, *args)
-        if cut.any():
+        if cut is not None and cut.any():
             whole = ~cut
             cells = capsule_cells(p0[whole], p1[whole], *args)[2] if whole.any() else cells[:0]
         if not fits.all():
@@ -865,36 +929,86 @@ class TiledCoverage:
         self._pending_marks = (cells, touched)
         return done, touched, n_touched
 
-    def _unsafe(self, p0, p1) -> np.ndarray:
+    def _unsafe(self, robots, p0, p1) -> np.ndarray | None:
         """Segments whose capsules may reach through a wall (not shown to lie wholly in
-        the safe region of :class:`_WallReach`): first by the raster (the segment lies
-        within the safe depth of its start cell's centre: the disc of that radius is
-        safe and holds the segment), then exactly."""
-        org, h = self._cell_origin, self._cell_size
-        ij = np.floor((p0 - org) / h).astype(np.int64)
-        ok = np.all((ij >= 0) & (ij < (self._cells_x, self._cells_y)), axis=1)
-        if not ok.all():
-            ij[~ok] = 0  # cell 0 lies outside the area: depth 0
-        c = org + (ij + 0.5) * h
-        need = np.maximum(np.hypot(*(p0 - c).T), np.hypot(*(p1 - c).T))
-        known = self._cell_safe_depth[ij[:, 0] * self._cells_y + ij[:, 1]] > need
-        if known.all():
-            return ~known
-        return self._reach.unsafe(p0, p1, known)
+        the safe region of :class:`_WallReach`), or None when there are none.
 
-    def _reachable_parts(self, p0, p1, phi) -> np.ndarray:
+        A segment is clear when it lies within the safe depth of a point: the disc of
+        that radius is safe and holds it. The points tried: its start cell's centre
+        (depths of the raster), the robot's anchor (a point whose depth was computed
+        at an earlier step), its own end point (computed now, and made the anchor);
+        the segments left are tested exactly.
+        """
+        ox, oy = self._cell_origin.tolist()
+        hx, hy = self._cell_size.tolist()
+        nx, ny, depth2 = self._cells_x, self._cells_y, self._cell_safe_depth2
+        anchors = self._anchor
+        known = []
+        for i, (ax, ay), (bx, by) in zip(robots.tolist(), p0.tolist(), p1.tolist(), strict=True):
+            u = math.floor((ax - ox) / hx)
+            v = math.floor((ay - oy) / hy)
+            if 0 <= u < nx and 0 <= v < ny:
+                cx = ox + (u + 0.5) * hx
+                cy = oy + (v + 0.5) * hy
+                if depth2[u * ny + v] > max((ax - cx) ** 2 + (ay - cy) ** 2, (bx - cx) ** 2 + (by - cy) ** 2):
+                    known.append(True)
+                    continue
+                # The cell's finer depths (computed the first time they are needed).
+                row = self._fine_row[u * ny + v]
+                if row >= 0:
+                    fine = self._fine_depth[row]
+                    if fine[0] != fine[0]:  # NaN: not computed yet
+                        fine[:] = self._fine_depths(u, v)
+                    fu = min(_FINE - 1, int((ax - ox - u * hx) / hx * _FINE))
+                    fv = min(_FINE - 1, int((ay - oy - v * hy) / hy * _FINE))
+                    cx = ox + (u + (fu + 0.5) / _FINE) * hx
+                    cy = oy + (v + (fv + 0.5) / _FINE) * hy
+                    df = float(fine[fu * _FINE + fv])
+                    if df * df > max((ax - cx) ** 2 + (ay - cy) ** 2, (bx - cx) ** 2 + (by - cy) ** 2):
+                        known.append(True)
+                        continue
+            qx, qy, dq = anchors[i]
+            known.append(dq > math.sqrt(max((ax - qx) ** 2 + (ay - qy) ** 2, (bx - qx) ** 2 + (by - qy) ** 2)))
+        if all(known):
+            return None
+        left = np.flatnonzero(~np.array(known, dtype=bool))
+        depth = self._reach.depth(p1[left], cap=self._anchor_cap, where=np.ones(len(left), dtype=bool))
+        for j, i, dq in zip(left.tolist(), robots[left].tolist(), depth.tolist(), strict=True):
+            self._anchor[i] = (float(p1[j, 0]), float(p1[j, 1]), dq)
+        done = np.zeros(len(p0), dtype=bool)
+        done[left] = depth > np.hypot(*(p1[left] - p0[left]).T)
+        done[np.array(known, dtype=bool)] = True
+        if done.all():
+            return None
+        unsafe = self._reach.unsafe(p0, p1, done)
+        return unsafe if unsafe.any() else None
+
+    def _fine_depths(self, u: int, v: int) -> np.ndarray:
+        """Safe depths at the centres of cell (u, v)'s ``_FINE`` x ``_FINE`` sub-cells,
+        rounded down to float32."""
+        f = (np.arange(_FINE) + 0.5) / _FINE
+        fu, fv = np.meshgrid(f, f, indexing="ij")
+        xy = self._cell_origin + (np.stack([fu.ravel(), fv.ravel()], axis=1) + (u, v)) * self._cell_size
+        d = self._reach.depth(xy, cap=2.0 * float(self._cell_size.max()), where=np.ones(len(xy), dtype=bool))
+        return np.maximum(0.0, d * (1.0 - 1e-6) - 1e-6 * self.radius).astype(np.float32)
+
+    def _reachable_parts(self, robots, p0, p1, phi) -> np.ndarray | None:
         """Per capsule, its part reachable within the area, or None where that is all
-        of it (object array): the components of ``capsule & area`` that meet the
-        segment, computed only for the capsules :meth:`_unsafe` cannot clear."""
+        of it (object array; None when no capsule is cut): the components of
+        ``capsule & area`` that meet the segment, computed only for the capsules
+        :meth:`_unsafe` cannot clear."""
+        unsafe = self._unsafe(robots, p0, p1)
+        if unsafe is None:
+            return None
+        test = np.flatnonzero(unsafe)
+        self.reach_tests += int(test.size)
         out = np.full(len(p0), None, dtype=object)
-        test = np.flatnonzero(self._unsafe(p0, p1))
-        if test.size:
-            self.reach_tests += int(test.size)
-            caps = capsules(p0[test], p1[test], phi[test], self.radius, self.quad_segs)
-            for j, c in zip(test.tolist(), caps, strict=True):
-                out[j] = self._reach.reachable(c, p0[j], p1[j], self._repairs)
-            self.reach_cuts += sum(out[j] is not None for j in test.tolist())
-        return out
+        caps = capsules(p0[test], p1[test], phi[test], self.radius, self.quad_segs)
+        for j, c in zip(test.tolist(), caps, strict=True):
+            out[j] = self._reach.reachable(c, p0[j], p1[j], self._repairs)
+        n_cut = sum(out[j] is not None for j in test.tolist())
+        self.reach_cuts += n_cut
+        return out if n_cut else None
 
     def _unite_part(self, part) -> float:
         """Unite ``part`` (a capsule cut at a wall) into every live tile it reaches, with
@@ -1024,9 +1138,10 @@ class TiledCoverage:
         rows[:, 1:3] = starts
         rows[:, 3:5] = ends
         rows[:, 5] = directions
-        cut = np.array([g is not None for g in reach], dtype=bool)
-        rows[:, 6] = cut
-        if cut.any():
+        rows[:, 6] = 0.0
+        if reach is not None:
+            cut = np.array([g is not None for g in reach], dtype=bool)
+            rows[:, 6] = cut
             self._logged_cuts.extend(reach[cut].tolist())
         self._n_logged += m
 
