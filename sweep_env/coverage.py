@@ -24,6 +24,16 @@ newly covered area. Within a step robots are processed in index order
 (``robot_0`` first): when two robots reach the same fresh ground in one step the
 lower index is credited.
 
+A disc does not sweep through a wall: a capsule is credited only the ground its
+segment reaches within the area, the components of ``capsule & area`` that meet
+the segment (a disc reaching round a door jamb through the doorway reaches the
+ground beyond; one reaching over a thin wall does not). Only walls thinner than
+``r`` minus the robots' clearance can be reached over, so an exact pre-test,
+computed once per map (:class:`_WallReach`), clears nearly every capsule: only
+segments closer than the clearance to a wall, or within ``r`` of thin boundary,
+have their capsule cut with GEOS. A capsule that is cut is united into the tiles
+by GEOS and fills no raster cell; the others take the compiled path.
+
 ``W`` is kept as flat arrays of its rings (:class:`sweep_env.rings.RingStore`),
 which compiled kernels query: the area of a piece inside ``W``
 (Sutherland-Hodgman clipping of every ring against the convex piece), point and
@@ -50,8 +60,8 @@ tested against the rings. The raster loops are compiled
 (:mod:`sweep_env.kernels`).
 
 Each robot's own swept set ``S_i`` (for the overlap and resweep metrics) is the
-region its disc passed over, kept on a coarser grid of tiles whose border tiles
-reach far out (a robot's disc reaches past the walls). Capsules are recorded in a
+region its disc passed over, walls ignored, kept on a coarser grid of tiles whose
+border tiles reach far out (a robot's disc reaches past the walls). Capsules are recorded in a
 fixed buffer and folded into the sets every ``_FOLD_STEPS`` steps: each robot's
 run of consecutive capsules is one polyline, swept by one GEOS buffer (round joins,
 the same ``quad_segs``) and united into the robot's tiles, one union per (robot,
@@ -59,14 +69,23 @@ tile) instead of one per capsule. ``S_i`` is thus another polygonisation of the
 same swept region as the team's capsules: it contains every point within
 ``r*(cos(pi/(4*quad_segs)) - 0.01)`` of the robot's path (GEOS simplifies a
 buffer's input line by 1 % of the distance) and nothing farther than ``r``, and
-the two areas agree to a few 1e-4. The per-robot metrics (overlap area and ratio,
-resweep) are computed within this one family, so that one robot alone has no
-overlap at all. Memory is bounded by the geometry, the cost of a step stays flat,
-and :meth:`TiledCoverage.robot_swept_areas` and :meth:`TiledCoverage.overlap_area`
-only finish the last batch and the tiles changed since the previous call.
-The per-step *overlap* of robot ``i`` is the coverable area it swept this step,
-outside its own previous capsule, that was covered already (by a team mate, or by
-itself earlier): sweeping covered ground again. It needs no per-robot geometry.
+the two areas agree to a few 1e-4. What robot ``i`` reached within the area is
+``S_i`` until one of its capsules is cut at a wall; from then on the robot also
+keeps the union of the runs of its capsules not cut and the reachable parts of
+those cut. The per-robot metrics are computed within this one family, so that one
+robot alone has no overlap at all: the resweep from ``S_i`` (walls ignored, as the
+ideal ``2*r*L + A_disc`` it is compared with), the swept areas, overlap area and
+ratio from the coverable part of what each robot reached. Memory is bounded by the
+geometry, the cost of a step stays flat, and :meth:`TiledCoverage.robot_swept_areas`
+and :meth:`TiledCoverage.overlap_area` only finish the last batch and the tiles
+changed since the previous call.
+The per-step *overlap* of robot ``i`` is the coverable area it reached this step,
+outside what it reached the step before, that was covered already (by a team
+mate, or by itself earlier): sweeping covered ground again. It needs no
+per-robot geometry.
+
+Fallbacks that may change a result (a GEOS overlay retried on repaired input, an
+invalid result repaired) are counted in :attr:`TiledCoverage.repairs`.
 
 Examples
 --------
