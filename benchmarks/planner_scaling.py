@@ -144,7 +144,7 @@ def fit_exponent(sizes, seconds) -> tuple[float, float]:
     --------
     >>> b, a = fit_exponent([10, 100, 1000], [0.01, 0.1, 1.0])
     >>> round(b, 9), round(a, 9)
-    (1.0, -4.60517019)
+    (1.0, -6.907755279)
     """
     b, a = np.polyfit(np.log(sizes), np.log(seconds), 1)
     return float(b), float(a)
