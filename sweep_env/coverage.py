@@ -963,9 +963,12 @@ class TiledCoverage:
         nx, ny, depth2 = self._cells_x, self._cells_y, self._cell_safe_depth2
         anchors = self._anchor
         known = []
+        hopeful = []  # an anchor at the end point may clear the next steps
         for i, (ax, ay), (bx, by) in zip(robots.tolist(), p0.tolist(), p1.tolist(), strict=True):
             u = math.floor((ax - ox) / hx)
             v = math.floor((ay - oy) / hy)
+            step = math.hypot(bx - ax, by - ay)
+            hopeful.append(True)
             if 0 <= u < nx and 0 <= v < ny:
                 cx = ox + (u + 0.5) * hx
                 cy = oy + (v + 0.5) * hy
@@ -986,17 +989,19 @@ class TiledCoverage:
                     if df * df > max((ax - cx) ** 2 + (ay - cy) ** 2, (bx - cx) ** 2 + (by - cy) ** 2):
                         known.append(True)
                         continue
+                    # the end point's depth is at most df + its distance from the sub-cell's centre
+                    hopeful[-1] = df + math.hypot(bx - cx, by - cy) > 2.0 * step
             qx, qy, dq = anchors[i]
             known.append(dq > math.sqrt(max((ax - qx) ** 2 + (ay - qy) ** 2, (bx - qx) ** 2 + (by - qy) ** 2)))
         if all(known):
             return None
-        left = np.flatnonzero(~np.array(known, dtype=bool))
-        depth = self._reach.depth(p1[left], cap=self._anchor_cap, where=np.ones(len(left), dtype=bool))
-        for j, i, dq in zip(left.tolist(), robots[left].tolist(), depth.tolist(), strict=True):
-            self._anchor[i] = (float(p1[j, 0]), float(p1[j, 1]), dq)
-        done = np.zeros(len(p0), dtype=bool)
-        done[left] = depth > np.hypot(*(p1[left] - p0[left]).T)
-        done[np.array(known, dtype=bool)] = True
+        done = np.array(known, dtype=bool)
+        left = np.flatnonzero(~done & np.array(hopeful, dtype=bool))
+        if left.size:
+            depth = self._reach.depth(p1[left], cap=self._anchor_cap, where=np.ones(len(left), dtype=bool))
+            for j, i, dq in zip(left.tolist(), robots[left].tolist(), depth.tolist(), strict=True):
+                self._anchor[i] = (float(p1[j, 0]), float(p1[j, 1]), dq)
+            done[left] = depth > np.hypot(*(p1[left] - p0[left]).T)
         if done.all():
             return None
         unsafe = self._reach.unsafe(p0, p1, done)
