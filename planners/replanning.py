@@ -2,17 +2,26 @@
 
 The work that is left is the unswept rest of the plan's tours, not the leftover
 area as a polygon: each robot's stretch of its tour from where it got to on (the
-failed robots' unfinished stretches and everyone else's). Per connected part of
-the free space those stretches, in tour order and trimmed to their sweeping
-segments, are joined by shortest links inside the free space into one *leftover
-tour*; the min-max cut of :func:`planners.split.split_tour` then divides it among
-the survivors in that part, from where they stand (each survivor's approach
-counts, as for start positions in :func:`planners.plan_sweep`). Positions may be
-anywhere a robot's body fits (:mod:`planners.starts`). Deadhead parts of the old
-paths (approaches, links, repeated passes at the ends) are not work.
+failed robots' unfinished stretches and everyone else's), trimmed to its
+sweeping segments. Deadhead parts of the old paths (approaches, links, repeated
+passes at the ends of a piece) are not work. Per connected part of the free
+space, two ways to share it are cut with the min-max machinery of
+:func:`planners.split.split_tour` (each survivor's way to its piece counted, as
+for start positions in :func:`planners.plan_sweep`), and the one with the
+smaller makespan is kept:
 
-The result is a :class:`planners.Plan` like any other (so a re-plan can be re-planned), with an
-empty path for each robot that no longer works (or gets nothing) and
+- *keep*: each survivor carries on with its own stretch, and the failed robots'
+  stretches, in tour order joined by shortest links inside the free space, are
+  cut among the survivors, each one's piece priced after its own stretch (its
+  cost so far, then the way from its stretch's end);
+- *fresh*: all the stretches, in tour order joined the same way, form one
+  leftover tour cut afresh among the survivors from where they stand.
+
+Positions may be anywhere a robot's body fits (:mod:`planners.starts`): a
+survivor off the free space first drives into it. The result is a
+:class:`planners.Plan` like any other, with one tour per working robot (its new
+path with the sweeping flags), so that a re-plan can itself be re-planned; an
+empty path for each robot that no longer works (or gets nothing), and
 ``diagnostics["replan"]``: ``alive``, ``left_work`` (sweeping length left),
 ``unreached_work`` (sweeping length in parts of the free space no survivor can
 reach: it stays unswept) and ``seconds``.
@@ -365,6 +374,8 @@ def _cut(chain: Tour, heads: list[_Line], cm: CostModel, router, prices: _Prices
     offsets = costs / cm.beta if cm.beta > 0 else np.zeros(len(heads))  # beta = 0: moving is free
     appr = _SampledApproach(router, prices, rows, src, offsets, heads)
     out = {}
+    # improve=False: split_tour's local search on the cut takes more than twice the time online for
+    # about 1 % of makespan on kurabayashi1996 and office (5 robots, one or two failures)
     for p in split_tour(chain, len(heads), cost_model=cm, starts=src, approach=appr, improve=False):
         if p.idle:
             continue

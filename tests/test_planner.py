@@ -92,6 +92,11 @@ def test_json_round_trip(tmp_path):
     assert [p.wkb for p in back.paths] == [p.wkb for p in plan.paths]
     assert back.costs == plan.costs and back.tour_length == plan.tour_length
     assert json.loads(f.read_text())["makespan"] == pytest.approx(plan.makespan)
+    # where each path lies on the tours, and the area, for planners.replan
+    assert back.pieces == plan.pieces and len(plan.pieces) == 3
+    assert back.area.equals_exact(plan.area, 0.0)
+    for p, piece in zip(plan.paths, plan.pieces, strict=True):  # the path ends where its piece does
+        assert Point(p.coords[-1]).distance(plan.tour.line.interpolate(piece.end)) < 1e-9
 
 
 def test_rectangle_corners_never_coverable():
