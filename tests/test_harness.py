@@ -195,14 +195,15 @@ def test_compare_keeps_the_runs_that_finished(tmp_path, capsys):
     assert len(rows) == 3 and "status" in rows[0] and ",failed," in rows[2]
 
 
-def test_compare_robots_that_cannot_plan_fail_alone(tmp_path):
-    # 50 robots fit on the default map, but the planned policy cannot place them at its path starts nor plan
-    # from where they stand: its runs fail, the graze team's are kept
+def test_compare_many_robots_plan_from_where_they_stand(tmp_path):
+    # 50 robots fit on the default map but not at the planned policy's path starts: it re-plans from where
+    # they stand, and the record says so
     out = tmp_path / "o.json"
     assert _compare(["--robots", "50", "--policies", "planned", "bounce", "--seeds", "1", "--max-time", "1",
-                     "--json", str(out)], tmp_path) == 1
+                     "--json", str(out)], tmp_path) == 0
     recs = json.loads(out.read_text())
-    assert [(r["policy"], r["status"]) for r in recs] == [("planned", "failed"), ("bounce", "ok")]
+    assert [(r["policy"], r["status"]) for r in recs] == [("planned", "ok"), ("bounce", "ok")]
+    assert recs[0]["repairs"] == {"placement_fallback": 1} and recs[1]["repairs"] == {}
 
 
 @pytest.mark.parametrize("args, message", [
