@@ -62,7 +62,7 @@ __all__ = ["APPROACH_POINTS", "left_stretches", "leftover_tour", "replan"]
 #: The cut prices a survivor's way to a point of the work left from exact distances to about
 #: ``APPROACH_POINTS`` points evenly spaced along it, ``h = length / APPROACH_POINTS`` apart
 #: (see _Prices: a price is then within h of the exact length).
-APPROACH_POINTS = 100
+APPROACH_POINTS = 60
 
 
 def _check_plan(plan) -> None:
