@@ -332,20 +332,24 @@ class _WallReach:
         self._area_blocks: dict = {}
         self._ground_blocks: dict = {}
 
-    def depth(self, xy: np.ndarray, cap: float, where: np.ndarray) -> np.ndarray:
-        """How far points ``xy`` lie inside the safe region, capped at ``cap`` (0
-        outside it, and where ``where`` is False), a little less than exact."""
+    def depth(self, xy: np.ndarray, cap: float, where: np.ndarray, *, signed: bool = False) -> np.ndarray:
+        """How far points ``xy`` lie inside the safe region, capped at ``cap``, a
+        little less than exact; 0 outside it and where ``where`` is False, or with
+        ``signed``, minus how far outside (a little less, capped at ``cap``)."""
         out = np.zeros(len(xy))
         idx = np.flatnonzero(where)
         if not idx.size or self._edge_tree is None:
             return out
-        idx = idx[shapely.contains_xy(self.safe, xy[idx, 0], xy[idx, 1])]
-        out[idx] = cap
+        inside = shapely.contains_xy(self.safe, xy[idx, 0], xy[idx, 1])
+        if not signed:
+            idx, inside = idx[inside], inside[inside]
+        sign = np.where(inside, 1.0, -1.0)
+        out[idx] = sign * cap
         # The nearest edge of the safe region, by the index of its segments.
         (near, _), dist = self._edge_tree.query_nearest(
             shapely.points(xy[idx]), max_distance=cap, return_distance=True, all_matches=False)
-        out[idx[near]] = np.minimum(out[idx[near]], dist) - 1e-9 * self.radius
-        return np.maximum(out, 0.0)
+        out[idx[near]] = sign[near] * np.maximum(0.0, np.minimum(cap, dist) - 1e-9 * self.radius)
+        return out if signed else np.maximum(out, 0.0)
 
     def unsafe(self, starts: np.ndarray, ends: np.ndarray, known_safe: np.ndarray | None = None) -> np.ndarray:
         """Segments not lying wholly in the safe region (their capsules may reach
@@ -963,12 +967,14 @@ class TiledCoverage:
         nx, ny, depth2 = self._cells_x, self._cells_y, self._cell_safe_depth2
         anchors = self._anchor
         known = []
+        outside = []  # the start point lies outside the safe region: no test clears it
         hopeful = []  # an anchor at the end point may clear the next steps
         for i, (ax, ay), (bx, by) in zip(robots.tolist(), p0.tolist(), p1.tolist(), strict=True):
             u = math.floor((ax - ox) / hx)
             v = math.floor((ay - oy) / hy)
             step = math.hypot(bx - ax, by - ay)
             hopeful.append(True)
+            outside.append(False)
             if 0 <= u < nx and 0 <= v < ny:
                 cx = ox + (u + 0.5) * hx
                 cy = oy + (v + 0.5) * hy
@@ -986,8 +992,12 @@ class TiledCoverage:
                     cx = ox + (u + (fu + 0.5) / _FINE) * hx
                     cy = oy + (v + (fv + 0.5) / _FINE) * hy
                     df = float(fine[fu * _FINE + fv])
-                    if df * df > max((ax - cx) ** 2 + (ay - cy) ** 2, (bx - cx) ** 2 + (by - cy) ** 2):
+                    if df > 0 and df * df > max((ax - cx) ** 2 + (ay - cy) ** 2, (bx - cx) ** 2 + (by - cy) ** 2):
                         known.append(True)
+                        continue
+                    if df < 0 and (ax - cx) ** 2 + (ay - cy) ** 2 < df * df:
+                        outside[-1] = True
+                        known.append(False)
                         continue
                     # the end point's depth is at most df + its distance from the sub-cell's centre
                     hopeful[-1] = df + math.hypot(bx - cx, by - cy) > 2.0 * step
@@ -996,7 +1006,10 @@ class TiledCoverage:
         if all(known):
             return None
         done = np.array(known, dtype=bool)
-        left = np.flatnonzero(~done & np.array(hopeful, dtype=bool))
+        out = np.array(outside, dtype=bool)
+        if (done | out).all():
+            return out
+        left = np.flatnonzero(~done & ~out & np.array(hopeful, dtype=bool))
         if left.size:
             depth = self._reach.depth(p1[left], cap=self._anchor_cap, where=np.ones(len(left), dtype=bool))
             for j, i, dq in zip(left.tolist(), robots[left].tolist(), depth.tolist(), strict=True):
@@ -1004,17 +1017,19 @@ class TiledCoverage:
             done[left] = depth > np.hypot(*(p1[left] - p0[left]).T)
         if done.all():
             return None
-        unsafe = self._reach.unsafe(p0, p1, done)
+        unsafe = self._reach.unsafe(p0, p1, done | out) | out
         return unsafe if unsafe.any() else None
 
     def _fine_depths(self, u: int, v: int) -> np.ndarray:
-        """Safe depths at the centres of cell (u, v)'s ``_FINE`` x ``_FINE`` sub-cells,
-        rounded down to float32."""
+        """Signed safe depths at the centres of cell (u, v)'s ``_FINE`` x ``_FINE``
+        sub-cells (negative outside the safe region), as float32."""
         f = (np.arange(_FINE) + 0.5) / _FINE
         fu, fv = np.meshgrid(f, f, indexing="ij")
         xy = self._cell_origin + (np.stack([fu.ravel(), fv.ravel()], axis=1) + (u, v)) * self._cell_size
-        d = self._reach.depth(xy, cap=2.0 * float(self._cell_size.max()), where=np.ones(len(xy), dtype=bool))
-        return np.maximum(0.0, d * (1.0 - 1e-6) - 1e-6 * self.radius).astype(np.float32)
+        d = self._reach.depth(xy, cap=2.0 * float(self._cell_size.max()), where=np.ones(len(xy), dtype=bool),
+                              signed=True)
+        # Rounded towards zero (and to float32) in both signs: still bounds.
+        return (np.sign(d) * np.maximum(0.0, np.abs(d) * (1.0 - 1e-6) - 1e-6 * self.radius)).astype(np.float32)
 
     def _reachable_parts(self, robots, p0, p1, phi) -> np.ndarray | None:
         """Per capsule, its part reachable within the area, or None where that is all

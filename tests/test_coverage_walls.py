@@ -240,3 +240,34 @@ def test_random_walled_episodes_match_a_brute_force_union_of_reachable_parts(ep)
         assert shapely.difference(own, shapely.buffer(per_robot[i], 1.01 * band)).area < tol
         slack = 2.01 * band * (length[i] + math.pi * r)
         assert abs(cov.robot_swept_areas()[i] - per_robot[i].area) < slack
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_every_segment_the_pre_test_clears_sweeps_its_capsule_whole(seed):
+    # Segments at the env's clearance from the walls, many near thin walls and sharp
+    # corners: wherever the cheap test clears a capsule, capsule & area is one piece
+    # (or pieces that all meet the segment).
+    rng = np.random.default_rng(seed)
+    area = box(0, 0, 160, 100)
+    for x, t in zip(rng.uniform(30, 130, 3), rng.uniform(0.2, 10, 3), strict=True):
+        wall = box(x, 0, x + t, rng.uniform(30, 80)) if rng.random() < 0.5 else box(x, rng.uniform(20, 70), x + t, 100)
+        cut = area.difference(wall)
+        area = cut if cut.geom_type == "Polygon" else area
+    spike = Polygon([(20, 50), (70, 44), (70, 56)])  # a sharp corner
+    area = area.difference(spike) if area.difference(spike).geom_type == "Polygon" else area
+    for r in (8.0, 15.0, 20.0):
+        cov = TiledCoverage(area, 1, r)
+        free = area.buffer(-0.62 * r)
+        x0, y0, x1, y1 = free.bounds
+        p0 = rng.uniform([x0, y0], [x1, y1], (1500, 2))
+        p0 = p0[shapely.contains_xy(free, p0[:, 0], p0[:, 1])]
+        p1 = p0 + rng.normal(0, 0.2 * r, p0.shape)
+        inside = shapely.covers(free, shapely.linestrings(np.stack([p0, p1], axis=1)))
+        p0, p1 = p0[inside], p1[inside]
+        unsafe = cov._unsafe(np.zeros(len(p0), dtype=np.int64), p0, p1)
+        clear = np.ones(len(p0), dtype=bool) if unsafe is None else ~unsafe
+        assert clear.mean() > 0.2  # the test does clear segments (most, away from thin walls)
+        for a, b in zip(p0[clear], p1[clear], strict=True):
+            whole = shapely.intersection(shapely.buffer(LineString([a, b]), r, quad_segs=Q),
+                                         shapely.union(area, cov.coverable))
+            assert reachable(area, a, b, r).area == pytest.approx(whole.area, rel=1e-12, abs=1e-9)
