@@ -281,7 +281,7 @@ def test_disconnected_free_space_names_the_parts():
         ({"turn_rate": 1.0}, ValueError, "turn_rate needs speed"),
         ({"speed": -1.0}, ValueError, "speed"),
         ({"starts": [(20, 20)]}, ValueError, r"shape \(2, 2\)"),
-        ({"starts": [(20, 20), (5, 5)]}, ValueError, r"robot_1 at \(5, 5\)"),
+        ({"starts": [(20, 20), (-5, 5)]}, ValueError, r"robot_1 at \(-5, 5\)"),
         ({"starts": [(20, 20), (math.nan, 5)]}, ValueError, "NaN or infinite"),
     ],
 )
