@@ -795,7 +795,8 @@ class SweepEnv(ParallelEnv, EzPickle):
         return frozen | paused, paused, failing
 
     def step(self, actions):
-        """Advance all robots by ``dt``; returns PettingZoo's five dicts."""
+        """Advance the live robots by ``dt``; returns PettingZoo's five dicts (keyed by the
+        step's agents: a robot failing in it included, for the last time)."""
         if not self.agents:
             raise RuntimeError("the episode is over: call reset() before step()")
         cmd = self._commands(actions)
