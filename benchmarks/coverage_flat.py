@@ -3,9 +3,12 @@
 A sweeping-like motion (5 robots driving straight, turning a little, turning back
 at the walls) on the ``warehouse`` map is swept step by step (a) by
 :class:`sweep_env.coverage.TiledCoverage` and (b) by the naive way, one team
-polygon ``U = U | capsule`` for every capsule. Both see the same capsules; the
+polygon ``U = U | capsule`` for every capsule. Both see the same capsules, each
+cut to the components of ``capsule & area`` that meet its segment (a disc does
+not sweep through a wall; the naive way cuts them outside the timed union); the
 script checks that they agree on the covered area and prints the median cost of
-a step early and late in the episode. ``--quick`` runs a CI-sized version.
+a step early and late in the episode, and how many capsules the tracker tested
+exactly for reaching through a wall. ``--quick`` runs a CI-sized version.
 Run: ``python benchmarks/coverage_flat.py [--quick]``.
 """
 
@@ -50,6 +53,13 @@ def motion(area, n, steps, seed=0, step_len=2.0, clearance=9.5):
     return np.stack(pos), np.stack(dirs)
 
 
+def reached(capsule, a, b, ground):
+    """The components of ``capsule & ground`` that meet the segment ``a -> b``."""
+    seg = shapely.LineString([a, b]) if np.any(a != b) else shapely.Point(a)
+    parts = shapely.get_parts(shapely.intersection(capsule, ground))
+    return shapely.union_all([p for p in parts if p.geom_type == "Polygon" and p.intersects(seg)])
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="CI-sized run")
@@ -68,10 +78,12 @@ def main(argv=None):
         tiled[t] = time.perf_counter() - t0
 
     coverable = cov.coverable
+    ground = shapely.union(area, coverable)
     team = shapely.Polygon()
     naive = np.empty(steps)
     for t in range(steps):
-        caps = capsules(pos[t], pos[t + 1], dirs[t], r)
+        caps = [reached(c, a, b, ground) for c, a, b in zip(capsules(pos[t], pos[t + 1], dirs[t], r),
+                                                            pos[t], pos[t + 1], strict=True)]
         t0 = time.perf_counter()
         for c in caps:
             team = shapely.union(team, c)
@@ -79,7 +91,8 @@ def main(argv=None):
     naive_area = shapely.intersection(team, coverable).area
     print(f"warehouse, {k} robots, {steps} steps: covered {cov.covered_area:.3f} (tiled) vs "
           f"{naive_area:.3f} (one union), relative difference "
-          f"{abs(cov.covered_area - naive_area) / naive_area:.1e}")
+          f"{abs(cov.covered_area - naive_area) / naive_area:.1e}; capsules tested for reaching through a "
+          f"wall {cov.reach_tests}, cut {cov.reach_cuts}")
     for name, times in (("tiled", tiled), ("one growing union", naive)):
         e = np.median(times[early[0]:early[1]]) * 1e3
         lt = np.median(times[late[0]:late[1]]) * 1e3
