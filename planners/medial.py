@@ -110,6 +110,27 @@ def medial_axis(piece: Polygon, *, step: float, prune: float = 0.35) -> list[Lin
     return [ln for ln in lines if isinstance(ln, LineString) and not ln.is_empty]
 
 
+class _Attach:
+    """The paths so far, for the nearest of them to a spur's target: an STRtree over the lines it
+    starts with, and the few spurs added since (a union per spur would grow with all the paths)."""
+
+    def __init__(self, attach):
+        self.lines = np.asarray(shapely.get_parts(attach), dtype=object)
+        self.tree = shapely.STRtree(self.lines)
+        self.spurs: list[LineString] = []
+
+    def add(self, line: LineString) -> None:
+        self.spurs.append(line)
+
+    def nearest(self, target):
+        """The line nearest to ``target``; on a tie the first in the paths' order, as GEOS's
+        distance to their union picks it (the union keeps its inputs' order)."""
+        idx = np.sort(self.tree.query_nearest(target, all_matches=True))
+        cand = np.asarray([*self.lines[idx], *self.spurs], dtype=object)
+        d = shapely.distance(cand, target)
+        return cand[int(np.argmin(d))]
+
+
 def spur(piece: Polygon, radius: float, attach, free_tol) -> LineString | None:
     """A straight spur from the existing paths to where one disc covers ``piece``, or None.
 
@@ -120,7 +141,7 @@ def spur(piece: Polygon, radius: float, attach, free_tol) -> LineString | None:
     length, which for the small pieces rings leave at convex corners is far
     less than a link plus a separate visit.
     """
-    if attach is None or attach.is_empty:
+    if attach is None or (not isinstance(attach, _Attach) and attach.is_empty):
         return None
     hull = piece.convex_hull
     ring = hull.exterior if isinstance(hull, Polygon) else hull
@@ -132,7 +153,8 @@ def spur(piece: Polygon, radius: float, attach, free_tol) -> LineString | None:
     centres = centres.intersection(free_tol)
     if centres.is_empty or centres.area <= 0:
         return None
-    p, q = np.asarray(shapely.shortest_line(attach, centres).coords)
+    near = attach.nearest(centres) if isinstance(attach, _Attach) else attach
+    p, q = np.asarray(shapely.shortest_line(near, centres).coords)
     if np.hypot(*(q - p)) < VISIT_LENGTH * radius:
         return None
     line = LineString([p, q])
@@ -169,13 +191,15 @@ def leftover_paths(
     free_tol = shapely.buffer(free, 1e-9 * max(radius, 1.0), quad_segs=2)
     shapely.prepare(free_tol)
     out: list[LineString] = []
+    if attach is not None and not attach.is_empty:
+        attach = _Attach(attach)
     for piece in _parts(leftover):
         if piece.area < min_area:
             continue
         sp = spur(piece, radius, attach, free_tol)
         if sp is not None:
             out.append(sp)
-            attach = shapely.union(attach, sp)
+            attach.add(sp)
             continue
         axis = thin_axis(piece, radius)
         if axis is not None and free_tol.covers(axis):
