@@ -31,6 +31,7 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString
 
+from .blossom import min_weight_matching
 from .graph import edge_coords
 from .plan import Tour
 
@@ -206,7 +207,7 @@ def _match(odd: list, near: dict, open_path: bool):
         for u in odd:
             m.add_edge(_END[0], u, weight=0.0)
             m.add_edge(_END[1], u, weight=0.0)
-    return m, nx.min_weight_matching(m, weight="weight")
+    return m, min_weight_matching(m)
 
 
 def postman_length_estimate(g: nx.MultiGraph, *, shortcuts=None, nearest: int = 6) -> float:
