@@ -114,8 +114,17 @@ class _Attach:
     """The paths so far, for the nearest of them to a spur's target: an STRtree over the lines it
     starts with, and the few spurs added since (a union per spur would grow with all the paths)."""
 
+    #: Vertices per piece the tree holds: a whole ring's box covers most of the map.
+    PIECE = 16
+
     def __init__(self, attach):
-        self.lines = np.asarray(shapely.get_parts(attach), dtype=object)
+        pieces = []
+        for line in shapely.get_parts(attach):
+            c = shapely.get_coordinates(line)
+            # pieces in the line's order, each a run of its segments: the same distances, segment for segment
+            pieces += [c[i:i + self.PIECE + 1] for i in range(0, max(len(c) - 1, 1), self.PIECE)]
+        idx = np.repeat(np.arange(len(pieces)), [len(pc) for pc in pieces])
+        self.lines = shapely.linestrings(np.vstack(pieces), indices=idx) if pieces else np.zeros(0, dtype=object)
         self.tree = shapely.STRtree(self.lines)
         self.spurs: list[LineString] = []
 
