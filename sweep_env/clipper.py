@@ -47,7 +47,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .rings import _area, region_in_convex, ring_parity
+from .rings import polygon_area, region_in_convex, ring_parity
 
 __all__ = ["unite_convex"]
 
@@ -194,66 +194,296 @@ def _rings_apart(out, lens, n_new, kept, first, xy, ring_start, ring_len, ring_b
 
 
 @njit(cache=True, nogil=True)
+def _polygon_frame(px, py, eps):
+    """P's inverse edge lengths, bounding box ``(x0, y0, x1, y1)`` and vertex
+    centroid; ``ok`` False when an edge is rounding-sized (it has no direction)."""
+    k = px.shape[0]
+    inv_len = np.empty(k)
+    box = np.empty(4)
+    box[0] = box[1] = np.inf
+    box[2] = box[3] = -np.inf
+    mx = 0.0
+    my = 0.0
+    ok = True
+    for e in range(k):
+        f = e + 1 if e + 1 < k else 0
+        ll = math.hypot(px[f] - px[e], py[f] - py[e])
+        if ll <= eps:
+            ok = False
+            ll = 1.0
+        inv_len[e] = 1.0 / ll
+        box[0] = min(box[0], px[e])
+        box[1] = min(box[1], py[e])
+        box[2] = max(box[2], px[e])
+        box[3] = max(box[3], py[e])
+        mx += px[e]
+        my += py[e]
+    return ok, inv_len, box, mx / k, my / k
+
+
+@njit(cache=True, nogil=True)
+def _new_crossings(cap):
+    """Room for ``cap`` crossings: the ring (its index in the tile's block), the
+    ring's edge and the parameter along it, P's edge and the parameter along it, the
+    point, and whether the ring enters P there."""
+    return (np.empty(cap, np.int64), np.empty(cap, np.int64), np.empty(cap), np.empty(cap, np.int64),
+            np.empty(cap), np.empty(cap), np.empty(cap), np.empty(cap, np.bool_))
+
+
+@njit(cache=True, nogil=True)
+def _ring_crossings(q, s, n, px, py, inv_len, box, mx, my, xy, eps, side, crossings, m):
+    """Add the crossings of ring ``q`` (``xy[s:s+n]``) with P's boundary from index
+    ``m``. Degenerate contacts are decided as if P were shrunk towards its centroid
+    ``(mx, my)`` (see the module docstring). Returns ``ok`` (False: give up), the new
+    count and whether every vertex of the ring lies inside P."""
+    c_ring, c_edge, c_t, c_pe, c_pu, c_x, c_y, c_enters = crossings
+    k = px.shape[0]
+    x0 = box[0] - eps
+    y0 = box[1] - eps
+    x1 = box[2] + eps
+    y1 = box[3] + eps
+    all_in = True
+    for i in range(n):
+        x, y = xy[s + i, 0], xy[s + i, 1]
+        if x < x0 or x > x1 or y < y0 or y > y1:
+            side[i] = -1.0  # outside P's box: outside P
+        else:
+            side[i] = _side(px, py, k, x, y, inv_len)
+        if side[i] <= eps:
+            all_in = False
+    for i in range(n):
+        j2 = i + 1 if i + 1 < n else 0
+        if side[i] > eps and side[j2] > eps:
+            continue  # inside P (convex): no crossing
+        ax, ay = xy[s + i, 0], xy[s + i, 1]
+        bx, by = xy[s + j2, 0], xy[s + j2, 1]
+        if max(ax, bx) < x0 or min(ax, bx) > x1 or max(ay, by) < y0 or min(ay, by) > y1:
+            continue
+        dx = bx - ax
+        dy = by - ay
+        wl = math.hypot(dx, dy)
+        if wl <= eps:
+            return False, m, all_in
+        for e in range(k):
+            f = e + 1 if e + 1 < k else 0
+            ex = px[f] - px[e]
+            ey = py[f] - py[e]
+            el = 1.0 / inv_len[e]
+            # the region's end points against P's edge line (on it: outside)
+            oa = ex * (ay - py[e]) - ey * (ax - px[e])
+            ob = ex * (by - py[e]) - ey * (bx - px[e])
+            a_in = oa > eps * el
+            b_in = ob > eps * el
+            if abs(oa) <= eps * el and abs(ob) <= eps * el:
+                # collinear edges: overlapping (not just end to end) is beyond the
+                # perturbation (it would leave rings touching along an edge)
+                ua = ((ax - px[e]) * ex + (ay - py[e]) * ey) * inv_len[e]
+                ub = ((bx - px[e]) * ex + (by - py[e]) * ey) * inv_len[e]
+                if min(max(ua, ub), el) - max(min(ua, ub), 0.0) > eps:
+                    return False, m, all_in
+            if a_in == b_in:
+                continue
+            # P's end points against the region's edge line (on it: towards the centroid)
+            oc = dx * (py[e] - ay) - dy * (px[e] - ax)
+            od = dx * (py[f] - ay) - dy * (px[f] - ax)
+            if abs(oc) <= eps * wl:
+                oc = dx * (my - py[e]) - dy * (mx - px[e])
+                if abs(oc) <= eps * wl:
+                    return False, m, all_in
+            if abs(od) <= eps * wl:
+                od = dx * (my - py[f]) - dy * (mx - px[f])
+                if abs(od) <= eps * wl:
+                    return False, m, all_in
+            if (oc > 0.0) == (od > 0.0):
+                continue
+            # They cross; where (in the limit, on the unperturbed segments)?
+            den = oa - ob
+            tt = 0.5 if den == 0.0 else min(1.0, max(0.0, oa / den))
+            den = oc - od
+            uu = 0.5 if den == 0.0 else min(1.0, max(0.0, oc / den))
+            c_ring[m] = q
+            c_edge[m] = i
+            c_t[m] = tt
+            c_pe[m] = e
+            c_pu[m] = uu
+            c_x[m] = ax + tt * dx
+            c_y[m] = ay + tt * dy
+            c_enters[m] = b_in  # from the outside of P's edge to its inside
+            m += 1
+    return True, m, all_in
+
+
+@njit(cache=True, nogil=True)
+def _link_crossings(crossings, m, inv_len, first, xy, ring_start, ring_len, eps):
+    """Order the crossings along each ring and along P: ``next_w[j]`` follows crossing
+    ``j`` on its ring, ``next_p[j]`` on P. ``ok`` False (give up) unless consecutive
+    crossings alternate in and out and are distinct."""
+    c_ring, c_edge, c_t, c_pe, c_pu, _, _, c_enters = crossings
+    key_w = np.empty(m)
+    key_p = np.empty(m)
+    for j in range(m):
+        key_w[j] = c_ring[j] * 1e12 + c_edge[j] + c_t[j] * 0.5  # t in (0, 1)
+        key_p[j] = c_pe[j] + c_pu[j] * 0.5
+    ow = _order(key_w, m)
+    op = _order(key_p, m)
+    next_w = np.empty(m, np.int64)
+    next_p = np.empty(m, np.int64)
+    j = 0
+    while j < m:  # ring by ring
+        q = c_ring[ow[j]]
+        j1 = j
+        while j1 < m and c_ring[ow[j1]] == q:
+            j1 += 1
+        cnt = j1 - j
+        if cnt % 2 == 1:
+            return False, next_w, next_p
+        s = ring_start[first + q]
+        n = ring_len[first + q]
+        for a in range(j, j1):
+            b = a + 1 if a + 1 < j1 else j
+            ja, jb = ow[a], ow[b]
+            if c_enters[ja] == c_enters[jb]:
+                return False, next_w, next_p
+            if c_edge[ja] == c_edge[jb] and cnt > 1:
+                ii = s + c_edge[ja]
+                i2 = s + (c_edge[ja] + 1 if c_edge[ja] + 1 < n else 0)
+                el = math.hypot(xy[i2, 0] - xy[ii, 0], xy[i2, 1] - xy[ii, 1])
+                if abs(c_t[jb] - c_t[ja]) * el <= eps:
+                    return False, next_w, next_p
+            next_w[ja] = jb
+        j = j1
+    for a in range(m):
+        b = a + 1 if a + 1 < m else 0
+        ja, jb = op[a], op[b]
+        if m > 1 and c_enters[ja] == c_enters[jb]:
+            return False, next_w, next_p
+        if m > 1 and c_pe[ja] == c_pe[jb] and abs(c_pu[jb] - c_pu[ja]) / inv_len[c_pe[ja]] <= eps:
+            return False, next_w, next_p
+        next_p[ja] = jb
+    return True, next_w, next_p
+
+
+@njit(cache=True, nogil=True)
+def _trace_union(crossings, m, next_w, next_p, px, py, first, xy, ring_start, ring_len, out, lens, eps):
+    """The union's new rings: from each crossing where a ring leaves P, along the ring
+    to where it enters P, then along P to where P leaves the region, and so on round.
+    Returns ``ok``, the vertices written, the rings written and their area."""
+    c_ring, c_edge, c_t, c_pe, c_pu, c_x, c_y, c_enters = crossings
+    k = px.shape[0]
+    pos = 0
+    nl = 0
+    area = 0.0
+    seen = np.zeros(m, np.bool_)
+    for j0 in range(m):
+        if seen[j0] or c_enters[j0]:
+            continue  # start where the ring leaves P
+        start = pos
+        j = j0
+        steps = 0
+        while True:
+            seen[j] = True
+            # along the ring from crossing j (leaving P) to the next one (entering P)
+            pos = _put(out, pos, start, c_x[j], c_y[j], eps)
+            q = c_ring[j]
+            s = ring_start[first + q]
+            n = ring_len[first + q]
+            jn = next_w[j]
+            i = c_edge[j]
+            if not (c_edge[jn] == i and c_t[jn] > c_t[j]):
+                while True:
+                    i = i + 1 if i + 1 < n else 0
+                    pos = _put(out, pos, start, xy[s + i, 0], xy[s + i, 1], eps)
+                    if i == c_edge[jn]:
+                        break
+            seen[jn] = True
+            # along P from crossing jn (the ring enters P, P leaves the region) onward
+            pos = _put(out, pos, start, c_x[jn], c_y[jn], eps)
+            jp = next_p[jn]
+            e = c_pe[jn]
+            if not (c_pe[jp] == e and c_pu[jp] > c_pu[jn]):
+                while True:
+                    e = e + 1 if e + 1 < k else 0
+                    pos = _put(out, pos, start, px[e], py[e], eps)
+                    if e == c_pe[jp]:
+                        break
+            j = jp
+            steps += 1
+            if c_enters[j] or steps > m:
+                return False, pos, nl, area
+            if j == j0:
+                break
+        # close the ring (a crossing at a vertex repeats it: drop the repeat)
+        while pos - 1 > start and (abs(out[pos - 1, 0] - out[start, 0])
+                                   + abs(out[pos - 1, 1] - out[start, 1])) <= eps:
+            pos -= 1
+        if pos - start < 3:
+            pos = start  # nothing left of it
+            continue
+        out[pos, 0] = out[start, 0]
+        out[pos, 1] = out[start, 1]
+        pos += 1
+        lens[nl] = pos - start
+        nl += 1
+        area += polygon_area(out[start:pos - 1, 0], out[start:pos - 1, 1], pos - 1 - start)
+    for j in range(m):
+        if not seen[j]:
+            return False, pos, nl, area
+    return True, pos, nl, area
+
+
+@njit(cache=True, nogil=True)
+def _polygon_outside(px, py, mx, my, kept, first, xy, ring_start, ring_len, ring_box):
+    """Whether P, which crosses no ring, lies outside the region of the ``kept`` rings
+    (those it swallows are not kept: they lie inside P)."""
+    inside = False
+    # a point just inside P by its first vertex (off any boundary through it)
+    x = px[0] + 1e-3 * (mx - px[0])
+    y = py[0] + 1e-3 * (my - py[0])
+    for q in range(kept.shape[0]):
+        if not kept[q]:
+            continue
+        rb = ring_box[first + q]
+        if x < rb[0] or x > rb[2] or y < rb[1] or y > rb[3]:
+            continue
+        if ring_parity(x, y, xy, ring_start[first + q], ring_len[first + q]):
+            inside = not inside
+    return not inside
+
+
+@njit(cache=True, nogil=True)
 def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile_count, eps):
     """Rings of tile ``t``'s region united with the convex CCW polygon ``px, py`` (open).
 
     Returns ``ok``; the new rings (closed, one after the other) and their vertex
     counts (closing vertex included); which of the tile's rings are kept as they
     are (the region is the kept rings and the new ones); and the area gained. When
-    ``ok`` is False the caller must unite otherwise.
+    ``ok`` is False the caller must unite otherwise: the answer is exact or there
+    is none (see the module docstring).
     """
     k = px.shape[0]
-    fail = (False, np.empty((0, 2)), np.empty(0, np.int64), np.zeros(tile_count[t], np.bool_), 0.0)
-    inv_len = np.empty(k)
-    bx0 = by0 = np.inf
-    bx1 = by1 = -np.inf
-    for e in range(k):
-        f = e + 1 if e + 1 < k else 0
-        ll = math.hypot(px[f] - px[e], py[f] - py[e])
-        if ll <= eps:
-            return fail
-        inv_len[e] = 1.0 / ll
-        bx0 = min(bx0, px[e])
-        by0 = min(by0, py[e])
-        bx1 = max(bx1, px[e])
-        by1 = max(by1, py[e])
-    p_area = _area(px, py, k)
     first = tile_first[t]
     nr = tile_count[t]
-    # Which rings P's box meets (with a margin): only they can change.
-    near = np.zeros(nr, np.bool_)
+    kept = np.ones(nr, np.bool_)
+    no_rings = np.empty((0, 2))
+    no_lens = np.empty(0, np.int64)
+    no_kept = np.zeros(nr, np.bool_)
+    ok, inv_len, box, mx, my = _polygon_frame(px, py, eps)
+    if not ok:
+        return False, no_rings, no_lens, no_kept, 0.0
+    # 1. The crossings of P's boundary with the rings near P's box (only they can change).
+    near = np.empty(nr, np.bool_)
+    cap = 0  # at most two crossings per edge of the region (P is convex)
     for q in range(nr):
         rb = ring_box[first + q]
-        near[q] = not (rb[0] > bx1 + eps or rb[2] < bx0 - eps or rb[1] > by1 + eps or rb[3] < by0 - eps)
-    # Degenerate contacts (a vertex on the other boundary: consecutive capsules of a
-    # straight drive share two vertices) are decided as if P were shrunk by an
-    # infinitesimal factor towards its centroid (simulation of simplicity): a
-    # vertex of the region within eps of a line of P's lies outside P; a vertex of
-    # P within eps of a line of the region's moves towards the centroid.
-    mx = 0.0
-    my = 0.0
-    for e in range(k):
-        mx += px[e]
-        my += py[e]
-    mx /= k
-    my /= k
-    # At most two crossings per edge of the region (P is convex).
-    cap = 0
-    for q in range(nr):
+        near[q] = not (rb[0] > box[2] + eps or rb[2] < box[0] - eps or rb[1] > box[3] + eps
+                       or rb[3] < box[1] - eps)
         if near[q]:
             cap += 2 * ring_len[first + q]
-    n_ring = np.empty(cap, np.int64)   # ring (index in the tile's block)
-    n_edge = np.empty(cap, np.int64)   # edge of the ring
-    n_t = np.empty(cap)                # parameter along that edge
-    n_pe = np.empty(cap, np.int64)     # edge of P
-    n_pu = np.empty(cap)               # parameter along P's edge
-    n_x = np.empty(cap)
-    n_y = np.empty(cap)
-    n_in = np.empty(cap, np.bool_)     # the ring enters P here
-    m = 0
-    inside_ring = np.zeros(nr, np.bool_)  # ring wholly inside P (if it has no crossing)
-    crossed = np.zeros(nr, np.bool_)
+    crossings = _new_crossings(cap)
     side = np.empty(256)  # each vertex's least distance inside P's edge lines
+    m = 0
+    traced = 0  # vertices of the rings replaced or swallowed
+    area_old = 0.0
     for q in range(nr):
         if not near[q]:
             continue
@@ -261,230 +491,47 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
         n = ring_len[first + q]
         if side.shape[0] < n:
             side = np.empty(2 * n)
-        all_in = True
-        for i in range(n):
-            x, y = xy[s + i, 0], xy[s + i, 1]
-            if x < bx0 - eps or x > bx1 + eps or y < by0 - eps or y > by1 + eps:
-                side[i] = -1.0  # outside P's box: outside P
-            else:
-                side[i] = _side(px, py, k, x, y, inv_len)
-            if side[i] <= eps:
-                all_in = False
-        for i in range(n):
-            j2 = i + 1 if i + 1 < n else 0
-            if side[i] > eps and side[j2] > eps:
-                continue  # inside P (convex): no crossing
-            ax, ay = xy[s + i, 0], xy[s + i, 1]
-            bx, by = xy[s + j2, 0], xy[s + j2, 1]
-            if max(ax, bx) < bx0 - eps or min(ax, bx) > bx1 + eps or max(ay, by) < by0 - eps or min(ay, by) > by1 + eps:
-                continue
-            dx = bx - ax
-            dy = by - ay
-            wl = math.hypot(dx, dy)
-            if wl <= eps:
-                return fail
-            for e in range(k):
-                f = e + 1 if e + 1 < k else 0
-                ex = px[f] - px[e]
-                ey = py[f] - py[e]
-                el = 1.0 / inv_len[e]
-                # the region's end points against P's edge line (on it: outside)
-                oa = ex * (ay - py[e]) - ey * (ax - px[e])
-                ob = ex * (by - py[e]) - ey * (bx - px[e])
-                a_in = oa > eps * el
-                b_in = ob > eps * el
-                if abs(oa) <= eps * el and abs(ob) <= eps * el:
-                    # collinear edges: overlapping (not just end to end) is beyond the
-                    # perturbation (it would leave rings touching along an edge)
-                    ua = ((ax - px[e]) * ex + (ay - py[e]) * ey) * inv_len[e]
-                    ub = ((bx - px[e]) * ex + (by - py[e]) * ey) * inv_len[e]
-                    if min(max(ua, ub), el) - max(min(ua, ub), 0.0) > eps:
-                        return fail
-                if a_in == b_in:
-                    continue
-                # P's end points against the region's edge line (on it: towards the centroid)
-                oc = dx * (py[e] - ay) - dy * (px[e] - ax)
-                od = dx * (py[f] - ay) - dy * (px[f] - ax)
-                if abs(oc) <= eps * wl:
-                    oc = dx * (my - py[e]) - dy * (mx - px[e])
-                    if abs(oc) <= eps * wl:
-                        return fail
-                if abs(od) <= eps * wl:
-                    od = dx * (my - py[f]) - dy * (mx - px[f])
-                    if abs(od) <= eps * wl:
-                        return fail
-                if (oc > 0.0) == (od > 0.0):
-                    continue
-                # They cross; where (in the limit, on the unperturbed segments)?
-                den = oa - ob
-                tt = 0.5 if den == 0.0 else min(1.0, max(0.0, oa / den))
-                den = oc - od
-                uu = 0.5 if den == 0.0 else min(1.0, max(0.0, oc / den))
-                n_ring[m] = q
-                n_edge[m] = i
-                n_t[m] = tt
-                n_pe[m] = e
-                n_pu[m] = uu
-                n_x[m] = ax + tt * dx
-                n_y[m] = ay + tt * dy
-                n_in[m] = b_in  # from the outside of P's edge to its inside
-                m += 1
-                crossed[q] = True
-        inside_ring[q] = all_in
-    # Order the crossings along the rings and along P.
-    key_w = np.empty(m)
-    key_p = np.empty(m)
-    for j in range(m):
-        key_w[j] = n_ring[j] * 1e12 + n_edge[j] + n_t[j] * 0.5  # t in (0, 1)
-        key_p[j] = n_pe[j] + n_pu[j] * 0.5
-    ow = _order(key_w, m)
-    op = _order(key_p, m)
-    next_w = np.empty(m, np.int64)
-    next_p = np.empty(m, np.int64)
-    # Along each ring: consecutive crossings alternate in and out, and are distinct.
-    j = 0
-    while j < m:
-        q = n_ring[ow[j]]
-        j1 = j
-        while j1 < m and n_ring[ow[j1]] == q:
-            j1 += 1
-        cnt = j1 - j
-        if cnt % 2 == 1:
-            return fail
-        s = ring_start[first + q]
-        for a in range(j, j1):
-            b = a + 1 if a + 1 < j1 else j
-            ja, jb = ow[a], ow[b]
-            if n_in[ja] == n_in[jb]:
-                return fail
-            if n_edge[ja] == n_edge[jb] and cnt > 1:
-                ii = s + n_edge[ja]
-                i2 = s + (n_edge[ja] + 1 if n_edge[ja] + 1 < ring_len[first + q] else 0)
-                el = math.hypot(xy[i2, 0] - xy[ii, 0], xy[i2, 1] - xy[ii, 1])
-                if abs(n_t[jb] - n_t[ja]) * el <= eps:
-                    return fail
-            next_w[ja] = jb
-        j = j1
-    for a in range(m):
-        b = a + 1 if a + 1 < m else 0
-        ja, jb = op[a], op[b]
-        if m > 1 and n_in[ja] == n_in[jb]:
-            return fail
-        if m > 1 and n_pe[ja] == n_pe[jb] and abs(n_pu[jb] - n_pu[ja]) / inv_len[n_pe[ja]] <= eps:
-            return fail
-        next_p[ja] = jb
-    # Output: which rings stay as they are, and the new ones (traced, or P itself).
-    kept = np.ones(nr, np.bool_)
-    traced = 0
-    area_old = 0.0  # of the rings replaced or swallowed
-    area_new = 0.0
-    for q in range(nr):
-        if near[q] and (crossed[q] or inside_ring[q]):
+        m0 = m
+        ok, m, all_in = _ring_crossings(q, s, n, px, py, inv_len, box, mx, my, xy, eps, side, crossings, m)
+        if not ok:
+            return False, no_rings, no_lens, no_kept, 0.0
+        if m > m0 or all_in:
             kept[q] = False  # traced below, or swallowed by P
-            s = ring_start[first + q]
-            n = ring_len[first + q]
-            area_old += _area(xy[s:s + n, 0], xy[s:s + n, 1], n)
+            area_old += polygon_area(xy[s:s + n, 0], xy[s:s + n, 1], n)
             traced += n
+    # 2. The union's new rings: traced through the crossings, or P itself.
     out = np.empty((traced + (k + 2) * (m + 1) + m + 2, 2))
     lens = np.empty(m + 1, np.int64)
-    pos = 0
-    nl = 0
     if m == 0:
-        # P crosses no ring: it is a new ring unless it lies inside the region.
-        inside = False
-        for q in range(nr):
-            if not kept[q]:
-                continue  # swallowed by P: inside P, so not a boundary P could lie within
-            rb = ring_box[first + q]
-            # a point just inside P by its first vertex (off any boundary through it)
-            x = px[0] + 1e-3 * (mx - px[0])
-            y = py[0] + 1e-3 * (my - py[0])
-            if x < rb[0] or x > rb[2] or y < rb[1] or y > rb[3]:
-                continue
-            if ring_parity(x, y, xy, ring_start[first + q], ring_len[first + q]):
-                inside = not inside
-        if not inside:
+        pos = nl = 0
+        area_new = 0.0
+        if _polygon_outside(px, py, mx, my, kept, first, xy, ring_start, ring_len, ring_box):
             for i in range(k):
-                out[pos + i, 0] = px[i]
-                out[pos + i, 1] = py[i]
-            out[pos + k, 0] = px[0]
-            out[pos + k, 1] = py[0]
-            pos += k + 1
-            lens[nl] = k + 1
-            nl += 1
-            area_new += p_area
+                out[i, 0] = px[i]
+                out[i, 1] = py[i]
+            out[k, 0] = px[0]
+            out[k, 1] = py[0]
+            pos = k + 1
+            lens[0] = k + 1
+            nl = 1
+            area_new = polygon_area(px, py, k)
     else:
-        seen = np.zeros(m, np.bool_)
-        for j0 in range(m):
-            if seen[j0] or n_in[j0]:
-                continue  # start where the ring leaves P
-            start = pos
-            j = j0
-            steps = 0
-            while True:
-                seen[j] = True
-                # along the ring from crossing j (leaving P) to the next one (entering P)
-                pos = _put(out, pos, start, n_x[j], n_y[j], eps)
-                q = n_ring[j]
-                s = ring_start[first + q]
-                n = ring_len[first + q]
-                jn = next_w[j]
-                i = n_edge[j]
-                same = n_edge[jn] == i and n_t[jn] > n_t[j]
-                if not same:
-                    while True:
-                        i = i + 1 if i + 1 < n else 0
-                        pos = _put(out, pos, start, xy[s + i, 0], xy[s + i, 1], eps)
-                        if i == n_edge[jn]:
-                            break
-                seen[jn] = True
-                # along P from crossing jn (the ring enters P, P leaves the region) onward
-                pos = _put(out, pos, start, n_x[jn], n_y[jn], eps)
-                jp = next_p[jn]
-                e = n_pe[jn]
-                same = n_pe[jp] == e and n_pu[jp] > n_pu[jn]
-                if not same:
-                    while True:
-                        e = e + 1 if e + 1 < k else 0
-                        pos = _put(out, pos, start, px[e], py[e], eps)
-                        if e == n_pe[jp]:
-                            break
-                j = jp
-                steps += 1
-                if n_in[j] or steps > m:
-                    return fail
-                if j == j0:
-                    break
-            # close the ring (a crossing at a vertex repeats it: drop the repeat)
-            while pos - 1 > start and (abs(out[pos - 1, 0] - out[start, 0])
-                                       + abs(out[pos - 1, 1] - out[start, 1])) <= eps:
-                pos -= 1
-            if pos - start < 3:
-                pos = start  # nothing left of it
-                continue
-            out[pos, 0] = out[start, 0]
-            out[pos, 1] = out[start, 1]
-            pos += 1
-            lens[nl] = pos - start
-            nl += 1
-            area_new += _area(out[start:pos - 1, 0], out[start:pos - 1, 1], pos - 1 - start)
-        for j in range(m):
-            if not seen[j]:
-                return fail
-    # Exact or give up: the rings must stay apart (no ring touching itself or another)
+        ok, next_w, next_p = _link_crossings(crossings, m, inv_len, first, xy, ring_start, ring_len, eps)
+        if ok:
+            ok, pos, nl, area_new = _trace_union(crossings, m, next_w, next_p, px, py, first, xy, ring_start,
+                                                 ring_len, out, lens, eps)
+        if not ok:
+            return False, no_rings, no_lens, no_kept, 0.0
+    # 3. Exact or give up: the rings stay apart (no ring touching itself or another)
     # and add the area that clipping the region by P measures independently.
+    gain = area_new - area_old
     if not _rings_apart(out, lens, nl, kept, first, xy, ring_start, ring_len, ring_box,
-                        bx0 - eps, by0 - eps, bx1 + eps, by1 + eps, eps):
-        return fail
-    box = np.empty(4)
-    box[0] = bx0
-    box[1] = by0
-    box[2] = bx1
-    box[3] = by1
+                        box[0] - eps, box[1] - eps, box[2] + eps, box[3] + eps, eps):
+        return False, no_rings, no_lens, no_kept, 0.0
     scratch = 256
     held = region_in_convex(t, px, py, k, box, xy, ring_start, ring_len, ring_box, tile_first, tile_count,
                             np.empty(scratch), np.empty(scratch), np.empty(scratch), np.empty(scratch))
-    gain = area_new - area_old
+    p_area = polygon_area(px, py, k)
     if abs(gain - (p_area - held)) > 1e-9 * (p_area + abs(area_old)) + eps * eps:
-        return fail
+        return False, no_rings, no_lens, no_kept, 0.0
     return True, out[:pos].copy(), lens[:nl].copy(), kept, gain

@@ -113,6 +113,9 @@ from areas import coverable_region
 from areas.checks import check_number
 
 from .kernels import (
+    GAVE_UP,
+    LEFT_TO_CALLER,
+    UNITED_OVER_LIMIT,
     capsule_cells,
     capsule_pieces,
     certify_cells,
@@ -1090,17 +1093,17 @@ class TiledCoverage:
         rings = self._rings
         arc = _arc_offsets(self.quad_segs)
         if not self.compiled_union:  # every piece to GEOS
-            status, gain = np.ones(len(tiles), dtype=np.int8), np.zeros(len(tiles))
+            status, gain = np.full(len(tiles), GAVE_UP, dtype=np.int8), np.zeros(len(tiles))
         else:
             status, gain, rings.n_xy, rings.n_rings = unite_pieces(
                 s, e, d, tiles, coords, starts, stops, p_area, held, self.radius, arc, self._tile_box,
                 self._vertex_limit, _GAIN_TOL, self._union_eps, *rings.arrays(), rings.n_xy, rings.n_rings,
                 self._tile_area, self._tile_version, self._geom_stale,
             )
-        for j in np.flatnonzero((status == 1) | (status == 3)).tolist():
+        for j in np.flatnonzero((status == GAVE_UP) | (status == LEFT_TO_CALLER)).tolist():
             t = int(tiles[j])
             ok = False
-            if status[j] == 3:  # not tried yet on the tile as it is now
+            if status[j] == LEFT_TO_CALLER:  # not tried yet on the tile as it is now
                 held_j = piece_held(t, coords[starts[j]:stops[j]], rings.arrays())
                 if p_area[j] - held_j <= _GAIN_TOL * p_area[j]:
                     continue
@@ -1119,7 +1122,7 @@ class TiledCoverage:
             gain[j] = g
             self._tile_area[t] += g
             self._tile_version[t] += 1
-        grown = np.flatnonzero(status == 4)
+        grown = np.flatnonzero(status == UNITED_OVER_LIMIT)
         for t in np.unique(tiles[grown]).tolist():
             # Trimming moves the area in the box by rounding only; credit it to the
             # tile's last piece, so the credited areas still add up to the coverage.

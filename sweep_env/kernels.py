@@ -29,20 +29,34 @@ from numba import njit
 
 from .clipper import unite_convex
 from .rings import (
-    _area,
-    _box_clip,
-    _crosses,
-    _parity,
     box_inside,
+    clip_to_box,
+    polygon_area,
     region_in_convex,
+    region_parity,
     replace_block,
     ring_in_box,
+    segment_meets_box,
 )
 
 __all__ = [
-    "capsule_cells", "capsule_pieces", "certify_cells", "neighbor_block", "piece_held", "ray_distances",
-    "sample_values", "tile_pairs", "unite_capsule", "unite_pieces",
+    "GAVE_UP", "LEFT_TO_CALLER", "NOTHING_TO_ADD", "UNITED", "UNITED_OVER_LIMIT", "capsule_cells", "capsule_pieces",
+    "certify_cells", "neighbor_block", "piece_held", "ray_distances", "sample_values", "tile_pairs",
+    "unite_capsule", "unite_pieces",
 ]
+
+# What :func:`unite_pieces` did with each piece (its ``status``).
+#: United by the compiled kernel.
+UNITED = 0
+#: The kernel gave up (it could not be exact): the caller unites otherwise (GEOS).
+GAVE_UP = 1
+#: The piece adds nothing the tile's geometry does not hold already.
+NOTHING_TO_ADD = 2
+#: Not tried, left to the caller in order: the store is full, or an earlier piece of
+#: the same tile was left.
+LEFT_TO_CALLER = 3
+#: United, and the tile's geometry has outgrown its vertex limit: the caller trims it.
+UNITED_OVER_LIMIT = 4
 
 
 @njit(cache=True, nogil=True)
@@ -128,7 +142,7 @@ def capsule_cells(p0, p1, radius, corg, h, ncx, ncy, apo2, reach2, max_span, cel
                     by1 = by0 + h[1]
                     near = min(near, _point_box2(sx, sy, bx0, by0, bx1, by1),
                                _point_box2(sx + dx, sy + dy, bx0, by0, bx1, by1))
-                    if near > reach2 and not _crosses(sx, sy, dx, dy, bx0, by0, bx1, by1):
+                    if near > reach2 and not segment_meets_box(sx, sy, dx, dy, bx0, by0, bx1, by1):
                         continue
                 idx = (a0[j] + u) * ncy + (a1[j] + v)
                 touched[nt] = idx
@@ -282,7 +296,7 @@ def capsule_pieces(p0, p1, phi, radius, arc, origin, tile, nx, ny, live, tlo, th
         t = pt[j]
         k = _capsule_ring(p0[c, 0], p0[c, 1], p1[c, 0], p1[c, 1], phi[c], still[c], radius, arc, cx, cy)
         if clip[j]:
-            k = _box_clip(cx, cy, k, tlo[t, 0], tlo[t, 1], thi[t, 0], thi[t, 1], bx, by)
+            k = clip_to_box(cx, cy, k, tlo[t, 0], tlo[t, 1], thi[t, 0], thi[t, 1], bx, by)
         # Drop consecutive (near) duplicates: clipping repeats points on the box, or
         # leaves a vertex a rounding error from the crossing next to it.
         w = 0
@@ -312,7 +326,7 @@ def capsule_pieces(p0, p1, phi, radius, arc, origin, tile, nx, ny, live, tlo, th
         coords[pos + k, 1] = cy[0]
         pos += k + 1
         offsets[j + 1] = pos
-        area[j] = _area(cx, cy, k)
+        area[j] = polygon_area(cx, cy, k)
         held[j] = region_in_convex(t, cx, cy, k, box, *tile_rings, sa, sb, sc, sd)
     return pc, pt, coords[:pos], offsets, area, held
 
@@ -387,27 +401,28 @@ def unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held, radius, ar
     ``coords[starts[j]:stops[j]]`` is the capsule's piece in its tile, of area
     ``p_area[j]``, ``held[j]`` of it inside the tile's region before the step (a
     piece in a tile changed earlier in the loop is measured again). Returns each
-    piece's ``status`` (0 united; 4 united, and the tile has outgrown ``limit``:
-    the caller trims it; 2 nothing to add; 1 the kernel gave up: the caller
-    unites otherwise; 3 left to the caller because the store is full or an earlier
-    piece of the tile was left, to keep the order), the areas gained and the counts.
+    piece's ``status`` (:data:`UNITED`, :data:`UNITED_OVER_LIMIT` past ``limit``,
+    :data:`NOTHING_TO_ADD`, :data:`GAVE_UP` or :data:`LEFT_TO_CALLER`), the areas
+    gained and the counts.
     """
     m = tiles.shape[0]
-    status = np.zeros(m, np.int8)
+    status = np.empty(m, np.int8)
+    for j in range(m):
+        status[j] = UNITED
     gain = np.zeros(m)
     changed = np.zeros(w_area.shape[0], np.bool_)
     blocked = np.zeros(w_area.shape[0], np.bool_)
     for j in range(m):
         t = tiles[j]
         if blocked[t]:
-            status[j] = 3
+            status[j] = LEFT_TO_CALLER
             continue
         rings = (xy, ring_start, ring_len, ring_box, tile_first, tile_count)
         h = held[j]
         if changed[t]:
             h = piece_held(t, coords[starts[j]:stops[j]], rings)
         if p_area[j] - h <= gain_tol * p_area[j]:
-            status[j] = 2
+            status[j] = NOTHING_TO_ADD
             continue
         ok, out, lens, kept, g = unite_capsule(t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], radius, arc,
                                                rect[t], p_area[j] - h, 1e-9 * p_area[j] + 1e-12, rings, eps)
@@ -417,17 +432,17 @@ def unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held, radius, ar
             if kept[q]:
                 size += ring_len[f + q]
         if not ok:
-            status[j] = 1
+            status[j] = GAVE_UP
             blocked[t] = True
             continue
         if n_xy + out.shape[0] > xy.shape[0] or n_rings + lens.shape[0] + kept.shape[0] > ring_start.shape[0]:
-            status[j] = 3
+            status[j] = LEFT_TO_CALLER
             blocked[t] = True
             continue
         n_xy, n_rings = replace_block(t, kept, out, lens, xy, n_xy, ring_start, ring_len, ring_box, n_rings,
                                       tile_first, tile_count)
         if size > limit[t]:
-            status[j] = 4
+            status[j] = UNITED_OVER_LIMIT
         gain[j] = g
         w_area[t] += g
         w_ver[t] += 1
@@ -546,14 +561,14 @@ def sample_values(xy, corg, h, ncx, ncy, cell_out_area, cell_in_area, cell_done,
         c = ix * ncy + iy
         if cell_out_area[c]:
             continue
-        if not cell_in_area[c] and not _parity(x, y, 0, *area_rings):
+        if not cell_in_area[c] and not region_parity(x, y, 0, *area_rings):
             continue
         if cell_done[c]:
             val[p] = 1.0
         elif cell_clean[c] and not cell_touched[c] and not untracked[cell_tile[c]]:
             val[p] = 0.0
         else:
-            val[p] = 1.0 if _parity(x, y, cell_tile[c], *tile_rings) else 0.0
+            val[p] = 1.0 if region_parity(x, y, cell_tile[c], *tile_rings) else 0.0
     return val
 
 

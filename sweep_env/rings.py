@@ -41,8 +41,8 @@ import shapely
 from numba import njit
 
 __all__ = [
-    "RingStore", "box_inside", "boxes_inside", "points_inside", "region_in_box", "region_in_convex", "replace_block",
-    "ring_in_box", "ring_parity",
+    "RingStore", "box_inside", "boxes_inside", "clip_to_box", "points_inside", "polygon_area", "region_in_box",
+    "region_in_convex", "region_parity", "replace_block", "ring_in_box", "ring_parity", "segment_meets_box",
 ]
 
 
@@ -140,7 +140,7 @@ class RingStore:
         shell around them)."""
         f, c = int(self.tile_first[tile]), int(self.tile_count[tile])
         rings = [self.xy[self.ring_start[q]:self.ring_start[q] + self.ring_len[q]] for q in range(f, f + c)]
-        area = np.array([_area(r[:, 0].copy(), r[:, 1].copy(), len(r)) for r in rings])
+        area = np.array([polygon_area(r[:, 0].copy(), r[:, 1].copy(), len(r)) for r in rings])
         shells = [r for r, a in zip(rings, area, strict=True) if a > 0]
         holes = [r for r, a in zip(rings, area, strict=True) if a < 0]
         if not shells:
@@ -366,7 +366,7 @@ def _clip_axis(xs, ys, n, axis, bound, keep_above, ox, oy):
 
 
 @njit(cache=True, nogil=True)
-def _area(xs, ys, n):
+def polygon_area(xs, ys, n):
     """Signed (shoelace) area of the closed polygon ``xs, ys`` (``n`` vertices, open)."""
     if n < 3:
         return 0.0
@@ -379,7 +379,7 @@ def _area(xs, ys, n):
 
 
 @njit(cache=True, nogil=True)
-def _box_clip(xs, ys, n, x0, y0, x1, y1, bx, by):
+def clip_to_box(xs, ys, n, x0, y0, x1, y1, bx, by):
     """Clip in place (``xs, ys`` and scratch ``bx, by``, both large enough) to a box."""
     bounds = (x0, x1, y0, y1)
     for e in range(4):  # x >= x0, x <= x1, y >= y0, y <= y1 (one compiled signature of _clip_axis)
@@ -427,7 +427,7 @@ def _ring_in_convex(rx, ry, n, cx, cy, k, box, sa, sb, sc, sd):
         if m < 3:
             return 0.0
         src_x, src_y, dst_x, dst_y = dst_x, dst_y, src_x, src_y
-    return _area(src_x, src_y, m)
+    return polygon_area(src_x, src_y, m)
 
 
 @njit(cache=True, nogil=True)
@@ -470,7 +470,7 @@ def region_in_box(t, rect, xy, ring_start, ring_len, ring_box, tile_first, tile_
         s = ring_start[q]
         n = ring_len[q]
         if rb[0] >= rect[0] and rb[2] <= rect[2] and rb[1] >= rect[1] and rb[3] <= rect[3]:
-            total += _area(xy[s:s + n, 0], xy[s:s + n, 1], n)
+            total += polygon_area(xy[s:s + n, 0], xy[s:s + n, 1], n)
         else:
             total += ring_in_box(xy[s:s + n, 0], xy[s:s + n, 1], n, rect)
     return total
@@ -497,7 +497,9 @@ def ring_parity(x, y, xy, s, n):
 
 
 @njit(cache=True, nogil=True)
-def _parity(x, y, t, xy, ring_start, ring_len, ring_box, tile_first, tile_count):
+def region_parity(x, y, t, xy, ring_start, ring_len, ring_box, tile_first, tile_count):
+    """Whether ``(x, y)`` lies inside tile ``t``'s region: crossing parity over its rings
+    (a point on the boundary may go either way)."""
     inside = False
     f = tile_first[t]
     for q in range(f, f + tile_count[t]):
@@ -515,13 +517,13 @@ def points_inside(pts, tiles, xy, ring_start, ring_len, ring_box, tile_first, ti
     (crossing parity; a point on the boundary may go either way)."""
     out = np.zeros(pts.shape[0], np.bool_)
     for j in range(pts.shape[0]):
-        out[j] = _parity(pts[j, 0], pts[j, 1], tiles[j], xy, ring_start, ring_len, ring_box,
+        out[j] = region_parity(pts[j, 0], pts[j, 1], tiles[j], xy, ring_start, ring_len, ring_box,
                          tile_first, tile_count)
     return out
 
 
 @njit(cache=True, nogil=True)
-def _crosses(sx, sy, dx, dy, x0, y0, x1, y1):
+def segment_meets_box(sx, sy, dx, dy, x0, y0, x1, y1):
     """Whether the segment ``s + t*d``, ``0 <= t <= 1``, meets the box (Liang-Barsky)."""
     t0 = 0.0
     t1 = 1.0
@@ -556,11 +558,11 @@ def box_inside(x0, y0, x1, y1, t, xy, ring_start, ring_len, ring_box, tile_first
             qx = xy[i, 0]
             qy = xy[i, 1]
             if not (max(px, qx) < x0 or min(px, qx) > x1 or max(py, qy) < y0 or min(py, qy) > y1):
-                if _crosses(px, py, qx - px, qy - py, x0, y0, x1, y1):
+                if segment_meets_box(px, py, qx - px, qy - py, x0, y0, x1, y1):
                     return False
             px = qx
             py = qy
-    return _parity(0.5 * (x0 + x1), 0.5 * (y0 + y1), t, xy, ring_start, ring_len, ring_box,
+    return region_parity(0.5 * (x0 + x1), 0.5 * (y0 + y1), t, xy, ring_start, ring_len, ring_box,
                    tile_first, tile_count)
 
 

@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import GeometryCollection, LineString, MultiPolygon, Point, Polygon, box
 
-from sweep_env.coverage import _arc_offsets, capsules
+from sweep_env.coverage import capsules
 from sweep_env.kernels import capsule_pieces
 from sweep_env.rings import RingStore, boxes_inside, points_inside, region_in_convex
 
@@ -22,6 +22,11 @@ FAST = settings(max_examples=50, deadline=None, suppress_health_check=[HealthChe
 #: A 2 x 2 grid of 10 x 10 tiles over [0, 20]^2 (the piece tests' tile boxes).
 TLO = np.array([[0.0, 0.0], [0.0, 10.0], [10.0, 0.0], [10.0, 10.0]])
 THI = TLO + 10.0
+
+
+def _cap_angles(quad_segs: int) -> np.ndarray:
+    """The angles of one cap of a capsule with ``quad_segs`` segments per quarter circle."""
+    return np.linspace(-0.5 * math.pi, 0.5 * math.pi, 2 * quad_segs + 1)
 
 
 class Case(NamedTuple):
@@ -361,7 +366,7 @@ def test_held_area_of_a_disc_clipped_at_a_vertex():
     store.set(np.array([0]), np.array([box(0, 0, 3, 1)], dtype=object))
     p = np.array([[3.0, 0.5]])
     _, _, coords, offsets, area, held = capsule_pieces(
-        p, p, np.zeros(1), 1.0, _arc_offsets(3), np.zeros(2), np.full(2, 10.0), 1, 1, np.ones(1, bool),
+        p, p, np.zeros(1), 1.0, _cap_angles(3), np.zeros(2), np.full(2, 10.0), 1, 1, np.ones(1, bool),
         np.zeros((1, 2)), np.full((1, 2), 10.0), store.arrays())
     ref = shapely.clip_by_rect(capsules(p, p, [0.0], 1.0, quad_segs=3)[0], 0, 0, 10, 10)
     assert area[0] == pytest.approx(ref.area, rel=1e-12)
@@ -378,7 +383,7 @@ def _check_pieces(store, cases, p0, p1, phi, radius, q, live=None):
     live = np.ones(4, bool) if live is None else live
     caps = capsules(p0, p1, phi, radius, quad_segs=q)
     pc, pt, coords, offsets, area, held = capsule_pieces(
-        p0, p1, phi, radius, _arc_offsets(q), np.zeros(2), np.full(2, 10.0), 2, 2, live, TLO, THI,
+        p0, p1, phi, radius, _cap_angles(q), np.zeros(2), np.full(2, 10.0), 2, 2, live, TLO, THI,
         store.arrays())
     # One piece per live tile the capsule's box (segment box grown by the radius) meets.
     lo, hi = np.minimum(p0, p1) - radius, np.maximum(p0, p1) + radius
