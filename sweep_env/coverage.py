@@ -211,6 +211,9 @@ _SIMPLIFY_GROWTH = 2.0
 _GAIN_TOL = 1e-10
 #: Steps of capsules recorded before they are folded into the per-robot sets.
 _FOLD_STEPS = 64
+#: A recorded capsule was tested for reaching through a wall and not cut, was cut,
+#: or was not tested (it added nothing to the team; the fold tests it).
+_NOT_CUT, _CUT, _UNTESTED = 0.0, 1.0, 2.0
 #: Upper bound on the cells of the acceleration raster, and on the cells per side
 #: of a capsule's box that it tests (longer capsules take the exact path only).
 _MAX_CELLS = 250_000
@@ -741,11 +744,11 @@ class TiledCoverage:
         # Version of its tile's W at which a cell was last tested for certification.
         self._cell_ver = np.full(self._cell_static.shape, -1, dtype=np.int64)
         # Capsules not yet folded into the per-robot sets: robot, start xy, end xy,
-        # direction, cut at a wall (1) or not (0). A fixed buffer, folded when full,
-        # keeps memory flat. The cut capsules' reachable parts, in log order.
+        # direction, cut at a wall or not or not tested yet. A fixed buffer, folded
+        # when full, keeps memory flat.
         self._capsule_log = np.empty((_FOLD_STEPS * k, 7))
         self._n_logged = 0
-        self._logged_cuts: list = []
+        self._logged_cuts: dict = {}  # log row -> reachable part of a capsule cut at a wall
         # Per-robot tiled swept sets (empty polygons at first) and cached areas.
         empty = shapely.from_wkt("POLYGON EMPTY")
         m = self._robot_grid.n
@@ -846,11 +849,15 @@ class TiledCoverage:
         s, e, d = starts[todo], ends[todo], directions[todo]
         # A disc does not sweep through a wall: capsules that may reach through one are
         # cut to the ground their segment reaches within the area (None: not cut).
-        reach = self._reachable_parts(todo, s, e, d)
+        # Capsules on marked cells add nothing whatever they reach: only the others are
+        # tested here (the per-robot sets test the rest when they are folded).
+        team_done, touched, counts, fits = self._mark_cells(s, e)
+        reach = self._reachable_parts(todo, s, e, d, ~team_done)
         cut = None if reach is None else np.array([g is not None for g in reach], dtype=bool)
-        team_done, touched, counts = self._mark_cells(s, e, cut)
+        if cut is not None and cut.any():
+            self._unmark_cut(s, e, cut)
         if self.robot_sets:
-            self._record(todo, s, e, d, reach)
+            self._record(todo, s, e, d, reach, ~team_done)
         go = np.flatnonzero(~team_done)
         # The previous capsules (for the overlap term) are read before they are replaced.
         had = self._has_prev[todo]
@@ -930,21 +937,31 @@ class TiledCoverage:
             new_overlap[todo] = np.maximum(0.0, f_area - new_area[todo])
         return new_area, new_overlap
 
-    def _mark_cells(self, p0, p1, cut):
+    def _cell_args(self):
+        return (self.radius, self._cell_origin, self._cell_size, self._cells_x, self._cells_y,
+                self._inscribed_radius * self._inscribed_radius, self._capsule_reach * self._capsule_reach,
+                _MAX_SPAN, self._cell_done)
+
+    def _unmark_cut(self, p0, p1, cut) -> None:
+        """A capsule cut at a wall fills no cell (its cells may lie behind the wall):
+        the cells to fill are those of the capsules not cut (cells are marked only
+        from what is credited)."""
+        whole = ~cut
+        cells, touched = self._pending_marks
+        if whole.any():
+            cells = capsule_cells(p0[whole], p1[whole], *self._cell_args())[2]
+        else:
+            cells = cells[:0]
+        self._pending_marks = (cells, touched)
+
+    def _mark_cells(self, p0, p1):
         """Which capsules ``p0[j] -> p1[j]`` lie in marked cells (swept or never
         coverable), and the cells each one touches (concatenated, with their counts);
         the cells they fill are kept for :meth:`_commit_marks` (so the tests see the
         marks before this step). Capsules reaching out of the raster, or very long
-        ones, take the exact path. A capsule ``cut`` at a wall fills no cell (its
-        cells may lie behind the wall): cells are marked only from what is credited.
+        ones, take the exact path.
         """
-        args = (self.radius, self._cell_origin, self._cell_size, self._cells_x, self._cells_y,
-                self._inscribed_radius * self._inscribed_radius, self._capsule_reach * self._capsule_reach,
-                _MAX_SPAN, self._cell_done)
-        done, fits, cells, touched, n_touched = capsule_cells(p0, p1, *args)
-        if cut is not None and cut.any():
-            whole = ~cut
-            cells = capsule_cells(p0[whole], p1[whole], *args)[2] if whole.any() else cells[:0]
+        done, fits, cells, touched, n_touched = capsule_cells(p0, p1, *self._cell_args())
         if not fits.all():
             # The raster does not know which cells these touched: their tiles' cells
             # are no longer known to be untouched.
@@ -953,7 +970,7 @@ class TiledCoverage:
             hi = np.maximum(p0[~fits], p1[~fits]) + r
             self._untracked[self._pairs(lo, hi)[1]] = True
         self._pending_marks = (cells, touched)
-        return done, touched, n_touched
+        return done, touched, n_touched, fits
 
     def _unsafe(self, robots, p0, p1) -> np.ndarray | None:
         """Segments whose capsules may reach through a wall (not shown to lie wholly in
@@ -1034,15 +1051,18 @@ class TiledCoverage:
         # Rounded towards zero (and to float32) in both signs: still bounds.
         return (np.sign(d) * np.maximum(0.0, np.abs(d) * (1.0 - 1e-6) - 1e-6 * self.radius)).astype(np.float32)
 
-    def _reachable_parts(self, robots, p0, p1, phi) -> np.ndarray | None:
+    def _reachable_parts(self, robots, p0, p1, phi, which) -> np.ndarray | None:
         """Per capsule, its part reachable within the area, or None where that is all
-        of it (object array; None when no capsule is cut): the components of
-        ``capsule & area`` that meet the segment, computed only for the capsules
-        :meth:`_unsafe` cannot clear."""
-        unsafe = self._unsafe(robots, p0, p1)
+        of it or it is not one of ``which`` (object array; None when no capsule is
+        cut): the components of ``capsule & area`` that meet the segment, computed only
+        for the capsules :meth:`_unsafe` cannot clear."""
+        if not which.any():
+            return None
+        sel = np.flatnonzero(which)
+        unsafe = self._unsafe(robots[sel], p0[sel], p1[sel])
         if unsafe is None:
             return None
-        test = np.flatnonzero(unsafe)
+        test = sel[unsafe]
         self.reach_tests += int(test.size)
         out = np.full(len(p0), None, dtype=object)
         caps = capsules(p0[test], p1[test], phi[test], self.radius, self.quad_segs)
@@ -1171,7 +1191,7 @@ class TiledCoverage:
         return float(region_in_box(t, self._tile_box[t], *self._rings.arrays()))
 
     # ------------------------------------------------------ per-robot sets
-    def _record(self, robots, starts, ends, directions, reach) -> None:
+    def _record(self, robots, starts, ends, directions, reach, tested) -> None:
         m = len(robots)
         if self._n_logged + m > len(self._capsule_log):
             self._fold()
@@ -1180,11 +1200,11 @@ class TiledCoverage:
         rows[:, 1:3] = starts
         rows[:, 3:5] = ends
         rows[:, 5] = directions
-        rows[:, 6] = 0.0
+        rows[:, 6] = np.where(tested, _NOT_CUT, _UNTESTED)
         if reach is not None:
-            cut = np.array([g is not None for g in reach], dtype=bool)
-            rows[:, 6] = cut
-            self._logged_cuts.extend(reach[cut].tolist())
+            for j in np.flatnonzero([g is not None for g in reach]).tolist():
+                rows[j, 6] = _CUT
+                self._logged_cuts[self._n_logged + j] = reach[j]
         self._n_logged += m
 
     def _fold(self) -> None:
@@ -1193,8 +1213,24 @@ class TiledCoverage:
         if not n_log:
             return
         self._n_logged = 0
-        cuts, self._logged_cuts = self._logged_cuts, []
-        self._fold_rows(self._capsule_log[:n_log], cuts)
+        cuts, self._logged_cuts = self._logged_cuts, {}
+        rows = self._capsule_log[:n_log]
+        untested = np.flatnonzero(rows[:, 6] == _UNTESTED)
+        if untested.size:
+            # Capsules that added nothing to the team were not tested for reaching
+            # through a wall: test them now, in one exact query.
+            p0, p1 = rows[untested, 1:3], rows[untested, 3:5]
+            unsafe = untested[self._reach.unsafe(p0, p1)]
+            rows[untested, 6] = _NOT_CUT
+            if unsafe.size:
+                self.reach_tests += int(unsafe.size)
+                caps = capsules(rows[unsafe, 1:3], rows[unsafe, 3:5], rows[unsafe, 5], self.radius, self.quad_segs)
+                for j, c in zip(unsafe.tolist(), caps, strict=True):
+                    g = self._reach.reachable(c, rows[j, 1:3], rows[j, 3:5], self._repairs)
+                    if g is not None:
+                        rows[j, 6] = _CUT
+                        cuts[j] = g
+        self._fold_rows(rows, [cuts[j] for j in sorted(cuts)])
 
     def _fold_rows(self, rows: np.ndarray, cuts: list) -> None:
         """Fold the capsule records ``rows`` (robot, start xy, end xy, direction, cut),
@@ -1210,7 +1246,7 @@ class TiledCoverage:
         cut capsules' reachable parts.
         """
         robots = rows[:, 0].astype(np.int64)
-        cut = rows[:, 6] > 0
+        cut = rows[:, 6] == _CUT
         if cut.any():
             # First cut for a robot: what it reached so far is all it swept.
             first = np.unique(robots[cut])
