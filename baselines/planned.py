@@ -7,96 +7,252 @@ planner. Each robot then follows its own path at full speed with a
 :class:`~baselines.follow.PathFollower`, reading its position from its
 observation.
 
-Start positions: by default the policy re-places the robots at the starts of
-their paths (``env.reset(seed, options={"start_positions": ...})``), as in the
-paper. With ``place_robots=False``, or when those starts are infeasible for the
-robot bodies, it plans from where the robots stand and each path begins with
-the robot's way to its piece; the second case is a repair, counted in
-``policy.repairs["placement_fallback"]`` and so in the harness's record.
+Start positions: by default the policy plans from where the robots stand
+(``plan_sweep(..., starts=positions, start_clearance=robot_radius)``): each path
+begins with the robot's way to its piece, and the robots are not moved. With
+``place_robots=True`` (the harness's ``starts="planned"`` setting, the paper's),
+it plans without starts and re-places the robots at the starts of their paths
+(``env.reset(seed, options={"start_positions": ...})``); when those starts are
+infeasible for the robot bodies it plans from where they stand instead, a repair
+counted in ``policy.repairs["placement_fallback"]`` and so in the harness's record.
+
+Failures: with ``replan="on_failure"`` (the default) the policy notices a robot
+that failed (it leaves ``env.agents`` and so the observations the policy acts
+on) and calls :func:`planners.replan` with each robot's progress along its
+current path (the arc length of its follower's carrot) and the robots' true
+positions; the survivors then follow their new paths. ``policy.replans`` counts
+the re-plans of the episode. A survivor's path that runs into a failed robot's
+body (left as an obstacle) skips the stretch next to it. ``replan="never"`` keeps
+to the first plan: the failed robots' work stays undone.
 """
 
 from __future__ import annotations
 
 import numpy as np
+import shapely
+from shapely.ops import nearest_points
 
-from planners import CostModel, plan_boustrophedon, plan_sweep
+from planners import CostModel, plan_boustrophedon, plan_sweep, replan
 
 from .follow import PathFollower
 from .policy import TeamPolicy
 
-__all__ = ["BoustrophedonPolicy", "PlannedSweepPolicy"]
+__all__ = ["REPLAN_MODES", "BoustrophedonPolicy", "PlannedSweepPolicy", "team_cost_model"]
+
+#: What a planned policy does when robots fail: re-plan the work left among the survivors, or nothing.
+REPLAN_MODES = ("on_failure", "never")
+# steps a robot pressed against a failed body may stand still before its carrot moves on
+_STALL_STEPS = 10
+
+
+def team_cost_model(sim, time_cost: bool | None = None) -> tuple[CostModel, bool]:
+    """The cost model a planned team balances, and whether it is in seconds.
+
+    Completion time (length/speed + turning/turn rate) when ``time_cost`` is True, or by
+    default for unicycle robots (which turn in place); else length.
+    """
+    unicycle = sim.kinematics == "unicycle"
+    use_time = unicycle if time_cost is None else bool(time_cost)
+    cost = CostModel.time(sim.max_speed, sim.max_turn_rate if unicycle else None) if use_time else CostModel()
+    return cost, use_time
 
 
 class PlannedSweepPolicy(TeamPolicy):
-    """Plan a cooperative sweep at reset; each robot follows its path.
+    """Plan a cooperative sweep at reset; each robot follows its path; re-plan when robots fail.
 
     Parameters
     ----------
     place_robots : bool
-        Re-place the robots at the starts of their paths at reset (default), or
-        plan from where the environment put them.
+        Re-place the robots at the starts of their paths at reset (the paper's setting), or
+        plan from where the environment put them (default).
+    replan : {"on_failure", "never"}
+        Re-split the work left among the survivors when a robot fails (default), or keep the first plan.
     time_cost : bool or None
         Balance completion time (length/speed + turning/turn rate) instead of
         length. Default: only for unicycle robots, which turn in place.
     **plan_options
         Passed to the planner (e.g. ``spacing``).
+
+    Examples
+    --------
+    >>> import sweep_env
+    >>> env = sweep_env.parallel_env(area="cross", n_robots=3, sweep_radius=15.0, failures={"robot_1": 2.0})
+    >>> obs, _ = env.reset(seed=0)
+    >>> policy = PlannedSweepPolicy()
+    >>> policy.reset(env, 0) is None  # planned from where the robots stand: nothing moved
+    True
+    >>> while env.agents:
+    ...     obs, *_ = env.step(policy.act(obs))
+    >>> policy.replans, policy.failed, env.unwrapped.coverage >= 0.99
+    (1, ['robot_1'], True)
     """
 
     name = "planned"
     planner = staticmethod(plan_sweep)
 
-    def __init__(self, *, place_robots: bool = True, time_cost: bool | None = None, **plan_options):
+    def __init__(self, *, place_robots: bool = False, replan: str = "on_failure", time_cost: bool | None = None,
+                 **plan_options):
         super().__init__()
+        if not isinstance(place_robots, bool):
+            raise TypeError(f"place_robots must be True or False, got {place_robots!r}")
+        if replan not in REPLAN_MODES:
+            raise ValueError(f"replan must be one of {REPLAN_MODES}, got {replan!r}")
         self.place_robots = place_robots
+        self.replan = replan
         self.time_cost = time_cost
         self.plan_options = plan_options
         self.plan = None
+        self.first_plan = None
+        #: Re-plans of the last episode (one per step in which robots failed, with ``replan="on_failure"``).
+        self.replans = 0
+        #: The robots seen to fail in the last episode, in the order they failed.
+        self.failed: list[str] = []
         #: Fallbacks of the last reset that changed the plan, ``{name: count}`` (non-zero only):
         #: ``"placement_fallback"`` when the robots could not be placed at the path starts and
-        #: the plan was made again from where they stand.
+        #: the plan was made again from where they stand; ``"replan_nudge"`` when a survivor stood
+        #: closer to a wall than the plan's start clearance (pressed there by a contact) and was
+        #: re-planned from the nearest point at that clearance; ``"replan_error"`` when a re-plan
+        #: raised and the survivors kept their old paths.
         self.repairs: dict[str, int] = {}
+
+    def _count(self, name: str) -> None:
+        self.repairs[name] = self.repairs.get(name, 0) + 1
 
     def reset(self, env, seed=None):
         super().reset(env, seed)
         self.repairs = {}
+        self.replans = 0
+        self.failed = []
         sim = self.sim
         k = len(self.agents)
-        unicycle = sim.kinematics == "unicycle"
-        use_time = unicycle if self.time_cost is None else self.time_cost
-        cost = (CostModel.time(sim.max_speed, sim.max_turn_rate if unicycle else None) if use_time
-                else CostModel())
+        cost, use_time = team_cost_model(sim, self.time_cost)
+        # a robot may start (and, after a failure, stand) anywhere its body fits
+        self._clearance = sim.robot_radius if sim.robot_radius < sim.sweep_radius else 0.0
         fresh = None
         plan = None
         if self.place_robots:
-            plan = self.planner(sim.area, k, sim.sweep_radius, cost_model=cost, **self.plan_options)
-            starts = self._path_starts(plan, np.asarray(sim.positions, float))
-            try:
-                fresh, _ = env.reset(seed=seed, options={"start_positions": starts})
-            except ValueError:
-                # bodies would overlap there: reset as the harness did and plan from where they stand
-                # (a repair: the plan is not the one from the path starts, so it is counted)
-                fresh, _ = env.reset(seed=seed)
-                plan = None
-                self.repairs["placement_fallback"] = self.repairs.get("placement_fallback", 0) + 1
-        if plan is None:
-            starts = np.asarray(sim.positions, float)
-            plan = self.planner(sim.area, k, sim.sweep_radius, cost_model=cost, starts=starts,
+            plan = self.planner(sim.area, k, sim.sweep_radius, cost_model=cost, start_clearance=self._clearance,
                                 **self.plan_options)
-        self.plan = plan
+            starts = self._path_starts(plan, np.asarray(sim.positions, float))
+            here = np.asarray(sim.positions, float)
+            if not np.allclose([starts[a] for a in self.agents], here, rtol=0.0, atol=1e-9):
+                try:
+                    fresh, _ = env.reset(seed=seed, options={"start_positions": starts})
+                except ValueError:
+                    # bodies would overlap there: reset as the harness did and plan from where they stand
+                    # (a repair: the plan is not the one from the path starts, so it is counted)
+                    fresh, _ = env.reset(seed=seed)
+                    plan = None
+                    self._count("placement_fallback")
+        if plan is None:
+            plan = self.planner(sim.area, k, sim.sweep_radius, cost_model=cost,
+                                starts=np.asarray(sim.positions, float), start_clearance=self._clearance,
+                                **self.plan_options)
+        self.plan = self.first_plan = plan
         self._cost_in_seconds = use_time
+        self._alive = list(self.agents)
+        self._last_pos: dict[str, np.ndarray] = {}
+        self._stalled: dict[str, int] = {}
         self.followers = {}
-        for agent, path in zip(self.agents, plan.paths, strict=True):
-            coords = np.asarray(path.coords) if not path.is_empty else np.asarray(sim.positions)[
-                self.agents.index(agent)][None, :]
+        self._follow(plan, self.agents)
+        return fresh
+
+    def _follow(self, plan, agents) -> None:
+        """New followers for ``agents`` on their paths of ``plan`` (a robot without a path holds its place)."""
+        sim = self.sim
+        here = np.asarray(sim.positions, float)
+        for agent in agents:
+            i = self.agents.index(agent)
+            path = plan.paths[i]
+            coords = np.asarray(path.coords) if not path.is_empty else here[i][None, :]
             self.followers[agent] = PathFollower(coords, max_speed=sim.max_speed, dt=sim.dt,
                                                  max_turn_rate=sim.max_turn_rate)
-        return fresh
 
     def _path_starts(self, plan, current: np.ndarray) -> dict:
         starts = {}
         for i, (agent, path) in enumerate(zip(self.agents, plan.paths, strict=True)):
             starts[agent] = tuple(path.coords[0]) if not path.is_empty else tuple(current[i])
         return starts
+
+    def progress(self) -> list[float]:
+        """How far each robot got along its path of the current plan (arc length of its follower's carrot)."""
+        out = []
+        for agent, path in zip(self.agents, self.plan.paths, strict=True):
+            f = self.followers.get(agent)
+            out.append(0.0 if f is None or path.is_empty else float(min(max(f.s, 0.0), path.length)))
+        return out
+
+    def _notice_failures(self, observations: dict) -> list[str]:
+        """The live agents; robots that left the env's agents (or the observations) since the last call failed."""
+        working = set(getattr(self.sim, "agents", self.agents))
+        live = [a for a in self._alive if a in observations and a in working]
+        lost = [a for a in self._alive if a not in live]
+        if lost:
+            self.failed.extend(lost)
+            self._alive = live
+            if self.replan == "on_failure" and live:
+                self._replan(live)
+        return live
+
+    def _replan(self, live: list[str]) -> None:
+        """Re-split the work left among the ``live`` robots from where they stand; they follow the new paths."""
+        sim = self.sim
+        positions = np.asarray(sim.positions, float).copy()
+        alive = [self.agents.index(a) for a in live]
+        c = self._clearance
+        if c > 0:
+            inner = None
+            for i in alive:
+                p = shapely.Point(positions[i])
+                if sim.area.boundary.distance(p) < c or not sim.area.contains(p):
+                    # a contact pressed the body a hair into the wall's margin: plan from just inside it
+                    if inner is None:
+                        inner = sim.area.buffer(-c * (1 + 1e-6))
+                    q = nearest_points(inner, p)[0]
+                    positions[i] = (q.x, q.y)
+                    self._count("replan_nudge")
+        try:
+            new = replan(self.plan, self.progress(), alive, positions, cost_model=self.plan.cost_model)
+        except ValueError:
+            # no re-plan from here (a survivor walled off by a failed body, ...): carry on with the old paths
+            self._count("replan_error")
+            for a in self.failed:
+                self.followers.pop(a, None)
+            return
+        self.plan = new
+        self.replans += 1
+        for a in self.failed:
+            self.followers.pop(a, None)
+        self._follow(new, live)
+
+    def _skip_failed_bodies(self, live: list[str]) -> None:
+        """Move carrots off the discs of failed robots that stay as obstacles (their bodies block the path).
+
+        A carrot within two body radii (and half a step) of a failed robot's centre cannot be
+        reached; nor, often, one just past it that the robot pressed against the body heads
+        for straight: a robot that has not moved for :data:`_STALL_STEPS` steps next to a
+        failed body has its carrot moved on by a step.
+        """
+        sim = self.sim
+        if not self.failed or getattr(sim, "_failed_body", "obstacle") == "removed":
+            return
+        here = np.asarray(sim.positions, float)
+        bodies = here[[self.agents.index(a) for a in self.failed]]
+        keep_off = 2.0 * sim.robot_radius + 0.5 * sim.max_speed * sim.dt
+        for a in live:
+            f = self.followers[a]
+            while not f.done and np.min(np.hypot(*(bodies - f.point_at(f.s)).T)) < keep_off:
+                f.s = min(f.s + f.step, f.length)
+            p = here[self.agents.index(a)]
+            last = self._last_pos.get(a)
+            near = np.min(np.hypot(*(bodies - p).T)) < keep_off + f.step
+            if last is not None and near and np.hypot(*(p - last)) < 0.05 * f.step:
+                self._stalled[a] = self._stalled.get(a, 0) + 1
+            else:
+                self._stalled[a] = 0
+            if self._stalled[a] >= _STALL_STEPS and not f.done:
+                f.s = min(f.s + f.step, f.length)
+            self._last_pos[a] = p
 
     def act(self, observations: dict) -> dict:
         """Follow the paths; robots give way to lower-numbered ones (a fixed priority).
@@ -109,7 +265,8 @@ class PlannedSweepPolicy(TeamPolicy):
         robot done with its path makes room for any robot that comes near.
         """
         sim = self.sim
-        agents = [a for a in self.agents if a in observations]
+        agents = self._notice_failures(observations)
+        self._skip_failed_bodies(agents)
         pos = {a: self.reader.position(observations[a]) for a in agents}
         dt, vmax = sim.dt, sim.max_speed
         reach = 2.0 * sim.robot_radius + 0.25 * vmax * dt
@@ -166,15 +323,15 @@ class PlannedSweepPolicy(TeamPolicy):
 
     @property
     def planned_time(self) -> float | None:
-        """The plan's makespan in seconds at full speed."""
-        if self.plan is None:
+        """The first plan's makespan in seconds at full speed (before any re-plan)."""
+        if self.first_plan is None:
             return None
-        m = self.plan.makespan
+        m = self.first_plan.makespan
         return m if self._cost_in_seconds else m / self.sim.max_speed
 
     @property
     def done(self) -> bool:
-        return all(f.done for f in self.followers.values())
+        return all(self.followers[a].done for a in self._alive if a in self.followers)
 
 
 class BoustrophedonPolicy(PlannedSweepPolicy):
