@@ -549,6 +549,12 @@ class TiledCoverage:
         closer than ``clearance`` to a wall, or within ``r`` of a wall thinner than
         ``r - clearance``, take that test.
 
+    Attributes
+    ----------
+    reach_tests, reach_cuts : int
+        Capsules this episode tested exactly for reaching through a wall, and those
+        cut (statistics, not repairs: the cut is the rule, not a fallback).
+
     Examples
     --------
     >>> import numpy as np
@@ -851,7 +857,7 @@ class TiledCoverage:
         # cut to the ground their segment reaches within the area (None: not cut).
         # Capsules on marked cells add nothing whatever they reach: only the others are
         # tested here (the per-robot sets test the rest when they are folded).
-        team_done, touched, counts, fits = self._mark_cells(s, e)
+        team_done, touched, counts, _ = self._mark_cells(s, e)
         reach = self._reachable_parts(todo, s, e, d, ~team_done)
         cut = None if reach is None else np.array([g is not None for g in reach], dtype=bool)
         if cut is not None and cut.any():
