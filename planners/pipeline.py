@@ -179,8 +179,8 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
             break
         lines += new
         kinds += ["medial"] * len(new)
-        swept = _union([swept, _swept(new, radius, repairs)], repairs)
-        leftover = _difference(coverable, swept, repairs)
+        # the new discs off what is left (not the coverable area less the ever larger union of all)
+        leftover = _difference(leftover, _swept(new, radius, repairs), repairs)
     return lines, kinds, leftover
 
 
