@@ -3,7 +3,18 @@
     python -m baselines.compare [--map NAME|FILE ...] [--robots K ...] [--radius R ...]
         [--seeds N] [--policies NAME ...] [--max-time S] [--json FILE] [--csv FILE]
         [--plots DIR] [--gif] [--processes P] [--backend {local,ray} [--address ADDR]]
-        [--sb3-model FILE]
+        [--sb3-model FILE] [--starts {random,depot,planned} [--depot X Y]]
+        [--fail WHO@T ...] [--pause WHO@T+D ...] [--action-noise S] [--position-noise S]
+
+Scenario (recorded in every record): ``--starts`` says where every team starts
+(``random``: the seed's random positions, the default; ``depot``: packed around
+``--depot X Y``, by default the point of the robots' free space nearest the
+area's lower-left corner; ``planned``: the starts of the contour-parallel plan's
+paths, the paper's setting). ``--fail 1@20`` makes one robot, drawn from the
+seed (the same one for every policy), fail at t = 20 s; ``--fail robot_2@20``
+names it; several may be given (``--fail 1@20 robot_0@45``). ``--pause
+robot_1@10+5`` (or ``1@10+5``) holds a robot still for 5 s from t = 10 s.
+``--action-noise S`` and ``--position-noise S`` are the environment's noises.
 
 Prints one table per map with mean ± std over seeds: final coverage, time to
 the coverage goal (and to 90 %), overlap ratio, collisions, contact time, the
@@ -41,8 +52,10 @@ from .harness import run_many
 from .records import RECORD_KEYS, is_failed
 from .registry import POLICIES, is_known, policy_names
 from .spec import RunSpec
+from .starts import START_SETTINGS, depot_starts
 
-__all__ = ["failure_lines", "format_table", "main", "speedups", "summarise"]
+__all__ = ["failure_lines", "format_table", "main", "parse_failure", "parse_pause", "scenario_line", "speedups",
+           "summarise"]
 
 #: Exit codes: every run finished; a run failed or an output could not be written; nothing ran (bad input).
 EXIT_OK, EXIT_RUN_FAILED, EXIT_USAGE = 0, 1, 2
@@ -169,6 +182,20 @@ CSV_EXTRA_KEYS = ("error", "wall_contacts", "overlap_area", "resweep_area", "blo
 _CSV_TIMES = ("0.5", "0.9", "0.99")
 
 
+def scenario_line(spec: RunSpec) -> str:
+    """One line saying where the teams started and what went wrong on purpose (the runs' shared scenario)."""
+    parts = [f"starts: {spec.starts}" + (f" at ({spec.depot[0]:g}, {spec.depot[1]:g})" if spec.depot else "")]
+    if spec.failures:
+        parts.append("failures: " + ", ".join(f"{w}@{t:g}" for w, t in spec.failures))
+    if spec.pauses:
+        parts.append("pauses: " + ", ".join(f"{w}@{t:g}+{d:g}" for w, t, d in spec.pauses))
+    if spec.action_noise:
+        parts.append(f"action noise {spec.action_noise:g}")
+    if spec.position_noise:
+        parts.append(f"position noise {spec.position_noise:g}")
+    return "scenario: " + "; ".join(parts)
+
+
 def _write_csv(path: Path, records: list[dict]):
     keys = list(RECORD_KEYS) + list(CSV_EXTRA_KEYS)
     with open(path, "w", newline="") as fh:
@@ -176,7 +203,8 @@ def _write_csv(path: Path, records: list[dict]):
         w.writeheader()
         for r in records:
             row = {k: r.get(k) for k in keys}
-            row["repairs"] = json.dumps(r.get("repairs") or {}, sort_keys=True)
+            for key in ("repairs", "start_positions", "failures", "pauses"):
+                row[key] = json.dumps(r.get(key), sort_keys=True)
             row.update({f"time_to_{m}": r["time_to"].get(m) for m in _CSV_TIMES})
             w.writerow(row)
 
@@ -277,7 +305,66 @@ def _parser():
                    help="with --backend ray: the cluster, HOST:PORT, ray://HOST:PORT or auto (default: a local Ray)")
     p.add_argument("--sb3-model", default=None, help="saved Stable-Baselines3 model for the sb3 policy")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--starts", choices=START_SETTINGS, default="random",
+                   help="where every team starts: the seed's random positions (default), packed at a depot, or "
+                        "at the planned team's path starts")
+    p.add_argument("--depot", type=float, nargs=2, metavar=("X", "Y"), default=None,
+                   help="with --starts depot: the point to pack the robots around")
+    p.add_argument("--fail", action="extend", nargs="+", default=[], metavar="WHO@T",
+                   help="robot failures: N@T (N robots drawn from the seed) or robot_I@T (that robot), T in seconds")
+    p.add_argument("--pause", action="extend", nargs="+", default=[], metavar="WHO@T+D",
+                   help="robot pauses: WHO@T+D holds the robot(s) still for D s from T s (WHO as for --fail)")
+    p.add_argument("--action-noise", type=float, default=0.0, metavar="S",
+                   help="std of the Gaussian on the commanded velocity, relative to max speed (default 0)")
+    p.add_argument("--position-noise", type=float, default=0.0, metavar="S",
+                   help="std of the observed position, in map units (default 0)")
     return p
+
+
+def _who(text: str, flag: str, item: str):
+    if text.isdigit():
+        return int(text)
+    if text.startswith("robot_") and text[len("robot_"):].isdigit():
+        return text
+    raise ValueError(f"{flag} {item!r}: who must be a number of robots (1) or a robot name (robot_2), got {text!r}")
+
+
+def _seconds(text: str, flag: str, item: str, what: str) -> float:
+    try:
+        t = float(text)
+    except ValueError:
+        raise ValueError(f"{flag} {item!r}: the {what} must be a number of seconds, got {text!r}") from None
+    if not math.isfinite(t) or t < 0 or (what == "duration" and t == 0):
+        raise ValueError(f"{flag} {item!r}: the {what} must be a finite number of seconds "
+                         f"{'> 0' if what == 'duration' else '>= 0'}, got {text!r}")
+    return t
+
+
+def parse_failure(item: str) -> tuple:
+    """``"1@20"`` -> ``(1, 20.0)``; ``"robot_2@20"`` -> ``("robot_2", 20.0)`` (``--fail``).
+
+    >>> parse_failure("robot_2@20.5"), parse_failure("2@0")
+    (('robot_2', 20.5), (2, 0.0))
+    """
+    who, at, t = item.partition("@")
+    if not at or not who or not t:
+        raise ValueError(f"--fail {item!r}: give WHO@T, e.g. 1@20 (one robot drawn from the seed at 20 s) or "
+                         "robot_2@20")
+    return (_who(who, "--fail", item), _seconds(t, "--fail", item, "time"))
+
+
+def parse_pause(item: str) -> tuple:
+    """``"robot_1@10+5"`` -> ``("robot_1", 10.0, 5.0)`` (``--pause``).
+
+    >>> parse_pause("robot_1@10+5"), parse_pause("1@2.5+0.5")
+    (('robot_1', 10.0, 5.0), (1, 2.5, 0.5))
+    """
+    who, at, rest = item.partition("@")
+    t, plus, d = rest.partition("+")
+    if not at or not who or not plus or not t or not d:
+        raise ValueError(f"--pause {item!r}: give WHO@T+D, e.g. robot_1@10+5 (robot_1 stands still 5 s from 10 s)")
+    return (_who(who, "--pause", item), _seconds(t, "--pause", item, "time"),
+            _seconds(d, "--pause", item, "duration"))
 
 
 def _check_numbers(args) -> None:
@@ -290,13 +377,23 @@ def _check_numbers(args) -> None:
             raise ValueError(f"--radius must be a finite number > 0, got {r:g}")
     if not (math.isfinite(args.max_time) and args.max_time > 0):
         raise ValueError(f"--max-time must be a finite number of seconds > 0, got {args.max_time:g}")
+    for flag, v in (("--action-noise", args.action_noise), ("--position-noise", args.position_noise)):
+        if not (math.isfinite(v) and v >= 0):
+            raise ValueError(f"{flag} must be a finite number >= 0, got {v:g}")
+    if args.depot is not None:
+        if args.starts != "depot":
+            raise ValueError("--depot needs --starts depot")
+        if not all(math.isfinite(v) for v in args.depot):
+            raise ValueError(f"--depot must be a finite point X Y, got {args.depot}")
     if args.processes is not None and args.processes < 1:
         raise ValueError(f"--processes must be >= 1, got {args.processes}")
 
 
-def _check_runs(maps: list[str], robots: list[int], radii: list[float], seeds: int) -> float:
+def _check_runs(maps: list[str], robots: list[int], radii: list[float], seeds: int, starts: str = "random",
+                depot=None) -> float:
     """Check that every map loads, that a sweeping disc fits in it, and that the robots can be placed
-    for every seed, as the runs will place them; return the environment's coverage goal.
+    for every seed, as the runs will place them (packed at the depot with ``starts="depot"``);
+    return the environment's coverage goal.
 
     Raises ``ValueError`` naming the map, the robots and the radius.
     """
@@ -314,6 +411,8 @@ def _check_runs(maps: list[str], robots: list[int], radii: list[float], seeds: i
                     env = sweep_env.parallel_env(area=m if area is None else area, n_robots=k, sweep_radius=r)
                     for seed in range(seeds):  # the placement each run starts from
                         env.reset(seed=seed)
+                        if starts == "depot" and (seed == 0 or area is None):
+                            depot_starts(env.unwrapped, depot)
                 except ValueError as exc:
                     raise ValueError(f"the map {m} with --robots {k} --radius {r:g}: {exc}") from None
                 finally:
@@ -393,14 +492,14 @@ def _write_outputs(args, records: list[dict], goal: float) -> bool:
     return ok
 
 
-def _write_gifs(args, policy_kwargs: dict) -> bool:
+def _write_gifs(args, policy_kwargs: dict, scenario: dict) -> bool:
     """A GIF of each policy's first episode (first map, team and radius); False if one failed."""
     from sweep_env.render import write_video
 
     ok = True
     for pol in args.policies:
         s = RunSpec(pol, args.map[0], args.robots[0], args.radius[0], 0, min(args.max_time, 120.0),
-                    policy_kwargs=policy_kwargs.get(pol, {}))
+                    policy_kwargs=policy_kwargs.get(pol, {}), **scenario)
         path = args.plots / f"episode_{pol}.gif"
         try:
             frames: list = []
@@ -433,10 +532,15 @@ def main(argv=None) -> int:
     try:
         _check_numbers(args)
         _check_paths(args)
-        goal = _check_runs(args.map, args.robots, args.radius, args.seeds)
+        failures = tuple(parse_failure(f) for f in args.fail)
+        pauses = tuple(parse_pause(p) for p in args.pause)
+        goal = _check_runs(args.map, args.robots, args.radius, args.seeds, args.starts, args.depot)
+        scenario = {"starts": args.starts, "depot": None if args.depot is None else tuple(args.depot),
+                    "failures": failures, "pauses": pauses, "action_noise": args.action_noise,
+                    "position_noise": args.position_noise}
         specs = [
             RunSpec(pol, m, k, r, seed, args.max_time, policy_kwargs=policy_kwargs.get(pol, {}),
-                    record_trajectory=bool(args.plots) and seed == 0)
+                    record_trajectory=bool(args.plots) and seed == 0, **scenario)
             for m in args.map for k in args.robots for r in args.radius for pol in args.policies
             for seed in range(args.seeds)
         ]
@@ -451,6 +555,7 @@ def main(argv=None) -> int:
         _error(str(exc))
         return EXIT_USAGE
     rows = summarise(records)
+    print(scenario_line(specs[0]))
     print(format_table(rows, goal))
     print()
     for line in speedups(rows, goal=goal, max_time=args.max_time):
@@ -463,7 +568,7 @@ def main(argv=None) -> int:
     print(f"\n{len(records)} runs in {time.perf_counter() - t0:.1f} s wall")
     ok = _write_outputs(args, records, goal)
     if args.gif:
-        ok = _write_gifs(args, policy_kwargs) and ok
+        ok = _write_gifs(args, policy_kwargs, scenario) and ok
     return EXIT_OK if ok and not failures else EXIT_RUN_FAILED
 
 

@@ -19,10 +19,12 @@ import time
 import numpy as np
 
 import sweep_env
+from planners import plan_sweep
 
 from . import registry
 from .records import MILESTONES, failed_record, spec_fields
 from .spec import RunSpec
+from .starts import depot_starts, planned_starts
 
 __all__ = ["RunSpec", "run_episode", "run_recorded"]
 
@@ -33,7 +35,11 @@ _CURVE_EVERY = 5
 
 
 def _make_env(spec: RunSpec, render_mode=None):
-    kw = {"area": spec.map, "n_robots": spec.n_robots, "sweep_radius": float(spec.radius), **spec.env_kwargs}
+    failures, pauses = spec.fault_schedule()
+    # the faults and noises go to the constructor, so that a policy's own reset (re-placing the robots) keeps them
+    kw = {"area": spec.map, "n_robots": spec.n_robots, "sweep_radius": float(spec.radius), **spec.env_kwargs,
+          "failures": failures or None, "pauses": pauses or None, "action_noise": float(spec.action_noise),
+          "position_noise": float(spec.position_noise)}
     dt = kw.get("dt", 0.1)
     kw.setdefault("max_cycles", max(1, int(math.ceil(spec.max_time / dt))))
     if render_mode:
@@ -49,6 +55,36 @@ def _repairs(env_metrics: dict, policy) -> dict:
     out.update({f"plan.{k}": v for k, v in diagnostics.get("repairs", {}).items()})
     out.update(getattr(policy, "repairs", None) or {})
     return {k: int(v) for k, v in out.items() if v}
+
+
+def _place(env, spec: RunSpec, policy, obs) -> tuple[dict, dict]:
+    """Put the robots where ``spec.starts`` says; the observations and the placement's repairs.
+
+    ``"random"``: where the seeded reset put them. ``"depot"``: packed around the depot.
+    ``"planned"``: at the contour-parallel plan's path starts; the planned policy itself
+    (``place_robots``) plans and places them there as the paper did, and when those starts
+    do not fit the bodies every team starts from the random positions instead, a repair
+    counted as ``placement_fallback`` in every team's record alike.
+    """
+    sim = env.unwrapped
+    if spec.starts == "random":
+        return obs, {}
+    if spec.starts == "depot":
+        points = depot_starts(sim, spec.depot)
+    else:
+        if hasattr(policy, "place_robots") and getattr(policy, "planner", None) is plan_sweep:
+            policy.place_robots = True  # the paper's setting: the planned team places itself at its path starts
+            return obs, {}
+        points = planned_starts(sim)
+    try:
+        obs, _ = env.reset(seed=spec.seed, options={"start_positions": dict(zip(sim.possible_agents,
+                                                                                 map(tuple, points), strict=True))})
+    except ValueError:
+        if spec.starts == "depot":
+            raise
+        obs, _ = env.reset(seed=spec.seed)
+        return obs, {"placement_fallback": 1}
+    return obs, {}
 
 
 def run_episode(spec: RunSpec, *, policy=None, frames: list | None = None, frame_every: int = 5) -> dict:
@@ -77,13 +113,15 @@ def run_episode(spec: RunSpec, *, policy=None, frames: list | None = None, frame
     env = _make_env(spec, render_mode="rgb_array" if frames is not None else None)
     try:
         obs, _ = env.reset(seed=spec.seed)
+        sim = env.unwrapped  # the SweepEnv core under any wrappers
         pol = policy if policy is not None else registry.make_policy(spec.policy, **spec.policy_kwargs)
+        obs, placement = _place(env, spec, pol, obs)
         t_plan = time.perf_counter()
         fresh = pol.reset(env, spec.seed)
         plan_seconds = time.perf_counter() - t_plan
         if fresh is not None:
             obs = fresh
-        sim = env.unwrapped  # the SweepEnv core under any wrappers
+        start_positions = np.asarray(sim.positions, float).tolist()
         dt = sim.dt
         curve = [(0.0, float(sim.coverage))]
         reached = {m: None for m in MILESTONES}
@@ -121,7 +159,10 @@ def run_episode(spec: RunSpec, *, policy=None, frames: list | None = None, frame
             "steps": steps,
             "wall_time": time.perf_counter() - t_wall,
             "status": "ok",
-            "repairs": _repairs(metrics, pol),
+            "repairs": {**_repairs(metrics, pol), **placement},
+            "start_positions": start_positions,
+            "replans": int(getattr(pol, "replans", 0) or 0),
+            "failed": dict(metrics.get("failures", {})),
             "wall_contacts": int(metrics["wall_contacts"]),
             "overlap_area": float(metrics["overlap_area"]),
             "resweep_area": float(metrics["resweep_area"]),

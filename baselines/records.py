@@ -3,6 +3,13 @@
 Every record carries the keys of :data:`RECORD_KEYS`:
 
 - ``policy``, ``map``, ``n_robots``, ``radius``, ``seed``: the run's spec;
+- the scenario: ``starts`` (``"random"``, ``"depot"`` or ``"planned"``, see :mod:`baselines.starts`),
+  ``start_positions`` (one ``[x, y]`` per robot, where the episode started, after the policy's reset;
+  None in a failed record), ``failures`` (the failure schedule ``{agent: time_s}``, robots drawn from
+  the seed resolved), ``pauses`` (``{agent: [[time_s, duration_s], ...]}``), ``action_noise`` and
+  ``position_noise``;
+- ``replans``: how many times the policy re-planned after failures (0 for a policy that does not plan;
+  None in a failed record);
 - ``coverage`` (fraction of the coverable area), ``completion_time`` (s to the coverage goal, None if
   never), ``overlap_ratio``, ``collisions``, ``contact_time``, ``path_length_max``, ``planned_time``
   (planned policies, else None), ``steps``, ``wall_time``;
@@ -13,7 +20,8 @@ Every record carries the keys of :data:`RECORD_KEYS`:
   ``"placement_fallback"``: a planned policy that could not place the robots at its path starts and
   re-planned from where they stand).
 
-A run that finished also carries ``wall_contacts``, ``overlap_area``, ``resweep_area``,
+A run that finished also carries ``failed`` (``{agent: time_s}`` of the robots that did fail within
+the episode, the environment's ``metrics()["failures"]``), ``wall_contacts``, ``overlap_area``, ``resweep_area``,
 ``blocked_distance``, ``sim_time``, ``plan_seconds``, ``time_to`` (``{"0.5": s, ...}``: the first time
 each coverage level of :data:`MILESTONES` was reached) and ``coverage_curve`` ((time, coverage)
 samples); a run that recorded its trajectory also ``trajectory`` and ``area_wkt`` (plot data, left
@@ -36,19 +44,24 @@ __all__ = ["MILESTONES", "RECORD_KEYS", "failed_record", "is_failed", "spec_fiel
 RECORD_KEYS = (
     "policy", "map", "n_robots", "radius", "seed", "coverage", "completion_time", "overlap_ratio",
     "collisions", "contact_time", "path_length_max", "planned_time", "steps", "wall_time", "status", "repairs",
+    "starts", "start_positions", "failures", "pauses", "action_noise", "position_noise", "replans",
 )
 
 #: Coverage levels whose first-reach times every record also carries.
 MILESTONES = (0.5, 0.75, 0.9, 0.95, 0.99)
 
 # the keys of a finished run beyond RECORD_KEYS (None in a failed record)
-_MORE_METRICS = ("wall_contacts", "overlap_area", "resweep_area", "blocked_distance", "sim_time", "plan_seconds")
+_MORE_METRICS = ("failed", "wall_contacts", "overlap_area", "resweep_area", "blocked_distance", "sim_time",
+                 "plan_seconds")
 
 
 def spec_fields(spec) -> dict:
     """The record keys that come from the spec alone."""
+    failures, pauses = spec.fault_schedule()
     return {"policy": spec.policy, "map": spec.map, "n_robots": spec.n_robots, "radius": float(spec.radius),
-            "seed": spec.seed}
+            "seed": spec.seed, "starts": spec.starts, "failures": failures,
+            "pauses": {a: [list(p) for p in spans] for a, spans in pauses.items()},
+            "action_noise": float(spec.action_noise), "position_noise": float(spec.position_noise)}
 
 
 def failed_record(spec, error: BaseException, wall_time: float) -> dict:

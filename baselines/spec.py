@@ -13,15 +13,33 @@ Examples
 Traceback (most recent call last):
 ...
 ValueError: RunSpec.n_robots must be >= 1, got 0
+
+Faults: ``failures`` entries are ``(who, time_s)`` and ``pauses`` entries ``(who, time_s,
+duration_s)``, where ``who`` names a robot (``"robot_2"``) or is a number of robots drawn from
+the seed (the same robots for every policy of that seed):
+
+>>> spec = RunSpec("planned", "cross", n_robots=3, seed=0, failures=((1, 20.0),), pauses=(("robot_0", 5.0, 2.0),))
+>>> spec.fault_schedule()
+({'robot_1': 20.0}, {'robot_0': [(5.0, 2.0)]})
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from numbers import Integral
+
+import numpy as np
 
 from areas.checks import check_bool, check_int, check_number
 
+from .starts import START_SETTINGS, check_depot
+
 __all__ = ["RunSpec"]
+
+# env_kwargs that have a RunSpec field of their own (so that every record carries them)
+_OWN_FIELDS = ("failures", "pauses", "action_noise", "position_noise")
+# the seed streams that choose the failing and the pausing robots
+_FAIL_STREAM, _PAUSE_STREAM = 0xFA11, 0x9A05
 
 
 @dataclass(frozen=True)
@@ -43,6 +61,19 @@ class RunSpec:
     record_trajectory : bool
         Keep every robot's positions (for plots) in the record under ``"trajectory"``, and the
         episode's work area as WKT under ``"area_wkt"``.
+    starts : {"random", "depot", "planned"}
+        Where every team starts (see :mod:`baselines.starts`): the seed's random positions, packed
+        around ``depot``, or at the starts of the contour-parallel plan's paths.
+    depot : (float, float), optional
+        With ``starts="depot"``: the point to pack the robots around (default: the point of the body
+        free space nearest the area's lower-left corner).
+    failures : tuple of (who, time_s)
+        Robots that stop for good at ``time_s``: ``who`` is an agent name, or a number of robots
+        chosen from the seed (:meth:`fault_schedule`).
+    pauses : tuple of (who, time_s, duration_s)
+        Robots that stand still for ``duration_s`` from ``time_s`` (``who`` as for failures).
+    action_noise, position_noise : float
+        The environment's noises (std relative to ``max_speed``; std in world units), >= 0.
     """
 
     policy: str
@@ -54,6 +85,12 @@ class RunSpec:
     env_kwargs: dict = field(default_factory=dict)
     policy_kwargs: dict = field(default_factory=dict)
     record_trajectory: bool = False
+    starts: str = "random"
+    depot: tuple | None = None
+    failures: tuple = ()
+    pauses: tuple = ()
+    action_noise: float = 0.0
+    position_noise: float = 0.0
 
     def __post_init__(self):
         if not isinstance(self.policy, str) or not self.policy:
@@ -71,6 +108,73 @@ class RunSpec:
                 "RunSpec.env_kwargs must not set robot_sets: a record scores each team's overlap and "
                 "resweep, which need the per-robot swept sets (robot_sets=False is for training)"
             )
+        own = [k for k in _OWN_FIELDS if k in self.env_kwargs]
+        if own:
+            raise ValueError(f"RunSpec.env_kwargs must not set {own}: give them as RunSpec fields (they are recorded)")
+        if self.starts not in START_SETTINGS:
+            raise ValueError(f"RunSpec.starts must be one of {START_SETTINGS}, got {self.starts!r}")
+        if self.depot is not None:
+            if self.starts != "depot":
+                raise ValueError(f"RunSpec.depot is for starts='depot', got starts={self.starts!r}")
+            object.__setattr__(self, "depot", check_depot(self.depot))
+        check_number(self.action_noise, "RunSpec.action_noise", minimum=0.0)
+        check_number(self.position_noise, "RunSpec.position_noise", minimum=0.0)
+        object.__setattr__(self, "failures", tuple(self._check_fault(e, "failures", 2) for e in self.failures))
+        object.__setattr__(self, "pauses", tuple(self._check_fault(e, "pauses", 3) for e in self.pauses))
+        named = [e[0] for e in self.failures if isinstance(e[0], str)]
+        if len(set(named)) < len(named):
+            raise ValueError(f"RunSpec.failures names a robot twice: {named}")
+        drawn = sum(e[0] for e in self.failures if not isinstance(e[0], str))
+        if drawn + len(set(named)) > self.n_robots:
+            raise ValueError(f"RunSpec.failures: {drawn + len(set(named))} robots fail, the team has {self.n_robots}")
+        drawn = max([e[0] for e in self.pauses if not isinstance(e[0], str)], default=0)
+        if drawn > self.n_robots:
+            raise ValueError(f"RunSpec.pauses: {drawn} robots pause at once, the team has {self.n_robots}")
+
+    def _check_fault(self, entry, name: str, size: int) -> tuple:
+        form = "(who, time_s)" if size == 2 else "(who, time_s, duration_s)"
+        if not isinstance(entry, (tuple, list)) or len(entry) != size:
+            raise ValueError(f"RunSpec.{name} entries must be {form}, got {entry!r}")
+        who = entry[0]
+        if isinstance(who, str):
+            agents = [f"robot_{i}" for i in range(self.n_robots)]
+            if who not in agents:
+                raise ValueError(f"RunSpec.{name} names an unknown robot {who!r}: the team is robot_0 .. "
+                                 f"robot_{self.n_robots - 1}")
+        elif isinstance(who, Integral) and not isinstance(who, bool):
+            who = check_int(who, f"RunSpec.{name} robot count", minimum=1, maximum=self.n_robots)
+        else:
+            raise ValueError(f"RunSpec.{name}: who must be a robot name or a number of robots, got {who!r}")
+        t = check_number(entry[1], f"RunSpec.{name} time", minimum=0.0)
+        if size == 2:
+            return (who, t)
+        return (who, t, check_number(entry[2], f"RunSpec.{name} duration"))
+
+    def fault_schedule(self) -> tuple[dict, dict]:
+        """The failures ``{agent: time_s}`` and pauses ``{agent: [(time_s, duration_s), ...]}`` of this run.
+
+        Counted entries draw their robots from the seed (one stream for failures, one for
+        pauses), in entry order and without replacement among the failing robots, from
+        the robots not named; so every policy of one seed loses the same robots.
+        """
+        agents = [f"robot_{i}" for i in range(self.n_robots)]
+        failures: dict[str, float] = {}
+        pool = [a for a in agents if a not in {e[0] for e in self.failures}]
+        rng = np.random.default_rng([self.seed, _FAIL_STREAM])
+        for who, t in self.failures:
+            if isinstance(who, str):
+                failures[who] = t
+            else:
+                for j in sorted(rng.choice(len(pool), size=who, replace=False).tolist(), reverse=True):
+                    failures[pool.pop(j)] = t
+        pauses: dict[str, list] = {}
+        rng = np.random.default_rng([self.seed, _PAUSE_STREAM])
+        for who, t, d in self.pauses:
+            chosen = [who] if isinstance(who, str) else [agents[j] for j in
+                                                         sorted(rng.choice(self.n_robots, size=who, replace=False))]
+            for a in chosen:
+                pauses.setdefault(a, []).append((t, d))
+        return dict(sorted(failures.items())), dict(sorted(pauses.items()))
 
     @property
     def label(self) -> str:

@@ -70,19 +70,25 @@ def depot_starts(sim, depot=None) -> np.ndarray:
     Candidates are the centre, then hexagonal rings of 6, 12, 18, ... points at
     :data:`DEPOT_SPACING` robot radii (ring by ring, each ring counter-clockwise
     from the +x direction); the first ones inside the body free space (the part
-    the depot lies in, or nearest to it) are taken, so the packing is
+    the depot lies in) are taken, so the packing is
     deterministic and no two bodies overlap.
 
     Raises
     ------
     ValueError
-        If the robots do not fit around the depot (the message says how many did).
+        If the depot is not in the body free space, or the robots do not fit around it
+        (the message says how many did).
     """
     point = default_depot(sim) if depot is None else check_depot(depot)
     body = sim.body_free_space
     parts = list(getattr(body, "geoms", [body]))
     centre = Point(point)
-    part = min(parts, key=lambda g: g.distance(centre))
+    if not body.contains(centre):
+        raise ValueError(
+            f"the depot ({point[0]:g}, {point[1]:g}) is outside the robots' body free space (inside the area, a "
+            f"robot radius {sim.robot_radius:g} from every wall): give a point where a robot fits, or no --depot"
+        )
+    part = next(g for g in parts if g.contains(centre))
     k = sim.n_robots
     s = DEPOT_SPACING * sim.robot_radius
     # no ring beyond the part's extent can hold a point of it
@@ -118,15 +124,25 @@ def planned_starts(sim) -> np.ndarray:
 
     The plan is :func:`planners.plan_sweep` with the cost model the planned policy uses
     (:func:`baselines.planned.team_cost_model`) and no other options; a robot left without
-    a path keeps its current position.
+    a path keeps its current position. The starts are kept per process for each map, team,
+    radius and cost model (every team of a comparison asks for the same ones).
     """
     from planners import plan_sweep
 
     from .planned import team_cost_model
 
     cost, _ = team_cost_model(sim)
-    plan = plan_sweep(sim.area, sim.n_robots, sim.sweep_radius, cost_model=cost,
-                      start_clearance=sim.robot_radius)
+    key = (sim.area.wkt, sim.n_robots, float(sim.sweep_radius), float(sim.robot_radius), repr(cost))
+    if key not in _PLANNED:
+        plan = plan_sweep(sim.area, sim.n_robots, sim.sweep_radius, cost_model=cost,
+                          start_clearance=min(sim.robot_radius, 0.999 * sim.sweep_radius))
+        if len(_PLANNED) >= _CACHE_SIZE:
+            _PLANNED.pop(next(iter(_PLANNED)))
+        _PLANNED[key] = [None if path.is_empty else tuple(path.coords[0]) for path in plan.paths]
     current = np.asarray(sim.positions, float)
-    return np.asarray([path.coords[0] if not path.is_empty else current[i] for i, path in enumerate(plan.paths)],
-                      float)
+    return np.asarray([p if p is not None else current[i] for i, p in enumerate(_PLANNED[key])], float)
+
+
+# planned_starts per (area, k, r, robot radius, cost model), oldest dropped first
+_PLANNED: dict[tuple, list] = {}
+_CACHE_SIZE = 16
