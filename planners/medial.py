@@ -159,7 +159,8 @@ def spur(piece: Polygon, radius: float, attach, free_tol) -> LineString | None:
     centres = shapely.intersection_all(shapely.buffer(pts, 0.98 * radius, quad_segs=16))
     if centres.is_empty:
         return None
-    centres = centres.intersection(free_tol)
+    if not free_tol.covers(centres):  # (free_tol is prepared: far cheaper than an overlay with it)
+        centres = centres.intersection(free_tol)
     if centres.is_empty or centres.area <= 0:
         return None
     near = attach.nearest(centres) if isinstance(attach, _Attach) else attach
