@@ -1,0 +1,155 @@
+"""Robustness: what robot failures do to the planned team, with and without online re-planning.
+
+    python benchmarks/robustness.py [--maps kurabayashi1996 office] [--robots 5] [--radius 15]
+        [--seeds 3] [--max-time 300] [--processes 2] [--json FILE]
+
+For each map and seed, every team starts from the same random positions (``starts="random"``).
+First the no-failure runs: the planned team, the boustrophedon team and the five reactive graze
+teams; the best reactive team is the one with the smallest median time to 99 % (ties and teams
+that never get there: the highest mean final coverage). Then 1 and 2 robots, drawn from the seed
+(the same robots for every team), fail at 25 % of the planned team's own planned time for that
+seed, for the planned team with ``replan="on_failure"`` and with ``replan="never"``, the
+boustrophedon team (which re-plans too) and the best reactive team.
+
+Prints a markdown table: per map and team, the median time to 99 % over the seeds (``never``
+when no run got there; ``(n/N)`` when only n of N did) and the mean final coverage, for 0, 1
+and 2 failures, and the planned teams' ratio of their one-failure to their no-failure time.
+The issue's targets are checked below the table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from baselines.harness import RunSpec, run_many
+
+GRAZE = ("random_walk", "bounce", "spiral", "wall_follow", "potential_field")
+FAILURE_FRACTION = 0.25
+
+
+def _t99(rec):
+    return rec["time_to"].get("0.99") if rec["status"] == "ok" else None
+
+
+def _median_t(recs):
+    ts = [_t99(r) for r in recs]
+    done = [t for t in ts if t is not None]
+    return (statistics.median(done) if len(done) == len(ts) and done else None), len(done), len(ts)
+
+
+def _cov(recs):
+    vals = [r["coverage"] for r in recs if r["status"] == "ok"]
+    return statistics.fmean(vals) if vals else None
+
+
+def _fmt_t(recs):
+    med, n, total = _median_t(recs)
+    if med is not None:
+        return f"{med:.1f}"
+    if n:
+        return f"{statistics.median([_t99(r) for r in recs if _t99(r) is not None]):.1f} ({n}/{total})"
+    return "never"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--maps", nargs="+", default=["kurabayashi1996", "office"])
+    ap.add_argument("--robots", type=int, default=5)
+    ap.add_argument("--radius", type=float, default=15.0)
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--max-time", type=float, default=300.0)
+    ap.add_argument("--processes", type=int, default=2)
+    ap.add_argument("--json", type=Path, default=None, help="write every record here")
+    args = ap.parse_args(argv)
+    if args.robots < 3:
+        ap.error("--robots must be >= 3 (two of them fail)")
+    t0 = time.perf_counter()
+    seeds = range(args.seeds)
+
+    def spec(policy, m, seed, failures=(), **policy_kwargs):
+        return RunSpec(policy, m, args.robots, args.radius, seed, args.max_time, failures=failures,
+                       policy_kwargs=policy_kwargs)
+
+    base_specs = [spec(p, m, s) for m in args.maps for p in ("planned", "boustrophedon", *GRAZE) for s in seeds]
+    base = run_many(base_specs, processes=args.processes, progress=False)
+    records = list(base)
+    rows: dict[tuple, dict[int, list]] = {}  # (map, team) -> {failures: records}
+    fail_specs, fail_keys = [], []
+    best = {}
+    for m in args.maps:
+        of = {p: [r for r in base if r["map"] == m and r["policy"] == p] for p in ("planned", "boustrophedon", *GRAZE)}
+
+        def rank(p, of=of):
+            med, n, _ = _median_t(of[p])
+            return (med if med is not None else float("inf"), -n, -(_cov(of[p]) or 0.0))
+
+        best[m] = min(GRAZE, key=rank)
+        teams = {"planned (re-plan)": ("planned", {"replan": "on_failure"}),
+                 "planned (never)": ("planned", {"replan": "never"}),
+                 "boustrophedon": ("boustrophedon", {}),
+                 f"best reactive: {best[m]}": (best[m], {})}
+        for label, (pol, kw) in teams.items():
+            rows[(m, label)] = {0: of[pol]}  # with no failure the two planned teams are the same run
+            for n_fail in (1, 2):
+                for s in seeds:
+                    planned0 = next(r for r in of["planned"] if r["seed"] == s)
+                    if planned0["status"] != "ok":
+                        continue
+                    t_fail = round(FAILURE_FRACTION * planned0["planned_time"], 1)
+                    fail_specs.append(spec(pol, m, s, failures=((n_fail, t_fail),), **kw))
+                    fail_keys.append((m, label, n_fail))
+    for key, rec in zip(fail_keys, run_many(fail_specs, processes=args.processes, progress=False), strict=True):
+        rows[key[:2]].setdefault(key[2], []).append(rec)
+        rec["team"] = key[1]
+        records.append(rec)
+
+    print(f"robot failures at {FAILURE_FRACTION:.0%} of the planned time: {args.robots} robots, r = {args.radius:g}, "
+          f"seeds 0..{args.seeds - 1}, max time {args.max_time:g} s, random starts (the same for every team)\n")
+    print("| map | team | T99 0 fail (s) | T99 1 fail | T99 2 fail | cov 0 (%) | cov 1 | cov 2 | T99 1/0 | replans 1 |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    checks = []
+    for (m, label), by in rows.items():
+        t0_, _, _ = _median_t(by[0])
+        t1_, _, _ = _median_t(by.get(1, []))
+        ratio = f"{t1_ / t0_:.2f}" if t0_ and t1_ else "—"
+        replans = [r.get("replans") for r in by.get(1, []) if r["status"] == "ok"]
+        print(f"| {m} | {label} | {_fmt_t(by[0])} | {_fmt_t(by.get(1, []))} | {_fmt_t(by.get(2, []))} | "
+              + " | ".join("—" if _cov(by.get(n, [])) is None else f"{100 * _cov(by.get(n, [])):.2f}"
+                           for n in (0, 1, 2))
+              + f" | {ratio} | {statistics.median(replans) if replans else '—'} |")
+    for m in args.maps:
+        re_, never = rows[(m, "planned (re-plan)")], rows[(m, "planned (never)")]
+        t0_, _, _ = _median_t(re_[0])
+        t1_, n1, tot1 = _median_t(re_.get(1, []))
+        t2_, n2, tot2 = _median_t(re_.get(2, []))
+        checks.append(f"{m}: re-planning reaches 99 % in {n1}/{tot1} runs with 1 failure, {n2}/{tot2} with 2")
+        if t0_ and t1_:
+            checks.append(f"{m}: re-planning, T99 with 1 failure / without = {t1_ / t0_:.2f} (target <= 1.35)")
+        stalled = [r["coverage"] for n in (1, 2) for r in never.get(n, []) if r["status"] == "ok"]
+        checks.append(f"{m}: replan='never' stays below 99 % in {sum(c < 0.99 for c in stalled)}/{len(stalled)} "
+                      f"failure runs (max coverage {100 * max(stalled):.2f} %)" if stalled else f"{m}: no never runs")
+        rivals = [(label, _median_t(by.get(1, []))[0]) for (mm, label), by in rows.items()
+                  if mm == m and "planned" not in label]
+        beaten = [label for label, t in rivals if t is None or (t1_ is not None and t1_ < t)]
+        checks.append(f"{m}: planned with re-planning and 1 failure beats {len(beaten)}/{len(rivals)} other teams "
+                      f"with 1 failure ({', '.join(beaten)})")
+    print()
+    for line in checks:
+        print(f"- {line}")
+    failed = [r for r in records if r["status"] != "ok"]
+    for r in failed:
+        print(f"failed run: {r['policy']} {r['map']} seed {r['seed']}: {r.get('error')}")
+    print(f"\n{len(records)} runs in {time.perf_counter() - t0:.0f} s wall (the machine was shared)")
+    if args.json:
+        args.json.write_text(json.dumps([{k: v for k, v in r.items() if k not in ("trajectory", "area_wkt")}
+                                         for r in records], indent=1))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
