@@ -9,6 +9,8 @@ import networkx as nx
 import numpy as np
 import pytest
 import shapely
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon, box
 
 from areas import free_space
@@ -313,3 +315,59 @@ def test_spiral_cuts_reject_bad_input():
         spiral_cuts(h, free, 0.0, budget=1.0)
     with pytest.raises(ValueError, match="cuts"):
         spiral_cuts(h, free, 10.0, budget=1.0, cuts=())
+
+
+# -- speed-ups that must not change a result ------------------------------------------------------
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(2, 30), st.lists(st.tuples(st.integers(0, 29), st.integers(0, 29),
+                                              st.sampled_from([0.0, 0.5, 1.0, 2.0, 3, 7.25, 10.0])),
+                                    min_size=1, max_size=120), st.booleans())
+def test_blossom_gives_networkx_matching(n, edges, open_path):
+    from planners.blossom import min_weight_matching
+
+    g = nx.Graph()
+    for u, v, w in edges:
+        if u % n != v % n:
+            g.add_edge(u % n, v % n, weight=w)
+    if open_path and g.number_of_nodes():
+        for u in list(g.nodes):  # the postman's two zero-cost ends
+            g.add_edge(-1, u, weight=0.0)
+            g.add_edge(-2, u, weight=0.0)
+    ours, theirs = min_weight_matching(g), nx.min_weight_matching(g, weight="weight")
+    assert ours == theirs
+    assert list(ours) == list(theirs)  # the same pairs, oriented alike: the tour's ends come from this order
+
+
+def test_blossom_rejects_a_multigraph():
+    from planners.blossom import min_weight_matching
+
+    with pytest.raises(TypeError, match="undirected nx.Graph"):
+        min_weight_matching(nx.MultiGraph([(0, 1)]))
+    assert min_weight_matching(nx.Graph()) == set()
+
+
+def test_spur_index_picks_what_the_union_of_the_paths_picks():
+    # two rings equally far from each piece: the union's first path wins the tie, and so must the index
+    from planners.medial import _Attach, spur
+
+    free = box(-1, -1, 201, 101)
+    lines = [LineString([(0, 0), (200, 0)]), LineString([(0, 40), (200, 40)]),
+             LineString([(0, 80), (120, 80), (120, 100)])]
+    pieces = [Point(50, 20).buffer(3.0, quad_segs=8), Point(130, 20).buffer(2.0, quad_segs=8),
+              Point(150, 60).buffer(3.0, quad_segs=8), Point(60, 60).buffer(2.5, quad_segs=8),
+              Point(151, 64).buffer(1.0, quad_segs=8)]
+    union_attach = shapely.MultiLineString(lines)
+    index = _Attach(union_attach)
+    found = 0
+    for piece in pieces:
+        a = spur(piece, 10.0, union_attach, free)
+        b = spur(piece, 10.0, index, free)
+        assert (a is None) == (b is None)
+        if a is not None:
+            found += 1
+            assert np.array_equal(np.asarray(a.coords), np.asarray(b.coords))
+            union_attach = shapely.union(union_attach, a)
+            index.add(b)
+    assert found >= 3
