@@ -24,8 +24,16 @@ lies outside ``P``, and a vertex of ``P`` within ``eps`` of a line of ``W``'s li
 on the side its centroid does. The kernel gives up (returns ``ok = False``) where
 that does not decide (collinear edges that overlap, two crossings at one point of
 an edge, a centroid on the line too) or the crossings do not alternate in and out
-as they must. The caller checks the result (the area it
-adds against an independent measurement) and unites with GEOS when either fails.
+as they must. It is exact or gives up: every answer is checked, and the caller
+unites with GEOS when a check fails:
+
+- the new rings stay more than ``eps`` apart from each other and from the kept
+  rings, and none touches itself (:func:`_rings_apart`; this catches the slivers
+  and self-touching rings that degenerate contacts can otherwise leave);
+- the area they add is measured independently: :func:`unite_convex` clips the
+  region by ``P`` (:func:`sweep_env.rings.region_in_convex`), and
+  :func:`sweep_env.kernels.unite_capsule`, which calls :func:`unite_convex_rings`,
+  compares the gain in its tile's box with the clipped piece's.
 
 Examples
 --------
@@ -49,7 +57,7 @@ from numba import njit
 
 from .rings import polygon_area, region_in_convex, ring_parity
 
-__all__ = ["unite_convex"]
+__all__ = ["unite_convex", "unite_convex_rings"]
 
 
 @njit(cache=True, nogil=True)
@@ -451,14 +459,14 @@ def _polygon_outside(px, py, mx, my, kept, first, xy, ring_start, ring_len, ring
 
 
 @njit(cache=True, nogil=True)
-def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile_count, eps):
-    """Rings of tile ``t``'s region united with the convex CCW polygon ``px, py`` (open).
+def unite_convex_rings(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile_count, eps):
+    """:func:`unite_convex` but for the area check, which is the caller's: its rings
+    stay apart, and the caller checks the area they add against a measurement of its
+    own (:func:`unite_convex` the whole gain; :func:`sweep_env.kernels.unite_capsule`
+    the gain in its tile's box, which is all a tile's coverage counts).
 
-    Returns ``ok``; the new rings (closed, one after the other) and their vertex
-    counts (closing vertex included); which of the tile's rings are kept as they
-    are (the region is the kept rings and the new ones); and the area gained. When
-    ``ok`` is False the caller must unite otherwise: the answer is exact or there
-    is none (see the module docstring).
+    Returns ``ok``, the new rings, their vertex counts, the kept rings, the area
+    gained, P's area and the area of the rings replaced (as :func:`unite_convex`).
     """
     k = px.shape[0]
     first = tile_first[t]
@@ -469,7 +477,7 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
     no_kept = np.zeros(nr, np.bool_)
     ok, inv_len, box, mx, my = _polygon_frame(px, py, eps)
     if not ok:
-        return False, no_rings, no_lens, no_kept, 0.0
+        return False, no_rings, no_lens, no_kept, 0.0, 0.0, 0.0
     # 1. The crossings of P's boundary with the rings near P's box (only they can change).
     near = np.empty(nr, np.bool_)
     cap = 0  # at most two crossings per edge of the region (P is convex)
@@ -494,7 +502,7 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
         m0 = m
         ok, m, all_in = _ring_crossings(q, s, n, px, py, inv_len, box, mx, my, xy, eps, side, crossings, m)
         if not ok:
-            return False, no_rings, no_lens, no_kept, 0.0
+            return False, no_rings, no_lens, no_kept, 0.0, 0.0, 0.0
         if m > m0 or all_in:
             kept[q] = False  # traced below, or swallowed by P
             area_old += polygon_area(xy[s:s + n, 0], xy[s:s + n, 1], n)
@@ -521,17 +529,41 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
             ok, pos, nl, area_new = _trace_union(crossings, m, next_w, next_p, px, py, first, xy, ring_start,
                                                  ring_len, out, lens, eps)
         if not ok:
-            return False, no_rings, no_lens, no_kept, 0.0
-    # 3. Exact or give up: the rings stay apart (no ring touching itself or another)
-    # and add the area that clipping the region by P measures independently.
-    gain = area_new - area_old
+            return False, no_rings, no_lens, no_kept, 0.0, 0.0, 0.0
+    # 3. Exact or give up: the rings stay apart (no ring touching itself or another).
     if not _rings_apart(out, lens, nl, kept, first, xy, ring_start, ring_len, ring_box,
                         box[0] - eps, box[1] - eps, box[2] + eps, box[3] + eps, eps):
-        return False, no_rings, no_lens, no_kept, 0.0
+        return False, no_rings, no_lens, no_kept, 0.0, 0.0, 0.0
+    return True, out[:pos].copy(), lens[:nl].copy(), kept, area_new - area_old, polygon_area(px, py, k), area_old
+
+
+@njit(cache=True, nogil=True)
+def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile_count, eps):
+    """Rings of tile ``t``'s region united with the convex CCW polygon ``px, py`` (open).
+
+    Returns ``ok``; the new rings (closed, one after the other) and their vertex
+    counts (closing vertex included); which of the tile's rings are kept as they
+    are (the region is the kept rings and the new ones); and the area gained. When
+    ``ok`` is False the caller must unite otherwise: the answer is exact or there
+    is none (see the module docstring): its rings stay apart
+    (:func:`unite_convex_rings`), and add the area that clipping the region by P
+    measures independently.
+    """
+    ok, out, lens, kept, gain, p_area, area_old = unite_convex_rings(
+        t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile_count, eps)
+    if not ok:
+        return False, out, lens, kept, 0.0
+    box = np.empty(4)
+    box[0] = box[1] = np.inf
+    box[2] = box[3] = -np.inf
+    for i in range(px.shape[0]):
+        box[0] = min(box[0], px[i])
+        box[1] = min(box[1], py[i])
+        box[2] = max(box[2], px[i])
+        box[3] = max(box[3], py[i])
     scratch = 256
-    held = region_in_convex(t, px, py, k, box, xy, ring_start, ring_len, ring_box, tile_first, tile_count,
-                            np.empty(scratch), np.empty(scratch), np.empty(scratch), np.empty(scratch))
-    p_area = polygon_area(px, py, k)
+    held = region_in_convex(t, px, py, px.shape[0], box, xy, ring_start, ring_len, ring_box, tile_first,
+                            tile_count, np.empty(scratch), np.empty(scratch), np.empty(scratch), np.empty(scratch))
     if abs(gain - (p_area - held)) > 1e-9 * (p_area + abs(area_old)) + eps * eps:
-        return False, no_rings, no_lens, no_kept, 0.0
-    return True, out[:pos].copy(), lens[:nl].copy(), kept, gain
+        return False, out[:0], lens[:0], np.zeros(kept.shape[0], np.bool_), 0.0
+    return True, out, lens, kept, gain

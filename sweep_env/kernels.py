@@ -27,7 +27,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .clipper import unite_convex
+from .clipper import unite_convex_rings
 from .rings import (
     box_inside,
     clip_to_box,
@@ -355,7 +355,7 @@ def piece_held(t, ring, tile_rings):
 @njit(cache=True, nogil=True)
 def unite_capsule(t, ax, ay, ex, ey, phi, radius, arc, rect, expect, tol, tile_rings, eps):
     """Unite the capsule ``a -> e`` (whole, not clipped) into tile ``t``'s region with
-    :func:`sweep_env.clipper.unite_convex`, and check the area it adds inside the
+    :func:`sweep_env.clipper.unite_convex_rings`, and check the area it adds inside the
     tile's box ``rect`` (x0, y0, x1, y1) against ``expect`` (within ``tol``).
 
     Returns ``ok``, the new rings, their lengths and the kept rings (as
@@ -366,7 +366,7 @@ def unite_capsule(t, ax, ay, ex, ey, phi, radius, arc, rect, expect, tol, tile_r
     cy = np.empty(2 * na)
     still = math.hypot(ex - ax, ey - ay) <= 1e-9 * radius
     k = _capsule_ring(ax, ay, ex, ey, phi, still, radius, arc, cx, cy)
-    ok, out, lens, kept, _ = unite_convex(t, cx[:k], cy[:k], *tile_rings, eps)
+    ok, out, lens, kept, _, _, _ = unite_convex_rings(t, cx[:k], cy[:k], *tile_rings, eps)
     if not ok:
         return ok, out, lens, kept, 0.0
     # The area gained in the box: the new rings' less the replaced rings'.
