@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 __all__ = ["warm_up"]
 
 _DONE = False
@@ -38,10 +40,18 @@ def warm_up() -> float:
     # A room with an obstacle, so that tiles with static parts, wall contacts and
     # every observation block take their compiled paths.
     area = Polygon([(0, 0), (120, 0), (120, 80), (0, 80)], holes=[[(50, 30), (70, 30), (70, 50), (50, 50)]])
-    env = SweepEnv(area=area, n_robots=2, sweep_radius=10.0, max_cycles=8)
+    env = SweepEnv(area=area, n_robots=2, sweep_radius=10.0, max_cycles=12)
     env.reset(seed=0)
-    while env.agents:
-        env.step({a: env.action_space(a).sample() for a in env.agents})
+    # Out and back again: the way back sweeps covered ground, which certifies raster
+    # cells (a kernel of its own that random actions may not reach).
+    out_and_back = [np.array([1.0, 0.2], dtype=np.float32)] * 4 + [np.array([-1.0, -0.2], dtype=np.float32)] * 4
+    for step in range(12):
+        if not env.agents:
+            break
+        if step < len(out_and_back):
+            env.step({a: out_and_back[step] for a in env.agents})
+        else:
+            env.step({a: env.action_space(a).sample() for a in env.agents})
     env.metrics()
     env.close()
     _DONE = True
