@@ -561,8 +561,11 @@ class SweepEnv(ParallelEnv, EzPickle):
         self._physics = physics
         self._free = free
         shapely.prepare(free)
+        # The robots' centres keep their body radius plus the walls' thickness from every
+        # wall (less a little give under pushes): the reach pre-test clears capsules by it.
         self._cov = TiledCoverage(area, self.n_robots, r, quad_segs=q, coverable=coverable,
-                                  robot_sets=self.robot_sets)
+                                  robot_sets=self.robot_sets,
+                                  clearance=min(0.98 * (self._rr + physics.wall_thickness), r))
         segs = boundary_segments(area)
         self._seg_a, self._seg_b = segs[:, 0].copy(), segs[:, 1].copy()
         self._rays = RayCaster(
