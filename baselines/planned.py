@@ -41,8 +41,9 @@ __all__ = ["REPLAN_MODES", "BoustrophedonPolicy", "PlannedSweepPolicy", "team_co
 
 #: What a planned policy does when robots fail: re-plan the work left among the survivors, or nothing.
 REPLAN_MODES = ("on_failure", "never")
-# steps a robot pressed against a failed body may stand still before its carrot moves on
-_STALL_STEPS = 10
+# the failed bodies' discs a detour keeps out of, in robot radii (a hair under touching: a robot
+# pressed against one stands outside it)
+_DISC = 1.95
 
 
 def team_cost_model(sim, time_cost: bool | None = None) -> tuple[CostModel, bool]:
@@ -151,8 +152,9 @@ class PlannedSweepPolicy(TeamPolicy):
         self.plan = self.first_plan = plan
         self._cost_in_seconds = use_time
         self._alive = list(self.agents)
-        self._last_pos: dict[str, np.ndarray] = {}
-        self._stalled: dict[str, int] = {}
+        self._bodies = None
+        self._router = None
+        self._detour: dict[str, tuple | None] = {}
         self.followers = {}
         self._follow(plan, self.agents)
         return fresh
@@ -226,33 +228,70 @@ class PlannedSweepPolicy(TeamPolicy):
         self._follow(new, live)
 
     def _skip_failed_bodies(self, live: list[str]) -> None:
-        """Move carrots off the discs of failed robots that stay as obstacles (their bodies block the path).
+        """Move carrots off the discs of failed robots that stay as obstacles (their bodies cover the path).
 
-        A carrot within two body radii (and half a step) of a failed robot's centre cannot be
-        reached; nor, often, one just past it that the robot pressed against the body heads
-        for straight: a robot that has not moved for :data:`_STALL_STEPS` steps next to a
-        failed body has its carrot moved on by a step.
+        A carrot within two body radii (and half a step) of a failed robot's centre cannot be reached:
+        it moves on along the path until it can.
         """
         sim = self.sim
+        self._bodies = None
         if not self.failed or getattr(sim, "_failed_body", "obstacle") == "removed":
             return
         here = np.asarray(sim.positions, float)
-        bodies = here[[self.agents.index(a) for a in self.failed]]
+        bodies = self._bodies = here[[self.agents.index(a) for a in self.failed]]
         keep_off = 2.0 * sim.robot_radius + 0.5 * sim.max_speed * sim.dt
         for a in live:
             f = self.followers[a]
             while not f.done and np.min(np.hypot(*(bodies - f.point_at(f.s)).T)) < keep_off:
                 f.s = min(f.s + f.step, f.length)
-            p = here[self.agents.index(a)]
-            last = self._last_pos.get(a)
-            near = np.min(np.hypot(*(bodies - p).T)) < keep_off + f.step
-            if last is not None and near and np.hypot(*(p - last)) < 0.05 * f.step:
-                self._stalled[a] = self._stalled.get(a, 0) + 1
-            else:
-                self._stalled[a] = 0
-            if self._stalled[a] >= _STALL_STEPS and not f.done:
-                f.s = min(f.s + f.step, f.length)
-            self._last_pos[a] = p
+
+    def _walkable(self):
+        """A router in the robots' body free space without the failed bodies (built once per failure)."""
+        if self._router is None or self._router[0] != len(self.failed):
+            from planners.visibility import FreeSpaceRouter
+
+            discs = shapely.union_all([shapely.Point(q).buffer(_DISC * self.sim.robot_radius, 8)
+                                       for q in self._bodies])
+            self._router = (len(self.failed), FreeSpaceRouter(self.sim.body_free_space.difference(discs)))
+        return self._router[1]
+
+    def _around_failed(self, agent: str, p: np.ndarray, cmd: np.ndarray, f: PathFollower) -> np.ndarray:
+        """Steer an omnidirectional robot round the failed robots' bodies that lie on its way to the carrot.
+
+        The re-planned paths do not know the failed bodies left as obstacles: when the segment to the
+        carrot passes closer than two body radii (and half a step) to one, the robot follows the
+        shortest way to the carrot in the body free space without those bodies, then the path again.
+        """
+        bodies = self._bodies
+        if bodies is None or not len(bodies) or f.done:
+            self._detour.pop(agent, None)
+            return cmd
+        target = f.point_at(f.s)
+        keep_off = 2.0 * self.sim.robot_radius + 0.5 * f.step
+        segment = shapely.LineString([p, target]) if np.hypot(*(target - p)) > 1e-12 else shapely.Point(p)
+        blocked = bool((shapely.distance(segment, shapely.points(bodies)) < keep_off).any())
+        way = self._detour.get(agent)
+        if blocked and (way is None or way[1] != f.s):
+            try:
+                line = self._walkable().path(p, target)
+                way = (list(np.asarray(line.coords)[1:]), f.s)
+            except (ValueError, IndexError):
+                way = None
+            self._detour[agent] = way
+        if way is None or not blocked and not way[0]:
+            self._detour.pop(agent, None)
+            return cmd
+        points = way[0]
+        while points and np.hypot(*(points[0] - p)) <= f.reach_tol + 1e-9:
+            points.pop(0)
+        if not points:
+            self._detour.pop(agent, None)
+            return cmd
+        v = (points[0] - p) / f.dt
+        speed = float(np.hypot(*v))
+        if speed > f.max_speed:
+            v *= f.max_speed / speed
+        return v / f.max_speed
 
     def act(self, observations: dict) -> dict:
         """Follow the paths; robots give way to lower-numbered ones (a fixed priority).
@@ -280,7 +319,7 @@ class PlannedSweepPolicy(TeamPolicy):
                 cmd = f.unicycle_command(p, h)
                 step = cmd[0] * vmax * dt * np.array([np.cos(h), np.sin(h)])
             else:
-                cmd = f.command(p)
+                cmd = self._around_failed(a, p, f.command(p), f)
                 step = cmd * vmax * dt
             ahead = list(nxt.values())  # where the higher-priority robots are going
             if f.done:
