@@ -116,9 +116,9 @@ _INTERFERENCE = pytest.mark.xfail(
 @pytest.mark.parametrize("area", [pytest.param(m, marks=_INTERFERENCE) if m == "pillar_hall" else m
                                   for m in map_names()])
 def test_planned_policy_completes_within_its_planned_time(area):
-    # the README's claim, on every built-in map; the episode ends at the goal, so max_time only bounds a failure
-    # (warehouse plans about 312 s)
-    rec = run_episode(RunSpec("planned", area, n_robots=5, radius=15.0, seed=0, max_time=400.0))
+    # the README's claim, on every built-in map, in the paper's setting (the robots start at their paths' starts);
+    # the episode ends at the goal, so max_time only bounds a failure (warehouse plans about 312 s)
+    rec = run_episode(RunSpec("planned", area, n_robots=5, radius=15.0, seed=0, max_time=400.0, starts="planned"))
     assert rec["status"] == "ok" and rec["repairs"] == {}
     assert rec["coverage"] >= 0.99
     assert rec["completion_time"] is not None

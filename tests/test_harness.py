@@ -151,13 +151,15 @@ def test_failed_record_names_the_error():
 # -- repairs ---------------------------------------------------------------------------------------------------
 
 def test_placement_fallback_is_counted():
-    # bodies as large as the sweeping disc cannot all stand at the path starts of 4 robots on cross:
-    # the policy re-plans from where they stand, and says so
-    spec = RunSpec("planned", "cross", 4, 15.0, seed=0, max_time=3.0, env_kwargs={"robot_radius": 15.0})
-    rec = run_episode(spec)
-    assert rec["status"] == "ok"
-    assert rec["repairs"].get("placement_fallback") == 1
-    pol = registry.make_policy("planned")
+    # bodies as large as the sweeping disc cannot all stand at the path starts of 4 robots on cross: in the
+    # paper's setting (starts="planned") the planned policy re-plans from where they stand, and says so; the
+    # other teams start from the same random positions, and say so too
+    recs = [run_episode(RunSpec(p, "cross", 4, 15.0, seed=0, max_time=3.0, env_kwargs={"robot_radius": 15.0},
+                                starts="planned")) for p in ("planned", "bounce")]
+    assert [r["status"] for r in recs] == ["ok", "ok"]
+    assert [r["repairs"].get("placement_fallback") for r in recs] == [1, 1]
+    assert recs[0]["start_positions"] == recs[1]["start_positions"]
+    pol = registry.make_policy("planned", place_robots=True)
     import sweep_env
 
     env = sweep_env.parallel_env(area="cross", n_robots=4, sweep_radius=15.0, robot_radius=15.0)
@@ -166,6 +168,7 @@ def test_placement_fallback_is_counted():
     assert pol.reset(env, 0) is not None
     np.testing.assert_array_equal(env.unwrapped.positions, where)  # the robots stand where the seed put them
     np.testing.assert_allclose([p.coords[0] for p in pol.plan.paths], where)  # and the plan starts there
+    np.testing.assert_array_equal(recs[0]["start_positions"], where)
     env.close()
 
 
@@ -187,7 +190,8 @@ def test_compare_keeps_the_runs_that_finished(tmp_path, capsys):
     assert rc == 1
     text = capsys.readouterr().out
     assert "1 of 2 runs failed" in text and "office k=1 r=26 planned seed 0: ValueError:" in text
-    assert "failed" in text.splitlines()[2] and "1/1" in text  # the table's column of failed runs
+    assert text.splitlines()[0] == "scenario: starts: random"
+    assert "failed" in text.splitlines()[3] and "1/1" in text  # the table's column of failed runs
     recs = json.loads(out.read_text())
     assert [(r["policy"], r["status"]) for r in recs] == [("bounce", "ok"), ("planned", "failed")]
     assert "free space splits" in recs[1]["error"]
@@ -195,15 +199,19 @@ def test_compare_keeps_the_runs_that_finished(tmp_path, capsys):
     assert len(rows) == 3 and "status" in rows[0] and ",failed," in rows[2]
 
 
-def test_compare_many_robots_plan_from_where_they_stand(tmp_path):
-    # 50 robots fit on the default map but not at the planned policy's path starts: it re-plans from where
-    # they stand, and the record says so
+@pytest.mark.parametrize("starts", ["random", "planned"])
+def test_compare_many_robots_plan_from_where_they_stand(tmp_path, starts):
+    # 50 robots fit on the default map but not at the planned policy's path starts: with random starts the planned
+    # team plans from where they stand anyway (no repair); in the paper's setting every team falls back to the
+    # random starts, and the records say so
     out = tmp_path / "o.json"
     assert _compare(["--robots", "50", "--policies", "planned", "bounce", "--seeds", "1", "--max-time", "1",
-                     "--json", str(out)], tmp_path) == 0
+                     "--starts", starts, "--json", str(out)], tmp_path) == 0
     recs = json.loads(out.read_text())
     assert [(r["policy"], r["status"]) for r in recs] == [("planned", "ok"), ("bounce", "ok")]
-    assert recs[0]["repairs"] == {"placement_fallback": 1} and recs[1]["repairs"] == {}
+    expected = {} if starts == "random" else {"placement_fallback": 1}
+    assert recs[0]["repairs"] == expected and recs[1]["repairs"] == expected
+    assert recs[0]["start_positions"] == recs[1]["start_positions"] and len(recs[0]["start_positions"]) == 50
 
 
 @pytest.mark.parametrize("args, message", [

@@ -1,0 +1,230 @@
+"""Fair and realistic scenarios in the harness: equal starts, robot failures with online re-planning, pauses, noise."""
+
+from __future__ import annotations
+
+import json
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import shapely
+
+import sweep_env
+from baselines.compare import main as compare_main
+from baselines.compare import parse_failure, parse_pause
+from baselines.harness import RunSpec, run_episode, run_many
+from baselines.planned import BoustrophedonPolicy, PlannedSweepPolicy
+from baselines.starts import DEPOT_SPACING, default_depot, depot_starts, planned_starts
+
+TEAMS = ("planned", "boustrophedon", "bounce")
+
+
+def _env(k=3, area="cross", **kw):
+    env = sweep_env.parallel_env(area=area, n_robots=k, sweep_radius=15.0, **kw)
+    env.reset(seed=0)
+    return env
+
+
+# -- equal starts ----------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("starts", ["random", "depot", "planned"])
+def test_every_team_starts_alike(starts):
+    specs = [RunSpec(p, "cross", 3, 15.0, seed=s, max_time=1.0, starts=starts) for s in (0, 1) for p in TEAMS]
+    recs = run_many(specs, processes=1, progress=False)
+    assert all(r["status"] == "ok" and r["starts"] == starts for r in recs)
+    for s in (0, 1):
+        same = [r["start_positions"] for r in recs if r["seed"] == s]
+        assert len(same) == len(TEAMS) and all(np.asarray(p).shape == (3, 2) for p in same)
+        assert all(p == same[0] for p in same[1:]), same
+    env = _env()
+    sim = env.unwrapped
+    if starts == "random":  # the seed's own positions
+        np.testing.assert_array_equal(recs[0]["start_positions"], sim.positions)
+    elif starts == "depot":
+        np.testing.assert_array_equal(recs[0]["start_positions"], depot_starts(sim))
+    else:
+        plan = PlannedSweepPolicy(place_robots=True)
+        plan.reset(env, 0)
+        np.testing.assert_allclose(recs[0]["start_positions"], [p.coords[0] for p in plan.plan.paths])
+    env.close()
+    # the same seed, another setting: other starts (except by accident, which these seeds avoid)
+    if starts != "random":
+        rand = run_episode(RunSpec("bounce", "cross", 3, 15.0, seed=0, max_time=1.0))
+        assert rand["start_positions"] != recs[0]["start_positions"]
+
+
+def test_random_starts_do_not_move_the_planned_team():
+    env = _env()
+    here = env.unwrapped.positions
+    for policy in (PlannedSweepPolicy(), BoustrophedonPolicy()):
+        assert policy.reset(env, 0) is None  # no new observations: nobody was re-placed
+        np.testing.assert_array_equal(env.unwrapped.positions, here)
+        np.testing.assert_allclose([p.coords[0] for p in policy.plan.paths], here)  # each path starts at its robot
+    env.close()
+
+
+def test_depot_packing():
+    env = _env(k=7)
+    sim = env.unwrapped
+    pts = depot_starts(sim)
+    assert pts.shape == (7, 2)
+    np.testing.assert_allclose(pts[0], default_depot(sim))
+    d = np.hypot(*(pts[:, None, :] - pts[None, :, :]).transpose(2, 0, 1))
+    assert d[np.triu_indices(7, 1)].min() >= DEPOT_SPACING * sim.robot_radius * (1 - 1e-12)
+    assert shapely.contains_xy(sim.body_free_space, pts[:, 0], pts[:, 1]).all()
+    np.testing.assert_array_equal(depot_starts(sim), pts)  # deterministic
+    # the default depot is the body free space's point nearest the lower-left corner (a hair inside it)
+    corner = shapely.Point(sim.area.bounds[:2])
+    assert abs(corner.distance(shapely.Point(pts[0])) - corner.distance(sim.body_free_space)) < 0.02 * sim.robot_radius
+    crowd = SimpleNamespace(body_free_space=sim.body_free_space, robot_radius=sim.robot_radius, area=sim.area,
+                            n_robots=200)  # more robots than the cross holds
+    with pytest.raises(ValueError, match="the 200 robots do not fit around the depot"):
+        depot_starts(crowd)
+    with pytest.raises(ValueError, match="outside the robots' body free space"):
+        depot_starts(sim, (1.0, 1.0))
+    env.close()
+
+
+def test_planned_starts_are_the_plans_path_starts():
+    env = _env()
+    pol = PlannedSweepPolicy(place_robots=True)
+    pol.reset(env, 0)
+    np.testing.assert_allclose(planned_starts(env.unwrapped), [p.coords[0] for p in pol.plan.paths])
+    np.testing.assert_allclose(env.unwrapped.positions, planned_starts(env.unwrapped))
+    env.close()
+
+
+# -- failures and re-planning ----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("policy", ["planned", "boustrophedon"])
+def test_the_team_replans_after_a_failure_and_reaches_the_goal(policy):
+    spec = RunSpec(policy, "cross", 3, 15.0, seed=0, max_time=80.0, failures=((1, 2.0),))
+    rec = run_episode(spec)
+    assert rec["status"] == "ok" and rec["replans"] == 1
+    assert rec["failures"] == rec["failed"] and len(rec["failed"]) == 1
+    assert rec["coverage"] >= 0.99 and rec["completion_time"] is not None
+    assert rec["repairs"] == {}
+    never = run_episode(RunSpec(policy, "cross", 3, 15.0, seed=0, max_time=80.0, failures=((1, 2.0),),
+                                policy_kwargs={"replan": "never"}))
+    assert never["replans"] == 0 and never["failed"] == rec["failed"]
+    assert never["coverage"] < 0.99 and never["completion_time"] is None  # the failed robot's part stays unswept
+
+
+def test_two_failures_two_replans():
+    rec = run_episode(RunSpec("planned", "cross", 3, 15.0, seed=0, max_time=120.0,
+                              failures=(("robot_0", 2.0), ("robot_2", 5.0))))
+    assert rec["replans"] == 2 and rec["failed"] == {"robot_0": 2.0, "robot_2": 5.0}
+    assert rec["coverage"] >= 0.99
+
+
+def test_the_policy_replans_with_the_progress_it_made():
+    env = sweep_env.parallel_env(area="cross", n_robots=3, sweep_radius=15.0, failures={"robot_2": 3.0})
+    obs, _ = env.reset(seed=0)
+    pol = PlannedSweepPolicy()
+    pol.reset(env, 0)
+    first = pol.plan
+    seen = None
+    while env.agents and pol.replans == 0:
+        seen = pol.progress()
+        obs, *_ = env.step(pol.act(obs))
+        if "robot_2" not in env.agents:
+            obs, *_ = env.step(pol.act(obs))
+    assert pol.replans == 1 and pol.failed == ["robot_2"] and pol.plan is not first
+    assert pol.plan.paths[2].is_empty and not pol.plan.paths[0].is_empty
+    assert all(0 < s <= p.length for s, p in zip(seen, first.paths, strict=True))
+    # the work left is what the survivors' new paths sweep
+    assert pol.plan.diagnostics["replan"]["alive"] == [0, 1]
+    assert pol.planned_time == pytest.approx(first.makespan / env.unwrapped.max_speed)
+    env.close()
+
+
+def test_every_policy_of_a_seed_loses_the_same_robots():
+    drawn = {RunSpec(p, "cross", 5, seed=3, failures=((2, 10.0),)).fault_schedule()[0] == {} for p in TEAMS}
+    assert drawn == {False}
+    schedules = [RunSpec(p, "cross", 5, seed=3, failures=((2, 10.0),)).fault_schedule() for p in TEAMS]
+    assert all(s == schedules[0] for s in schedules) and len(schedules[0][0]) == 2
+    other = {tuple(RunSpec("planned", "cross", 5, seed=s, failures=((2, 10.0),)).fault_schedule()[0])
+             for s in range(6)}
+    assert len(other) > 1  # drawn from the seed
+    named = RunSpec("planned", "cross", 5, seed=0, failures=(("robot_4", 1.0), (3, 2.0))).fault_schedule()[0]
+    assert named["robot_4"] == 1.0 and sorted(named.values()) == [1.0, 2.0, 2.0, 2.0]
+
+
+def test_pauses_and_noise_are_recorded():
+    spec = RunSpec("planned", "cross", 3, 15.0, seed=0, max_time=60.0, pauses=(("robot_1", 1.0, 2.0),),
+                   action_noise=0.05, position_noise=0.5)
+    rec = run_episode(spec)
+    assert rec["status"] == "ok" and rec["pauses"] == {"robot_1": [[1.0, 2.0]]}
+    assert rec["action_noise"] == 0.05 and rec["position_noise"] == 0.5
+    assert rec["replans"] == 0 and rec["failed"] == {} and rec["failures"] == {}
+    assert rec == {**run_episode(spec), "wall_time": rec["wall_time"], "plan_seconds": rec["plan_seconds"]}
+
+
+# -- bad inputs ------------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("kwargs, error, message", [
+    ({"starts": "nowhere"}, ValueError, "RunSpec.starts must be one of"),
+    ({"depot": (1.0, 2.0)}, ValueError, "depot is for starts='depot'"),
+    ({"starts": "depot", "depot": (1.0,)}, ValueError, "depot must be a point"),
+    ({"failures": (("robot_9", 1.0),)}, ValueError, "unknown robot 'robot_9'"),
+    ({"failures": ((4, 1.0),)}, ValueError, "must be <= 3"),
+    ({"failures": ((2, 1.0), (2, 3.0))}, ValueError, "4 robots fail, the team has 3"),
+    ({"failures": (("robot_1", 1.0), ("robot_1", 3.0))}, ValueError, "names a robot twice"),
+    ({"failures": ((1, -1.0),)}, ValueError, "time must be >= 0"),
+    ({"failures": ((1,),)}, ValueError, "entries must be"),
+    ({"failures": ((True, 1.0),)}, ValueError, "who must be a robot name or a number"),
+    ({"pauses": (("robot_0", 1.0, 0.0),)}, ValueError, "duration must be a finite number > 0"),
+    ({"action_noise": -0.1}, ValueError, "action_noise must be >= 0"),
+    ({"env_kwargs": {"failures": {"robot_0": 1.0}}}, ValueError, "must not set"),
+])
+def test_runspec_rejects_bad_scenarios(kwargs, error, message):
+    with pytest.raises(error, match=message):
+        RunSpec("planned", "cross", 3, **kwargs)
+
+
+def test_policy_rejects_bad_options():
+    with pytest.raises(ValueError, match="replan must be one of"):
+        PlannedSweepPolicy(replan="sometimes")
+    with pytest.raises(TypeError, match="place_robots must be True or False"):
+        PlannedSweepPolicy(place_robots="yes")
+
+
+@pytest.mark.parametrize("text, fn, message", [
+    ("1", parse_failure, "give WHO@T"), ("x@3", parse_failure, "who must be"),
+    ("1@soon", parse_failure, "must be a number of seconds"), ("1@-2", parse_failure, ">= 0"),
+    ("robot_1@3", parse_pause, "give WHO@T\\+D"), ("robot_1@3+0", parse_pause, "> 0"),
+    ("robot_1@3+inf", parse_pause, "finite"),
+])
+def test_fault_syntax_errors(text, fn, message):
+    with pytest.raises(ValueError, match=message):
+        fn(text)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--fail", "one@20"], "--fail 'one@20'"),
+    (["--fail", "robot_5@20"], "unknown robot 'robot_5'"),
+    (["--pause", "robot_1@10"], "give WHO@T+D"),
+    (["--depot", "1", "1"], "--depot needs --starts depot"),
+    (["--starts", "depot", "--depot", "1", "1"], "outside the robots' body free space"),
+    (["--action-noise", "-1"], "--action-noise must be a finite number >= 0"),
+    (["--position-noise", "nan"], "--position-noise must be a finite number >= 0"),
+])
+def test_compare_rejects_bad_scenarios(capsys, args, message):
+    assert compare_main(["--map", "cross", "--robots", "3", "--policies", "bounce", "--seeds", "1", "--quiet",
+                         "--processes", "1", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("sweep-compare: error: ") and message in err, err
+
+
+def test_compare_records_the_scenario(tmp_path, capsys):
+    out = tmp_path / "o.json"
+    assert compare_main(["--map", "cross", "--robots", "3", "--policies", "planned", "bounce", "--seeds", "1",
+                         "--quiet", "--processes", "1", "--max-time", "4", "--starts", "depot", "--fail", "1@2",
+                         "--pause", "robot_0@1+1", "--action-noise", "0.02", "--json", str(out)]) == 0
+    assert "scenario: starts: depot; failures: 1@2; pauses: robot_0@1+1; action noise 0.02" in capsys.readouterr().out
+    recs = json.loads(out.read_text())
+    assert [r["starts"] for r in recs] == ["depot", "depot"]
+    assert recs[0]["start_positions"] == recs[1]["start_positions"]
+    assert recs[0]["failures"] == recs[1]["failures"] == recs[0]["failed"] and len(recs[0]["failures"]) == 1
+    assert recs[0]["pauses"] == {"robot_0": [[1.0, 1.0]]} and recs[1]["action_noise"] == 0.02
+    assert recs[0]["replans"] == 1 and recs[1]["replans"] == 0
