@@ -10,7 +10,9 @@ to their actions::
         obs, rewards, terms, truncs, infos = env.step(policy.act(obs))
 
 Policies act on observations only; a planned policy may also read the map and
-its own plan, fixed at reset. :class:`ObservationReader` decodes the blocks of
+its own plan, fixed at reset, and the environment's live agents (``env.agents``):
+a robot that failed leaves them (its last observation still comes in the step it
+failed), which is how the planned policies notice a failure and re-plan. :class:`ObservationReader` decodes the blocks of
 the environment's observation vector by name.
 """
 
