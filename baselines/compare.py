@@ -177,7 +177,7 @@ def speedups(rows: list[dict], reference: str = "planned", goal: float = 0.99,
 
 
 #: Record keys written to --csv beside RECORD_KEYS (and the first-reach times of 50, 90 and 99 %).
-CSV_EXTRA_KEYS = ("error", "wall_contacts", "overlap_area", "resweep_area", "blocked_distance", "sim_time",
+CSV_EXTRA_KEYS = ("error", "failed", "wall_contacts", "overlap_area", "resweep_area", "blocked_distance", "sim_time",
                   "plan_seconds")
 _CSV_TIMES = ("0.5", "0.9", "0.99")
 
@@ -203,7 +203,7 @@ def _write_csv(path: Path, records: list[dict]):
         w.writeheader()
         for r in records:
             row = {k: r.get(k) for k in keys}
-            for key in ("repairs", "start_positions", "failures", "pauses"):
+            for key in ("repairs", "start_positions", "failures", "pauses", "failed"):
                 row[key] = json.dumps(r.get(key), sort_keys=True)
             row.update({f"time_to_{m}": r["time_to"].get(m) for m in _CSV_TIMES})
             w.writerow(row)
