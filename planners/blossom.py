@@ -688,7 +688,7 @@ def _max_weight_matching(adj: dict, maxcardinality: bool = False) -> set:
                         # this edge is internal to a blossom; ignore it
                         continue
                     if (v, w) not in allowedge:
-                        kslack = slack(v, w)
+                        kslack = dualvar[v] + dualvar[w] - 2 * adj[v][w]  # slack(v, w), inlined
                         if kslack <= 0:
                             # edge k has zero slack => it is allowable
                             allowedge[(v, w)] = allowedge[(w, v)] = True
@@ -797,10 +797,11 @@ def _max_weight_matching(adj: dict, maxcardinality: bool = False) -> set:
 
             # Update dual variables according to delta.
             for v in gnodes:
-                if label.get(inblossom[v]) == 1:
+                lab = label.get(inblossom[v])  # (looked up once)
+                if lab == 1:
                     # S-vertex: 2*u = 2*u - 2*delta
                     dualvar[v] -= delta
-                elif label.get(inblossom[v]) == 2:
+                elif lab == 2:
                     # T-vertex: 2*u = 2*u + 2*delta
                     dualvar[v] += delta
             for b in blossomdual:
