@@ -127,16 +127,26 @@ class _Attach:
         self.lines = shapely.linestrings(np.vstack(pieces), indices=idx) if pieces else np.zeros(0, dtype=object)
         self.tree = shapely.STRtree(self.lines)
         self.spurs: list[LineString] = []
+        self.spur_boxes = np.zeros((0, 4))
 
     def add(self, line: LineString) -> None:
         self.spurs.append(line)
+        self.spur_boxes = np.vstack([self.spur_boxes, shapely.bounds(line)])
 
     def nearest(self, target):
         """The line nearest to ``target``; on a tie the first in the paths' order, as GEOS's
         distance to their union picks it (the union keeps its inputs' order)."""
         idx = np.sort(self.tree.query_nearest(target, all_matches=True))
-        cand = np.asarray([*self.lines[idx], *self.spurs], dtype=object)
-        d = shapely.distance(cand, target)
+        lines = self.lines[idx]
+        d_lines = shapely.distance(lines, target)
+        # only the spurs whose boxes are as near as the nearest line can be as near themselves
+        x0, y0, x1, y1 = shapely.bounds(target)
+        sb = self.spur_boxes
+        gap = np.hypot(np.maximum(np.maximum(sb[:, 0] - x1, x0 - sb[:, 2]), 0.0),
+                       np.maximum(np.maximum(sb[:, 1] - y1, y0 - sb[:, 3]), 0.0))
+        near = np.flatnonzero(gap <= d_lines.min() * (1 + 1e-9) + 1e-12) if len(lines) else np.arange(len(sb))
+        cand = np.asarray([*lines, *(self.spurs[i] for i in near)], dtype=object)
+        d = np.concatenate([d_lines, shapely.distance(cand[len(lines):], target)])
         return cand[int(np.argmin(d))]
 
 
