@@ -55,12 +55,12 @@ import math
 import numpy as np
 from numba import njit
 
-from .rings import polygon_area, region_in_convex, ring_parity
+from .rings import njit_internal, polygon_area, region_in_convex, ring_parity
 
 __all__ = ["unite_convex", "unite_convex_rings"]
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _side(cx, cy, k, x, y, inv_len):
     """Least signed distance of ``(x, y)`` to the lines of the convex CCW polygon's
     edges (positive inside)."""
@@ -73,7 +73,7 @@ def _side(cx, cy, k, x, y, inv_len):
     return best
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _order(keys, m):
     """The indices that sort ``keys[:m]`` (insertion sort: a union has a few crossings,
     and numba's own sorts cost seconds of compilation)."""
@@ -88,7 +88,7 @@ def _order(keys, m):
     return order
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _put(out, pos, start, x, y, eps):
     """Append a vertex to the ring begun at ``start``, unless it repeats the last one."""
     if pos > start and abs(out[pos - 1, 0] - x) + abs(out[pos - 1, 1] - y) <= eps:
@@ -98,7 +98,7 @@ def _put(out, pos, start, x, y, eps):
     return pos + 1
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _point_segment2(x, y, ax, ay, bx, by):
     """Squared distance from ``(x, y)`` to the segment ``a -> b``."""
     dx = bx - ax
@@ -110,7 +110,7 @@ def _point_segment2(x, y, ax, ay, bx, by):
     return ex * ex + ey * ey
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _segments_meet(ax, ay, bx, by, cx, cy, dx, dy, eps2):
     """Whether the segments ``a -> b`` and ``c -> d`` cross or come within ``sqrt(eps2)``."""
     o1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
@@ -123,7 +123,7 @@ def _segments_meet(ax, ay, bx, by, cx, cy, dx, dy, eps2):
             or _point_segment2(cx, cy, ax, ay, bx, by) <= eps2 or _point_segment2(dx, dy, ax, ay, bx, by) <= eps2)
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _rings_apart(out, lens, n_new, kept, first, xy, ring_start, ring_len, ring_box, x0, y0, x1, y1, eps):
     """Whether the new rings (``out``, ``lens[:n_new]`` vertices each, closed) are simple
     and stay more than ``eps`` apart from each other and from the kept rings, within the
@@ -201,7 +201,7 @@ def _rings_apart(out, lens, n_new, kept, first, xy, ring_start, ring_len, ring_b
     return True
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _polygon_frame(px, py, eps):
     """P's inverse edge lengths, bounding box ``(x0, y0, x1, y1)`` and vertex
     centroid; ``ok`` False when an edge is rounding-sized (it has no direction)."""
@@ -229,7 +229,7 @@ def _polygon_frame(px, py, eps):
     return ok, inv_len, box, mx / k, my / k
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _new_crossings(cap):
     """Room for ``cap`` crossings: the ring (its index in the tile's block), the
     ring's edge and the parameter along it, P's edge and the parameter along it, the
@@ -238,7 +238,7 @@ def _new_crossings(cap):
             np.empty(cap), np.empty(cap), np.empty(cap), np.empty(cap, np.bool_))
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _ring_crossings(q, s, n, px, py, inv_len, box, mx, my, xy, eps, side, crossings, m):
     """Add the crossings of ring ``q`` (``xy[s:s+n]``) with P's boundary from index
     ``m``. Degenerate contacts are decided as if P were shrunk towards its centroid
@@ -321,7 +321,7 @@ def _ring_crossings(q, s, n, px, py, inv_len, box, mx, my, xy, eps, side, crossi
     return True, m, all_in
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _link_crossings(crossings, m, inv_len, first, xy, ring_start, ring_len, eps):
     """Order the crossings along each ring and along P: ``next_w[j]`` follows crossing
     ``j`` on its ring, ``next_p[j]`` on P. ``ok`` False (give up) unless consecutive
@@ -371,7 +371,7 @@ def _link_crossings(crossings, m, inv_len, first, xy, ring_start, ring_len, eps)
     return True, next_w, next_p
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _trace_union(crossings, m, next_w, next_p, px, py, first, xy, ring_start, ring_len, out, lens, eps):
     """The union's new rings: from each crossing where a ring leaves P, along the ring
     to where it enters P, then along P to where P leaves the region, and so on round.
@@ -439,7 +439,7 @@ def _trace_union(crossings, m, next_w, next_p, px, py, first, xy, ring_start, ri
     return True, pos, nl, area
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _polygon_outside(px, py, mx, my, kept, first, xy, ring_start, ring_len, ring_box):
     """Whether P, which crosses no ring, lies outside the region of the ``kept`` rings
     (those it swallows are not kept: they lie inside P)."""

@@ -31,6 +31,7 @@ from .clipper import unite_convex_rings
 from .rings import (
     box_inside,
     clip_to_box,
+    njit_internal,
     polygon_area,
     region_in_convex,
     region_parity,
@@ -157,7 +158,7 @@ def capsule_cells(p0, p1, radius, corg, h, ncx, ncy, apo2, reach2, max_span, cel
     return done, fits, inside[:ni], touched[:nt], n_touched
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _point_box2(x, y, x0, y0, x1, y1):
     """Squared distance from a point to a box."""
     ex = max(x0 - x, 0.0, x - x1)
@@ -201,7 +202,7 @@ def tile_pairs(lo, hi, origin, tile, nx, ny):
     return pc, pt, single
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _capsule_ring(ax, ay, ex, ey, phi, still, radius, arc, cx, cy):
     """The capsule of ``a -> e`` into ``cx, cy`` (open, CCW; the vertices of
     :func:`sweep_env.coverage.capsules`); returns its vertex count."""

@@ -21,6 +21,12 @@ Rings are stored open (the closing vertex dropped), one block per tile; a tile
 changed by a union gets a new block at the end, and the store is compacted when
 full, so memory stays bounded.
 
+The small exact helpers that :mod:`sweep_env.kernels` and :mod:`sweep_env.clipper`
+share (:func:`polygon_area`, :func:`clip_to_box`, :func:`segment_meets_box`,
+:func:`ring_parity`, :func:`region_parity`, :func:`box_inside`) live here. Those
+compiled with :data:`njit_internal` are called from compiled code only: they get
+no Python wrapper, which saves first-run compilation of every kernel.
+
 Examples
 --------
 >>> import numpy as np
@@ -41,9 +47,17 @@ import shapely
 from numba import njit
 
 __all__ = [
-    "RingStore", "box_inside", "boxes_inside", "clip_to_box", "points_inside", "polygon_area", "region_in_box",
-    "region_in_convex", "region_parity", "replace_block", "ring_in_box", "ring_parity", "segment_meets_box",
+    "RingStore", "box_inside", "boxes_inside", "clip_to_box", "njit_internal", "points_inside", "polygon_area",
+    "region_in_box", "region_in_convex", "region_parity", "replace_block", "ring_in_box", "ring_parity",
+    "segment_meets_box",
 ]
+
+
+#: Compile a helper that only other compiled code calls: no Python or C-callable
+#: wrapper is generated for it (there is nothing to call it from Python with), which
+#: saves compilation time on the first run of every kernel that uses it. Calling such
+#: a helper from Python raises.
+njit_internal = njit(cache=True, nogil=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 
 class RingStore:
@@ -207,7 +221,7 @@ class RingStore:
         self.n_xy, self.n_rings = len(vid), k
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _push_ring(coords, i0, m, xy, n_xy, ring_start, ring_len, ring_box, r):
     """Store ``coords[i0:i0+m]`` as ring entry ``r`` at vertex ``n_xy`` (with its box);
     returns the new vertex count."""
@@ -307,7 +321,7 @@ def replace_block(t, kept, coords, lens, xy, n_xy, ring_start, ring_len, ring_bo
 
 
 # ------------------------------------------------------------------ clipping
-@njit(cache=True, nogil=True)
+@njit_internal
 def _clip_line(xs, ys, n, ax, ay, bx, by, ox, oy):
     """Sutherland-Hodgman pass: the part of the closed polygon ``xs, ys`` (``n``
     vertices, open) left of the directed line ``a -> b``, into ``ox, oy``."""
@@ -334,7 +348,7 @@ def _clip_line(xs, ys, n, ax, ay, bx, by, ox, oy):
     return m
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _clip_axis(xs, ys, n, axis, bound, keep_above, ox, oy):
     """Sutherland-Hodgman pass against an axis-aligned line (exact crossing values
     on the line itself)."""
@@ -378,7 +392,7 @@ def polygon_area(xs, ys, n):
     return 0.5 * s
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def clip_to_box(xs, ys, n, x0, y0, x1, y1, bx, by):
     """Clip in place (``xs, ys`` and scratch ``bx, by``, both large enough) to a box."""
     bounds = (x0, x1, y0, y1)
@@ -392,7 +406,7 @@ def clip_to_box(xs, ys, n, x0, y0, x1, y1, bx, by):
     return n
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def _ring_in_convex(rx, ry, n, cx, cy, k, box, sa, sb, sc, sd):
     """Signed area of the region of one ring inside the convex CCW polygon ``cx, cy``
     (``k`` vertices, open) whose bounding box is ``box``. ``sa..sd`` are scratch
@@ -477,7 +491,7 @@ def region_in_box(t, rect, xy, ring_start, ring_len, ring_box, tile_first, tile_
 
 
 # ------------------------------------------------------------------ membership
-@njit(cache=True, nogil=True)
+@njit_internal
 def ring_parity(x, y, xy, s, n):
     """Whether the ray from ``(x, y)`` towards +x crosses the ring ``xy[s:s+n]`` an odd
     number of times."""
@@ -496,7 +510,7 @@ def ring_parity(x, y, xy, s, n):
     return odd
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def region_parity(x, y, t, xy, ring_start, ring_len, ring_box, tile_first, tile_count):
     """Whether ``(x, y)`` lies inside tile ``t``'s region: crossing parity over its rings
     (a point on the boundary may go either way)."""
@@ -522,7 +536,7 @@ def points_inside(pts, tiles, xy, ring_start, ring_len, ring_box, tile_first, ti
     return out
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def segment_meets_box(sx, sy, dx, dy, x0, y0, x1, y1):
     """Whether the segment ``s + t*d``, ``0 <= t <= 1``, meets the box (Liang-Barsky)."""
     t0 = 0.0
@@ -542,7 +556,7 @@ def segment_meets_box(sx, sy, dx, dy, x0, y0, x1, y1):
     return True
 
 
-@njit(cache=True, nogil=True)
+@njit_internal
 def box_inside(x0, y0, x1, y1, t, xy, ring_start, ring_len, ring_box, tile_first, tile_count):
     """Whether the closed box ``x0..x1, y0..y1`` lies wholly inside tile ``t``'s region."""
     f = tile_first[t]
