@@ -126,9 +126,17 @@ def test_planned_policy_completes_within_its_planned_time(area):
     assert rec["collisions"] == 0
 
 
-def test_planned_unicycle_completes():
+@pytest.mark.parametrize("starts", [
+    "planned",
+    pytest.param("random", marks=pytest.mark.xfail(
+        strict=True,
+        reason="unicycle robots cannot step aside (PlannedSweepPolicy._away stands them still): from the random "
+               "starts of seed 0 on cross two of them meet head on and wait for each other (coverage 50 % at 60 s, "
+               "156 s of contact); issue 11 (interference)")),
+])
+def test_planned_unicycle_completes(starts):
     rec = run_episode(RunSpec("planned", "cross", n_robots=3, radius=15.0, seed=0, max_time=60.0,
-                              env_kwargs={"kinematics": "unicycle"}))
+                              env_kwargs={"kinematics": "unicycle"}, starts=starts))
     assert rec["completion_time"] is not None and rec["completion_time"] <= 1.15 * rec["planned_time"]
 
 
