@@ -218,7 +218,8 @@ def _write_json(path: Path, records: list[dict]):
 
 
 def _plots(plot_dir: Path, records: list[dict], goal: float) -> list[Path]:
-    """Coverage over time per group (mean over seeds) and each policy's first-seed trajectories."""
+    """Coverage over time per group (mean over seeds, failure times marked) and each policy's first-seed
+    trajectories."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -242,6 +243,9 @@ def _plots(plot_dir: Path, records: list[dict], goal: float) -> list[Path]:
             ax.plot(grid, 100 * mean, color=robot_color(j), lw=2 if "planned" in pol else 1.4,
                     label=pol)
         ax.axhline(100 * goal, color="0.5", ls=":", lw=1)
+        # the failures of the scenario (the same times for every team; the robots are drawn per seed)
+        for j, t_fail in enumerate(sorted({t for r in group for t in (r.get("failures") or {}).values()})):
+            ax.axvline(t_fail, color="#b22", ls="--", lw=1, label="robot failure" if j == 0 else None)
         # show the race, not the long tail: up to a little after the slowest policy reached the goal
         ends = [r["completion_time"] or r["coverage_curve"][-1][0] for r in group]
         ax.set_xlim(0, min(max(ends) * 1.1, max(r["coverage_curve"][-1][0] for r in group)))
