@@ -437,7 +437,7 @@ _REGRESSION = [
 ]
 
 
-_REGRESSION_REPAIRS = [{}, {"buffer.pieces": 2}, {"union.grid": 1}, {}, {"buffer.pieces": 1}]
+_REGRESSION_REPAIRS = [{}, {"buffer.pieces": 2}, {}, {}, {"buffer.pieces": 1}]
 
 
 @pytest.mark.parametrize(("wkt", "k", "r", "repairs"),
