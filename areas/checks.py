@@ -23,11 +23,14 @@ ValueError: radius must be a finite number > 0, got -1
 from __future__ import annotations
 
 import math
+import os
+import tempfile
 from numbers import Real
+from pathlib import Path
 
 import numpy as np
 
-__all__ = ["check_bool", "check_fraction", "check_int", "check_number"]
+__all__ = ["check_bool", "check_fraction", "check_int", "check_number", "check_output_dir", "check_output_file"]
 
 
 def check_number(value, name: str, *, minimum: float | None = None, maximum: float | None = None,
@@ -102,3 +105,48 @@ def check_bool(value, name: str) -> bool:
     if not isinstance(value, (bool, np.bool_)):
         raise TypeError(f"{name} must be True or False, got {value!r}")
     return bool(value)
+
+
+def check_output_file(path, flag: str) -> None:
+    """Fail early (``ValueError``) if ``path`` cannot be written; its missing folders are made.
+
+    For the command lines, before any work: a directory, a file that cannot be opened
+    for writing, a device that refuses a byte (``/dev/full``) or a folder that cannot be
+    made is reported with the option's name. An existing file's contents are kept.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{flag} {path} is a directory: give a file name")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"{flag} {path}: cannot create its folder {path.parent} ({exc.strerror or exc})") from None
+    try:
+        if path.is_file():
+            with open(path, "ab"):
+                pass  # write access, contents kept
+        elif path.exists():
+            # a device or pipe: one byte without blocking (/dev/full refuses it, /dev/null takes it)
+            fd = os.open(path, os.O_WRONLY | os.O_NONBLOCK)
+            try:
+                os.write(fd, b"\n")
+            finally:
+                os.close(fd)
+        else:
+            with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".coopsweep-"):
+                pass
+    except OSError as exc:
+        raise ValueError(f"{flag} {path} is not writable ({exc.strerror or exc})") from None
+
+
+def check_output_dir(path, flag: str) -> None:
+    """Fail early (``ValueError``) unless ``path`` is, or can be made, a folder that files can be written to."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{flag} {path} exists and is not a directory: give a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        raise ValueError(f"{flag} {path} is not a folder files can be written to ({exc.strerror or exc})") from None

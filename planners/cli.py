@@ -12,12 +12,11 @@ over the area bound. Output files are checked before the planning starts.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 from areas import load_area, map_names
+from areas.checks import check_output_file
 
 from .boustrophedon import plan_boustrophedon
 from .inputs import MAX_AREA_RATIO
@@ -63,32 +62,6 @@ def _grid_options(args) -> dict:
     return {k: v for k, v in given.items() if v is not None}
 
 
-def _check_output(path: Path, what: str) -> None:
-    """Fail before any planning if ``path`` cannot be written (its missing parent folders are made)."""
-    if path.is_dir():
-        raise ValueError(f"{what} {path} is a directory: give a file name")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ValueError(f"{what} {path}: cannot make its folder ({exc.strerror or exc})") from None
-    try:
-        if path.exists() and not path.is_file():
-            # a device or pipe: try one byte without blocking (/dev/full refuses it, /dev/null takes it)
-            fd = os.open(path, os.O_WRONLY | os.O_NONBLOCK)
-            try:
-                os.write(fd, b"\n")
-            finally:
-                os.close(fd)
-        elif path.exists():
-            with open(path, "ab"):
-                pass
-        else:
-            with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".sweep-plan-"):
-                pass
-    except OSError as exc:
-        raise ValueError(f"{what} {path} is not writable ({exc.strerror or exc})") from None
-
-
 def _report(plan, args) -> None:
     d = plan.diagnostics
     work, cov = d["work_area"], d["coverable_area"]
@@ -124,7 +97,7 @@ def main(argv=None) -> int:
     try:
         for path, what in ((args.out, "--out"), (args.png, "--png"), (args.geojson, "--geojson")):
             if path is not None:
-                _check_output(path, what)
+                check_output_file(path, what)
         area = load_area(args.map, **_grid_options(args))
         planner = plan_sweep if args.planner == "contour" else plan_boustrophedon
         options = {} if args.speed is None else {"speed": args.speed, "turn_rate": args.turn_rate}

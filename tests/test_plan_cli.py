@@ -124,7 +124,7 @@ def test_sweep_plan_unwritable_outputs_fail_before_planning(tmp_path, capsys, mo
         (["--out", str(tmp_path)], "is a directory"),
         (["--png", str(tmp_path)], "is a directory"),
         (["--out", "/dev/full"], "not writable"),
-        (["--png", str(blocker / "sub" / "plan.png")], "cannot make its folder"),
+        (["--png", str(blocker / "sub" / "plan.png")], "cannot create its folder"),
     ]
     for extra, message in cases:
         assert main(["cross", *extra]) == 2, extra
