@@ -228,3 +228,11 @@ def test_compare_records_the_scenario(tmp_path, capsys):
     assert recs[0]["failures"] == recs[1]["failures"] == recs[0]["failed"] and len(recs[0]["failures"]) == 1
     assert recs[0]["pauses"] == {"robot_0": [[1.0, 1.0]]} and recs[1]["action_noise"] == 0.02
     assert recs[0]["replans"] == 1 and recs[1]["replans"] == 0
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11 (interference): from the depot in kurabayashi1996's lower-left corner "
+                   "the fixed-priority give-way rule herds robot_3 off its path into robots 0 and 1, and the three "
+                   "stand locked (seed 0: 66 % coverage, 71 collisions; boustrophedon 88 %)")
+def test_planned_team_leaves_the_depot():
+    rec = run_episode(RunSpec("planned", "kurabayashi1996", 5, 15.0, seed=0, max_time=60.0, starts="depot"))
+    assert rec["coverage"] >= 0.99
