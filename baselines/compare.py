@@ -35,7 +35,6 @@ import json
 import math
 import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -45,6 +44,7 @@ from shapely import wkt
 
 import sweep_env
 from areas import free_space, load_area
+from areas.checks import check_output_dir, check_output_file
 from areas.palette import robot_color
 
 from .episode import run_episode
@@ -426,48 +426,14 @@ def _check_runs(maps: list[str], robots: list[int], radii: list[float], seeds: i
     return goal
 
 
-def _check_output_file(path: Path, flag: str) -> None:
-    """Check that ``path`` can be written (creating its folder), without changing an existing file."""
-    if path.is_dir():
-        raise ValueError(f"{flag} {path} is a directory: give a file name")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ValueError(f"{flag} {path}: cannot create its folder {path.parent} ({exc.strerror or exc})") from None
-    try:
-        if path.is_file():
-            open(path, "a").close()  # write access, contents kept
-        elif path.exists():
-            if path.is_char_device():  # /dev/null takes a byte, /dev/full refuses it
-                with open(path, "w") as fh:
-                    fh.write("\n")
-        else:
-            open(path, "x").close()
-            path.unlink()
-    except OSError as exc:
-        raise ValueError(f"{flag} {path} cannot be written ({exc.strerror or exc})") from None
-
-
-def _check_output_dir(path: Path, flag: str) -> None:
-    """Check that ``path`` is (or can be made) a folder files can be written to."""
-    if path.exists() and not path.is_dir():
-        raise ValueError(f"{flag} {path} exists and is not a directory: give a folder")
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=path):
-            pass
-    except OSError as exc:
-        raise ValueError(f"{flag} {path} is not a folder files can be written to ({exc.strerror or exc})") from None
-
-
 def _check_paths(args) -> None:
     for flag, path in (("--json", args.json), ("--csv", args.csv)):
         if path is not None:
-            _check_output_file(path, flag)
+            check_output_file(path, flag)
     if args.json is not None and args.csv is not None and os.path.abspath(args.json) == os.path.abspath(args.csv):
         raise ValueError("--json and --csv name the same file: give two")
     if args.plots is not None:
-        _check_output_dir(args.plots, "--plots")
+        check_output_dir(args.plots, "--plots")
 
 
 def _error(message: str) -> None:

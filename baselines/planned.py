@@ -235,7 +235,7 @@ class PlannedSweepPolicy(TeamPolicy):
         """
         sim = self.sim
         self._bodies = None
-        if not self.failed or getattr(sim, "_failed_body", "obstacle") == "removed":
+        if not self.failed or sim.failed_body == "removed":
             return
         here = np.asarray(sim.positions, float)
         bodies = self._bodies = here[[self.agents.index(a) for a in self.failed]]

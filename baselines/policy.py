@@ -12,8 +12,8 @@ to their actions::
 Policies act on observations only; a planned policy may also read the map and
 its own plan, fixed at reset, and the environment's live agents (``env.agents``):
 a robot that failed leaves them (its last observation still comes in the step it
-failed), which is how the planned policies notice a failure and re-plan. :class:`ObservationReader` decodes the blocks of
-the environment's observation vector by name.
+failed), which is how the planned policies notice a failure and re-plan.
+:class:`ObservationReader` decodes the blocks of the environment's observation vector by name.
 """
 
 from __future__ import annotations

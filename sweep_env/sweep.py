@@ -498,6 +498,11 @@ class SweepEnv(ParallelEnv, EzPickle):
         return self._dt
 
     @property
+    def failed_body(self) -> str:
+        """What a failed robot leaves: ``"obstacle"`` (its body, static) or ``"removed"`` (nothing)."""
+        return self._failed_body
+
+    @property
     def kinematics(self) -> str:
         """``"omni"`` or ``"unicycle"``."""
         return self._kinematics

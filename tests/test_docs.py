@@ -28,9 +28,7 @@ NO_EXAMPLES = {
     "planners.cli": "the sweep-plan command, run end to end in tests/test_plan_cli.py",
 }
 #: Modules whose examples are not in place yet (another engineer's work in progress).
-PENDING = {
-    "baselines.planned": "no Examples section yet (baselines is being reorganised in the same clean-up)",
-}
+PENDING: dict[str, str] = {}
 
 
 def _modules() -> list[str]:
