@@ -43,6 +43,7 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon, box
 
+from .checks import check_bool, check_int, check_number
 from .region import coverable_region, free_space
 from .validation import validate_area
 
@@ -132,15 +133,6 @@ def _as_generator(rng) -> np.random.Generator:
     return np.random.default_rng(int(rng))
 
 
-def _positive(value, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
-    v = float(value)
-    if not math.isfinite(v) or v <= 0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return v
-
-
 def _check_size(size, r: float) -> tuple[float, float] | None:
     if size is None:
         return None
@@ -155,7 +147,7 @@ def _check_size(size, r: float) -> tuple[float, float] | None:
     lo, hi = _SIZE_LIMITS[0] * r, _SIZE_LIMITS[1] * r
     out = []
     for label, side in zip(("width", "height"), sides, strict=True):
-        s = _positive(side, f"size {label}")
+        s = check_number(side, f"size {label}")
         if not lo <= s <= hi:
             raise ValueError(
                 f"size {label} {s:g} is out of range for sweep_radius {r:g}: give a side between "
@@ -508,27 +500,16 @@ def random_layout(
     >>> layout.coverable_fraction >= 0.6
     True
     """
-    r = _positive(sweep_radius, "sweep_radius")
+    r = check_number(sweep_radius, "sweep_radius")
     fixed = _check_size(size, r)
-    if walls is not None and not isinstance(walls, (bool, np.bool_)):
-        raise TypeError(f"walls must be True, False or None (drawn), got {walls!r}")
+    if walls is not None:
+        check_bool(walls, "walls (True, False or None: drawn)")
     if obstacles is not None:
-        if isinstance(obstacles, bool) or not isinstance(obstacles, (int, np.integer)):
-            raise TypeError(f"obstacles must be None (drawn) or an int >= 0, got {obstacles!r}")
-        if not 0 <= obstacles <= 200:
-            raise ValueError(f"obstacles must be between 0 and 200, got {obstacles}")
-    margin = 0.25 * r if door_margin is None else float(door_margin)
-    if not (math.isfinite(margin) and margin > 0):
-        raise ValueError(
-            f"door_margin must be a finite number > 0 (doorways are 2*sweep_radius + door_margin "
-            f"wide at least), got {door_margin!r}"
-        )
-    if isinstance(min_coverable, bool) or not isinstance(min_coverable, Real):
-        raise TypeError(f"min_coverable must be a number in (0, 0.95], got {min_coverable!r}")
-    if not 0.0 < float(min_coverable) <= 0.95:
-        raise ValueError(
-            f"min_coverable must be in (0, 0.95] (corners are never coverable), got {min_coverable!r}"
-        )
+        check_int(obstacles, "obstacles (None: drawn)", minimum=0, maximum=200)
+    # doorways are 2*sweep_radius + door_margin wide at least
+    margin = 0.25 * r if door_margin is None else check_number(door_margin, "door_margin")
+    # corners are never coverable: a fraction above 0.95 may be unreachable
+    min_coverable = check_number(min_coverable, "min_coverable", maximum=0.95)
     gen = _as_generator(rng)
     door_min = 2.0 * r + margin
 

@@ -148,7 +148,7 @@ def shortcut_edges(g: nx.MultiGraph, free, *, reach: float, tol: float = 1e-7) -
     return [(odd[a], odd[c], float(d[a, c])) for a, c in zip(i[ok], j[ok], strict=True)]
 
 
-def _adjacency(g: nx.MultiGraph, shortcuts) -> dict:
+def _cheapest_links(g: nx.MultiGraph, shortcuts) -> dict:
     """Cheapest connection from each vertex to each neighbour (path edges and shortcuts)."""
     adj: dict = {n: {} for n in g.nodes}
     for u, v, w in g.edges(data="weight"):
@@ -217,7 +217,7 @@ def postman_length_estimate(g: nx.MultiGraph, *, shortcuts=None, nearest: int = 
     odd = [v for v, deg in g.degree() if deg % 2]
     if not odd:
         return total
-    adj = _adjacency(g, shortcuts)
+    adj = _cheapest_links(g, shortcuts)
     odd_set = set(odd)
     cand = []
     for u in odd:
@@ -259,7 +259,7 @@ def odd_matching(g: nx.MultiGraph, *, open_path: bool = True, shortcuts=None, ne
     odd = [v for v, deg in g.degree() if deg % 2]
     if not odd:
         return [], None, {}
-    adj = _adjacency(g, shortcuts)
+    adj = _cheapest_links(g, shortcuts)
     odd_set = set(odd)
     want = max(1, min(nearest, len(odd) - 1))
     while True:

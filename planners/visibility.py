@@ -156,7 +156,7 @@ class FreeSpaceRouter:
             n = len(self._part_nodes[pi])
             i, j, w = self._node_edges(pi)
             self._edges.append((self._part_nodes[pi][i], self._part_nodes[pi][j], w))
-            self._adj.append(_adjacency(n, i, j, w))
+            self._adj.append(_csr_neighbours(n, i, j, w))
             self._dist.append(_all_pairs(n, i, j, w))
         self._graph = None
         self._sees_cache: dict = {}
@@ -629,7 +629,7 @@ def _in_wedge(v, prev, nxt, p, reflex) -> np.ndarray:
     return np.where(reflex, (c1 < 0) & (c2 < 0), (c1 < 0) | (c2 < 0))
 
 
-def _adjacency(n: int, i, j, w):
+def _csr_neighbours(n: int, i, j, w):
     """Neighbour lists (CSR: offsets, neighbours, weights) of an undirected graph."""
     src = np.concatenate([i, j]).astype(np.int64)
     dst = np.concatenate([j, i]).astype(np.int64)
