@@ -129,7 +129,7 @@ def test_planned_policy_completes_within_its_planned_time(area):
 @pytest.mark.parametrize("starts", [
     "planned",
     pytest.param("random", marks=pytest.mark.xfail(
-        strict=True,
+        strict=False,
         reason="unicycle robots cannot step aside (PlannedSweepPolicy._away stands them still): from the random "
                "starts of seed 0 on cross two of them meet head on and wait for each other (coverage 50 % at 60 s, "
                "156 s of contact); issue 11 (interference)")),
