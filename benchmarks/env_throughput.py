@@ -117,13 +117,24 @@ def union_paths(steps, seed=0):
     return total["n"], count["geos"]
 
 
+def _simple_spread():
+    """PettingZoo's MPE simple_spread from mpe2 (v4 in mpe2 >= 1.2, v3 before), or None."""
+    try:
+        from mpe2 import simple_spread_v4 as simple_spread
+    except ImportError:
+        try:
+            from mpe2 import simple_spread_v3 as simple_spread
+        except ImportError:
+            return None
+    return simple_spread
+
+
 def mpe_cpu_rate(steps):
     """MPE steps per CPU second (one run)."""
-    try:
-        from mpe2 import simple_spread_v3
-    except ImportError:
+    spread = _simple_spread()
+    if spread is None:
         return None
-    env = simple_spread_v3.parallel_env(N=5, max_cycles=10**9, continuous_actions=True)
+    env = spread.parallel_env(N=5, max_cycles=10**9, continuous_actions=True)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     acts = [{a: rng.uniform(0, 1, 5).astype(np.float32) for a in env.agents} for _ in range(64)]
@@ -134,13 +145,12 @@ def mpe_cpu_rate(steps):
 
 
 def mpe_rate(steps, repeats):
-    try:
-        from mpe2 import simple_spread_v3
-    except ImportError:
+    spread = _simple_spread()
+    if spread is None:
         return None
     rates = []
     for r in range(repeats):
-        env = simple_spread_v3.parallel_env(N=5, max_cycles=10**9, continuous_actions=True)
+        env = spread.parallel_env(N=5, max_cycles=10**9, continuous_actions=True)
         env.reset(seed=r)
         rng = np.random.default_rng(r)
         acts = [{a: rng.uniform(0, 1, 5).astype(np.float32) for a in env.agents}
