@@ -230,7 +230,8 @@ def test_compare_records_the_scenario(tmp_path, capsys):
     assert recs[0]["replans"] == 1 and recs[1]["replans"] == 0
 
 
-@pytest.mark.xfail(strict=False, reason="issue 11 (interference): from the depot in kurabayashi1996's lower-left corner "
+@pytest.mark.xfail(strict=False, reason="issue 11 (interference): from the depot in kurabayashi1996's lower-left "
+                   "corner "
                    "the fixed-priority give-way rule herds robot_3 off its path into robots 0 and 1, and the three "
                    "stand locked (seed 0: 66 % coverage, 71 collisions; boustrophedon 88 %)")
 def test_planned_team_leaves_the_depot():
