@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import math
 import time
-from numbers import Real
 from typing import NamedTuple
 
 import numpy as np
@@ -44,6 +43,7 @@ from shapely.geometry import LineString, Polygon
 from shapely.ops import substring
 
 from areas import QUAD_SEGS, area_bound, coverable_region, free_parts
+from areas.checks import check_number
 from planners.inputs import MAX_AREA_RATIO, check_cost_model, check_starts, check_work, validate_inputs
 from planners.plan import PathPiece, Plan, Tour
 from planners.repairs import Repairs
@@ -70,12 +70,8 @@ _ORDER_STARTS = 64
 def _check_spacing(spacing, r: float) -> float:
     if spacing is None:
         return 2.0 * r
-    if isinstance(spacing, bool) or not isinstance(spacing, Real):
-        raise TypeError(
-            f"spacing must be a number (map units) or None, got {type(spacing).__name__}"
-        )
-    s = float(spacing)
-    if not math.isfinite(s) or s <= 0 or s > 2.0 * r * (1 + 1e-12):
+    s = check_number(spacing, "spacing (map units, or None)")
+    if s > 2.0 * r * (1 + 1e-12):
         raise ValueError(
             f"spacing must be > 0 and <= 2 * radius = {2 * r:g} (wider lines leave strips "
             f"unswept), got {spacing!r}"
@@ -86,13 +82,7 @@ def _check_spacing(spacing, r: float) -> float:
 def _check_angle(angle):
     if angle is None:
         return None
-    if isinstance(angle, bool) or not isinstance(angle, Real):
-        raise TypeError(
-            f"angle must be a number (degrees) or None to try several, got {type(angle).__name__}"
-        )
-    a = float(angle)
-    if not math.isfinite(a):
-        raise ValueError(f"angle must be finite (degrees), got {angle!r}")
+    a = check_number(angle, "angle (degrees, or None to try several)", positive=False)
     return [a % 180.0]
 
 

@@ -40,12 +40,13 @@ True
 from __future__ import annotations
 
 import math
-from numbers import Real
 
 import networkx as nx
 import numpy as np
 import shapely
 from shapely.geometry import LineString, MultiPolygon, Polygon
+
+from areas.checks import check_number
 
 __all__ = ["FreeSpaceRouter"]
 
@@ -105,15 +106,7 @@ class FreeSpaceRouter:
         if tolerance is None:
             tol = _TOLERANCE * self.size
         else:
-            if isinstance(tolerance, bool) or not isinstance(tolerance, Real):
-                raise TypeError(
-                    f"tolerance must be a number (map units), got {type(tolerance).__name__}"
-                )
-            tol = float(tolerance)
-            if not math.isfinite(tol) or tol <= 0:
-                raise ValueError(
-                    f"tolerance must be a finite number > 0 (map units), got {tolerance!r}"
-                )
+            tol = check_number(tolerance, "tolerance (map units)")
         self.tolerance = tol
         self.parts = parts
         # Erosion margin; a finer router per part (built on demand) serves points

@@ -274,7 +274,7 @@ def test_disconnected_free_space_names_the_parts():
         ({"spacing": 31.0}, ValueError, "spacing must be > 0 and <= 2"),
         ({"spacing": 0.0}, ValueError, "spacing"),
         ({"spacing": "2"}, TypeError, "spacing"),
-        ({"angle": math.nan}, ValueError, "angle must be finite"),
+        ({"angle": math.nan}, ValueError, r"angle \(degrees.*\) must be a finite number"),
         ({"angle": "north"}, TypeError, "angle"),
         ({"cost_model": {"alpha": 1}}, TypeError, "CostModel"),
         ({"cost_model": CostModel(), "speed": 1.0}, ValueError, "not both"),
