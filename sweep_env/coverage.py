@@ -782,8 +782,11 @@ class TiledCoverage:
         clipping to a tile's box, or its result was invalid and repaired;
         ``trim_made_valid``: a trimmed tile was invalid and repaired;
         ``reach_retried_on_make_valid``: cutting a capsule to the ground reachable within
-        the area raised and was retried on repaired input. A compiled union that gives up
-        and leaves the piece to GEOS is not a repair (GEOS computes the same union).
+        the area raised and was retried on repaired input; ``rings_made_valid``,
+        ``hole_without_shell_dropped``: rebuilding a tile's shapely geometry from its rings
+        (:meth:`sweep_env.rings.RingStore.geometry`) mended touching rings or dropped a hole
+        that no shell contains. A compiled union that gives up and leaves the piece to GEOS
+        is not a repair (GEOS computes the same union).
 
         Examples
         --------
@@ -794,7 +797,10 @@ class TiledCoverage:
         >>> cov.repairs
         {}
         """
-        return {name: n for name, n in self._repairs.items() if n}
+        merged = dict(self._repairs)
+        for name, n in self._rings.repairs.items():
+            merged[name] = merged.get(name, 0) + n
+        return {name: n for name, n in merged.items() if n}
 
     @property
     def coverage(self) -> float:

@@ -81,6 +81,18 @@ class RingStore:
         self.n_rings = 0
         self.tile_first = np.zeros(self.n_tiles, dtype=np.int64)  # first ring of a tile
         self.tile_count = np.zeros(self.n_tiles, dtype=np.int64)  # its number of rings
+        #: Repairs :meth:`geometry` made (they may change a result): ``rings_made_valid``
+        #: (rings touching along an edge mended by make_valid), ``hole_without_shell_dropped``.
+        self.repairs: dict[str, int] = {}
+
+    def _count(self, name: str) -> None:
+        self.repairs[name] = self.repairs.get(name, 0) + 1
+
+    def _valid(self, g):
+        if shapely.is_valid(g):
+            return g
+        self._count("rings_made_valid")
+        return shapely.make_valid(g, method="structure")
 
     def arrays(self):
         """The arrays the kernels read: vertices, ring starts, lengths, boxes, tile blocks."""
@@ -160,8 +172,7 @@ class RingStore:
         if not shells:
             return shapely.from_wkt("POLYGON EMPTY")
         if len(shells) == 1:
-            g = shapely.Polygon(shells[0], holes)
-            return g if shapely.is_valid(g) else shapely.make_valid(g, method="structure")
+            return self._valid(shapely.Polygon(shells[0], holes))
         polys = np.array([shapely.Polygon(sh) for sh in shells], dtype=object)
         size = shapely.area(polys)
         own: list = [[] for _ in shells]
@@ -175,9 +186,11 @@ class RingStore:
                 if len(around):
                     own[around[np.argmin(size[around])]].append(h)
                     break
+            else:
+                self._count("hole_without_shell_dropped")
         g = shapely.MultiPolygon([shapely.Polygon(sh, hs) for sh, hs in zip(shells, own, strict=True)])
-        # Rings may touch along an edge where a union met degenerate input: mend it.
-        return g if shapely.is_valid(g) else shapely.make_valid(g, method="structure")
+        # Rings may touch along an edge where a union met degenerate input: mend it (counted).
+        return self._valid(g)
 
     def _ensure(self, n_xy: int, n_rings: int) -> None:
         if self.n_xy + n_xy <= len(self.xy) and self.n_rings + n_rings <= len(self.ring_start):

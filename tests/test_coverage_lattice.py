@@ -68,7 +68,10 @@ def test_lattice_motion_is_measured_exactly(seed, steps, lat, tile):
     expect = np.where(shapely.contains_xy(AREA, pts[:, 0], pts[:, 1]), swept_or_never * 1.0, -1.0)
     assert np.array_equal(cov.sample(pts)[far], expect[far])
     assert cov.overlap_area() >= 0.0  # the per-robot fold clipped its pieces without raising
-    assert cov.repairs == {}
+    # Lanes exactly 2r apart are the degenerate case: rebuilding a tile's shapely geometry
+    # may meet rings that touch along an edge and mend them (counted, and the areas above
+    # stay exact). Nothing else may be repaired.
+    assert set(cov.repairs) <= {"rings_made_valid"}, cov.repairs
 
 
 def test_samples_after_a_capsule_too_long_for_the_raster():
