@@ -28,20 +28,13 @@ import json
 import statistics
 import time
 
+from timing import median_time  # benchmarks/timing.py (scripts run from this folder)
+
 from areas import builtin_map
 from planners import plan_sweep, replan
 
 MAPS = ("kurabayashi1996", "office")
 K, R, AT = 5, 15.0, 0.25
-
-
-def timed(fn, repeats: int):
-    times, out = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
 
 
 def scenario(plan, failed):
@@ -63,13 +56,13 @@ def main(argv=None) -> None:
           f"{'makespan med/max':>17s} {'finish med/max':>15s}")
     for name in MAPS:
         area = builtin_map(name)
-        plan_s, plan = timed(lambda area=area: plan_sweep(area, K, R), args.repeats)
+        plan_s, plan = median_time(lambda area=area: plan_sweep(area, K, R), args.repeats)
         cold_plan = dataclasses.replace(plan, router=None)
         for n_fail in (1, 2):
             cold, first, spans, finish = [], [], [], []
             for failed in itertools.combinations(range(K), n_fail):
                 progress, alive, at = scenario(plan, failed)
-                c, new = timed(lambda q=cold_plan, p=progress, a=alive, x=at: replan(q, p, a, x), args.repeats)
+                c, new = median_time(lambda q=cold_plan, p=progress, a=alive, x=at: replan(q, p, a, x), args.repeats)
                 fresh = plan_sweep(area, K, R)  # the same plan (deterministic), its router as plan_sweep left it
                 t0 = time.perf_counter()
                 replan(fresh, progress, alive, at)

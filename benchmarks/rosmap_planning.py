@@ -16,12 +16,12 @@ from __future__ import annotations
 
 import argparse
 import platform
-import statistics
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from timing import median_time  # benchmarks/timing.py (scripts run from this folder)
 
 from areas import load_area
 from areas.raster import free_faces
@@ -62,15 +62,6 @@ def _size(text: str) -> tuple[float, float]:
     return float(w), float(h)
 
 
-def _median_time(fn, repeats: int):
-    times, out = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", nargs="+", default=["12x8", "16x10", "20x12", "40x25"],
@@ -94,7 +85,7 @@ def main(argv=None):
             yaml_path = synthetic_floor_map(Path(tmp) / f"floor_{text}.yaml", width=w, height=h,
                                             specks=int(0.3 * w * h))
             for smooth in (False, True) if args.smooth else (False,):
-                load_s, area = _median_time(lambda p=yaml_path, s=smooth: load_area(p, smooth=s), reps)
+                load_s, area = median_time(lambda p=yaml_path, s=smooth: load_area(p, smooth=s), reps)
                 t0 = time.perf_counter()
                 plan = plan_sweep(area, args.robots, args.radius)
                 plan_s = time.perf_counter() - t0
@@ -110,7 +101,7 @@ def main(argv=None):
                     _figure(args.png, yaml_path, area, plan, plan_s)
     rng = np.random.default_rng(0)
     noisy = rng.random((1000, 1000)) > 0.01
-    trace_s, faces = _median_time(lambda: free_faces(noisy), reps)
+    trace_s, faces = median_time(lambda: free_faces(noisy), reps)
     print(f"# tracing a 1000 x 1000 grid with 1 % noise pixels ({len(faces[0].interiors)} holes): "
           f"{trace_s:.3f} s (median of {reps})")
 

@@ -10,10 +10,9 @@ Run: ``python benchmarks/split_speed.py [--quick]``
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
 import numpy as np
+from timing import median_time  # benchmarks/timing.py (scripts run from this folder)
 
 from planners.plan import CostModel, Tour
 from planners.split import split_lower_bound, split_tour
@@ -29,15 +28,6 @@ def random_tour(n: int, seed: int = 0) -> Tour:
     sweeping = rng.random(n) < 0.85
     sweeping[0] = True
     return Tour(xy, sweeping, np.arange(n))
-
-
-def timed(fn, repeats: int) -> tuple[float, object]:
-    times, out = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
 
 
 def main(argv=None) -> None:
@@ -69,14 +59,14 @@ def main(argv=None) -> None:
         lo, hi = tour.coords.min(axis=0), tour.coords.max(axis=0)
         for k in ks:
             rng = np.random.default_rng(k)
-            t_len, _ = timed(lambda: split_tour(tour, k), reps)  # noqa: B023
-            t_time, _ = timed(lambda: split_tour(tour, k, cost_model=timed_model), reps)  # noqa: B023
-            t_raw, _ = timed(lambda: split_tour(tour, k, improve=False), reps)  # noqa: B023
+            t_len, _ = median_time(lambda: split_tour(tour, k), reps)  # noqa: B023
+            t_time, _ = median_time(lambda: split_tour(tour, k, cost_model=timed_model), reps)  # noqa: B023
+            t_raw, _ = median_time(lambda: split_tour(tour, k, improve=False), reps)  # noqa: B023
             row = [f"{n:>10} {k:>3} {t_len:>8.4f} {t_time:>9.4f} {t_raw:>10.4f}"]
             scatter = rng.uniform(lo, hi, size=(k, 2))
             depot = tour.coords[0] + rng.uniform(-1, 1, size=(k, 2))
             for starts in (scatter, depot):
-                t_st, pieces = timed(lambda: split_tour(tour, k, starts=starts), reps_st)  # noqa: B023
+                t_st, pieces = median_time(lambda: split_tour(tour, k, starts=starts), reps_st)  # noqa: B023
                 mk = max(p.cost(length) for p in pieces)
                 lb = split_lower_bound(tour, k, starts=starts)
                 row.append(f"{t_st:>8.3f} {mk / lb:>6.3f}")
