@@ -35,6 +35,7 @@ from shapely.ops import nearest_points
 from planners import CostModel, plan_boustrophedon, plan_sweep, replan
 
 from .follow import PathFollower
+from .plan_cache import cached_plan
 from .policy import TeamPolicy
 
 __all__ = ["REPLAN_MODES", "BoustrophedonPolicy", "PlannedSweepPolicy", "team_cost_model"]
@@ -132,8 +133,8 @@ class PlannedSweepPolicy(TeamPolicy):
         fresh = None
         plan = None
         if self.place_robots:
-            plan = self.planner(sim.area, k, sim.sweep_radius, cost_model=cost, start_clearance=self._clearance,
-                                **self.plan_options)
+            plan = cached_plan(self.planner, sim.area, k, sim.sweep_radius, cost_model=cost,
+                               start_clearance=self._clearance, **self.plan_options)
             starts = self._path_starts(plan, np.asarray(sim.positions, float))
             here = np.asarray(sim.positions, float)
             if not np.allclose([starts[a] for a in self.agents], here, rtol=0.0, atol=1e-9):
@@ -146,9 +147,9 @@ class PlannedSweepPolicy(TeamPolicy):
                     plan = None
                     self._count("placement_fallback")
         if plan is None:
-            plan = self.planner(sim.area, k, sim.sweep_radius, cost_model=cost,
-                                starts=np.asarray(sim.positions, float), start_clearance=self._clearance,
-                                **self.plan_options)
+            plan = cached_plan(self.planner, sim.area, k, sim.sweep_radius, cost_model=cost,
+                               starts=np.asarray(sim.positions, float), start_clearance=self._clearance,
+                               **self.plan_options)
         self.plan = self.first_plan = plan
         self._cost_in_seconds = use_time
         self._alive = list(self.agents)
