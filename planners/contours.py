@@ -17,12 +17,17 @@ Examples
 
 from __future__ import annotations
 
+import numpy as np
 import shapely
 from shapely.geometry import LinearRing, LineString, MultiPolygon, Polygon
 
 from areas import QUAD_SEGS
 
-__all__ = ["contour_rings", "polygon_rings"]
+__all__ = ["COLLAPSE_WIDTH", "collapsed_line", "contour_rings", "polygon_rings"]
+
+#: A ring's polygon at most this wide (times the ring spacing) and straight is a line: it is driven
+#: once along its centre line, not out along one side and back along the other.
+COLLAPSE_WIDTH = 5e-3
 
 
 def polygon_rings(geom) -> list[LineString]:
@@ -40,6 +45,39 @@ def polygon_rings(geom) -> list[LineString]:
     return out
 
 
+def collapsed_line(poly, spacing: float) -> LineString | None:
+    """The centre line of a straight strip at most ``COLLAPSE_WIDTH * spacing`` wide, else None.
+
+    Such a polygon is an offset that (nearly) vanished to a line, as the free space of a corridor
+    barely wider than 2r is: its ring is two passes a hair apart. Its centre line is the long axis
+    of its minimum rotated rectangle; a disc on it reaches within half the strip's width of where
+    the ring's discs reach, and that sliver is left to the leftover paths and the coverage count.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> collapsed_line(box(1, 0.999, 199, 1.001), 2.0)
+    <LINESTRING (1 1, 199 1)>
+    >>> collapsed_line(box(1, 0.9, 199, 1.1), 2.0) is None  # 0.2 wide: a ring
+    True
+    """
+    if not isinstance(poly, Polygon) or poly.is_empty or len(poly.interiors):
+        return None
+    rect = shapely.oriented_envelope(poly)
+    if not isinstance(rect, Polygon):  # already a line or a point
+        return None
+    xy = shapely.get_coordinates(rect)[:4]
+    e0, e1 = xy[1] - xy[0], xy[2] - xy[1]
+    l0, l1 = float(np.hypot(*e0)), float(np.hypot(*e1))
+    if l0 < l1:
+        xy = np.roll(xy, -1, axis=0)
+        l0, l1 = l1, l0
+    if l1 > COLLAPSE_WIDTH * spacing or l0 <= l1:
+        return None
+    a, b = 0.5 * (xy[0] + xy[3]), 0.5 * (xy[1] + xy[2])  # the midpoints of the two short sides
+    return LineString([a, b])
+
+
 def contour_rings(free, spacing: float, *, quad_segs: int = QUAD_SEGS, max_rings: int = 10_000):
     """Boundaries of the free space and of its successive inner offsets.
 
@@ -55,7 +93,8 @@ def contour_rings(free, spacing: float, *, quad_segs: int = QUAD_SEGS, max_rings
     Returns
     -------
     list of LineString
-        Closed rings, outermost first.
+        Closed rings, outermost first; an offset that collapsed to a straight strip
+        (see :func:`collapsed_line`) gives its centre line instead of a ring.
     """
     if not spacing > 0:
         raise ValueError(f"spacing must be > 0, got {spacing}")
@@ -64,6 +103,8 @@ def contour_rings(free, spacing: float, *, quad_segs: int = QUAD_SEGS, max_rings
     for _ in range(max_rings):
         if current.is_empty:
             break
-        rings.extend(polygon_rings(current))
+        for poly in getattr(current, "geoms", [current]):
+            line = collapsed_line(poly, spacing)
+            rings.extend([line] if line is not None else polygon_rings(poly))
         current = shapely.buffer(current, -spacing, quad_segs=quad_segs)
     return rings

@@ -371,3 +371,37 @@ def test_spur_index_picks_what_the_union_of_the_paths_picks():
             union_attach = shapely.union(union_attach, a)
             index.add(b)
     assert found >= 3
+
+
+# -- a ring that collapses to a line is driven once (issue 14, section 3) ---------------------------------------
+
+def test_corridor_ring_collapses_to_its_centre_line():
+    from planners import plan_sweep
+    from planners.contours import COLLAPSE_WIDTH, collapsed_line
+
+    r = 0.999
+    free = free_space(box(0, 0, 200, 2), r)  # 198.002 x 0.002: its ring would be two passes 0.002 apart
+    rings = contour_rings(free, 2 * r)
+    assert len(rings) == 1 and not rings[0].is_closed
+    assert rings[0].length == pytest.approx(198.002, abs=1e-9)
+    assert rings[0].distance(Point(100, 1)) == pytest.approx(0.0, abs=1e-9)
+    one = plan_sweep(box(0, 0, 200, 2), 1, r)
+    assert one.tour_length == pytest.approx(198.002, abs=1e-9)  # was 396.008: both sides of the ring
+    two = plan_sweep(box(0, 0, 200, 2), 2, r)
+    assert two.makespan == pytest.approx(99.001, abs=1e-9)  # each robot sweeps half the corridor
+    # what the centre line leaves is two slivers 0.001 wide along the walls, counted as unswept
+    d = one.diagnostics
+    assert d["uncovered_area"] == pytest.approx(2 * 0.001 * 198.002, rel=0.05)
+    assert d["coverage"] > 0.998 and d["repairs"] == {}
+    # the threshold: a strip a little wider than COLLAPSE_WIDTH * spacing stays a ring
+    wide = box(0, 1 - COLLAPSE_WIDTH, 100, 1 + COLLAPSE_WIDTH)
+    assert collapsed_line(wide, 1.0) is None and collapsed_line(wide, 2.0) is not None
+    assert collapsed_line(box(0, 0, 10, 10).difference(box(4, 4, 6, 6)), 1e6) is None  # holes: a ring
+
+
+def test_collapse_leaves_the_offsets_of_wide_areas_alone():
+    # a room's rings never collapse: the same rings as polygon boundaries
+    free = free_space(box(0, 0, 100, 80), 10.0)
+    rings = contour_rings(free, 20.0)
+    assert all(rg.is_closed for rg in rings)
+    assert [round(rg.length, 6) for rg in rings] == [280.0, 120.0]
