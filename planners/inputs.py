@@ -21,6 +21,7 @@ from areas.checks import check_int, check_number
 __all__ = [
     "MAX_AREA_RATIO",
     "check_cost_model",
+    "check_per_robot",
     "check_radius",
     "check_robots",
     "check_starts",
@@ -57,6 +58,25 @@ def check_starts(starts, k: int):
     if not np.isfinite(arr).all():
         raise ValueError("starts contains NaN or infinite coordinates; give finite start positions")
     return arr
+
+
+def check_per_robot(values, k: int, name: str) -> list[float]:
+    """One finite number > 0 per robot (speeds, radii), as a list of float.
+
+    Examples
+    --------
+    >>> check_per_robot((1, 0.5), 2, "speeds")
+    [1.0, 0.5]
+    >>> check_per_robot((1, 0.5), 3, "speeds")
+    Traceback (most recent call last):
+    ...
+    ValueError: speeds has 2 values for 3 robots; give one per robot
+    """
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__len__"):
+        raise TypeError(f"{name} must be a sequence of numbers, one per robot, got {type(values).__name__}")
+    if len(values) != k:
+        raise ValueError(f"{name} has {len(values)} values for {k} robots; give one per robot")
+    return [check_number(v, f"{name}[{i}]") for i, v in enumerate(values)]
 
 
 def check_cost_model(cost_model, speed=None, turn_rate=None):

@@ -41,10 +41,19 @@ import shapely
 from shapely.geometry import LineString, Polygon
 
 from areas import QUAD_SEGS, area_bound, coverable_region, free_parts
+from areas.checks import check_number
 
 from .contours import contour_rings
 from .graph import build_graph
-from .inputs import MAX_AREA_RATIO, check_cost_model, check_starts, check_work, validate_inputs
+from .inputs import (
+    MAX_AREA_RATIO,
+    check_cost_model,
+    check_per_robot,
+    check_robots,
+    check_starts,
+    check_work,
+    validate_inputs,
+)
 from .medial import leftover_paths
 from .plan import CostModel, PathPiece, Plan, Tour, path_discs
 from .postman import (
@@ -57,7 +66,7 @@ from .postman import (
 )
 from .repairs import Repairs, count
 from .spiral import spiral_cuts
-from .split import Piece, robot_path, split_tour
+from .split import Piece, robot_path, speed_models, split_tour
 from .starts import Entries, check_clearance, enter_free_space
 from .visibility import FreeSpaceRouter
 
@@ -321,6 +330,7 @@ class _Request:
     start_clearance: float
     factors: tuple  # ring spacings to try, as multiples of r
     coverage: float
+    speeds: list | None = None  # each robot's speed (None: one speed for all)
 
 
 @dataclass
@@ -347,10 +357,18 @@ class _Assignment(NamedTuple):
 
 
 def _check_request(area, n_robots, radius, *, starts, start_clearance, cost_model, spacing, coverage, speed,
-                   turn_rate, max_area_ratio) -> _Request:
+                   turn_rate, max_area_ratio, speeds=None) -> _Request:
     """Step 0: every argument, before any work."""
     poly, k, r, free = validate_inputs(area, n_robots, radius, max_area_ratio=max_area_ratio)
-    cost_model = check_cost_model(cost_model, speed, turn_rate)
+    if speeds is not None:
+        speeds = check_per_robot(speeds, k, "speeds")
+        if speed is not None:
+            raise ValueError("give either speed (one for all robots) or speeds (one per robot), not both")
+        # each robot's time: the team's unit-speed cost at its own speed (planners.split.speed_models)
+        cost_model = check_cost_model(cost_model) if turn_rate is None else check_cost_model(
+            cost_model, 1.0, turn_rate)
+    else:
+        cost_model = check_cost_model(cost_model, speed, turn_rate)
     start_arr = check_starts(starts, k)
     clearance = check_clearance(start_clearance, r)
     if isinstance(coverage, bool) or not isinstance(coverage, (int, float)) or not 0 < coverage <= 1:
@@ -364,7 +382,7 @@ def _check_request(area, n_robots, radius, *, starts, start_clearance, cost_mode
     else:
         check_work(poly, float(spacing), "spacing", max_area_ratio)
         factors = (float(spacing) / r,)
-    return _Request(poly, k, r, free, cost_model, start_arr, clearance, factors, float(coverage))
+    return _Request(poly, k, r, free, cost_model, start_arr, clearance, factors, float(coverage), speeds)
 
 
 def _listing(parts, indices) -> str:
@@ -502,10 +520,13 @@ def _split_among_robots(part_plans: list[_PartPlan], req: _Request, part_of, ent
         assignment = []
         for i, pp in enumerate(part_plans):
             members = np.flatnonzero(part_of == i)
+            speeds = None if req.speeds is None else [req.speeds[m] for m in members]
             pieces = split_tour(pp.tour, len(members), cost_model=cm, starts=req.starts[members],
-                                approach=entries.approach(router, members))
+                                approach=entries.approach(router, members), speeds=speeds)
             assignment += [_Assignment(int(members[p.robot]), i, p) for p in pieces]
         return assignment
+    if req.speeds is not None:
+        return _split_by_speed(part_plans, req)
     cache: dict[tuple[int, int], list[Piece]] = {}
 
     def pieces_of(part: int, n: int) -> list[Piece]:
@@ -521,6 +542,35 @@ def _split_among_robots(part_plans: list[_PartPlan], req: _Request, part_of, ent
     parts = [i for i, n in enumerate(counts) for _ in range(n)]
     pieces = [p for i, n in enumerate(counts) for p in pieces_of(i, n)]
     return [_Assignment(robot, i, p) for robot, (i, p) in enumerate(zip(parts, pieces, strict=True))]
+
+
+def _split_by_speed(part_plans: list[_PartPlan], req: _Request) -> list[_Assignment]:
+    """Step 5 for robots of different speeds and no starts: one part takes every robot (the
+    exact time-balanced cut and order); several parts get robots fastest first, each to the
+    part that would finish last (a heuristic), and each part's robots share its tour by time."""
+    cm, k, speeds = req.cost_model, req.k, np.asarray(req.speeds)
+    if len(part_plans) == 1:
+        return [_Assignment(p.robot, 0, p) for p in split_tour(part_plans[0].tour, k, cost_model=cm,
+                                                              speeds=req.speeds)]
+    models = speed_models(cm, req.speeds)
+    fastest = [int(i) for i in np.argsort(-speeds, kind="stable")]
+    members: list[list[int]] = [[] for _ in part_plans]
+    by_size = sorted(range(len(part_plans)), key=lambda i: -part_plans[i].tour.length)
+    for i, robot in zip(by_size, fastest, strict=False):
+        members[i].append(robot)
+
+    def pieces_of(i):
+        return split_tour(part_plans[i].tour, len(members[i]), cost_model=cm, speeds=speeds[members[i]].tolist())
+
+    def time_of(i, pieces):
+        return max(p.cost(models[members[i][p.robot]]) for p in pieces)
+
+    pieces = {i: pieces_of(i) for i in range(len(part_plans))}
+    for robot in fastest[len(part_plans):]:
+        worst = max(range(len(part_plans)), key=lambda i: time_of(i, pieces[i]))
+        members[worst].append(robot)
+        pieces[worst] = pieces_of(worst)
+    return [_Assignment(members[i][p.robot], i, p) for i in range(len(part_plans)) for p in pieces[i]]
 
 
 def _diagnostics(req: _Request, part_plans: list[_PartPlan], assignment: list[_Assignment], coverable,
@@ -565,6 +615,8 @@ def plan_sweep(
     speed: float | None = None,
     turn_rate: float | None = None,
     max_area_ratio: float = MAX_AREA_RATIO,
+    speeds=None,
+    radii=None,
 ) -> Plan:
     """Plan a cooperative sweep of ``area`` by ``n_robots`` discs of radius ``radius``.
 
@@ -601,6 +653,17 @@ def plan_sweep(
         The largest work area / r² (and area / spacing²) planned: the work grows
         faster than that ratio (:data:`planners.inputs.MAX_AREA_RATIO`, the
         default, takes about a minute). Raise it to plan larger problems.
+    speeds : sequence of float, optional
+        Each robot's speed (map units per second), for a mixed team: one tour at
+        ``radius``, cut so that the largest *time* is least, and which robot takes
+        which piece searched too (:func:`planners.split.split_tour`; exact for a
+        team of up to 6 robots without starts). Robot i's time is the cost model's
+        lengths at its speed plus its turning: ``turn_rate`` may be given (not
+        ``speed``). ``plan.times`` gives each robot's planned time.
+    radii : sequence of float, optional
+        Each robot's sweep radius. When they differ the area is split into one
+        region per radius, each swept at its own radius (:func:`planners.mixed.plan_mixed`);
+        ``radius`` must then be None or ``min(radii)``.
 
     Returns
     -------
@@ -629,9 +692,22 @@ def plan_sweep(
     {}
     """
     t_start = time.perf_counter()
+    if radii is not None:
+        k = check_robots(n_robots)
+        radii = check_per_robot(radii, k, "radii")
+        if radius is not None and check_number(radius, "radius") != min(radii):
+            raise ValueError(f"radius = {radius!r} and radii = {radii}: with radii, give radius=None (or "
+                             f"min(radii) = {min(radii):g})")
+        if len(set(radii)) > 1:
+            from .mixed import plan_mixed
+
+            return plan_mixed(area, radii, speeds=speeds, starts=starts, start_clearance=start_clearance,
+                              cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
+                              turn_rate=turn_rate, max_area_ratio=max_area_ratio)
+        radius = radii[0]
     req = _check_request(area, n_robots, radius, starts=starts, start_clearance=start_clearance,
                          cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
-                         turn_rate=turn_rate, max_area_ratio=max_area_ratio)
+                         turn_rate=turn_rate, max_area_ratio=max_area_ratio, speeds=speeds)
     timings: dict[str, float] = {}
     repairs = Repairs()
     router = _LazyRouter(req.free, timings)
@@ -670,6 +746,8 @@ def plan_sweep(
         pieces=tuple(on_tour),
         area=req.area,
         router=router,
+        speeds=req.speeds,
+        radii=radii,
     )
     bound = diagnostics["area_bound_tour"]
     plan.diagnostics["tour_over_bound"] = plan.tour_length / bound if bound else None

@@ -234,6 +234,13 @@ class Plan:
     router : FreeSpaceRouter or None
         The free space's router the planner used, kept for :func:`planners.replan`
         (not serialised: a plan read back builds its own).
+    speeds : list of float or None
+        Each robot's speed the plan was balanced for (map units per second; its time is
+        ``(alpha*L1 + beta*L2) / v_i + turn_cost*Theta_i``, see ``times``); None: one speed
+        for all, already in ``cost_model``.
+    radii : list of float or None
+        Each robot's sweep radius when they differ (:mod:`planners.mixed`; robot i's path
+        lies in its own free space ``area.buffer(-radii[i])``); None: ``radius`` for all.
     """
 
     paths: list[LineString]
@@ -249,9 +256,21 @@ class Plan:
     pieces: tuple = ()
     area: Any = field(default=None, compare=False, repr=False)
     router: Any = field(default=None, compare=False, repr=False)
+    speeds: list[float] | None = None
+    radii: list[float] | None = None
 
     def __post_init__(self):
         k = len(self.paths)
+        for name in ("speeds", "radii"):
+            v = getattr(self, name)
+            if v is None:
+                continue
+            if len(v) != k:
+                raise ValueError(f"Plan.{name} has {len(v)} entries for {k} paths")
+            v = [float(x) for x in v]
+            if not all(math.isfinite(x) and x > 0 for x in v):
+                raise ValueError(f"Plan.{name} must be finite numbers > 0, got {v}")
+            object.__setattr__(self, name, v)
         for name in ("sweep_lengths", "deadhead_lengths", "turning"):
             if len(getattr(self, name)) != k:
                 raise ValueError(f"Plan.{name} has {len(getattr(self, name))} entries for {k} paths")
@@ -294,6 +313,29 @@ class Plan:
         return max(self.costs, default=0.0)
 
     @property
+    def times(self) -> list[float]:
+        """Each robot's planned time: ``(alpha*L1_i + beta*L2_i) / v_i + turn_cost*Theta_i``.
+
+        With ``speeds`` None it is ``costs`` (seconds for a time cost model, length at
+        speed 1 for the paper's length cost); ``max(plan.times)`` is the team's planned time.
+
+        Examples
+        --------
+        >>> plan = Plan.from_paths([LineString([(0, 0), (4, 0)]), LineString([(0, 1), (2, 1)])],
+        ...                        radius=1.0, speeds=[2.0, 0.5])
+        >>> plan.costs, plan.times
+        ([4.0, 2.0], [2.0, 4.0])
+        """
+        if self.speeds is None:
+            return self.costs
+        m = self.cost_model
+        return [
+            float((m.alpha * a + m.beta * b) / v + m.turn_cost * t)
+            for a, b, t, v in zip(self.sweep_lengths, self.deadhead_lengths, self.turning, self.speeds,
+                                  strict=True)
+        ]
+
+    @property
     def tour(self) -> Tour | None:
         """The undivided tour when the free space is one part, else None (see ``tours``)."""
         return self.tours[0] if len(self.tours) == 1 else None
@@ -311,8 +353,9 @@ class Plan:
         ``repairs`` (a :class:`planners.repairs.Repairs`, optional) counts the fallbacks that
         change the answer: buffers built in pieces, the union retried on a grid (``"union.grid"``).
         """
-        parts = [g for p in self.paths if not p.is_empty
-                 for g in path_discs(p, self.radius, quad_segs, repairs=repairs)]
+        radii = self.radii or [self.radius] * len(self.paths)
+        parts = [g for p, r in zip(self.paths, radii, strict=True) if not p.is_empty
+                 for g in path_discs(p, r, quad_segs, repairs=repairs)]
         if not parts:
             return shapely.Polygon()
         try:
@@ -360,6 +403,9 @@ class Plan:
             "makespan": self.makespan,
             "tour_length": self.tour_length,
             "starts": None if self.starts is None else [list(map(float, s)) for s in self.starts],
+            "speeds": self.speeds,
+            "radii": self.radii,
+            "times": self.times,
             "diagnostics": _jsonable(self.diagnostics),
         }
         d["tours"] = [
@@ -398,6 +444,8 @@ class Plan:
             diagnostics=dict(d.get("diagnostics") or {}),
             pieces=tuple(None if p is None else tuple(p) for p in d.get("pieces") or ()),
             area=None if d.get("area") is None else shapely.from_wkt(d["area"]),
+            speeds=d.get("speeds"),
+            radii=d.get("radii"),
         )
 
     @classmethod

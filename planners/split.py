@@ -34,7 +34,7 @@ from numbers import Integral
 import numpy as np
 from shapely.geometry import LineString
 
-from planners.inputs import check_starts
+from planners.inputs import check_per_robot, check_starts
 from planners.plan import CostModel, Tour, turning_angles
 
 __all__ = [
@@ -42,6 +42,7 @@ __all__ = [
     "piece_line",
     "robot_path",
     "split_lower_bound",
+    "speed_models",
     "split_tour",
     "straight_approach",
 ]
@@ -357,7 +358,10 @@ class _Approach:
         out = np.zeros(s.shape)
         if fin.any():
             lengths, _ = self.call(self.prof.point(s[fin]))
-            out[fin] = self.beta * lengths[np.asarray(robots)[fin], np.arange(fin.sum())]
+            rob = np.broadcast_to(np.asarray(robots), s.shape)[fin]
+            # a team of different speeds weighs each robot's approach by its own beta
+            beta = self.beta if np.ndim(self.beta) == 0 else self.beta[rob]
+            out[fin] = beta * lengths[rob, np.arange(fin.sum())]
         return out
 
 
@@ -689,6 +693,313 @@ def _with_starts(prof, appr, k, cuts0, improve):
 
 
 # ---------------------------------------------------------------------------
+# a team of different speeds: one cost profile per speed, and the robot order
+# ---------------------------------------------------------------------------
+
+#: Distinct robot orders searched exhaustively (every team of k <= 6 has at most 6! = 720).
+EXACT_ORDERS = 720
+
+
+def speed_models(cost_model: CostModel, speeds) -> list[CostModel]:
+    """Each robot's cost model: the team's lengths at the robot's own speed.
+
+    A robot of speed v drives a length L in L / v, so its model weighs lengths
+    by ``alpha / v`` and ``beta / v`` and keeps ``turn_cost`` (turning in place
+    takes as long whatever the speed). With the default length model this is
+    ``CostModel.time(v)``: a piece then costs its driving time ``C_i / v_i``.
+
+    Examples
+    --------
+    >>> [m.alpha for m in speed_models(CostModel(), [1.0, 0.5])]
+    [1.0, 2.0]
+    """
+    return [CostModel(cost_model.alpha / v, cost_model.beta / v, cost_model.turn_cost) for v in speeds]
+
+
+class _Team:
+    """The tour's cost profiles for a team: robots of one speed share one profile.
+
+    Everything that is geometry (sweeping runs, trimming, points, snapping) is
+    the same for every robot and comes from ``geo``; costs and reaches go
+    through the profile of the robot that drives the piece.
+    """
+
+    def __init__(self, tour: Tour, models: list[CostModel], speeds):
+        self.speeds = np.asarray(speeds, float)
+        index: dict[tuple, int] = {}
+        self.profs: list[_Profile] = []
+        self.cls = np.empty(len(models), dtype=int)  # robot -> profile
+        for r, m in enumerate(models):
+            key = (m.alpha, m.beta, m.turn_cost)
+            if key not in index:
+                index[key] = len(self.profs)
+                self.profs.append(_Profile(tour, m))
+            self.cls[r] = index[key]
+        self.geo = self.profs[0]
+        self.betas = np.array([m.beta for m in models])
+        self.slack = 2.0 * self.geo.snap_tol * max(float(p.w.max()) for p in self.profs)
+
+    def _per_robot(self, robots, fn, *arrays):
+        arrays = np.broadcast_arrays(*(np.asarray(a, float) for a in arrays))
+        cls = self.cls[np.broadcast_to(np.asarray(robots), arrays[0].shape)]
+        out = np.zeros(arrays[0].shape)
+        for c, prof in enumerate(self.profs):
+            m = cls == c
+            if m.any():
+                out[m] = fn(prof, *(a[m] for a in arrays))
+        return out
+
+    def piece_cost(self, robots, s, e):
+        return self._per_robot(robots, _Profile.piece_cost, s, e)
+
+    def reach(self, robots, s, budget):
+        """Farthest arc length robot ``robots`` reaches from s with ``budget``."""
+        return self._per_robot(robots, lambda p, s, b: p.reach(p.cost_R(s) + b), s, budget)
+
+
+def _team_evaluate(team: _Team, cuts, orders, appr: _Approach | None = None):
+    """Cost of every piece (..., k) for cuts (..., k-1), piece i driven by ``orders[..., i]``."""
+    geo = team.geo
+    s, e = geo.bounds_of(cuts)
+    work = s < e
+    orders = np.broadcast_to(np.asarray(orders), s.shape)
+    f = team.piece_cost(orders, np.where(work, s, 0.0), np.where(work, e, 0.0))
+    if appr is not None:
+        f = f + appr.cost(orders, np.where(work, s, np.inf))
+    return np.where(work, f, 0.0)
+
+
+def _team_greedy(team: _Team, M, orders, appr: _Approach | None = None):
+    """The greedy cut of :func:`_greedy`, one makespan and one robot order per row.
+
+    ``M`` (G,), ``orders`` (G, k). Each robot's piece cost is non-decreasing in
+    its end and non-increasing in its start whatever its speed, so the proof in
+    :func:`_greedy` holds row by row: without approaches the greedy is exact
+    for each order.
+    """
+    geo = team.geo
+    M = np.asarray(M, float)
+    G, k = orders.shape
+    cuts = np.empty((G, k - 1))
+    prev = np.full(G, geo.a0)
+    for i in range(k - 1):
+        s = geo.next_start(prev)
+        live = s < np.inf
+        sv = np.where(live, s, geo.b_last)
+        if appr is not None:
+            a = appr.cost(orders[:, i], np.where(live, s, np.inf))
+            take, budget = live & (a <= M), np.maximum(M - a, 0.0)
+        else:
+            take, budget = live, M
+        x = np.minimum(team.reach(orders[:, i], sv, budget), geo.b_last)
+        prev = np.where(take, np.maximum(x, prev), prev)
+        cuts[:, i] = prev
+    cuts = np.maximum.accumulate(geo.snap(cuts), axis=1) if k > 1 else cuts
+    costs = _team_evaluate(team, cuts, orders, appr)
+    feas = costs[:, -1] <= M * (1 + 1e-12) + team.slack
+    return cuts, costs, feas
+
+
+def _share_cuts(team: _Team, orders) -> np.ndarray:
+    """Cuts at shares of the (first profile's) tour cost proportional to each robot's speed."""
+    geo = team.geo
+    w = team.speeds[orders]
+    share = np.cumsum(w, axis=-1)[..., :-1] / w.sum(axis=-1, keepdims=True)
+    c0, c1 = float(geo.cost_R(geo.a0)), float(geo.cost_L(geo.b_last))
+    q = np.minimum(geo.reach(c0 + (c1 - c0) * share), geo.b_last)
+    return np.maximum.accumulate(np.maximum(q, geo.a0), axis=-1)
+
+
+def _team_search(team: _Team, orders, init_cuts, appr=None, *, rel_tol=_BISECT_REL, n_cand=_CANDIDATES):
+    """Smallest makespan over the robot orders (P, k): one bisection for all of them.
+
+    Without approaches each order's greedy is feasible exactly from its optimal
+    makespan up, so "some order is feasible at M" is monotone in M and the
+    search finds the minimum over the orders of each order's exact optimum.
+    Returns ``(makespan, order, cuts)``.
+    """
+    orders = np.asarray(orders)
+    P = len(orders)
+    init = _team_evaluate(team, init_cuts, orders, appr).max(axis=-1)
+    j = int(np.argmin(init))
+    best = (float(init[j]), orders[j], np.asarray(init_cuts, float)[j])
+    lo, hi = 0.0, best[0]
+    rows = np.repeat(orders, n_cand, axis=0)
+    while hi - lo > rel_tol * hi:
+        M = lo + (hi - lo) * np.arange(1, n_cand + 1) / (n_cand + 1)
+        cuts, costs, feas = _team_greedy(team, np.tile(M, P), rows, appr)
+        mk = costs.max(axis=1)
+        j = int(np.argmin(mk))
+        if mk[j] < best[0]:
+            best = (float(mk[j]), rows[j], cuts[j])
+        ok = feas.reshape(P, n_cand).any(axis=0)
+        if ok.any():
+            first = int(np.argmax(ok))
+            lo = float(M[first - 1]) if first > 0 else lo
+            hi = float(M[first])
+        else:
+            lo = float(M[-1])
+        hi = min(hi, best[0])
+    return best
+
+
+def _class_orders(cls: np.ndarray):
+    """Every distinct sequence of the robots' speed classes (a multiset's permutations)."""
+    counts = np.bincount(cls)
+    k = len(cls)
+    out, seq = [], []
+
+    def rec():
+        if len(seq) == k:
+            out.append(list(seq))
+            return
+        for c in range(len(counts)):
+            if counts[c]:
+                counts[c] -= 1
+                seq.append(c)
+                rec()
+                seq.pop()
+                counts[c] += 1
+
+    rec()
+    return out
+
+
+def _n_class_orders(cls: np.ndarray) -> int:
+    n = math.factorial(len(cls))
+    for c in np.bincount(cls):
+        n //= math.factorial(int(c))
+    return n
+
+
+def _robots_in(cls: np.ndarray, seq) -> list[int]:
+    """Robot order for a sequence of classes: robots of one class in index order."""
+    queue = {c: [int(r) for r in np.flatnonzero(cls == c)] for c in set(cls.tolist())}
+    return [queue[c].pop(0) for c in seq]
+
+
+def _team_order_search(team: _Team, k: int):
+    """The robot order and cut of least makespan; exact up to :data:`EXACT_ORDERS` distinct orders.
+
+    Above it, a local search over orders: from the slowest-first and
+    fastest-first orders, the best of all swaps of two robots of different
+    speeds (each order with its exact cut), until no swap helps.
+    Returns ``(makespan, order, cuts)``.
+    """
+    cls = team.cls
+    if _n_class_orders(cls) <= EXACT_ORDERS:
+        orders = np.array([_robots_in(cls, seq) for seq in _class_orders(cls)])
+        return _team_search(team, orders, _share_cuts(team, orders))
+    by_speed = np.argsort(-team.speeds, kind="stable")  # fastest first
+    starts = np.array([by_speed[::-1], by_speed])
+    best = _team_search(team, starts, _share_cuts(team, starts))
+    for _ in range(4 * k):
+        o = best[1]
+        nb = [np.array([*o[:a], o[b], *o[a + 1:b], o[a], *o[b + 1:]])
+              for a in range(k) for b in range(a + 1, k) if cls[o[a]] != cls[o[b]]]
+        if not nb:
+            break
+        nb = np.array(nb)
+        cand = _team_search(team, nb, _share_cuts(team, nb))
+        if not cand[0] < best[0] * (1 - 1e-9):
+            break
+        best = cand
+    return best
+
+
+def _team_balance(team: _Team, rteam: _Team, cuts, order, makespan):
+    """Spread the slack of an optimal cut (as :func:`_balance`): speed-share cuts clamped
+    between the earliest (greedy on the reversed tour) and latest (greedy) optimal cuts."""
+    k = len(order)
+    if k < 2:
+        return cuts
+    M = np.array([makespan * (1 + 1e-12)])
+    latest, _, feas = _team_greedy(team, M, np.asarray(order)[None, ::1])
+    rc, _, rfeas = _team_greedy(rteam, M, np.asarray(order)[None, ::-1])
+    if not (feas[0] and rfeas[0]):
+        return cuts
+    earliest = np.sort(team.geo.T - rc[0])
+    lo, hi = np.minimum(earliest, latest[0]), np.maximum(earliest, latest[0])
+    cand = np.maximum.accumulate(np.minimum(np.maximum(_share_cuts(team, np.asarray(order)), lo), hi))
+    if _team_evaluate(team, cand, order).max() <= makespan * (1 + 1e-12):
+        return cand
+    return cuts
+
+
+def _team_assign(team: _Team, appr: _Approach, cuts, k: int) -> np.ndarray:
+    """Robot order minimising the makespan for fixed cuts: a bottleneck assignment on
+    each robot's own cost of each piece (approach and piece at its speed)."""
+    geo = team.geo
+    s, e = geo.bounds_of(cuts)
+    work = np.isfinite(s) & (s < e)
+    C = np.zeros((k, k))
+    if work.any():
+        lengths, _ = appr.call(geo.point(s[work]))
+        rob = np.repeat(np.arange(k)[:, None], int(work.sum()), axis=1)
+        f = team.piece_cost(rob, np.broadcast_to(s[work], rob.shape), np.broadcast_to(e[work], rob.shape))
+        C[:, work] = team.betas[:, None] * lengths + f
+    piece_of = _bottleneck_assignment(C)
+    order = np.empty(k, dtype=int)
+    order[piece_of] = np.arange(k)
+    return order
+
+
+def _team_with_starts(team: _Team, appr: _Approach, k: int, order0, cuts0, improve: bool):
+    """:func:`_with_starts` for a team of different speeds: alternate the cut for a fixed
+    order and the bottleneck assignment for fixed cuts (a heuristic, as there)."""
+    geo = team.geo
+
+    def evaluate(order, cuts):
+        return float(_team_evaluate(team, cuts, order, appr).max())
+
+    cands = [np.asarray(order0), _team_assign(team, appr, cuts0, k)]
+    best = min(((evaluate(o, cuts0), o, np.asarray(cuts0, float)) for o in cands), key=lambda b: b[0])
+    # one robot sweeping everything: the one that finishes first alone
+    all_cuts = np.full(k - 1, geo.b_last)
+    for r in range(k):
+        one = np.concatenate([[r], np.delete(np.arange(k), r)])
+        mk = evaluate(one, all_cuts)
+        if mk < best[0]:
+            best = (mk, one, all_cuts)
+    order = best[1]
+    for _ in range(12 if improve else 1):
+        mk, _, cuts = _team_search(team, np.asarray(order)[None], best[2][None], appr, rel_tol=1e-6)
+        improved = False
+        if mk < best[0] * (1 - 1e-12):
+            best = (mk, order, cuts)
+            improved = True
+        new_order = _team_assign(team, appr, best[2], k)
+        mk2 = evaluate(new_order, best[2])
+        if mk2 < best[0] * (1 - 1e-12):
+            best = (mk2, new_order, best[2])
+            improved = True
+        order = best[1]
+        if not improved:
+            break
+    return best[1], best[2]
+
+
+def _split_team(tour, k, cost_model, speeds, st, approach, improve):
+    """:func:`split_tour` for robots of different speeds."""
+    models = speed_models(cost_model, speeds)
+    team = _Team(tour, models, speeds)
+    geo = team.geo
+    total = float(team.piece_cost(np.arange(k), np.full(k, geo.a0), np.full(k, geo.b_last)).min())
+    if total <= 0:
+        order, cuts = np.arange(k), np.full(k - 1, geo.b_last)
+    else:
+        mk, order, cuts = _team_order_search(team, k)
+        if improve:
+            rteam = _Team(Tour(tour.coords[::-1], tour.sweeping[::-1], tour.edge_ids[::-1]), models, speeds)
+            cuts = _team_balance(team, rteam, cuts, order, mk)
+    appr = None
+    if st is not None:
+        appr = _Approach(approach or straight_approach(st), geo, k, team.betas)
+        order, cuts = _team_with_starts(team, appr, k, order, cuts, improve)
+    return _make_pieces(geo, cuts, np.asarray(order), appr, st)
+
+
+# ---------------------------------------------------------------------------
 # public API
 # ---------------------------------------------------------------------------
 
@@ -815,6 +1126,7 @@ def split_tour(
     starts=None,
     approach: Approach | None = None,
     improve: bool = True,
+    speeds=None,
 ) -> list[Piece]:
     """Cut the tour into contiguous pieces, one per robot, minimising max C_i.
 
@@ -839,6 +1151,16 @@ def split_tour(
         Without starts: spread the slack of the optimal cut so pieces are as
         even as the optimum allows. With starts: alternate cutting and
         re-assignment and finish with a local search on the cut points.
+    speeds : sequence of float, optional
+        Each robot's speed (map units per unit of time). Robot i's piece then
+        costs ``(alpha*L1 + beta*L2) / v_i + turn_cost*Theta`` (its time; see
+        :func:`speed_models`), the makespan is the largest time, and which robot
+        drives which piece is searched: every distinct order of the speeds (up
+        to :data:`EXACT_ORDERS` of them, which includes every team of k <= 6),
+        each with its exact cut, so the result is the optimum over all
+        contiguous cuts and assignments; above that, a local search over the
+        orders (swaps of two robots of different speeds). ``None`` (default)
+        is the same-speed cut above, unchanged.
 
     Returns
     -------
@@ -874,6 +1196,8 @@ def split_tour(
     st = None if starts is None else check_starts(starts, k)
     if approach is not None and not callable(approach):
         raise TypeError(f"approach must be callable, got {type(approach).__name__}")
+    if speeds is not None:
+        return _split_team(tour, k, cost_model, check_per_robot(speeds, k, "speeds"), st, approach, improve)
 
     prof = _Profile(tour, cost_model)
     total = float(prof.piece_cost(prof.a0, prof.b_last))

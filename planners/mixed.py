@@ -1,0 +1,299 @@
+"""Mixed teams: robots of different sweep radii share the work area by regions.
+
+Robots with different sweep widths cannot share one set of contour paths (the
+rings of a disc of radius r lie 2r apart in its own free space). So the area is
+cut into one region per radius (the robots of one radius form a *class*), each
+region is swept by its class at its own radius, and the regions are balanced by
+their planned times:
+
+    classes           robots grouped by radius, largest first
+    _cut_positions    strips across the area's longer side, with areas in proportion to the shares
+    _class_tour       per class: contour rings of (its free space within its strip), then Voronoi
+                      lines and spurs on what they leave of its target, links, postman tour, spiral cuts
+    split_tour        the class's tour among its robots, by time (planners.split, with speeds)
+    iterate           each share times (mean time / class time), keep the plan that finishes first
+
+Every robot drives only inside its own free space ``area.buffer(-r_i)``: the rings
+lie in the free space's share of the strip, the spurs and links in the free space.
+A strip's own edge is no wall: its rings run along it and sweep r beyond, so the
+regions overlap and no ground is lost at a cut. Ground that only a smaller disc
+can reach (a corner of a wide robot's strip) is the smallest class's: its target
+is everything the team can reach (``coverable_region(area, min r)``) that the
+other classes' targets leave.
+
+How good is it? The capability bound: a disc of radius r_i at speed v_i sweeps
+at most ``2 r_i v_i`` of new ground per second, so the team needs at least
+``coverable / sum(2 r_i v_i)`` (``plan.diagnostics["capability_bound"]``; the
+plan's ``"time_over_bound"`` says how far it is). The simple alternative, one
+tour at the smallest radius cut by time among all robots, ignores the wide
+robots' width (see ``benchmarks/teams.py --part mixed``).
+
+Examples
+--------
+>>> from shapely.geometry import box
+>>> plan = plan_mixed(box(0, 0, 200, 100), [15.0, 10.0])
+>>> plan.radii, round(plan.diagnostics["coverage"], 4) >= 0.999
+([15.0, 10.0], True)
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, box
+
+from areas import QUAD_SEGS, free_parts, free_space
+
+from .contours import contour_rings
+from .graph import build_graph
+from .inputs import MAX_AREA_RATIO, check_cost_model, check_per_robot, check_starts, validate_inputs
+from .pipeline import AUTO_SPACING, PartGraph, _cut_tour, _LazyRouter, _pick_candidate, _union, generate_paths
+from .plan import CostModel, Plan, Tour
+from .postman import component_links, postman_length_estimate, shortcut_edges
+from .repairs import Repairs
+from .split import robot_path, speed_models, split_tour
+
+__all__ = ["MIXED_ITERATIONS", "plan_mixed"]
+
+#: Rounds of re-balancing the regions by their planned times.
+MIXED_ITERATIONS = 5
+
+
+@dataclass
+class _Class:
+    """The robots of one sweep radius."""
+
+    radius: float
+    members: list[int]
+    speeds: list[float]
+    free: object  # its free space, one part
+    coverable: object
+    router: object
+
+
+@dataclass
+class _ClassPlan:
+    tour: Tour
+    pieces: list
+    time: float
+    target_area: float
+
+
+def _classes(area, radii, speeds, timings) -> list[_Class]:
+    out = []
+    for r in sorted(set(radii), reverse=True):
+        members = [i for i, ri in enumerate(radii) if ri == r]
+        free = free_space(area, r)
+        parts = free_parts(free)
+        if len(parts) != 1:
+            raise ValueError(
+                f"for radius {r:g} the free space is {'empty' if not parts else f'{len(parts)} parts'}; "
+                f"mixed radii are planned on one connected free space per radius: use radii whose discs "
+                f"pass every passage (at most half the narrowest passage)"
+            )
+        out.append(_Class(r, members, [speeds[i] for i in members], parts[0],
+                          shapely.buffer(parts[0], r, quad_segs=QUAD_SEGS), _LazyRouter(parts[0], timings)))
+    return out
+
+
+def _cut_positions(area, shares, axis: int) -> list[float]:
+    """Where to cut the area across ``axis`` so that the strips' areas follow ``shares``."""
+    minx, miny, maxx, maxy = area.bounds
+    lo0, hi0 = (minx, maxx) if axis == 0 else (miny, maxy)
+    total = area.area
+
+    def below(x):
+        b = (minx - 1, miny - 1, x, maxy + 1) if axis == 0 else (minx - 1, miny - 1, maxx + 1, x)
+        return shapely.clip_by_rect(area, *b).area
+
+    cuts = []
+    for target in np.cumsum(shares)[:-1] * total:
+        lo, hi = lo0, hi0
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if below(mid) < target else (lo, mid)
+        cuts.append(0.5 * (lo + hi))
+    return cuts
+
+
+def _strip(area, a: float, b: float, axis: int):
+    minx, miny, maxx, maxy = area.bounds
+    pad = max(maxx - minx, maxy - miny)
+    return box(a, miny - pad, b, maxy + pad) if axis == 0 else box(minx - pad, a, maxx + pad, b)
+
+
+def _class_tour(cl: _Class, strip, target, coverage: float, factors, timings: dict, repairs: Repairs):
+    """One class's tour: rings of its free space inside its strip, then what they leave of ``target``."""
+    r = cl.radius
+    own = shapely.intersection(cl.free, strip)
+    budget = (1.0 - coverage) * target.area
+    cands = []
+    for f in factors:
+        rings = contour_rings(own, f * r) if not own.is_empty else []
+        t = time.perf_counter()
+        lines, kinds, leftover = generate_paths(cl.free, r, spacing=f * r, coverable=target, uncovered_budget=budget,
+                                                rings=rings, repairs=repairs)
+        if not lines:
+            raise ValueError(f"the strip of the robots of radius {r:g} holds nothing they can sweep")
+        g = build_graph(lines, kinds)
+        links = component_links(g, cl.free, router=cl.router)
+        if links:
+            g = build_graph([*lines, *links], [*kinds, *["link"] * len(links)])
+        shortcuts = shortcut_edges(g, cl.free, reach=3.0 * r)
+        cands.append(PartGraph(g, shortcuts, leftover, len(links), postman_length_estimate(g, shortcuts=shortcuts)))
+        timings["paths"] = timings.get("paths", 0.0) + time.perf_counter() - t
+    best = _pick_candidate(cands)
+    tour, lost, _ = _cut_tour(best, cl.free, r, budget, target, timings, repairs)
+    return tour, best.leftover.area + lost
+
+
+def _plan_classes(area, classes, shares, axis, cov_min, cost_model, coverage, factors, timings, repairs):
+    cuts = _cut_positions(area, shares, axis)
+    edges = [-np.inf, *cuts, np.inf]
+    strips = [_strip(area, max(edges[i], -1e300), min(edges[i + 1], 1e300), axis) for i in range(len(classes))]
+    targets = [shapely.intersection(cl.coverable, s) for cl, s in zip(classes[:-1], strips[:-1], strict=True)]
+    # the smallest disc's class takes all the rest it can reach
+    targets.append(shapely.difference(cov_min, _union(targets, repairs)) if targets else cov_min)
+    plans = []
+    for cl, strip, target in zip(classes, strips, targets, strict=True):
+        tour, missed = _class_tour(cl, strip, target, coverage, factors, timings, repairs)
+        pieces = split_tour(tour, len(cl.members), cost_model=cost_model, speeds=cl.speeds)
+        models = speed_models(cost_model, cl.speeds)
+        plans.append(_ClassPlan(tour, pieces, max(p.cost(models[p.robot]) for p in pieces), float(target.area)))
+    return cuts, plans
+
+
+def plan_mixed(
+    area,
+    radii,
+    *,
+    speeds=None,
+    starts=None,
+    start_clearance: float = 0.0,
+    cost_model: CostModel | None = None,
+    spacing: float | str = "auto",
+    coverage: float = 0.9995,
+    speed: float | None = None,
+    turn_rate: float | None = None,
+    max_area_ratio: float = MAX_AREA_RATIO,
+    iterations: int = MIXED_ITERATIONS,
+) -> Plan:
+    """Plan a sweep by robots of different sweep radii (and speeds): one region per radius.
+
+    Parameters
+    ----------
+    area : Polygon
+        The work area; holes are obstacles.
+    radii : sequence of float
+        Each robot's sweep radius (k = len(radii)).
+    speeds : sequence of float, optional
+        Each robot's speed (default: 1 for all, times are then lengths).
+    starts, start_clearance
+        Not supported yet with different radii (a ValueError says so).
+    cost_model, speed, turn_rate, coverage, max_area_ratio
+        As in :func:`planners.plan_sweep`; ``coverage`` is each class's share of its target.
+    spacing : float or "auto"
+        Ring spacing as in :func:`planners.plan_sweep`; a number is the spacing at the
+        largest radius, the other classes use the same multiple of their radius.
+    iterations : int
+        Rounds of re-balancing the regions (default :data:`MIXED_ITERATIONS`).
+
+    Returns
+    -------
+    Plan
+        With ``radii`` and ``speeds`` set; ``plan.times`` are the robots' planned
+        times; ``plan.tours`` one tour per class (largest radius first);
+        ``plan.diagnostics``: ``"coverage"`` of ``coverable_region(area, min(radii))``,
+        ``"capability_bound"``, ``"time_over_bound"``, the classes' ``"shares"``,
+        ``"class_times"``, ``"cuts"`` and ``"rounds"`` (each round's shares and times).
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> plan = plan_mixed(box(0, 0, 240, 120), [15.0, 15.0, 10.0], speeds=[1.0, 1.0, 0.5])
+    >>> max(plan.times) <= 1.3 * plan.diagnostics["capability_bound"]
+    True
+    """
+    t_start = time.perf_counter()
+    radii = check_per_robot(radii, len(radii) if hasattr(radii, "__len__") else -1, "radii")
+    k = len(radii)
+    if k == 0:
+        raise ValueError("radii is empty; give one sweep radius per robot")
+    poly, _, r_min, free_min = validate_inputs(area, k, min(radii), max_area_ratio=max_area_ratio)
+    if starts is not None or start_clearance:
+        check_starts(starts, k)
+        raise ValueError("starts with different radii are not supported yet: plan without starts, or with "
+                         "equal radii")
+    if speeds is not None:
+        speeds = check_per_robot(speeds, k, "speeds")
+        if speed is not None:
+            raise ValueError("give either speed (one for all robots) or speeds (one per robot), not both")
+        cm = check_cost_model(cost_model) if turn_rate is None else check_cost_model(cost_model, 1.0, turn_rate)
+    else:
+        cm = check_cost_model(cost_model, speed, turn_rate)
+    if isinstance(coverage, bool) or not isinstance(coverage, (int, float)) or not 0 < coverage <= 1:
+        raise ValueError(f"coverage must be a fraction in (0, 1], got {coverage!r}")
+    if isinstance(iterations, bool) or not isinstance(iterations, int) or iterations < 1:
+        raise ValueError(f"iterations must be an int >= 1, got {iterations!r}")
+    r_max = max(radii)
+    if spacing is None or spacing == "auto":
+        factors = AUTO_SPACING
+    elif isinstance(spacing, bool) or not isinstance(spacing, (int, float)) or not 0 < spacing <= 2 * r_max:
+        raise ValueError(f"spacing must be 'auto' or a ring spacing in (0, 2r] = (0, {2 * r_max:g}], got {spacing!r}")
+    else:
+        factors = (float(spacing) / r_max,)
+    timings: dict[str, float] = {}
+    repairs = Repairs()
+    v = [1.0] * k if speeds is None else speeds
+    classes = _classes(poly, radii, v, timings)
+    cov_min = shapely.buffer(free_min, r_min, quad_segs=QUAD_SEGS)
+    minx, miny, maxx, maxy = poly.bounds
+    axis = 0 if maxx - minx >= maxy - miny else 1
+    cap = np.array([sum(2.0 * cl.radius * s for s in cl.speeds) for cl in classes])
+    shares = cap / cap.sum()
+    rounds, best = [], None
+    for _ in range(iterations):
+        cuts, plans = _plan_classes(poly, classes, shares, axis, cov_min, cm, coverage, factors, timings, repairs)
+        times = np.array([p.time for p in plans])
+        rounds.append({"shares": shares.tolist(), "class_times": times.tolist()})
+        if best is None or times.max() < best[0]:
+            best = (float(times.max()), shares, cuts, plans)
+        if len(classes) == 1 or times.max() <= times.min() * (1 + 1e-3):
+            break
+        shares = shares / times
+        shares = shares / shares.sum()
+    _, shares, cuts, plans = best
+
+    paths, l1, l2, turn = [LineString()] * k, [0.0] * k, [0.0] * k, [0.0] * k
+    for cl, cp in zip(classes, plans, strict=True):
+        for p in cp.pieces:
+            robot = cl.members[p.robot]
+            paths[robot] = robot_path(cp.tour, p)
+            l1[robot], l2[robot], turn[robot] = p.sweep_length, p.deadhead_length, p.turning
+    plan = Plan(paths=paths, sweep_lengths=l1, deadhead_lengths=l2, turning=turn, radius=r_min, cost_model=cm,
+                tours=tuple(cp.tour for cp in plans), diagnostics={}, area=poly, speeds=speeds, radii=radii)
+    cov_a = float(cov_min.area)
+    uncovered = float(shapely.difference(cov_min, plan.swept_area(quad_segs=QUAD_SEGS, repairs=repairs)).area)
+    # the capability bound in the plan's time unit: robot i sweeps 2 r_i of new ground per 1/alpha of time
+    bound = cov_a * cm.alpha / float(sum(2.0 * r * s for r, s in zip(radii, v, strict=True)))
+    timings["total"] = time.perf_counter() - t_start
+    plan.diagnostics.update({
+        "coverable_area": cov_a,
+        "work_area": float(poly.area),
+        "uncovered_area": uncovered,
+        "coverage": 1.0 - uncovered / cov_a if cov_a > 0 else 1.0,
+        "capability_bound": bound,
+        "time_over_bound": max(plan.times) / bound if bound > 0 else None,
+        "classes": [{"radius": cl.radius, "robots": cl.members} for cl in classes],
+        "shares": list(map(float, shares)),
+        "cuts": list(map(float, cuts)),
+        "cut_axis": "xy"[axis],
+        "class_times": [cp.time for cp in plans],
+        "rounds": rounds,
+        "repairs": repairs.as_dict(),
+        "timings": timings,
+    })
+    return plan

@@ -1,0 +1,200 @@
+"""Mixed teams in the planner: robots of different speeds (planners/split.py) and radii (planners/mixed.py)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from shapely.geometry import LineString, box
+
+from areas import builtin_map
+from planners import CostModel, Plan, plan_sweep
+from planners.split import EXACT_ORDERS, speed_models, split_tour
+from tests.test_split import check_pieces, random_tours, ref_cost
+
+LENGTH = CostModel()
+
+
+def times_of(pieces, models):
+    return [p.cost(models[p.robot]) for p in pieces]
+
+
+def brute_force(tour, speeds, model, q):
+    """Best contiguous cut over every robot order, cuts on a grid of q points per segment."""
+    S = np.concatenate([[0.0], np.cumsum(tour.segment_lengths)])
+    grid = np.unique(np.concatenate([np.linspace(S[j], S[j + 1], q + 1) for j in range(len(S) - 1)]))
+    N = len(grid)
+    models = speed_models(model, speeds)
+    base = np.array([[ref_cost(tour, grid[a], grid[b], model) if b > a else 0.0 for b in range(N)]
+                     for a in range(N)])
+    turns = np.array([[ref_cost(tour, grid[a], grid[b], CostModel(0.0, 0.0, 1.0)) if b > a else 0.0
+                       for b in range(N)] for a in range(N)]) if model.turn_cost else np.zeros((N, N))
+    lengths = base - model.turn_cost * turns  # alpha*L1 + beta*L2 of each interval
+    best = math.inf
+    for order in itertools.permutations(range(len(speeds))):
+        cost = [lengths / speeds[r] + models[r].turn_cost * turns for r in order]
+        b = cost[0][0].copy()  # first piece ends at grid[j]
+        for i in range(1, len(order)):
+            b = np.array([min(max(b[a], cost[i][a, j]) for a in range(j + 1)) for j in range(N)])
+        best = min(best, float(b[-1]))
+    return best
+
+
+speed_sets = st.lists(st.sampled_from([0.25, 0.5, 1.0, 2.0]), min_size=1, max_size=4)
+models = st.sampled_from([LENGTH, CostModel(alpha=1.0, beta=2.0), CostModel(turn_cost=0.7)])
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_tours(max_vertices=5), speed_sets, models)
+def test_time_balanced_cut_matches_brute_force_over_all_orders(tour, speeds, model):
+    k, q = len(speeds), 6
+    pieces = split_tour(tour, k, cost_model=model, speeds=speeds)
+    ms = speed_models(model, speeds)
+    check_pieces(tour, pieces, k, model)
+    got = max(times_of(pieces, ms))
+    bf = brute_force(tour, speeds, model, q)
+    # the exact optimum over all cuts and orders <= the best grid cut over all orders ...
+    assert got <= bf * (1 + 1e-9) + 1e-9
+    # ... which is at most one grid step (plus one turn) at the slowest speed worse
+    step = max(model.alpha, model.beta) * tour.segment_lengths.max() / q / min(speeds) + model.turn_cost * math.pi
+    assert bf <= got + step + 1e-9
+
+
+def test_speeds_on_a_line_split_time_evenly():
+    from planners.plan import Tour
+
+    tour = Tour(np.array([[0, 0], [10, 0]], float), np.array([True]), np.array([0]))
+    pieces = split_tour(tour, 3, speeds=[1.0, 2.0, 2.0])
+    assert [p.end - p.start for p in pieces] == pytest.approx([2.0, 4.0, 4.0], abs=1e-8)
+    assert max(times_of(pieces, speed_models(LENGTH, [1.0, 2.0, 2.0]))) == pytest.approx(2.0, rel=1e-9)
+
+
+def test_the_order_matters_and_is_searched():
+    from planners.plan import Tour
+
+    # a sweep of 2, a link of 6 that only moves, a sweep of 6; a fast (1) and a slow (0.25) robot.
+    # Fast first: the best is x = 4 (14 - x), 11.2. Slow first: the slow robot sweeps the 2 (time 8),
+    # the fast one the 6 (time 6): 8, the optimum.
+    xy = np.array([[0, 0], [2, 0], [8, 0], [14, 0]], float)
+    tour = Tour(xy, np.array([True, False, True]), np.array([0, -1, 1]))
+    for speeds, slow in (([1.0, 0.25], 1), ([0.25, 1.0], 0)):
+        pieces = split_tour(tour, 2, speeds=speeds)
+        assert max(times_of(pieces, speed_models(LENGTH, speeds))) == pytest.approx(8.0, rel=1e-9)
+        assert pieces[0].robot == slow
+
+
+def test_more_orders_than_the_exact_limit_use_the_local_search():
+    from planners.plan import Tour
+    from planners.split import _share_cuts, _Team, _team_search
+
+    rng = np.random.default_rng(3)
+    xy = np.cumsum(rng.uniform(-5, 5, size=(30, 2)), axis=0)
+    tour = Tour(xy, rng.random(29) < 0.7, np.arange(29))
+    speeds = [1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4]  # 7! = 5040 orders > EXACT_ORDERS
+    assert math.factorial(7) > EXACT_ORDERS
+    pieces = split_tour(tour, 7, speeds=speeds)
+    check_pieces(tour, pieces, 7)
+    t = max(times_of(pieces, speed_models(LENGTH, speeds)))
+    # all robots as fast as the fastest can only be sooner
+    fixed = split_tour(tour, 7, speeds=speeds[:1] * 7)
+    assert max(p.cost(LENGTH) for p in fixed) <= t * (1 + 1e-9)
+    # no worse than the local search's two starting orders with their exact cuts
+    team = _Team(tour, speed_models(LENGTH, speeds), speeds)
+    for order in (np.arange(7), np.arange(7)[::-1]):
+        assert t <= _team_search(team, order[None], _share_cuts(team, order[None]))[0] * (1 + 1e-9)
+    assert split_tour(tour, 7, speeds=speeds) == pieces  # deterministic
+
+
+# -- plan_sweep with speeds -------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def kura():
+    return builtin_map("kurabayashi1996")
+
+
+@pytest.fixture(scope="module")
+def speed_plans(kura):
+    return plan_sweep(kura, 5, 15.0), plan_sweep(kura, 5, 15.0, speeds=[1, 1, 1, 0.5, 0.5])
+
+
+def test_default_plans_unchanged_and_times_are_costs(speed_plans):
+    plain, _ = speed_plans
+    assert plain.speeds is None and plain.radii is None
+    assert plain.times == plain.costs
+
+
+def test_time_balanced_plan_finishes_sooner(speed_plans):
+    plain, timed = speed_plans
+    assert timed.tours[0].coords.tobytes() == plain.tours[0].coords.tobytes()  # one tour, at radius
+    v = [1, 1, 1, 0.5, 0.5]
+    length_balanced = max(c / s for c, s in zip(plain.costs, v, strict=True))
+    assert max(timed.times) <= 0.85 * length_balanced
+    # times balanced: every robot within 1 % of the makespan
+    assert min(timed.times) >= 0.99 * max(timed.times)
+    assert timed.speeds == [1.0, 1.0, 1.0, 0.5, 0.5]
+    # the team's time is at least the fluid bound: the tour's length over the summed speeds (less the cuts)
+    assert max(timed.times) >= (plain.tour_length - 4 * plain.tours[0].segment_lengths.max()) / sum(v)
+
+
+def test_speeds_plan_round_trips(speed_plans):
+    _, timed = speed_plans
+    back = Plan.from_json(timed.to_json())
+    assert back.speeds == timed.speeds and back.radii is None
+    assert back.times == pytest.approx(timed.times, rel=1e-12)
+
+
+def test_speeds_with_starts_and_turn_rate(kura):
+    starts = [(20, 20), (180, 20), (20, 180), (180, 180), (100, 10)]
+    plan = plan_sweep(kura, 5, 15.0, speeds=[1, 1, 1, 0.5, 0.5], starts=starts, turn_rate=math.pi / 4)
+    assert plan.cost_model == CostModel(1.0, 1.0, 4 / math.pi)
+    plain = plan_sweep(kura, 5, 15.0, starts=starts, turn_rate=math.pi / 4, speed=1.0)
+    v = [1, 1, 1, 0.5, 0.5]
+    slow = max((a + b) / s + t * 4 / math.pi for a, b, t, s in
+               zip(plain.sweep_lengths, plain.deadhead_lengths, plain.turning, v, strict=True))
+    assert max(plan.times) < 0.9 * slow
+    for path, s in zip(plan.paths, starts, strict=True):
+        assert path.coords[0] == pytest.approx(s)
+
+
+# -- bad input ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"speeds": [1, 1]}, "speeds has 2 values for 3 robots"),
+    ({"speeds": [1, 0, 1]}, r"speeds\[1\] must be a finite number > 0"),
+    ({"speeds": [1, float("nan"), 1]}, r"speeds\[1\] must be a finite number"),
+    ({"speeds": [1, -2, 1]}, r"speeds\[1\] must be a finite number > 0"),
+    ({"speeds": [1, 1, 1], "speed": 2.0}, "either speed"),
+    ({"radii": [15, 15]}, "radii has 2 values for 3 robots"),
+    ({"radii": [15, 0, 10]}, r"radii\[1\] must be a finite number > 0"),
+    ({"radii": [15, float("inf"), 10]}, r"radii\[1\] must be a finite number"),
+])
+def test_bad_speeds_and_radii_are_refused(kw, match):
+    with pytest.raises(ValueError, match=match):
+        plan_sweep(box(0, 0, 200, 100), 3, None if "radii" in kw else 10.0, **kw)
+
+
+def test_radius_must_agree_with_radii():
+    with pytest.raises(ValueError, match="radius=None"):
+        plan_sweep(box(0, 0, 200, 100), 2, 15.0, radii=[15, 10])
+    with pytest.raises(TypeError, match="speeds must be a sequence"):
+        plan_sweep(box(0, 0, 200, 100), 2, 10.0, speeds=1.0)
+
+
+def test_equal_radii_are_the_plain_plan():
+    a = box(0, 0, 200, 100)
+    plain, same = plan_sweep(a, 2, 10.0), plan_sweep(a, 2, None, radii=[10, 10])
+    assert same.radii == [10.0, 10.0]
+    assert [p.wkb for p in same.paths] == [p.wkb for p in plain.paths]
+
+
+def test_times_field_checks():
+    with pytest.raises(ValueError, match="Plan.speeds has 1 entries for 2 paths"):
+        Plan.from_paths([LineString([(0, 0), (1, 0)]), LineString()], radius=1.0, speeds=[1.0])
+    with pytest.raises(ValueError, match="finite numbers > 0"):
+        Plan.from_paths([LineString([(0, 0), (1, 0)])], radius=1.0, radii=[0.0])
