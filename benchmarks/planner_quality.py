@@ -12,6 +12,11 @@ area per unit length, so no tour is shorter. The C-space edge (the boundary of
 the free space) is a second bound for a near-complete sweep: ground near a wall
 is reached only from the edge itself, so "T/both" divides by the larger of the two.
 
+"T/comb" divides by :func:`complete_sweep_bound`, the two combined and proven for a complete sweep:
+each straight stretch of the C-space edge (the offset of a wall segment) must be driven, and the
+ground those stretches cannot sweep needs 1/(2r) more length per unit area. The plans sweep
+99.95 %, not all: for them it is a bound up to that margin.
+
 The paper's Table 2 (its own map, which differs from the reconstruction) gives
 T = 1584, max C_i = 314.2 at r = 15 and T = 881, max C_i = 175.6 at r = 30.
 """
@@ -26,12 +31,57 @@ import sys
 import time
 from pathlib import Path
 
-from areas import SMALL_MAPS, builtin_map, coverable_region, free_space
+import numpy as np
+import shapely
+
+from areas import QUAD_SEGS, SMALL_MAPS, builtin_map, coverable_region, free_parts, free_space
 from planners import plan_boustrophedon, plan_sweep
 
 PAPER = {15.0: (1584.0, 314.2), 30.0: (881.0, 175.6)}
 #: The README's claims that ``--check`` tests.
 TARGET_GEOMEAN, TARGET_RADIUS, MIN_COVERAGE = 1.25, 15.0, 0.9995
+
+
+def complete_sweep_bound(area, r: float) -> dict:
+    """A lower bound on the tour length of any complete sweep of ``area`` by a disc of radius ``r``.
+
+    A wall point touched by the disc centred at a point ``e`` of a straight stretch of the C-space
+    edge (the offset of a wall segment) is at distance r from the whole free space and is reached
+    from ``e`` alone, so a complete sweep passes through every point of those stretches: its path
+    contains them, so it is at least their length ``E``. (Round stretches, about convex corners,
+    reach one corner point from any of their points and need not be driven.) Those stretches sweep
+    at most ``S``, the ground within r of them. Every other piece of the path begins on them or at
+    the start of a part's tour and sweeps at most 2r of new ground per unit length, so
+
+        T >= E + (|coverable - S| - n pi r^2) / (2r),     n the parts of the free space.
+
+    Returns ``{"edge": E, "rest": the second term, "bound": their sum, "area_bound": ...}``.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> b = complete_sweep_bound(box(0, 0, 100, 60), 10.0)  # edge 80 x 40; the core 60 x 20 is left
+    >>> round(b["edge"], 6), round(b["rest"], 6), round(b["bound"], 3), round(b["area_bound"], 3)
+    (240.0, 44.292037, 284.292, 279.975)
+    """
+    free = free_space(area, r)
+    cov = coverable_region(area, r)
+    walls = area.boundary
+    segs = []
+    for ring in shapely.get_parts(shapely.boundary(free)):
+        c = shapely.get_coordinates(ring)
+        segs.append(np.hstack([c[:-1], c[1:]]))
+    segs = np.vstack(segs) if segs else np.zeros((0, 4))
+    mid = 0.5 * (segs[:, :2] + segs[:, 2:])
+    # offsets of wall segments lie at r from the walls; chords of the round stretches, at r cos(pi / 4q)
+    straight = shapely.distance(shapely.points(mid), walls) >= r * (1 - 1e-6)
+    lines = shapely.linestrings(segs[straight].reshape(-1, 2, 2))
+    edge = float(shapely.length(lines).sum())
+    reach = shapely.union_all(shapely.buffer(lines, r, quad_segs=QUAD_SEGS)) if len(lines) else shapely.Polygon()
+    n = len(free_parts(free))
+    rest = max(float(shapely.difference(cov, reach).area) - n * math.pi * r * r, 0.0) / (2 * r)
+    area_bound = (cov.area - math.pi * r * r) / (2 * r)
+    return {"edge": edge, "rest": rest, "bound": max(edge + rest, area_bound), "area_bound": area_bound}
 
 
 def _coverage(plan, area, r):
@@ -54,11 +104,13 @@ def run(maps, k, radii, planners):
                 dt = time.perf_counter() - t0
                 bound = plan.diagnostics["area_bound_tour"]
                 edge = free_space(area, r).boundary.length
+                comb = complete_sweep_bound(area, r)["bound"]
                 rows.append({
                     "map": name, "radius": r, "planner": label, "T": plan.tour_length,
                     "max_C": plan.makespan, "T_over_k": plan.tour_length / k,
                     "T_over_bound": plan.tour_length / bound, "coverage": _coverage(plan, area, r),
                     "T_over_both": plan.tour_length / max(bound, edge),
+                    "T_over_comb": plan.tour_length / comb, "complete_bound": comb,
                     "repairs": plan.diagnostics["repairs"],
                     "seconds": dt,
                 })
@@ -103,18 +155,20 @@ def main(argv=None):
     print(f"# planner quality, k = {args.robots}; {time.strftime('%Y-%m-%d')}, {platform.machine()}, "
           f"{platform.python_implementation()} {platform.python_version()}")
     print(f"{'map':16s} {'r':>4} {'planner':13s} {'T':>8} {'max C_i':>8} {'T/k':>8} {'T/bound':>8} "
-          f"{'T/both':>7} {'coverage':>9} {'time s':>7}")
+          f"{'T/both':>7} {'T/comb':>7} {'coverage':>9} {'time s':>7}")
     for row in rows:
         if "error" in row:
             print(f"{row['map']:16s} {row['radius']:>4g} {row['planner']:13s} error: {row['error']}")
             continue
         print(f"{row['map']:16s} {row['radius']:>4g} {row['planner']:13s} {row['T']:>8.1f} {row['max_C']:>8.1f} "
               f"{row['T_over_k']:>8.1f} {row['T_over_bound']:>8.3f} {row['T_over_both']:>7.3f} "
+              f"{row['T_over_comb']:>7.3f} "
               f"{100 * row['coverage']:>8.3f}% "
               f"{row['seconds']:>7.3f}")
     for r in args.radius:
         for label in planners:
-            for key, what in (("T_over_bound", "T/area bound"), ("T_over_both", "T/max(area bound, C-space edge)")):
+            for key, what in (("T_over_bound", "T/area bound"), ("T_over_both", "T/max(area bound, C-space edge)"),
+                              ("T_over_comb", "T/complete-sweep bound")):
                 ratios = [row[key] for row in rows if row.get("radius") == r and row["planner"] == label and "T" in row]
                 if ratios:
                     gm = geometric_mean(ratios)

@@ -467,3 +467,33 @@ def test_repairs_are_counted_across_threads():
 def test_builtin_maps_need_no_repairs_at_r30():
     for name in ("kurabayashi1996", "cross", "l_room"):
         assert plan_sweep(builtin_map(name), 5, 30.0).diagnostics["repairs"] == {}, name
+
+
+# -- the complete-sweep lower bound of benchmarks/planner_quality.py (issue 14, section 3) ---------------------
+
+def _quality_module():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "planner_quality.py"
+    spec = importlib.util.spec_from_file_location("planner_quality", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_complete_sweep_bound_of_a_room_and_below_every_complete_plan():
+    bound = _quality_module().complete_sweep_bound
+    b = bound(box(0, 0, 100, 60), 10.0)
+    # the C-space edge 80 x 40 is driven (240); the core 60 x 20 it cannot reach needs (1200 - pi 100) / 20 more
+    assert b["edge"] == pytest.approx(240.0, abs=1e-9)
+    assert b["rest"] == pytest.approx((1200 - math.pi * 100) / 20, abs=1e-9)
+    assert b["bound"] > b["area_bound"]
+    # round stretches (about an obstacle's corners) need not be driven: only the offsets of its 4 sides count
+    room = box(0, 0, 200, 120).difference(box(90, 50, 110, 70))
+    b2 = bound(room, 10.0)
+    assert b2["edge"] == pytest.approx(2 * (180 + 100) + 4 * 20, abs=1e-9)
+    for area, r in ((box(0, 0, 100, 60), 10.0), (room, 10.0), (builtin_map("cross"), 30.0)):
+        plan = plan_sweep(area, 1, r, coverage=1.0)
+        assert plan.diagnostics["coverage"] >= 1 - 1e-6  # (up to polygonisation slivers)
+        assert plan.tour_length >= bound(area, r)["bound"]
