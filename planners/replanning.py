@@ -5,10 +5,8 @@ area as a polygon: each robot's stretch of its tour from where it got to on (the
 failed robots' unfinished stretches and everyone else's), trimmed to its
 sweeping segments. Deadhead parts of the old paths (approaches, links, repeated
 passes at the ends of a piece) are not work. Per connected part of the free
-space, two ways to share it are cut with the min-max machinery of
-:func:`planners.split.split_tour` (each survivor's way to its piece counted, as
-for start positions in :func:`planners.plan_sweep`), and the one with the
-smaller makespan is kept:
+space, two ways to share it are cut, and the one with the smaller makespan is
+kept:
 
 - *keep*: each survivor carries on with its own stretch, and the failed robots'
   stretches, in tour order joined by shortest links inside the free space, are
@@ -16,6 +14,12 @@ smaller makespan is kept:
   cost so far, then the way from its stretch's end);
 - *fresh*: all the stretches, in tour order joined the same way, form one
   leftover tour cut afresh among the survivors from where they stand.
+
+Each is an exact min-max cut into contiguous pieces (:func:`_intervals`, up to
+the cut's sampling and the approach prices): any survivor may take any piece,
+and drives it from whichever of its two ends it reaches sooner, forwards or
+backwards, so that a piece is swept from the survivor's side and the survivors
+nearest to the work left take it. The costs of the paths it returns are exact.
 
 Positions may be anywhere a robot's body fits (:mod:`planners.starts`): a
 survivor off the free space first drives into it. The result is a
@@ -53,7 +57,6 @@ from shapely.geometry import LineString, Polygon
 from areas import free_space
 
 from .plan import CostModel, PathPiece, Plan, Tour, turning_angles
-from .split import split_tour
 from .starts import enter_free_space
 from .visibility import FreeSpaceRouter
 
@@ -63,6 +66,11 @@ __all__ = ["APPROACH_POINTS", "left_stretches", "leftover_tour", "replan"]
 #: ``APPROACH_POINTS`` points evenly spaced along it, ``h = length / APPROACH_POINTS`` apart
 #: (see _Prices: a price is then within h of the exact length).
 APPROACH_POINTS = 60
+#: The interval cut (:func:`_intervals`) places its cuts at the chain's vertices and about this many
+#: evenly spaced points of it.
+INTERVAL_SAMPLES = 1000
+_BISECTIONS = 40
+_BISECT_REL = 1e-4  # the cuts' balance, relative to the makespan (finer than the approach prices)
 
 
 def _check_plan(plan) -> None:
@@ -271,31 +279,6 @@ class _Prices:
         return self.dist[np.ix_(rows, q)] + gap[None, :]
 
 
-class _SampledApproach:
-    """The approach ``split_tour`` takes: from each survivor's source (the end of what it does
-    first) to points of the tour it cuts, priced by :class:`_Prices` plus the survivor's cost so far."""
-
-    def __init__(self, router, prices: _Prices, rows, sources, offsets, heads):
-        self.router, self.prices, self.rows = router, prices, rows
-        self.src, self.offsets, self.heads = sources, offsets, heads
-        self.links: dict[tuple, _Line] = {}  # (survivor, point) -> the way there, routed once
-
-    def link(self, i: int, point) -> _Line:
-        key = (i, np.asarray(point, dtype=float).tobytes())
-        if key not in self.links:
-            self.links[key] = _Line.move(self.router.path(self.src[i], point).coords)
-        return self.links[key]
-
-    def __call__(self, points):
-        pts = np.asarray(points, dtype=float).reshape(-1, 2)
-        lengths = self.prices.lengths(self.rows, pts) + self.offsets[:, None]
-
-        def path(i, j):
-            return LineString(self.heads[i].then(self.link(i, pts[j])).coords)
-
-        return lengths, path
-
-
 class _Stretch(NamedTuple):
     """A stretch of work left: on ``plan.tours[tour]`` from arc length ``start``, the piece of ``robot``."""
 
@@ -321,10 +304,15 @@ def _makespan(lines: dict, cm: CostModel) -> float:
     return max((cm.path_cost(*line.lengths()) for line in lines.values()), default=0.0)
 
 
+def _reversed(line: _Line) -> _Line:
+    """The line driven the other way."""
+    return _Line(line.coords[::-1].copy(), line.flags[::-1].copy(), line.ids[::-1].copy())
+
+
 def _plan_part(stretches: list[_Stretch], local, members, entries, cm: CostModel, r: float, router):
     """The survivors ``local`` (indices into ``members``) in one part: their lines, the better of
     two ways to share the work (each keeps to the stretch it stands in and the others' stretches are
-    cut among them; or the whole leftover tour is cut afresh from where they stand)."""
+    cut among them; or the whole leftover tour is cut afresh from where they stand); on a tie, keep."""
     own: dict[int, _Line] = {}
     shared = []
     in_part = {int(members[n]): n for n in local}
@@ -335,24 +323,21 @@ def _plan_part(stretches: list[_Stretch], local, members, entries, cm: CostModel
             shared.append(w.line)
     keep = {n: _head(n, own.get(int(members[n])), entries, router) for n in local}
     fresh = {n: _head(n, None, entries, router) for n in local}
-    both = bool(own) and len(local) > 1
-    if not shared and not both:
-        return keep
+    if not shared and (not own or len(local) == 1):
+        return keep  # nothing to share
     m = len(local)
-    ends = [keep[n].coords[-1] for n in local] + ([fresh[n].coords[-1] for n in local] if both else [])
+    ends = [keep[n].coords[-1] for n in local] + [fresh[n].coords[-1] for n in local]
     prices = _Prices(router, [w.line for w in stretches], np.array(ends))
-    if shared:
-        chain = _joined(shared, router)
-        cut = _cut(Tour(chain.coords, chain.flags, chain.ids), [keep[n] for n in local], cm, router, prices,
-                   np.arange(m))
-        keep.update({int(local[i]): line for i, line in cut.items()})
-    if not both:
-        return keep
-    whole = _joined([w.line for w in stretches], router)
-    cut = _cut(Tour(whole.coords, whole.flags, whole.ids), [fresh[n] for n in local], cm, router, prices,
-               np.arange(m, 2 * m))
-    fresh.update({int(local[i]): line for i, line in cut.items()})
-    return fresh if _makespan(fresh, cm) < _makespan(keep, cm) * (1 - 1e-9) else keep
+    candidates = [] if shared else [keep]
+    if shared:  # keep: the others' stretches after one's own
+        cut = _intervals(_joined(shared, router), [keep[n] for n in local], cm, router, prices, np.arange(m))
+        candidates.append({**keep, **{int(local[i]): line for i, line in cut.items()}})
+    if own:  # fresh: all the work left, from where they stand
+        cut = _intervals(_joined([w.line for w in stretches], router), [fresh[n] for n in local], cm, router,
+                         prices, np.arange(m, 2 * m))
+        candidates.append({**fresh, **{int(local[i]): line for i, line in cut.items()}})
+    spans = np.array([_makespan(c, cm) for c in candidates])
+    return candidates[int(np.flatnonzero(spans <= spans.min() * (1 + 1e-9))[0])]  # ties: the first
 
 
 def _head(n: int, own: _Line | None, entries, router) -> _Line:
@@ -366,23 +351,131 @@ def _head(n: int, own: _Line | None, entries, router) -> _Line:
     return line.then(route).then(own)
 
 
-def _cut(chain: Tour, heads: list[_Line], cm: CostModel, router, prices: _Prices, rows) -> dict[int, _Line]:
-    """The min-max cut of the shared tour among survivors who first do their heads: each one's piece
-    costs its head, the way from the head's end to the piece, and the piece."""
-    src = np.array([h.coords[-1] for h in heads])
-    costs = np.array([cm.path_cost(*h.lengths()) for h in heads])
-    offsets = costs / cm.beta if cm.beta > 0 else np.zeros(len(heads))  # beta = 0: moving is free
-    appr = _SampledApproach(router, prices, rows, src, offsets, heads)
+class _Chain:
+    """The leftover chain sampled for :func:`_intervals`: arc lengths (the chain's vertices and about
+    ``INTERVAL_SAMPLES`` evenly spaced points), the cost so far at each, and for each sample the next
+    and the previous sample that ends a sweeping interval (where a trimmed piece may start or end)."""
+
+    def __init__(self, line: _Line, cm: CostModel):
+        c = line.coords
+        seg = np.hypot(*np.diff(c, axis=0).T)
+        S = np.concatenate([[0.0], np.cumsum(seg)])
+        arcs = np.unique(np.concatenate([S, np.linspace(0.0, S[-1], INTERVAL_SAMPLES + 1)]))
+        j = np.clip(np.searchsorted(S, 0.5 * (arcs[:-1] + arcs[1:]), side="right") - 1, 0, len(seg) - 1)
+        dl = np.diff(arcs)
+        sweep = line.flags[j] & (dl > 0)
+        cost = np.concatenate([[0.0], np.cumsum(np.where(sweep, cm.alpha, cm.beta) * dl)])
+        if cm.turn_cost > 0 and len(c) >= 3:  # turning at the chain's inner vertices, from there on
+            at = np.searchsorted(arcs, S[1:-1])
+            cost += np.cumsum(np.bincount(at, cm.turn_cost * turning_angles(c), minlength=len(arcs)))
+        ends = np.zeros(len(arcs), bool)
+        ends[:-1] |= sweep
+        ends[1:] |= sweep
+        idx = np.flatnonzero(ends)
+        n = len(arcs)
+        self.nxt = np.full(n, n, np.int64)  # n: no sweeping point from here on
+        self.prv = np.full(n, -1, np.int64)  # -1: none so far
+        if len(idx):
+            self.nxt = np.where(np.arange(n) <= idx[-1], idx[np.minimum(np.searchsorted(idx, np.arange(n)),
+                                                                         len(idx) - 1)], n)
+            k = np.searchsorted(idx, np.arange(n), side="right") - 1
+            self.prv = np.where(k >= 0, idx[np.maximum(k, 0)], -1)
+        self.arcs, self.cost, self.sweep_points = arcs, cost, idx
+        t = np.clip((arcs - S[j1 := np.minimum(np.searchsorted(S, arcs, side="right") - 1, len(seg) - 1)])
+                    / np.where(seg[j1] > 0, seg[j1], 1.0), 0.0, 1.0)[:, None]
+        self.points = c[j1] * (1 - t) + c[j1 + 1] * t
+        self.last_work = int(idx[-1]) if len(idx) else -1
+        # cost from the chain's start to the last sweeping point at or before each sample (-inf: none)
+        self.cost_prv = np.where(self.prv >= 0, cost[np.maximum(self.prv, 0)], -np.inf)
+
+
+def _intervals(chain: _Line, heads: list[_Line], cm: CostModel, router, prices: _Prices, rows):
+    """The contiguous pieces of the chain for the survivors who first do their ``heads``: each piece
+    driven from whichever of its ends is nearer (forward or backward), any survivor for any piece.
+
+    For a makespan M, a survivor's farthest reach from a cut is monotone in the cut (a later cut
+    costs less: the way to it grows by at most what the piece loses), so the best order is found by
+    a dynamic programme over the subsets of survivors (each subset's farthest reach), and M by
+    bisection: the optimum of this family up to the chain's sampling and the approach prices; the
+    lines built from it have exact costs.
+    """
+    ch = _Chain(chain, cm)
+    m = len(heads)
+    offsets = np.array([cm.path_cost(*h.lengths()) for h in heads])
+    beta = cm.beta
+    d = np.full((m, len(ch.arcs)), np.inf)  # cost of the way from each survivor to each sweeping point
+    if len(ch.sweep_points):
+        d[:, ch.sweep_points] = beta * prices.lengths(rows, ch.points[ch.sweep_points])
+    # cost to the end of a piece ending at sample b, plus the way there: non-decreasing in b up to the
+    # prices' rounding, made so (a cut may then be a hair earlier than it could be)
+    reach_back = np.maximum.accumulate(np.where(ch.prv[None, :] >= 0,
+                                                ch.cost_prv[None, :] + d[:, np.maximum(ch.prv, 0)], -np.inf),
+                                       axis=1)
+    n = len(ch.arcs)
+
+    def extend(j, a, M):
+        s = ch.nxt[a]
+        if s >= n:
+            return n - 1  # nothing left to sweep from a on
+        budget = M - offsets[j]
+        if budget < 0:
+            return a
+        b1 = int(ch.cost_prv.searchsorted(budget + ch.cost[s] - d[j, s], side="right")) - 1
+        b2 = int(reach_back[j].searchsorted(budget + ch.cost[s], side="right")) - 1
+        return max(a, b1, b2)
+
+    def solve(M):
+        """The farthest reach of each subset of survivors and who went last, and a subset that reaches
+        the last sweeping point (None when M is too small)."""
+        reach = np.full(1 << m, -1, np.int64)
+        choice = np.full(1 << m, -1, np.int64)
+        reach[0] = 0
+        for mask in range(1 << m):  # a subset comes after all of its own subsets
+            a = int(reach[mask])
+            if a < 0:
+                continue
+            if a >= ch.last_work:
+                return reach, choice, mask  # the others stay idle
+            for j in range(m):
+                if not mask >> j & 1 and (b := extend(j, a, M)) > reach[mask | 1 << j]:
+                    reach[mask | 1 << j], choice[mask | 1 << j] = b, j
+        return None
+
+    # every survivor's cost is at least its head's, and all of them together at least the sweeping
+    lo = max(float(offsets.max()), (float(offsets.sum()) + cm.alpha * float(chain.lengths()[0])) / m)
+    hi = lo
+    if len(ch.sweep_points):  # one survivor doing it all from the first sweeping point is feasible
+        first = ch.sweep_points[0]
+        hi = float((offsets + ch.cost_prv[-1] - ch.cost[first] + d[:, first]).min())
+    best = solve(hi * (1 + 1e-9))
+    for _ in range(_BISECTIONS):
+        if hi - lo <= _BISECT_REL * hi:
+            break
+        mid = 0.5 * (lo + hi)
+        got = solve(mid)
+        if got is None:
+            lo = mid
+        else:
+            hi, best = mid, got
+    reach, choice, mask = best
+    pieces = []  # (survivor, from sample, to sample)
+    while mask:
+        j = int(choice[mask])
+        prev = mask & ~(1 << j)
+        pieces.append((j, int(reach[prev]), int(reach[mask])))
+        mask = prev
     out = {}
-    # improve=False: split_tour's local search on the cut takes more than twice the time online for
-    # about 1 % of makespan on kurabayashi1996 and office (5 robots, one or two failures)
-    for p in split_tour(chain, len(heads), cost_model=cm, starts=src, approach=appr, improve=False):
-        if p.idle:
+    tour = Tour(chain.coords, chain.flags, chain.ids)
+    for j, a, b in pieces:
+        piece = _stretch(tour, float(ch.arcs[a]), float(ch.arcs[b]))
+        if piece is None:
             continue
-        piece = _stretch(chain, p.start, p.end)
-        if piece is None:  # pragma: no cover - a piece that is not idle sweeps
-            continue
-        out[p.robot] = heads[p.robot].then(appr.link(p.robot, piece.coords[0])).then(piece)
+        ends = np.array([piece.coords[0], piece.coords[-1]])
+        fwd, back = prices.lengths(rows[j:j + 1], ends)[0]
+        if back < fwd:
+            piece = _reversed(piece)
+        way = _Line.move(router.path(heads[j].coords[-1], piece.coords[0]).coords)
+        out[j] = heads[j].then(way).then(piece)
     return out
 
 

@@ -1,8 +1,9 @@
 """planners.replan: the work left after failures, re-split among the survivors.
 
 Covers the work that was left (against the coverable area), optimal within its families on small tours
-(brute force), paths inside the free space (approaches inside the body's free space), nothing done and
-everyone alive gives the original work, re-plans of re-plans and of plans read back from JSON, bad input.
+(brute force: contiguous pieces, any survivor for any piece, each driven from its nearer end), paths inside
+the free space (approaches inside the body's free space), nothing done and everyone alive gives the original
+work, re-plans of re-plans and of plans read back from JSON, bad input.
 """
 
 from __future__ import annotations
@@ -150,24 +151,26 @@ def test_replan_of_a_replan_and_of_a_plan_read_back(plans):
 
 def _trimmed_costs(tour, cuts):
     """Length cost of the contiguous pieces between cuts (arc lengths), each trimmed to its sweeping
-    segments (first to last sweeping point), and the trimmed starts; cost 0 and start nan if empty."""
+    segments (first to last sweeping point), and the trimmed starts and ends; cost 0 and nan if empty."""
     seg = tour.segment_lengths
     S = np.concatenate([[0.0], np.cumsum(seg)])
     sw = tour.sweeping & (seg > 0)
     a, b = S[:-1][sw], S[1:][sw]  # sweeping segments
     bounds = np.concatenate([[0.0], cuts, [S[-1]]])
-    costs, starts = [], []
+    costs, starts, ends = [], [], []
     for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
         ov = (np.minimum(b, hi) > np.maximum(a, lo))
         if not ov.any():
             costs.append(0.0)
             starts.append(np.nan)
+            ends.append(np.nan)
             continue
         s = max(a[ov].min(), lo)
         e = min(b[ov].max(), hi)
         costs.append(e - s)
         starts.append(s)
-    return np.array(costs), np.array(starts)
+        ends.append(e)
+    return np.array(costs), np.array(starts), np.array(ends)
 
 
 def _point(tour, s):
@@ -175,25 +178,28 @@ def _point(tour, s):
 
 
 def _brute(tour, sources, offsets, router, n_grid):
-    """min over cuts (grid and vertices) and assignments of max(offset + way + piece)."""
+    """min over cuts (grid and vertices) and assignments of max(offset + way to the nearer end + piece)."""
     S = np.concatenate([[0.0], np.cumsum(tour.segment_lengths)])
     grid = np.unique(np.concatenate([np.linspace(0, S[-1], n_grid), S]))
     k = len(sources)
     best = np.inf
     cache = {}
+
+    def way(robot, p):
+        if (robot, p) not in cache:
+            cache[(robot, p)] = router.distance(sources[robot], p)
+        return cache[(robot, p)]
+
     for cuts in itertools.combinations_with_replacement(grid, k - 1):
-        costs, starts = _trimmed_costs(tour, np.array(cuts))
-        pts = [None if np.isnan(s) else _point(tour, s) for s in starts]
+        costs, starts, ends = _trimmed_costs(tour, np.array(cuts))
+        pts = [None if np.isnan(s) else (_point(tour, s), _point(tour, e)) for s, e in zip(starts, ends, strict=True)]
         for perm in itertools.permutations(range(k)):
             worst = 0.0
             for piece, robot in enumerate(perm):
                 if pts[piece] is None:
                     c = offsets[robot]  # an idle robot does its own work only
-                else:
-                    key = (robot, pts[piece])
-                    if key not in cache:
-                        cache[key] = router.distance(sources[robot], pts[piece])
-                    c = offsets[robot] + cache[key] + costs[piece]
+                else:  # driven from the nearer end, forwards or backwards
+                    c = offsets[robot] + min(way(robot, pts[piece][0]), way(robot, pts[piece][1])) + costs[piece]
                 worst = max(worst, c)
                 if worst >= best:
                     break
@@ -221,6 +227,7 @@ def _families(plan, progress, alive, router):
 @pytest.mark.parametrize(("k", "failed", "fraction", "n_grid"), [(3, 1, 0.3, 600), (3, 0, 0.5, 600), (4, 2, 0.2, 90)])
 def test_makespan_is_the_brute_force_optimum_on_small_tours(k, failed, fraction, n_grid, monkeypatch):
     monkeypatch.setattr(replanning, "APPROACH_POINTS", 3000)  # approach prices within 1e-3 of a tour
+    monkeypatch.setattr(replanning, "INTERVAL_SAMPLES", 20000)  # cuts within 5e-5 of a tour
     area = box(0, 0, 100, 60)
     plan = plan_sweep(area, k, 10.0)
     assert len(plan.tours) == 1 and len(plan.tour.coords) <= 40
@@ -234,9 +241,10 @@ def test_makespan_is_the_brute_force_optimum_on_small_tours(k, failed, fraction,
         best = min(best, b)
         step = max(step, float(np.diff(grid).max()))
     # the brute force on a grid is within 2 grid steps of its family's optimum (costs are 2-Lipschitz in a cut);
-    # the re-plan prices its approaches within h of the exact length and cuts to 1e-6
-    h = plan.tour.length / 3000
-    assert best - 2 * step - 1e-9 <= new.makespan <= best + 2 * h + 1e-6 * best
+    # the re-plan prices its approaches within h of the exact length, cuts within 2 of its samples' spacing
+    # (the whole leftover is at most the tour) and balances to 1e-4
+    h = plan.tour.length / 3000 + plan.tour.length / 20000
+    assert best - 2 * step - 1e-9 <= new.makespan <= best + 2 * h + 1e-4 * best
 
 
 # -- bad input ---------------------------------------------------------------------------------
