@@ -24,6 +24,14 @@ positions; the survivors then follow their new paths. ``policy.replans`` counts
 the re-plans of the episode. A survivor's path that runs into a failed robot's
 body (left as an obstacle) skips the stretch next to it. ``replan="never"`` keeps
 to the first plan: the failed robots' work stays undone.
+
+Delays: with ``replan="on_failure_or_delay"`` the policy also re-plans when a
+robot falls more than ``delay_threshold`` seconds behind its schedule (the time
+its path gives it, at full speed, to get as far as it has; paused, pushed or
+slowed by noise), all the live robots taking part and each late robot counted as
+starting as much later as it has been behind since it first fell behind
+(``planners.replan(..., late=...)``): its stretch is shared among the others.
+``policy.delay_replans`` counts these re-plans (``replans`` counts all of them).
 """
 
 from __future__ import annotations
@@ -32,7 +40,9 @@ import numpy as np
 import shapely
 from shapely.ops import nearest_points
 
+from areas.checks import check_number
 from planners import CostModel, plan_boustrophedon, plan_sweep, replan
+from planners.plan import turning_angles
 
 from .follow import PathFollower
 from .plan_cache import cached_plan
@@ -40,8 +50,9 @@ from .policy import TeamPolicy
 
 __all__ = ["REPLAN_MODES", "BoustrophedonPolicy", "PlannedSweepPolicy", "team_cost_model"]
 
-#: What a planned policy does when robots fail: re-plan the work left among the survivors, or nothing.
-REPLAN_MODES = ("on_failure", "never")
+#: When a planned policy re-plans the work left: when robots fail; also when a robot falls more than
+#: ``delay_threshold`` seconds behind its schedule; or never.
+REPLAN_MODES = ("on_failure", "on_failure_or_delay", "never")
 # the failed bodies' discs a detour keeps out of, in robot radii (a hair under touching: a robot
 # pressed against one stands outside it)
 _DISC = 1.95
@@ -67,8 +78,14 @@ class PlannedSweepPolicy(TeamPolicy):
     place_robots : bool
         Re-place the robots at the starts of their paths at reset (the paper's setting), or
         plan from where the environment put them (default).
-    replan : {"on_failure", "never"}
-        Re-split the work left among the survivors when a robot fails (default), or keep the first plan.
+    replan : {"on_failure", "on_failure_or_delay", "never"}
+        Re-split the work left among the survivors when a robot fails (default); also when a
+        robot falls more than ``delay_threshold`` behind its schedule (paused, pushed, slowed
+        by noise), the late robots counted as starting that much later; or keep the first plan.
+    delay_threshold : float
+        Seconds behind its schedule (the time its plan gives it to get as far as it has, at
+        full speed) at which a robot's delay triggers a re-plan, with
+        ``replan="on_failure_or_delay"``. Default 2.
     time_cost : bool or None
         Balance completion time (length/speed + turning/turn rate) instead of
         length. Default: only for unicycle robots, which turn in place.
@@ -93,7 +110,7 @@ class PlannedSweepPolicy(TeamPolicy):
     planner = staticmethod(plan_sweep)
 
     def __init__(self, *, place_robots: bool = False, replan: str = "on_failure", time_cost: bool | None = None,
-                 **plan_options):
+                 delay_threshold: float = 2.0, **plan_options):
         super().__init__()
         if not isinstance(place_robots, bool):
             raise TypeError(f"place_robots must be True or False, got {place_robots!r}")
@@ -101,12 +118,16 @@ class PlannedSweepPolicy(TeamPolicy):
             raise ValueError(f"replan must be one of {REPLAN_MODES}, got {replan!r}")
         self.place_robots = place_robots
         self.replan = replan
+        self.delay_threshold = check_number(delay_threshold, "delay_threshold", positive=True)
         self.time_cost = time_cost
         self.plan_options = plan_options
         self.plan = None
         self.first_plan = None
-        #: Re-plans of the last episode (one per step in which robots failed, with ``replan="on_failure"``).
+        #: Re-plans of the last episode (one per step in which robots failed, with ``replan="on_failure"``,
+        #: or in which a robot fell behind, with ``"on_failure_or_delay"``).
         self.replans = 0
+        #: Of those, the re-plans for a delay.
+        self.delay_replans = 0
         #: The robots seen to fail in the last episode, in the order they failed.
         self.failed: list[str] = []
         #: Fallbacks of the last reset that changed the plan, ``{name: count}`` (non-zero only):
@@ -124,6 +145,7 @@ class PlannedSweepPolicy(TeamPolicy):
         super().reset(env, seed)
         self.repairs = {}
         self.replans = 0
+        self.delay_replans = 0
         self.failed = []
         sim = self.sim
         k = len(self.agents)
@@ -158,6 +180,9 @@ class PlannedSweepPolicy(TeamPolicy):
         self._detour: dict[str, tuple | None] = {}
         self.followers = {}
         self._follow(plan, self.agents)
+        self._steps = 0
+        self._held: dict[str, float] = {}
+        self._start_schedule()
         return fresh
 
     def _follow(self, plan, agents) -> None:
@@ -193,12 +218,51 @@ class PlannedSweepPolicy(TeamPolicy):
         if lost:
             self.failed.extend(lost)
             self._alive = live
-            if self.replan == "on_failure" and live:
+            if self.replan != "never" and live:
                 self._replan(live)
+        elif self.replan == "on_failure_or_delay" and live:
+            late = {a: lag for a, lag in self._lags(live).items() if lag > self.delay_threshold}
+            if late:
+                # a robot late again right after a re-plan for its delay is held up still: it is expected
+                # to stay held up as long as it has been so far (all its delays since it fell behind)
+                self._held = {a: self._held.get(a, 0.0) + lag for a, lag in late.items()}
+                self._replan(live, self._held)
+                self.delay_replans += 1
+        self._steps += 1
         return live
 
-    def _replan(self, live: list[str]) -> None:
-        """Re-split the work left among the ``live`` robots from where they stand; they follow the new paths."""
+    def _start_schedule(self) -> None:
+        """From now on, the time (s, at full speed) each robot's current path gives it to reach each of
+        its vertices: its cost along the path so far (turning before it leaves a vertex)."""
+        cm, sim = self.plan.cost_model, self.sim
+        unit = 1.0 if self._cost_in_seconds else 1.0 / sim.max_speed
+        self._schedule = {}
+        for agent, path in zip(self.agents, self.plan.paths, strict=True):
+            if path.is_empty:
+                continue
+            c = np.asarray(path.coords)
+            seg = np.hypot(*np.diff(c, axis=0).T)
+            cost = np.concatenate([[0.0], np.cumsum(cm.beta * seg)])
+            if cm.turn_cost > 0 and len(c) >= 3:
+                cost[2:] += np.cumsum(cm.turn_cost * turning_angles(c))
+            self._schedule[agent] = (np.concatenate([[0.0], np.cumsum(seg)]), cost * unit)
+        self._schedule_step = self._steps
+
+    def _lags(self, live: list[str]) -> dict[str, float]:
+        """How many seconds each live robot not done with its path is behind its schedule."""
+        t = (self._steps - self._schedule_step) * self.sim.dt
+        out = {}
+        for agent, s in zip(self.agents, self.progress(), strict=True):
+            if agent in live and agent in self._schedule and not self.followers[agent].done:
+                arcs, secs = self._schedule[agent]
+                out[agent] = t - float(np.interp(s, arcs, secs))
+        return out
+
+    def _replan(self, live: list[str], late: dict[str, float] | None = None) -> None:
+        """Re-split the work left among the ``live`` robots from where they stand; they follow the new paths.
+
+        ``late``: seconds some of them are behind their schedules, the delay they are expected to have still.
+        """
         sim = self.sim
         positions = np.asarray(sim.positions, float).copy()
         alive = [self.agents.index(a) for a in live]
@@ -214,19 +278,23 @@ class PlannedSweepPolicy(TeamPolicy):
                     q = nearest_points(inner, p)[0]
                     positions[i] = (q.x, q.y)
                     self._count("replan_nudge")
+        unit = 1.0 if self._cost_in_seconds else sim.max_speed  # seconds -> the plan's cost units
+        held = np.array([unit * (late or {}).get(a, 0.0) for a in self.agents])
         try:
-            new = replan(self.plan, self.progress(), alive, positions, cost_model=self.plan.cost_model)
+            new = replan(self.plan, self.progress(), alive, positions, cost_model=self.plan.cost_model, late=held)
         except ValueError:
             # no re-plan from here (a survivor walled off by a failed body, ...): carry on with the old paths
             self._count("replan_error")
             for a in self.failed:
                 self.followers.pop(a, None)
+            self._schedule_step = self._steps  # the delays count afresh (no new try every step)
             return
         self.plan = new
         self.replans += 1
         for a in self.failed:
             self.followers.pop(a, None)
         self._follow(new, live)
+        self._start_schedule()
 
     def _skip_failed_bodies(self, live: list[str]) -> None:
         """Move carrots off the discs of failed robots that stay as obstacles (their bodies cover the path).

@@ -15,6 +15,12 @@ Prints a markdown table: per map and team, the median time to 99 % over the seed
 when no run got there; ``(n/N)`` when only n of N did) and the mean final coverage, for 0, 1
 and 2 failures, and the planned teams' ratio of their one-failure to their no-failure time.
 The issue's targets are checked below the table.
+
+Then delays: one robot, drawn from the seed, stands still from 25 % of the planned time for
+``--pause-fraction`` (default 50 %) of it, for the planned team with ``replan="on_failure"``
+(which keeps to its plan under a pause) and with ``replan="on_failure_or_delay"`` (re-plans when
+a robot falls more than ``delay_threshold`` = 2 s behind its schedule), and the best reactive
+team: the median time to 99 %, its ratio to the planned team's no-pause time, and the re-plans.
 """
 
 from __future__ import annotations
@@ -64,6 +70,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--max-time", type=float, default=300.0)
     ap.add_argument("--processes", type=int, default=2)
+    ap.add_argument("--pause-fraction", type=float, default=0.5,
+                    help="the pause's length, as a fraction of the planned time")
     ap.add_argument("--json", type=Path, default=None, help="write every record here")
     args = ap.parse_args(argv)
     if args.robots < 3:
@@ -71,9 +79,9 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     seeds = range(args.seeds)
 
-    def spec(policy, m, seed, failures=(), **policy_kwargs):
+    def spec(policy, m, seed, failures=(), pauses=(), **policy_kwargs):
         return RunSpec(policy, m, args.robots, args.radius, seed, args.max_time, failures=failures,
-                       policy_kwargs=policy_kwargs)
+                       pauses=pauses, policy_kwargs=policy_kwargs)
 
     base_specs = [spec(p, m, s) for m in args.maps for p in ("planned", "boustrophedon", *GRAZE) for s in seeds]
     base = run_many(base_specs, processes=args.processes, progress=False)
@@ -103,8 +111,26 @@ def main(argv=None) -> int:
                     t_fail = round(FAILURE_FRACTION * planned0["planned_time"], 1)
                     fail_specs.append(spec(pol, m, s, failures=((n_fail, t_fail),), **kw))
                     fail_keys.append((m, label, n_fail))
+    pause_rows: dict[tuple, list] = {}  # (map, team) -> records with one pause
+    for m in args.maps:
+        teams = {"planned (on_failure)": ("planned", {"replan": "on_failure"}),
+                 "planned (on_failure_or_delay)": ("planned", {"replan": "on_failure_or_delay"}),
+                 f"best reactive: {best[m]}": (best[m], {})}
+        for label, (pol, kw) in teams.items():
+            pause_rows[(m, label)] = []
+            for s in seeds:
+                planned0 = next(r for r in base if r["map"] == m and r["policy"] == "planned" and r["seed"] == s)
+                if planned0["status"] != "ok":
+                    continue
+                t_pause = round(FAILURE_FRACTION * planned0["planned_time"], 1)
+                length = round(args.pause_fraction * planned0["planned_time"], 1)
+                fail_specs.append(spec(pol, m, s, pauses=((1, t_pause, length),), **kw))
+                fail_keys.append((m, label, "pause"))
     for key, rec in zip(fail_keys, run_many(fail_specs, processes=args.processes, progress=False), strict=True):
-        rows[key[:2]].setdefault(key[2], []).append(rec)
+        if key[2] == "pause":
+            pause_rows[key[:2]].append(rec)
+        else:
+            rows[key[:2]].setdefault(key[2], []).append(rec)
         rec["team"] = key[1]
         records.append(rec)
 
@@ -141,6 +167,17 @@ def main(argv=None) -> int:
     print()
     for line in checks:
         print(f"- {line}")
+    print(f"\none robot pauses at {FAILURE_FRACTION:.0%} of the planned time for {args.pause_fraction:.0%} of it "
+          "(drawn from the seed, the same robot for every team)\n")
+    print("| map | team | T99 pause (s) | T99 / planned team's T99 without pause | cov (%) | replans |")
+    print("|---|---|---|---|---|---|")
+    for (m, label), recs in pause_rows.items():
+        t0_, _, _ = _median_t(rows[(m, "planned (re-plan)")][0])
+        tp, _, _ = _median_t(recs)
+        replans = [r.get("replans") for r in recs if r["status"] == "ok"]
+        cov = _cov(recs)
+        print(f"| {m} | {label} | {_fmt_t(recs)} | {f'{tp / t0_:.2f}' if tp and t0_ else '—'} | "
+              f"{'—' if cov is None else f'{100 * cov:.2f}'} | {statistics.median(replans) if replans else '—'} |")
     failed = [r for r in records if r["status"] != "ok"]
     for r in failed:
         print(f"failed run: {r['policy']} {r['map']} seed {r['seed']}: {r.get('error')}")

@@ -131,6 +131,20 @@ def _check_positions(positions, k: int) -> np.ndarray:
     return arr
 
 
+def _check_late(late, k: int) -> np.ndarray:
+    if late is None:
+        return np.zeros(k)
+    try:
+        arr = np.asarray(late, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("late must be a sequence of numbers (costs), one per robot") from None
+    if arr.shape != (k,):
+        raise ValueError(f"late must hold one number per robot of the plan ({k}), got shape {arr.shape}")
+    if not (np.isfinite(arr).all() and (arr >= 0).all()):
+        raise ValueError(f"late must be finite and >= 0 (how much later each robot starts), got {arr.tolist()}")
+    return arr
+
+
 def left_stretches(plan: Plan, progress) -> list[list[tuple[float, float, int]]]:
     """The stretches ``(from, to, robot)`` (arc lengths) of each of ``plan.tours`` not driven yet.
 
@@ -300,8 +314,10 @@ def _work_by_part(plan: Plan, progress, router) -> dict[int, list[_Stretch]]:
     return {p: sorted(ws, key=lambda w: (w.tour, w.start)) for p, ws in sorted(out.items())}
 
 
-def _makespan(lines: dict, cm: CostModel) -> float:
-    return max((cm.path_cost(*line.lengths()) for line in lines.values()), default=0.0)
+def _makespan(lines: dict, cm: CostModel, late) -> float:
+    """The largest cost of the lines (keyed by survivor) counted from now: each survivor's path after
+    its ``late[survivor]``."""
+    return max((late[n] + cm.path_cost(*line.lengths()) for n, line in lines.items()), default=0.0)
 
 
 def _reversed(line: _Line) -> _Line:
@@ -309,10 +325,11 @@ def _reversed(line: _Line) -> _Line:
     return _Line(line.coords[::-1].copy(), line.flags[::-1].copy(), line.ids[::-1].copy())
 
 
-def _plan_part(stretches: list[_Stretch], local, members, entries, cm: CostModel, r: float, router):
-    """The survivors ``local`` (indices into ``members``) in one part: their lines, the better of
-    two ways to share the work (each keeps to the stretch it stands in and the others' stretches are
-    cut among them; or the whole leftover tour is cut afresh from where they stand); on a tie, keep."""
+def _plan_part(stretches: list[_Stretch], local, members, entries, cm: CostModel, router, late):
+    """The survivors ``local`` (indices into ``members``) in one part: their lines, the best of the ways
+    to share the work (each keeps to the stretch it stands in and the others' stretches are cut among
+    them; the same with the stretches of the survivors who are ``late`` shared too; or the whole
+    leftover tour is cut afresh from where they stand); on a tie, the first."""
     own: dict[int, _Line] = {}
     shared = []
     in_part = {int(members[n]): n for n in local}
@@ -323,20 +340,27 @@ def _plan_part(stretches: list[_Stretch], local, members, entries, cm: CostModel
             shared.append(w.line)
     keep = {n: _head(n, own.get(int(members[n])), entries, router) for n in local}
     fresh = {n: _head(n, None, entries, router) for n in local}
-    if not shared and (not own or len(local) == 1):
+    if not shared and (not own or len(local) == 1) and not late[local].any():
         return keep  # nothing to share
     m = len(local)
     ends = [keep[n].coords[-1] for n in local] + [fresh[n].coords[-1] for n in local]
     prices = _Prices(router, [w.line for w in stretches], np.array(ends))
-    candidates = [] if shared else [keep]
-    if shared:  # keep: the others' stretches after one's own
-        cut = _intervals(_joined(shared, router), [keep[n] for n in local], cm, router, prices, np.arange(m))
-        candidates.append({**keep, **{int(local[i]): line for i, line in cut.items()}})
+    rows = np.arange(m)
+    ways = [(keep, shared, rows)]  # (heads, the work they share, their rows in the prices)
+    slow = {int(members[n]) for n in local if late[n] > 0} & set(own)
+    if slow:  # the late survivors' own stretches shared too (each may still take the start of its own)
+        ways.append(({n: fresh[n] if int(members[n]) in slow else keep[n] for n in local},
+                     [w.line for w in stretches if w.line is not own.get(w.robot) or w.robot in slow],
+                     np.where([int(members[n]) in slow for n in local], rows + m, rows)))
     if own:  # fresh: all the work left, from where they stand
-        cut = _intervals(_joined([w.line for w in stretches], router), [fresh[n] for n in local], cm, router,
-                         prices, np.arange(m, 2 * m))
-        candidates.append({**fresh, **{int(local[i]): line for i, line in cut.items()}})
-    spans = np.array([_makespan(c, cm) for c in candidates])
+        ways.append((fresh, [w.line for w in stretches], rows + m))
+    candidates = [] if shared else [keep]
+    for heads, work, rws in ways:
+        if not work:
+            continue
+        cut = _intervals(_joined(work, router), [heads[n] for n in local], cm, router, prices, rws, late[local])
+        candidates.append({**heads, **{int(local[i]): line for i, line in cut.items()}})
+    spans = np.array([_makespan(c, cm, late) for c in candidates])
     return candidates[int(np.flatnonzero(spans <= spans.min() * (1 + 1e-9))[0])]  # ties: the first
 
 
@@ -389,7 +413,7 @@ class _Chain:
         self.cost_prv = np.where(self.prv >= 0, cost[np.maximum(self.prv, 0)], -np.inf)
 
 
-def _intervals(chain: _Line, heads: list[_Line], cm: CostModel, router, prices: _Prices, rows):
+def _intervals(chain: _Line, heads: list[_Line], cm: CostModel, router, prices: _Prices, rows, late):
     """The contiguous pieces of the chain for the survivors who first do their ``heads``: each piece
     driven from whichever of its ends is nearer (forward or backward), any survivor for any piece.
 
@@ -401,7 +425,7 @@ def _intervals(chain: _Line, heads: list[_Line], cm: CostModel, router, prices: 
     """
     ch = _Chain(chain, cm)
     m = len(heads)
-    offsets = np.array([cm.path_cost(*h.lengths()) for h in heads])
+    offsets = np.asarray(late, dtype=float) + np.array([cm.path_cost(*h.lengths()) for h in heads])
     beta = cm.beta
     d = np.full((m, len(ch.arcs)), np.inf)  # cost of the way from each survivor to each sweeping point
     if len(ch.sweep_points):
@@ -479,7 +503,7 @@ def _intervals(chain: _Line, heads: list[_Line], cm: CostModel, router, prices: 
     return out
 
 
-def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | None = None) -> Plan:
+def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | None = None, late=None) -> Plan:
     """Re-split the work left in ``plan`` among the robots ``alive``, from where they stand.
 
     Parameters
@@ -497,6 +521,11 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
         new path begins with its way into the free space, then to its new piece.
     cost_model : CostModel, optional
         How to weigh the new pieces (default: the plan's).
+    late : array_like, shape (k,), optional
+        How much later than the others each robot is expected to start on its new path
+        (in the cost model's units, >= 0; default 0): a robot held up, whose delay is
+        expected to last, gets less of the work. The makespan the cut balances counts it;
+        the returned paths and costs do not.
 
     Returns
     -------
@@ -512,7 +541,8 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
     ------
     TypeError, ValueError
         For a plan without pieces or area, no survivor, an unknown robot index,
-        progress of the wrong length, negative or beyond a path's length,
+        progress of the wrong length, negative or beyond a path's length, ``late`` of
+        the wrong length, negative or not finite,
         positions of the wrong shape or not finite, and survivors standing
         outside the area, in an obstacle, closer than the clearance to a wall,
         or walled off from the free space (see :mod:`planners.starts`).
@@ -535,6 +565,7 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
     cm = plan.cost_model if cost_model is None else cost_model
     if not isinstance(cm, CostModel):
         raise TypeError(f"cost_model must be a planners.CostModel, got {type(cm).__name__}")
+    late = _check_late(late, k)
     r = float(plan.radius)
     clearance = float(plan.diagnostics.get("start_clearance", 0.0))
     timings: dict[str, float] = {}
@@ -542,6 +573,7 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
     t = time.perf_counter()
     router = plan.router if plan.router is not None else FreeSpaceRouter(free_space(plan.area, r))
     members = np.asarray(survivors)
+    late = late[members]
     entries = enter_free_space(plan.area, r, positions[members], router, clearance=clearance, robots=members)
     timings["router"] = time.perf_counter() - t
 
@@ -557,7 +589,7 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
         if not len(local):  # no survivor can reach this part of the free space: its work stays undone
             unreached += sum(w.line.lengths()[0] for w in stretches)
             continue
-        lines.update(_plan_part(stretches, local, members, entries, cm, r, router))
+        lines.update(_plan_part(stretches, local, members, entries, cm, router, late))
     timings["split"] = time.perf_counter() - t
 
     paths, l1, l2, turn = [LineString()] * k, [0.0] * k, [0.0] * k, [0.0] * k

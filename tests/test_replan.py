@@ -147,6 +147,26 @@ def test_replan_of_a_replan_and_of_a_plan_read_back(plans):
     _check_inside(second, area)
 
 
+def test_a_late_robot_gets_less_of_the_work(plans):
+    """Nobody failed, robot 2 is held up: it is counted as starting 0.3 x the makespan later, so its stretch is
+    shared; the new paths still cover all the work left, and the makespan counted from now (its delay
+    included) is better than the plan that does not know of the delay."""
+    plan, area = plans["kurabayashi1996"], builtin_map("kurabayashi1996")
+    progress = _progress(plan, 0.25)
+    at = _at(plan, progress)
+    late = np.zeros(5)
+    late[2] = 0.3 * plan.makespan
+    blind = replan(plan, progress, range(5), at)
+    new = replan(plan, progress, range(5), at, late=late)
+    assert new.costs[2] < blind.costs[2] - 0.05 * plan.makespan
+    assert max(late + new.costs) < max(late + blind.costs)
+    driven = [substring(p, 0, d) for p, d in zip(plan.paths, progress, strict=True) if d > 0]
+    missed, unswept = _missed(plan, new, area, driven)
+    assert missed <= 1e-3 * unswept, missed / unswept
+    _check_inside(new, area)
+    assert replan(plan, progress, range(5), at, late=np.zeros(5)).makespan == pytest.approx(blind.makespan)
+
+
 # -- brute force on small tours ------------------------------------------------------------------
 
 def _trimmed_costs(tour, cuts):
@@ -290,3 +310,9 @@ def test_bad_input(plans):
         replan("plan", progress, [0, 1], at)
     with pytest.raises(TypeError, match="CostModel"):
         replan(plan, progress, [0, 1], at, cost_model="time")
+    with pytest.raises(ValueError, match="late must hold one number per robot"):
+        replan(plan, progress, [0, 1], at, late=[1.0])
+    with pytest.raises(ValueError, match="late must be finite and >= 0"):
+        replan(plan, progress, [0, 1], at, late=[0, -1, 0, 0, 0])
+    with pytest.raises(TypeError, match="late must be a sequence"):
+        replan(plan, progress, [0, 1], at, late=["soon"] * 5)

@@ -160,6 +160,41 @@ def test_pauses_and_noise_are_recorded():
     assert rec == {**run_episode(spec), "wall_time": rec["wall_time"], "plan_seconds": rec["plan_seconds"]}
 
 
+# -- re-planning for delays ------------------------------------------------------------------------------------
+
+def test_no_delay_replan_in_ideal_conditions():
+    rec = run_episode(RunSpec("planned", "cross", 3, 15.0, seed=0, max_time=60.0,
+                              policy_kwargs={"replan": "on_failure_or_delay"}))
+    assert rec["status"] == "ok" and rec["replans"] == 0 and rec["coverage"] >= 0.99
+
+
+def test_a_paused_robot_triggers_delay_replans():
+    """robot_1 stands still 6 s from 1 s: with a threshold of 1.5 s the team re-plans as it falls behind (each
+    time its schedule starts afresh), the late robot gets less of the work, and the team reaches the goal."""
+    env = sweep_env.parallel_env(area="cross", n_robots=3, sweep_radius=15.0, pauses={"robot_1": (1.0, 6.0)})
+    obs, _ = env.reset(seed=0)
+    pol = PlannedSweepPolicy(replan="on_failure_or_delay", delay_threshold=1.5)
+    pol.reset(env, 0)
+    first = pol.plan
+    seen = []
+    while env.agents and env.unwrapped.coverage < 0.99:
+        before = pol.delay_replans
+        lags = pol._lags(pol._alive)
+        obs, *_ = env.step(pol.act(obs))
+        if pol.delay_replans > before:
+            seen.append(lags)
+    assert env.unwrapped.coverage >= 0.99
+    # 6 s held, a re-plan each 1.5 s behind: 3 or 4 (the last one as the pause ends)
+    assert 3 <= pol.delay_replans == pol.replans <= 4 and pol.failed == []
+    assert len(seen) == pol.delay_replans  # each for robot_1 alone, more than 1.5 s behind
+    assert all(lags["robot_1"] > 1.5 and max(v for a, v in lags.items() if a != "robot_1") <= 1.5 for lags in seen)
+    assert pol.plan is not first and not pol.plan.paths[1].is_empty
+    env.close()
+    same = run_episode(RunSpec("planned", "cross", 3, 15.0, seed=0, max_time=60.0, pauses=((1, 1.0, 6.0),),
+                               policy_kwargs={"replan": "on_failure"}))
+    assert same["replans"] == 0  # on_failure does not re-plan for a pause
+
+
 # -- bad inputs ------------------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("kwargs, error, message", [
@@ -185,6 +220,10 @@ def test_runspec_rejects_bad_scenarios(kwargs, error, message):
 def test_policy_rejects_bad_options():
     with pytest.raises(ValueError, match="replan must be one of"):
         PlannedSweepPolicy(replan="sometimes")
+    with pytest.raises(ValueError, match="delay_threshold"):
+        PlannedSweepPolicy(replan="on_failure_or_delay", delay_threshold=0.0)
+    with pytest.raises(TypeError, match="delay_threshold"):
+        PlannedSweepPolicy(delay_threshold="soon")
     with pytest.raises(TypeError, match="place_robots must be True or False"):
         PlannedSweepPolicy(place_robots="yes")
 
