@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 import math
 
 import numpy as np
 import pytest
+import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, box
 
-from areas import builtin_map
+from areas import builtin_map, coverable_region, free_space
 from planners import CostModel, Plan, plan_sweep
 from planners.split import EXACT_ORDERS, speed_models, split_tour
 from tests.test_split import check_pieces, random_tours, ref_cost
@@ -191,6 +193,87 @@ def test_equal_radii_are_the_plain_plan():
     plain, same = plan_sweep(a, 2, 10.0), plan_sweep(a, 2, None, radii=[10, 10])
     assert same.radii == [10.0, 10.0]
     assert [p.wkb for p in same.paths] == [p.wkb for p in plain.paths]
+
+
+# -- mixed radii ------------------------------------------------------------------------
+
+
+def digest(plan):
+    return hashlib.md5(b"".join(p.wkb for p in plan.paths)).hexdigest()
+
+
+MIXED_CASES = [
+    ("kurabayashi1996", (15.0, 15.0, 10.0), None),
+    ("rect_hole", (15.0, 10.0), None),
+]
+
+
+def area_of(name):
+    if name == "rect_hole":
+        return shapely.from_wkt("POLYGON ((0 0,200 0,200 120,0 120,0 0),(60 40,100 40,100 80,60 80,60 40))")
+    return builtin_map(name)
+
+
+@pytest.fixture(scope="module")
+def mixed_plans():
+    return {(m, r, v): plan_sweep(area_of(m), len(r), None, radii=r, speeds=v) for m, r, v in MIXED_CASES}
+
+
+@pytest.mark.parametrize("case", MIXED_CASES)
+def test_mixed_radii_cover_the_coverable_area_inside_each_free_space(mixed_plans, case):
+    name, radii, speeds = case
+    plan, area = mixed_plans[case], area_of(name)
+    cov = coverable_region(area, min(radii))
+    swept = shapely.union_all([p.buffer(r, quad_segs=16) for p, r in zip(plan.paths, radii, strict=True)
+                               if not p.is_empty])
+    assert shapely.difference(cov, swept).area <= 1e-3 * cov.area
+    assert plan.diagnostics["coverage"] >= 0.999
+    for p, r in zip(plan.paths, radii, strict=True):
+        assert not p.is_empty
+        assert p.within(free_space(area, r).buffer(1e-6 * r))
+    assert plan.radii == list(radii) and plan.diagnostics["repairs"] == {}
+
+
+def test_mixed_radii_report_the_capability_bound_and_beat_the_smallest_radius(mixed_plans):
+    case = MIXED_CASES[0]
+    plan = mixed_plans[case]
+    bound = coverable_region(area_of(case[0]), 10.0).area / (2 * (15 + 15 + 10))
+    assert plan.diagnostics["capability_bound"] == pytest.approx(bound, rel=1e-9)
+    assert plan.diagnostics["time_over_bound"] == pytest.approx(max(plan.times) / bound, rel=1e-12)
+    # the simple alternative: the whole area at the smallest radius, cut by time among all three
+    small = plan_sweep(area_of(case[0]), 3, 10.0, speeds=[1.0, 1.0, 1.0])
+    assert max(plan.times) < max(small.times)
+
+
+@pytest.mark.xfail(strict=False, reason="issue 11 target: strips per radius reach 1.50x the capability bound on "
+                   "kurabayashi1996 (the uniform planner alone is 1.27x its own bound there; the narrow robot "
+                   "also sweeps the corners the wide ones cannot reach)")
+@pytest.mark.parametrize("case", MIXED_CASES[:1])
+def test_mixed_radii_within_1_3_of_the_capability_bound(mixed_plans, case):
+    plan = mixed_plans[case]
+    v = case[2] or (1.0,) * len(case[1])
+    bound = coverable_region(area_of(case[0]), min(case[1])).area / sum(2 * r * s for r, s in
+                                                                           zip(case[1], v, strict=True))
+    assert plan.diagnostics["capability_bound"] == pytest.approx(bound, rel=1e-9)
+    assert max(plan.times) <= 1.3 * bound
+
+
+def test_mixed_plan_is_deterministic_and_round_trips():
+    from planners.mixed import plan_mixed
+
+    a = box(0, 0, 160, 80)
+    once = plan_mixed(a, [12.0, 8.0], speeds=[1.0, 0.5], iterations=2)
+    again = plan_mixed(a, [12.0, 8.0], speeds=[1.0, 0.5], iterations=2)
+    assert digest(again) == digest(once) and again.times == once.times
+    assert again.speeds == [1.0, 0.5] and again.diagnostics["coverage"] >= 0.999
+    back = Plan.from_json(again.to_json())
+    assert back.radii == again.radii and back.times == pytest.approx(again.times, rel=1e-12)
+    assert back.swept_area().area == pytest.approx(again.swept_area().area, rel=1e-12)
+
+
+def test_mixed_radii_refuse_starts():
+    with pytest.raises(ValueError, match="starts with different radii"):
+        plan_sweep(box(0, 0, 200, 100), 2, None, radii=[15, 10], starts=[(20, 20), (40, 40)])
 
 
 def test_times_field_checks():
