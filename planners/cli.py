@@ -1,6 +1,7 @@
 """sweep-plan: plan a cooperative sweep from the command line.
 
     sweep-plan MAP --robots K --radius R [--out plan.json] [--png plan.png] [--nav2 DIR] [--geojson FILE]
+    sweep-plan MAP --speeds 1 1 0.5 [--radii 15 15 10]     (a mixed team: one speed and radius per robot)
 
 MAP is a built-in map name (``sweep-plan --list``), a WKT/GeoJSON file, a ROS
 map_server ``.yaml`` (with its PGM/PNG image) or a MovingAI ``.map`` grid. It prints
@@ -27,12 +28,17 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sweep-plan", description=__doc__.split("\n\n")[0])
     p.add_argument("map", nargs="?",
                    help="built-in map name, WKT/GeoJSON file, ROS map_server .yaml or MovingAI .map file")
-    p.add_argument("--robots", "-k", type=int, default=5, help="number of robots (default 5)")
+    p.add_argument("--robots", "-k", type=int, default=None,
+                   help="number of robots (default 5, or as many as --speeds/--radii give)")
     p.add_argument("--radius", "-r", type=float, default=15.0, help="sweep radius in map units (default 15)")
     p.add_argument("--planner", choices=["contour", "boustrophedon"], default="contour",
                    help="contour-parallel (the paper's) or direction-parallel (default contour)")
     p.add_argument("--speed", type=float, default=None, help="balance time: robot speed (units/s)")
-    p.add_argument("--turn-rate", type=float, default=None, help="with --speed: turn rate in rad/s")
+    p.add_argument("--turn-rate", type=float, default=None, help="with --speed or --speeds: turn rate in rad/s")
+    p.add_argument("--speeds", type=float, nargs="+", metavar="V",
+                   help="a mixed team: each robot's speed (units/s); the tour is cut by time")
+    p.add_argument("--radii", type=float, nargs="+", metavar="R",
+                   help="a mixed team: each robot's sweep radius (one region per radius); replaces --radius")
     p.add_argument("--out", type=Path, help="write the plan as JSON here")
     p.add_argument("--png", type=Path, help="write a figure of the plan here")
     p.add_argument("--max-area-ratio", type=float, default=MAX_AREA_RATIO,
@@ -65,21 +71,34 @@ def _grid_options(args) -> dict:
 def _report(plan, args) -> None:
     d = plan.diagnostics
     work, cov = d["work_area"], d["coverable_area"]
-    bound = d["area_bound_tour"]
-    print(f"map {args.map}: {args.robots} robots, radius {args.radius:g}, planner {args.planner}")
+    bound = d.get("area_bound_tour")
+    radius = f"radii {' '.join(f'{r:g}' for r in plan.radii)}" if plan.radii else f"radius {args.radius:g}"
+    print(f"map {args.map}: {args.robots} robots, {radius}, planner {args.planner}")
     print(f"work area {work:.1f}   coverable area {cov:.1f} ({100 * cov / work:.2f} % of the work area)")
     if cov < 0.99 * work:
         print(f"  {work - cov:.1f} of the work area is out of reach of a disc of radius {args.radius:g} "
               f"(corners, and passages at most 2r = {2 * args.radius:g} wide)")
     print(f"covered {100 * d['coverage']:.3f} % of the coverable area ({cov - d['uncovered_area']:.1f} of {cov:.1f})")
-    ratio = f"{plan.tour_length / bound:.3f}" if bound > 0 else "n/a"
-    print(f"tour length T = {plan.tour_length:.1f}   area bound = {bound:.1f}   T / bound = {ratio}")
-    print(f"{'robot':>5} {'C_i':>9} {'L1 sweep':>9} {'L2 move':>9} {'turn rad':>9}")
+    if bound is not None:
+        ratio = f"{plan.tour_length / bound:.3f}" if bound > 0 else "n/a"
+        print(f"tour length T = {plan.tour_length:.1f}   area bound = {bound:.1f}   T / bound = {ratio}")
+    mixed = plan.speeds is not None or plan.radii is not None
+    extra = f" {'speed':>6} {'radius':>6} {'time':>9}" if mixed else ""
+    print(f"{'robot':>5} {'C_i':>9} {'L1 sweep':>9} {'L2 move':>9} {'turn rad':>9}{extra}")
+    speeds = plan.speeds or [1.0] * plan.n_robots
+    radii = plan.radii or [plan.radius] * plan.n_robots
     for i, (c, a, b, t) in enumerate(zip(plan.costs, plan.sweep_lengths, plan.deadhead_lengths, plan.turning,
                                          strict=True)):
-        print(f"{i:>5} {c:>9.1f} {a:>9.1f} {b:>9.1f} {t:>9.2f}")
+        more = f" {speeds[i]:>6g} {radii[i]:>6g} {plan.times[i]:>9.1f}" if mixed else ""
+        print(f"{i:>5} {c:>9.1f} {a:>9.1f} {b:>9.1f} {t:>9.2f}{more}")
     print(f"makespan max C_i = {plan.makespan:.1f}   T / k = {plan.tour_length / args.robots:.1f}   "
           f"planning time {d['timings']['total']:.3f} s")
+    if mixed:
+        line = f"planned time max t_i = {max(plan.times):.1f}"
+        if d.get("capability_bound"):
+            line += (f"   capability bound = {d['capability_bound']:.1f}   "
+                     f"time / bound = {d['time_over_bound']:.3f}")
+        print(line)
     if d.get("repairs"):
         print(f"geometry repairs: {d['repairs']}")
 
@@ -92,8 +111,15 @@ def main(argv=None) -> int:
         return 0
     if args.map is None:
         parser.error("give a MAP (a built-in name or a WKT/GeoJSON file); --list shows the names")
-    if args.turn_rate is not None and args.speed is None:
-        parser.error("--turn-rate needs --speed")
+    if args.turn_rate is not None and args.speed is None and args.speeds is None:
+        parser.error("--turn-rate needs --speed or --speeds")
+    if args.speed is not None and args.speeds is not None:
+        parser.error("give --speed (one for all) or --speeds (one per robot), not both")
+    if (args.speeds or args.radii) and args.planner != "contour":
+        parser.error("--speeds and --radii need --planner contour")
+    given = [len(v) for v in (args.speeds, args.radii) if v]
+    if args.robots is None:
+        args.robots = given[0] if given else 5
     try:
         for path, what in ((args.out, "--out"), (args.png, "--png"), (args.geojson, "--geojson")):
             if path is not None:
@@ -101,7 +127,12 @@ def main(argv=None) -> int:
         area = load_area(args.map, **_grid_options(args))
         planner = plan_sweep if args.planner == "contour" else plan_boustrophedon
         options = {} if args.speed is None else {"speed": args.speed, "turn_rate": args.turn_rate}
-        plan = planner(area, args.robots, args.radius, max_area_ratio=args.max_area_ratio, **options)
+        if args.speeds is not None:
+            options = {"speeds": args.speeds, "turn_rate": args.turn_rate}
+        if args.radii is not None:
+            options["radii"] = args.radii
+        radius = None if args.radii is not None else args.radius
+        plan = planner(area, args.robots, radius, max_area_ratio=args.max_area_ratio, **options)
     except (TypeError, ValueError) as exc:
         print(f"sweep-plan: error: {exc}", file=sys.stderr)
         return 2

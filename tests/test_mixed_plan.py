@@ -281,3 +281,32 @@ def test_times_field_checks():
         Plan.from_paths([LineString([(0, 0), (1, 0)]), LineString()], radius=1.0, speeds=[1.0])
     with pytest.raises(ValueError, match="finite numbers > 0"):
         Plan.from_paths([LineString([(0, 0), (1, 0)])], radius=1.0, radii=[0.0])
+
+
+# -- sweep-plan ---------------------------------------------------------------------------
+
+
+def test_sweep_plan_takes_speeds_and_radii(tmp_path, capsys):
+    from planners.cli import main
+
+    out = tmp_path / "plan.json"
+    assert main(["cross", "--speeds", "1", "1", "0.5", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "3 robots, radius 15" in text and "planned time max t_i" in text
+    plan = Plan.from_json(out)
+    assert plan.speeds == [1.0, 1.0, 0.5] and plan.radii is None
+    assert max(plan.times) == pytest.approx(min(plan.times), rel=0.01)
+
+
+def test_sweep_plan_refuses_bad_teams(capsys):
+    from planners.cli import main
+
+    assert main(["cross", "--speeds", "1", "0"]) == 2
+    assert "speeds[1] must be a finite number > 0" in capsys.readouterr().err
+    assert main(["cross", "--robots", "3", "--radii", "15", "10"]) == 2
+    assert "radii has 2 values for 3 robots" in capsys.readouterr().err
+    for argv in (["cross", "--speed", "1", "--speeds", "1", "1"], ["cross", "--planner", "boustrophedon",
+                                                                   "--speeds", "1", "1"]):
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        assert exc.value.code == 2
