@@ -21,8 +21,11 @@ that failed (it leaves ``env.agents`` and so the observations the policy acts
 on) and calls :func:`planners.replan` with each robot's progress along its
 current path (the arc length of its follower's carrot) and the robots' true
 positions; the survivors then follow their new paths. ``policy.replans`` counts
-the re-plans of the episode. A survivor's path that runs into a failed robot's
-body (left as an obstacle) skips the stretch next to it. ``replan="never"`` keeps
+the re-plans of the episode. With ``failed_body="obstacle"`` the re-plan knows the
+failed bodies: the new paths keep the survivors' bodies off them (their centres
+two robot radii and a 5 % margin away) and go round them, giving up the work
+that ran through them (counted in the plan's diagnostics); a path of the old plan
+that runs into one skips the stretch next to it. ``replan="never"`` keeps
 to the first plan: the failed robots' work stays undone.
 
 Delays: with ``replan="on_failure_or_delay"`` the policy also re-plans when a
@@ -53,6 +56,9 @@ __all__ = ["REPLAN_MODES", "BoustrophedonPolicy", "PlannedSweepPolicy", "team_co
 #: When a planned policy re-plans the work left: when robots fail; also when a robot falls more than
 #: ``delay_threshold`` seconds behind its schedule; or never.
 REPLAN_MODES = ("on_failure", "on_failure_or_delay", "never")
+# a failed body as an obstacle for the re-plan: the disc a working robot's centre keeps out of, two
+# robot radii and this margin (in robot radii)
+_BODY_MARGIN = 0.05
 # the failed bodies' discs a detour keeps out of, in robot radii (a hair under touching: a robot
 # pressed against one stands outside it)
 _DISC = 1.95
@@ -280,8 +286,13 @@ class PlannedSweepPolicy(TeamPolicy):
                     self._count("replan_nudge")
         unit = 1.0 if self._cost_in_seconds else sim.max_speed  # seconds -> the plan's cost units
         held = np.array([unit * (late or {}).get(a, 0.0) for a in self.agents])
+        bodies = None
+        if self.failed and sim.failed_body == "obstacle":  # the new paths keep out of the failed bodies
+            at = np.asarray(sim.positions, float)[[self.agents.index(a) for a in self.failed]]
+            bodies = np.column_stack([at, np.full(len(at), 2 * (1 + _BODY_MARGIN) * sim.robot_radius)])
         try:
-            new = replan(self.plan, self.progress(), alive, positions, cost_model=self.plan.cost_model, late=held)
+            new = replan(self.plan, self.progress(), alive, positions, cost_model=self.plan.cost_model, late=held,
+                         obstacles=bodies)
         except ValueError:
             # no re-plan from here (a survivor walled off by a failed body, ...): carry on with the old paths
             self._count("replan_error")

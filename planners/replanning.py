@@ -28,7 +28,8 @@ path with the sweeping flags), so that a re-plan can itself be re-planned; an
 empty path for each robot that no longer works (or gets nothing), and
 ``diagnostics["replan"]``: ``alive``, ``left_work`` (sweeping length left),
 ``unreached_work`` (sweeping length in parts of the free space no survivor can
-reach: it stays unswept) and ``seconds``.
+reach: it stays unswept), ``blocked_work`` (sweeping length given up where it runs
+through ``obstacles``, e.g. failed robots' bodies) and ``seconds``.
 
 Examples
 --------
@@ -70,6 +71,7 @@ APPROACH_POINTS = 60
 #: evenly spaced points of it.
 INTERVAL_SAMPLES = 1000
 _BISECTIONS = 40
+_QUAD_SEGS = 16  # an obstacle's disc as a polygon in the free space
 _BISECT_REL = 1e-4  # the cuts' balance, relative to the makespan (finer than the approach prices)
 
 
@@ -129,6 +131,39 @@ def _check_positions(positions, k: int) -> np.ndarray:
     if not np.isfinite(arr).all():
         raise ValueError("positions contains NaN or infinite coordinates; give finite positions")
     return arr
+
+
+def _check_obstacles(obstacles) -> np.ndarray:
+    if obstacles is None:
+        return np.zeros((0, 3))
+    try:
+        arr = np.asarray(obstacles, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("obstacles must be a sequence of discs (x, y, radius)") from None
+    if arr.size == 0:
+        return np.zeros((0, 3))
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"obstacles must have shape (n, 3), one disc (x, y, radius) per row, got {arr.shape}")
+    if not (np.isfinite(arr).all() and (arr[:, 2] > 0).all()):
+        raise ValueError("obstacles must be finite discs (x, y, radius) with radius > 0")
+    return arr
+
+
+def _n_parts(geom) -> int:
+    return 0 if geom.is_empty else len(getattr(geom, "geoms", [geom]))
+
+
+def _passable(free, discs: np.ndarray) -> tuple[np.ndarray, int]:
+    """The discs that do not split a part of the free space (a disc in a doorway would wall off the work
+    behind it from the disc's side, where the robots' bodies may still get by), and how many were left
+    out."""
+    n = _n_parts(free)
+    holes = [shapely.Point(x, y).buffer(rad, quad_segs=_QUAD_SEGS) for x, y, rad in discs]
+    keep = [_n_parts(shapely.difference(free, h)) <= n for h in holes]
+    if any(keep) and _n_parts(shapely.difference(free, shapely.union_all([h for h, k in zip(holes, keep,
+                                                                                         strict=True) if k]))) > n:
+        keep = [False] * len(keep)  # together they do: none
+    return discs[np.array(keep, bool)], int(len(keep) - sum(keep))
 
 
 def _check_late(late, k: int) -> np.ndarray:
@@ -302,16 +337,80 @@ class _Stretch(NamedTuple):
     line: _Line
 
 
-def _work_by_part(plan: Plan, progress, router) -> dict[int, list[_Stretch]]:
-    """The stretches of work left, per part of the free space, in tour order."""
-    work = [_Stretch(j, a, owner, line)
-            for j, (tour, stretches) in enumerate(zip(plan.tours, left_stretches(plan, progress), strict=True))
-            for a, b, owner in stretches if (line := _stretch(tour, a, b)) is not None]
+def _clip(line: _Line, discs: np.ndarray) -> list[tuple[float, _Line]]:
+    """The runs of ``line`` outside the discs ``(x, y, radius)``, each trimmed to its sweeping segments,
+    with the arc length along ``line`` where each begins."""
+    c = line.coords
+    p0, d = c[:-1], np.diff(c, axis=0)
+    a = (d * d).sum(axis=1)
+    cuts = [[] for _ in range(len(d))]  # per segment, the parameter intervals inside a disc
+    for x, y, rad in discs:
+        f = p0 - (x, y)
+        b = 2.0 * (f * d).sum(axis=1)
+        disc = b * b - 4.0 * a * ((f * f).sum(axis=1) - rad * rad)
+        for j in np.flatnonzero((disc > 0) & (a > 0)):
+            sq = np.sqrt(disc[j])
+            t1, t2 = max((-b[j] - sq) / (2 * a[j]), 0.0), min((-b[j] + sq) / (2 * a[j]), 1.0)
+            if t1 < t2:
+                cuts[j].append((t1, t2))
+    if not any(cuts):
+        return [(0.0, line)]
+    seg = np.sqrt(a)
+    S = np.concatenate([[0.0], np.cumsum(seg)])
+    runs, cur = [], None  # cur: [start arc, points, flags, ids]
+    for j in range(len(d)):
+        kept, t = [], 0.0
+        for t1, t2 in sorted(cuts[j]):
+            if t1 > t:
+                kept.append((t, t1))
+            t = max(t, t2)
+        if t < 1.0:
+            kept.append((t, 1.0))
+        for t1, t2 in kept:
+            q1, q2 = p0[j] + t1 * d[j], p0[j] + t2 * d[j]
+            if cur is None or t1 > 0.0:  # a new run begins inside this segment (or after a gap)
+                if cur is not None:
+                    runs.append(cur)
+                cur = [S[j] + t1 * seg[j], [q1], [], []]
+            cur[1].append(q2)
+            cur[2].append(line.flags[j])
+            cur[3].append(line.ids[j])
+        if not kept or kept[-1][1] < 1.0:  # the segment ends inside a disc
+            if cur is not None:
+                runs.append(cur)
+            cur = None
+    if cur is not None:
+        runs.append(cur)
+    out = []
+    for start, pts, flags, ids in runs:
+        run = _Line(np.array(pts), np.array(flags, bool), np.array(ids, np.int64))
+        work = np.flatnonzero(run.flags & (np.hypot(*np.diff(run.coords, axis=0).T) > 0))
+        if len(work):
+            f, lst = int(work[0]), int(work[-1])
+            head = float(np.hypot(*np.diff(run.coords[:f + 1], axis=0).T).sum())
+            out.append((start + head, _Line(run.coords[f:lst + 2], run.flags[f:lst + 1], run.ids[f:lst + 1])))
+    return out
+
+
+def _work_by_part(plan: Plan, progress, router, discs) -> dict[int, list[_Stretch]]:
+    """The stretches of work left outside the discs (which the robots' centres keep out of), per part
+    of the free space, in tour order."""
+    whole = [(j, a, owner, line)
+             for j, (tour, stretches) in enumerate(zip(plan.tours, left_stretches(plan, progress), strict=True))
+             for a, b, owner in stretches if (line := _stretch(tour, a, b)) is not None]
+    work, dropped, cut = [], 0.0, 0
+    for j, a, owner, line in whole:
+        pieces = _clip(line, discs) if len(discs) else [(0.0, line)]
+        work += [_Stretch(j, a + at, owner, piece) for at, piece in pieces]
+        lost = line.lengths()[0] - sum(piece.lengths()[0] for _, piece in pieces)
+        if lost > 1e-9 * max(line.lengths()[0], 1.0):
+            dropped += lost
+            cut += 1
     part_of = router.part_of(np.array([w.line.coords[0] for w in work])) if work else np.zeros(0, int)
     out: dict[int, list[_Stretch]] = {}
     for w, part in zip(work, part_of.tolist(), strict=True):
         out.setdefault(int(part), []).append(w)
-    return {p: sorted(ws, key=lambda w: (w.tour, w.start)) for p, ws in sorted(out.items())}
+    return {p: sorted(ws, key=lambda w: (w.tour, w.start)) for p, ws in sorted(out.items())}, dropped, cut
 
 
 def _makespan(lines: dict, cm: CostModel, late) -> float:
@@ -503,7 +602,8 @@ def _intervals(chain: _Line, heads: list[_Line], cm: CostModel, router, prices: 
     return out
 
 
-def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | None = None, late=None) -> Plan:
+def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | None = None, late=None,
+           obstacles=None) -> Plan:
     """Re-split the work left in ``plan`` among the robots ``alive``, from where they stand.
 
     Parameters
@@ -526,6 +626,16 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
         (in the cost model's units, >= 0; default 0): a robot held up, whose delay is
         expected to last, gets less of the work. The makespan the cut balances counts it;
         the returned paths and costs do not.
+    obstacles : array_like, shape (n, 3), optional
+        Discs ``(x, y, radius)`` the robots' centres must keep out of now, e.g. a failed
+        robot's body: its centre, and its radius plus a working robot's plus a margin (the
+        sweep disc, a tool, may reach over it). The free space loses the discs and the
+        router goes round them. The work left that runs through a disc is given up:
+        ``diagnostics["replan"]["blocked_work"]`` (sweeping length) and
+        ``diagnostics["repairs"]["obstacle_cut"]`` (stretches cut); the way round still
+        sweeps most of the ground next to it. A disc that would split a part of the free
+        space (in a doorway) is left out: ``repairs["obstacle_ignored"]``. The returned
+        plan's router knows the discs; its ``area`` does not.
 
     Returns
     -------
@@ -533,9 +643,9 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
         A path for every robot of the original plan (empty for a robot not alive
         or left without work), ``tours``: the leftover tour of each part of the
         free space with work left, ``starts``: ``positions``, and diagnostics:
-        ``"replan"`` (``alive``, ``left_work``, ``unreached_work``, ``seconds``),
-        ``"repairs"`` (``{}``: no fallback changes a re-plan), ``n_parts``,
-        ``robots_per_part``, ``start_clearance``, ``timings``.
+        ``"replan"`` (``alive``, ``left_work``, ``unreached_work``, ``blocked_work``,
+        ``seconds``), ``"repairs"`` (``obstacle_cut`` when work is given up at obstacles,
+        ``obstacle_ignored``, else ``{}``), ``n_parts``, ``robots_per_part``, ``start_clearance``, ``timings``.
 
     Raises
     ------
@@ -566,19 +676,30 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
     if not isinstance(cm, CostModel):
         raise TypeError(f"cost_model must be a planners.CostModel, got {type(cm).__name__}")
     late = _check_late(late, k)
+    obstacles = _check_obstacles(obstacles)
     r = float(plan.radius)
     clearance = float(plan.diagnostics.get("start_clearance", 0.0))
     timings: dict[str, float] = {}
 
     t = time.perf_counter()
-    router = plan.router if plan.router is not None else FreeSpaceRouter(free_space(plan.area, r))
+    if len(obstacles):  # the free space without the obstacles' discs
+        free = free_space(plan.area, r)
+        # each hole a polygon round its circle (its edges touch it), the work left cut at the polygon's
+        # corners (so that what is kept lies outside it)
+        discs = obstacles * np.array([1.0, 1.0, 1.0 / np.cos(np.pi / (4 * _QUAD_SEGS))])
+        discs, ignored = _passable(free, discs)
+        holes = shapely.union_all([shapely.Point(x, y).buffer(rad, quad_segs=_QUAD_SEGS) for x, y, rad in discs])
+        router = FreeSpaceRouter(shapely.difference(free, holes))
+    else:
+        router = plan.router if plan.router is not None else FreeSpaceRouter(free_space(plan.area, r))
+        discs, ignored = np.zeros((0, 3)), 0
     members = np.asarray(survivors)
     late = late[members]
     entries = enter_free_space(plan.area, r, positions[members], router, clearance=clearance, robots=members)
     timings["router"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    parts = _work_by_part(plan, progress, router)
+    parts, dropped, cut = _work_by_part(plan, progress, router, discs)
     timings["leftover"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -610,12 +731,14 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
             "alive": survivors,
             "left_work": float(sum(w.line.lengths()[0] for ws in parts.values() for w in ws)),
             "unreached_work": float(unreached),
+            "blocked_work": float(dropped),
             "seconds": seconds,
         },
         "n_parts": len(parts),
         "robots_per_part": [int((entries.part_of == p).sum()) for p in sorted(parts)],
         "start_clearance": clearance,
-        "repairs": {},  # the leftover stretches, their links and the cut need no geometry fallback
+        # giving up the work through obstacles changes the result: counted (else no fallback is used)
+        "repairs": {name: n for name, n in (("obstacle_cut", cut), ("obstacle_ignored", ignored)) if n},
         "timings": timings,
     }
     return Plan(

@@ -167,6 +167,44 @@ def test_a_late_robot_gets_less_of_the_work(plans):
     assert replan(plan, progress, range(5), at, late=np.zeros(5)).makespan == pytest.approx(blind.makespan)
 
 
+def test_failed_body_as_an_obstacle(plans):
+    """Robot 2 failed where it stands, its body a disc the survivors' centres keep out of: the new paths go
+    round it, the work through it is given up and counted, the rest of the work left is covered."""
+    plan, area = plans["kurabayashi1996"], builtin_map("kurabayashi1996")
+    progress = _progress(plan, 0.25)
+    at = _at(plan, progress)
+    disc = (*at[2], 18.9)
+    new = replan(plan, progress, [0, 1, 3, 4], at, obstacles=[disc])
+    blind = replan(plan, progress, [0, 1, 3, 4], at)
+    centre = Point(at[2])
+    assert min(blind.paths[i].distance(centre) for i in (0, 1, 3, 4)) < 18.9  # the blind plan runs through it
+    for i in (0, 1, 3, 4):
+        assert new.paths[i].distance(centre) >= 18.9 * (1 - 1e-9), i
+    diag = new.diagnostics
+    assert diag["repairs"] == {"obstacle_cut": 1} and diag["replan"]["unreached_work"] == 0.0
+    given_up = blind.diagnostics["replan"]["left_work"] - diag["replan"]["left_work"]
+    assert diag["replan"]["blocked_work"] == pytest.approx(given_up, rel=1e-9) and 0 < given_up <= 2 * 18.9 * 1.01
+    assert sum(new.sweep_lengths) == pytest.approx(diag["replan"]["left_work"], rel=1e-9)
+    driven = [substring(p, 0, d) for p, d in zip(plan.paths, progress, strict=True) if d > 0]
+    coverable = coverable_region(area, R)
+    unswept = coverable.difference(_discs(driven)).difference(centre.buffer(18.9 + R))
+    never = coverable.difference(_discs(_sweeping_runs(plan)))
+    missed = unswept.difference(_discs(_sweeping_runs(new))).difference(never).area
+    assert missed <= 1e-3 * unswept.area, missed / unswept.area
+    _check_inside(new, area)
+
+
+def test_an_obstacle_in_a_doorway_is_left_out():
+    """A disc that would wall off one room of the free space from the other is not used (counted)."""
+    area = shapely.union_all([box(0, 0, 100, 100), box(99, 30, 141, 70), box(140, 0, 240, 100)])
+    plan = plan_sweep(area, 2, R)
+    at = _at(plan, [0.0, 0.0])
+    new = replan(plan, [0.0, 0.0], [0], at, obstacles=[(120.0, 50.0, 18.9)])
+    assert new.diagnostics["repairs"] == {"obstacle_ignored": 1}
+    assert new.diagnostics["replan"]["unreached_work"] == 0.0 and new.diagnostics["replan"]["blocked_work"] == 0.0
+    assert sum(new.sweep_lengths) == pytest.approx(sum(plan.sweep_lengths), rel=1e-9)
+
+
 # -- brute force on small tours ------------------------------------------------------------------
 
 def _trimmed_costs(tour, cuts):
@@ -316,3 +354,9 @@ def test_bad_input(plans):
         replan(plan, progress, [0, 1], at, late=[0, -1, 0, 0, 0])
     with pytest.raises(TypeError, match="late must be a sequence"):
         replan(plan, progress, [0, 1], at, late=["soon"] * 5)
+    with pytest.raises(ValueError, match=r"obstacles must have shape \(n, 3\)"):
+        replan(plan, progress, [0, 1], at, obstacles=[(1.0, 2.0)])
+    with pytest.raises(ValueError, match="radius > 0"):
+        replan(plan, progress, [0, 1], at, obstacles=[(1.0, 2.0, 0.0)])
+    with pytest.raises(TypeError, match="obstacles must be a sequence of discs"):
+        replan(plan, progress, [0, 1], at, obstacles=[("a", 2.0, 1.0)])

@@ -103,7 +103,9 @@ def test_the_team_replans_after_a_failure_and_reaches_the_goal(policy):
     assert rec["status"] == "ok" and rec["replans"] == 1
     assert rec["failures"] == rec["failed"] and len(rec["failed"]) == 1
     assert rec["coverage"] >= 0.99 and rec["completion_time"] is not None
-    assert rec["repairs"] == {}
+    # the failed body stands on its own stretch: the re-plan gives up the work through it, or leaves the body
+    # out where it would wall off part of the free space; either is counted
+    assert len(rec["repairs"]) == 1 and set(rec["repairs"]) <= {"plan.obstacle_cut", "plan.obstacle_ignored"}
     never = run_episode(RunSpec(policy, "cross", 3, 15.0, seed=0, max_time=80.0, failures=((1, 2.0),),
                                 policy_kwargs={"replan": "never"}))
     assert never["replans"] == 0 and never["failed"] == rec["failed"]
@@ -135,6 +137,27 @@ def test_the_policy_replans_with_the_progress_it_made():
     # the work left is what the survivors' new paths sweep
     assert pol.plan.diagnostics["replan"]["alive"] == [0, 1]
     assert pol.planned_time == pytest.approx(first.makespan / env.unwrapped.max_speed)
+    env.close()
+
+
+@pytest.mark.parametrize("failed_body", ["obstacle", "removed"])
+def test_the_replan_keeps_off_a_failed_body(failed_body):
+    env = sweep_env.parallel_env(area="cross", n_robots=3, sweep_radius=15.0, failures={"robot_2": 3.0},
+                                 failed_body=failed_body)
+    obs, _ = env.reset(seed=0)
+    pol = PlannedSweepPolicy()
+    pol.reset(env, 0)
+    while env.agents and pol.replans == 0:
+        obs, *_ = env.step(pol.act(obs))
+    sim = env.unwrapped
+    body = shapely.Point(sim.positions[2])
+    gap = min(pol.plan.paths[i].distance(body) for i in (0, 1))
+    if failed_body == "obstacle":  # the survivors' centres keep two body radii and a margin away
+        assert gap >= 2.1 * sim.robot_radius * (1 - 1e-9)
+    else:  # the same re-plan without the body runs right through where it stood
+        assert gap < 2.1 * sim.robot_radius
+        assert pol.plan.diagnostics["replan"]["blocked_work"] == 0.0
+        assert "obstacle_cut" not in pol.plan.diagnostics["repairs"]
     env.close()
 
 
