@@ -7,6 +7,7 @@ region is swept by its class at its own radius, and the regions are balanced by
 their planned times:
 
     classes           robots grouped by radius, largest first
+    _layout           which class takes which strip (LAYOUTS: each is tried, the plan that finishes first kept)
     _cut_positions    strips across the area's longer side, with areas in proportion to the shares
     _class_tour       per class: contour rings of (its free space within its strip), then Voronoi
                       lines and spurs on what they leave of its target, links, postman tour, spiral cuts
@@ -19,7 +20,8 @@ A strip's own edge is no wall: its rings run along it and sweep r beyond, so the
 regions overlap and no ground is lost at a cut. Ground that only a smaller disc
 can reach (a corner of a wide robot's strip) is the smallest class's: its target
 is everything the team can reach (``coverable_region(area, min r)``) that the
-other classes' targets leave.
+other classes' targets leave. On a map with many convex corners (``office``: 20)
+that tour to the corners, not the area, decides the narrow robots' time.
 
 How good is it? The capability bound: a disc of radius r_i at speed v_i sweeps
 at most ``2 r_i v_i`` of new ground per second, so the team needs at least
@@ -71,7 +73,7 @@ from .split import robot_path, speed_models, split_tour
 __all__ = ["MIXED_ITERATIONS", "plan_mixed"]
 
 #: Rounds of re-balancing the regions by their planned times.
-MIXED_ITERATIONS = 4
+MIXED_ITERATIONS = 3
 
 
 @dataclass
@@ -207,18 +209,32 @@ def _class_tour(cl: _Class, strip, target, coverage: float, factors, timings: di
     return tour, best.leftover.area + lost
 
 
-def _layout(n_classes: int, sandwich: bool) -> list[int]:
-    """Which class sweeps each strip, in order across the area: largest radius first, or with the
-    smallest radius at both ends (``sandwich``: it then holds the area's far corners, which only
-    its disc reaches, instead of driving out to them)."""
-    if sandwich and n_classes > 1:
-        return [n_classes - 1, *range(n_classes - 1), n_classes - 1]
+#: The strip layouts tried (see :func:`_layout`).
+LAYOUTS = ("ends", "end", "corners")
+
+
+def _layout(n_classes: int, kind: str) -> list[int]:
+    """Which class sweeps each strip, in order across the area (classes largest radius first).
+
+    ``"end"``: one strip per class, the smallest radius last; ``"ends"``: the smallest radius at
+    both ends (it then holds the area's far corners, which only its disc reaches, instead of
+    driving out to them); ``"corners"``: no strip for the smallest radius, which sweeps only what
+    the wider discs cannot reach (the corners), the others sharing the whole area.
+    """
+    last = n_classes - 1
+    if n_classes == 1:
+        return [0]
+    if kind == "ends":
+        return [last, *range(last), last]
+    if kind == "corners":
+        return list(range(last))
     return list(range(n_classes))
 
 
 def _plan_classes(area, classes, shares, layout, axis, cov_min, cost_model, coverage, factors, timings, repairs):
     last = len(classes) - 1
     strip_shares = np.array([shares[c] / layout.count(c) for c in layout])
+    strip_shares = strip_shares / strip_shares.sum()
     cuts = _cut_positions(area, strip_shares, axis)
     edges = [-1e300, *cuts, 1e300]
     strips = [_strip(area, edges[i], edges[i + 1], axis) for i in range(len(layout))]
@@ -226,7 +242,7 @@ def _plan_classes(area, classes, shares, layout, axis, cov_min, cost_model, cove
     inner = [_strip(area, edges[i] + (classes[c].radius if i > 0 else 0.0),
                     edges[i + 1] - (classes[c].radius if i < len(layout) - 1 else 0.0), axis)
              for i, c in enumerate(layout)]
-    own = {c: shapely.union_all([inner[i] for i, ci in enumerate(layout) if ci == c]) for c in set(layout)}
+    own = {c: shapely.union_all([inner[i] for i, ci in enumerate(layout) if ci == c]) for c in range(len(classes))}
     targets = {c: shapely.intersection(classes[c].coverable,
                                        shapely.union_all([strips[i] for i, ci in enumerate(layout) if ci == c]))
                for c in range(last)}
@@ -292,7 +308,7 @@ def plan_mixed(
     >>> from shapely.geometry import box
     >>> plan = plan_mixed(box(0, 0, 240, 120), [15.0, 15.0, 10.0], speeds=[1.0, 1.0, 0.5], iterations=2)
     >>> [round(t) for t in plan.times], round(plan.diagnostics["time_over_bound"], 2)
-    ([604, 604, 893], 2.18)
+    ([515, 515, 861], 2.1)
     """
     t_start = time.perf_counter()
     radii = check_per_robot(radii, len(radii) if hasattr(radii, "__len__") else -1, "radii")
@@ -330,8 +346,8 @@ def plan_mixed(
     axis = 0 if maxx - minx >= maxy - miny else 1
     cap = np.array([sum(2.0 * cl.radius * s for s in cl.speeds) for cl in classes])
     rounds, best = [], None
-    for sandwich in ((True, False) if len(classes) > 1 else (False,)):
-        layout = _layout(len(classes), sandwich)
+    for kind in (LAYOUTS if len(classes) > 1 else ("end",)):
+        layout = _layout(len(classes), kind)
         shares = cap / cap.sum()  # the first guess: ground in proportion to capability
         for _ in range(iterations):
             own_repairs = Repairs()  # only the chosen regions' repairs are the plan's
@@ -342,11 +358,13 @@ def plan_mixed(
                            "class_times": times.tolist()})
             if best is None or times.max() < best[0]:
                 best = (float(times.max()), shares, cuts, plans, layout, own_repairs)
-            if len(classes) == 1 or times.max() <= times.min() * (1 + 1e-3):
+            held = sorted(set(layout))  # the classes with strips: only their shares move
+            if len(layout) == 1 or times[held].max() <= times[held].min() * (1 + 1e-3):
                 break
             # time grows about in proportion to a class's share: move towards equal times, half way
             # (in ratio), since a region's time jumps where a cut crosses an obstacle or a ring
-            shares = shares * np.sqrt(times.mean() / times)
+            shares = shares.copy()
+            shares[held] = shares[held] * np.sqrt(times[held].mean() / times[held])
             shares = shares / shares.sum()
     _, shares, cuts, plans, layout, repairs = best
 

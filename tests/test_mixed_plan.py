@@ -216,7 +216,11 @@ def area_of(name):
 
 @pytest.fixture(scope="module")
 def mixed_plans():
-    return {(m, r, v): plan_sweep(area_of(m), len(r), None, radii=r, speeds=v) for m, r, v in MIXED_CASES}
+    from planners.mixed import plan_mixed
+
+    # the target map with the defaults; the small one with one round per layout (a quicker suite)
+    return {(m, r, v): plan_sweep(area_of(m), len(r), None, radii=r, speeds=v) if m == "kurabayashi1996"
+            else plan_mixed(area_of(m), r, speeds=v, iterations=1) for m, r, v in MIXED_CASES}
 
 
 @pytest.mark.parametrize("case", MIXED_CASES)
@@ -262,8 +266,8 @@ def test_mixed_plan_is_deterministic_and_round_trips():
     from planners.mixed import plan_mixed
 
     a = box(0, 0, 160, 80)
-    once = plan_mixed(a, [12.0, 8.0], speeds=[1.0, 0.5], iterations=2)
-    again = plan_mixed(a, [12.0, 8.0], speeds=[1.0, 0.5], iterations=2)
+    once = plan_mixed(a, [12.0, 8.0], speeds=[1.0, 0.5], iterations=1)
+    again = plan_mixed(a, [12.0, 8.0], speeds=[1.0, 0.5], iterations=1)
     assert digest(again) == digest(once) and again.times == once.times
     assert again.speeds == [1.0, 0.5] and again.diagnostics["coverage"] >= 0.999
     back = Plan.from_json(again.to_json())

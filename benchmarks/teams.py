@@ -1,0 +1,155 @@
+"""Teams: mixed teams (speeds and sweep radii) and, in its own part, interference-free plans.
+
+    python benchmarks/teams.py --part mixed [--maps kurabayashi1996 cross] [--seeds 3] [--max-time 300]
+        [--no-env] [--json FILE]
+
+``--part mixed`` (issue 11, "Mixed teams in the planner"):
+
+1. Speeds. ``kurabayashi1996``, 5 robots, r = 15, speeds (1, 1, 1, 0.5, 0.5) times the
+   environment's ``max_speed``: the time-balanced cut (``plan_sweep(..., speeds=...)``) against
+   the length-balanced cut (the plain plan, every robot at its own speed). Planned times (the
+   slowest robot's planned time, seconds), and, when the environment takes per-robot speeds,
+   episodes of the planned team (``PlannedSweepPolicy``; the length-balanced team plans without
+   the speeds) from the seeds' random starts: median time to 99 % coverage. Target: the
+   time-balanced team finishes at least 15 % sooner.
+2. Radii. Radii (15, 15, 10) (and speeds 1, 1, 0.5) on each map: the mixed plan
+   (``plan_sweep(..., radii=...)``, regions per radius) against the simple alternative, one tour at
+   the smallest radius cut by time among all robots, both as planned time over the capability
+   bound ``coverable / sum(2 r_i v_i)``. Target: the mixed plan within 1.3x the bound.
+
+Planning times on a loaded 2-core machine; the figures themselves do not depend on the load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from dataclasses import fields
+
+from areas import coverable_region, load_area
+from planners import plan_sweep
+
+SPEEDS = (1.0, 1.0, 1.0, 0.5, 0.5)
+RADII = (15.0, 15.0, 10.0)
+MIXED_MAPS = ("kurabayashi1996", "cross", "l_room", "pillar_hall", "office")
+
+
+def _planned_speeds(name: str) -> dict:
+    area = load_area(name)
+    t = time.perf_counter()
+    timed = plan_sweep(area, len(SPEEDS), 15.0, speeds=SPEEDS)
+    t_timed = time.perf_counter() - t
+    plain = plan_sweep(area, len(SPEEDS), 15.0)
+    length_balanced = max(c / v for c, v in zip(plain.costs, SPEEDS, strict=True))
+    return {"map": name, "time_balanced": max(timed.times), "length_balanced": length_balanced,
+            "gain": 1.0 - max(timed.times) / length_balanced, "planning_s": t_timed}
+
+
+def _env_speeds(name: str, seeds: int, max_time: float) -> dict | None:
+    """Episodes of the planned team with and without the speeds, or None if the env has no per-robot speeds."""
+    from baselines.harness import RunSpec
+    from baselines.planned import PlannedSweepPolicy
+
+    if "speeds" not in {f.name for f in fields(RunSpec)}:
+        return None
+
+    def length_only(area, n_robots, radius, **kw):  # no ``speeds`` parameter: the policy plans by length
+        return plan_sweep(area, n_robots, radius, **kw)
+
+    class LengthBalanced(PlannedSweepPolicy):
+        planner = staticmethod(length_only)
+
+    from baselines.episode import run_episode
+
+    out = {}
+    for label, make in (("time_balanced", PlannedSweepPolicy), ("length_balanced", LengthBalanced)):
+        t99, planned = [], []
+        for seed in range(seeds):
+            spec = RunSpec("planned", name, n_robots=len(SPEEDS), radius=15.0, seed=seed, max_time=max_time,
+                           speeds=SPEEDS)
+            rec = run_episode(spec, policy=make())
+            t99.append(rec["time_to"].get("0.99"))
+            planned.append(rec.get("planned_time"))
+        done = [t for t in t99 if t is not None]
+        out[label] = {"t99": t99, "median_t99": statistics.median(done) if len(done) == len(t99) else None,
+                      "planned": planned}
+    a, b = out["time_balanced"]["median_t99"], out["length_balanced"]["median_t99"]
+    out["gain"] = None if a is None or b is None else 1.0 - a / b
+    return out
+
+
+def _radii(name: str, speeds) -> dict:
+    area = load_area(name)
+    v = speeds or (1.0,) * len(RADII)
+    t = time.perf_counter()
+    mixed = plan_sweep(area, len(RADII), None, radii=RADII, speeds=speeds)
+    t_mixed = time.perf_counter() - t
+    small = plan_sweep(area, len(RADII), min(RADII), speeds=v)
+    bound = coverable_region(area, min(RADII)).area / sum(2 * r * s for r, s in zip(RADII, v, strict=True))
+    return {"map": name, "speeds": list(v), "bound": bound, "mixed": max(mixed.times),
+            "mixed_over_bound": max(mixed.times) / bound, "coverage": mixed.diagnostics["coverage"],
+            "layout": mixed.diagnostics["layout"], "smallest_radius": max(small.times),
+            "smallest_over_bound": max(small.times) / bound, "planning_s": t_mixed,
+            "repairs": mixed.diagnostics["repairs"]}
+
+
+def run_mixed(args) -> dict:
+    print("## Mixed teams: speeds (kurabayashi1996, 5 robots, r = 15, speeds 1 1 1 0.5 0.5)\n")
+    sp = _planned_speeds("kurabayashi1996")
+    print("| cut | planned time (s at speed 1) |")
+    print("|---|---|")
+    print(f"| length-balanced (the plain plan) | {sp['length_balanced']:.1f} |")
+    print(f"| time-balanced (`speeds=`) | **{sp['time_balanced']:.1f}** ({100 * sp['gain']:.1f} % sooner) |")
+    env = None if args.no_env else _env_speeds("kurabayashi1996", args.seeds, args.max_time)
+    if env is None:
+        print("\n(the environment takes no per-robot speeds here: planned times only)")
+    else:
+        print(f"\nIn the environment ({args.seeds} seeds, random starts, max_speed 20 x speeds): median time to "
+              f"99 % {env['time_balanced']['median_t99']} s (time-balanced) vs "
+              f"{env['length_balanced']['median_t99']} s (length-balanced); per seed "
+              f"{env['time_balanced']['t99']} vs {env['length_balanced']['t99']}")
+        if env["gain"] is not None:
+            print(f"time-balanced finishes {100 * env['gain']:.1f} % sooner (target >= 15 %)")
+    results = {"speeds": sp, "env": env, "radii": []}
+    for speeds in (None, (1.0, 1.0, 0.5)):
+        tag = "1 1 1" if speeds is None else "1 1 0.5"
+        print(f"\n## Mixed teams: radii 15 15 10, speeds {tag} (planned time / capability bound)\n")
+        print("| map | bound (s) | mixed plan | over bound | coverage % | smallest radius for all | over bound |")
+        print("|---|---|---|---|---|---|---|")
+        for name in args.maps:
+            r = _radii(name, speeds)
+            results["radii"].append(r)
+            print(f"| {name} | {r['bound']:.1f} | {r['mixed']:.1f} | **{r['mixed_over_bound']:.2f}** | "
+                  f"{100 * r['coverage']:.2f} | {r['smallest_radius']:.1f} | {r['smallest_over_bound']:.2f} |")
+            sys.stdout.flush()
+    k = [r for r in results["radii"] if r["map"] == "kurabayashi1996" and r["speeds"] == [1.0] * 3]
+    if k:
+        print(f"\ntarget (kurabayashi1996, radii 15 15 10): mixed plan {k[0]['mixed_over_bound']:.2f}x the "
+              f"capability bound (target <= 1.3x)")
+    return results
+
+
+PARTS = {"mixed": run_mixed}
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--part", choices=sorted(PARTS), default="mixed")
+    p.add_argument("--maps", nargs="+", default=list(MIXED_MAPS))
+    p.add_argument("--seeds", type=int, default=3)
+    p.add_argument("--max-time", type=float, default=300.0)
+    p.add_argument("--no-env", action="store_true", help="planned times only (no episodes)")
+    p.add_argument("--json", help="write the results here")
+    args = p.parse_args(argv)
+    results = PARTS[args.part](args)
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(results, fh, indent=1, default=str)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
