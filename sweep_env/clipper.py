@@ -55,7 +55,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .rings import njit_internal, polygon_area, region_in_convex, ring_parity
+from .rings import _polygon_area, _region_in_convex, njit_internal, ring_parity
 
 __all__ = ["unite_convex", "unite_convex_rings"]
 
@@ -378,7 +378,9 @@ def _trace_union(crossings, m, next_w, next_p, px, py, first, xy, ring_start, ri
     Returns ``ok``, the vertices written, the rings written and their area."""
     c_ring, c_edge, c_t, c_pe, c_pu, c_x, c_y, c_enters = crossings
     k = px.shape[0]
-    pos = 0
+    # np.int64(0), not 0: a counter that starts as a literal 0 would have numba compile
+    # every helper it is passed to twice (once for the literal type, once for int64)
+    pos = np.int64(0)
     nl = 0
     area = 0.0
     seen = np.zeros(m, np.bool_)
@@ -432,7 +434,7 @@ def _trace_union(crossings, m, next_w, next_p, px, py, first, xy, ring_start, ri
         pos += 1
         lens[nl] = pos - start
         nl += 1
-        area += polygon_area(out[start:pos - 1, 0], out[start:pos - 1, 1], pos - 1 - start)
+        area += _polygon_area(out[start:pos - 1, 0], out[start:pos - 1, 1], pos - 1 - start)
     for j in range(m):
         if not seen[j]:
             return False, pos, nl, area
@@ -468,6 +470,12 @@ def unite_convex_rings(t, px, py, xy, ring_start, ring_len, ring_box, tile_first
     Returns ``ok``, the new rings, their vertex counts, the kept rings, the area
     gained, P's area and the area of the rings replaced (as :func:`unite_convex`).
     """
+    return _unite_convex_rings(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile_count, eps)
+
+
+@njit_internal
+def _unite_convex_rings(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile_count, eps):
+    """:func:`unite_convex_rings`, for compiled callers."""
     k = px.shape[0]
     first = tile_first[t]
     nr = tile_count[t]
@@ -480,7 +488,7 @@ def unite_convex_rings(t, px, py, xy, ring_start, ring_len, ring_box, tile_first
         return False, no_rings, no_lens, no_kept, 0.0, 0.0, 0.0
     # 1. The crossings of P's boundary with the rings near P's box (only they can change).
     near = np.empty(nr, np.bool_)
-    cap = 0  # at most two crossings per edge of the region (P is convex)
+    cap = np.int64(0)  # at most two crossings per edge of the region (P is convex); int64: see _trace_union
     for q in range(nr):
         rb = ring_box[first + q]
         near[q] = not (rb[0] > box[2] + eps or rb[2] < box[0] - eps or rb[1] > box[3] + eps
@@ -489,7 +497,7 @@ def unite_convex_rings(t, px, py, xy, ring_start, ring_len, ring_box, tile_first
             cap += 2 * ring_len[first + q]
     crossings = _new_crossings(cap)
     side = np.empty(256)  # each vertex's least distance inside P's edge lines
-    m = 0
+    m = np.int64(0)
     traced = 0  # vertices of the rings replaced or swallowed
     area_old = 0.0
     for q in range(nr):
@@ -505,7 +513,7 @@ def unite_convex_rings(t, px, py, xy, ring_start, ring_len, ring_box, tile_first
             return False, no_rings, no_lens, no_kept, 0.0, 0.0, 0.0
         if m > m0 or all_in:
             kept[q] = False  # traced below, or swallowed by P
-            area_old += polygon_area(xy[s:s + n, 0], xy[s:s + n, 1], n)
+            area_old += _polygon_area(xy[s:s + n, 0], xy[s:s + n, 1], n)
             traced += n
     # 2. The union's new rings: traced through the crossings, or P itself.
     out = np.empty((traced + (k + 2) * (m + 1) + m + 2, 2))
@@ -522,7 +530,7 @@ def unite_convex_rings(t, px, py, xy, ring_start, ring_len, ring_box, tile_first
             pos = k + 1
             lens[0] = k + 1
             nl = 1
-            area_new = polygon_area(px, py, k)
+            area_new = _polygon_area(px, py, k)
     else:
         ok, next_w, next_p = _link_crossings(crossings, m, inv_len, first, xy, ring_start, ring_len, eps)
         if ok:
@@ -534,7 +542,7 @@ def unite_convex_rings(t, px, py, xy, ring_start, ring_len, ring_box, tile_first
     if not _rings_apart(out, lens, nl, kept, first, xy, ring_start, ring_len, ring_box,
                         box[0] - eps, box[1] - eps, box[2] + eps, box[3] + eps, eps):
         return False, no_rings, no_lens, no_kept, 0.0, 0.0, 0.0
-    return True, out[:pos].copy(), lens[:nl].copy(), kept, area_new - area_old, polygon_area(px, py, k), area_old
+    return True, out[:pos].copy(), lens[:nl].copy(), kept, area_new - area_old, _polygon_area(px, py, k), area_old
 
 
 @njit(cache=True, nogil=True)
@@ -549,7 +557,7 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
     (:func:`unite_convex_rings`), and add the area that clipping the region by P
     measures independently.
     """
-    ok, out, lens, kept, gain, p_area, area_old = unite_convex_rings(
+    ok, out, lens, kept, gain, p_area, area_old = _unite_convex_rings(
         t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile_count, eps)
     if not ok:
         return False, out, lens, kept, 0.0
@@ -562,8 +570,8 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
         box[2] = max(box[2], px[i])
         box[3] = max(box[3], py[i])
     scratch = 256
-    held = region_in_convex(t, px, py, px.shape[0], box, xy, ring_start, ring_len, ring_box, tile_first,
-                            tile_count, np.empty(scratch), np.empty(scratch), np.empty(scratch), np.empty(scratch))
+    held = _region_in_convex(t, px, py, px.shape[0], box, xy, ring_start, ring_len, ring_box, tile_first,
+                             tile_count, np.empty(scratch), np.empty(scratch), np.empty(scratch), np.empty(scratch))
     if abs(gain - (p_area - held)) > 1e-9 * (p_area + abs(area_old)) + eps * eps:
         return False, out[:0], lens[:0], np.zeros(kept.shape[0], np.bool_), 0.0
     return True, out, lens, kept, gain

@@ -115,14 +115,14 @@ from areas.checks import check_number
 from .kernels import (
     GAVE_UP,
     LEFT_TO_CALLER,
+    NOTHING_TO_ADD,
+    UNITED,
     UNITED_OVER_LIMIT,
     capsule_cells,
     capsule_pieces,
     certify_cells,
-    piece_held,
     sample_values,
     tile_pairs,
-    unite_capsule,
     unite_pieces,
 )
 from .rings import RingStore, points_inside, region_in_box
@@ -1122,34 +1122,33 @@ class TiledCoverage:
         the store was full) are done here one by one, with GEOS where needed, and the
         tiles it grew past their limit are trimmed.
         """
-        rings = self._rings
-        arc = _arc_offsets(self.quad_segs)
         if not self.compiled_union:  # every piece to GEOS
             status, gain = np.full(len(tiles), GAVE_UP, dtype=np.int8), np.zeros(len(tiles))
         else:
-            status, gain, rings.n_xy, rings.n_rings = unite_pieces(
-                s, e, d, tiles, coords, starts, stops, p_area, held, self.radius, arc, self._tile_box,
-                self._vertex_limit, _GAIN_TOL, self._union_eps, *rings.arrays(), rings.n_xy, rings.n_rings,
-                self._tile_area, self._tile_version, self._geom_stale,
-            )
+            status, gain, _, _ = self._unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held,
+                                                    self._tile_area, self._tile_version)
         for j in np.flatnonzero((status == GAVE_UP) | (status == LEFT_TO_CALLER)).tolist():
             t = int(tiles[j])
             ok = False
-            if status[j] == LEFT_TO_CALLER:  # not tried yet on the tile as it is now
-                held_j = piece_held(t, coords[starts[j]:stops[j]], rings.arrays())
-                if p_area[j] - held_j <= _GAIN_TOL * p_area[j]:
+            if status[j] == LEFT_TO_CALLER:
+                # Not tried yet on the tile as it is now: the same kernel, for this piece
+                # alone (its held area measured there, NaN), with room made in the store
+                # when it lacked it. Its own tile bookkeeping is done here, below.
+                one = slice(j, j + 1)
+                args = (s[one], e[one], d[one], tiles[one], coords, starts[one], stops[one], p_area[one],
+                        np.full(1, np.nan))
+                st, g1, need_xy, need_rings = self._unite_pieces(*args, self._tile_area.copy(),
+                                                                 self._tile_version.copy())
+                if st[0] == LEFT_TO_CALLER:
+                    self._rings.make_room(need_xy, need_rings)
+                    st, g1, _, _ = self._unite_pieces(*args, self._tile_area.copy(), self._tile_version.copy())
+                if st[0] == NOTHING_TO_ADD:
                     continue
-                ok, out, lens, kept, g = unite_capsule(
-                    t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], self.radius, arc, self._tile_box[t],
-                    p_area[j] - held_j, 1e-9 * p_area[j] + 1e-12, rings.arrays(), self._union_eps,
-                )
-            if ok:
-                size = len(out) + rings.ring_len[rings.tile_first[t]:rings.tile_first[t] + len(kept)][kept].sum()
-                rings.set_rings(t, out, lens, kept)
-                self._geom_stale[t] = True
-                if size > self._vertex_limit[t]:
+                ok = st[0] in (UNITED, UNITED_OVER_LIMIT)
+                g = float(g1[0])
+                if st[0] == UNITED_OVER_LIMIT:
                     g = self._trim(t) - self._tile_area[t]
-            else:
+            if not ok:
                 g = self._geos_unite(t, capsules(s[j:j + 1], e[j:j + 1], d[j:j + 1], self.radius, self.quad_segs)[0])
             gain[j] = g
             self._tile_area[t] += g
@@ -1163,6 +1162,18 @@ class TiledCoverage:
             self._tile_area[t] += g
             self._tile_version[t] += 1
         return gain
+
+    def _unite_pieces(self, s, e, d, tiles, coords, starts, stops, p_area, held, w_area, w_ver):
+        """:func:`sweep_env.kernels.unite_pieces` on this coverage's rings (their counts
+        updated), with the tiles' areas and versions ``w_area``, ``w_ver`` (updated in
+        place); returns the statuses, gains and the room the last piece left lacked."""
+        rings = self._rings
+        status, gain, rings.n_xy, rings.n_rings, need_xy, need_rings = unite_pieces(
+            s, e, d, tiles, coords, starts, stops, p_area, held, self.radius, _arc_offsets(self.quad_segs),
+            self._tile_box, self._vertex_limit, _GAIN_TOL, self._union_eps, *rings.arrays(), rings.n_xy,
+            rings.n_rings, w_area, w_ver, self._geom_stale,
+        )
+        return status, gain, need_xy, need_rings
 
     def _geometry(self, t: int):
         """Tile ``t``'s region as a shapely geometry (rebuilt from its rings when stale)."""

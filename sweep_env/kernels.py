@@ -27,16 +27,16 @@ import math
 import numpy as np
 from numba import njit
 
-from .clipper import unite_convex_rings
+from .clipper import _unite_convex_rings
 from .rings import (
+    _polygon_area,
+    _region_in_convex,
+    _replace_block,
+    _ring_in_box,
     box_inside,
     clip_to_box,
     njit_internal,
-    polygon_area,
-    region_in_convex,
     region_parity,
-    replace_block,
-    ring_in_box,
     segment_meets_box,
 )
 
@@ -173,6 +173,12 @@ def tile_pairs(lo, hi, origin, tile, nx, ny):
     Boxes in order, tiles row-major (index ``ix*ny + iy``), clamped to the grid;
     ``single`` tells whether the box lies inside that one tile of the grid.
     """
+    return _tile_pairs(lo, hi, origin, tile, nx, ny)
+
+
+@njit_internal
+def _tile_pairs(lo, hi, origin, tile, nx, ny):
+    """:func:`tile_pairs`, for compiled callers."""
     m = lo.shape[0]
     a = np.empty((m, 2), np.int64)  # clamped first and last tile per axis
     b = np.empty((m, 2), np.int64)
@@ -249,6 +255,7 @@ def capsule_pieces(p0, p1, phi, radius, arc, origin, tile, nx, ny, live, tlo, th
     held : float array, shape (m,)
         Area of each piece inside its tile's geometry.
     """
+    xy, ring_start, ring_len, ring_box, tile_first, tile_count = tile_rings
     lo = np.empty((p0.shape[0], 2))
     hi = np.empty((p0.shape[0], 2))
     still = np.empty(p0.shape[0], np.bool_)
@@ -257,7 +264,7 @@ def capsule_pieces(p0, p1, phi, radius, arc, origin, tile, nx, ny, live, tlo, th
             lo[c, d] = min(p0[c, d], p1[c, d]) - radius
             hi[c, d] = max(p0[c, d], p1[c, d]) + radius
         still[c] = math.hypot(p1[c, 0] - p0[c, 0], p1[c, 1] - p0[c, 1]) <= 1e-9 * radius
-    pairs_c, pairs_t, single = tile_pairs(lo, hi, origin, tile, nx, ny)
+    pairs_c, pairs_t, single = _tile_pairs(lo, hi, origin, tile, nx, ny)
     # the pairs of live tiles (loops: numba's mask indexing costs seconds of compilation)
     m = 0
     for q in range(pairs_t.shape[0]):
@@ -327,14 +334,22 @@ def capsule_pieces(p0, p1, phi, radius, arc, origin, tile, nx, ny, live, tlo, th
         coords[pos + k, 1] = cy[0]
         pos += k + 1
         offsets[j + 1] = pos
-        area[j] = polygon_area(cx, cy, k)
-        held[j] = region_in_convex(t, cx, cy, k, box, *tile_rings, sa, sb, sc, sd)
+        area[j] = _polygon_area(cx, cy, k)
+        held[j] = _region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box, tile_first, tile_count,
+                                    sa, sb, sc, sd)
     return pc, pt, coords[:pos], offsets, area, held
 
 
 @njit(cache=True, nogil=True)
 def piece_held(t, ring, tile_rings):
     """Area of the convex piece ``ring`` (closed) inside tile ``t``'s region."""
+    return _piece_held(t, ring, tile_rings)
+
+
+@njit_internal
+def _piece_held(t, ring, tile_rings):
+    """:func:`piece_held`, for compiled callers."""
+    xy, ring_start, ring_len, ring_box, tile_first, tile_count = tile_rings
     k = ring.shape[0] - 1
     cx = np.empty(k)
     cy = np.empty(k)
@@ -349,8 +364,8 @@ def piece_held(t, ring, tile_rings):
         box[2] = max(box[2], cx[i])
         box[3] = max(box[3], cy[i])
     size = 1024
-    return region_in_convex(t, cx, cy, k, box, *tile_rings, np.empty(size), np.empty(size),
-                            np.empty(size), np.empty(size))
+    return _region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box, tile_first, tile_count,
+                             np.empty(size), np.empty(size), np.empty(size), np.empty(size))
 
 
 @njit(cache=True, nogil=True)
@@ -362,27 +377,34 @@ def unite_capsule(t, ax, ay, ex, ey, phi, radius, arc, rect, expect, tol, tile_r
     Returns ``ok``, the new rings, their lengths and the kept rings (as
     ``unite_convex``), and the area gained inside the box.
     """
+    return _unite_capsule(t, ax, ay, ex, ey, phi, radius, arc, rect, expect, tol, tile_rings, eps)
+
+
+@njit_internal
+def _unite_capsule(t, ax, ay, ex, ey, phi, radius, arc, rect, expect, tol, tile_rings, eps):
+    """:func:`unite_capsule`, for compiled callers."""
+    xy, ring_start, ring_len, ring_box, tile_first, tile_count = tile_rings
     na = arc.shape[0]
     cx = np.empty(2 * na)
     cy = np.empty(2 * na)
     still = math.hypot(ex - ax, ey - ay) <= 1e-9 * radius
     k = _capsule_ring(ax, ay, ex, ey, phi, still, radius, arc, cx, cy)
-    ok, out, lens, kept, _, _, _ = unite_convex_rings(t, cx[:k], cy[:k], *tile_rings, eps)
+    ok, out, lens, kept, _, _, _ = _unite_convex_rings(t, cx[:k], cy[:k], xy, ring_start, ring_len, ring_box,
+                                                       tile_first, tile_count, eps)
     if not ok:
         return ok, out, lens, kept, 0.0
     # The area gained in the box: the new rings' less the replaced rings'.
-    xy, ring_start, ring_len = tile_rings[0], tile_rings[1], tile_rings[2]
-    f = tile_rings[4][t]
+    f = tile_first[t]
     gain = 0.0
     for q in range(kept.shape[0]):
         if not kept[q]:
             s = ring_start[f + q]
             n = ring_len[f + q]
-            gain -= ring_in_box(xy[s:s + n, 0], xy[s:s + n, 1], n, rect)
+            gain -= _ring_in_box(xy[s:s + n, 0], xy[s:s + n, 1], n, rect)
     start = 0
     for q in range(lens.shape[0]):
         n = lens[q] - 1
-        gain += ring_in_box(out[start:start + n, 0], out[start:start + n, 1], n, rect)
+        gain += _ring_in_box(out[start:start + n, 0], out[start:start + n, 1], n, rect)
         start += lens[q]
     if abs(gain - expect) > tol:
         return False, out, lens, kept, 0.0
@@ -401,10 +423,12 @@ def unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held, radius, ar
 
     ``coords[starts[j]:stops[j]]`` is the capsule's piece in its tile, of area
     ``p_area[j]``, ``held[j]`` of it inside the tile's region before the step (a
-    piece in a tile changed earlier in the loop is measured again). Returns each
-    piece's ``status`` (:data:`UNITED`, :data:`UNITED_OVER_LIMIT` past ``limit``,
-    :data:`NOTHING_TO_ADD`, :data:`GAVE_UP` or :data:`LEFT_TO_CALLER`), the areas
-    gained and the counts.
+    piece in a tile changed earlier in the loop, or whose ``held`` is NaN, is
+    measured here). Returns each piece's ``status`` (:data:`UNITED`,
+    :data:`UNITED_OVER_LIMIT` past ``limit``, :data:`NOTHING_TO_ADD`, :data:`GAVE_UP`
+    or :data:`LEFT_TO_CALLER`), the areas gained, the counts, and the room (vertices,
+    ring entries) that the last piece left for lack of room needed (0, 0 if none):
+    the caller makes that room and calls again for that piece alone.
     """
     m = tiles.shape[0]
     status = np.empty(m, np.int8)
@@ -413,6 +437,8 @@ def unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held, radius, ar
     gain = np.zeros(m)
     changed = np.zeros(w_area.shape[0], np.bool_)
     blocked = np.zeros(w_area.shape[0], np.bool_)
+    need_xy = 0
+    need_rings = 0
     for j in range(m):
         t = tiles[j]
         if blocked[t]:
@@ -420,12 +446,12 @@ def unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held, radius, ar
             continue
         rings = (xy, ring_start, ring_len, ring_box, tile_first, tile_count)
         h = held[j]
-        if changed[t]:
-            h = piece_held(t, coords[starts[j]:stops[j]], rings)
+        if changed[t] or h != h:
+            h = _piece_held(t, coords[starts[j]:stops[j]], rings)
         if p_area[j] - h <= gain_tol * p_area[j]:
             status[j] = NOTHING_TO_ADD
             continue
-        ok, out, lens, kept, g = unite_capsule(t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], radius, arc,
+        ok, out, lens, kept, g = _unite_capsule(t, s[j, 0], s[j, 1], e[j, 0], e[j, 1], d[j], radius, arc,
                                                rect[t], p_area[j] - h, 1e-9 * p_area[j] + 1e-12, rings, eps)
         size = out.shape[0]
         f = tile_first[t]
@@ -439,9 +465,11 @@ def unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held, radius, ar
         if n_xy + out.shape[0] > xy.shape[0] or n_rings + lens.shape[0] + kept.shape[0] > ring_start.shape[0]:
             status[j] = LEFT_TO_CALLER
             blocked[t] = True
+            need_xy = out.shape[0]
+            need_rings = lens.shape[0] + kept.shape[0]
             continue
-        n_xy, n_rings = replace_block(t, kept, out, lens, xy, n_xy, ring_start, ring_len, ring_box, n_rings,
-                                      tile_first, tile_count)
+        n_xy, n_rings = _replace_block(t, kept, out, lens, xy, n_xy, ring_start, ring_len, ring_box, n_rings,
+                                       tile_first, tile_count)
         if size > limit[t]:
             status[j] = UNITED_OVER_LIMIT
         gain[j] = g
@@ -449,7 +477,7 @@ def unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held, radius, ar
         w_ver[t] += 1
         stale[t] = True
         changed[t] = True
-    return status, gain, n_xy, n_rings
+    return status, gain, n_xy, n_rings, need_xy, need_rings
 
 
 @njit(cache=True, nogil=True)
@@ -458,6 +486,7 @@ def certify_cells(touched, counts, idle, cell_done, cell_ver, cell_tile, tile_ve
     cells, ``counts`` per capsule) that lie wholly inside their tile's geometry
     (:func:`sweep_env.rings.boxes_inside`). A cell is tested once per version of its
     tile (``cell_ver`` against ``tile_ver``), so repeats cost nothing."""
+    xy, ring_start, ring_len, ring_box, tile_first, tile_count = tile_rings
     start = 0
     for c in range(counts.shape[0]):
         stop = start + counts[c]
@@ -472,7 +501,8 @@ def certify_cells(touched, counts, idle, cell_done, cell_ver, cell_tile, tile_ve
                 cell_ver[cell] = tile_ver[t]
                 x0 = corg[0] + (cell // ncy) * h[0]
                 y0 = corg[1] + (cell % ncy) * h[1]
-                if box_inside(x0, y0, x0 + h[0], y0 + h[1], t, *tile_rings):
+                if box_inside(x0, y0, x0 + h[0], y0 + h[1], t, xy, ring_start, ring_len, ring_box, tile_first,
+                              tile_count):
                     cell_done[cell] = True
         start = stop
 
@@ -545,6 +575,9 @@ def sample_values(xy, corg, h, ncx, ncy, cell_out_area, cell_in_area, cell_done,
     against its tile's swept geometry (``tile_rings``; a cell inside the bounds
     lies in one tile, ``cell_tile``).
     """
+    a_xy, a_start, a_len, a_box, a_first, a_count = area_rings
+    t_xy, t_start, t_len, t_box, t_first, t_count = tile_rings
+    area_tile = np.int64(0)  # the area's one tile (not a literal 0: region_parity would compile twice)
     n = xy.shape[0]
     val = np.empty(n)
     for p in range(n):
@@ -562,14 +595,15 @@ def sample_values(xy, corg, h, ncx, ncy, cell_out_area, cell_in_area, cell_done,
         c = ix * ncy + iy
         if cell_out_area[c]:
             continue
-        if not cell_in_area[c] and not region_parity(x, y, 0, *area_rings):
+        if not cell_in_area[c] and not region_parity(x, y, area_tile, a_xy, a_start, a_len, a_box, a_first, a_count):
             continue
         if cell_done[c]:
             val[p] = 1.0
         elif cell_clean[c] and not cell_touched[c] and not untracked[cell_tile[c]]:
             val[p] = 0.0
         else:
-            val[p] = 1.0 if region_parity(x, y, cell_tile[c], *tile_rings) else 0.0
+            inside = region_parity(x, y, cell_tile[c], t_xy, t_start, t_len, t_box, t_first, t_count)
+            val[p] = 1.0 if inside else 0.0
     return val
 
 

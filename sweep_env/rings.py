@@ -55,8 +55,11 @@ __all__ = [
 
 #: Compile a helper that only other compiled code calls: no Python or C-callable
 #: wrapper is generated for it (there is nothing to call it from Python with), which
-#: saves compilation time on the first run of every kernel that uses it. Calling such
-#: a helper from Python raises.
+#: saves compilation time on the first run of every kernel that uses it. A kernel
+#: called from Python calls only such helpers, never another kernel called from
+#: Python (a public kernel that others need is a thin shell over its helper), so that
+#: what a step uses compiles once, and the shells only if they are called. Calling a
+#: helper from Python raises.
 njit_internal = njit(cache=True, nogil=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 
@@ -160,6 +163,11 @@ class RingStore:
             self.n_xy, self.ring_start, self.ring_len, self.ring_box, self.n_rings, self.tile_first,
             self.tile_count,
         )
+
+    def make_room(self, n_xy: int, n_rings: int) -> None:
+        """Make room for ``n_xy`` more vertices and ``n_rings`` more ring entries
+        (compacting, or growing, the arrays as :meth:`set_rings` does)."""
+        self._ensure(int(n_xy), int(n_rings))
 
     def geometry(self, tile: int):
         """Tile ``tile``'s region as a shapely geometry (holes assigned to the smallest
@@ -273,7 +281,7 @@ def _append_rings(coords, owner, tiles, split, xy, n_xy, ring_start, ring_len, r
     """
     for j in range(tiles.shape[0]):
         tile_count[tiles[j]] = 0
-    i = 0
+    i = np.int64(0)  # not a literal 0: numba would compile _push_ring for it as well
     n = coords.shape[0]
     while i < n:
         g = owner[i]
@@ -312,6 +320,14 @@ def replace_block(t, kept, coords, lens, xy, n_xy, ring_start, ring_len, ring_bo
     are) and the closed rings ``coords`` (``lens`` each, closing vertex included),
     as a new block of ring entries. The caller makes sure the arrays have room.
     Returns the new vertex and ring counts."""
+    return _replace_block(t, kept, coords, lens, xy, n_xy, ring_start, ring_len, ring_box, n_rings, tile_first,
+                          tile_count)
+
+
+@njit_internal
+def _replace_block(t, kept, coords, lens, xy, n_xy, ring_start, ring_len, ring_box, n_rings, tile_first,
+                   tile_count):
+    """:func:`replace_block`, for compiled callers."""
     f = tile_first[t]
     first = n_rings
     for q in range(kept.shape[0]):
@@ -321,7 +337,7 @@ def replace_block(t, kept, coords, lens, xy, n_xy, ring_start, ring_len, ring_bo
             for c in range(4):
                 ring_box[n_rings, c] = ring_box[f + q, c]
             n_rings += 1
-    pos = 0
+    pos = np.int64(0)  # not a literal 0: numba would compile _push_ring for it as well
     for q in range(lens.shape[0]):
         m = lens[q] - 1
         if m >= 3:
@@ -395,6 +411,12 @@ def _clip_axis(xs, ys, n, axis, bound, keep_above, ox, oy):
 @njit(cache=True, nogil=True)
 def polygon_area(xs, ys, n):
     """Signed (shoelace) area of the closed polygon ``xs, ys`` (``n`` vertices, open)."""
+    return _polygon_area(xs, ys, n)
+
+
+@njit_internal
+def _polygon_area(xs, ys, n):
+    """:func:`polygon_area`, for compiled callers."""
     if n < 3:
         return 0.0
     s = 0.0
@@ -454,7 +476,7 @@ def _ring_in_convex(rx, ry, n, cx, cy, k, box, sa, sb, sc, sd):
         if m < 3:
             return 0.0
         src_x, src_y, dst_x, dst_y = dst_x, dst_y, src_x, src_y
-    return polygon_area(src_x, src_y, m)
+    return _polygon_area(src_x, src_y, m)
 
 
 @njit(cache=True, nogil=True)
@@ -463,6 +485,14 @@ def region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box, tile
     """Area of tile ``t``'s region inside the convex CCW polygon ``cx, cy`` (``k``
     vertices, open; bounding box ``box``): the sum of every ring's signed part.
     ``sa..sd`` are scratch arrays (any size; larger ones are made when needed)."""
+    return _region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box, tile_first, tile_count,
+                             sa, sb, sc, sd)
+
+
+@njit_internal
+def _region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box, tile_first, tile_count,
+                      sa, sb, sc, sd):
+    """:func:`region_in_convex`, for compiled callers."""
     total = 0.0
     f = tile_first[t]
     for q in range(f, f + tile_count[t]):
@@ -479,9 +509,15 @@ def region_in_convex(t, cx, cy, k, box, xy, ring_start, ring_len, ring_box, tile
 def ring_in_box(rx, ry, n, rect):
     """Signed area of one ring's region (``n`` vertices, open) inside the box ``rect``
     (x0, y0, x1, y1): :func:`_ring_in_convex` with no edges beyond the box."""
+    return _ring_in_box(rx, ry, n, rect)
+
+
+@njit_internal
+def _ring_in_box(rx, ry, n, rect):
+    """:func:`ring_in_box`, for compiled callers."""
     size = 2 * n + 16
     none = np.empty(0)
-    return _ring_in_convex(rx, ry, n, none, none, 0, rect, np.empty(size), np.empty(size), np.empty(size),
+    return _ring_in_convex(rx, ry, n, none, none, np.int64(0), rect, np.empty(size), np.empty(size), np.empty(size),
                            np.empty(size))
 
 
@@ -497,9 +533,9 @@ def region_in_box(t, rect, xy, ring_start, ring_len, ring_box, tile_first, tile_
         s = ring_start[q]
         n = ring_len[q]
         if rb[0] >= rect[0] and rb[2] <= rect[2] and rb[1] >= rect[1] and rb[3] <= rect[3]:
-            total += polygon_area(xy[s:s + n, 0], xy[s:s + n, 1], n)
+            total += _polygon_area(xy[s:s + n, 0], xy[s:s + n, 1], n)
         else:
-            total += ring_in_box(xy[s:s + n, 0], xy[s:s + n, 1], n, rect)
+            total += _ring_in_box(xy[s:s + n, 0], xy[s:s + n, 1], n, rect)
     return total
 
 
