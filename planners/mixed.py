@@ -69,6 +69,7 @@ from .plan import CostModel, Plan, Tour
 from .postman import component_links, postman_length_estimate, shortcut_edges
 from .repairs import Repairs, count
 from .split import robot_path, speed_models, split_tour
+from .starts import check_clearance, enter_free_space
 
 __all__ = ["MIXED_ITERATIONS", "plan_mixed"]
 
@@ -86,6 +87,8 @@ class _Class:
     free: object  # its free space, one part
     coverable: object
     router: object
+    starts: object = None  # its robots' start positions, (n, 2), or None
+    approach: object = None  # their travel into and through its free space (planners.starts)
 
 
 @dataclass
@@ -252,7 +255,8 @@ def _plan_classes(area, classes, shares, layout, axis, cov_min, cost_model, cove
     plans = []
     for c, cl in enumerate(classes):
         tour, _ = _class_tour(cl, own[c], targets[c], coverage, factors, timings, repairs)
-        pieces = split_tour(tour, len(cl.members), cost_model=cost_model, speeds=cl.speeds)
+        pieces = split_tour(tour, len(cl.members), cost_model=cost_model, speeds=cl.speeds, starts=cl.starts,
+                            approach=cl.approach)
         models = speed_models(cost_model, cl.speeds)
         plans.append(_ClassPlan(tour, pieces, max(p.cost(models[p.robot]) for p in pieces),
                                 float(targets[c].area)))
@@ -285,7 +289,9 @@ def plan_mixed(
     speeds : sequence of float, optional
         Each robot's speed (default: 1 for all, times are then lengths).
     starts, start_clearance
-        Not supported yet with different radii (a ValueError says so).
+        As in :func:`planners.plan_sweep`: each robot's path then begins with its way into its
+        own disc's free space (through the body's, ``start_clearance`` from the walls) and on
+        to its piece; ``start_clearance`` must be below the smallest radius.
     cost_model, speed, turn_rate, coverage, max_area_ratio
         As in :func:`planners.plan_sweep`; ``coverage`` is each class's share of its target.
     spacing : float or "auto"
@@ -316,10 +322,8 @@ def plan_mixed(
     if k == 0:
         raise ValueError("radii is empty; give one sweep radius per robot")
     poly, _, r_min, free_min = validate_inputs(area, k, min(radii), max_area_ratio=max_area_ratio)
-    if starts is not None or start_clearance:
-        check_starts(starts, k)
-        raise ValueError("starts with different radii are not supported yet: plan without starts, or with "
-                         "equal radii")
+    st = check_starts(starts, k)
+    clearance = check_clearance(start_clearance, r_min)
     if speeds is not None:
         speeds = check_per_robot(speeds, k, "speeds")
         if speed is not None:
@@ -341,6 +345,12 @@ def plan_mixed(
     timings: dict[str, float] = {}
     v = [1.0] * k if speeds is None else speeds
     classes = _classes(poly, radii, v, timings)
+    if st is not None:
+        for cl in classes:
+            # each robot enters its own disc's free space, as in plan_sweep (planners.starts)
+            cl.starts = st[cl.members]
+            entries = enter_free_space(poly, cl.radius, cl.starts, cl.router, clearance=clearance)
+            cl.approach = entries.approach(cl.router, np.arange(len(cl.members)))
     cov_min = shapely.buffer(free_min, r_min, quad_segs=QUAD_SEGS)
     minx, miny, maxx, maxy = poly.bounds
     axis = 0 if maxx - minx >= maxy - miny else 1
@@ -375,7 +385,8 @@ def plan_mixed(
             paths[robot] = robot_path(cp.tour, p)
             l1[robot], l2[robot], turn[robot] = p.sweep_length, p.deadhead_length, p.turning
     plan = Plan(paths=paths, sweep_lengths=l1, deadhead_lengths=l2, turning=turn, radius=r_min, cost_model=cm,
-                tours=tuple(cp.tour for cp in plans), diagnostics={}, area=poly, speeds=speeds, radii=radii)
+                tours=tuple(cp.tour for cp in plans), diagnostics={}, area=poly, speeds=speeds, radii=radii,
+                starts=None if st is None else [tuple(map(float, p)) for p in st])
     cov_a = float(cov_min.area)
     uncovered = float(shapely.difference(cov_min, plan.swept_area(quad_segs=QUAD_SEGS, repairs=repairs)).area)
     # the capability bound in the plan's time unit: robot i sweeps 2 r_i of new ground per 1/alpha of time
@@ -389,6 +400,7 @@ def plan_mixed(
         "capability_bound": bound,
         "time_over_bound": max(plan.times) / bound if bound > 0 else None,
         "classes": [{"radius": cl.radius, "robots": cl.members} for cl in classes],
+        "start_clearance": clearance,
         "shares": list(map(float, shares)),
         "cuts": list(map(float, cuts)),
         "cut_axis": "xy"[axis],

@@ -275,9 +275,20 @@ def test_mixed_plan_is_deterministic_and_round_trips():
     assert back.swept_area().area == pytest.approx(again.swept_area().area, rel=1e-12)
 
 
-def test_mixed_radii_refuse_starts():
-    with pytest.raises(ValueError, match="starts with different radii"):
-        plan_sweep(box(0, 0, 200, 100), 2, None, radii=[15, 10], starts=[(20, 20), (40, 40)])
+def test_mixed_radii_from_starts():
+    from planners.mixed import plan_mixed
+
+    a = box(0, 0, 160, 80)
+    starts = [(5.0, 5.0), (150.0, 70.0)]  # closer to the walls than either radius
+    plan = plan_mixed(a, [12.0, 8.0], starts=starts, start_clearance=4.0, iterations=1)
+    assert plan.starts == starts and plan.diagnostics["coverage"] >= 0.999
+    for path, s, r in zip(plan.paths, starts, (12.0, 8.0), strict=True):
+        assert path.coords[0] == pytest.approx(s)
+        # the way in runs in the body's free space; the rest in the robot's own
+        assert path.within(free_space(a, 4.0).buffer(1e-6))
+        assert shapely.difference(path, free_space(a, r).buffer(1e-6)).length <= 2 * r
+    with pytest.raises(ValueError, match="start_clearance must be below the radius 8"):
+        plan_mixed(a, [12.0, 8.0], starts=starts, start_clearance=9.0)
 
 
 def test_times_field_checks():
