@@ -42,8 +42,10 @@ import shapely
 from shapely.geometry import LineString, Polygon
 from shapely.ops import substring
 
-from areas import QUAD_SEGS, area_bound, coverable_region, free_parts
+from areas import QUAD_SEGS, area_bound, coverable_region, free_parts, validate_area
 from areas.checks import check_number
+from areas.frame import LocalFrame
+from planners.frame import plan_to_map
 from planners.inputs import MAX_AREA_RATIO, check_cost_model, check_starts, check_work, validate_inputs
 from planners.plan import PathPiece, Plan, Tour
 from planners.repairs import Repairs
@@ -666,7 +668,11 @@ def plan_boustrophedon(
     """
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    poly, k, r, free = validate_inputs(area, n_robots, radius, max_area_ratio=max_area_ratio)
+    # a map far from the origin is planned in its local frame (areas.frame) and the plan shifted back
+    given = validate_area(area)
+    frame = LocalFrame.of(given)
+    poly, k, r, free = validate_inputs(frame.to_local(given), n_robots, radius, max_area_ratio=max_area_ratio,
+                                       frame=frame)
     s = _check_spacing(spacing, r)
     check_work(poly, s, "spacing", max_area_ratio)
     angles = _check_angle(angle)
@@ -677,7 +683,9 @@ def plan_boustrophedon(
 
     t = time.perf_counter()
     router = FreeSpaceRouter(free)
-    st, entries = _check_starts(poly, r, starts, k, clearance, router)
+    given_starts = check_starts(starts, k)
+    st, entries = _check_starts(poly, r, None if given_starts is None else frame.points_to_local(given_starts), k,
+                                clearance, router)
     timings["router"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -716,4 +724,4 @@ def plan_boustrophedon(
             "timings": timings,
         }
     )
-    return plan
+    return plan_to_map(plan, frame)

@@ -118,8 +118,11 @@ def check_work(area, length: float, name: str, max_area_ratio: float = MAX_AREA_
         )
 
 
-def validate_inputs(area, n_robots, radius, *, max_area_ratio: float = MAX_AREA_RATIO):
+def validate_inputs(area, n_robots, radius, *, max_area_ratio: float = MAX_AREA_RATIO, frame=None):
     """Check planner input before any work; return ``(area, k, r, free)``.
+
+    ``frame`` (an :class:`areas.frame.LocalFrame`, optional): ``area`` is given in that
+    local frame, and messages report positions in map coordinates.
 
     Raises
     ------
@@ -135,9 +138,9 @@ def validate_inputs(area, n_robots, radius, *, max_area_ratio: float = MAX_AREA_
     check_work(poly, r, "radius", max_area_ratio)
     free = free_space(poly, r)
     if free.is_empty or free.area <= 0 and free.length <= 0:
-        minx, miny, maxx, maxy = poly.bounds
+        minx, miny, maxx, maxy = poly.bounds if frame is None else frame.to_map(poly).bounds
         raise ValueError(
-            f"a disc of radius {r:g} fits nowhere in the work area (bounds {minx:g},{miny:g} – "
-            f"{maxx:g},{maxy:g}); nothing is coverable: use a smaller radius"
+            f"a disc of radius {r:g} fits nowhere in the work area (bounds {minx:.10g},{miny:.10g} – "
+            f"{maxx:.10g},{maxy:.10g}); nothing is coverable: use a smaller radius"
         )
     return poly, k, r, free

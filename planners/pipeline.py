@@ -40,10 +40,12 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
 
-from areas import QUAD_SEGS, area_bound, coverable_region, free_parts
+from areas import QUAD_SEGS, area_bound, coverable_region, free_parts, validate_area
 from areas.checks import check_number
+from areas.frame import LocalFrame
 
 from .contours import contour_rings
+from .frame import plan_to_map
 from .graph import build_graph
 from .inputs import (
     MAX_AREA_RATIO,
@@ -330,6 +332,7 @@ class _Request:
     start_clearance: float
     factors: tuple  # ring spacings to try, as multiples of r
     coverage: float
+    frame: LocalFrame = LocalFrame()  # area, free and starts are in this local frame (see areas.frame)
     speeds: list | None = None  # each robot's speed (None: one speed for all)
 
 
@@ -358,8 +361,11 @@ class _Assignment(NamedTuple):
 
 def _check_request(area, n_robots, radius, *, starts, start_clearance, cost_model, spacing, coverage, speed,
                    turn_rate, max_area_ratio, speeds=None) -> _Request:
-    """Step 0: every argument, before any work."""
-    poly, k, r, free = validate_inputs(area, n_robots, radius, max_area_ratio=max_area_ratio)
+    """Step 0: every argument, before any work; the map moved into its local frame."""
+    given = validate_area(area)
+    frame = LocalFrame.of(given)
+    poly, k, r, free = validate_inputs(frame.to_local(given), n_robots, radius,
+                                       max_area_ratio=max_area_ratio, frame=frame)
     if speeds is not None:
         speeds = check_per_robot(speeds, k, "speeds")
         if speed is not None:
@@ -370,6 +376,8 @@ def _check_request(area, n_robots, radius, *, starts, start_clearance, cost_mode
     else:
         cost_model = check_cost_model(cost_model, speed, turn_rate)
     start_arr = check_starts(starts, k)
+    if start_arr is not None:
+        start_arr = frame.points_to_local(start_arr)
     clearance = check_clearance(start_clearance, r)
     if isinstance(coverage, bool) or not isinstance(coverage, (int, float)) or not 0 < coverage <= 1:
         raise ValueError(f"coverage must be a fraction in (0, 1], got {coverage!r}")
@@ -382,12 +390,13 @@ def _check_request(area, n_robots, radius, *, starts, start_clearance, cost_mode
     else:
         check_work(poly, float(spacing), "spacing", max_area_ratio)
         factors = (float(spacing) / r,)
-    return _Request(poly, k, r, free, cost_model, start_arr, clearance, factors, float(coverage), speeds)
+    return _Request(poly, k, r, free, cost_model, start_arr, clearance, factors, float(coverage), frame, speeds)
 
 
-def _listing(parts, indices) -> str:
-    reps = {i: parts[i].representative_point() for i in indices}
-    return "; ".join(f"part {i}: area {parts[i].area:.4g}, at ({reps[i].x:.4g}, {reps[i].y:.4g})" for i in indices)
+def _listing(parts, indices, frame: LocalFrame) -> str:
+    reps = {i: frame.to_map(parts[i].representative_point()) for i in indices}
+    # coordinates to a hundredth of a unit whatever their size (a map in UTM coordinates)
+    return "; ".join(f"part {i}: area {parts[i].area:.4g}, at ({reps[i].x:.2f}, {reps[i].y:.2f})" for i in indices)
 
 
 def _robots_for_parts(req: _Request, parts, router) -> tuple[np.ndarray | None, Entries | None]:
@@ -404,14 +413,14 @@ def _robots_for_parts(req: _Request, parts, router) -> tuple[np.ndarray | None, 
         raise ValueError(
             f"for radius {r:g} the free space splits into {len(parts)} parts (a passage is at most "
             f"2r = {2 * r:g} wide) and {k} robots can sweep at most {k} of them; unreached: "
-            f"{_listing(parts, range(k, len(parts)))}. Use n_robots >= {len(parts)} or a smaller radius"
+            f"{_listing(parts, range(k, len(parts)), req.frame)}. Use n_robots >= {len(parts)} or a smaller radius"
         )
     if part_of is not None:
         missing = sorted(set(range(len(parts))) - set(part_of.tolist()))
         if missing:
             raise ValueError(
                 f"for radius {r:g} the free space splits into {len(parts)} parts and no robot starts in "
-                f"{len(missing)} of them ({_listing(parts, missing)}); {len(parts)} robots are needed, one "
+                f"{len(missing)} of them ({_listing(parts, missing, req.frame)}); {len(parts)} robots are needed, one "
                 f"starting in each part"
             )
     return part_of, entries
@@ -701,9 +710,14 @@ def plan_sweep(
         if len(set(radii)) > 1:
             from .mixed import plan_mixed
 
-            return plan_mixed(area, radii, speeds=speeds, starts=starts, start_clearance=start_clearance,
-                              cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
-                              turn_rate=turn_rate, max_area_ratio=max_area_ratio)
+            # a map far from the origin: planned in its local frame (areas.frame), as below
+            frame = LocalFrame.of(validate_area(area))
+            if not frame.is_identity:
+                area = frame.to_local(validate_area(area))
+                starts = None if starts is None else frame.points_to_local(check_starts(starts, k))
+            return plan_to_map(plan_mixed(area, radii, speeds=speeds, starts=starts, start_clearance=start_clearance,
+                                          cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
+                                          turn_rate=turn_rate, max_area_ratio=max_area_ratio), frame)
         radius = radii[0]
     req = _check_request(area, n_robots, radius, starts=starts, start_clearance=start_clearance,
                          cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
@@ -751,4 +765,4 @@ def plan_sweep(
     )
     bound = diagnostics["area_bound_tour"]
     plan.diagnostics["tour_over_bound"] = plan.tour_length / bound if bound else None
-    return plan
+    return plan_to_map(plan, req.frame)

@@ -56,7 +56,9 @@ import shapely
 from shapely.geometry import LineString, Polygon
 
 from areas import free_space
+from areas.frame import LocalFrame
 
+from .frame import plan_to_local, plan_to_map
 from .plan import CostModel, PathPiece, Plan, Tour, turning_angles
 from .starts import enter_free_space
 from .visibility import FreeSpaceRouter
@@ -677,6 +679,21 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
         raise TypeError(f"cost_model must be a planners.CostModel, got {type(cm).__name__}")
     late = _check_late(late, k)
     obstacles = _check_obstacles(obstacles)
+    # a map far from the origin is re-planned in its local frame (areas.frame), as it was planned
+    frame = LocalFrame.of(plan.area)
+    if not frame.is_identity:
+        if len(obstacles):
+            obstacles = np.column_stack([frame.points_to_local(obstacles[:, :2]), obstacles[:, 2]])
+        local = _replan(plan_to_local(plan, frame), progress, survivors, frame.points_to_local(positions), cm, t0,
+                        late, obstacles)
+        return plan_to_map(local, frame)
+    return _replan(plan, progress, survivors, positions, cm, t0, late, obstacles)
+
+
+def _replan(plan: Plan, progress: np.ndarray, survivors: list, positions: np.ndarray, cm: CostModel,
+            t0: float, late: np.ndarray, obstacles: np.ndarray) -> Plan:
+    """:func:`replan` on checked arguments, all in one frame."""
+    k = plan.n_robots
     r = float(plan.radius)
     clearance = float(plan.diagnostics.get("start_clearance", 0.0))
     timings: dict[str, float] = {}

@@ -19,6 +19,7 @@ from shapely.geometry import Polygon
 
 from areas import DEFAULT_MAP, coverable_region, disc_area, free_space, load_area
 from areas.checks import check_bool, check_fraction, check_int, check_number
+from areas.frame import LocalFrame
 from sweep_env.coverage import TiledCoverage
 from sweep_env.metrics import EpisodeMetrics
 from sweep_env.observations import (
@@ -32,9 +33,13 @@ from sweep_env.observations import (
 from sweep_env.physics import MAX_SUBSTEPS, PhysicsWorld, boundary_segments, substeps_for
 from sweep_env.rewards import local_rewards, mix_team
 
-__all__ = ["SweepEnv", "KINEMATICS", "FAILED_BODIES"]
+__all__ = ["SweepEnv", "KINEMATICS", "FAILED_BODIES", "SPEED_PER_RADIUS"]
 
 KINEMATICS = ("omni", "unicycle")
+#: The default ``max_speed`` in sweep radii per second (4/3: 20 units/s at the default r = 15),
+#: kept as a ratio of integers so that r * 4 / 3 gives exactly 20.0 for r = 15.
+SPEED_PER_RADIUS_NUM, SPEED_PER_RADIUS_DEN = 4.0, 3.0
+SPEED_PER_RADIUS = SPEED_PER_RADIUS_NUM / SPEED_PER_RADIUS_DEN
 #: What a failed robot leaves behind (``failed_body``).
 FAILED_BODIES = ("obstacle", "removed")
 #: Round-off allowance, in steps, when a failure or pause time is compared with the step ends ``n*dt``.
@@ -239,6 +244,15 @@ class SweepEnv(ParallelEnv, EzPickle):
     the step its failure takes effect) and ``paused`` (bool: a pause held it in this
     step). Only the episode's last step adds ``"metrics"``.
 
+    ## Map coordinates
+    Every position the environment takes or reports (``start_positions``, infos,
+    ``positions``, ``area``, ``coverable``, ``body_free_space``, ``bounds``) is in the
+    map's coordinates. A map far from the origin (UTM-like, e.g. x ~ 5e5, y ~ 4e6)
+    runs in a local frame (``frame``, :mod:`areas.frame`: its origin is the map's
+    lower-left corner), so that it simulates as precisely as at the origin; the
+    physics, the ``coverage_tracker`` and the renderer work in that frame, and the
+    observations (positions relative to the bounds, offsets, ranges) are the same in both.
+
     ## Metrics
     ``env.unwrapped.metrics()`` returns :meth:`EpisodeMetrics.to_dict`: coverage,
     covered_area, coverable_area, overlap_area, overlap_ratio, resweep_area,
@@ -259,7 +273,9 @@ class SweepEnv(ParallelEnv, EzPickle):
       ``"kurabayashi1996"``).
     - ``n_robots`` (5), ``sweep_radius`` (15), ``robot_radius`` (``0.6*sweep_radius``:
       a robot on a path planned for the sweep radius clears the walls).
-    - ``max_speed`` (20 units/s), ``max_turn_rate`` (pi rad/s, unicycle), ``dt`` (0.1 s),
+    - ``max_speed`` (``SPEED_PER_RADIUS * sweep_radius`` = 4/3 r per second: 20 units/s at the
+      default r = 15, 0.4 m/s for r = 0.3 m; a step of ``dt`` moves 2/15 r whatever the map's unit),
+      ``max_turn_rate`` (pi rad/s, unicycle), ``dt`` (0.1 s),
       ``max_cycles`` (3000), ``coverage_goal`` (0.99), ``kinematics`` ("omni").
     - ``max_substeps`` (1000, ``sweep_env.physics.MAX_SUBSTEPS``): the physics moves a
       robot at most ``min(2.5, 0.5*robot_radius)`` per substep; a ``dt`` and
@@ -334,7 +350,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         n_robots: int = 5,
         sweep_radius: float = 15.0,
         robot_radius: float | None = None,
-        max_speed: float = 20.0,
+        max_speed: float | None = None,
         dt: float = 0.1,
         max_cycles: int = 3000,
         coverage_goal: float = 0.99,
@@ -380,7 +396,9 @@ class SweepEnv(ParallelEnv, EzPickle):
                 "disc covers the robot; leave robot_radius=None for 0.6*sweep_radius"
             )
         self._rr = rr
-        self._max_speed = check_number(max_speed, "max_speed")
+        # relative to r, so that a map in metres moves as one in pixels does (map units/s)
+        self._max_speed = (self._r * SPEED_PER_RADIUS_NUM / SPEED_PER_RADIUS_DEN if max_speed is None
+                           else check_number(max_speed, "max_speed"))
         self._dt = check_number(dt, "dt")
         # Refuse a step the physics would take minutes over (dt=1e6) before any work.
         self._max_substeps = check_int(max_substeps, "max_substeps", minimum=1)
@@ -442,7 +460,9 @@ class SweepEnv(ParallelEnv, EzPickle):
         )
         self._np_random, self._np_random_seed = None, None
         self._renderer = None
-        self._world_area = None
+        self._world_area = None  # the area in the local frame the simulation runs in
+        self._map_area = None  # the area as given, in map coordinates
+        self._frame = LocalFrame()
         if fixed is not None:
             self._build_world(fixed)
 
@@ -458,19 +478,31 @@ class SweepEnv(ParallelEnv, EzPickle):
     # ------------------------------------------------- read-only properties
     @property
     def area(self) -> Polygon:
-        """The current work area (holes are obstacles)."""
-        return self._world_area
+        """The current work area (holes are obstacles), in map coordinates."""
+        return self._map_area
+
+    @property
+    def frame(self) -> LocalFrame:
+        """The local frame the physics, the coverage tracker and the renderer work in
+        (:mod:`areas.frame`: shifted for a map far from the origin, else the identity);
+        every position the environment reports is in map coordinates."""
+        return self._frame
 
     @property
     def coverable(self):
-        """The coverable region ``area.buffer(-r).buffer(r)`` of the current area."""
-        return self._coverable
+        """The coverable region ``area.buffer(-r).buffer(r)`` of the current area (map coordinates)."""
+        if self._map_coverable is None:
+            self._map_coverable = self._frame.to_map(self._coverable)
+        return self._map_coverable
 
     @property
     def body_free_space(self):
         """Where a robot's centre may be placed: the free space of its body,
-        ``areas.free_space(area, robot_radius + wall thickness)``."""
-        return self._free
+        ``areas.free_space(area, robot_radius + wall thickness)`` (map coordinates)."""
+        if self._map_free is None:
+            self._map_free = self._frame.to_map(self._free)
+            shapely.prepare(self._map_free)
+        return self._map_free
 
     @property
     def sweep_radius(self) -> float:
@@ -509,8 +541,8 @@ class SweepEnv(ParallelEnv, EzPickle):
 
     @property
     def positions(self) -> np.ndarray:
-        """Robot centres, shape (n_robots, 2) (a copy)."""
-        return self._pos.copy()
+        """Robot centres, shape (n_robots, 2) (a copy, in map coordinates)."""
+        return self._pos.copy() if self._frame.is_identity else self._frame.points_to_map(self._pos)
 
     @property
     def headings(self) -> np.ndarray:
@@ -519,8 +551,8 @@ class SweepEnv(ParallelEnv, EzPickle):
 
     @property
     def bounds(self) -> tuple:
-        """``(xmin, ymin, xmax, ymax)`` of the current area."""
-        return self._world_area.bounds
+        """``(xmin, ymin, xmax, ymax)`` of the current area (map coordinates)."""
+        return self._map_area.bounds
 
     @property
     def observation_spec(self) -> ObservationSpec:
@@ -545,8 +577,12 @@ class SweepEnv(ParallelEnv, EzPickle):
         return self._np_random
 
     # ------------------------------------------------------------- world
-    def _build_world(self, area: Polygon) -> None:
+    def _build_world(self, map_area: Polygon) -> None:
         r, q = self._r, self._quad_segs
+        # A map far from the origin runs in its local frame (areas.frame): the tolerances of the
+        # physics and the coverage, relative to r, stay above the spacing of the floats there.
+        frame = LocalFrame.of(map_area)
+        area = frame.to_local(map_area)
         coverable = coverable_region(area, r)
         if not coverable.area > 0:
             raise ValueError(
@@ -562,6 +598,9 @@ class SweepEnv(ParallelEnv, EzPickle):
                 "use a smaller robot_radius"
             )
         self._world_area = area
+        self._map_area = map_area
+        self._frame = frame
+        self._map_coverable = self._map_free = None  # made on first use
         self._coverable = coverable
         self._physics = physics
         self._free = free
@@ -666,7 +705,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         if self.render_mode == "human":
             self.render()
         obs = {a: self._obs[i] for i, a in enumerate(self.agents)}
-        seen = self._obs_pos
+        starts, seen = self._in_map(starts), self._in_map(self._obs_pos)
         infos = {
             a: {
                 "position": (float(starts[i, 0]), float(starts[i, 1])),
@@ -708,6 +747,10 @@ class SweepEnv(ParallelEnv, EzPickle):
         noisy = true + self._position_noise * self._pos_rng.standard_normal(true.shape)
         return np.minimum(np.maximum(noisy, self._lo), self._lo + self._span, out=noisy)
 
+    def _in_map(self, points: np.ndarray) -> np.ndarray:
+        """Points of the local frame in map coordinates (the very array in the identity frame)."""
+        return points if self._frame.is_identity else self._frame.points_to_map(points)
+
     def _per_agent(self, mapping, name: str) -> dict:
         if not isinstance(mapping, dict):
             raise TypeError(f"{name} must be a dict {{agent: value}}, got {type(mapping).__name__}")
@@ -727,13 +770,14 @@ class SweepEnv(ParallelEnv, EzPickle):
                     raise ValueError(
                         f"start_positions[{agent!r}] must be a finite (x, y), got {xy!r}"
                     )
-                if not shapely.contains_xy(self._free, p[0], p[1]):
+                here = p if self._frame.is_identity else self._frame.points_to_local(p)
+                if not shapely.contains_xy(self._free, here[0], here[1]):
                     raise ValueError(
-                        f"start_positions[{agent!r}] = ({p[0]:g}, {p[1]:g}) is outside the robot's free "
+                        f"start_positions[{agent!r}] = ({p[0]:.10g}, {p[1]:.10g}) is outside the robot's free "
                         f"space (inside the area, at least robot_radius={self._rr} plus the "
                         "wall thickness from every wall and obstacle)"
                     )
-                pos[self._index[agent]] = p
+                pos[self._index[agent]] = here
             placed = np.flatnonzero(~np.isnan(pos[:, 0]))
             for a_i in placed:
                 for b_i in placed[placed > a_i]:
@@ -869,7 +913,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         if done and self._completion_time is None:
             self._completion_time = self._steps * self._dt
         trunc = self._steps >= self.max_cycles or not self._alive.any()
-        self._obs_pos = seen = self._observed(end)
+        self._obs_pos = self._observed(end)
         if len(idx) == k and not fails:
             self._obs = self._observe()
         else:
@@ -882,6 +926,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         else:  # a failure in an episode that goes on terminates that robot only
             terms = {a: bool(failing[i]) for a, i in zip(agents, idx, strict=True)}
             truncs = dict.fromkeys(agents, False)
+        end, seen = self._in_map(end), self._in_map(self._obs_pos)
         infos = {
             a: {
                 "position": (float(end[i, 0]), float(end[i, 1])),
