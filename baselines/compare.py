@@ -5,6 +5,7 @@
         [--plots DIR] [--gif] [--processes P] [--backend {local,ray} [--address ADDR]]
         [--sb3-model FILE] [--starts {random,depot,planned} [--depot X Y]]
         [--fail WHO@T ...] [--pause WHO@T+D ...] [--action-noise S] [--position-noise S]
+        [--max-speed V] [--dt S]
 
 Scenario (recorded in every record): ``--starts`` says where every team starts
 (``random``: the seed's random positions, the default; ``depot``: packed around
@@ -15,6 +16,8 @@ seed (the same one for every policy), fail at t = 20 s; ``--fail robot_2@20``
 names it; several may be given (``--fail 1@20 robot_0@45``). ``--pause
 robot_1@10+5`` (or ``1@10+5``) holds a robot still for 5 s from t = 10 s.
 ``--action-noise S`` and ``--position-noise S`` are the environment's noises.
+``--max-speed V`` (map units/s; default 4/3 of the sweep radius per second) and
+``--dt S`` (default 0.1 s) set the robots' speed and the step, e.g. for a map in metres.
 
 Prints one table per map with mean ± std over seeds: final coverage, time to
 the coverage goal (and to 90 %), overlap ratio, collisions, contact time, the
@@ -193,6 +196,9 @@ def scenario_line(spec: RunSpec) -> str:
         parts.append(f"action noise {spec.action_noise:g}")
     if spec.position_noise:
         parts.append(f"position noise {spec.position_noise:g}")
+    for key, label in (("max_speed", "max speed {:g} units/s"), ("dt", "dt {:g} s")):
+        if key in spec.env_kwargs:
+            parts.append(label.format(spec.env_kwargs[key]))
     return "scenario: " + "; ".join(parts)
 
 
@@ -322,6 +328,10 @@ def _parser():
                    help="std of the Gaussian on the commanded velocity, relative to max speed (default 0)")
     p.add_argument("--position-noise", type=float, default=0.0, metavar="S",
                    help="std of the observed position, in map units (default 0)")
+    p.add_argument("--max-speed", type=float, default=None, metavar="V",
+                   help="robot speed limit in map units/s (default 4/3 of the sweep radius per second: 20 for "
+                        "r = 15, 0.4 m/s for r = 0.3 m)")
+    p.add_argument("--dt", type=float, default=None, metavar="S", help="the step in seconds (default 0.1)")
     return p
 
 
@@ -384,6 +394,9 @@ def _check_numbers(args) -> None:
     for flag, v in (("--action-noise", args.action_noise), ("--position-noise", args.position_noise)):
         if not (math.isfinite(v) and v >= 0):
             raise ValueError(f"{flag} must be a finite number >= 0, got {v:g}")
+    for flag, v in (("--max-speed", args.max_speed), ("--dt", args.dt)):
+        if v is not None and not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{flag} must be a finite number > 0, got {v:g}")
     if args.depot is not None:
         if args.starts != "depot":
             raise ValueError("--depot needs --starts depot")
@@ -393,8 +406,19 @@ def _check_numbers(args) -> None:
         raise ValueError(f"--processes must be >= 1, got {args.processes}")
 
 
+def env_options(args) -> dict:
+    """The environment's keyword arguments the command line sets (``--max-speed``, ``--dt``).
+
+    >>> env_options(_parser().parse_args(["--max-speed", "2", "--dt", "0.05"]))
+    {'max_speed': 2.0, 'dt': 0.05}
+    >>> env_options(_parser().parse_args([]))
+    {}
+    """
+    return {k: v for k, v in (("max_speed", args.max_speed), ("dt", args.dt)) if v is not None}
+
+
 def _check_runs(maps: list[str], robots: list[int], radii: list[float], seeds: int, starts: str = "random",
-                depot=None) -> float:
+                depot=None, env_kwargs: dict | None = None) -> float:
     """Check that every map loads, that a sweeping disc fits in it, and that the robots can be placed
     for every seed, as the runs will place them (packed at the depot with ``starts="depot"``);
     return the environment's coverage goal.
@@ -412,7 +436,8 @@ def _check_runs(maps: list[str], robots: list[int], radii: list[float], seeds: i
             for k in robots:
                 env = None
                 try:
-                    env = sweep_env.parallel_env(area=m if area is None else area, n_robots=k, sweep_radius=r)
+                    env = sweep_env.parallel_env(area=m if area is None else area, n_robots=k, sweep_radius=r,
+                                                 **(env_kwargs or {}))
                     for seed in range(seeds):  # the placement each run starts from
                         env.reset(seed=seed)
                         if starts == "depot" and (seed == 0 or area is None):
@@ -469,7 +494,7 @@ def _write_gifs(args, policy_kwargs: dict, scenario: dict) -> bool:
     ok = True
     for pol in args.policies:
         s = RunSpec(pol, args.map[0], args.robots[0], args.radius[0], 0, min(args.max_time, 120.0),
-                    policy_kwargs=policy_kwargs.get(pol, {}), **scenario)
+                    env_kwargs=env_options(args), policy_kwargs=policy_kwargs.get(pol, {}), **scenario)
         path = args.plots / f"episode_{pol}.gif"
         try:
             frames: list = []
@@ -504,12 +529,14 @@ def main(argv=None) -> int:
         _check_paths(args)
         failures = tuple(parse_failure(f) for f in args.fail)
         pauses = tuple(parse_pause(p) for p in args.pause)
-        goal = _check_runs(args.map, args.robots, args.radius, args.seeds, args.starts, args.depot)
+        goal = _check_runs(args.map, args.robots, args.radius, args.seeds, args.starts, args.depot,
+                           env_options(args))
         scenario = {"starts": args.starts, "depot": None if args.depot is None else tuple(args.depot),
                     "failures": failures, "pauses": pauses, "action_noise": args.action_noise,
                     "position_noise": args.position_noise}
         specs = [
-            RunSpec(pol, m, k, r, seed, args.max_time, policy_kwargs=policy_kwargs.get(pol, {}),
+            RunSpec(pol, m, k, r, seed, args.max_time, env_kwargs=env_options(args),
+                    policy_kwargs=policy_kwargs.get(pol, {}),
                     record_trajectory=bool(args.plots) and seed == 0, **scenario)
             for m in args.map for k in args.robots for r in args.radius for pol in args.policies
             for seed in range(args.seeds)

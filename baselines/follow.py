@@ -9,6 +9,12 @@ turns in place toward the carrot when the heading error is large (as the
 paper's robots did) and steers proportionally while driving. A robot pushed
 off by a contact first returns to its carrot.
 
+With ``corner_tol`` the carrot never jumps a corner: it moves at most as far as the
+straight drive from the last carrot stays within ``corner_tol`` of every path vertex
+it passes (and at least to the next vertex), so however long a step of travel is
+(a high ``max_speed`` or ``dt`` on a small map) the robot drives the path's corners
+instead of cutting across them.
+
 Examples
 --------
 >>> import numpy as np
@@ -46,10 +52,21 @@ class PathFollower:
         Unicycle turn-rate limit (rad/s); needed by :meth:`unicycle_command`.
     reach_tol : float, optional
         Distance at which the carrot counts as reached (default a quarter step).
+    corner_tol : float, optional
+        The most a straight drive to the next carrot may pass beside a path vertex (map
+        units; default None: the carrot moves a whole step of travel, corners or not).
+
+    Examples
+    --------
+    >>> square = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0]])
+    >>> PathFollower(square, max_speed=6.0, dt=1.0).command(np.zeros(2)).round(3).tolist()  # cuts the corner
+    [0.667, 0.333]
+    >>> PathFollower(square, max_speed=6.0, dt=1.0, corner_tol=0.1).command(np.zeros(2)).round(3).tolist()
+    [0.667, 0.0]
     """
 
     def __init__(self, coords, *, max_speed: float, dt: float, max_turn_rate: float | None = None,
-                 reach_tol: float | None = None):
+                 reach_tol: float | None = None, corner_tol: float | None = None):
         c = np.asarray(coords, dtype=float).reshape(-1, 2)
         if len(c) == 0:
             raise ValueError("PathFollower needs a path with at least one point")
@@ -66,6 +83,9 @@ class PathFollower:
         self.dt = float(dt)
         self.max_turn_rate = max_turn_rate
         self.reach_tol = 0.25 * self.step if reach_tol is None else float(reach_tol)
+        if corner_tol is not None and not (math.isfinite(corner_tol) and corner_tol >= 0):
+            raise ValueError(f"corner_tol must be a finite distance >= 0 (or None), got {corner_tol!r}")
+        self.corner_tol = None if corner_tol is None else float(corner_tol)
         self.s = 0.0
 
     @property
@@ -83,8 +103,30 @@ class PathFollower:
         # nearest point is ambiguous, the last carrot is not. A robot pushed off by
         # a contact heads back to the carrot it had, then goes on.
         if float(np.hypot(*(self.point_at(self.s) - p))) <= self.reach_tol:
-            self.s = min(self.s + self.step, self.length)
+            self.s = self._advance(self.s)
         return self.point_at(self.s)
+
+    def _advance(self, s: float) -> float:
+        """The next carrot's arc length: a step of travel on, or (``corner_tol``) the farthest
+        vertex or that step's end whose chord from ``s`` passes every vertex between within it."""
+        end = min(s + self.step, self.length)
+        if self.corner_tol is None:
+            return end
+        lo, hi = np.searchsorted(self.cum, s, side="right"), np.searchsorted(self.cum, end, side="left")
+        if hi <= lo:  # no vertex strictly between: a straight piece of the path
+            return end
+        a = self.point_at(s)
+        inner = self.coords[lo:hi]
+        best = float(self.cum[lo])  # the next vertex: its chord is the path itself
+        for j, cand in enumerate([*self.cum[lo + 1:hi], end], start=1):
+            b = self.point_at(float(cand))
+            ab = b - a
+            t = np.clip((inner[:j] - a) @ ab / max(float(ab @ ab), 1e-300), 0.0, 1.0)
+            off = inner[:j] - (a + t[:, None] * ab)
+            if float(np.max(np.hypot(off[:, 0], off[:, 1]))) > self.corner_tol:
+                break
+            best = float(cand)
+        return best
 
     def command(self, position) -> np.ndarray:
         """Omnidirectional command: velocity as a fraction of max speed, norm <= 1."""

@@ -59,6 +59,9 @@ REPLAN_MODES = ("on_failure", "on_failure_or_delay", "never")
 # a failed body as an obstacle for the re-plan: the disc a working robot's centre keeps out of, two
 # robot radii and this margin (in robot radii)
 _BODY_MARGIN = 0.05
+#: How far (in sweep radii) a robot may pass beside a corner of its path: the follower never cuts
+#: more, at any speed and dt. A step at the default speed (2/15 r) passes within 1/15 r anyway.
+CORNER_TOL = 0.1
 # the failed bodies' discs a detour keeps out of, in robot radii (a hair under touching: a robot
 # pressed against one stands outside it)
 _DISC = 1.95
@@ -200,7 +203,8 @@ class PlannedSweepPolicy(TeamPolicy):
             path = plan.paths[i]
             coords = np.asarray(path.coords) if not path.is_empty else here[i][None, :]
             self.followers[agent] = PathFollower(coords, max_speed=sim.max_speed, dt=sim.dt,
-                                                 max_turn_rate=sim.max_turn_rate)
+                                                 max_turn_rate=sim.max_turn_rate,
+                                                 corner_tol=CORNER_TOL * sim.sweep_radius)
 
     def _path_starts(self, plan, current: np.ndarray) -> dict:
         starts = {}
