@@ -2,6 +2,7 @@
 
     python benchmarks/rosmap_planning.py [--sizes 12x8 20x12 40x25] [--robots 3] [--radius 0.25]
                                          [--repeats 3] [--smooth] [--quick] [--png FILE]
+    python benchmarks/rosmap_planning.py --frames
 
 For each floor size, writes :func:`areas.rosmap.synthetic_floor_map` (rooms, corridor,
 doorways, a pillared hall, tables, ragged walls, noise specks, an unexplored room) as
@@ -10,6 +11,12 @@ PGM + YAML, then times ``load_area(yaml)`` (median of ``--repeats``) and one
 coverage of the coverable area, and the planner's step timings. ``--smooth`` adds a row per
 size with ``smooth=True``. Also times tracing a 1000 x 1000 map with 1 % noise pixels.
 ``--png`` draws the first map: its image with the traced polygon, and the plan over the image.
+
+``--frames`` measures what the local frame and the relative defaults change (issue 12, large
+coordinates, units and scale): the issue's 20 x 10 m room (r = 0.3 m, 3 robots) planned at the
+origin and at (5e5, 4e6) (T and coverage); the planned team on it in the environment at 20 m/s
+(6.7 r per step) with and without the follower's corner tolerance; and the 12 x 8 m floor at
+its default speed, at the origin and at a UTM-like origin (coverage, completion and planned time).
 """
 
 from __future__ import annotations
@@ -72,7 +79,11 @@ def main(argv=None):
     ap.add_argument("--smooth", action="store_true", help="also plan on the smoothed polygon")
     ap.add_argument("--quick", action="store_true", help="the 12 x 8 m floor only, one repeat")
     ap.add_argument("--png", type=Path, help="draw the first map, its polygon and its plan here")
+    ap.add_argument("--frames", action="store_true",
+                    help="large coordinates and metre-scale speeds instead (see the module docstring)")
     args = ap.parse_args(argv)
+    if args.frames:
+        return frames()
     sizes = ["12x8"] if args.quick else args.sizes
     reps = 1 if args.quick else args.repeats
     print(f"# ROS map planning, k = {args.robots}, r = {args.radius:g} m, 5 cm pixels; {time.strftime('%Y-%m-%d')}, "
@@ -104,6 +115,53 @@ def main(argv=None):
     trace_s, faces = median_time(lambda: free_faces(noisy), reps)
     print(f"# tracing a 1000 x 1000 grid with 1 % noise pixels ({len(faces[0].interiors)} holes): "
           f"{trace_s:.3f} s (median of {reps})")
+
+
+def frames() -> None:
+    """The figures of ``--frames``."""
+    import shapely
+    from shapely import affinity
+    from shapely.geometry import box
+
+    import baselines.planned as planned
+    from baselines.episode import run_episode
+    from baselines.follow import PathFollower
+    from baselines.spec import RunSpec
+
+    print(f"# local frames and metre-scale speeds; {time.strftime('%Y-%m-%d')}, {platform.machine()}, "
+          f"Python {platform.python_version()}")
+    room = box(0, 0, 20, 10)
+    for d in ((0.0, 0.0), (5e5, 4e6), (512345.678, 4012345.678)):
+        t0 = time.perf_counter()
+        plan = plan_sweep(affinity.translate(room, *d), 3, 0.3)
+        print(f"room 20 x 10 m at ({d[0]:g}, {d[1]:g}), r = 0.3, k = 3: T = {plan.tour_length:.6f}, makespan "
+              f"{plan.makespan:.6f}, coverage {100 * plan.diagnostics['coverage']:.4f} %, "
+              f"{time.perf_counter() - t0:.2f} s")
+
+    class CutsCorners(PathFollower):  # the follower as it was: a whole step of travel, corners or not
+        def __init__(self, *a, corner_tol=None, **k):
+            super().__init__(*a, **k)
+
+    with tempfile.TemporaryDirectory() as tmp:
+        wkt = Path(tmp) / "room.wkt"
+        wkt.write_text(shapely.to_wkt(room))
+        kept = planned.PathFollower
+        for name, follower in (("corner_tol = 0.1 r", kept), ("no corner tolerance", CutsCorners)):
+            planned.PathFollower = follower
+            try:
+                rec = run_episode(RunSpec("planned", str(wkt), n_robots=3, radius=0.3, seed=0, max_time=120.0,
+                                          env_kwargs={"max_speed": 20.0}))
+            finally:
+                planned.PathFollower = kept
+            print(f"room, planned team at 20 m/s, {name}: coverage {100 * rec['coverage']:.2f} %, completion "
+                  f"{rec['completion_time']} s, planned {rec['planned_time']:.2f} s")
+        for origin in ((0.0, 0.0, 0.0), (500000.0, 4000000.0, 0.0)):
+            yaml_path = synthetic_floor_map(Path(tmp) / "floor.yaml", width=12.0, height=8.0, specks=30,
+                                            origin=origin)
+            rec = run_episode(RunSpec("planned", str(yaml_path), n_robots=3, radius=0.25, seed=0, max_time=400.0))
+            print(f"floor 12 x 8 m at ({origin[0]:g}, {origin[1]:g}), r = 0.25, k = 3, default speed "
+                  f"(1/3 m/s): coverage {100 * rec['coverage']:.2f} %, completion {rec['completion_time']:.1f} s, "
+                  f"planned {rec['planned_time']:.1f} s, collisions {rec['collisions']}")
 
 
 if __name__ == "__main__":

@@ -481,3 +481,21 @@ def test_building_floor_plans_end_to_end(tmp_path):
         assert free.covers(p)
     files = plan.to_nav2(tmp_path / "nav2")
     assert [f.name for f in files] == ["robot_0.yaml", "robot_1.yaml", "robot_2.yaml"]
+
+
+@pytest.mark.parametrize("origin", [(0.0, 0.0, 0.0), (500000.0, 4000000.0, 0.0)])
+def test_metre_scale_floor_swept_to_99_percent_in_the_env(tmp_path, origin):
+    """A real-scale occupancy grid (12 m x 8 m, 5 cm pixels: rooms, doorways, a pillared hall, specks,
+    an unexplored room), also at a UTM-like origin: planned for 3 robots of r = 0.25 m and run in the
+    environment at its default speed (4/3 r per second) by the planned team to >= 99 %."""
+    from baselines.episode import run_episode
+    from baselines.spec import RunSpec
+
+    yaml_path = synthetic_floor_map(tmp_path / "floor.yaml", width=12.0, height=8.0, specks=30, origin=origin)
+    rec = run_episode(RunSpec("planned", str(yaml_path), n_robots=3, radius=0.25, seed=0, max_time=400.0))
+    assert rec["status"] == "ok"
+    assert rec["coverage"] >= 0.99 and rec["completion_time"] is not None
+    assert rec["completion_time"] <= 1.15 * rec["planned_time"]
+    assert rec["repairs"] == {}
+    starts = np.asarray(rec["start_positions"])
+    assert (starts >= np.asarray(origin[:2])).all() and (starts <= np.asarray(origin[:2]) + (12.0, 8.0)).all()
