@@ -136,6 +136,13 @@ def test_starts_and_replan_in_map_coordinates():
     for i in (0, -1):
         assert again_far.paths[0].coords[i] == pytest.approx(tuple(np.add(again_near.paths[0].coords[i], FAR_AWAY)),
                                                              abs=1e-8)
+    # the failed robot's body as an obstacle, in map coordinates too
+    body = [(*here[1], 1.2)]
+    blocked_near = replan(near, prog, [0], here, obstacles=body)
+    blocked_far = replan(far, prog, [0], here + FAR_AWAY, obstacles=[(*(here[1] + FAR_AWAY), 1.2)])
+    assert blocked_far.tour_length == pytest.approx(blocked_near.tour_length, rel=1e-9)
+    assert blocked_far.diagnostics["replan"]["blocked_work"] == pytest.approx(
+        blocked_near.diagnostics["replan"]["blocked_work"], rel=1e-9, abs=1e-9)
     # and from a plan read back from JSON (no router: it is built in the local frame)
     read = type(far).from_json(far.to_json())
     assert replan(read, prog, [0], here + FAR_AWAY).tour_length == pytest.approx(again_near.tour_length, rel=1e-9)
