@@ -134,7 +134,7 @@ def frames() -> None:
     for d in ((0.0, 0.0), (5e5, 4e6), (512345.678, 4012345.678)):
         t0 = time.perf_counter()
         plan = plan_sweep(affinity.translate(room, *d), 3, 0.3)
-        print(f"room 20 x 10 m at ({d[0]:g}, {d[1]:g}), r = 0.3, k = 3: T = {plan.tour_length:.6f}, makespan "
+        print(f"room 20 x 10 m at ({d[0]:.3f}, {d[1]:.3f}), r = 0.3, k = 3: T = {plan.tour_length:.6f}, makespan "
               f"{plan.makespan:.6f}, coverage {100 * plan.diagnostics['coverage']:.4f} %, "
               f"{time.perf_counter() - t0:.2f} s")
 
