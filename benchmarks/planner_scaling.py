@@ -1,6 +1,7 @@
 """Planning time against problem size area / r^2, up to the 1200 x 800 warehouse and traced ROS floor maps.
 
     python benchmarks/planner_scaling.py [--repeats 3] [--quick] [--serial] [--cases NAME ...]
+    python benchmarks/planner_scaling.py --against DIR [--repeats 3] [--cases NAME ...]
 
 Prints, for each case, the median wall time of ``plan_sweep`` (5 robots on the built-in maps, 3 on the ROS
 floors at r = 0.25 m), the tour's T / area bound, and the time of each step: the self time (time not spent in
@@ -18,6 +19,11 @@ the steps can add up to more than the wall time unless ``--serial``):
     euler      the Euler tour and the check of the cut tour's coverage
     router     the free-space router (built on first use)
     split      the min-max cut among the robots and the robots' paths
+
+With ``--against DIR`` (a checkout of older code, e.g. ``git worktree add --detach /tmp/before main``) each
+case is planned by the older code and by this tree in turn, in fresh processes, alternating, and the medians of
+both are printed with their ratio, as wall time and as the CPU time of the planning process (on a shared
+machine whose CPU share is throttled the wall time mostly measures the wait), and whether T is the same to 1e-9.
 
 Last, the exponent b of a least-squares fit log(seconds) = a + b log(area / r^2) over the cases: b <= 1 is
 planning time growing no faster than linearly in the problem size.
@@ -150,6 +156,53 @@ def fit_exponent(sizes, seconds) -> tuple[float, float]:
     return float(b), float(a)
 
 
+_CHILD = """
+import sys, time
+sys.path.insert(0, sys.argv[1])
+sys.path.insert(1, sys.argv[2])
+import planners
+assert planners.__file__.startswith(sys.argv[1]), planners.__file__
+from planner_scaling import _area
+from pathlib import Path
+from planners import plan_sweep
+area = _area(sys.argv[3], Path(sys.argv[6]))
+plan_sweep(area, int(sys.argv[5]), float(sys.argv[4]))  # warm: imports, caches
+t, c = time.perf_counter(), time.process_time()
+plan = plan_sweep(area, int(sys.argv[5]), float(sys.argv[4]))
+print(time.perf_counter() - t, time.process_time() - c, repr(plan.tour_length))
+"""
+
+
+def _child_run(code_dir: Path, case, tmp: Path):
+    import subprocess
+    import sys
+
+    name, r, k = case
+    out = subprocess.run([sys.executable, "-c", _CHILD, str(code_dir), str(Path(__file__).parent), name, str(r),
+                          str(k), str(tmp)], capture_output=True, text=True, check=True).stdout.split()
+    return float(out[0]), float(out[1]), float(out[2])
+
+
+def against(before: Path, cases, reps: int) -> None:
+    """Interleaved before/after medians of each case, in fresh processes."""
+    here = Path(__file__).resolve().parents[1]
+    print(f"# plan_sweep before ({before}) and after ({here}); {time.strftime('%Y-%m-%d %H:%M')}, "
+          f"{platform.machine()}, load {os.getloadavg()[0]:.1f}; median of {reps}, alternating")
+    print(f"{'map':20s} {'r':>5} {'wall before':>11} {'after':>7} {'ratio':>6} {'cpu before':>10} {'after':>7} "
+          f"{'ratio':>6}  same T")
+    with tempfile.TemporaryDirectory() as tmp:
+        for case in cases:
+            runs = {"before": [], "after": []}
+            for _ in range(reps):
+                runs["before"].append(_child_run(before.resolve(), case, Path(tmp)))
+                runs["after"].append(_child_run(here, case, Path(tmp)))
+            wb, wa = (statistics.median(x[0] for x in runs[k]) for k in ("before", "after"))
+            cb, ca = (statistics.median(x[1] for x in runs[k]) for k in ("before", "after"))
+            same = all(abs(b[2] - a[2]) <= 1e-9 for b, a in zip(runs["before"], runs["after"], strict=True))
+            print(f"{case[0]:20s} {case[1]:>5g} {wb:>11.3f} {wa:>7.3f} {wb / wa:>6.2f} {cb:>10.3f} {ca:>7.3f} "
+                  f"{cb / ca:>6.2f}  {'yes' if same else 'NO'}", flush=True)
+
+
 def main(argv=None):
     from planners import plan_sweep
 
@@ -158,11 +211,15 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="one repeat, small cases only")
     ap.add_argument("--serial", action="store_true", help="build the spacing candidates one after another")
     ap.add_argument("--cases", nargs="*", help="only the cases whose name starts with one of these")
+    ap.add_argument("--against", type=Path, metavar="DIR", help="a checkout of older code to time side by side")
     args = ap.parse_args(argv)
     cases = QUICK if args.quick else CASES
     if args.cases:
         cases = [c for c in cases if any(c[0].startswith(p) for p in args.cases)]
     reps = 1 if args.quick else args.repeats
+    if args.against is not None:
+        against(args.against, cases, reps)
+        return
     if args.serial:
         os.cpu_count = lambda: 1  # the pipeline builds as many candidates at once as there are cores
     steps = list(STEPS)
