@@ -1,6 +1,7 @@
 """Plan quality: tour length T, max C_i and T / area bound on the built-in maps, beside the paper.
 
     python benchmarks/planner_quality.py [--robots 5] [--radius 15 30] [--json out.json] [--check]
+    python benchmarks/planner_quality.py --spacing-scan [--radius 15] [--maps NAME ...]
 
 With ``--check`` it exits 1 unless the README's claims hold: the geometric mean of
 T / area bound of the contour planner over the built-in maps at r = 15 is at most
@@ -16,6 +17,10 @@ is reached only from the edge itself, so "T/both" divides by the larger of the t
 each straight stretch of the C-space edge (the offset of a wall segment) must be driven, and the
 ground those stretches cannot sweep needs 1/(2r) more length per unit area. The plans sweep
 99.95 %, not all: for them it is a bound up to that margin.
+
+``--spacing-scan`` plans each map with one ring spacing after another (2r down to 1.4r) and prints
+T / area bound and the coverage for each beside the default (``spacing="auto"``), and the corridor
+case of a ring that collapses to a line (200 x 2 at r = 0.999, one and two robots).
 
 The paper's Table 2 (its own map, which differs from the reconstruction) gives
 T = 1584, max C_i = 314.2 at r = 15 and T = 881, max C_i = 175.6 at r = 30.
@@ -117,6 +122,33 @@ def run(maps, k, radii, planners):
     return rows
 
 
+SCAN = (2.0, 1.9, 1.8, 1.75, 1.7, 1.65, 1.6, 1.5, 1.4)
+
+
+def spacing_scan(maps, k, radii) -> None:
+    """T / area bound (coverage) with one ring spacing per map, beside spacing="auto"."""
+    from shapely.geometry import box
+
+    print("map              r    auto          " + " ".join(f"{f:>13g}r" for f in SCAN))
+    for name in maps:
+        area = builtin_map(name)
+        for r in radii:
+            cells = []
+            for spacing in ("auto", *(f * r for f in SCAN)):
+                try:
+                    plan = plan_sweep(area, k, r, spacing=spacing)
+                except ValueError:
+                    cells.append(f"{'-':>14s}")
+                    continue
+                d = plan.diagnostics
+                cells.append(f"{d['tour_over_bound']:.4f} ({100 * d['coverage']:.2f})")
+            print(f"{name:16s} {r:>4g} " + " ".join(cells), flush=True)
+    for k_c in (1, 2):
+        plan = plan_sweep(box(0, 0, 200, 2), k_c, 0.999)
+        print(f"corridor 200 x 2, r = 0.999, k = {k_c}: T = {plan.tour_length:.3f}, makespan = {plan.makespan:.3f}, "
+              f"coverage {100 * plan.diagnostics['coverage']:.2f} %")
+
+
 def geometric_mean(values) -> float:
     values = list(values)
     return math.exp(sum(math.log(x) for x in values) / len(values))
@@ -149,7 +181,11 @@ def main(argv=None):
     ap.add_argument("--maps", nargs="+", default=list(SMALL_MAPS) + ["warehouse"])
     ap.add_argument("--json", type=Path)
     ap.add_argument("--check", action="store_true", help="exit 1 unless the README's claims hold")
+    ap.add_argument("--spacing-scan", action="store_true", help="one ring spacing after another, and the corridor")
     args = ap.parse_args(argv)
+    if args.spacing_scan:
+        spacing_scan(args.maps, args.robots, args.radius)
+        return 0
     planners = {"contour": plan_sweep, "boustrophedon": plan_boustrophedon}
     rows = run(args.maps, args.robots, args.radius, planners)
     print(f"# planner quality, k = {args.robots}; {time.strftime('%Y-%m-%d')}, {platform.machine()}, "

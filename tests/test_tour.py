@@ -405,3 +405,16 @@ def test_collapse_leaves_the_offsets_of_wide_areas_alone():
     rings = contour_rings(free, 20.0)
     assert all(rg.is_closed for rg in rings)
     assert [round(rg.length, 6) for rg in rings] == [280.0, 120.0]
+
+
+@pytest.mark.xfail(strict=True, reason="issue 14 section 3: a thin stretch inside a wider part of the free space is "
+                   "not collapsed (collapsed_line takes whole offsets only), so ring 0 runs up the corridor and back")
+def test_corridor_off_a_room_is_driven_once():
+    from planners import plan_sweep
+
+    r = 0.999
+    room = box(0, 0, 20, 20)
+    alone = plan_sweep(room, 1, r).tour_length
+    with_corridor = plan_sweep(room.union(box(20, 9, 220, 11)), 1, r).tour_length
+    # the corridor's centre line is 200 long and the open tour may end at its far end (today: +392.6)
+    assert with_corridor - alone <= 200 + 4 * r
