@@ -45,12 +45,12 @@ from shapely.ops import substring
 from areas import QUAD_SEGS, area_bound, coverable_region, free_parts, validate_area
 from areas.checks import check_number
 from areas.frame import LocalFrame
-from planners.frame import plan_to_map
+from planners.frame import enter_in_map_terms, plan_to_map
 from planners.inputs import MAX_AREA_RATIO, check_cost_model, check_starts, check_work, validate_inputs
 from planners.plan import PathPiece, Plan, Tour
 from planners.repairs import Repairs
 from planners.split import robot_path, split_tour
-from planners.starts import check_clearance, enter_free_space
+from planners.starts import check_clearance
 from planners.visibility import FreeSpaceRouter
 
 __all__ = ["plan_boustrophedon", "sweep_segments", "boustrophedon_cells"]
@@ -88,12 +88,13 @@ def _check_angle(angle):
     return [a % 180.0]
 
 
-def _check_starts(area, r: float, starts, k: int, clearance: float, router: FreeSpaceRouter):
+def _check_starts(area, r: float, starts, k: int, clearance: float, router: FreeSpaceRouter,
+                  frame: LocalFrame | None = None):
     """The starts and their entries into the free space (:mod:`planners.starts`), or (None, None)."""
     st = check_starts(starts, k)
     if st is None:
         return None, None
-    return st, enter_free_space(area, r, st, router, clearance=clearance)
+    return st, enter_in_map_terms(area, r, st, router, frame or LocalFrame(), clearance=clearance)
 
 
 def _check_connected(free, r: float):
@@ -685,7 +686,7 @@ def plan_boustrophedon(
     router = FreeSpaceRouter(free)
     given_starts = check_starts(starts, k)
     st, entries = _check_starts(poly, r, None if given_starts is None else frame.points_to_local(given_starts), k,
-                                clearance, router)
+                                clearance, router, frame)
     timings["router"] = time.perf_counter() - t
 
     t = time.perf_counter()

@@ -30,7 +30,7 @@ from areas.frame import LocalFrame
 
 from .plan import Plan, Tour
 
-__all__ = ["ShiftedRouter", "plan_to_local", "plan_to_map"]
+__all__ = ["ShiftedRouter", "enter_in_map_terms", "plan_to_local", "plan_to_map"]
 
 
 class ShiftedRouter:
@@ -140,3 +140,25 @@ def plan_to_local(plan: Plan, frame: LocalFrame) -> Plan:
     r = plan.router
     router = r.local if isinstance(r, ShiftedRouter) and r.frame == frame else None
     return _shift_plan(plan, frame, -1.0, router)
+
+
+def enter_in_map_terms(area, radius: float, starts, router, frame: LocalFrame, **options):
+    """:func:`planners.starts.enter_free_space` in the local ``frame``; a refusal is told in map coordinates.
+
+    The check runs on the local ``area``, ``starts`` and ``router``; when it refuses the starts, it is
+    run once more in map coordinates (a :class:`ShiftedRouter`), so that the message names the robots'
+    positions as the caller gave them.
+    """
+    from .starts import enter_free_space
+
+    try:
+        return enter_free_space(area, radius, starts, router, **options)
+    except ValueError as exc:
+        if frame.is_identity:
+            raise
+        try:
+            enter_free_space(frame.to_map(area), radius, frame.points_to_map(starts), ShiftedRouter(router, frame),
+                             **options)
+        except ValueError as again:
+            raise again from None
+        raise exc from None

@@ -45,7 +45,7 @@ from areas.checks import check_number
 from areas.frame import LocalFrame
 
 from .contours import contour_rings
-from .frame import plan_to_map
+from .frame import enter_in_map_terms, plan_to_map
 from .graph import build_graph
 from .inputs import (
     MAX_AREA_RATIO,
@@ -69,7 +69,7 @@ from .postman import (
 from .repairs import Repairs, count
 from .spiral import spiral_cuts
 from .split import Piece, robot_path, speed_models, split_tour
-from .starts import Entries, check_clearance, enter_free_space
+from .starts import Entries, check_clearance
 from .visibility import FreeSpaceRouter
 
 __all__ = ["AUTO_SPACING", "SPACING_TIE", "PartGraph", "PartTour", "generate_paths", "graph_for_part", "plan_sweep",
@@ -405,7 +405,7 @@ def _robots_for_parts(req: _Request, parts, router) -> tuple[np.ndarray | None, 
     k, r = req.k, req.r
     part_of = entries = None
     if req.starts is not None:
-        entries = enter_free_space(req.area, r, req.starts, router, clearance=req.start_clearance)
+        entries = enter_in_map_terms(req.area, r, req.starts, router, req.frame, clearance=req.start_clearance)
         part_of = entries.part_of
     if len(parts) <= 1:
         return part_of, entries

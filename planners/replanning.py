@@ -58,9 +58,8 @@ from shapely.geometry import LineString, Polygon
 from areas import free_space
 from areas.frame import LocalFrame
 
-from .frame import plan_to_local, plan_to_map
+from .frame import enter_in_map_terms, plan_to_local, plan_to_map
 from .plan import CostModel, PathPiece, Plan, Tour, turning_angles
-from .starts import enter_free_space
 from .visibility import FreeSpaceRouter
 
 __all__ = ["APPROACH_POINTS", "left_stretches", "leftover_tour", "replan"]
@@ -685,14 +684,14 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
         if len(obstacles):
             obstacles = np.column_stack([frame.points_to_local(obstacles[:, :2]), obstacles[:, 2]])
         local = _replan(plan_to_local(plan, frame), progress, survivors, frame.points_to_local(positions), cm, t0,
-                        late, obstacles)
+                        late, obstacles, frame)
         return plan_to_map(local, frame)
     return _replan(plan, progress, survivors, positions, cm, t0, late, obstacles)
 
 
 def _replan(plan: Plan, progress: np.ndarray, survivors: list, positions: np.ndarray, cm: CostModel,
-            t0: float, late: np.ndarray, obstacles: np.ndarray) -> Plan:
-    """:func:`replan` on checked arguments, all in one frame."""
+            t0: float, late: np.ndarray, obstacles: np.ndarray, frame: LocalFrame | None = None) -> Plan:
+    """:func:`replan` on checked arguments, all in ``frame`` (messages in map coordinates)."""
     k = plan.n_robots
     r = float(plan.radius)
     clearance = float(plan.diagnostics.get("start_clearance", 0.0))
@@ -712,7 +711,8 @@ def _replan(plan: Plan, progress: np.ndarray, survivors: list, positions: np.nda
         discs, ignored = np.zeros((0, 3)), 0
     members = np.asarray(survivors)
     late = late[members]
-    entries = enter_free_space(plan.area, r, positions[members], router, clearance=clearance, robots=members)
+    entries = enter_in_map_terms(plan.area, r, positions[members], router, frame or LocalFrame(), clearance=clearance,
+                                 robots=members)
     timings["router"] = time.perf_counter() - t
 
     t = time.perf_counter()

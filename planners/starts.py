@@ -115,7 +115,8 @@ class Entries:
 
 
 def _names(bad, pts, names, extra=None) -> str:
-    return ", ".join(f"robot_{names[i]} at ({pts[i, 0]:g}, {pts[i, 1]:g})" + ("" if extra is None else extra[i])
+    # 10 significant digits: a position in UTM coordinates (4000012.5) is still told to the centimetre
+    return ", ".join(f"robot_{names[i]} at ({pts[i, 0]:.10g}, {pts[i, 1]:.10g})" + ("" if extra is None else extra[i])
                      for i in bad[:5]) + (f" and {len(bad) - 5} more" if len(bad) > 5 else "")
 
 

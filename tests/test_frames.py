@@ -143,6 +143,8 @@ def test_starts_and_replan_in_map_coordinates():
     assert blocked_far.tour_length == pytest.approx(blocked_near.tour_length, rel=1e-9)
     assert blocked_far.diagnostics["replan"]["blocked_work"] == pytest.approx(
         blocked_near.diagnostics["replan"]["blocked_work"], rel=1e-9, abs=1e-9)
+    with pytest.raises(ValueError, match=r"at \(500020, 4000010\)"):  # inside the obstacle, named in map terms
+        replan(far, prog, [0], np.array([[20.0, 10.0], here[1]]) + FAR_AWAY)
     # and from a plan read back from JSON (no router: it is built in the local frame)
     read = type(far).from_json(far.to_json())
     assert replan(read, prog, [0], here + FAR_AWAY).tour_length == pytest.approx(again_near.tour_length, rel=1e-9)
@@ -251,3 +253,9 @@ def test_planned_team_far_away_same_coverage_and_metrics(tmp_path):
         assert far[key] == pytest.approx(near[key], rel=1e-7, abs=1e-9), key
     np.testing.assert_allclose(np.asarray(far["start_positions"]) - FAR_AWAY, near["start_positions"], atol=1e-9)
     assert far["repairs"] == near["repairs"] == {}
+
+
+@pytest.mark.parametrize("planner", [plan_sweep, plan_boustrophedon])
+def test_start_messages_name_map_coordinates(planner):
+    with pytest.raises(ValueError, match=r"robot_1 at \(500030, 4000000\)"):
+        planner(shifted(box(0, 0, 20, 10)), 2, 1.0, starts=[(500002.0, 4000002.0), (500030.0, 4000000.0)])
