@@ -698,6 +698,8 @@ def _with_starts(prof, appr, k, cuts0, improve):
 
 #: Distinct robot orders searched exhaustively (every team of k <= 6 has at most 6! = 720).
 EXACT_ORDERS = 720
+#: With start positions, the heuristic starts from each of up to this many orders of the speeds.
+STARTS_ORDERS = 30
 
 
 def speed_models(cost_model: CostModel, speeds) -> list[CostModel]:
@@ -976,7 +978,63 @@ def _team_with_starts(team: _Team, appr: _Approach, k: int, order0, cuts0, impro
         order = best[1]
         if not improved:
             break
+    if improve:
+        # the local search on the cut points, then a new assignment for them, while it helps
+        for _ in range(3):
+            cuts = _team_pair_sweeps(team, best[2], best[1], appr)
+            mk = evaluate(best[1], cuts)
+            if mk <= best[0]:
+                best = (mk, best[1], cuts)
+            new_order = _team_assign(team, appr, best[2], k)
+            mk2 = evaluate(new_order, best[2])
+            if not mk2 < best[0] * (1 - 1e-12):
+                break
+            best = (mk2, new_order, best[2])
     return best[1], best[2]
+
+
+def _team_pair_sweeps(team: _Team, cuts, order, appr: _Approach, *, max_sweeps: int = 3, n_grid: int = 24,
+                      zooms: int = 4):
+    """Local search on the cut points with approaches: re-split each adjacent pair of pieces.
+
+    For cut i (between pieces i and i+1) a grid of positions between its neighbours is tried
+    at once, then a finer grid around the best, several times; a move is taken when it lowers
+    the larger of the two pieces' costs (so the makespan never rises). Sweeps repeat while
+    some move helps.
+    """
+    geo = team.geo
+    cuts = np.array(cuts, float)
+    k = len(order)
+    order = np.asarray(order)
+    for _ in range(max_sweeps):
+        changed = False
+        for i in range(k - 1):
+            full = np.concatenate([[geo.a0], cuts, [geo.b_last]])
+            lo, hi = float(full[i]), float(full[i + 2])
+            if not hi > lo:
+                continue
+            cur = _team_evaluate(team, cuts, order, appr)
+            best_m, best_x = max(cur[i], cur[i + 1]), cuts[i]
+            a, b = lo, hi
+            for _ in range(zooms):
+                xs = np.linspace(a, b, n_grid)
+                trial = np.repeat(cuts[None], n_grid, axis=0)
+                trial[:, i] = xs
+                trial = np.maximum.accumulate(geo.snap(trial), axis=1)
+                c = _team_evaluate(team, trial, order, appr)
+                m = np.maximum(c[:, i], c[:, i + 1])
+                j = int(np.argmin(m))
+                if m[j] < best_m * (1 - 1e-12):
+                    best_m, best_x = float(m[j]), float(trial[j, i])
+                step = (b - a) / (n_grid - 1)
+                a, b = max(lo, xs[j] - step), min(hi, xs[j] + step)
+            if best_x != cuts[i]:
+                cuts[i] = best_x
+                cuts = np.maximum.accumulate(cuts)
+                changed = True
+        if not changed:
+            break
+    return cuts
 
 
 def _split_team(tour, k, cost_model, speeds, st, approach, improve):
@@ -995,7 +1053,18 @@ def _split_team(tour, k, cost_model, speeds, st, approach, improve):
     appr = None
     if st is not None:
         appr = _Approach(approach or straight_approach(st), geo, k, team.betas)
-        order, cuts = _team_with_starts(team, appr, k, order, cuts, improve)
+        starts = [(np.asarray(order), np.asarray(cuts))]
+        if improve and total > 0 and _n_class_orders(team.cls) <= STARTS_ORDERS:
+            # from every order of the speeds along the tour (with its exact cut), not only the best
+            # one without starts: where the robots stand can make another order better
+            for seq in _class_orders(team.cls):
+                o = np.array([_robots_in(team.cls, seq)])
+                _, o1, c1 = _team_search(team, o, _share_cuts(team, o))
+                starts.append((o1, c1))
+        # one round of cut and assignment from each, the full search from the best of them
+        tried = [_team_with_starts(team, appr, k, o, c, False) for o, c in starts]
+        mks = [float(_team_evaluate(team, c, o, appr).max()) for o, c in tried]
+        order, cuts = _team_with_starts(team, appr, k, *tried[int(np.argmin(mks))], improve)
     return _make_pieces(geo, cuts, np.asarray(order), appr, st)
 
 
