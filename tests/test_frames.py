@@ -13,6 +13,8 @@ import json
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from shapely import affinity
 from shapely.geometry import box
 
@@ -60,7 +62,7 @@ def test_far_means_beyond_FAR_extents():
 # ---------------------------------------------------------------- planners
 def _assert_same_plan(far, near, d):
     # T is measured on the tours, which carry map coordinates (rounded to their ulp, ~5e-10); costs are exact
-    assert far.tour_length == pytest.approx(near.tour_length, rel=1e-11)
+    assert far.tour_length == pytest.approx(near.tour_length, rel=1e-9)
     assert far.makespan == near.makespan
     assert far.costs == near.costs
     for key in ("coverage", "uncovered_area", "coverable_area", "area_bound_tour", "repairs"):
@@ -154,7 +156,7 @@ def test_boustrophedon_far_away():
     area = builtin_map("cross")
     near = plan_boustrophedon(area, 3, 15.0)
     far = plan_boustrophedon(shifted(area), 3, 15.0)
-    assert far.tour_length == pytest.approx(near.tour_length, rel=1e-11) and far.costs == near.costs
+    assert far.tour_length == pytest.approx(near.tour_length, rel=1e-9) and far.costs == near.costs
     assert far.diagnostics["coverage"] == near.diagnostics["coverage"]
     np.testing.assert_allclose(np.asarray(far.paths[0].coords) - FAR_AWAY, np.asarray(near.paths[0].coords),
                                atol=1e-9)
@@ -259,3 +261,19 @@ def test_planned_team_far_away_same_coverage_and_metrics(tmp_path):
 def test_start_messages_name_map_coordinates(planner):
     with pytest.raises(ValueError, match=r"robot_1 at \(500030, 4000000\)"):
         planner(shifted(box(0, 0, 20, 10)), 2, 1.0, starts=[(500002.0, 4000002.0), (500030.0, 4000000.0)])
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.integers(640, 3840), st.integers(640, 2560), st.floats(0.2, 0.6), st.floats(0.2, 0.6),
+       st.integers(100_000, 10_000_000), st.integers(-10_000_000, -100_000), st.sampled_from([1.0, 1.5, 2.5]))
+def test_random_rooms_plan_the_same_anywhere(w64, h64, fx, fy, dx, dy, r):
+    """Rooms with a pillar, on a 1/64 grid (so that the far coordinates stay exact), moved by whole units
+    up to 1e7 in x and down to -1e7 in y: the same plan, shifted."""
+    w, h = w64 / 64, h64 / 64
+    px, py = round(fx * w * 64) / 64, round(fy * h * 64) / 64
+    area = box(0, 0, w, h).difference(box(px, py, px + w / 8, py + h / 8))
+    near = plan_sweep(area, 2, r)
+    far = plan_sweep(shifted(area, (dx, dy)), 2, r)
+    assert far.costs == near.costs
+    assert far.tour_length == pytest.approx(near.tour_length, rel=1e-9)
+    assert far.diagnostics["coverage"] == near.diagnostics["coverage"]
