@@ -23,7 +23,7 @@ from shapely.geometry import LinearRing, LineString, MultiPolygon, Polygon
 
 from areas import QUAD_SEGS
 
-__all__ = ["COLLAPSE_WIDTH", "collapsed_line", "contour_rings", "polygon_rings"]
+__all__ = ["COLLAPSE_WIDTH", "STRIP_LENGTH", "collapsed_line", "contour_rings", "polygon_rings"]
 
 #: A ring's polygon at most this wide (times the ring spacing) and straight is a line: it is driven
 #: once along its centre line, not out along one side and back along the other.
@@ -78,6 +78,50 @@ def collapsed_line(poly, spacing: float) -> LineString | None:
     return LineString([a, b])
 
 
+#: A thin stretch of a wider offset is driven once only if it is at least this long (times the spacing):
+#: the opening that finds such stretches also trims every convex corner by a sliver, which stays in the ring.
+STRIP_LENGTH = 0.5
+
+
+def _poly_paths(poly, spacing: float) -> list[LineString]:
+    """The paths of one offset polygon: its centre line if it is a straight strip; else its rings, with
+    the straight thin stretches (a corridor barely wider than 2r off a room) cut off and driven once,
+    each along its centre line from the nearest point of the rest's ring."""
+    line = collapsed_line(poly, spacing)
+    if line is not None:
+        return [line]
+    if not isinstance(poly, Polygon) or poly.is_empty:
+        return polygon_rings(poly)
+    rho = 0.5 * COLLAPSE_WIDTH * spacing  # an opening by rho removes what is at most COLLAPSE_WIDTH * spacing wide
+    # mitred: the opening then keeps every corner wider than the mitre limit exactly (cheap and few slivers)
+    core = shapely.buffer(poly, -rho, join_style="mitre")
+    opened = shapely.buffer(core, rho, join_style="mitre")
+    if poly.area - opened.area <= 1e-9 * spacing * spacing:
+        return polygon_rings(poly)  # nothing thin (the overlay below costs far more than this test)
+    thin = shapely.difference(poly, opened)
+    strips = []
+    for piece in getattr(thin, "geoms", [thin]):
+        if isinstance(piece, Polygon) and not piece.is_empty:
+            axis = collapsed_line(piece, spacing)
+            if axis is not None and axis.length >= STRIP_LENGTH * spacing:
+                strips.append((piece, axis))
+    if not strips:
+        return polygon_rings(poly)
+    rest = shapely.difference(poly, shapely.union_all([pc for pc, _ in strips]))
+    rest = max(getattr(rest, "geoms", [rest]), key=lambda g: g.area)  # the wide part (slivers at the mouths dropped)
+    if not isinstance(rest, Polygon) or rest.is_empty:
+        return polygon_rings(poly)
+    out = polygon_rings(rest)
+    edge = rest.boundary
+    for _, axis in strips:
+        a, b = np.asarray(axis.coords)
+        if edge.distance(shapely.points(a)) > edge.distance(shapely.points(b)):
+            a, b = b, a  # a: the mouth
+        mouth = np.asarray(shapely.line_interpolate_point(edge, edge.project(shapely.points(a))).coords[0])
+        out.append(LineString([mouth, a, b]))
+    return out
+
+
 def contour_rings(free, spacing: float, *, quad_segs: int = QUAD_SEGS, max_rings: int = 10_000):
     """Boundaries of the free space and of its successive inner offsets.
 
@@ -94,7 +138,9 @@ def contour_rings(free, spacing: float, *, quad_segs: int = QUAD_SEGS, max_rings
     -------
     list of LineString
         Closed rings, outermost first; an offset that collapsed to a straight strip
-        (see :func:`collapsed_line`) gives its centre line instead of a ring.
+        (see :func:`collapsed_line`) gives its centre line instead of a ring, and a straight
+        thin stretch at least ``STRIP_LENGTH`` spacings long of a wider offset is cut off
+        and given as its centre line from the nearest point of the rest's ring.
     """
     if not spacing > 0:
         raise ValueError(f"spacing must be > 0, got {spacing}")
@@ -104,7 +150,6 @@ def contour_rings(free, spacing: float, *, quad_segs: int = QUAD_SEGS, max_rings
         if current.is_empty:
             break
         for poly in getattr(current, "geoms", [current]):
-            line = collapsed_line(poly, spacing)
-            rings.extend([line] if line is not None else polygon_rings(poly))
+            rings.extend(_poly_paths(poly, spacing))
         current = shapely.buffer(current, -spacing, quad_segs=quad_segs)
     return rings

@@ -407,14 +407,32 @@ def test_collapse_leaves_the_offsets_of_wide_areas_alone():
     assert [round(rg.length, 6) for rg in rings] == [280.0, 120.0]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14 section 3: a thin stretch inside a wider part of the free space is "
-                   "not collapsed (collapsed_line takes whole offsets only), so ring 0 runs up the corridor and back")
 def test_corridor_off_a_room_is_driven_once():
     from planners import plan_sweep
 
     r = 0.999
     room = box(0, 0, 20, 20)
-    alone = plan_sweep(room, 1, r).tour_length
-    with_corridor = plan_sweep(room.union(box(20, 9, 220, 11)), 1, r).tour_length
-    # the corridor's centre line is 200 long and the open tour may end at its far end (today: +392.6)
-    assert with_corridor - alone <= 200 + 4 * r
+    area = room.union(box(20, 9, 220, 11))
+    rings = contour_rings(free_space(area, r), 2 * r)
+    # ring 0 of the room, and the corridor's centre line from the room's ring to the corridor's end
+    strip = [rg for rg in rings if not rg.is_closed]
+    assert len(strip) == 1 and strip[0].coords[-1][0] == pytest.approx(219.001, abs=1e-6)
+    assert strip[0].distance(rings[0]) == 0.0
+    alone = plan_sweep(room, 1, r)
+    both = plan_sweep(area, 1, r)
+    # the open tour ends at the corridor's far end: about 200 more than the room alone (both ways: +392.6)
+    assert 198 < both.tour_length - alone.tour_length <= 200 + 2 * r
+    assert both.diagnostics["coverage"] > 0.999 and both.diagnostics["repairs"] == {}
+
+
+def test_thin_stretches_shorter_than_strip_length_stay_in_the_ring():
+    from planners.contours import STRIP_LENGTH
+
+    r = 0.999
+    stub = box(0, 0, 20, 20).union(box(20, 9, 20 + 0.8 * STRIP_LENGTH * 2 * r, 11))  # its free space: 0.8 of that
+    free = free_space(stub, r)
+    assert free.bounds[2] > 19.001 + 0.5 * STRIP_LENGTH * 2 * r  # a thin stub sticks out of the room's square
+    rings = contour_rings(free, 2 * r)
+    assert all(rg.is_closed for rg in rings)
+    # ring 0 is the free space's boundary, out along the stub and back
+    assert rings[0].length == free.exterior.length > 4 * 18.002 + 0.5
