@@ -277,3 +277,19 @@ def test_random_rooms_plan_the_same_anywhere(w64, h64, fx, fy, dx, dy, r):
     assert far.costs == near.costs
     assert far.tour_length == pytest.approx(near.tour_length, rel=1e-9)
     assert far.diagnostics["coverage"] == near.diagnostics["coverage"]
+
+
+@pytest.mark.parametrize("policy", ["boustrophedon", "random_walk", "bounce", "spiral", "wall_follow",
+                                    "potential_field"])
+def test_every_team_far_away_scores_as_at_the_origin(tmp_path, policy):
+    from baselines.episode import run_episode
+    from baselines.spec import RunSpec
+
+    recs = []
+    for name, geom in (("near", builtin_map("cross")), ("far", shifted(builtin_map("cross")))):
+        path = tmp_path / f"{name}.wkt"
+        path.write_text(shapely.to_wkt(geom, rounding_precision=-1))
+        recs.append(run_episode(RunSpec(policy, str(path), n_robots=3, radius=15.0, seed=0, max_time=30.0)))
+    near, far = recs
+    for key in ("coverage", "collisions", "steps", "overlap_ratio", "path_length_max"):
+        assert far[key] == pytest.approx(near[key], rel=1e-7, abs=1e-9), key
