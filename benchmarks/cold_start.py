@@ -28,8 +28,11 @@ import numpy as np
 
 #: The child's program: one reset and three steps of the default environment.
 CHILD = r"""
-import json, time
-w0, c0 = time.perf_counter(), time.process_time()
+import json, resource, time
+def cpu():  # this process and the helper processes it waited for (sweep_env.warmup)
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + r.ru_utime + r.ru_stime
+w0, c0 = time.perf_counter(), cpu()
 from numba.core import event
 compiled = []
 class _Count(event.Listener):
@@ -39,16 +42,16 @@ class _Count(event.Listener):
         compiled.append(ev.data["dispatcher"].py_func.__qualname__)
 event.register("numba:compile", _Count())
 import sweep_env
-w1, c1 = time.perf_counter(), time.process_time()
+w1, c1 = time.perf_counter(), cpu()
 env = sweep_env.parallel_env(area="kurabayashi1996", n_robots=5)
 env.reset(seed=0)
-w2, c2 = time.perf_counter(), time.process_time()
+w2, c2 = time.perf_counter(), cpu()
 actions = {a: env.action_space(a).sample() for a in env.agents}
 env.step(actions)
-w3, c3 = time.perf_counter(), time.process_time()
+w3, c3 = time.perf_counter(), cpu()
 env.step(actions)
 env.step(actions)
-w4, c4 = time.perf_counter(), time.process_time()
+w4, c4 = time.perf_counter(), cpu()
 print(json.dumps({
     "wall": {"import": w1 - w0, "reset": w2 - w1, "first step": w3 - w2, "first 3 steps": w4 - w2,
              "total": w4 - w0},

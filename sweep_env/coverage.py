@@ -126,6 +126,7 @@ from .kernels import (
     unite_pieces,
 )
 from .rings import RingStore, points_inside, region_in_box
+from .warmup import compile_union_in_background, wait_for_union
 
 __all__ = ["TiledCoverage", "capsules"]
 
@@ -580,6 +581,9 @@ class TiledCoverage:
     ):
         if not isinstance(robot_sets, bool):
             raise TypeError(f"robot_sets must be True or False, got {robot_sets!r}")
+        # In a fresh install the compiled union (half of all compilation) compiles in a
+        # helper process meanwhile; the first union waits for it (sweep_env.warmup).
+        compile_union_in_background()
         self.robot_sets = robot_sets
         if not isinstance(area, Polygon) or area.is_empty:
             raise TypeError("area must be a non-empty shapely Polygon (holes are obstacles)")
@@ -1168,6 +1172,7 @@ class TiledCoverage:
         updated), with the tiles' areas and versions ``w_area``, ``w_ver`` (updated in
         place); returns the statuses, gains and the room the last piece left lacked."""
         rings = self._rings
+        wait_for_union()  # a helper process compiling the kernel into the cache (the first time only)
         status, gain, rings.n_xy, rings.n_rings, need_xy, need_rings = unite_pieces(
             s, e, d, tiles, coords, starts, stops, p_area, held, self.radius, _arc_offsets(self.quad_segs),
             self._tile_box, self._vertex_limit, _GAIN_TOL, self._union_eps, *rings.arrays(), rings.n_xy,

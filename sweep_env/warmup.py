@@ -2,26 +2,138 @@
 
 The first step of the first episode in a fresh install pays numba's compilation of
 the step's kernels; later processes load them from the cache beside the sources.
-:func:`warm_up` does that work up front, so that a harness can do it once in the
-parent before it starts worker processes: forked workers inherit the compiled
-code, and spawned ones load it from the cache instead of compiling it side by side.
+Two things cut that first wait:
+
+- :func:`compile_union_in_background`: the compiled union
+  (:func:`sweep_env.kernels.unite_pieces`) is more than half of all compilation. When
+  it is not in the cache, the first :class:`~sweep_env.coverage.TiledCoverage` of a
+  process starts a helper process that compiles it into the cache while this process
+  builds the environment and compiles the other kernels (a machine has two cores or
+  more); the first union waits for the helper (:func:`wait_for_union`) and loads it
+  from the cache. Nothing else changes: the same compiled code runs either way. The
+  helpers of processes started together take turns on a lock file beside the cache,
+  so the union is compiled once, not side by side (the second loads it). Set
+  ``SWEEP_ENV_BACKGROUND_COMPILE=0`` to compile everything in the process itself.
+- :func:`warm_up` does all the work up front, so that a harness can do it once in the
+  parent before it starts worker processes: forked workers inherit the compiled
+  code, and spawned ones load it from the cache instead of compiling it side by side.
 
 Examples
 --------
 >>> seconds = warm_up()
 >>> warm_up() == 0.0  # the second call in a process does nothing
 True
+>>> wait_for_union()  # nothing to wait for any more
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import time
 
 import numpy as np
 
-__all__ = ["warm_up"]
+__all__ = ["compile_union_in_background", "union_signature", "wait_for_union", "warm_up"]
 
 _DONE = False
+#: The helper process compiling the union, and the process that started it.
+_HELPER: subprocess.Popen | None = None
+_HELPER_PID = -1
+
+
+def union_signature():
+    """The argument types of the step's one call signature of
+    :func:`sweep_env.kernels.unite_pieces` (as :meth:`TiledCoverage._unite_pieces
+    <sweep_env.coverage.TiledCoverage>` calls it), for compiling it ahead of the call."""
+    import numba
+
+    xy = np.zeros((1, 2))  # float64 (n, 2)
+    f = np.zeros(1)
+    i = np.zeros(1, dtype=np.int64)
+    args = (xy, xy, f, i, xy, i, i, f, f, 1.0, f, np.zeros((1, 4)), i, 1.0, 1.0,  # pieces, radius, arc, boxes
+            xy, i, i, np.zeros((1, 4)), i, i, 0, 0,  # the ring store and its counts
+            f, i, np.zeros(1, dtype=bool))  # tile areas, versions, stale flags
+    return tuple(numba.typeof(a) for a in args)
+
+
+def _lock_path() -> str | None:
+    from .kernels import unite_pieces
+
+    try:
+        return os.path.join(unite_pieces._cache._cache_path, "unite_pieces.compile-lock")
+    except AttributeError:  # no on-disk cache
+        return None
+
+
+def _union_ready() -> bool:
+    """Whether this process has the union already, or the cache holds it (numba loads it
+    at the first call; a stale entry is compiled then, which is slower, not wrong)."""
+    from .kernels import unite_pieces
+
+    if unite_pieces.signatures:
+        return True
+    try:
+        return os.path.exists(unite_pieces._cache._cache_file._index_path)
+    except AttributeError:
+        return True  # no cache to fill: nothing to gain from a helper
+
+
+def compile_union_in_background() -> bool:
+    """Start a helper process that compiles the union into numba's cache, unless this
+    process has it, the cache holds it, a helper runs already, or it is switched off
+    (``SWEEP_ENV_BACKGROUND_COMPILE=0``, or numba's JIT disabled). Returns whether one
+    was started. Never raises: without a helper the first union compiles in place."""
+    global _HELPER, _HELPER_PID
+    import numba
+
+    if os.environ.get("SWEEP_ENV_BACKGROUND_COMPILE", "1") == "0" or numba.config.DISABLE_JIT:
+        return False
+    if (_HELPER is not None and _HELPER_PID == os.getpid()) or _union_ready():
+        return False
+    lock = _lock_path()
+    if lock is None:
+        return False
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    env = dict(os.environ)
+    env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    try:
+        _HELPER = subprocess.Popen([sys.executable, "-c", "from sweep_env.warmup import _compile_union; "
+                                    f"_compile_union({lock!r})"], env=env, stdin=subprocess.DEVNULL,
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    except OSError:
+        return False
+    _HELPER_PID = os.getpid()
+    return True
+
+
+def wait_for_union() -> None:
+    """Wait for the helper process started by :func:`compile_union_in_background`
+    (if any, in this process)."""
+    global _HELPER
+    helper, _HELPER = _HELPER, None
+    if helper is not None and _HELPER_PID == os.getpid():
+        try:
+            helper.wait()
+        except OSError:
+            pass
+
+
+def _compile_union(lock: str) -> None:
+    """The helper process: compile the union into the cache (or load it, if another
+    helper compiled it meanwhile), holding the lock file."""
+    from .kernels import unite_pieces
+
+    try:
+        import fcntl
+    except ImportError:  # not POSIX: no lock, the helpers may compile side by side
+        fcntl = None
+    os.makedirs(os.path.dirname(lock), exist_ok=True)
+    with open(lock, "a") as fh:
+        if fcntl is not None:
+            fcntl.flock(fh, fcntl.LOCK_EX)  # released when the file closes, or the process dies
+        unite_pieces.compile(union_signature())
 
 
 def warm_up() -> float:
@@ -54,5 +166,6 @@ def warm_up() -> float:
             env.step({a: env.action_space(a).sample() for a in env.agents})
     env.metrics()
     env.close()
+    wait_for_union()
     _DONE = True
     return time.perf_counter() - t0

@@ -142,3 +142,17 @@ def test_docstring_examples(name):
 
     mod = importlib.import_module(f"sweep_env.{name}")
     assert doctest.testmod(mod, optionflags=doctest.ELLIPSIS).failed == 0
+
+
+def test_the_union_is_compiled_for_the_one_signature_the_helper_process_compiles():
+    # The helper process of sweep_env.warmup compiles unite_pieces for union_signature()
+    # ahead of the first step: a step must call it with exactly those types, or the
+    # first union would compile a second time in the process itself.
+    from sweep_env import warmup
+    from sweep_env.kernels import unite_pieces
+
+    warmup.warm_up()
+    assert unite_pieces.signatures == [warmup.union_signature()]
+    # compiled in this process already: no helper is started, and waiting returns at once
+    assert warmup.compile_union_in_background() is False
+    warmup.wait_for_union()
