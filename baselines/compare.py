@@ -5,7 +5,7 @@
         [--plots DIR] [--gif] [--processes P] [--backend {local,ray} [--address ADDR]]
         [--sb3-model FILE] [--starts {random,depot,planned} [--depot X Y]]
         [--fail WHO@T ...] [--pause WHO@T+D ...] [--action-noise S] [--position-noise S]
-        [--max-speed V] [--dt S]
+        [--max-speed V] [--dt S] [--speeds F ...] [--radii R ...]
 
 Scenario (recorded in every record): ``--starts`` says where every team starts
 (``random``: the seed's random positions, the default; ``depot``: packed around
@@ -18,6 +18,13 @@ robot_1@10+5`` (or ``1@10+5``) holds a robot still for 5 s from t = 10 s.
 ``--action-noise S`` and ``--position-noise S`` are the environment's noises.
 ``--max-speed V`` (map units/s; default 4/3 of the sweep radius per second) and
 ``--dt S`` (default 0.1 s) set the robots' speed and the step, e.g. for a map in metres.
+
+A mixed team: ``--speeds 1 1 0.5`` gives each robot its speed as a factor of the
+max speed (``--max-speed``, or the environment's default: 20 units/s for r = 15),
+``--radii 15 15 10`` each robot its sweep
+radius (then ``--radius`` is not given: the team is named by its smallest radius).
+Both need one value per robot and a single ``--robots`` value; every team (planned
+and reactive) drives the same robots, and every record carries the abilities.
 
 Prints one table per map with mean ± std over seeds: final coverage, time to
 the coverage goal (and to 90 %), overlap ratio, collisions, contact time, the
@@ -73,18 +80,19 @@ def _stats(values):
 
 
 def summarise(records: list[dict]) -> list[dict]:
-    """Group records by (map, n_robots, radius, policy): means, stds and counts over the runs that finished.
+    """Group records by (map, n_robots, radius, team, policy): means, stds and counts over the runs that finished.
 
     Each row has ``runs`` (all runs of the group), ``failed`` (how many of them failed) and,
     for each metric, ``(mean, std, count)`` over the runs that finished.
     """
     groups: dict[tuple, list[dict]] = {}
     for r in records:
-        groups.setdefault((r["map"], r["n_robots"], r["radius"], r["policy"]), []).append(r)
+        groups.setdefault((r["map"], r["n_robots"], r["radius"], r.get("team", ""), r["policy"]), []).append(r)
     rows = []
-    for (m, k, rad, pol), rs in groups.items():
+    for (m, k, rad, team, pol), rs in groups.items():
         ok = [r for r in rs if not is_failed(r)]
-        row = {"map": m, "n_robots": k, "radius": rad, "policy": pol, "runs": len(rs), "failed": len(rs) - len(ok)}
+        row = {"map": m, "n_robots": k, "radius": rad, "team": team, "policy": pol, "runs": len(rs),
+               "failed": len(rs) - len(ok)}
         for key in ("coverage", "completion_time", "overlap_ratio", "collisions", "contact_time",
                     "path_length_max", "planned_time", "wall_time"):
             row[key] = _stats([r[key] for r in ok])
@@ -152,15 +160,17 @@ def speedups(rows: list[dict], reference: str = "planned", goal: float = 0.99,
     A policy that never reached the goal within the time limit gets a lower bound
     (``> max_time / t_ref``). Failed runs are left out; a group with none finished is skipped.
     """
+    def group(r):
+        return r["map"], r["n_robots"], r["radius"], r.get("team", "")
+
     lines = []
-    for key in dict.fromkeys((r["map"], r["n_robots"], r["radius"]) for r in rows):
-        ref = next((r for r in rows if (r["map"], r["n_robots"], r["radius"]) == key and r["policy"] == reference),
-                   None)
+    for key in dict.fromkeys(group(r) for r in rows):
+        ref = next((r for r in rows if group(r) == key and r["policy"] == reference), None)
         if ref is None or ref["completion_time"][0] is None:
             continue
         t_ref = ref["completion_time"][0]
         for r in rows:
-            if (r["map"], r["n_robots"], r["radius"]) != key or r["policy"] == reference:
+            if group(r) != key or r["policy"] == reference:
                 continue
             finished = r["runs"] - r.get("failed", 0)
             if not finished:
@@ -199,6 +209,10 @@ def scenario_line(spec: RunSpec) -> str:
     for key, label in (("max_speed", "max speed {:g} units/s"), ("dt", "dt {:g} s")):
         if key in spec.env_kwargs:
             parts.append(label.format(spec.env_kwargs[key]))
+    if spec.speeds is not None:
+        parts.append("speeds " + ", ".join(f"{v:g}" for v in spec.max_speeds) + " units/s")
+    if spec.radii is not None:
+        parts.append("sweep radii " + ", ".join(f"{v:g}" for v in spec.radii))
     return "scenario: " + "; ".join(parts)
 
 
@@ -209,7 +223,8 @@ def _write_csv(path: Path, records: list[dict]):
         w.writeheader()
         for r in records:
             row = {k: r.get(k) for k in keys}
-            for key in ("repairs", "start_positions", "failures", "pauses", "failed"):
+            for key in ("repairs", "start_positions", "failures", "pauses", "failed", "speeds", "sweep_radii",
+                        "robot_radii"):
                 row[key] = json.dumps(r.get(key), sort_keys=True)
             row.update({f"time_to_{m}": r["time_to"].get(m) for m in _CSV_TIMES})
             w.writerow(row)
@@ -300,7 +315,7 @@ def _parser():
     p.add_argument("--map", nargs="+", default=["kurabayashi1996"],
                    help="built-in map names, WKT/GeoJSON files, or 'random' (a procedural area per seed)")
     p.add_argument("--robots", type=int, nargs="+", default=[5])
-    p.add_argument("--radius", type=float, nargs="+", default=[15.0])
+    p.add_argument("--radius", type=float, nargs="+", default=None, help="sweep radii to compare (default 15)")
     p.add_argument("--seeds", type=int, default=3, help="number of seeds (0 .. N-1)")
     p.add_argument("--policies", nargs="+", default=list(POLICIES), help=f"from {', '.join(policy_names())}")
     p.add_argument("--max-time", type=float, default=300.0, help="simulated seconds per episode (default 300)")
@@ -332,6 +347,11 @@ def _parser():
                    help="robot speed limit in map units/s (default 4/3 of the sweep radius per second: 20 for "
                         "r = 15, 0.4 m/s for r = 0.3 m)")
     p.add_argument("--dt", type=float, default=None, metavar="S", help="the step in seconds (default 0.1)")
+    p.add_argument("--speeds", type=float, nargs="+", default=None, metavar="F",
+                   help="a mixed team: each robot's speed as a factor of the max speed (--max-speed, or 4/3 of "
+                        "the largest sweep radius per second), one per robot")
+    p.add_argument("--radii", type=float, nargs="+", default=None, metavar="R",
+                   help="a mixed team: each robot's sweep radius, one per robot (instead of --radius)")
     return p
 
 
@@ -381,11 +401,39 @@ def parse_pause(item: str) -> tuple:
             _seconds(d, "--pause", item, "duration"))
 
 
+def _check_team(args) -> None:
+    """--speeds and --radii: finite numbers > 0, one per robot of the single --robots value;
+    --radii replaces --radius (which then becomes the team's smallest radius)."""
+    for flag, values in (("--speeds", args.speeds), ("--radii", args.radii)):
+        if values is None:
+            continue
+        if len(args.robots) != 1:
+            raise ValueError(f"{flag} gives one value per robot: give a single --robots value, got {args.robots}")
+        if len(values) != args.robots[0]:
+            raise ValueError(f"{flag} has {len(values)} values for --robots {args.robots[0]}: give one per robot")
+        for v in values:
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{flag} must be finite numbers > 0, got {v:g}")
+    if args.radii is not None:
+        if args.radius is not None:
+            raise ValueError("give --radius (one radius for every robot) or --radii (one per robot), not both")
+        args.radius = [min(args.radii)]
+    elif args.radius is None:
+        args.radius = [15.0]
+
+
+def _team(args) -> dict:
+    """The RunSpec fields of the mixed team (empty for a uniform one)."""
+    return {"speeds": None if args.speeds is None else tuple(args.speeds),
+            "radii": None if args.radii is None else tuple(args.radii)}
+
+
 def _check_numbers(args) -> None:
     """The numbers' own ranges."""
     for k in args.robots:
         if k < 1:
             raise ValueError(f"--robots must be >= 1, got {k}")
+    _check_team(args)
     for r in args.radius:
         if not (math.isfinite(r) and r > 0):
             raise ValueError(f"--radius must be a finite number > 0, got {r:g}")
@@ -418,26 +466,32 @@ def env_options(args) -> dict:
 
 
 def _check_runs(maps: list[str], robots: list[int], radii: list[float], seeds: int, starts: str = "random",
-                depot=None, env_kwargs: dict | None = None) -> float:
+                depot=None, env_kwargs: dict | None = None, team: dict | None = None) -> float:
     """Check that every map loads, that a sweeping disc fits in it, and that the robots can be placed
     for every seed, as the runs will place them (packed at the depot with ``starts="depot"``);
-    return the environment's coverage goal.
+    return the environment's coverage goal. ``team``: a mixed team's ``speeds`` (factors) and
+    ``radii`` (one per robot, in place of ``radii``'s single value), as RunSpec takes them.
 
     Raises ``ValueError`` naming the map, the robots and the radius.
     """
+    team = team or {}
     goal = None
     for m in maps:
         area = None if m == "random" else load_area(m)
         for r in radii:
-            if area is not None and free_space(area, r).is_empty:
-                largest = shapely.maximum_inscribed_circle(area, 1e-3 * r).length
-                raise ValueError(f"--radius {r:g} is too large for the map {m}: no disc of that radius fits in it "
+            widest = max(team.get("radii") or (r,))  # every robot's disc must fit
+            if area is not None and free_space(area, widest).is_empty:
+                largest = shapely.maximum_inscribed_circle(area, 1e-3 * widest).length
+                flag = "--radii" if team.get("radii") else "--radius"
+                raise ValueError(f"{flag} {widest:g} is too large for the map {m}: no disc of that radius fits in it "
                                  f"(the largest has a radius of about {largest:.4g})")
             for k in robots:
                 env = None
                 try:
-                    env = sweep_env.parallel_env(area=m if area is None else area, n_robots=k, sweep_radius=r,
-                                                 **(env_kwargs or {}))
+                    kw = RunSpec("planned", n_robots=k, radius=r, env_kwargs=dict(env_kwargs or {}),
+                                 **team).env_team_kwargs()
+                    env = sweep_env.parallel_env(area=m if area is None else area, n_robots=k,
+                                                 **{**(env_kwargs or {}), **kw})
                     for seed in range(seeds):  # the placement each run starts from
                         env.reset(seed=seed)
                         if starts == "depot" and (seed == 0 or area is None):
@@ -530,10 +584,10 @@ def main(argv=None) -> int:
         failures = tuple(parse_failure(f) for f in args.fail)
         pauses = tuple(parse_pause(p) for p in args.pause)
         goal = _check_runs(args.map, args.robots, args.radius, args.seeds, args.starts, args.depot,
-                           env_options(args))
+                           env_options(args), _team(args))
         scenario = {"starts": args.starts, "depot": None if args.depot is None else tuple(args.depot),
                     "failures": failures, "pauses": pauses, "action_noise": args.action_noise,
-                    "position_noise": args.position_noise}
+                    "position_noise": args.position_noise, **_team(args)}
         specs = [
             RunSpec(pol, m, k, r, seed, args.max_time, env_kwargs=env_options(args),
                     policy_kwargs=policy_kwargs.get(pol, {}),

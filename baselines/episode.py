@@ -37,7 +37,7 @@ _CURVE_EVERY = 5
 def _make_env(spec: RunSpec, render_mode=None):
     failures, pauses = spec.fault_schedule()
     # the faults and noises go to the constructor, so that a policy's own reset (re-placing the robots) keeps them
-    kw = {"area": spec.map, "n_robots": spec.n_robots, "sweep_radius": float(spec.radius), **spec.env_kwargs,
+    kw = {"area": spec.map, "n_robots": spec.n_robots, **spec.env_kwargs, **spec.env_team_kwargs(),
           "failures": failures or None, "pauses": pauses or None, "action_noise": float(spec.action_noise),
           "position_noise": float(spec.position_noise)}
     dt = kw.get("dt", 0.1)
@@ -163,6 +163,9 @@ def run_episode(spec: RunSpec, *, policy=None, frames: list | None = None, frame
             "start_positions": start_positions,
             "replans": int(getattr(pol, "replans", 0) or 0),
             "failed": dict(metrics.get("failures", {})),
+            "speeds": [float(v) for v in metrics["speeds"]],
+            "sweep_radii": [float(v) for v in metrics["sweep_radii"]],
+            "robot_radii": [float(v) for v in metrics["robot_radii"]],
             "wall_contacts": int(metrics["wall_contacts"]),
             "overlap_area": float(metrics["overlap_area"]),
             "resweep_area": float(metrics["resweep_area"]),

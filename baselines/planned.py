@@ -79,6 +79,29 @@ def team_cost_model(sim, time_cost: bool | None = None) -> tuple[CostModel, bool
     return cost, use_time
 
 
+def team_plan_options(planner, sim) -> dict:
+    """A mixed team's abilities for ``planner``, where they differ and it takes them.
+
+    ``speeds`` relative to the fastest robot (the cost model already holds ``sim.max_speed``,
+    so a time cost stays in seconds) and ``radii`` (``sim.sweep_radius`` is their smallest);
+    ``{}`` for a uniform team or a planner without those arguments (it then plans as for a
+    uniform team at the smallest radius).
+    """
+    import inspect
+
+    try:
+        params = inspect.signature(planner).parameters
+    except (TypeError, ValueError):
+        return {}
+    out = {}
+    speeds, radii = np.asarray(sim.max_speeds, float), np.asarray(sim.sweep_radii, float)
+    if np.ptp(speeds) and "speeds" in params:
+        out["speeds"] = (speeds / speeds.max()).tolist()
+    if np.ptp(radii) and "radii" in params:
+        out["radii"] = radii.tolist()
+    return out
+
+
 class PlannedSweepPolicy(TeamPolicy):
     """Plan a cooperative sweep at reset; each robot follows its path; re-plan when robots fail.
 
@@ -165,7 +188,8 @@ class PlannedSweepPolicy(TeamPolicy):
         plan = None
         if self.place_robots:
             plan = cached_plan(self.planner, sim.area, k, sim.sweep_radius, cost_model=cost,
-                               start_clearance=self._clearance, **self.plan_options)
+                               start_clearance=self._clearance, **team_plan_options(self.planner, sim),
+                               **self.plan_options)
             starts = self._path_starts(plan, np.asarray(sim.positions, float))
             here = np.asarray(sim.positions, float)
             if not np.allclose([starts[a] for a in self.agents], here, rtol=0.0, atol=1e-9):
@@ -180,7 +204,7 @@ class PlannedSweepPolicy(TeamPolicy):
         if plan is None:
             plan = cached_plan(self.planner, sim.area, k, sim.sweep_radius, cost_model=cost,
                                starts=np.asarray(sim.positions, float), start_clearance=self._clearance,
-                               **self.plan_options)
+                               **team_plan_options(self.planner, sim), **self.plan_options)
         self.plan = self.first_plan = plan
         self._cost_in_seconds = use_time
         self._alive = list(self.agents)
@@ -202,7 +226,7 @@ class PlannedSweepPolicy(TeamPolicy):
             i = self.agents.index(agent)
             path = plan.paths[i]
             coords = np.asarray(path.coords) if not path.is_empty else here[i][None, :]
-            self.followers[agent] = PathFollower(coords, max_speed=sim.max_speed, dt=sim.dt,
+            self.followers[agent] = PathFollower(coords, max_speed=float(sim.max_speeds[i]), dt=sim.dt,
                                                  max_turn_rate=sim.max_turn_rate,
                                                  corner_tol=CORNER_TOL * sim.sweep_radius)
 
@@ -446,10 +470,12 @@ class PlannedSweepPolicy(TeamPolicy):
 
     @property
     def planned_time(self) -> float | None:
-        """The first plan's makespan in seconds at full speed (before any re-plan)."""
+        """The first plan's makespan in seconds at full speed (before any re-plan); for robots of
+        different speeds the longest of the plan's ``times``."""
         if self.first_plan is None:
             return None
-        m = self.first_plan.makespan
+        plan = self.first_plan
+        m = plan.makespan if getattr(plan, "speeds", None) is None else max(plan.times, default=0.0)
         return m if self._cost_in_seconds else m / self.sim.max_speed
 
     @property

@@ -3,6 +3,10 @@
 Every record carries the keys of :data:`RECORD_KEYS`:
 
 - ``policy``, ``map``, ``n_robots``, ``radius``, ``seed``: the run's spec;
+- the team's abilities: ``speeds`` (each robot's largest speed, units/s) and ``sweep_radii`` (one
+  per robot; the spec's, as the environment reports them), ``robot_radii`` (each robot's body
+  radius, from the environment; None in a failed record) and ``team`` (the spec's mixed team in a
+  few words, ``""`` for a uniform team, see :attr:`baselines.spec.RunSpec.team`);
 - the scenario: ``starts`` (``"random"``, ``"depot"`` or ``"planned"``, see :mod:`baselines.starts`),
   ``start_positions`` (one ``[x, y]`` per robot, where the episode started, after the policy's reset;
   None in a failed record), ``failures`` (the failure schedule ``{agent: time_s}``, robots drawn from
@@ -45,6 +49,7 @@ RECORD_KEYS = (
     "policy", "map", "n_robots", "radius", "seed", "coverage", "completion_time", "overlap_ratio",
     "collisions", "contact_time", "path_length_max", "planned_time", "steps", "wall_time", "status", "repairs",
     "starts", "start_positions", "failures", "pauses", "action_noise", "position_noise", "replans",
+    "speeds", "sweep_radii", "robot_radii", "team",
 )
 
 #: Coverage levels whose first-reach times every record also carries.
@@ -61,7 +66,8 @@ def spec_fields(spec) -> dict:
     return {"policy": spec.policy, "map": spec.map, "n_robots": spec.n_robots, "radius": float(spec.radius),
             "seed": spec.seed, "starts": spec.starts, "failures": failures,
             "pauses": {a: [list(p) for p in spans] for a, spans in pauses.items()},
-            "action_noise": float(spec.action_noise), "position_noise": float(spec.position_noise)}
+            "action_noise": float(spec.action_noise), "position_noise": float(spec.position_noise),
+            "speeds": list(spec.max_speeds), "sweep_radii": list(spec.sweep_radii), "team": spec.team}
 
 
 def failed_record(spec, error: BaseException, wall_time: float) -> dict:

@@ -21,6 +21,14 @@ the seed (the same robots for every policy of that seed):
 >>> spec = RunSpec("planned", "cross", n_robots=3, seed=0, failures=((1, 20.0),), pauses=(("robot_0", 5.0, 2.0),))
 >>> spec.fault_schedule()
 ({'robot_1': 20.0}, {'robot_0': [(5.0, 2.0)]})
+
+A mixed team: ``speeds`` are factors of the environment's ``max_speed`` (``env_kwargs``'s, or
+its default, 4/3 of the largest sweep radius per second: 20 units/s for r = 15), ``radii``
+each robot's sweep radius (``radius`` is then the smallest):
+
+>>> spec = RunSpec("planned", "cross", n_robots=3, radius=10.0, speeds=(1, 1, 0.5), radii=(15, 15, 10))
+>>> spec.label, spec.sweep_radii, spec.max_speeds
+('planned cross k=3 r=10 seed 0 (speeds 1,1,0.5; radii 15,15,10)', (15.0, 15.0, 10.0), (20.0, 20.0, 10.0))
 """
 
 from __future__ import annotations
@@ -31,13 +39,14 @@ from numbers import Integral
 import numpy as np
 
 from areas.checks import check_bool, check_int, check_number
+from sweep_env.sweep import SPEED_PER_RADIUS_DEN, SPEED_PER_RADIUS_NUM
 
 from .starts import START_SETTINGS, check_depot
 
 __all__ = ["RunSpec"]
 
 # env_kwargs that have a RunSpec field of their own (so that every record carries them)
-_OWN_FIELDS = ("failures", "pauses", "action_noise", "position_noise")
+_OWN_FIELDS = ("failures", "pauses", "action_noise", "position_noise", "sweep_radius")
 # the seed streams that choose the failing and the pausing robots
 _FAIL_STREAM, _PAUSE_STREAM = 0xFA11, 0x9A05
 
@@ -74,6 +83,14 @@ class RunSpec:
         Robots that stand still for ``duration_s`` from ``time_s`` (``who`` as for failures).
     action_noise, position_noise : float
         The environment's noises (std relative to ``max_speed``; std in world units), >= 0.
+    speeds : tuple of float, optional
+        A mixed team's speeds, one factor > 0 per robot of the environment's ``max_speed``
+        (``env_kwargs["max_speed"]``, a number, or the default 4/3 of the largest sweep radius per
+        second): ``(1, 1, 0.5)`` makes the last robot half as fast. None: every robot at ``max_speed``.
+    radii : tuple of float, optional
+        A mixed team's sweep radii, one > 0 per robot; ``radius`` must then be ``min(radii)``
+        (it names the team in tables). None: every robot at ``radius``. The bodies are
+        ``0.6 *`` each robot's radius unless ``env_kwargs["robot_radius"]`` says otherwise.
     """
 
     policy: str
@@ -91,6 +108,8 @@ class RunSpec:
     pauses: tuple = ()
     action_noise: float = 0.0
     position_noise: float = 0.0
+    speeds: tuple | None = None
+    radii: tuple | None = None
 
     def __post_init__(self):
         if not isinstance(self.policy, str) or not self.policy:
@@ -119,6 +138,14 @@ class RunSpec:
             object.__setattr__(self, "depot", check_depot(self.depot))
         check_number(self.action_noise, "RunSpec.action_noise", minimum=0.0)
         check_number(self.position_noise, "RunSpec.position_noise", minimum=0.0)
+        for name in ("speeds", "radii"):
+            object.__setattr__(self, name, self._check_team(name))
+        if self.radii is not None and min(self.radii) != self.radius:
+            raise ValueError(f"RunSpec.radius = {self.radius:g} with radii = {list(self.radii)}: with radii, radius "
+                             f"must be the smallest of them, {min(self.radii):g}")
+        if self.speeds is not None and np.ndim(self.env_kwargs.get("max_speed", 0.0)) != 0:
+            raise ValueError("RunSpec.speeds are factors of env_kwargs['max_speed']: give max_speed as one number "
+                             "(or leave it out for the environment's default)")
         object.__setattr__(self, "failures", tuple(self._check_fault(e, "failures", 2) for e in self.failures))
         object.__setattr__(self, "pauses", tuple(self._check_fault(e, "pauses", 3) for e in self.pauses))
         named = [e[0] for e in self.failures if isinstance(e[0], str)]
@@ -130,6 +157,49 @@ class RunSpec:
         drawn = max([e[0] for e in self.pauses if not isinstance(e[0], str)], default=0)
         if drawn > self.n_robots:
             raise ValueError(f"RunSpec.pauses: {drawn} robots pause at once, the team has {self.n_robots}")
+
+    def _check_team(self, name: str) -> tuple | None:
+        values = getattr(self, name)
+        if values is None:
+            return None
+        if isinstance(values, (str, bytes)) or not hasattr(values, "__len__"):
+            raise TypeError(f"RunSpec.{name} must be a sequence of {self.n_robots} numbers (one per robot), "
+                            f"got {values!r}")
+        if len(values) != self.n_robots:
+            raise ValueError(f"RunSpec.{name} has {len(values)} values for {self.n_robots} robots: give one per robot")
+        return tuple(check_number(v, f"RunSpec.{name}[{i}]") for i, v in enumerate(values))
+
+    @property
+    def sweep_radii(self) -> tuple:
+        """Each robot's sweep radius."""
+        return self.radii if self.radii is not None else (float(self.radius),) * self.n_robots
+
+    @property
+    def max_speeds(self) -> tuple:
+        """Each robot's largest speed (units/s): the speed factors times the environment's ``max_speed``."""
+        base = self.env_kwargs.get("max_speed")
+        if base is None:  # the environment's default: 4/3 of the (largest) sweep radius per second
+            base = max(self.sweep_radii) * SPEED_PER_RADIUS_NUM / SPEED_PER_RADIUS_DEN
+        if self.speeds is None:
+            return tuple(np.broadcast_to(np.asarray(base, dtype=float), (self.n_robots,)).tolist())
+        return tuple(float(f * base) for f in self.speeds)
+
+    @property
+    def team(self) -> str:
+        """The mixed team in a few words (``""`` for a uniform one): its speed factors and radii."""
+        parts = []
+        if self.speeds is not None:
+            parts.append("speeds " + ",".join(f"{v:g}" for v in self.speeds))
+        if self.radii is not None:
+            parts.append("radii " + ",".join(f"{v:g}" for v in self.radii))
+        return "; ".join(parts)
+
+    def env_team_kwargs(self) -> dict:
+        """The environment's ``sweep_radius`` and (for a mixed team) ``max_speed`` arguments."""
+        kw = {"sweep_radius": list(self.radii) if self.radii is not None else float(self.radius)}
+        if self.speeds is not None:
+            kw["max_speed"] = list(self.max_speeds)
+        return kw
 
     def _check_fault(self, entry, name: str, size: int) -> tuple:
         form = "(who, time_s)" if size == 2 else "(who, time_s, duration_s)"
@@ -179,4 +249,5 @@ class RunSpec:
     @property
     def label(self) -> str:
         """A short human-readable name of the run (for progress and error lines)."""
-        return f"{self.policy} {self.map} k={self.n_robots} r={self.radius:g} seed {self.seed}"
+        team = f" ({self.team})" if self.team else ""
+        return f"{self.policy} {self.map} k={self.n_robots} r={self.radius:g} seed {self.seed}{team}"

@@ -84,6 +84,19 @@ outside what it reached the step before, that was covered already (by a team
 mate, or by itself earlier): sweeping covered ground again. It needs no
 per-robot geometry.
 
+A mixed team gives each robot its own sweep radius ``r_i`` (``radius`` a sequence):
+robot ``i``'s capsules are buffered by ``r_i``, and the coverable region is the union
+over the team's radii of ``coverable_region(area, r_i)`` (:func:`team_coverable_region`),
+all that some robot's disc can touch, so that a team sweeping everything it can reaches
+coverage 1. (For exact discs that union is the opening by the smallest radius, since a
+larger disc is a union of smaller ones; the union of the polygonised openings also keeps
+the slivers a larger polygonised disc pokes past the smaller one's polygon.) The
+sizes that only tune the cost (tiles, raster cells, tolerances) follow the smallest
+radius; the walls pre-test is built for the largest (its safe region is safe for every
+smaller disc, see :class:`_WallReach`) and the raster's margin holds the largest disc.
+The compiled kernels take one radius per call: a step's capsules go to them in runs of
+robots of one radius, in index order, so the crediting order stays that of the robots.
+
 Fallbacks that may change a result (a GEOS overlay retried on repaired input, an
 invalid result repaired) are counted in :attr:`TiledCoverage.repairs`.
 
@@ -128,7 +141,7 @@ from .kernels import (
 from .rings import RingStore, points_inside, region_in_box
 from .warmup import compile_union_in_background, wait_for_union
 
-__all__ = ["TiledCoverage", "capsules"]
+__all__ = ["TiledCoverage", "capsules", "team_coverable_region", "per_robot"]
 
 
 _ARCS: dict = {}
@@ -142,7 +155,64 @@ def _arc_offsets(quad_segs: int) -> np.ndarray:
     return arc
 
 
-def capsules(starts, ends, directions, radius: float, quad_segs: int = 8) -> np.ndarray:
+def per_robot(value, n_robots: int, name: str = "radius") -> np.ndarray:
+    """A team's values of one ability (a radius, a speed), shape (n_robots,): a number
+    for every robot, or a sequence of one per robot.
+
+    Raises ``ValueError`` (``TypeError`` for something not a number) naming ``name``
+    (and the robot's index) when a value is not a finite number > 0 or the sequence
+    has the wrong length.
+
+    Examples
+    --------
+    >>> per_robot(15, 3).tolist(), per_robot([15, 10], 2).tolist()
+    ([15.0, 15.0, 15.0], [15.0, 10.0])
+    >>> per_robot([15, 10], 3)
+    Traceback (most recent call last):
+    ...
+    ValueError: radius must be a number or a sequence of 3 numbers (one per robot), got 2 values
+    >>> per_robot([15, -1], 2, "sweep_radius")
+    Traceback (most recent call last):
+    ...
+    ValueError: sweep_radius[1] must be a finite number > 0, got -1
+    """
+    if isinstance(value, (str, bytes, dict, set)):
+        raise TypeError(f"{name} must be a number or a sequence of {n_robots} numbers (one per robot), "
+                        f"got {type(value).__name__}")
+    if np.ndim(value) == 0:
+        return np.full(int(n_robots), check_number(value, name))
+    arr = np.asarray(value, dtype=object)
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be a number or a flat sequence of {n_robots} numbers (one per robot), "
+                         f"got an array of shape {arr.shape}")
+    values = list(arr)
+    if len(values) != n_robots:
+        raise ValueError(f"{name} must be a number or a sequence of {n_robots} numbers (one per robot), "
+                         f"got {len(values)} values")
+    return np.array([check_number(v, f"{name}[{i}]") for i, v in enumerate(values)], dtype=float)
+
+
+def team_coverable_region(area: Polygon, radii, *, quad_segs: int | None = None):
+    """All that some robot of a team can touch: the union over the team's distinct radii of
+    :func:`areas.coverable_region` (exactly ``coverable_region(area, r)`` for a uniform team).
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> from areas import coverable_region
+    >>> area = box(0, 0, 100, 60)
+    >>> team_coverable_region(area, [10.0, 10.0]).equals(coverable_region(area, 10.0))
+    True
+    >>> bool(team_coverable_region(area, [10.0, 5.0]).area > coverable_region(area, 10.0).area)
+    True
+    """
+    distinct = sorted(set(np.asarray(radii, dtype=float).reshape(-1).tolist()))
+    kw = {} if quad_segs is None else {"quad_segs": quad_segs}
+    regions = [coverable_region(area, r, **kw) for r in distinct]
+    return regions[0] if len(regions) == 1 else shapely.union_all(regions)
+
+
+def capsules(starts, ends, directions, radius, quad_segs: int = 8) -> np.ndarray:
     """Capsule polygons of the segments ``starts[i] -> ends[i]`` buffered by ``radius``.
 
     Parameters
@@ -154,8 +224,8 @@ def capsules(starts, ends, directions, radius: float, quad_segs: int = 8) -> np.
         the segment when the segment has non-zero length (the caller passes the
         last direction of motion for a robot that stands still, so that its disc
         lies exactly inside its previous capsule).
-    radius : float
-        Buffer radius.
+    radius : float or numpy.ndarray, shape (k,)
+        Buffer radius (one per segment for a mixed team).
     quad_segs : int
         Segments per quarter circle.
 
@@ -175,8 +245,13 @@ def capsules(starts, ends, directions, radius: float, quad_segs: int = 8) -> np.
     p1 = np.asarray(ends, dtype=float).reshape(-1, 2)
     phi = np.asarray(directions, dtype=float).reshape(-1)
     ang = phi[:, None] + _arc_offsets(quad_segs)[None, :]
-    ux = radius * np.cos(ang)
-    uy = radius * np.sin(ang)
+    if np.ndim(radius):
+        radius = np.asarray(radius, dtype=float).reshape(-1)
+        ux = radius[:, None] * np.cos(ang)
+        uy = radius[:, None] * np.sin(ang)
+    else:
+        ux = radius * np.cos(ang)
+        uy = radius * np.sin(ang)
     k, m = ang.shape
     # front half around the end point, the opposite half (same angles + pi) around
     # the start point, closed on the first vertex
@@ -287,11 +362,16 @@ class _WallReach:
     normal rays leave into the obstacle); thin walls, the jambs of thin walls and
     narrow gaps of wall between parts of the area are.
 
+    A region built for ``r`` is safe for every smaller radius ``r' < r`` at the same
+    ``d``: boundary thin for ``r' - d`` is thin for ``r - d`` too, and a point more than
+    ``r`` from it is more than ``r'`` from it; a mixed team builds it for its largest
+    radius.
+
     Parameters
     ----------
     area : shapely.geometry.Polygon
     radius : float
-        Sweep radius ``r``.
+        Sweep radius ``r`` (a mixed team's largest).
     clearance : float
         ``d``: distance from every wall beyond which a segment counts as clear.
     """
@@ -530,21 +610,23 @@ class TiledCoverage:
         The work area (holes are obstacles).
     n_robots : int
         Number of robots.
-    radius : float
-        Sweep radius ``r``.
+    radius : float or sequence of float
+        Sweep radius ``r``, or one per robot for a mixed team (see the module's
+        notes: :attr:`radius` is then the smallest, :attr:`radii` all of them).
     quad_segs : int
         Segments per quarter circle for every buffer (default 8).
     tile_size : float, optional
-        Side of the square tiles; default ``5*r``.
+        Side of the square tiles; default ``5*r`` (the smallest ``r``).
     coverable : shapely geometry, optional
-        The coverable region if already computed (default :func:`coverable_region`).
+        The coverable region if already computed (default
+        :func:`team_coverable_region`, which is :func:`coverable_region` for one radius).
     robot_sets : bool
         Keep each robot's own swept set (default ``True``), which
         :meth:`robot_swept_areas` and :meth:`overlap_area` need. ``False`` tracks the
         team's geometry only: a step then does no per-robot polygon work at all.
     clearance : float, optional
-        Distance that robot centres keep from every wall (default ``0.62*r``, just
-        under the environment's default robot plus wall). It changes no result, only
+        Distance that robot centres keep from every wall (default ``0.62*r`` of the
+        smallest ``r``, just under the environment's default robot plus wall). It changes no result, only
         the cost: a capsule is cut to the ground its segment reaches within the area
         (a disc does not sweep through a wall) after an exact test, and segments
         closer than ``clearance`` to a wall, or within ``r`` of a wall thinner than
@@ -552,6 +634,10 @@ class TiledCoverage:
 
     Attributes
     ----------
+    radii : numpy.ndarray
+        Each robot's sweep radius, shape (n_robots,).
+    radius : float
+        The smallest sweep radius (the only one of a uniform team).
     reach_tests, reach_cuts : int
         Capsules this episode tested exactly for reaching through a wall, and those
         cut (statistics, not repairs: the cut is the rule, not a fallback).
@@ -589,14 +675,15 @@ class TiledCoverage:
             raise TypeError("area must be a non-empty shapely Polygon (holes are obstacles)")
         if int(n_robots) != n_robots or n_robots < 1:
             raise ValueError(f"n_robots must be a positive integer, got {n_robots!r}")
-        if not (math.isfinite(radius) and radius > 0):
-            raise ValueError(f"radius must be a positive finite number, got {radius!r}")
-        self.radius = float(radius)
+        self.radii = per_robot(radius, int(n_robots))
+        self.radius = float(self.radii.min())
+        self._r_max = float(self.radii.max())
+        self._mixed = self._r_max != self.radius
         self.quad_segs = int(quad_segs)
         self.n_robots = int(n_robots)
         self.area = area
         self.coverable = (
-            coverable_region(area, self.radius) if coverable is None else coverable
+            team_coverable_region(area, self.radii) if coverable is None else coverable
         )
         self.coverable_area = float(self.coverable.area)
         if not self.coverable_area > 0:
@@ -609,7 +696,7 @@ class TiledCoverage:
             raise ValueError(f"tile_size must be a positive finite number, got {tile_size!r}")
         self.clearance = (_CLEARANCE * self.radius if clearance is None
                           else check_number(clearance, "clearance", minimum=0.0))
-        self._reach = _WallReach(area, self.radius, self.clearance, self.coverable)
+        self._reach = _WallReach(area, self._r_max, self.clearance, self.coverable)
         grid = _Grid(area.bounds, size)
         self._grid = grid
         self.nx, self.ny = grid.nx, grid.ny
@@ -672,13 +759,14 @@ class TiledCoverage:
         h = grid.tile / per
         self._cell_size = h
         # A margin of cells around the bounds holds every capsule of a robot inside
-        # the area (its disc reaches past the walls by less than r).
-        pad = np.ceil(self.radius / h).astype(int) + 4
+        # the area (its disc reaches past the walls by less than r, the largest r).
+        pad = np.ceil(self._r_max / h).astype(int) + 4
         self._cell_origin = np.array([x0, y0], dtype=float) - pad * h
         self._cells_x = int(grid.nx * per[0] + 2 * pad[0])
         self._cells_y = int(grid.ny * per[1] + 2 * pad[1])
         n = self._cells_x * self._cells_y
-        self._inscribed_radius = self.radius * math.cos(math.pi / (4 * self.quad_segs)) * (1.0 - 1e-7)
+        self._inscribed = math.cos(math.pi / (4 * self.quad_segs)) * (1.0 - 1e-7)
+        self._inscribed_radius = self.radius * self._inscribed
         # Every vertex of a capsule is r from its segment, so the capsule is too.
         self._capsule_reach = self.radius * (1.0 + 1e-9)
         # Static cell classes: wholly never coverable, wholly inside / outside the area.
@@ -863,15 +951,16 @@ class TiledCoverage:
         if todo.size == 0:
             return new_area, new_overlap
         s, e, d = starts[todo], ends[todo], directions[todo]
+        rad = self.radii[todo] if self._mixed else self.radius  # each capsule's radius
         # A disc does not sweep through a wall: capsules that may reach through one are
         # cut to the ground their segment reaches within the area (None: not cut).
         # Capsules on marked cells add nothing whatever they reach: only the others are
         # tested here (the per-robot sets test the rest when they are folded).
-        team_done, touched, counts, _ = self._mark_cells(s, e)
+        team_done, touched, counts, _ = self._mark_cells(s, e, rad)
         reach = self._reachable_parts(todo, s, e, d, ~team_done)
         cut = None if reach is None else np.array([g is not None for g in reach], dtype=bool)
         if cut is not None and cut.any():
-            self._unmark_cut(s, e, cut)
+            self._unmark_cut(s, e, cut, rad)
         if self.robot_sets:
             self._record(todo, s, e, d, reach, ~team_done)
         go = np.flatnonzero(~team_done)
@@ -887,22 +976,27 @@ class TiledCoverage:
             self._commit_marks()
             return new_area, new_overlap
         if with_overlap:
-            caps = capsules(s, e, d, self.radius, self.quad_segs)
+            caps = capsules(s, e, d, rad, self.quad_segs)
             if cut is not None:
                 caps[cut] = reach[cut]  # what the disc reached, for a capsule cut at a wall
             # What each capsule adds beyond the robot's previous one (all of it at first).
             fresh = caps.copy()
             if pv is not None:
-                prev = capsules(pv[:, 0:2], pv[:, 2:4], pv[:, 4], self.radius, self.quad_segs)
+                prev = capsules(pv[:, 0:2], pv[:, 2:4], pv[:, 4], self.radii[todo[had]] if self._mixed
+                                else self.radius, self.quad_segs)
                 was_cut = np.array([g is not None for g in pv_reach], dtype=bool)
                 prev[was_cut] = pv_reach[was_cut]
                 fresh[had] = shapely.difference(caps[had], prev)
-        # Robots in index order: a run of capsules not cut is united in one compiled
-        # call, a cut capsule's reachable part by GEOS.
+        # Robots in index order: a run of capsules not cut (of robots of one radius) is
+        # united in one compiled call, a cut capsule's reachable part by GEOS.
         runs = [go]
-        if cut is not None and go.size:
-            kind = cut[go]
-            runs = np.split(go, np.flatnonzero(kind[1:] != kind[:-1]) + 1)
+        if (cut is not None or self._mixed) and go.size:
+            brk = np.zeros(len(go) - 1, dtype=bool)
+            if cut is not None:
+                brk |= cut[go][1:] != cut[go][:-1]
+            if self._mixed:
+                brk |= rad[go][1:] != rad[go][:-1]
+            runs = np.split(go, np.flatnonzero(brk) + 1)
         for run in runs:
             if not run.size:
                 continue
@@ -915,15 +1009,16 @@ class TiledCoverage:
             # The pieces (capsules clipped to their tiles) and how much of each its
             # tile holds already, in one compiled call: only pieces that add ground
             # go to GEOS.
+            r_run = float(self.radii[todo[run[0]]])
             pc, pt, coords, offsets, p_area, held = capsule_pieces(
-                s[run], e[run], d[run], self.radius, _arc_offsets(self.quad_segs), self.origin, self.tile,
+                s[run], e[run], d[run], r_run, _arc_offsets(self.quad_segs), self.origin, self.tile,
                 self.nx, self.ny, self._tile_live, self._tile_lo, self._tile_hi, self._rings.arrays(),
             )
             adds = np.flatnonzero(p_area - held > _GAIN_TOL * p_area)
             if adds.size:
                 c = run[pc[adds]]
                 gain = self._unite(s[c], e[c], d[c], pt[adds], coords, offsets[adds], offsets[adds + 1],
-                                   p_area[adds], held[adds])
+                                   p_area[adds], held[adds], r_run)
                 np.add.at(new_area, todo[c], gain)
                 self.covered_area += float(gain.sum())
         self._commit_marks()
@@ -938,8 +1033,9 @@ class TiledCoverage:
         if with_overlap:
             # Only coverable ground counts: clip where a capsule may reach ground that
             # is not coverable (outside the grid, or a tile not wholly coverable).
-            lo = np.minimum(s, e) - self.radius
-            hi = np.maximum(s, e) + self.radius
+            rr = rad[:, None] if self._mixed else rad
+            lo = np.minimum(s, e) - rr
+            hi = np.maximum(s, e) + rr
             inside = np.all(lo >= self.origin, axis=1) & np.all(hi <= self._bounds_hi, axis=1)
             pc_all, pt_all, _ = self._pairs(lo, hi)
             clean = np.ones(len(todo), dtype=bool)
@@ -953,35 +1049,57 @@ class TiledCoverage:
             new_overlap[todo] = np.maximum(0.0, f_area - new_area[todo])
         return new_area, new_overlap
 
-    def _cell_args(self):
-        return (self.radius, self._cell_origin, self._cell_size, self._cells_x, self._cells_y,
-                self._inscribed_radius * self._inscribed_radius, self._capsule_reach * self._capsule_reach,
-                _MAX_SPAN, self._cell_done)
+    def _cell_args(self, radius=None):
+        if radius is None or radius == self.radius:
+            r, apo, reach = self.radius, self._inscribed_radius, self._capsule_reach
+        else:
+            r, apo, reach = radius, radius * self._inscribed, radius * (1.0 + 1e-9)
+        return (r, self._cell_origin, self._cell_size, self._cells_x, self._cells_y,
+                apo * apo, reach * reach, _MAX_SPAN, self._cell_done)
 
-    def _unmark_cut(self, p0, p1, cut) -> None:
+    def _capsule_cells(self, p0, p1, rad):
+        """:func:`~sweep_env.kernels.capsule_cells` of capsules of radii ``rad`` (a number,
+        or one per capsule: one call per radius, the results in capsule order)."""
+        if np.ndim(rad) == 0:
+            return capsule_cells(p0, p1, *self._cell_args(rad))
+        n = len(p0)
+        done = np.zeros(n, dtype=bool)
+        fits = np.zeros(n, dtype=bool)
+        cells, touched, n_touched = [], [None] * n, np.zeros(n, dtype=np.int64)
+        for r in np.unique(rad).tolist():
+            ix = np.flatnonzero(rad == r)
+            d_g, f_g, c_g, t_g, n_g = capsule_cells(p0[ix], p1[ix], *self._cell_args(r))
+            done[ix], fits[ix], n_touched[ix] = d_g, f_g, n_g
+            cells.append(c_g)
+            for j, part in zip(ix.tolist(), np.split(t_g, np.cumsum(n_g)[:-1]), strict=True):
+                touched[j] = part
+        return (done, fits, np.concatenate(cells), np.concatenate(touched).astype(cells[0].dtype, copy=False),
+                n_touched.astype(n_g.dtype, copy=False))
+
+    def _unmark_cut(self, p0, p1, cut, rad) -> None:
         """A capsule cut at a wall fills no cell (its cells may lie behind the wall):
         the cells to fill are those of the capsules not cut (cells are marked only
         from what is credited)."""
         whole = ~cut
         cells, touched = self._pending_marks
         if whole.any():
-            cells = capsule_cells(p0[whole], p1[whole], *self._cell_args())[2]
+            cells = self._capsule_cells(p0[whole], p1[whole], rad[whole] if np.ndim(rad) else rad)[2]
         else:
             cells = cells[:0]
         self._pending_marks = (cells, touched)
 
-    def _mark_cells(self, p0, p1):
+    def _mark_cells(self, p0, p1, rad):
         """Which capsules ``p0[j] -> p1[j]`` lie in marked cells (swept or never
         coverable), and the cells each one touches (concatenated, with their counts);
         the cells they fill are kept for :meth:`_commit_marks` (so the tests see the
         marks before this step). Capsules reaching out of the raster, or very long
         ones, take the exact path.
         """
-        done, fits, cells, touched, n_touched = capsule_cells(p0, p1, *self._cell_args())
+        done, fits, cells, touched, n_touched = self._capsule_cells(p0, p1, rad)
         if not fits.all():
             # The raster does not know which cells these touched: their tiles' cells
             # are no longer known to be untouched.
-            r = self.radius
+            r = rad[~fits][:, None] if np.ndim(rad) else rad
             lo = np.minimum(p0[~fits], p1[~fits]) - r
             hi = np.maximum(p0[~fits], p1[~fits]) + r
             self._untracked[self._pairs(lo, hi)[1]] = True
@@ -1081,7 +1199,8 @@ class TiledCoverage:
         test = sel[unsafe]
         self.reach_tests += int(test.size)
         out = np.full(len(p0), None, dtype=object)
-        caps = capsules(p0[test], p1[test], phi[test], self.radius, self.quad_segs)
+        caps = capsules(p0[test], p1[test], phi[test], self.radii[robots[test]] if self._mixed else self.radius,
+                        self.quad_segs)
         for j, c in zip(test.tolist(), caps, strict=True):
             out[j] = self._reach.reachable(c, p0[j], p1[j], self._repairs)
         n_cut = sum(out[j] is not None for j in test.tolist())
@@ -1115,9 +1234,9 @@ class TiledCoverage:
     #: what the kernel buys (``benchmarks/env_throughput.py``).
     compiled_union = True
 
-    def _unite(self, s, e, d, tiles, coords, starts, stops, p_area, held) -> np.ndarray:
-        """Unite capsule ``j`` (``s[j] -> e[j]``, whole) into tile ``tiles[j]``, in
-        order; return the area each adds inside its tile.
+    def _unite(self, s, e, d, tiles, coords, starts, stops, p_area, held, radius) -> np.ndarray:
+        """Unite capsule ``j`` (``s[j] -> e[j]``, whole, of ``radius``) into tile ``tiles[j]``,
+        in order; return the area each adds inside its tile.
 
         ``coords[starts[j]:stops[j]]`` is the capsule's piece (clipped to the tile), of
         area ``p_area[j]``, of which ``held[j]`` lay in the tile's region before this
@@ -1130,7 +1249,7 @@ class TiledCoverage:
             status, gain = np.full(len(tiles), GAVE_UP, dtype=np.int8), np.zeros(len(tiles))
         else:
             status, gain, _, _ = self._unite_pieces(s, e, d, tiles, coords, starts, stops, p_area, held,
-                                                    self._tile_area, self._tile_version)
+                                                    self._tile_area, self._tile_version, radius)
         for j in np.flatnonzero((status == GAVE_UP) | (status == LEFT_TO_CALLER)).tolist():
             t = int(tiles[j])
             ok = False
@@ -1142,10 +1261,11 @@ class TiledCoverage:
                 args = (s[one], e[one], d[one], tiles[one], coords, starts[one], stops[one], p_area[one],
                         np.full(1, np.nan))
                 st, g1, need_xy, need_rings = self._unite_pieces(*args, self._tile_area.copy(),
-                                                                 self._tile_version.copy())
+                                                                 self._tile_version.copy(), radius)
                 if st[0] == LEFT_TO_CALLER:
                     self._rings.make_room(need_xy, need_rings)
-                    st, g1, _, _ = self._unite_pieces(*args, self._tile_area.copy(), self._tile_version.copy())
+                    st, g1, _, _ = self._unite_pieces(*args, self._tile_area.copy(), self._tile_version.copy(),
+                                                      radius)
                 if st[0] == NOTHING_TO_ADD:
                     continue
                 ok = st[0] in (UNITED, UNITED_OVER_LIMIT)
@@ -1153,7 +1273,7 @@ class TiledCoverage:
                 if st[0] == UNITED_OVER_LIMIT:
                     g = self._trim(t) - self._tile_area[t]
             if not ok:
-                g = self._geos_unite(t, capsules(s[j:j + 1], e[j:j + 1], d[j:j + 1], self.radius, self.quad_segs)[0])
+                g = self._geos_unite(t, capsules(s[j:j + 1], e[j:j + 1], d[j:j + 1], radius, self.quad_segs)[0])
             gain[j] = g
             self._tile_area[t] += g
             self._tile_version[t] += 1
@@ -1167,14 +1287,14 @@ class TiledCoverage:
             self._tile_version[t] += 1
         return gain
 
-    def _unite_pieces(self, s, e, d, tiles, coords, starts, stops, p_area, held, w_area, w_ver):
-        """:func:`sweep_env.kernels.unite_pieces` on this coverage's rings (their counts
-        updated), with the tiles' areas and versions ``w_area``, ``w_ver`` (updated in
-        place); returns the statuses, gains and the room the last piece left lacked."""
+    def _unite_pieces(self, s, e, d, tiles, coords, starts, stops, p_area, held, w_area, w_ver, radius):
+        """:func:`sweep_env.kernels.unite_pieces` of capsules of ``radius`` on this coverage's
+        rings (their counts updated), with the tiles' areas and versions ``w_area``, ``w_ver``
+        (updated in place); returns the statuses, gains and the room the last piece left lacked."""
         rings = self._rings
         wait_for_union()  # a helper process compiling the kernel into the cache (the first time only)
         status, gain, rings.n_xy, rings.n_rings, need_xy, need_rings = unite_pieces(
-            s, e, d, tiles, coords, starts, stops, p_area, held, self.radius, _arc_offsets(self.quad_segs),
+            s, e, d, tiles, coords, starts, stops, p_area, held, radius, _arc_offsets(self.quad_segs),
             self._tile_box, self._vertex_limit, _GAIN_TOL, self._union_eps, *rings.arrays(), rings.n_xy,
             rings.n_rings, w_area, w_ver, self._geom_stale,
         )
@@ -1252,7 +1372,8 @@ class TiledCoverage:
             rows[untested, 6] = _NOT_CUT
             if unsafe.size:
                 self.reach_tests += int(unsafe.size)
-                caps = capsules(rows[unsafe, 1:3], rows[unsafe, 3:5], rows[unsafe, 5], self.radius, self.quad_segs)
+                rad = self.radii[rows[unsafe, 0].astype(np.int64)] if self._mixed else self.radius
+                caps = capsules(rows[unsafe, 1:3], rows[unsafe, 3:5], rows[unsafe, 5], rad, self.quad_segs)
                 for j, c in zip(unsafe.tolist(), caps, strict=True):
                     g = self._reach.reachable(c, rows[j, 1:3], rows[j, 3:5], self._repairs)
                     if g is not None:
@@ -1330,7 +1451,7 @@ class TiledCoverage:
         movers = np.unique(run_robot)
         swept = shapely.buffer(
             shapely.geometrycollections(geoms, indices=np.searchsorted(movers, run_robot)),
-            self.radius, quad_segs=self.quad_segs,
+            self.radii[movers] if self._mixed else self.radius, quad_segs=self.quad_segs,
         )
         return movers, swept
 

@@ -16,7 +16,7 @@ Examples
 >>> from sweep_env.kernels import ray_distances
 >>> a, e = np.array([[5.0, -10.0]]), np.array([[0.0, 20.0]])
 >>> dx, dy = np.array([[1.0, -1.0]]), np.array([[0.0, 0.0]])
->>> ray_distances(np.zeros((1, 2)), dx, dy, a, e, a - 8.0, a + e + 8.0, 1.0, 8.0).tolist()
+>>> ray_distances(np.zeros((1, 2)), dx, dy, a, e, a - 8.0, a + e + 8.0, np.ones(1), 8.0).tolist()
 [[5.0, 8.0]]
 """
 
@@ -508,18 +508,18 @@ def certify_cells(touched, counts, idle, cell_done, cell_ver, cell_tile, tile_ve
 
 
 @njit(cache=True, nogil=True)
-def ray_distances(origins, dx, dy, seg_a, seg_e, smin, smax, robot_radius, ray_range):
+def ray_distances(origins, dx, dy, seg_a, seg_e, smin, smax, robot_radii, ray_range):
     """Distance along each ray to the first wall segment or other robot's disc, capped.
 
     ``dx, dy`` (k, n) are the ray directions of robot ``i`` in row ``i``; segment
     ``s`` runs from ``seg_a[s]`` to ``seg_a[s] + seg_e[s]`` and is skipped for a
     robot outside its box ``smin[s]..smax[s]`` (the box grown by ``ray_range``:
-    no ray of that robot can meet it within range). A robot's own disc is ignored.
+    no ray of that robot can meet it within range). Robot ``q``'s disc has radius
+    ``robot_radii[q]`` (shape (k,)); a robot's own disc is ignored.
     """
     k = origins.shape[0]
     n = dx.shape[1]
     m = seg_a.shape[0]
-    rr2 = robot_radius * robot_radius
     best = np.empty((k, n))
     for i in range(k):
         for j in range(n):
@@ -549,7 +549,7 @@ def ray_distances(origins, dx, dy, seg_a, seg_e, smin, smax, robot_radius, ray_r
                 continue
             rx = origins[q, 0] - ox
             ry = origins[q, 1] - oy
-            c = rx * rx + ry * ry - rr2
+            c = rx * rx + ry * ry - robot_radii[q] * robot_radii[q]
             for j in range(n):
                 proj = dx[i, j] * rx + dy[i, j] * ry
                 disc = proj * proj - c

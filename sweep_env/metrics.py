@@ -8,6 +8,12 @@ Examples
 ...                    path_lengths=(10.0, 12.0), time=3.0, completion_time=None)
 >>> m.to_dict()["path_lengths"], m.failures, m.repairs
 ([10.0, 12.0], {}, {})
+
+The team's abilities, one value per robot (the environment always fills them in):
+
+>>> EpisodeMetrics(0, 0, 1, 0, 0, 0, 0, 0, 0, 0, (0.0, 0.0), 0, None, speeds=(20, 10),
+...                sweep_radii=(15, 10), robot_radii=(9, 6)).to_dict()["speeds"]
+[20.0, 10.0]
 """
 
 from __future__ import annotations
@@ -35,6 +41,9 @@ METRIC_KEYS = (
     "completion_time",
     "failures",
     "repairs",
+    "speeds",
+    "sweep_radii",
+    "robot_radii",
 )
 
 
@@ -49,7 +58,8 @@ class EpisodeMetrics:
     covered_area : float
         Coverable area swept by the team.
     coverable_area : float
-        Area of ``area.buffer(-r).buffer(r)``: all a disc of the sweep radius can touch.
+        Area of ``area.buffer(-r).buffer(r)``: all a disc of the sweep radius can touch
+        (a mixed team's: the union of those of its radii).
     overlap_area : float or None
         Coverable area swept by two robots or more (``None`` when the environment
         keeps no per-robot swept sets: ``robot_sets=False``; so too the next two).
@@ -59,8 +69,8 @@ class EpisodeMetrics:
         0 before anything is swept). The union agrees with ``covered_area`` up to
         polygonisation (a few 1e-4).
     resweep_area : float or None
-        Sum over robots of ``2*r*path_length_i + A_disc - area(S_i)``: the area a robot's
-        sweep disc passed over more than once (0 for straight driving).
+        Sum over robots of ``2*r_i*path_length_i + A_disc(r_i) - area(S_i)``: the area a
+        robot's sweep disc passed over more than once (0 for straight driving).
     collisions : int
         Robot-robot contacts begun (one per meeting of a pair).
     wall_contacts : int
@@ -86,6 +96,10 @@ class EpisodeMetrics:
         environment reports its coverage tracker's (``TiledCoverage.repairs``, e.g.
         a union retried on a grid), merged with its own; a fallback that gives the
         same answer is not a repair.
+    speeds, sweep_radii, robot_radii : tuple of float
+        The team's abilities, one per robot in agent order: largest speed (units/s),
+        sweep radius and body radius (``()`` when not given; each non-empty one has
+        as many entries as ``path_lengths``).
     """
 
     coverage: float
@@ -103,6 +117,9 @@ class EpisodeMetrics:
     completion_time: float | None
     failures: dict = field(default_factory=dict)
     repairs: dict = field(default_factory=dict)
+    speeds: tuple = ()
+    sweep_radii: tuple = ()
+    robot_radii: tuple = ()
 
     def __post_init__(self):
         def number(name, value, **bounds):
@@ -129,10 +146,16 @@ class EpisodeMetrics:
             raise TypeError(f"EpisodeMetrics.repairs must be a dict {{name: count}}, got {self.repairs!r}")
         put(self, "repairs", {str(k): check_int(v, f"EpisodeMetrics.repairs[{k!r}]", minimum=1)
                               for k, v in sorted(self.repairs.items())})
+        for name in ("speeds", "sweep_radii", "robot_radii"):
+            values = tuple(number(name, x) for x in getattr(self, name))
+            if values and len(values) != len(self.path_lengths):
+                raise ValueError(f"EpisodeMetrics.{name} has {len(values)} values for {len(self.path_lengths)} "
+                                 "robots: give one per robot (or none)")
+            put(self, name, values)
 
     def to_dict(self) -> dict:
-        """Plain dict with the keys ``METRIC_KEYS`` (``path_lengths`` as a list, ``failures`` and
-        ``repairs`` copies).
+        """Plain dict with the keys ``METRIC_KEYS`` (``path_lengths`` and the abilities as lists,
+        ``failures`` and ``repairs`` copies).
 
         Examples
         --------
@@ -140,7 +163,8 @@ class EpisodeMetrics:
         ['coverage', 'covered_area', 'coverable_area']
         """
         d = asdict(self)
-        d["path_lengths"] = list(self.path_lengths)
+        for name in ("path_lengths", "speeds", "sweep_radii", "robot_radii"):
+            d[name] = list(getattr(self, name))
         d["failures"] = dict(self.failures)
         d["repairs"] = dict(self.repairs)
         return {k: d[k] for k in METRIC_KEYS}

@@ -1,7 +1,8 @@
 """Observation blocks of the sweeping environment and their spaces.
 
 A robot's observation is one float32 vector made of the selected blocks, in this
-order (``OBS_BLOCKS``):
+order (``BLOCK_NAMES``: the default blocks ``OBS_BLOCKS``, then the optional ones,
+``OPTIONAL_BLOCKS``, which are off unless named in ``obs_blocks``):
 
 ========== ================== ===============================================================
 block      size               content
@@ -18,6 +19,9 @@ patch      patch_size ** 2    local coverage samples on a square grid of half-wi
                               ``patch_extent`` centred on the robot: 0 = coverable and not yet
                               swept (work to do), 1 = inside the area with nothing to do
                               (swept, or never coverable), -1 = outside the area
+ability    2                  optional: own max speed / the team's largest max speed, own sweep
+                              radius / the team's largest sweep radius, each in (0, 1] (1 and 1
+                              for every robot of a uniform team)
 ========== ================== ===============================================================
 
 With omni kinematics (world-frame velocity actions) the rays and the patch are
@@ -29,7 +33,7 @@ world-aligned.
 The environment decides which robots a block sees (see ``SweepEnv``): a failed robot is
 no neighbour, and its body meets the rays unless ``failed_body="removed"``; with
 ``position_noise`` the position, neighbours and patch read the observed positions and
-the rays the true ones.
+the rays the true ones. The rays meet each other robot's disc at its own radius.
 
 Examples
 --------
@@ -52,16 +56,24 @@ from areas.checks import check_int, check_number
 from .kernels import neighbor_block, ray_distances
 
 __all__ = [
+    "BLOCK_NAMES",
     "OBS_BLOCKS",
+    "OPTIONAL_BLOCKS",
     "VELOCITY_BOUND",
     "ObservationSpec",
     "RayCaster",
+    "ability_block",
     "cast_rays",
     "nearest_neighbors",
     "patch_offsets",
 ]
 
+#: The blocks of the default observation, in order.
 OBS_BLOCKS = ("position", "velocity", "heading", "neighbors", "rays", "patch")
+#: Blocks that are off unless ``obs_blocks`` names them (they come after the default ones).
+OPTIONAL_BLOCKS = ("ability",)
+#: Every block name, in the order the blocks appear in an observation.
+BLOCK_NAMES = OBS_BLOCKS + OPTIONAL_BLOCKS
 #: Bound of the velocity block, in units of ``max_speed``: a robot pushed by a contact
 #: can move faster than commanded (random rollouts reach about 1.25), so the block is
 #: clipped to ``[-VELOCITY_BOUND, VELOCITY_BOUND]``.
@@ -75,7 +87,8 @@ class ObservationSpec:
     Parameters
     ----------
     blocks : tuple of str
-        Names from ``OBS_BLOCKS`` (kept in the canonical order, duplicates rejected).
+        Names from ``BLOCK_NAMES`` (kept in that order, duplicates rejected); the
+        default is ``OBS_BLOCKS`` (no optional block).
     n_neighbors : int
         Nearest robots reported (>= 0).
     n_rays : int
@@ -91,6 +104,8 @@ class ObservationSpec:
     --------
     >>> ObservationSpec(blocks=("position", "rays"), n_rays=4).size
     6
+    >>> ObservationSpec(blocks=("ability", "position")).layout()
+    {'position': slice(0, 2, None), 'ability': slice(2, 4, None)}
     """
 
     blocks: tuple = OBS_BLOCKS
@@ -104,16 +119,16 @@ class ObservationSpec:
         blocks = self.blocks
         if isinstance(blocks, str) or not all(isinstance(b, str) for b in blocks):
             raise TypeError(
-                f"obs_blocks must be a sequence of block names from {OBS_BLOCKS}, got {blocks!r}"
+                f"obs_blocks must be a sequence of block names from {BLOCK_NAMES}, got {blocks!r}"
             )
-        unknown = [b for b in blocks if b not in OBS_BLOCKS]
+        unknown = [b for b in blocks if b not in BLOCK_NAMES]
         if unknown:
-            raise ValueError(f"unknown observation block(s) {unknown}: choose from {OBS_BLOCKS}")
+            raise ValueError(f"unknown observation block(s) {unknown}: choose from {BLOCK_NAMES}")
         if len(set(blocks)) != len(blocks):
             raise ValueError(f"obs_blocks lists a block twice: {blocks!r}")
         if not blocks:
-            raise ValueError(f"obs_blocks is empty: choose at least one of {OBS_BLOCKS}")
-        object.__setattr__(self, "blocks", tuple(b for b in OBS_BLOCKS if b in blocks))
+            raise ValueError(f"obs_blocks is empty: choose at least one of {BLOCK_NAMES}")
+        object.__setattr__(self, "blocks", tuple(b for b in BLOCK_NAMES if b in blocks))
         for name in ("n_neighbors", "n_rays"):
             object.__setattr__(self, name, check_int(getattr(self, name), name, minimum=0))
         object.__setattr__(self, "patch_size", check_int(self.patch_size, "patch_size", minimum=1))
@@ -129,6 +144,7 @@ class ObservationSpec:
             "neighbors": 3 * self.n_neighbors,
             "rays": self.n_rays,
             "patch": self.patch_size**2,
+            "ability": 2,
         }
         return {b: sizes[b] for b in self.blocks}
 
@@ -156,12 +172,31 @@ class ObservationSpec:
             "neighbors": (-1.0, 1.0),
             "rays": (0.0, 1.0),
             "patch": (-1.0, 1.0),
+            # fractions of the team's largest speed and sweep radius: in (0, 1]
+            "ability": (0.0, 1.0),
         }
         for name, size in self.block_sizes().items():
             lo, hi = bounds[name]
             low.append(np.full(size, lo, dtype=np.float32))
             high.append(np.full(size, hi, dtype=np.float32))
         return spaces.Box(np.concatenate(low), np.concatenate(high), dtype=np.float32)
+
+
+def ability_block(max_speeds, sweep_radii) -> np.ndarray:
+    """The ``ability`` rows of a team, shape (k, 2), float32: each robot's max speed
+    and sweep radius as fractions of the team's largest.
+
+    Examples
+    --------
+    >>> ability_block([20.0, 20.0, 10.0], [15.0, 15.0, 12.0]).tolist()
+    [[1.0, 1.0], [1.0, 1.0], [0.5, 0.800000011920929]]
+    """
+    v = np.asarray(max_speeds, dtype=float).reshape(-1)
+    r = np.asarray(sweep_radii, dtype=float).reshape(-1)
+    if v.shape != r.shape or not v.size or not (np.isfinite(v).all() and np.isfinite(r).all()) \
+            or (v <= 0).any() or (r <= 0).any():
+        raise ValueError("max_speeds and sweep_radii must be as many finite numbers > 0, one per robot")
+    return np.stack([v / v.max(), r / r.max()], axis=1).astype(np.float32)
 
 
 def nearest_neighbors(positions: np.ndarray, n_neighbors: int, scale: np.ndarray) -> np.ndarray:
@@ -199,8 +234,9 @@ def cast_rays(
         Ray directions (radians).
     seg_a, seg_b : numpy.ndarray, shape (m, 2)
         Wall segment end points.
-    robot_radius : float
-        Radius of the other robots' discs.
+    robot_radius : float or array_like of float
+        Radius of the other robots' discs (one per robot of ``origins`` for a
+        mixed team).
     ray_range : float
         Cap on the distance.
 
@@ -216,14 +252,25 @@ def cast_rays(
     >>> cast_rays(np.zeros((1, 2)), np.array([[0.0, np.pi]]), a, b, 1.0, 8.0)
     array([[5., 8.]])
     """
-    robot_radius = check_number(robot_radius, "robot_radius")
     ray_range = check_number(ray_range, "ray_range")
+    o = np.ascontiguousarray(origins, dtype=float).reshape(-1, 2)
+    radii = _radii(robot_radius, len(o))
     a = np.ascontiguousarray(seg_a, dtype=float).reshape(-1, 2)
     e = np.ascontiguousarray(seg_b, dtype=float).reshape(-1, 2) - a
     ang = np.asarray(angles, dtype=float)
     inf = np.full_like(a, np.inf)  # no culling
-    return ray_distances(np.ascontiguousarray(origins, dtype=float).reshape(-1, 2), np.cos(ang), np.sin(ang),
-                         a, e, -inf, inf, float(robot_radius), float(ray_range))
+    return ray_distances(o, np.cos(ang), np.sin(ang), a, e, -inf, inf, radii, float(ray_range))
+
+
+def _radii(robot_radius, k: int) -> np.ndarray:
+    """Disc radii of ``k`` robots, shape (k,): a number for all, or one per robot (checked)."""
+    if np.ndim(robot_radius) == 0:
+        return np.full(k, check_number(robot_radius, "robot_radius"))
+    radii = np.ascontiguousarray(robot_radius, dtype=float).reshape(-1)
+    if radii.shape != (k,) or not np.isfinite(radii).all() or (radii <= 0).any():
+        raise ValueError(f"robot_radius must be a number > 0 or {k} finite numbers > 0 (one per ray origin), "
+                         f"got {robot_radius!r}")
+    return radii
 
 
 class RayCaster:
@@ -238,8 +285,10 @@ class RayCaster:
     ----------
     seg_a, seg_b : numpy.ndarray, shape (m, 2)
         Wall segment end points.
-    robot_radius : float
-        Radius of the robots' discs (other robots block rays).
+    robot_radius : float or array_like of float
+        Radius of the robots' discs (other robots block rays): a number, or one
+        per robot (then :meth:`cast` takes the ``robot_radii`` of the origins it
+        is given, or casts from all of them).
     ray_range : float
         Cap on the distance.
     angles : numpy.ndarray, shape (n,), optional
@@ -261,22 +310,28 @@ class RayCaster:
                 f"seg_a and seg_b must have the same shape (m, 2), got {self.seg_a.shape} "
                 f"and {self.seg_b.shape}"
             )
-        self.robot_radius = check_number(robot_radius, "robot_radius")
+        self.robot_radius = (check_number(robot_radius, "robot_radius") if np.ndim(robot_radius) == 0
+                             else _radii(robot_radius, np.size(robot_radius)))
         self.ray_range = check_number(ray_range, "ray_range")
         self._e = self.seg_b - self.seg_a
         self._smin = np.minimum(self.seg_a, self.seg_b) - self.ray_range
         self._smax = np.maximum(self.seg_a, self.seg_b) + self.ray_range
         self._fixed = None
         self._rows: dict = {}
+        self._radii_rows: dict = {}
         if angles is not None:
             ang = np.asarray(angles, dtype=float).reshape(-1)
             self._fixed = (ang, np.cos(ang), np.sin(ang))
 
-    def cast(self, origins: np.ndarray, angles=None) -> np.ndarray:
+    def cast(self, origins: np.ndarray, angles=None, robot_radii=None) -> np.ndarray:
         """Distances, shape (k, n), from ``origins`` (k, 2) along ``angles`` (k, n)
-        (or the fixed angles given at construction), capped at ``ray_range``."""
+        (or the fixed angles given at construction), capped at ``ray_range``.
+
+        ``robot_radii`` (k,): the disc radii of the robots at ``origins`` (default:
+        those given at construction)."""
         o = np.ascontiguousarray(origins, dtype=float).reshape(-1, 2)
         k = len(o)
+        radii = self._disc_radii(k) if robot_radii is None else _radii(robot_radii, k)
         if angles is None:
             if self._fixed is None:
                 raise ValueError("no fixed angles were given: pass angles of shape (k, n_rays)")
@@ -286,8 +341,13 @@ class RayCaster:
             if ang.ndim != 2 or ang.shape[0] != k:
                 raise ValueError(f"angles must have shape ({k}, n_rays), got {ang.shape}")
             dx, dy = np.cos(ang), np.sin(ang)
-        return ray_distances(o, dx, dy, self.seg_a, self._e, self._smin, self._smax,
-                             self.robot_radius, self.ray_range)
+        return ray_distances(o, dx, dy, self.seg_a, self._e, self._smin, self._smax, radii, self.ray_range)
+
+    def _disc_radii(self, k: int) -> np.ndarray:
+        radii = self._radii_rows.get(k)
+        if radii is None:
+            radii = self._radii_rows[k] = _radii(self.robot_radius, k)
+        return radii
 
     def _fixed_rows(self, k: int):
         rows = self._rows.get(k)

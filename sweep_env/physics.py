@@ -18,6 +18,10 @@ contact* from a ``begin`` until the matching ``separate``.
 A failed robot is *retired* (:meth:`PhysicsWorld.retire`): its body leaves the
 dynamics, and a static disc may take its place, which the others meet as a wall.
 
+A mixed team gives ``robot_radius`` and ``max_speed`` one value per robot: each body
+has its own radius, the substeps are chosen for the robot that needs most, and the
+walls' thickness and the contact slop follow the smallest body.
+
 Examples
 --------
 >>> import numpy as np
@@ -40,7 +44,7 @@ from shapely.geometry import Polygon
 
 from areas.checks import check_int, check_number
 
-__all__ = ["MAX_SUBSTEPS", "PhysicsWorld", "boundary_segments", "substeps_for"]
+__all__ = ["MAX_SUBSTEPS", "PhysicsWorld", "boundary_segments", "substeps_for", "team_substeps"]
 
 ROBOT = 1
 WALL = 2
@@ -94,6 +98,36 @@ def substeps_for(max_speed: float, dt: float, robot_radius: float, *,
     return max(1, math.ceil(need))
 
 
+def team_substeps(max_speeds, dt: float, robot_radii, *, max_substeps: int = MAX_SUBSTEPS) -> int:
+    """Substeps per step for a team: the most that any robot needs (:func:`substeps_for`).
+
+    Parameters
+    ----------
+    max_speeds, robot_radii : float or array_like of float
+        Each robot's largest speed and body radius (a number: the same for all).
+    dt : float
+        Step duration (s).
+    max_substeps : int
+        Most substeps a step may take.
+
+    Raises
+    ------
+    ValueError
+        As :func:`substeps_for`, for the first robot that would need too many.
+
+    Examples
+    --------
+    >>> team_substeps([20.0, 40.0], 0.1, [9.0, 1.0])  # the fast small robot: 4 units in 0.5-unit substeps
+    8
+    """
+    speeds = np.atleast_1d(np.asarray(max_speeds, dtype=float))
+    radii = np.atleast_1d(np.asarray(robot_radii, dtype=float))
+    speeds, radii = np.broadcast_arrays(speeds, radii)
+    # one call per distinct (speed, radius): the same checks and message as for one robot
+    pairs = dict.fromkeys(zip(speeds.tolist(), radii.tolist(), strict=True))
+    return max(substeps_for(v, dt, r, max_substeps=max_substeps) for v, r in pairs)
+
+
 class PhysicsWorld:
     """Robots as discs in a pymunk space bounded by the work area's walls.
 
@@ -101,19 +135,30 @@ class PhysicsWorld:
     ----------
     area : shapely.geometry.Polygon
         The work area; its exterior and holes become walls.
-    robot_radius : float
-        Radius of each robot's collision disc.
-    max_speed : float
-        Largest commanded speed (units per second), used to choose substeps.
+    robot_radius : float or array_like of float
+        Radius of each robot's collision disc (one value per robot for a mixed
+        team; :meth:`place` then needs that many robots).
+    max_speed : float or array_like of float
+        Largest commanded speed (units per second), used to choose substeps; one
+        value per robot for a mixed team.
     dt : float
         Step duration (seconds).
     max_substeps : int, optional
         Most substeps a step may take (default :data:`MAX_SUBSTEPS`); see
         :func:`substeps_for`.
     wall_thickness : float, optional
-        Radius of the static wall segments (default ``0.05 * robot_radius``).
-        Walls are drawn on the area boundary, so a robot touching a wall keeps
-        its centre ``robot_radius + wall_thickness`` from the boundary.
+        Radius of the static wall segments (default ``0.05 * robot_radius``, of the
+        smallest body in a mixed team). Walls are drawn on the area boundary, so a
+        robot touching a wall keeps its centre ``robot_radius + wall_thickness``
+        from the boundary.
+
+    Attributes
+    ----------
+    robot_radii : numpy.ndarray
+        Each robot's body radius, shape (k,) (when one radius was given for all,
+        shape (1,) until :meth:`place`, and then as many as it placed).
+    robot_radius : float
+        The largest body radius.
 
     Examples
     --------
@@ -132,18 +177,21 @@ class PhysicsWorld:
         max_substeps: int = MAX_SUBSTEPS,
         wall_thickness: float | None = None,
     ):
-        self.substeps = substeps_for(max_speed, dt, robot_radius, max_substeps=max_substeps)
-        self.robot_radius = float(robot_radius)
+        self.substeps = team_substeps(max_speed, dt, robot_radius, max_substeps=max_substeps)
+        self.robot_radii = np.atleast_1d(np.asarray(robot_radius, dtype=float)).copy()
+        self._one_radius = np.ndim(robot_radius) == 0  # any number of robots, all of this radius
+        self.robot_radius = float(self.robot_radii.max())
+        smallest = float(self.robot_radii.min())
         self.dt = float(dt)
         self.sub_dt = self.dt / self.substeps
         self.wall_thickness = (
-            0.05 * self.robot_radius if wall_thickness is None
+            0.05 * smallest if wall_thickness is None
             else check_number(wall_thickness, "wall_thickness")
         )
         self.space = pymunk.Space()
         self.space.iterations = 10
-        # Keep the allowed interpenetration small against the robot's size.
-        self.space.collision_slop = min(0.1, 0.01 * self.robot_radius)
+        # Keep the allowed interpenetration small against the smallest robot's size.
+        self.space.collision_slop = min(0.1, 0.01 * smallest)
         self.space.on_collision(ROBOT, ROBOT, begin=self._begin_rr, separate=self._sep_rr)
         self.space.on_collision(ROBOT, WALL, begin=self._begin_rw, separate=self._sep_rw)
         self._add_walls(area)
@@ -222,6 +270,11 @@ class PhysicsWorld:
         self._wrecks = []
         positions = np.asarray(positions, dtype=float).reshape(-1, 2)
         self.n = len(positions)
+        if self._one_radius:
+            self.robot_radii = np.full(self.n, self.robot_radius)
+        elif len(self.robot_radii) != self.n:
+            raise ValueError(f"{self.n} positions for a team of {len(self.robot_radii)} robot radii: "
+                             "give one position per robot")
         self.collisions = np.zeros(self.n, dtype=np.int64)
         self.wall_contacts = np.zeros(self.n, dtype=np.int64)
         self.pair_collisions = 0
@@ -233,7 +286,7 @@ class PhysicsWorld:
             body = pymunk.Body(1.0, math.inf)
             body.position = (float(p[0]), float(p[1]))
             body._robot_index = i
-            shape = pymunk.Circle(body, self.robot_radius)
+            shape = pymunk.Circle(body, float(self.robot_radii[i]))
             shape.collision_type = ROBOT
             shape.friction = 0.0
             shape.elasticity = 0.0
@@ -251,7 +304,7 @@ class PhysicsWorld:
         stopped (``positions`` keeps reporting it). With ``obstacle=True`` a static disc
         of ``robot_radius`` takes its place: the others collide with it as with a wall
         or obstacle (a contact with it counts in ``wall_contacts``, not as a robot-robot
-        collision). With ``obstacle=False`` nothing is left: the others drive through.
+        collision); it has the robot's own radius. With ``obstacle=False`` nothing is left: the others drive through.
 
         Examples
         --------
@@ -270,7 +323,7 @@ class PhysicsWorld:
         self._moving = [(j, b) for j, b in self._moving if j != i]
         self._touching[i] = self._wall_touching[i] = 0
         if obstacle:
-            wreck = pymunk.Circle(self.space.static_body, self.robot_radius, offset=tuple(body.position))
+            wreck = pymunk.Circle(self.space.static_body, float(self.robot_radii[i]), offset=tuple(body.position))
             wreck.collision_type = WALL
             wreck.friction = 0.0
             wreck.elasticity = 0.0

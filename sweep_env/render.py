@@ -120,14 +120,15 @@ def _raster_mask(area, x0: float, y1: float, scale: float, w: int, h: int) -> np
 
 
 def _capsule_pixels(a, b, radius, skip_start, w, h):
-    """Flat indices of the pixels of a ``w x h`` grid within ``radius`` of segments ``a -> b``.
+    """Flat indices of the pixels of a ``w x h`` grid within ``radius`` (a number, or one
+    per segment) of segments ``a -> b``.
 
     Coordinates are in pixels of that grid (pixel ``(j, i)`` has its centre at
     ``(i, j)``). Where ``skip_start`` is set, pixels of the disc at ``a`` are left
     out (they were marked by the previous motion). Returns the indices and, for
     each, the index of its segment.
     """
-    rad = np.full(a.shape[0], float(radius))
+    rad = np.broadcast_to(np.asarray(radius, dtype=float), (a.shape[0],))
     ymin = np.minimum(a[:, 1], b[:, 1]) - rad
     ymax = np.maximum(a[:, 1], b[:, 1]) + rad
     j0 = np.clip(np.ceil(ymin), 0, h).astype(np.int64)
@@ -191,6 +192,16 @@ def _capsule_pixels(a, b, radius, skip_start, w, h):
     return idx, np.repeat(p_seg, count)
 
 
+def _per_robot(value, n: int, name: str) -> np.ndarray:
+    """``n`` radii > 0: one number for all, or a sequence of ``n`` (checked)."""
+    if np.ndim(value) == 0:
+        return np.full(n, check_number(value, name))
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (n,) or not np.isfinite(arr).all() or (arr <= 0).any():
+        raise ValueError(f"{name} must be a number > 0 or {n} finite numbers > 0 (one per robot), got {value!r}")
+    return arr.copy()
+
+
 def _check_points(a, n: int, name: str) -> np.ndarray:
     arr = np.asarray(a, dtype=float)
     if arr.shape != (n, 2):
@@ -207,8 +218,9 @@ class Renderer:
     ----------
     area : shapely.geometry.Polygon
         The work area (holes are obstacles).
-    sweep_radius : float
-        Radius of each robot's sweeping disc, in map units.
+    sweep_radius : float or array_like of float
+        Radius of each robot's sweeping disc, in map units: one for all, or one per
+        robot (a mixed team; each robot's sweeps and ring are drawn at its own).
     n_robots : int
         Number of robots; robot ``i`` is drawn in ``robot_colors(n_robots)[i]``.
     render_mode : {"rgb_array", "human"}
@@ -251,9 +263,10 @@ class Renderer:
 
     def __init__(self, area, *, sweep_radius, n_robots, render_mode="rgb_array", width_px=640, fps=20):
         area = validate_area(area)
-        sweep_radius = check_number(sweep_radius, "sweep_radius")
         # int16 robot ids in the swept layers
         n_robots = check_int(n_robots, "n_robots", minimum=1, maximum=32767)
+        radii = _per_robot(sweep_radius, n_robots, "sweep_radius")
+        sweep_radius = float(radii.min())
         if render_mode not in self.metadata_render_modes:
             raise ValueError(
                 f"render_mode must be one of {self.metadata_render_modes}, got {render_mode!r}"
@@ -263,7 +276,8 @@ class Renderer:
         self._pg = _import_pygame()  # fail at construction, not at the first frame
 
         self.area = area
-        self.sweep_radius = sweep_radius
+        self.sweep_radius = sweep_radius  # the smallest of a mixed team
+        self.sweep_radii = radii
         self.n_robots = n_robots
         self.render_mode = render_mode
         self.fps = fps
@@ -291,9 +305,10 @@ class Renderer:
         self._overlap_code = n + 1
         self._wall_code = 2 * n + 2
 
+        self._mixed = bool(np.ptp(radii))
         self._inside = _raster_mask(area, self._x0, self._y1, self.scale, self.width, self.map_height)
-        # The swept layers use blocks of q x q frame pixels, q chosen so that the sweep
-        # radius spans about _SWEEP_RADIUS_PX blocks: the cost of a step then does not
+        # The swept layers use blocks of q x q frame pixels, q chosen so that the (smallest)
+        # sweep radius spans about _SWEEP_RADIUS_PX blocks: the cost of a step then does not
         # depend on the frame size.
         self.block = max(1, math.ceil(self.sweep_radius * self.scale / _SWEEP_RADIUS_PX))
         q = self.block
@@ -345,7 +360,7 @@ class Renderer:
         Parameters
         ----------
         starts, ends : array_like, shape (n_robots, 2)
-            Robot ``i`` swept the capsule of radius ``sweep_radius`` around the
+            Robot ``i`` swept the capsule of its sweep radius around the
             segment ``starts[i] -> ends[i]`` (map units).
 
         Raises
@@ -379,9 +394,10 @@ class Renderer:
         # Sweeps on the block grid, whose centres are at q*i + (q-1)/2 in frame pixels.
         q = self.block
         shift = (q - 1) / 2.0
+        radius = np.tile(self.sweep_radii, m)[sweep] if self._mixed else self.sweep_radius
         idx, seg = _capsule_pixels(
             (seg_a[sweep] - shift) / q, (seg_b[sweep] - shift) / q,
-            self.sweep_radius * self.scale / q, seg_cont[sweep], self._sw, self._sh,
+            radius * self.scale / q, seg_cont[sweep], self._sw, self._sh,
         )
         self._mark_swept(idx, owner[sweep][seg])
         if moving.any():
@@ -442,8 +458,8 @@ class Renderer:
             Robot centres in map units.
         headings : array_like, shape (n_robots,), or None
             Headings in radians (counter-clockwise from +x); None draws no heading tick.
-        robot_radius : float
-            Radius of each robot's body, in map units.
+        robot_radius : float or array_like of float
+            Radius of each robot's body, in map units (one for all, or one per robot).
         info_text : str
             One line of text for the band at the top.
 
@@ -459,7 +475,7 @@ class Renderer:
             head = np.asarray(headings, dtype=float).reshape(-1)
             if head.shape != (n,) or not np.isfinite(head).all():
                 raise ValueError(f"headings must be {n} finite angles in radians (or None)")
-        robot_radius = check_number(robot_radius, "robot_radius")
+        robot_radius = _per_robot(robot_radius, n, "robot_radius")
         if not isinstance(info_text, str):
             raise TypeError(f"info_text must be a str, got {type(info_text).__name__}")
 
@@ -497,9 +513,9 @@ class Renderer:
     def _draw_robots(self, canvas, pos, head, robot_radius):
         pg = self._pg
         px = self.to_pixels(pos) + (0.5, 0.5 + HEADER_PX)
-        rr = max(2.0, robot_radius * self.scale)
-        rs = self.sweep_radius * self.scale
         for i in range(self.n_robots):
+            rr = max(2.0, float(robot_radius[i]) * self.scale)
+            rs = float(self.sweep_radii[i]) * self.scale
             c = tuple(int(v) for v in self.colors[i])
             centre = (float(px[i, 0]), float(px[i, 1]))
             pg.draw.circle(canvas, c, centre, rs, 1)

@@ -17,20 +17,21 @@ from gymnasium.utils import EzPickle, seeding
 from pettingzoo import ParallelEnv
 from shapely.geometry import Polygon
 
-from areas import DEFAULT_MAP, coverable_region, disc_area, free_space, load_area
+from areas import DEFAULT_MAP, disc_area, free_space, load_area
 from areas.checks import check_bool, check_fraction, check_int, check_number
 from areas.frame import LocalFrame
-from sweep_env.coverage import TiledCoverage
+from sweep_env.coverage import TiledCoverage, per_robot, team_coverable_region
 from sweep_env.metrics import EpisodeMetrics
 from sweep_env.observations import (
     OBS_BLOCKS,
     VELOCITY_BOUND,
     ObservationSpec,
     RayCaster,
+    ability_block,
     nearest_neighbors,
     patch_offsets,
 )
-from sweep_env.physics import MAX_SUBSTEPS, PhysicsWorld, boundary_segments, substeps_for
+from sweep_env.physics import MAX_SUBSTEPS, PhysicsWorld, boundary_segments, team_substeps
 from sweep_env.rewards import local_rewards, mix_team
 
 __all__ = ["SweepEnv", "KINEMATICS", "FAILED_BODIES", "SPEED_PER_RADIUS"]
@@ -128,7 +129,8 @@ class SweepEnv(ParallelEnv, EzPickle):
     ``r``) and a smaller collision disc of radius ``robot_radius``. Everything a
     sweeping disc passes over is swept; the episode ends when the team has swept
     ``coverage_goal`` of the *coverable* area (``area.buffer(-r).buffer(r)``, all that
-    a disc of radius ``r`` inside the area can touch). Physics is pymunk (robots
+    a disc of radius ``r`` inside the area can touch; for a mixed team the union of
+    those of its radii, see *Mixed teams*). Physics is pymunk (robots
     collide with walls, obstacles and each other); coverage is exact polygon
     geometry (shapely), tiled so that a step costs the same all episode.
 
@@ -146,8 +148,10 @@ class SweepEnv(ParallelEnv, EzPickle):
     | "omni"     | x velocity / ``max_speed``       | y velocity / ``max_speed``         |
     | "unicycle" | forward speed / ``max_speed``    | turn rate / ``max_turn_rate`` (CCW)|
 
-    Omni: after clipping to the box the command's norm is capped at 1 (the
-    direction is kept), so no robot drives faster than ``max_speed``. Unicycle:
+    ``max_speed`` is the robot's own (see *Mixed teams*): the same action drives a
+    robot of half the speed half as far. Omni: after clipping to the box the
+    command's norm is capped at 1 (the direction is kept), so no robot drives faster
+    than its ``max_speed``. Unicycle:
     forward 0 turns in place; forward < 0 drives backwards.
 
     ``action_noise`` (std ``sigma``, default 0) adds ``sigma * N(0, 1)`` to each
@@ -170,10 +174,13 @@ class SweepEnv(ParallelEnv, EzPickle):
     | rays      | n_rays         | distance to wall/obstacle/robot / ``ray_range``, <= 1  |
     | patch     | patch_size**2  | coverage samples within +-``patch_extent``: 0 to sweep,|
     |           |                | 1 swept or never coverable, -1 outside the area        |
+    | ability   | 2              | optional (name it in ``obs_blocks``): own max speed /  |
+    |           |                | the team's largest, own sweep radius / the team's      |
+    |           |                | largest, each in (0, 1]                                |
 
-    The velocity block is bounded because a robot pushed by a contact can move
-    faster than ``max_speed`` (random rollouts reach about 1.25); beyond twice
-    ``max_speed`` a component is clipped to +-2.
+    The velocity block is in units of the robot's own ``max_speed``; it is bounded
+    because a robot pushed by a contact can move faster than ``max_speed`` (random
+    rollouts reach about 1.25); beyond twice ``max_speed`` a component is clipped to +-2.
     Rays and patch are world-aligned for omni robots and turn with the robot for
     unicycle robots (the frame of their actions); see :mod:`sweep_env.observations`.
     ``state()`` is the concatenation of all robots' observations in agent order
@@ -192,6 +199,30 @@ class SweepEnv(ParallelEnv, EzPickle):
     rays like any obstacle, with ``"removed"`` they are gone from the rays too. A
     robot's own last observation, in its failing step, is built the same way (it sees
     the live others, not itself).
+
+    ## Mixed teams
+    ``max_speed``, ``sweep_radius`` and ``robot_radius`` each take a number (every
+    robot alike) or a sequence of ``n_robots`` numbers, one per robot (robot ``i``
+    gets entry ``i``); ``robot_radius=None`` is ``0.6 *`` each robot's sweep radius.
+    A value that is not a finite number > 0, a sequence of another length, or a
+    robot whose ``robot_radius`` exceeds its ``sweep_radius`` raises ``ValueError``
+    (``TypeError`` for something not a number) before any work. Observation and
+    action spaces are the same for every robot (parameter sharing works); a robot
+    learns its own abilities from the optional ``ability`` block or
+    ``env.unwrapped.max_speeds``, ``sweep_radii`` and ``robot_radii`` (arrays of shape
+    (n_robots,)). Each robot drives at its own speed, sweeps capsules of its own
+    radius (exact geometry, as for a uniform team) and has a body of its own radius
+    in the physics, the rays and the rendering. The coverable region is the union
+    over the team's radii of ``coverable_region(area, r_i)``: all that some robot's
+    disc can touch, so a team that sweeps everything it can reaches coverage 1 (it is
+    the opening by the smallest radius, up to polygonisation). The scalar properties
+    keep working and mean, for a mixed team: ``sweep_radius`` the smallest (the one
+    the coverable region, ``ray_range`` and ``patch_extent`` follow), ``robot_radius``
+    the largest (``body_free_space`` is where the largest body fits: every robot
+    fits there) and ``max_speed`` the largest. Start positions must lie in each
+    robot's own free space, and two robots' centres ``robot_radius_i +
+    robot_radius_j`` apart. A uniform team given as sequences is the same environment,
+    bit for bit, as the one given numbers.
 
     ## Rewards
     Per robot and step: ``new_area / coverable - overlap_weight * new_overlap /
@@ -257,7 +288,8 @@ class SweepEnv(ParallelEnv, EzPickle):
     ``env.unwrapped.metrics()`` returns :meth:`EpisodeMetrics.to_dict`: coverage,
     covered_area, coverable_area, overlap_area, overlap_ratio, resweep_area,
     collisions, wall_contacts, contact_time, blocked_distance, path_lengths, time,
-    completion_time, failures, repairs (see :class:`sweep_env.metrics.EpisodeMetrics`).
+    completion_time, failures, repairs, and the team's abilities speeds, sweep_radii and
+    robot_radii (see :class:`sweep_env.metrics.EpisodeMetrics`).
     ``failures`` is ``{agent: scheduled failure time}`` of the robots that failed so
     far; a failed robot's path length stops at its failure; ``completion_time`` stays
     ``None`` when the goal was not reached (all robots failed, or the step limit).
@@ -274,8 +306,10 @@ class SweepEnv(ParallelEnv, EzPickle):
     - ``n_robots`` (5), ``sweep_radius`` (15), ``robot_radius`` (``0.6*sweep_radius``:
       a robot on a path planned for the sweep radius clears the walls).
     - ``max_speed`` (``SPEED_PER_RADIUS * sweep_radius`` = 4/3 r per second: 20 units/s at the
-      default r = 15, 0.4 m/s for r = 0.3 m; a step of ``dt`` moves 2/15 r whatever the map's unit),
-      ``max_turn_rate`` (pi rad/s, unicycle), ``dt`` (0.1 s),
+      default r = 15, 0.4 m/s for r = 0.3 m; a step of ``dt`` moves 2/15 r whatever the map's unit;
+      a mixed team's default is that of its largest sweep radius, for every robot),
+      ``max_turn_rate`` (pi rad/s, unicycle), ``dt`` (0.1 s); ``max_speed``, ``sweep_radius``
+      and ``robot_radius`` also one per robot (*Mixed teams*),
       ``max_cycles`` (3000), ``coverage_goal`` (0.99), ``kinematics`` ("omni").
     - ``max_substeps`` (1000, ``sweep_env.physics.MAX_SUBSTEPS``): the physics moves a
       robot at most ``min(2.5, 0.5*robot_radius)`` per substep; a ``dt`` and
@@ -283,8 +317,9 @@ class SweepEnv(ParallelEnv, EzPickle):
       (pass a larger ``max_substeps`` to lift the limit).
     - ``overlap_weight`` (0: covered ground already earns nothing; a positive weight
       also penalises sweeping it again), ``collision_weight`` (0.001), ``team_ratio`` (0).
-    - ``obs_blocks`` (all of ``position, velocity, heading, neighbors, rays, patch``),
-      ``n_neighbors`` (2), ``n_rays`` (16), ``ray_range`` (``4*sweep_radius``),
+    - ``obs_blocks`` (all of ``position, velocity, heading, neighbors, rays, patch``;
+      add ``"ability"`` for the optional block), ``n_neighbors`` (2), ``n_rays`` (16),
+      ``ray_range`` (``4*sweep_radius``),
       ``patch_size`` (9), ``patch_extent`` (``3*sweep_radius``).
     - ``render_mode`` (None, "human" or "rgb_array"; "human" draws the window in every
       ``reset()`` and ``step()``, paced to ``metadata["render_fps"]`` = ``1/dt``, real
@@ -312,8 +347,10 @@ class SweepEnv(ParallelEnv, EzPickle):
     ## Version History
     - v0: initial version; later gained ``failures``, ``pauses``, ``failed_body``,
       ``action_noise`` and ``position_noise`` and the infos ``observed_position``,
-      ``failed`` and ``paused``. All are off by default, and an episode without them is
-      bit-identical to one before they existed (hence no new version).
+      ``failed`` and ``paused``; mixed teams (per-robot ``max_speed``, ``sweep_radius``
+      and ``robot_radius``), the optional ``ability`` block and the metrics ``speeds``,
+      ``sweep_radii`` and ``robot_radii``. All are off by default, and an episode
+      without them is bit-identical to one before they existed (hence no new version).
 
     Examples
     --------
@@ -333,6 +370,14 @@ class SweepEnv(ParallelEnv, EzPickle):
     >>> _, _, terms, truncs, infos = env.step({a: env.action_space(a).sample() for a in env.agents})
     >>> terms["robot_1"], infos["robot_1"]["failed"], env.agents, env.metrics()["failures"]
     (True, True, ['robot_0'], {'robot_1': 0.0})
+
+    A mixed team: a slow, narrow robot beside a fast, wide one:
+
+    >>> env = SweepEnv(n_robots=2, max_speed=[20.0, 10.0], sweep_radius=[15.0, 10.0],
+    ...                obs_blocks=("position", "ability"))
+    >>> obs, _ = env.reset(seed=0)
+    >>> obs["robot_1"][env.observation_layout["ability"]].tolist(), env.sweep_radii.tolist()
+    ([0.5, 0.6666666865348816], [15.0, 10.0])
     """
 
     #: Class defaults; each instance's ``metadata`` is a copy whose ``render_fps``
@@ -348,9 +393,9 @@ class SweepEnv(ParallelEnv, EzPickle):
         self,
         area=DEFAULT_MAP,
         n_robots: int = 5,
-        sweep_radius: float = 15.0,
-        robot_radius: float | None = None,
-        max_speed: float | None = None,
+        sweep_radius=15.0,
+        robot_radius=None,
+        max_speed=None,
         dt: float = 0.1,
         max_cycles: int = 3000,
         coverage_goal: float = 0.99,
@@ -387,22 +432,33 @@ class SweepEnv(ParallelEnv, EzPickle):
             failed_body=failed_body, action_noise=action_noise, position_noise=position_noise,
         )
         # ---- check every argument before any work
-        self.n_robots = check_int(n_robots, "n_robots", minimum=1)
-        self._r = check_number(sweep_radius, "sweep_radius")
-        rr = 0.6 * self._r if robot_radius is None else check_number(robot_radius, "robot_radius")
-        if rr > self._r:
+        self.n_robots = k = check_int(n_robots, "n_robots", minimum=1)
+        # Each robot's abilities (a number: the same for all); the scalars are the team's
+        # smallest sweep radius, largest body and largest speed (see *Mixed teams*).
+        self._radii = per_robot(sweep_radius, k, "sweep_radius")
+        self._robot_radii = (0.6 * self._radii if robot_radius is None
+                             else per_robot(robot_radius, k, "robot_radius"))
+        over = np.flatnonzero(self._robot_radii > self._radii)
+        if over.size:
+            i = int(over[0])
+            which = "" if np.ndim(robot_radius) == 0 and np.ndim(sweep_radius) == 0 else f" of robot_{i}"
             raise ValueError(
-                f"robot_radius ({rr}) must not exceed sweep_radius ({self._r}): the sweeping "
-                "disc covers the robot; leave robot_radius=None for 0.6*sweep_radius"
+                f"robot_radius ({self._robot_radii[i]:g}){which} must not exceed sweep_radius "
+                f"({self._radii[i]:g}): the sweeping disc covers the robot; leave robot_radius=None "
+                "for 0.6*sweep_radius"
             )
-        self._rr = rr
-        # relative to r, so that a map in metres moves as one in pixels does (map units/s)
-        self._max_speed = (self._r * SPEED_PER_RADIUS_NUM / SPEED_PER_RADIUS_DEN if max_speed is None
-                           else check_number(max_speed, "max_speed"))
+        # relative to r, so that a map in metres moves as one in pixels does (map units/s); a
+        # mixed team's default is its largest radius's, for every robot
+        self._speeds = (np.full(k, float(self._radii.max()) * SPEED_PER_RADIUS_NUM / SPEED_PER_RADIUS_DEN)
+                        if max_speed is None else per_robot(max_speed, k, "max_speed"))
+        self._r = float(self._radii.min())
+        self._rr = float(self._robot_radii.max())
+        self._max_speed = float(self._speeds.max())
+        self._ability = ability_block(self._speeds, self._radii).astype(float)
         self._dt = check_number(dt, "dt")
         # Refuse a step the physics would take minutes over (dt=1e6) before any work.
         self._max_substeps = check_int(max_substeps, "max_substeps", minimum=1)
-        substeps_for(self._max_speed, self._dt, self._rr, max_substeps=self._max_substeps)
+        team_substeps(self._speeds, self._dt, self._robot_radii, max_substeps=self._max_substeps)
         self.max_cycles = check_int(max_cycles, "max_cycles", minimum=1)
         self.coverage_goal = check_fraction(coverage_goal, "coverage_goal")
         if kinematics not in KINEMATICS:
@@ -490,7 +546,8 @@ class SweepEnv(ParallelEnv, EzPickle):
 
     @property
     def coverable(self):
-        """The coverable region ``area.buffer(-r).buffer(r)`` of the current area (map coordinates)."""
+        """The coverable region ``area.buffer(-r).buffer(r)`` of the current area (a mixed
+        team's: the union of those of its radii), in map coordinates."""
         if self._map_coverable is None:
             self._map_coverable = self._frame.to_map(self._coverable)
         return self._map_coverable
@@ -498,26 +555,57 @@ class SweepEnv(ParallelEnv, EzPickle):
     @property
     def body_free_space(self):
         """Where a robot's centre may be placed: the free space of its body,
-        ``areas.free_space(area, robot_radius + wall thickness)`` (map coordinates)."""
+        ``areas.free_space(area, robot_radius + wall thickness)`` (map coordinates; a mixed
+        team's largest body: every robot fits there; each robot's own is :meth:`robot_free_space`)."""
         if self._map_free is None:
             self._map_free = self._frame.to_map(self._free)
             shapely.prepare(self._map_free)
         return self._map_free
 
+    def robot_free_space(self, agent):
+        """Where ``agent``'s (a name or an index) centre may be placed: the free space of its own
+        body (map coordinates)."""
+        i = self._index[agent] if isinstance(agent, str) else check_int(agent, "agent", minimum=0,
+                                                                        maximum=self.n_robots - 1)
+        rr = float(self._robot_radii[i])
+        if rr == self._rr:
+            return self.body_free_space
+        return self._frame.to_map(self._frees[rr])
+
     @property
     def sweep_radius(self) -> float:
-        """Radius of each robot's sweeping disc."""
+        """Radius of each robot's sweeping disc (a mixed team's smallest, see :attr:`sweep_radii`)."""
         return self._r
 
     @property
     def robot_radius(self) -> float:
-        """Radius of each robot's collision disc."""
+        """Radius of each robot's collision disc (a mixed team's largest, see :attr:`robot_radii`)."""
         return self._rr
 
     @property
     def max_speed(self) -> float:
-        """Largest speed (units/s)."""
+        """Largest speed (units/s) (a mixed team's largest, see :attr:`max_speeds`)."""
         return self._max_speed
+
+    @property
+    def sweep_radii(self) -> np.ndarray:
+        """Each robot's sweep radius, shape (n_robots,) (a copy)."""
+        return self._radii.copy()
+
+    @property
+    def robot_radii(self) -> np.ndarray:
+        """Each robot's body radius, shape (n_robots,) (a copy)."""
+        return self._robot_radii.copy()
+
+    @property
+    def max_speeds(self) -> np.ndarray:
+        """Each robot's largest speed (units/s), shape (n_robots,) (a copy)."""
+        return self._speeds.copy()
+
+    @property
+    def mixed_team(self) -> bool:
+        """True when the robots differ in speed, sweep radius or body radius."""
+        return bool(np.ptp(self._radii) or np.ptp(self._robot_radii) or np.ptp(self._speeds))
 
     @property
     def max_turn_rate(self) -> float:
@@ -583,15 +671,17 @@ class SweepEnv(ParallelEnv, EzPickle):
         # physics and the coverage, relative to r, stay above the spacing of the floats there.
         frame = LocalFrame.of(map_area)
         area = frame.to_local(map_area)
-        coverable = coverable_region(area, r)
+        coverable = team_coverable_region(area, self._radii)
         if not coverable.area > 0:
             raise ValueError(
                 f"no part of the area is coverable with sweep_radius={r}: every passage is "
                 "narrower than 2*sweep_radius; use a smaller sweep_radius"
             )
-        physics = PhysicsWorld(area, robot_radius=self._rr, max_speed=self._max_speed, dt=self._dt,
+        physics = PhysicsWorld(area, robot_radius=self._robot_radii, max_speed=self._speeds, dt=self._dt,
                                max_substeps=self._max_substeps)
-        free = free_space(area, self._rr + physics.wall_thickness)
+        # each body's free space (one per distinct radius); body_free_space is the largest body's
+        frees = {rr: free_space(area, rr + physics.wall_thickness) for rr in sorted(set(self._robot_radii.tolist()))}
+        free = frees[self._rr]
         if free.is_empty:
             raise ValueError(
                 f"robots of radius {self._rr} do not fit anywhere in the area; "
@@ -604,16 +694,19 @@ class SweepEnv(ParallelEnv, EzPickle):
         self._coverable = coverable
         self._physics = physics
         self._free = free
-        shapely.prepare(free)
+        self._frees = frees
+        for f in frees.values():
+            shapely.prepare(f)
         # The robots' centres keep their body radius plus the walls' thickness from every
-        # wall (less a little give under pushes): the reach pre-test clears capsules by it.
-        self._cov = TiledCoverage(area, self.n_robots, r, quad_segs=q, coverable=coverable,
-                                  robot_sets=self.robot_sets,
-                                  clearance=min(0.98 * (self._rr + physics.wall_thickness), r))
+        # wall (less a little give under pushes): the reach pre-test clears capsules by it
+        # (the smallest body's; its safe region is built for the largest sweep radius).
+        clearance = min(0.98 * (float(self._robot_radii.min()) + physics.wall_thickness), float(self._radii.max()))
+        self._cov = TiledCoverage(area, self.n_robots, self._radii if self.mixed_team else r, quad_segs=q,
+                                  coverable=coverable, robot_sets=self.robot_sets, clearance=clearance)
         segs = boundary_segments(area)
         self._seg_a, self._seg_b = segs[:, 0].copy(), segs[:, 1].copy()
         self._rays = RayCaster(
-            self._seg_a, self._seg_b, self._rr, self._obs_spec.ray_range, angles=self._ray_angles
+            self._seg_a, self._seg_b, self._robot_radii, self._obs_spec.ray_range, angles=self._ray_angles
         )
         x0, y0, x1, y1 = area.bounds
         self._lo = np.array([x0, y0])
@@ -669,7 +762,8 @@ class SweepEnv(ParallelEnv, EzPickle):
         if self._random_area:
             from areas.procgen import random_area
 
-            self._build_world(random_area(rng, sweep_radius=self._r))
+            # the widest sweeping disc of the team passes every doorway
+            self._build_world(random_area(rng, sweep_radius=float(self._radii.max())))
 
         k = self.n_robots
         starts = self._start_positions(options.get("start_positions"), rng)
@@ -761,7 +855,7 @@ class SweepEnv(ParallelEnv, EzPickle):
 
     def _start_positions(self, given, rng) -> np.ndarray:
         k = self.n_robots
-        gap = 2.0 * self._rr
+        rr = self._robot_radii
         pos = np.full((k, 2), np.nan)
         if given is not None:
             for agent, xy in self._per_agent(given, "start_positions").items():
@@ -771,31 +865,35 @@ class SweepEnv(ParallelEnv, EzPickle):
                         f"start_positions[{agent!r}] must be a finite (x, y), got {xy!r}"
                     )
                 here = p if self._frame.is_identity else self._frame.points_to_local(p)
-                if not shapely.contains_xy(self._free, here[0], here[1]):
+                i = self._index[agent]
+                if not shapely.contains_xy(self._frees[float(rr[i])], here[0], here[1]):
                     raise ValueError(
                         f"start_positions[{agent!r}] = ({p[0]:.10g}, {p[1]:.10g}) is outside the robot's free "
-                        f"space (inside the area, at least robot_radius={self._rr} plus the "
+                        f"space (inside the area, at least robot_radius={rr[i]:g} plus the "
                         "wall thickness from every wall and obstacle)"
                     )
-                pos[self._index[agent]] = here
+                pos[i] = here
             placed = np.flatnonzero(~np.isnan(pos[:, 0]))
             for a_i in placed:
                 for b_i in placed[placed > a_i]:
+                    gap = rr[a_i] + rr[b_i]
                     if np.hypot(*(pos[a_i] - pos[b_i])) < gap:
                         raise ValueError(
                             f"start_positions of {self.possible_agents[a_i]} and "
                             f"{self.possible_agents[b_i]} overlap: centres must be at least "
-                            f"2*robot_radius = {gap} apart"
+                            f"the sum of their robot radii = {gap:g} apart"
                         )
-        x0, y0, x1, y1 = self._free.bounds
         todo = np.flatnonzero(np.isnan(pos[:, 0]))
         for i in todo:
+            free = self._frees[float(rr[i])]
+            x0, y0, x1, y1 = free.bounds
             for _ in range(10000):
                 p = rng.uniform([x0, y0], [x1, y1])
-                if not shapely.contains_xy(self._free, p[0], p[1]):
+                if not shapely.contains_xy(free, p[0], p[1]):
                     continue
-                others = pos[~np.isnan(pos[:, 0])]
-                if len(others) and np.min(np.hypot(*(others - p).T)) < gap:
+                placed = ~np.isnan(pos[:, 0])
+                others = pos[placed]
+                if len(others) and np.any(np.hypot(*(others - p).T) < rr[placed] + rr[i]):
                     continue
                 pos[i] = p
                 break
@@ -863,16 +961,17 @@ class SweepEnv(ParallelEnv, EzPickle):
             cmd[held] = 0.0
         start = self._pos
         phys = self._physics
-        step_len = self._max_speed * self._dt
+        speeds = self._speeds  # each robot's own
+        step_len = speeds * self._dt
         if self._kinematics == "omni":
             norm = np.hypot(cmd[:, 0], cmd[:, 1])
             cmd = cmd / np.maximum(norm, 1.0)[:, None]
             commanded = np.minimum(norm, 1.0) * step_len
-            collided = phys.step_omni(cmd * self._max_speed)
+            collided = phys.step_omni(cmd * speeds[:, None])
         else:
             commanded = np.abs(cmd[:, 0]) * step_len
             collided = phys.step_unicycle(
-                cmd[:, 0] * self._max_speed, cmd[:, 1] * self._max_turn_rate
+                cmd[:, 0] * speeds, cmd[:, 1] * self._max_turn_rate
             )
         end = phys.positions
         delta = end - start
@@ -971,7 +1070,8 @@ class SweepEnv(ParallelEnv, EzPickle):
         if "position" in blocks:
             parts.append(2.0 * (pos - self._lo) / self._span - 1.0)
         if "velocity" in blocks:
-            vel = (self._vel if idx is None else self._vel[idx]) / self._max_speed
+            vel = (self._vel / self._speeds[:, None] if idx is None
+                   else self._vel[idx] / self._speeds[idx][:, None])
             # in place: np.clip's Python wrapper alone costs several microseconds on a (k, 2) array
             np.minimum(vel, VELOCITY_BOUND, out=vel)
             parts.append(np.maximum(vel, -VELOCITY_BOUND, out=vel))
@@ -991,11 +1091,14 @@ class SweepEnv(ParallelEnv, EzPickle):
             def rays(ix):
                 origins = true if ix is None else true[ix]
                 h = self._heading if ix is None else self._heading[ix]
-                return self._rays.cast(origins, self._ray_angles[None, :] + h[:, None] if uni else None)
+                return self._rays.cast(origins, self._ray_angles[None, :] + h[:, None] if uni else None,
+                                       robot_radii=None if ix is None else self._robot_radii[ix])
 
             parts.append(_rows_among(rays, idx, bodies) * (1.0 / spec.ray_range))
         if "patch" in blocks:
             parts.append(self._patch_values(pos, heading if uni else None))
+        if "ability" in blocks:
+            parts.append(self._ability if idx is None else self._ability[idx])
         return np.concatenate(parts, axis=1).astype(np.float32)
 
     def _observe_some(self, idx: list) -> np.ndarray:
@@ -1040,8 +1143,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         """
         if self._metrics_cache is not None:
             m = self._metrics_cache
-            return dict(m, path_lengths=list(m["path_lengths"]), failures=dict(m["failures"]),
-                        repairs=dict(m["repairs"]))
+            return self._metrics_copy(m)
         cov = self._cov
         covered = min(cov.covered_area, cov.coverable_area)
         overlap_area = overlap_ratio = resweep = None
@@ -1067,22 +1169,31 @@ class SweepEnv(ParallelEnv, EzPickle):
             completion_time=self._completion_time,
             failures=dict(self._failed),
             repairs=self._repairs(),
+            speeds=tuple(self._speeds.tolist()),
+            sweep_radii=tuple(self._radii.tolist()),
+            robot_radii=tuple(self._robot_radii.tolist()),
         ).to_dict()
         self._metrics_cache = m
+        return self._metrics_copy(m)
+
+    @staticmethod
+    def _metrics_copy(m: dict) -> dict:
+        # a caller may change what it gets: lists and dicts are its own
         return dict(m, path_lengths=list(m["path_lengths"]), failures=dict(m["failures"]),
-                    repairs=dict(m["repairs"]))
+                    repairs=dict(m["repairs"]), speeds=list(m["speeds"]), sweep_radii=list(m["sweep_radii"]),
+                    robot_radii=list(m["robot_radii"]))
 
     def _repairs(self) -> dict:
         # The coverage tracker's result-changing fallbacks; the environment has none of its own.
         return {name: n for name, n in self._cov.repairs.items() if n}
 
     def _resweep_area(self) -> float:
-        # 2*r*L_i + A_disc is what robot i's disc would sweep driving L_i without ever
-        # passing over its own track again; the shortfall of its swept set is the resweep.
-        ideal_disc = disc_area(self._r, self._quad_segs)
+        # 2*r_i*L_i + A_disc(r_i) is what robot i's disc would sweep driving L_i without
+        # ever passing over its own track again; the shortfall of its swept set is the resweep.
+        ideal_disc = np.array([disc_area(r, self._quad_segs) for r in self._radii.tolist()])
         swept = self._cov.robot_swept_areas_unclipped()
         moved = swept > 0
-        return float(np.sum((2.0 * self._r * self._path_len + ideal_disc - swept)[moved]))
+        return float(np.sum((2.0 * self._radii * self._path_len + ideal_disc - swept)[moved]))
 
     # ------------------------------------------------------------- render
     def _ensure_renderer(self):
@@ -1091,7 +1202,7 @@ class SweepEnv(ParallelEnv, EzPickle):
 
             self._renderer = Renderer(
                 self._world_area,
-                sweep_radius=self._r,
+                sweep_radius=self._radii if self.mixed_team else self._r,
                 n_robots=self.n_robots,
                 render_mode=self.render_mode or "rgb_array",
                 fps=self.metadata["render_fps"],
@@ -1111,7 +1222,8 @@ class SweepEnv(ParallelEnv, EzPickle):
         if self._world_area is None or not hasattr(self, "_pos"):
             raise RuntimeError("call reset() before render()")
         text = f"t={self._steps * self._dt:.1f}s  coverage={self.coverage:.3f}"
-        return self._ensure_renderer().render(self._pos, self._heading, self._rr, text)
+        return self._ensure_renderer().render(self._pos, self._heading,
+                                              self._robot_radii if self.mixed_team else self._rr, text)
 
     def close(self):
         """Close the render window, if any."""
