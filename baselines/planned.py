@@ -186,9 +186,12 @@ class PlannedSweepPolicy(TeamPolicy):
         self._clearance = sim.robot_radius if sim.robot_radius < sim.sweep_radius else 0.0
         fresh = None
         plan = None
+        team = team_plan_options(self.planner, sim)
         if self.place_robots:
+            # mixed radii: each path lies in its own robot's free space, where its body fits
+            # (planners.mixed takes no start_clearance)
             plan = cached_plan(self.planner, sim.area, k, sim.sweep_radius, cost_model=cost,
-                               start_clearance=self._clearance, **team_plan_options(self.planner, sim),
+                               start_clearance=0.0 if "radii" in team else self._clearance, **team,
                                **self.plan_options)
             starts = self._path_starts(plan, np.asarray(sim.positions, float))
             here = np.asarray(sim.positions, float)
@@ -204,7 +207,7 @@ class PlannedSweepPolicy(TeamPolicy):
         if plan is None:
             plan = cached_plan(self.planner, sim.area, k, sim.sweep_radius, cost_model=cost,
                                starts=np.asarray(sim.positions, float), start_clearance=self._clearance,
-                               **team_plan_options(self.planner, sim), **self.plan_options)
+                               **team, **self.plan_options)
         self.plan = self.first_plan = plan
         self._cost_in_seconds = use_time
         self._alive = list(self.agents)
