@@ -310,8 +310,10 @@ def test_unwrapped_attributes_of_a_mixed_team():
     assert sim.mixed_team
     sim.max_speeds[0] = 1.0  # a copy
     assert sim.max_speeds[0] == 20.0
-    default = sweep_env.parallel_env(**MIXED).unwrapped
+    default = sweep_env.parallel_env(n_robots=3, sweep_radius=[15.0, 15.0, 10.0]).unwrapped
     assert default.robot_radii.tolist() == pytest.approx([9.0, 9.0, 6.0])
+    # the default speed is 4/3 of the largest sweep radius per second, for every robot
+    assert default.max_speeds.tolist() == [20.0, 20.0, 20.0]
     assert not sweep_env.parallel_env(n_robots=2).unwrapped.mixed_team
 
 
@@ -405,7 +407,8 @@ def test_metrics_carry_the_teams_abilities():
 def test_rendering_draws_each_robot_at_its_own_size():
     pytest.importorskip("pygame")
     area = box(0, 0, 300, 200)
-    env = sweep_env.parallel_env(area=area, n_robots=2, sweep_radius=[20.0, 8.0], render_mode="rgb_array")
+    env = sweep_env.parallel_env(area=area, n_robots=2, sweep_radius=[20.0, 8.0], max_speed=20.0,
+                                 render_mode="rgb_array")
     env.reset(seed=0, options={"start_positions": {"robot_0": (60.0, 60.0), "robot_1": (60.0, 150.0)}})
     for _ in range(30):
         env.step({a: np.array([1.0, 0.0], np.float32) for a in env.agents})
