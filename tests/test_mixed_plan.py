@@ -15,7 +15,7 @@ from shapely.geometry import LineString, box
 
 from areas import builtin_map, coverable_region, free_space
 from planners import CostModel, Plan, plan_sweep
-from planners.split import EXACT_ORDERS, speed_models, split_tour
+from planners.split import EXACT_ORDERS, robot_path, speed_models, split_tour
 from tests.test_split import check_pieces, random_tours, ref_cost
 
 LENGTH = CostModel()
@@ -64,6 +64,28 @@ def test_time_balanced_cut_matches_brute_force_over_all_orders(tour, speeds, mod
     # ... which is at most one grid step (plus one turn) at the slowest speed worse
     step = max(model.alpha, model.beta) * tour.segment_lengths.max() / q / min(speeds) + model.turn_cost * math.pi
     assert bf <= got + step + 1e-9
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_tours(max_vertices=8), speed_sets,
+       st.lists(st.tuples(st.integers(-4, 12), st.integers(-4, 12)), min_size=4, max_size=4))
+def test_speeds_with_starts_cover_and_respect_the_no_start_optimum(tour, speeds, pts):
+    k = len(speeds)
+    starts = np.asarray(pts[:k], float)
+    pieces = split_tour(tour, k, speeds=speeds, starts=starts)
+    check_pieces(tour, pieces, k)
+    ms = speed_models(LENGTH, speeds)
+    got = max(times_of(pieces, ms))
+    free = max(times_of(split_tour(tour, k, speeds=speeds), ms))
+    assert got >= free * (1 - 1e-6) - 1e-9  # travel from the starts only adds time
+    for p in pieces:
+        if not p.idle:
+            assert robot_path(tour, p).coords[0] == pytest.approx(tuple(starts[p.robot]))
+    # no worse than any one robot alone from its start, which the heuristic also tries
+    first = tour.coords[np.flatnonzero(tour.sweeping & (tour.segment_lengths > 0))[0]]
+    whole = ref_cost(tour, 0.0, tour.length, LENGTH)
+    alone = min((math.dist(starts[r], first) + whole) / speeds[r] for r in range(k))
+    assert got <= alone * (1 + 1e-9) + 1e-9
 
 
 def test_speeds_on_a_line_split_time_evenly():
