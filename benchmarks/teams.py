@@ -1,7 +1,7 @@
 """Teams: mixed teams (speeds and sweep radii) and, in its own part, interference-free plans.
 
     python benchmarks/teams.py --part mixed [--maps kurabayashi1996 cross] [--seeds 3] [--max-time 300]
-        [--no-env] [--json FILE]
+        [--no-env] [--no-radii] [--json FILE]
 
 ``--part mixed`` (issue 11, "Mixed teams in the planner"):
 
@@ -10,7 +10,8 @@
    the length-balanced cut (the plain plan, every robot at its own speed). Planned times (the
    slowest robot's planned time, seconds), and, when the environment takes per-robot speeds,
    episodes of the planned team (``PlannedSweepPolicy``; the length-balanced team plans without
-   the speeds) from the seeds' random starts: median time to 99 % coverage. Target: the
+   the speeds) from the seeds' random starts: median time to 99 % coverage (a run that never
+   gets there counts as the latest). Target: the
    time-balanced team finishes at least 15 % sooner.
 2. Radii. Radii (15, 15, 10) (and speeds 1, 1, 0.5) on each map: the mixed plan
    (``plan_sweep(..., radii=...)``, regions per radius) against the simple alternative, one tour at
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import statistics
 import sys
 import time
@@ -73,9 +75,9 @@ def _env_speeds(name: str, seeds: int, max_time: float) -> dict | None:
             rec = run_episode(spec, policy=make())
             t99.append(rec["time_to"].get("0.99"))
             planned.append(rec.get("planned_time"))
-        done = [t for t in t99 if t is not None]
-        out[label] = {"t99": t99, "median_t99": statistics.median(done) if len(done) == len(t99) else None,
-                      "planned": planned}
+        # a run that never gets to 99 % counts as later than every other
+        med = statistics.median([math.inf if t is None else t for t in t99])
+        out[label] = {"t99": t99, "median_t99": None if math.isinf(med) else med, "planned": planned}
     a, b = out["time_balanced"]["median_t99"], out["length_balanced"]["median_t99"]
     out["gain"] = None if a is None or b is None else 1.0 - a / b
     return out
@@ -107,14 +109,18 @@ def run_mixed(args) -> dict:
     if env is None:
         print("\n(the environment takes no per-robot speeds here: planned times only)")
     else:
-        print(f"\nIn the environment ({args.seeds} seeds, random starts, max_speed 20 x speeds): median time to "
-              f"99 % {env['time_balanced']['median_t99']} s (time-balanced) vs "
-              f"{env['length_balanced']['median_t99']} s (length-balanced); per seed "
-              f"{env['time_balanced']['t99']} vs {env['length_balanced']['t99']}")
+        def fmt(ts):
+            return ", ".join("never" if t is None else f"{t:.1f}" for t in ts)
+
+        print(f"\nIn the environment ({args.seeds} seeds, random starts, max_speed 20 x speeds; a run that never "
+              f"gets to 99 % counts as the latest): median time to 99 % "
+              f"{env['time_balanced']['median_t99']:.1f} s (time-balanced) vs "
+              f"{env['length_balanced']['median_t99']:.1f} s (length-balanced); per seed "
+              f"{fmt(env['time_balanced']['t99'])} vs {fmt(env['length_balanced']['t99'])}")
         if env["gain"] is not None:
             print(f"time-balanced finishes {100 * env['gain']:.1f} % sooner (target >= 15 %)")
     results = {"speeds": sp, "env": env, "radii": []}
-    for speeds in (None, (1.0, 1.0, 0.5)):
+    for speeds in (() if args.no_radii else (None, (1.0, 1.0, 0.5))):
         tag = "1 1 1" if speeds is None else "1 1 0.5"
         print(f"\n## Mixed teams: radii 15 15 10, speeds {tag} (planned time / capability bound)\n")
         print("| map | bound (s) | mixed plan | over bound | coverage % | smallest radius for all | over bound |")
@@ -142,6 +148,7 @@ def main(argv=None) -> int:
     p.add_argument("--seeds", type=int, default=3)
     p.add_argument("--max-time", type=float, default=300.0)
     p.add_argument("--no-env", action="store_true", help="planned times only (no episodes)")
+    p.add_argument("--no-radii", action="store_true", help="the speeds table only")
     p.add_argument("--json", help="write the results here")
     args = p.parse_args(argv)
     results = PARTS[args.part](args)
