@@ -29,7 +29,8 @@ that runs into one skips the stretch next to it. ``replan="never"`` keeps
 to the first plan: the failed robots' work stays undone.
 
 Delays: with ``replan="on_failure_or_delay"`` the policy also re-plans when a
-robot falls more than ``delay_threshold`` seconds behind its schedule (the time
+robot falls more than ``delay_threshold`` seconds (by default a quarter of the
+planned time) behind its schedule (the time
 its path gives it, at full speed, to get as far as it has; paused, pushed or
 slowed by noise), all the live robots taking part and each late robot counted as
 starting as much later as it has been behind since it first fell behind
@@ -51,11 +52,14 @@ from .follow import PathFollower
 from .plan_cache import cached_plan
 from .policy import TeamPolicy
 
-__all__ = ["REPLAN_MODES", "BoustrophedonPolicy", "PlannedSweepPolicy", "team_cost_model"]
+__all__ = ["DELAY_FRACTION", "REPLAN_MODES", "BoustrophedonPolicy", "PlannedSweepPolicy", "team_cost_model"]
 
 #: When a planned policy re-plans the work left: when robots fail; also when a robot falls more than
 #: ``delay_threshold`` seconds behind its schedule; or never.
 REPLAN_MODES = ("on_failure", "on_failure_or_delay", "never")
+#: With ``replan="on_failure_or_delay"`` and no ``delay_threshold``: the delay that triggers a
+#: re-plan, as a fraction of the planned time.
+DELAY_FRACTION = 0.25
 # a failed body as an obstacle for the re-plan: the disc a working robot's centre keeps out of, two
 # robot radii and this margin (in robot radii)
 _BODY_MARGIN = 0.05
@@ -114,10 +118,13 @@ class PlannedSweepPolicy(TeamPolicy):
         Re-split the work left among the survivors when a robot fails (default); also when a
         robot falls more than ``delay_threshold`` behind its schedule (paused, pushed, slowed
         by noise), the late robots counted as starting that much later; or keep the first plan.
-    delay_threshold : float
+    delay_threshold : float or None
         Seconds behind its schedule (the time its plan gives it to get as far as it has, at
         full speed) at which a robot's delay triggers a re-plan, with
-        ``replan="on_failure_or_delay"``. Default 2.
+        ``replan="on_failure_or_delay"``. Default: ``DELAY_FRACTION`` (a quarter) of the
+        planned time: a re-plan costs the others the way to the late robot's work, so
+        it pays for a long delay only (``benchmarks/robustness.py``: a threshold of 2 s
+        re-planned 4-9 times under a long pause and finished later than none).
     time_cost : bool or None
         Balance completion time (length/speed + turning/turn rate) instead of
         length. Default: only for unicycle robots, which turn in place.
@@ -142,7 +149,7 @@ class PlannedSweepPolicy(TeamPolicy):
     planner = staticmethod(plan_sweep)
 
     def __init__(self, *, place_robots: bool = False, replan: str = "on_failure", time_cost: bool | None = None,
-                 delay_threshold: float = 2.0, **plan_options):
+                 delay_threshold: float | None = None, **plan_options):
         super().__init__()
         if not isinstance(place_robots, bool):
             raise TypeError(f"place_robots must be True or False, got {place_robots!r}")
@@ -150,7 +157,8 @@ class PlannedSweepPolicy(TeamPolicy):
             raise ValueError(f"replan must be one of {REPLAN_MODES}, got {replan!r}")
         self.place_robots = place_robots
         self.replan = replan
-        self.delay_threshold = check_number(delay_threshold, "delay_threshold", positive=True)
+        self.delay_threshold = (None if delay_threshold is None
+                                else check_number(delay_threshold, "delay_threshold", positive=True))
         self.time_cost = time_cost
         self.plan_options = plan_options
         self.plan = None
@@ -218,6 +226,8 @@ class PlannedSweepPolicy(TeamPolicy):
         self._follow(plan, self.agents)
         self._steps = 0
         self._held: dict[str, float] = {}
+        self._threshold = (DELAY_FRACTION * self.planned_time if self.delay_threshold is None
+                           else self.delay_threshold)
         self._start_schedule()
         return fresh
 
@@ -258,7 +268,7 @@ class PlannedSweepPolicy(TeamPolicy):
             if self.replan != "never" and live:
                 self._replan(live)
         elif self.replan == "on_failure_or_delay" and live:
-            late = {a: lag for a, lag in self._lags(live).items() if lag > self.delay_threshold}
+            late = {a: lag for a, lag in self._lags(live).items() if lag > self._threshold}
             if late:
                 # a robot late again right after a re-plan for its delay is held up still: it is expected
                 # to stay held up as long as it has been so far (all its delays since it fell behind)

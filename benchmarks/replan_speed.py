@@ -9,7 +9,11 @@ their paths had brought them. Reported, per map and number of failures:
   plan_sweep for each choice (its router as plan_sweep left it, so that no call profits from
   another's caches); median over the choices;
 - ``cold_s``: the same with no router on the plan (a plan read back from JSON): replan builds one;
-- ``ratio``: first_s / plan_s (the target is below 0.2), and ``cold``: cold_s / plan_s;
+- ``obst_s``: the first re-plan with the failed robots' bodies as obstacles (discs of radius
+  ``BODY`` = 2 x 0.6 r x 1.05 round where they stopped, as the planned policy passes them): it builds a
+  router for the free space without them;
+- ``ratio``: first_s / plan_s (the target is below 0.2), ``cold``: cold_s / plan_s, and ``obst``:
+  obst_s / plan_s;
 - ``makespan``: the re-plan's makespan over the no-failure makespan, median and worst over the
   choices, and ``finish``: (25 % of the planned time + the re-plan's makespan) over the no-failure
   makespan: when the team finishes, relative to no failure (the length cost: time = length).
@@ -35,6 +39,7 @@ from planners import plan_sweep, replan
 
 MAPS = ("kurabayashi1996", "office")
 K, R, AT = 5, 15.0, 0.25
+BODY = 2 * 0.6 * R * 1.05
 
 
 def scenario(plan, failed):
@@ -52,14 +57,14 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     rows = []
     print(f"{K} robots, r = {R:g}, failures at {AT:.0%} of the planned time; median seconds (machine shared)")
-    print(f"{'map':16s} {'fail':>4s} {'plan_s':>7s} {'first_s':>7s} {'cold_s':>7s} {'ratio':>6s} {'cold':>6s} "
-          f"{'makespan med/max':>17s} {'finish med/max':>15s}")
+    print(f"{'map':16s} {'fail':>4s} {'plan_s':>7s} {'first_s':>7s} {'cold_s':>7s} {'obst_s':>7s} {'ratio':>6s} "
+          f"{'cold':>6s} {'obst':>6s} {'makespan med/max':>17s} {'finish med/max':>15s}")
     for name in MAPS:
         area = builtin_map(name)
         plan_s, plan = median_time(lambda area=area: plan_sweep(area, K, R), args.repeats)
         cold_plan = dataclasses.replace(plan, router=None)
         for n_fail in (1, 2):
-            cold, first, spans, finish = [], [], [], []
+            cold, first, obst, spans, finish = [], [], [], [], []
             for failed in itertools.combinations(range(K), n_fail):
                 progress, alive, at = scenario(plan, failed)
                 c, new = median_time(lambda q=cold_plan, p=progress, a=alive, x=at: replan(q, p, a, x), args.repeats)
@@ -67,6 +72,11 @@ def main(argv=None) -> None:
                 t0 = time.perf_counter()
                 replan(fresh, progress, alive, at)
                 first.append(time.perf_counter() - t0)
+                fresh = plan_sweep(area, K, R)
+                bodies = [(*at[i], BODY) for i in failed]
+                t0 = time.perf_counter()
+                replan(fresh, progress, alive, at, obstacles=bodies)
+                obst.append(time.perf_counter() - t0)
                 cold.append(c)
                 spans.append(new.makespan / plan.makespan)
                 finish.append((AT * plan.makespan + new.makespan) / plan.makespan)
@@ -75,13 +85,15 @@ def main(argv=None) -> None:
                 "replan_first_s": statistics.median(first), "replan_cold_s": statistics.median(cold),
                 "ratio": statistics.median(first) / plan_s, "ratio_worst": max(first) / plan_s,
                 "ratio_cold": statistics.median(cold) / plan_s,
+                "replan_obstacles_s": statistics.median(obst), "ratio_obstacles": statistics.median(obst) / plan_s,
                 "makespan_ratio_median": statistics.median(spans), "makespan_ratio_max": max(spans),
                 "finish_ratio_median": statistics.median(finish), "finish_ratio_max": max(finish),
                 "no_failure_makespan": plan.makespan,
             }
             rows.append(row)
             print(f"{name:16s} {n_fail:4d} {plan_s:7.3f} {row['replan_first_s']:7.3f} {row['replan_cold_s']:7.3f} "
-                  f"{row['ratio']:6.3f} {row['ratio_cold']:6.3f} "
+                  f"{row['replan_obstacles_s']:7.3f} {row['ratio']:6.3f} {row['ratio_cold']:6.3f} "
+                  f"{row['ratio_obstacles']:6.3f} "
                   f"{row['makespan_ratio_median']:8.3f}/{row['makespan_ratio_max']:.3f} "
                   f"{row['finish_ratio_median']:7.3f}/{row['finish_ratio_max']:.3f}")
     if args.json:

@@ -19,7 +19,8 @@ The issue's targets are checked below the table.
 Then delays: one robot, drawn from the seed, stands still from 25 % of the planned time for
 ``--pause-fraction`` (default 50 %) of it, for the planned team with ``replan="on_failure"``
 (which keeps to its plan under a pause) and with ``replan="on_failure_or_delay"`` (re-plans when
-a robot falls more than ``delay_threshold`` = 2 s behind its schedule), and the best reactive
+a robot falls more than ``delay_threshold``, by default a quarter of the planned time, behind its
+schedule; ``--delay-thresholds S ...`` adds a row per fixed threshold in seconds), and the best reactive
 team: the median time to 99 %, its ratio to the planned team's no-pause time, and the re-plans.
 """
 
@@ -72,6 +73,8 @@ def main(argv=None) -> int:
     ap.add_argument("--processes", type=int, default=2)
     ap.add_argument("--pause-fraction", type=float, default=0.5,
                     help="the pause's length, as a fraction of the planned time")
+    ap.add_argument("--delay-thresholds", type=float, nargs="*", default=[2.0],
+                    help="fixed delay thresholds (s) for extra on_failure_or_delay rows in the pause table")
     ap.add_argument("--json", type=Path, default=None, help="write every record here")
     args = ap.parse_args(argv)
     if args.robots < 3:
@@ -115,6 +118,9 @@ def main(argv=None) -> int:
     for m in args.maps:
         teams = {"planned (on_failure)": ("planned", {"replan": "on_failure"}),
                  "planned (on_failure_or_delay)": ("planned", {"replan": "on_failure_or_delay"}),
+                 **{f"planned (on_failure_or_delay, {th:g} s)": ("planned", {"replan": "on_failure_or_delay",
+                                                                               "delay_threshold": th})
+                    for th in args.delay_thresholds},
                  f"best reactive: {best[m]}": (best[m], {})}
         for label, (pol, kw) in teams.items():
             pause_rows[(m, label)] = []

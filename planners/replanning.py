@@ -532,9 +532,10 @@ def _intervals(chain: _Line, heads: list[_Line], cm: CostModel, router, prices: 
         d[:, ch.sweep_points] = beta * prices.lengths(rows, ch.points[ch.sweep_points])
     # cost to the end of a piece ending at sample b, plus the way there: non-decreasing in b up to the
     # prices' rounding, made so (a cut may then be a hair earlier than it could be)
-    reach_back = np.maximum.accumulate(np.where(ch.prv[None, :] >= 0,
-                                                ch.cost_prv[None, :] + d[:, np.maximum(ch.prv, 0)], -np.inf),
-                                       axis=1)
+    with np.errstate(invalid="ignore"):  # -inf + inf before any sweeping point: replaced by -inf
+        reach_back = np.maximum.accumulate(np.where(ch.prv[None, :] >= 0,
+                                                    ch.cost_prv[None, :] + d[:, np.maximum(ch.prv, 0)], -np.inf),
+                                           axis=1)
     n = len(ch.arcs)
 
     def extend(j, a, M):

@@ -13,7 +13,7 @@ import sweep_env
 from baselines.compare import main as compare_main
 from baselines.compare import parse_failure, parse_pause
 from baselines.harness import RunSpec, run_episode, run_many
-from baselines.planned import BoustrophedonPolicy, PlannedSweepPolicy
+from baselines.planned import DELAY_FRACTION, BoustrophedonPolicy, PlannedSweepPolicy
 from baselines.starts import DEPOT_SPACING, default_depot, depot_starts, planned_starts
 
 TEAMS = ("planned", "boustrophedon", "bounce")
@@ -184,6 +184,14 @@ def test_pauses_and_noise_are_recorded():
 
 
 # -- re-planning for delays ------------------------------------------------------------------------------------
+
+def test_the_default_delay_threshold_is_a_quarter_of_the_planned_time():
+    env = _env()
+    pol = PlannedSweepPolicy(replan="on_failure_or_delay")
+    pol.reset(env, 0)
+    assert pol.delay_threshold is None and pol._threshold == pytest.approx(DELAY_FRACTION * pol.planned_time)
+    env.close()
+
 
 def test_no_delay_replan_in_ideal_conditions():
     rec = run_episode(RunSpec("planned", "cross", 3, 15.0, seed=0, max_time=60.0,
