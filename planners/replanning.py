@@ -591,13 +591,14 @@ def _intervals(chain: _Line, heads: list[_Line], cm: CostModel, router, prices: 
         mask = prev
     out = {}
     tour = Tour(chain.coords, chain.flags, chain.ids)
-    for j, a, b in pieces:
-        piece = _stretch(tour, float(ch.arcs[a]), float(ch.arcs[b]))
-        if piece is None:
-            continue
-        ends = np.array([piece.coords[0], piece.coords[-1]])
-        fwd, back = prices.lengths(rows[j:j + 1], ends)[0]
-        if back < fwd:
+    lines = [(j, piece) for j, a, b in pieces
+             if (piece := _stretch(tour, float(ch.arcs[a]), float(ch.arcs[b]))) is not None]
+    if not lines:
+        return out
+    ends = np.array([[piece.coords[0], piece.coords[-1]] for _, piece in lines]).reshape(-1, 2)
+    priced = prices.lengths(rows, ends)  # every survivor to both ends of every piece, in one query
+    for n, (j, piece) in enumerate(lines):
+        if priced[j, 2 * n + 1] < priced[j, 2 * n]:  # the far end is nearer: driven backwards
             piece = _reversed(piece)
         way = _Line.move(router.path(heads[j].coords[-1], piece.coords[0]).coords)
         out[j] = heads[j].then(way).then(piece)
