@@ -162,6 +162,7 @@ def run_episode(spec: RunSpec, *, policy=None, frames: list | None = None, frame
             "repairs": {**_repairs(metrics, pol), **placement},
             "start_positions": start_positions,
             "replans": int(getattr(pol, "replans", 0) or 0),
+            "give_way_events": int(getattr(pol, "give_way_events", 0) or 0),
             "failed": dict(metrics.get("failures", {})),
             "speeds": [float(v) for v in metrics["speeds"]],
             "sweep_radii": [float(v) for v in metrics["sweep_radii"]],

@@ -21,6 +21,9 @@ Examples
 >>> f = PathFollower(np.array([[0.0, 0.0], [10.0, 0.0]]), max_speed=2.0, dt=0.5)
 >>> f.command(np.array([0.0, 0.0]))  # omni: (vx, vy) as a fraction of max speed
 array([1., 0.])
+>>> f.limit = 1.0  # a wait at arc length 1: the carrot stops there
+>>> f.command(np.array([1.0, 0.0])), f.command(np.array([1.0, 0.0]))
+(array([0., 0.]), array([0., 0.]))
 """
 
 from __future__ import annotations
@@ -87,6 +90,8 @@ class PathFollower:
             raise ValueError(f"corner_tol must be a finite distance >= 0 (or None), got {corner_tol!r}")
         self.corner_tol = None if corner_tol is None else float(corner_tol)
         self.s = 0.0
+        #: The carrot does not pass this arc length (a wait of the schedule; ``inf``: no wait ahead).
+        self.limit = math.inf
 
     @property
     def done(self) -> bool:
@@ -103,7 +108,7 @@ class PathFollower:
         # nearest point is ambiguous, the last carrot is not. A robot pushed off by
         # a contact heads back to the carrot it had, then goes on.
         if float(np.hypot(*(self.point_at(self.s) - p))) <= self.reach_tol:
-            self.s = self._advance(self.s)
+            self.s = max(min(self._advance(self.s), self.limit), self.s)
         return self.point_at(self.s)
 
     def _advance(self, s: float) -> float:

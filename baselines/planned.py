@@ -16,6 +16,16 @@ it plans without starts and re-places the robots at the starts of their paths
 infeasible for the robot bodies it plans from where they stand instead, a repair
 counted in ``policy.repairs["placement_fallback"]`` and so in the harness's record.
 
+Interference: the planner writes waits into the plan that keep the robots'
+bodies apart (``plan_sweep(..., robot_radius=...)``, the body radius plus half a
+step of margin for the follower's lag); each robot follows its path on the
+plan's schedule and stands where the schedule waits, until the time the schedule
+gives and until the robot it waits for has got as far as the schedule says (so a
+late robot is still let by first). The fixed-priority give-way rule of
+:meth:`PlannedSweepPolicy.act` stays only as a safety net: each step a robot
+gives way by it is counted in ``policy.give_way_events`` (the record's
+``give_way_events``).
+
 Failures: with ``replan="on_failure"`` (the default) the policy notices a robot
 that failed (it leaves ``env.agents`` and so the observations the policy acts
 on) and calls :func:`planners.replan` with each robot's progress along its
@@ -46,7 +56,6 @@ from shapely.ops import nearest_points
 
 from areas.checks import check_number
 from planners import CostModel, plan_boustrophedon, plan_sweep, replan
-from planners.plan import turning_angles
 
 from .follow import PathFollower
 from .plan_cache import cached_plan
@@ -177,6 +186,8 @@ class PlannedSweepPolicy(TeamPolicy):
         #: re-planned from the nearest point at that clearance; ``"replan_error"`` when a re-plan
         #: raised and the survivors kept their old paths.
         self.repairs: dict[str, int] = {}
+        #: Steps of the last episode in which a robot gave way by the index rule (the safety net).
+        self.give_way_events = 0
 
     def _count(self, name: str) -> None:
         self.repairs[name] = self.repairs.get(name, 0) + 1
@@ -186,6 +197,8 @@ class PlannedSweepPolicy(TeamPolicy):
         self.repairs = {}
         self.replans = 0
         self.delay_replans = 0
+        self.give_way_events = 0
+        self._time = 0.0
         self.failed = []
         sim = self.sim
         k = len(self.agents)
@@ -195,12 +208,15 @@ class PlannedSweepPolicy(TeamPolicy):
         fresh = None
         plan = None
         team = team_plan_options(self.planner, sim)
+        options = dict(self.plan_options)
+        if self.planner is plan_sweep:
+            # the bodies kept apart, with a margin for the follower's lag behind its schedule
+            options.setdefault("robot_radius", self.body_margin())
         if self.place_robots:
             # mixed radii: each path lies in its own robot's free space, where its body fits
             # (planners.mixed takes no start_clearance)
             plan = cached_plan(self.planner, sim.area, k, sim.sweep_radius, cost_model=cost,
-                               start_clearance=0.0 if "radii" in team else self._clearance, **team,
-                               **self.plan_options)
+                               start_clearance=0.0 if "radii" in team else self._clearance, **team, **options)
             starts = self._path_starts(plan, np.asarray(sim.positions, float))
             here = np.asarray(sim.positions, float)
             if not np.allclose([starts[a] for a in self.agents], here, rtol=0.0, atol=1e-9):
@@ -215,7 +231,7 @@ class PlannedSweepPolicy(TeamPolicy):
         if plan is None:
             plan = cached_plan(self.planner, sim.area, k, sim.sweep_radius, cost_model=cost,
                                starts=np.asarray(sim.positions, float), start_clearance=self._clearance,
-                               **team, **self.plan_options)
+                               **team, **options)
         self.plan = self.first_plan = plan
         self._cost_in_seconds = use_time
         self._alive = list(self.agents)
@@ -223,6 +239,7 @@ class PlannedSweepPolicy(TeamPolicy):
         self._router = None
         self._detour: dict[str, tuple | None] = {}
         self.followers = {}
+        self._gates: dict[str, list] = {}
         self._follow(plan, self.agents)
         self._steps = 0
         self._held: dict[str, float] = {}
@@ -231,8 +248,13 @@ class PlannedSweepPolicy(TeamPolicy):
         self._start_schedule()
         return fresh
 
+    def body_margin(self) -> float:
+        """The body radius the plan keeps apart: the robots' plus half a step (the follower lags its schedule)."""
+        return float(self.sim.robot_radius + 0.5 * self.sim.max_speed * self.sim.dt)
+
     def _follow(self, plan, agents) -> None:
-        """New followers for ``agents`` on their paths of ``plan`` (a robot without a path holds its place)."""
+        """New followers for ``agents`` on their paths of ``plan`` (a robot without a path holds its place),
+        and the waits of the plan's schedule as gates (see :meth:`_open_gates`), timed from now."""
         sim = self.sim
         here = np.asarray(sim.positions, float)
         for agent in agents:
@@ -242,6 +264,33 @@ class PlannedSweepPolicy(TeamPolicy):
             self.followers[agent] = PathFollower(coords, max_speed=float(sim.max_speeds[i]), dt=sim.dt,
                                                  max_turn_rate=sim.max_turn_rate,
                                                  corner_tol=CORNER_TOL * sim.sweep_radius)
+        # the schedule in seconds: the plan's waits scaled from its time unit to the robots' speed
+        schedule = plan.schedule(speeds=[float(v) for v in sim.max_speeds])
+        gates: dict[str, list] = {a: [] for a in agents}
+        for w in schedule.waits:
+            agent = self.agents[w.robot]
+            if agent not in gates:
+                continue
+            s = schedule.robots[w.robot]
+            release = float(s.times[np.searchsorted(s.arcs, w.arc, side="right") - 1])
+            after = self.agents[w.after] if w.after >= 0 else None
+            gates[agent].append((w.arc, self._time + release, after, w.after_arc))
+        for agent in agents:
+            self._gates[agent] = sorted(gates[agent])
+
+    def _open_gates(self, live: list[str]) -> None:
+        """Hold each robot's carrot at its next wait until the wait's time is up and the robot it waits for
+        (if it still works) has got as far along its path as the schedule says."""
+        for a in live:
+            f, gates = self.followers[a], self._gates.get(a, [])
+            while gates:
+                _, release, after, after_arc = gates[0]
+                other = self.followers.get(after) if after in self._alive else None
+                if self._time + 1e-9 < release or (other is not None and not other.done
+                                                     and other.s < after_arc - 1e-6):
+                    break
+                gates.pop(0)
+            f.limit = gates[0][0] if gates else np.inf
 
     def _path_starts(self, plan, current: np.ndarray) -> dict:
         starts = {}
@@ -280,19 +329,15 @@ class PlannedSweepPolicy(TeamPolicy):
 
     def _start_schedule(self) -> None:
         """From now on, the time (s, at full speed) each robot's current path gives it to reach each of
-        its vertices: its cost along the path so far (turning before it leaves a vertex)."""
-        cm, sim = self.plan.cost_model, self.sim
-        unit = 1.0 if self._cost_in_seconds else 1.0 / sim.max_speed
+        its vertices, and to leave each place its schedule waits at (the plan's schedule, turns and waits
+        included: a robot standing at a wait is not late)."""
+        schedule = self.plan.schedule(speeds=[float(v) for v in self.sim.max_speeds])
         self._schedule = {}
-        for agent, path in zip(self.agents, self.plan.paths, strict=True):
+        for agent, path, s in zip(self.agents, self.plan.paths, schedule.robots, strict=True):
             if path.is_empty:
                 continue
-            c = np.asarray(path.coords)
-            seg = np.hypot(*np.diff(c, axis=0).T)
-            cost = np.concatenate([[0.0], np.cumsum(cm.beta * seg)])
-            if cm.turn_cost > 0 and len(c) >= 3:
-                cost[2:] += np.cumsum(cm.turn_cost * turning_angles(c))
-            self._schedule[agent] = (np.concatenate([[0.0], np.cumsum(seg)]), cost * unit)
+            leave = np.concatenate([np.diff(s.arcs) > 0, [True]])  # the last breakpoint at each arc length
+            self._schedule[agent] = (s.arcs[leave], s.times[leave])
         self._schedule_step = self._steps
 
     def _lags(self, live: list[str]) -> dict[str, float]:
@@ -415,11 +460,12 @@ class PlannedSweepPolicy(TeamPolicy):
         return v / f.max_speed
 
     def act(self, observations: dict) -> dict:
-        """Follow the paths; robots give way to lower-numbered ones (a fixed priority).
+        """Follow the paths on the plan's schedule; as a safety net, robots give way to lower-numbered ones.
 
-        Pieces of one tour meet end to start and contour rings of different
-        obstacles can run closer than two robot bodies, so robots following
-        their own paths would push against each other. In index order, a robot
+        The schedule's waits keep the robots apart (see the module docstring). Where
+        they cannot (a robot pushed off its path, a start too close to another's
+        path, unicycles late after turning), a fixed priority decides, and each
+        step it does is counted in ``give_way_events``. In index order, a robot
         whose next position would come within reach of a higher-priority robot's
         next position waits, or backs away if it stands in that robot's way; a
         robot done with its path makes room for any robot that comes near.
@@ -427,6 +473,8 @@ class PlannedSweepPolicy(TeamPolicy):
         sim = self.sim
         agents = self._notice_failures(observations)
         self._skip_failed_bodies(agents)
+        self._open_gates(agents)
+        self._time += sim.dt
         pos = {a: self.reader.position(observations[a]) for a in agents}
         dt, vmax = sim.dt, sim.max_speed
         reach = 2.0 * sim.robot_radius + 0.25 * vmax * dt
@@ -445,9 +493,11 @@ class PlannedSweepPolicy(TeamPolicy):
             ahead = list(nxt.values())  # where the higher-priority robots are going
             if f.done:
                 others = ahead + [pos[b] for b in agents if b not in nxt and b != a]
-                cmd, step = self._away(p, [q for q in others if np.hypot(*(q - p)) < 1.5 * reach], uni, cmd,
-                                       observations[a])
+                near = [q for q in others if np.hypot(*(q - p)) < 1.5 * reach]
+                self.give_way_events += bool(near)
+                cmd, step = self._away(p, near, uni, cmd, observations[a])
             elif any(np.hypot(*(p + step - q)) < reach for q in ahead):
+                self.give_way_events += 1
                 in_way = [b for b in nxt if np.hypot(*(p - nxt[b])) < reach]
                 cmd, step = self._away(p, [nxt[b] for b in in_way], uni, cmd, observations[a],
                                        [nxt[b] - pos[b] for b in in_way])

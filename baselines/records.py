@@ -24,7 +24,9 @@ Every record carries the keys of :data:`RECORD_KEYS`:
   ``"placement_fallback"``: a planned policy that could not place the robots at its path starts and
   re-planned from where they stand).
 
-A run that finished also carries ``failed`` (``{agent: time_s}`` of the robots that did fail within
+A run that finished also carries ``give_way_events`` (steps in which a planned team's robot gave way
+by its fixed-priority safety net instead of following its schedule; 0 for other policies), ``failed``
+(``{agent: time_s}`` of the robots that did fail within
 the episode, the environment's ``metrics()["failures"]``), ``wall_contacts``, ``overlap_area``, ``resweep_area``,
 ``blocked_distance``, ``sim_time``, ``plan_seconds``, ``time_to`` (``{"0.5": s, ...}``: the first time
 each coverage level of :data:`MILESTONES` was reached) and ``coverage_curve`` ((time, coverage)
@@ -56,8 +58,8 @@ RECORD_KEYS = (
 MILESTONES = (0.5, 0.75, 0.9, 0.95, 0.99)
 
 # the keys of a finished run beyond RECORD_KEYS (None in a failed record)
-_MORE_METRICS = ("failed", "wall_contacts", "overlap_area", "resweep_area", "blocked_distance", "sim_time",
-                 "plan_seconds")
+_MORE_METRICS = ("give_way_events", "failed", "wall_contacts", "overlap_area", "resweep_area", "blocked_distance",
+                 "sim_time", "plan_seconds")
 
 
 def spec_fields(spec) -> dict:

@@ -16,6 +16,7 @@ distributes the robots among the parts. :func:`plan_sweep` reads as its steps:
       _cut_tour           the postman tour with spiral cuts, checked once against the budget
     _split_among_robots   the min-max cut of each part's tour among its robots
     _diagnostics          coverage, bounds, graph size, repairs, timings
+    resolve_conflicts     waits that keep the robots' bodies apart (avoid_conflicts, planners.conflicts)
 
 Fallbacks that change a result are counted into ``plan.diagnostics["repairs"]``
 (see :mod:`planners.repairs`).
@@ -41,9 +42,10 @@ import shapely
 from shapely.geometry import LineString, Polygon
 
 from areas import QUAD_SEGS, area_bound, coverable_region, free_parts, validate_area
-from areas.checks import check_number
+from areas.checks import check_bool, check_number
 from areas.frame import LocalFrame
 
+from .conflicts import resolve_conflicts
 from .contours import contour_rings
 from .frame import enter_in_map_terms, plan_to_map
 from .graph import build_graph
@@ -626,6 +628,8 @@ def plan_sweep(
     max_area_ratio: float = MAX_AREA_RATIO,
     speeds=None,
     radii=None,
+    avoid_conflicts: bool = True,
+    robot_radius: float | None = None,
 ) -> Plan:
     """Plan a cooperative sweep of ``area`` by ``n_robots`` discs of radius ``radius``.
 
@@ -673,6 +677,13 @@ def plan_sweep(
         Each robot's sweep radius. When they differ the area is split into one
         region per radius, each swept at its own radius (:func:`planners.mixed.plan_mixed`);
         ``radius`` must then be None or ``min(radii)``.
+    avoid_conflicts : bool
+        Write waits into the plan so that no two robots' bodies come closer than
+        ``2 * robot_radius`` at the same time (default; :func:`planners.conflicts.resolve_conflicts`).
+        ``plan.makespan`` then includes the waits, and ``diagnostics["conflicts"]`` says what they cost.
+    robot_radius : float, optional
+        The body radius kept apart (default ``start_clearance`` if it is > 0, else
+        0.6 r, the environment's default body).
 
     Returns
     -------
@@ -701,6 +712,9 @@ def plan_sweep(
     {}
     """
     t_start = time.perf_counter()
+    check_bool(avoid_conflicts, "avoid_conflicts")
+    if robot_radius is not None:
+        check_number(robot_radius, "robot_radius", minimum=0.0)
     if radii is not None:
         k = check_robots(n_robots)
         radii = check_per_robot(radii, k, "radii")
@@ -715,13 +729,19 @@ def plan_sweep(
             if not frame.is_identity:
                 area = frame.to_local(validate_area(area))
                 starts = None if starts is None else frame.points_to_local(check_starts(starts, k))
-            return plan_to_map(plan_mixed(area, radii, speeds=speeds, starts=starts, start_clearance=start_clearance,
+            mixed = plan_to_map(plan_mixed(area, radii, speeds=speeds, starts=starts, start_clearance=start_clearance,
                                           cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
                                           turn_rate=turn_rate, max_area_ratio=max_area_ratio), frame)
+            if not avoid_conflicts or k == 1:
+                return mixed
+            body = robot_radius if robot_radius is not None else start_clearance or 0.6 * min(radii)
+            return resolve_conflicts(mixed, float(body))
         radius = radii[0]
     req = _check_request(area, n_robots, radius, starts=starts, start_clearance=start_clearance,
                          cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
                          turn_rate=turn_rate, max_area_ratio=max_area_ratio, speeds=speeds)
+    body = (req.start_clearance if req.start_clearance > 0 else 0.6 * req.r) if robot_radius is None else \
+        float(robot_radius)
     timings: dict[str, float] = {}
     repairs = Repairs()
     router = _LazyRouter(req.free, timings)
@@ -765,4 +785,8 @@ def plan_sweep(
     )
     bound = diagnostics["area_bound_tour"]
     plan.diagnostics["tour_over_bound"] = plan.tour_length / bound if bound else None
+    if avoid_conflicts and req.k > 1:
+        t = time.perf_counter()
+        plan = resolve_conflicts(plan, body)
+        timings["conflicts"] = time.perf_counter() - t
     return plan_to_map(plan, req.frame)

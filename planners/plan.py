@@ -26,6 +26,7 @@ import shapely
 from shapely.geometry import LineString, Point
 
 from .repairs import count
+from .schedule import Wait, plan_schedule, plan_speeds
 
 __all__ = ["CostModel", "PathPiece", "Tour", "Plan", "path_discs", "turning_angles"]
 
@@ -241,6 +242,9 @@ class Plan:
     radii : list of float or None
         Each robot's sweep radius when they differ (:mod:`planners.mixed`; robot i's path
         lies in its own free space ``area.buffer(-radii[i])``); None: ``radius`` for all.
+    waits : tuple of planners.schedule.Wait
+        Where robots stand still so as not to meet (:func:`planners.conflicts.resolve_conflicts`),
+        in the plan's time unit (:func:`planners.schedule.plan_speeds`); they count in ``costs``.
     """
 
     paths: list[LineString]
@@ -258,6 +262,7 @@ class Plan:
     router: Any = field(default=None, compare=False, repr=False)
     speeds: list[float] | None = None
     radii: list[float] | None = None
+    waits: tuple = ()
 
     def __post_init__(self):
         k = len(self.paths)
@@ -287,6 +292,12 @@ class Plan:
         for i, p in enumerate(self.paths):
             if not isinstance(p, LineString):
                 raise TypeError(f"Plan.paths[{i}] must be a LineString, got {type(p).__name__}")
+        if self.waits:
+            waits = tuple(Wait(int(w[0]), float(w[1]), float(w[2]), int(w[3]), float(w[4])) for w in self.waits)
+            for w in waits:
+                if not (0 <= w.robot < k and w.duration >= 0 and -1 <= w.after < k):
+                    raise ValueError(f"Plan.waits: {w} names no robot of the {k} or has a negative duration")
+            object.__setattr__(self, "waits", waits)
 
     # -- derived values -------------------------------------------------
     @property
@@ -300,12 +311,21 @@ class Plan:
 
     @property
     def costs(self) -> list[float]:
-        """C_i = alpha*L1_i + beta*L2_i + turn_cost*Theta_i (paper eq. 1)."""
+        """C_i = alpha*L1_i + beta*L2_i + turn_cost*Theta_i (paper eq. 1), plus the robot's waits.
+
+        A wait of ``w`` plan time units costs what driving for ``w`` would
+        (``w * speed * alpha``, i.e. ``w`` with the length or time cost).
+        """
         m = self.cost_model
-        return [
+        out = [
             float(m.path_cost(a, b, t))
             for a, b, t in zip(self.sweep_lengths, self.deadhead_lengths, self.turning, strict=True)
         ]
+        if self.waits:
+            v = plan_speeds(self)
+            for w in self.waits:
+                out[w.robot] += w.duration * (v[w.robot] * m.alpha if m.alpha > 0 else 1.0)
+        return out
 
     @property
     def makespan(self) -> float:
@@ -316,7 +336,7 @@ class Plan:
     def times(self) -> list[float]:
         """Each robot's planned time: ``(alpha*L1_i + beta*L2_i) / v_i + turn_cost*Theta_i``.
 
-        With ``speeds`` None it is ``costs`` (seconds for a time cost model, length at
+        Waits (``waits``) included. With ``speeds`` None it is ``costs`` (seconds for a time cost model, length at
         speed 1 for the paper's length cost); ``max(plan.times)`` is the team's planned time.
 
         Examples
@@ -330,9 +350,9 @@ class Plan:
             return self.costs
         m = self.cost_model
         return [
-            float((m.alpha * a + m.beta * b) / v + m.turn_cost * t)
-            for a, b, t, v in zip(self.sweep_lengths, self.deadhead_lengths, self.turning, self.speeds,
-                                  strict=True)
+            float((m.alpha * a + m.beta * b) / v + m.turn_cost * t + w)
+            for a, b, t, v, w in zip(self.sweep_lengths, self.deadhead_lengths, self.turning, self.speeds,
+                                     self.wait_times, strict=True)
         ]
 
     @property
@@ -346,6 +366,42 @@ class Plan:
         if self.tours:
             return float(sum(t.length for t in self.tours))
         return float(sum(self.lengths))
+
+    @property
+    def wait_times(self) -> list[float]:
+        """Each robot's total wait (plan time units)."""
+        out = [0.0] * self.n_robots
+        for w in self.waits:
+            out[w.robot] += w.duration
+        return out
+
+    def schedule(self, speeds=None, robot_radius: float | None = None):
+        """The time-parameterised paths, waits included: a :class:`planners.schedule.Schedule`.
+
+        ``speeds`` default to the plan's (:func:`planners.schedule.plan_speeds`);
+        ``robot_radius`` is what the schedule's ``conflicts()`` uses.
+
+        Examples
+        --------
+        >>> plan = Plan.from_paths([LineString([(0, 0), (10, 0)])], radius=1.0)
+        >>> s = plan.schedule(speeds=[2.0])
+        >>> s.makespan, s.position_at([1.0]).tolist()
+        (5.0, [[[2.0, 0.0]]])
+        """
+        return plan_schedule(self, speeds, robot_radius)
+
+    def conflicts(self, robot_radius: float, speeds=None) -> list:
+        """The times two robots' bodies come closer than ``2 * robot_radius``: :class:`planners.schedule.Conflict`.
+
+        Exact on the piecewise-linear schedules (:func:`planners.schedule.find_conflicts`), waits included.
+
+        Examples
+        --------
+        >>> plan = Plan.from_paths([LineString([(0, 0), (10, 0)]), LineString([(10, 0), (0, 0)])], radius=1.0)
+        >>> [(c.robots, round(c.start, 6), round(c.end, 6)) for c in plan.conflicts(1.0)]
+        [((0, 1), 4.0, 6.0)]
+        """
+        return self.schedule(speeds, robot_radius).conflicts()
 
     def swept_area(self, *, quad_segs: int = 16, repairs=None):
         """Union of the discs swept along all paths (the start points included).
@@ -413,6 +469,7 @@ class Plan:
             for t in self.tours
         ]
         d["pieces"] = [None if p is None else list(p) for p in self.pieces]
+        d["waits"] = [list(w) for w in self.waits]
         d["area"] = None if self.area is None else shapely.to_wkt(self.area, rounding_precision=-1)
         return d
 
@@ -446,6 +503,7 @@ class Plan:
             area=None if d.get("area") is None else shapely.from_wkt(d["area"]),
             speeds=d.get("speeds"),
             radii=d.get("radii"),
+            waits=tuple(tuple(w) for w in d.get("waits") or ()),
         )
 
     @classmethod

@@ -106,15 +106,7 @@ def test_observation_reader_matches_the_env():
 
 # -- the planned policy keeps its promise ------------------------------------------
 
-_INTERFERENCE = pytest.mark.xfail(
-    strict=False,
-    reason="issue 11 (interference): on pillar_hall robots on neighbouring contour rings get in each other's way "
-           "(22 contacts) and finish at 1.24x the planned time",
-)
-
-
-@pytest.mark.parametrize("area", [pytest.param(m, marks=_INTERFERENCE) if m == "pillar_hall" else m
-                                  for m in map_names()])
+@pytest.mark.parametrize("area", map_names())
 def test_planned_policy_completes_within_its_planned_time(area):
     # the README's claim, on every built-in map, in the paper's setting (the robots start at their paths' starts);
     # the episode ends at the goal, so max_time only bounds a failure (warehouse plans about 312 s)
@@ -126,14 +118,7 @@ def test_planned_policy_completes_within_its_planned_time(area):
     assert rec["collisions"] == 0
 
 
-@pytest.mark.parametrize("starts", [
-    "planned",
-    pytest.param("random", marks=pytest.mark.xfail(
-        strict=False,
-        reason="unicycle robots cannot step aside (PlannedSweepPolicy._away stands them still): from the random "
-               "starts of seed 0 on cross two of them meet head on and wait for each other (coverage 50 % at 60 s, "
-               "156 s of contact); issue 11 (interference)")),
-])
+@pytest.mark.parametrize("starts", ["planned", "random"])  # random: was a head-on wait (issue 11)
 def test_planned_unicycle_completes(starts):
     rec = run_episode(RunSpec("planned", "cross", n_robots=3, radius=15.0, seed=0, max_time=60.0,
                               env_kwargs={"kinematics": "unicycle"}, starts=starts))

@@ -39,8 +39,9 @@ def _check_plan(plan: Plan, area: Polygon, k: int, r: float, *, starts=None, rep
     swept = plan.swept_area(quad_segs=16)
     frac = swept.intersection(cov).area / cov.area
     assert frac >= 0.999, f"coverage {frac:.5f}"
-    # costs equal what the paths say (default cost model: C_i = L_i)
-    for c, a, b, p in zip(plan.costs, plan.sweep_lengths, plan.deadhead_lengths, plan.paths, strict=True):
+    # costs equal what the paths say (default cost model: C_i = L_i), plus the waits that keep robots apart
+    drive = [c - w for c, w in zip(plan.costs, plan.wait_times, strict=True)]
+    for c, a, b, p in zip(drive, plan.sweep_lengths, plan.deadhead_lengths, plan.paths, strict=True):
         assert a >= -1e-9 and b >= -1e-9
         assert math.isclose(a + b, p.length, rel_tol=1e-9, abs_tol=1e-6)
         if plan.cost_model == CostModel():
@@ -48,9 +49,9 @@ def _check_plan(plan: Plan, area: Polygon, k: int, r: float, *, starts=None, rep
     if starts is None:
         d = plan.diagnostics
         per_part = [t / n for t, n in zip(d["part_tour_lengths"], d["robots_per_part"], strict=True)]
-        assert plan.makespan <= max(per_part) + 1e-6
+        assert max(drive) <= max(per_part) + 1e-6
         if len(per_part) == 1:
-            assert plan.makespan <= plan.tour_length / k + 1e-6
+            assert max(drive) <= plan.tour_length / k + 1e-6
     # never better than the physical bound
     assert plan.makespan >= area_bound(cov.area, r, k) - 1e-6
     return frac

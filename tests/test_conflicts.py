@@ -1,0 +1,200 @@
+"""Schedules, conflicts and their resolution (issue 11): exact conflicts against dense sampling, resolved plans
+without conflicts, and the planned team in the environment without contacts."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from shapely.geometry import LineString
+
+from areas import builtin_map
+from baselines.episode import RunSpec, run_episode
+from planners import Plan, plan_sweep
+from planners.conflicts import resolve_conflicts
+from planners.schedule import RobotSchedule, Wait, find_conflicts
+
+RECT_WITH_HOLE = "POLYGON ((0 0,200 0,200 120,0 120,0 0),(60 40,100 40,100 80,60 80,60 40))"
+
+# -- schedules ---------------------------------------------------------------------
+
+
+def test_schedule_breakpoints_waits_and_turns():
+    s = RobotSchedule.drive([(0, 0), (4, 0), (4, 3)], speed=2.0, waits=[(2.0, 5.0)], turn_cost=1.0)
+    # 1 s to x=2, 5 s wait, 1 s to the corner, a quarter turn (pi/2 s), 1.5 s up
+    assert s.end_time == pytest.approx(1 + 5 + 1 + np.pi / 2 + 1.5)
+    assert s.waited == pytest.approx(5 + np.pi / 2)
+    assert s.position_at([0.5, 3.0, 6.5, 100.0]).tolist() == [[1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [4.0, 3.0]]
+    assert s.position_at(np.zeros((2, 3))).shape == (2, 3, 2)
+    assert s.time_at(2.0) == pytest.approx(1.0) and s.time_at(3.0) == pytest.approx(6.5)
+
+
+def test_plan_schedule_speeds_and_waits_scale():
+    plan = Plan.from_paths([LineString([(0, 0), (10, 0)]), LineString([(0, 5), (10, 5)])], 1.0,
+                           waits=(Wait(1, 5.0, 4.0),))
+    assert plan.wait_times == [0.0, 4.0]
+    assert plan.costs == [10.0, 14.0] and plan.makespan == 14.0  # the wait counts in the robot's cost
+    at1 = plan.schedule()
+    at2 = plan.schedule(speeds=[2.0, 2.0])  # twice the speed: every time halves, the wait too
+    assert at2.makespan == pytest.approx(at1.makespan / 2) == pytest.approx(7.0)
+    back = Plan.from_json(plan.to_json())
+    assert back.waits == plan.waits and back.costs == plan.costs
+
+
+@pytest.mark.parametrize("bad, error", [([1.0], ValueError), ([1.0, 0.0], ValueError), ([1.0, "x"], TypeError),
+                                        (-2.0, ValueError)])
+def test_schedule_bad_speeds(bad, error):
+    plan = Plan.from_paths([LineString([(0, 0), (10, 0)]), LineString([(0, 5), (10, 5)])], 1.0)
+    with pytest.raises(error, match="speeds"):
+        plan.schedule(speeds=bad)
+
+
+def test_bad_waits_and_radius():
+    with pytest.raises(ValueError, match="waits"):
+        Plan.from_paths([LineString([(0, 0), (1, 0)])], 1.0, waits=((3, 0.0, 1.0, -1, 0.0),))
+    plan = Plan.from_paths([LineString([(0, 0), (1, 0)])] * 2, 1.0)
+    with pytest.raises(ValueError, match="robot_radius"):
+        plan.conflicts(-1.0)
+    with pytest.raises(TypeError, match="avoid_conflicts"):
+        plan_sweep(builtin_map("cross"), 2, 15.0, avoid_conflicts="yes")
+
+
+# -- conflicts are exact: against a dense independent sampling -----------------------
+
+_point = st.tuples(st.floats(0, 40), st.floats(0, 40))
+
+
+@st.composite
+def _team(draw):
+    k = draw(st.integers(2, 4))
+    paths = [draw(st.lists(_point, min_size=2, max_size=6)) for _ in range(k)]
+    speeds = [draw(st.floats(0.5, 3.0)) for _ in range(k)]
+    waits = [[(draw(st.floats(0, 60)), draw(st.floats(0.1, 10)))] if draw(st.booleans()) else [] for _ in range(k)]
+    return paths, speeds, waits, draw(st.floats(0.5, 6.0))
+
+
+@settings(max_examples=60, deadline=None)
+@given(_team())
+def test_conflicts_match_dense_sampling(team):
+    paths, speeds, waits, r = team
+    scheds = [RobotSchedule.drive(p, v, waits=w) for p, v, w in zip(paths, speeds, waits, strict=True)]
+    conflicts = find_conflicts(scheds, r)
+    horizon = max(s.end_time for s in scheds)
+    times = np.linspace(0.0, horizon, 20001)
+    pos = np.stack([s.position_at(times) for s in scheds])  # (k, m, 2)
+    step = times[1] - times[0]
+    vmax = max(speeds)
+    for a in range(len(scheds)):
+        for b in range(a + 1, len(scheds)):
+            d = np.hypot(*(pos[a] - pos[b]).T)
+            mine = [c for c in conflicts if c.robots == (a, b)]
+            inside = np.zeros(len(times), bool)
+            for c in mine:
+                assert c.start <= c.time <= c.end
+                # the reported closest approach is real and no sample comes closer within it
+                pa, pb = scheds[a].position_at(c.time), scheds[b].position_at(c.time)
+                assert np.hypot(*(pa - pb)) == pytest.approx(c.distance, abs=1e-7)
+                assert c.distance < 2 * r
+                window = (times >= c.start) & (times <= c.end)
+                if window.any():
+                    assert d[window].min() >= c.distance - 1e-7
+                # at its ends the separation is 2r (or the conflict runs from 0 / to the horizon)
+                inside |= (times >= c.start - 1e-9) & (times <= c.end + 1e-9)
+                for t_end in (c.start, c.end):
+                    if 0 < t_end < horizon:
+                        e = np.hypot(*(scheds[a].position_at(t_end) - scheds[b].position_at(t_end)))
+                        assert e == pytest.approx(2 * r, abs=1e-6 * max(r, 1.0))
+            # every sample closer than 2r lies in a reported conflict; every sample outside is not closer
+            closer = d < 2 * r * (1 - 1e-6)
+            assert not (closer & ~inside).any()
+            # and a conflict that lasts longer than two samples has a sample closer than 2r + the drift of one step
+            for c in mine:
+                if c.end - c.start > 2 * step:
+                    window = (times >= c.start) & (times <= c.end)
+                    assert d[window].min() <= c.distance + 2 * vmax * step + 1e-9
+
+
+def test_conflicts_head_on_and_crossing():
+    a = RobotSchedule.drive([(0, 0), (10, 0)], 1.0)
+    b = RobotSchedule.drive([(10, 0), (0, 0)], 1.0)
+    (c,) = find_conflicts([a, b], 1.0)
+    assert c.robots == (0, 1) and c.start == pytest.approx(4.0) and c.end == pytest.approx(6.0)
+    assert c.time == pytest.approx(5.0) and c.distance == pytest.approx(0.0)
+    assert c.where[0] == pytest.approx((5.0, 0.0))
+    # one robot done before the other passes its end: it stands there, so they still meet
+    late = RobotSchedule.drive([(5, 10), (5, -10)], 1.0)
+    parked = RobotSchedule.drive([(0, 0), (5, 0)], 1.0)
+    (c,) = find_conflicts([parked, late], 1.0)
+    assert c.start == pytest.approx(8.0) and c.end == pytest.approx(12.0)
+
+
+# -- resolution ----------------------------------------------------------------------
+
+
+@settings(max_examples=10, deadline=None)
+@given(_team())
+def test_resolved_random_teams_have_no_conflicts_left_uncounted(team):
+    paths, _, _, r = team
+    plan = Plan.from_paths([LineString(p) if len({tuple(q) for q in p}) > 1 else LineString() for p in paths], 1.0)
+    if any(p.is_empty for p in plan.paths):
+        return
+    safe = resolve_conflicts(plan, r)
+    info = safe.diagnostics["conflicts"]
+    assert len(safe.conflicts(r)) == info["left"]
+    assert info["before"] == len(plan.conflicts(r))
+    assert safe.paths == plan.paths  # waits only: the paths stay
+    assert safe.makespan >= plan.makespan - 1e-9
+    assert info["wait_time"] == pytest.approx(sum(safe.wait_times))
+
+
+@pytest.mark.parametrize("area, k", [("pillar_hall", 3), ("pillar_hall", 5), (RECT_WITH_HOLE, 2),
+                                     ("kurabayashi1996", 5), ("office", 3)])
+def test_planned_maps_are_conflict_free(area, k):
+    poly = shapely.from_wkt(area) if area.startswith("POLYGON") else builtin_map(area)
+    body = 10.0  # the planned policy's: 0.6 r plus half a step
+    plan = plan_sweep(poly, k, 15.0, start_clearance=9.0, robot_radius=body)
+    assert plan.conflicts(body) == []
+    info = plan.diagnostics["conflicts"]
+    assert info["left"] == 0 and info["robot_radius"] == body
+    bare = plan_sweep(poly, k, 15.0, start_clearance=9.0, avoid_conflicts=False)
+    assert bare.waits == () and "conflicts" not in bare.diagnostics
+    assert [p.wkb for p in bare.paths] == [p.wkb for p in plan.paths]
+    assert info["before"] == len(bare.conflicts(body))
+    assert plan.makespan == pytest.approx(max(c + w for c, w in zip(bare.costs, plan.wait_times, strict=True)))
+    # the plan's JSON keeps the waits
+    assert Plan.from_dict(json.loads(plan.to_json())).waits == plan.waits
+
+
+def test_rectangle_with_hole_needs_a_wait():
+    # the ring round the hole and the outer ring run 10 apart below the hole: two bodies of 9 cannot pass there
+    plan = plan_sweep(shapely.from_wkt(RECT_WITH_HOLE), 2, 15.0, start_clearance=9.0, robot_radius=10.0)
+    info = plan.diagnostics["conflicts"]
+    assert info["before"] >= 1 and info["waits"] >= 1 and info["left"] == 0
+    assert plan.makespan <= 1.05 * info["makespan_before"]
+
+
+# -- the planned team in the environment ------------------------------------------------
+
+
+def _run(area, k, starts="planned", max_time=300.0):
+    return run_episode(RunSpec("planned", area, k, 15.0, seed=0, max_time=max_time, starts=starts))
+
+
+def test_pillar_hall_deadlock_regression():
+    # was: two robots locked 17.9 apart from step ~300 on, coverage 82.2 %, 549 s of contact
+    rec = _run("pillar_hall", 3)
+    assert rec["coverage"] >= 0.99
+    assert rec["collisions"] == 0 and rec["contact_time"] == 0.0
+    assert rec["give_way_events"] == 0
+    assert rec["completion_time"] <= 1.05 * rec["planned_time"]
+
+
+def test_rectangle_with_hole_regression():
+    # was: 39.0 s against a planned 23.5 s, 38 collisions
+    rec = _run(RECT_WITH_HOLE, 2)
+    assert rec["coverage"] >= 0.99 and rec["collisions"] == 0
+    assert rec["completion_time"] <= 1.05 * rec["planned_time"]
