@@ -31,6 +31,9 @@ empty path for each robot that no longer works (or gets nothing), and
 reach: it stays unswept), ``blocked_work`` (sweeping length given up where it runs
 through ``obstacles``, e.g. failed robots' bodies) and ``seconds``.
 
+A plan whose robots were kept apart (``diagnostics["conflicts"]``, see
+:mod:`planners.conflicts`) gets a re-plan whose survivors are kept apart too, at the same body radius.
+
 Examples
 --------
 >>> from shapely.geometry import box
@@ -58,6 +61,7 @@ from shapely.geometry import LineString, Polygon
 from areas import free_space
 from areas.frame import LocalFrame
 
+from .conflicts import resolve_conflicts
 from .frame import enter_in_map_terms, plan_to_local, plan_to_map
 from .plan import CostModel, PathPiece, Plan, Tour, turning_angles
 from .visibility import FreeSpaceRouter
@@ -760,7 +764,7 @@ def _replan(plan: Plan, progress: np.ndarray, survivors: list, positions: np.nda
         "repairs": {name: n for name, n in (("obstacle_cut", cut), ("obstacle_ignored", ignored)) if n},
         "timings": timings,
     }
-    return Plan(
+    new = Plan(
         paths=paths,
         sweep_lengths=l1,
         deadhead_lengths=l2,
@@ -774,3 +778,6 @@ def _replan(plan: Plan, progress: np.ndarray, survivors: list, positions: np.nda
         area=plan.area,
         router=router,
     )
+    # a plan whose robots were kept apart keeps them apart after the re-plan too (the survivors only)
+    body = (plan.diagnostics.get("conflicts") or {}).get("robot_radius")
+    return new if body is None or len(survivors) < 2 else resolve_conflicts(new, body, robots=survivors)

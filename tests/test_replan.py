@@ -302,7 +302,9 @@ def test_makespan_is_the_brute_force_optimum_on_small_tours(k, failed, fraction,
     # the re-plan prices its approaches within h of the exact length, cuts within 2 of its samples' spacing
     # (the whole leftover is at most the tour) and balances to 1e-4
     h = plan.tour.length / 3000 + plan.tour.length / 20000
-    assert best - 2 * step - 1e-9 <= new.makespan <= best + 2 * h + 1e-4 * best
+    # (the cut's makespan: without the waits that keep the survivors apart, see planners.conflicts)
+    drive = max(c - w for c, w in zip(new.costs, new.wait_times, strict=True))
+    assert best - 2 * step - 1e-9 <= drive <= best + 2 * h + 1e-4 * best
 
 
 # -- bad input ---------------------------------------------------------------------------------
