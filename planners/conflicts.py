@@ -18,7 +18,11 @@ in the plan's time unit (:func:`planners.schedule.plan_speeds`) and count in its
 costs, so ``plan.makespan`` includes them. ``plan.diagnostics["conflicts"]``
 says what was done: ``robot_radius``, ``before`` and ``left`` (conflicts without
 and with the waits), ``waits`` (how many), ``wait_time`` (their total),
-``makespan_before`` and ``order`` (the priority order kept).
+``makespan_before``, ``order`` (the priority order kept) and ``close_starts``: the pairs
+of robots that start closer than ``2 * robot_radius`` (packed at a depot). Such a pair
+cannot be kept that far apart at the start; it is kept from coming any closer than it
+started instead (``before`` and ``left`` count its conflicts at that distance), so
+``plan.conflicts(robot_radius)`` still lists its start.
 
 Examples
 --------
@@ -67,13 +71,20 @@ class _Robot:
         return RobotSchedule.drive(self.path, self.speed, waits=waits, turn_cost=self.turn_cost, start=self.start)
 
 
+def _reach(a: RobotSchedule, b: RobotSchedule, reach: float) -> float:
+    """The distance two robots keep: ``reach``, or less for robots that start closer (packed at a depot):
+    they may not come closer than they started."""
+    d0 = float(np.hypot(*(a.points[0] - b.points[0])))
+    return min(reach, d0 * (1 - 1e-6)) if np.isfinite(d0) else reach
+
+
 def _first_conflict(sched: RobotSchedule, j: int, fixed: list[_Robot], reach: float):
     """The earliest conflict of robot ``j`` (schedule ``sched``) with the robots fixed before it."""
     best = None
     for other in fixed:
         horizon = max(sched.end_time, other.sched.end_time)
         pair = (j, other.index)
-        cs = _pair_conflicts(sched, other.sched, reach, pair, horizon)
+        cs = _pair_conflicts(sched, other.sched, _reach(sched, other.sched, reach), pair, horizon)
         if cs and (best is None or cs[0].start < best.start):
             best = cs[0]
     return best
@@ -163,7 +174,8 @@ def _prioritised(robots: list[_Robot], order: list[int], reach: float) -> tuple[
     for n, a in enumerate(fixed):
         for b in fixed[n + 1:]:
             horizon = max(a.sched.end_time, b.sched.end_time)
-            left += len(_pair_conflicts(a.sched, b.sched, reach, (a.index, b.index), horizon))
+            left += len(_pair_conflicts(a.sched, b.sched, _reach(a.sched, b.sched, reach), (a.index, b.index),
+                                        horizon))
     return [w for r in robots for w in r.waits], left
 
 
@@ -197,13 +209,16 @@ def resolve_conflicts(plan, robot_radius: float, *, robots=None):
     reach = 2.0 * r
     team = [_Robot(i, plan.paths[i], speeds[i], float(plan.cost_model.turn_cost),
                    plan.starts[i] if plan.starts is not None else (np.nan, np.nan)) for i in active]
-    before = 0
+    before = close = 0
     for n, a in enumerate(active):
         for b in active[n + 1:]:
-            horizon = max(base.robots[a].end_time, base.robots[b].end_time)
-            before += len(_pair_conflicts(base.robots[a], base.robots[b], reach, (a, b), horizon))
+            sa, sb = base.robots[a], base.robots[b]
+            horizon = max(sa.end_time, sb.end_time)
+            pair_reach = _reach(sa, sb, reach)
+            close += pair_reach < reach
+            before += len(_pair_conflicts(sa, sb, pair_reach, (a, b), horizon))
     info = {"robot_radius": r, "before": before, "left": 0, "waits": 0, "wait_time": 0.0,
-            "makespan_before": bare.makespan, "order": active}
+            "makespan_before": bare.makespan, "order": active, "close_starts": int(close)}
     if before == 0:
         return dataclasses.replace(plan, waits=(), diagnostics={**plan.diagnostics, "conflicts": info})
     ends = {i: base.robots[i].end_time for i in active}

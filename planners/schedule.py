@@ -217,8 +217,9 @@ def _pair_conflicts(a: RobotSchedule, b: RobotSchedule, reach: float, pair: tupl
         u1 = np.where(qa_h > 0, (-qb_h + root) / (2 * qa_h), 1.0)
     u0, u1 = np.clip(u0, 0.0, 1.0), np.clip(u1, 0.0, 1.0)
     span = t[1:] - t[:-1]
-    starts = t[hit] + u0 * span[hit]
-    ends = t[hit] + u1 * span[hit]
+    # an interval below the limit from end to end gives its breakpoints exactly
+    starts = np.where(u0 <= 0.0, t[hit], t[hit] + u0 * span[hit])
+    ends = np.where(u1 >= 1.0, t[hit + 1], t[hit] + u1 * span[hit])
     when = t[hit] + u_star[hit] * span[hit]
     dist = closest[hit]
     # one conflict per run of intervals that touch (an interval below the limit up to its end and the next from 0)

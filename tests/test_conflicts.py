@@ -144,8 +144,21 @@ def test_resolved_random_teams_have_no_conflicts_left_uncounted(team):
         return
     safe = resolve_conflicts(plan, r)
     info = safe.diagnostics["conflicts"]
-    assert len(safe.conflicts(r)) == info["left"]
-    assert info["before"] == len(plan.conflicts(r))
+
+    def kept_apart(p):
+        # a pair that starts closer than 2r is kept from coming closer than it started (see planners.conflicts)
+        s = p.schedule().robots
+        n = 0
+        for a in range(len(s)):
+            for b in range(a + 1, len(s)):
+                d0 = float(np.hypot(*(s[a].points[0] - s[b].points[0])))
+                n += len(find_conflicts([s[a], s[b]], min(r, 0.5 * d0 * (1 - 1e-6))))
+        return n
+
+    assert kept_apart(safe) == info["left"]
+    assert info["before"] == kept_apart(plan)
+    if info["close_starts"] == 0:
+        assert len(safe.conflicts(r)) == info["left"] and len(plan.conflicts(r)) == info["before"]
     assert safe.paths == plan.paths  # waits only: the paths stay
     assert safe.makespan >= plan.makespan - 1e-9
     assert info["wait_time"] == pytest.approx(sum(safe.wait_times))
