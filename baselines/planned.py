@@ -17,12 +17,12 @@ infeasible for the robot bodies it plans from where they stand instead, a repair
 counted in ``policy.repairs["placement_fallback"]`` and so in the harness's record.
 
 Interference: the planner writes waits into the plan that keep the robots'
-bodies apart (``plan_sweep(..., robot_radius=...)``, the body radius plus half a
-step of margin for the follower's lag); each robot follows its path on the
+bodies apart (``plan_sweep(..., robot_radius=...)``, the body radius plus a margin
+for the follower's lag, see :meth:`PlannedSweepPolicy.body_margin`); each robot follows its path on the
 plan's schedule and stands where the schedule waits, until the time the schedule
 gives and until the robot it waits for has got as far as the schedule says (so a
 late robot is still let by first). The fixed-priority give-way rule of
-:meth:`PlannedSweepPolicy.act` stays only as a safety net: each step a robot
+:meth:`PlannedSweepPolicy.act` (in the order the waits were found in) stays only as a safety net: each step a robot
 gives way by it is counted in ``policy.give_way_events`` (the record's
 ``give_way_events``).
 
@@ -249,8 +249,10 @@ class PlannedSweepPolicy(TeamPolicy):
         return fresh
 
     def body_margin(self) -> float:
-        """The body radius the plan keeps apart: the robots' plus half a step (the follower lags its schedule)."""
-        return float(self.sim.robot_radius + 0.5 * self.sim.max_speed * self.sim.dt)
+        """The body radius the plan keeps apart: the robots' plus a margin for the follower's lag behind
+        its schedule, half a step (at most a quarter of the body: a long step at a small scale)."""
+        sim = self.sim
+        return float(sim.robot_radius + min(0.5 * sim.max_speed * sim.dt, 0.25 * sim.robot_radius))
 
     def _follow(self, plan, agents) -> None:
         """New followers for ``agents`` on their paths of ``plan`` (a robot without a path holds its place),
@@ -464,8 +466,9 @@ class PlannedSweepPolicy(TeamPolicy):
 
         The schedule's waits keep the robots apart (see the module docstring). Where
         they cannot (a robot pushed off its path, a start too close to another's
-        path, unicycles late after turning), a fixed priority decides, and each
-        step it does is counted in ``give_way_events``. In index order, a robot
+        path, unicycles late after turning), a fixed priority decides (the order the
+        plan's waits were found in, else the index), and each step it does is
+        counted in ``give_way_events``. In that order, a robot
         whose next position would come within reach of a higher-priority robot's
         next position waits, or backs away if it stands in that robot's way; a
         robot done with its path makes room for any robot that comes near.
@@ -481,7 +484,7 @@ class PlannedSweepPolicy(TeamPolicy):
         uni = sim.kinematics == "unicycle"
         nxt: dict[str, np.ndarray] = {}
         out = {}
-        for a in agents:
+        for a in self._by_priority(agents):
             f, p = self.followers[a], pos[a]
             h = self.reader.heading(observations[a])
             if uni:
@@ -504,6 +507,13 @@ class PlannedSweepPolicy(TeamPolicy):
             nxt[a] = p + step
             out[a] = np.asarray(cmd, dtype=np.float32)
         return out
+
+    def _by_priority(self, agents: list[str]) -> list[str]:
+        """``agents`` in the order the plan's waits were found in (a robot waits only for those before
+        it), so that the safety net never makes a robot give way to one that waits for it; else by index."""
+        order = (self.plan.diagnostics.get("conflicts") or {}).get("order") or []
+        rank = {self.agents[i]: n for n, i in enumerate(order) if 0 <= i < len(self.agents)}
+        return sorted(agents, key=lambda a: (rank.get(a, len(rank)), self.agents.index(a)))
 
     def _away(self, p, threats, uni: bool, cmd, obs=None, moves=None):
         """Get out of the way of ``threats`` at half speed (stand still if there are none).

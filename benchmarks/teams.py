@@ -2,6 +2,8 @@
 
     python benchmarks/teams.py --part mixed [--maps kurabayashi1996 cross] [--seeds 3] [--max-time 300]
         [--no-env] [--no-radii] [--json FILE]
+    python benchmarks/teams.py --part interference [--robots 3 5] [--random-maps 20] [--max-time 900]
+        [--workers 2] [--json FILE]
 
 ``--part mixed`` (issue 11, "Mixed teams in the planner"):
 
@@ -17,6 +19,17 @@
    (``plan_sweep(..., radii=...)``, regions per radius) against the simple alternative, one tour at
    the smallest radius cut by time among all robots, both as planned time over the capability
    bound ``coverable / sum(2 r_i v_i)``. Target: the mixed plan within 1.3x the bound.
+
+``--part interference`` (issue 11, "Interference-free timing"): the planned team
+(``PlannedSweepPolicy``: ``plan_sweep`` keeps the bodies, radius 9 plus half a step, apart by
+waits, and the robots follow the schedule) on every built-in map from the plan's path starts
+(the paper's setting, ``sweep-compare``'s default) and from the seed's random starts (seed 0),
+and on 20 procedural maps (``area="random"``, seeds 0-19, path starts), 3 and 5 robots, r = 15.
+Per row: robot-robot contacts (the record's ``collisions``), contact time, the lowest coverage,
+completion (99 %) over the planned time (waits included), the conflicts the plan had without
+waits, the waits written, the largest share the waits add to the makespan, and the steps in
+which the give-way safety net acted. Targets: 0 contacts, completion <= 1.05 x planned,
+waits <= 3 % of the makespan.
 
 Planning times on a loaded 2-core machine; the figures themselves do not depend on the load.
 """
@@ -138,7 +151,75 @@ def run_mixed(args) -> dict:
     return results
 
 
-PARTS = {"mixed": run_mixed}
+# -- interference-free plans (issue 11, "Interference-free timing") ---------------------------------------
+
+
+def _interference_run(job: tuple) -> dict:
+    from baselines.episode import run_episode
+    from baselines.planned import PlannedSweepPolicy
+    from baselines.spec import RunSpec
+
+    area, k, seed, starts, max_time = job
+    policy = PlannedSweepPolicy()
+    rec = run_episode(RunSpec("planned", area, n_robots=k, radius=15.0, seed=seed, max_time=max_time,
+                              starts=starts), policy=policy)
+    info = policy.first_plan.diagnostics.get("conflicts", {})
+    before = info.get("makespan_before")
+    ratio = None if rec["completion_time"] is None else rec["completion_time"] / rec["planned_time"]
+    return {"map": area, "robots": k, "seed": seed, "starts": starts, "coverage": rec["coverage"],
+            "contacts": rec["collisions"], "contact_time": rec["contact_time"],
+            "completion": rec["completion_time"], "planned": rec["planned_time"], "ratio": ratio,
+            "conflicts": info.get("before", 0), "left": info.get("left", 0), "waits": info.get("waits", 0),
+            "wait_share": 0.0 if not before else policy.first_plan.makespan / before - 1.0,
+            "give_way": rec["give_way_events"], "close_starts": info.get("close_starts", 0),
+            "repairs": rec["repairs"]}
+
+
+def _interference_row(label: str, runs: list[dict]) -> str:
+    ratios = [r["ratio"] for r in runs]
+    done = [x for x in ratios if x is not None]
+    worst = f"{max(done):.3f}" if len(done) == len(ratios) else f"never ({len(ratios) - len(done)} runs)"
+    median = f"{statistics.median(done):.3f}" if done else "-"
+    return (f"| {label} | {len(runs)} | {sum(r['contacts'] for r in runs)} | "
+            f"{sum(r['contact_time'] for r in runs):.1f} | {100 * min(r['coverage'] for r in runs):.1f} | "
+            f"{median} | {worst} | {sum(r['conflicts'] for r in runs)} | {sum(r['waits'] for r in runs)} | "
+            f"{100 * max(r['wait_share'] for r in runs):.2f} | {sum(r['give_way'] for r in runs)} |")
+
+
+def run_interference(args) -> dict:
+    from concurrent.futures import ProcessPoolExecutor
+
+    from areas import map_names
+
+    groups = []
+    for starts in ("planned", "random"):
+        for k in args.robots:
+            groups += [(f"{name}, {k} robots, {starts} starts", [(name, k, 0, starts, args.max_time)])
+                       for name in map_names()]
+    for k in args.robots:
+        groups.append((f"random maps (seeds 0-{args.random_maps - 1}), {k} robots, path starts",
+                       [("random", k, seed, "planned", args.max_time) for seed in range(args.random_maps)]))
+    jobs = [job for _, js in groups for job in js]
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        done = dict(zip(jobs, pool.map(_interference_run, jobs), strict=True))
+    print("## Interference-free plans (r = 15; bodies of radius 9 kept 2 x 10 apart: half a step of margin)\n")
+    print("| runs | n | contacts | contact s | min coverage % | median completion / planned | "
+          "worst completion / planned | conflicts without waits | waits | max waits / makespan % | give-way steps |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for label, js in groups:
+        print(_interference_row(label, [done[j] for j in js]))
+    results = list(done.values())
+    bad = [r for r in results if r["contacts"] or r["ratio"] is None or r["ratio"] > 1.05 or r["wait_share"] > 0.03]
+    print(f"\ntargets (0 contacts, completion <= 1.05 x planned, waits <= 3 % of the makespan): "
+          f"{len(results) - len(bad)} of {len(results)} runs meet all three")
+    for r in bad:
+        ratio = "never" if r["ratio"] is None else f"{r['ratio']:.3f}"
+        print(f"- {r['map']}, {r['robots']} robots, seed {r['seed']}, {r['starts']} starts: contacts {r['contacts']}, "
+              f"completion / planned {ratio}, waits {100 * r['wait_share']:.2f} %, give-way steps {r['give_way']}")
+    return {"interference": results}
+
+
+PARTS = {"mixed": run_mixed, "interference": run_interference}
 
 
 def main(argv=None) -> int:
@@ -149,6 +230,9 @@ def main(argv=None) -> int:
     p.add_argument("--max-time", type=float, default=300.0)
     p.add_argument("--no-env", action="store_true", help="planned times only (no episodes)")
     p.add_argument("--no-radii", action="store_true", help="the speeds table only")
+    p.add_argument("--robots", type=int, nargs="+", default=[3, 5], help="interference: team sizes")
+    p.add_argument("--random-maps", type=int, default=20, help="interference: procedural maps (seeds 0..n-1)")
+    p.add_argument("--workers", type=int, default=2, help="interference: episodes run side by side")
     p.add_argument("--json", help="write the results here")
     args = p.parse_args(argv)
     results = PARTS[args.part](args)
