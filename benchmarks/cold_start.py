@@ -11,7 +11,13 @@ it also times the README's main job (``sweep-compare --plots out --json
 out/runs.json``: 21 runs on 2 worker processes) cold and warm, each in a fresh
 cache directory of its own for the cold run.
 
-Run: ``python benchmarks/cold_start.py [--repeats N] [--main-job] [--opt LEVEL]``.
+With ``--against DIR`` (another checkout, e.g. a worktree at an older commit) the
+same children run from that tree too, interleaved with this one's round by round,
+so that both see the same load; ``--no-helper`` adds this tree with
+``SWEEP_ENV_BACKGROUND_COMPILE=0`` (no helper process compiling the union meanwhile,
+:mod:`sweep_env.warmup`). The CPU times include the helper processes'.
+
+Run: ``python benchmarks/cold_start.py [--repeats N] [--main-job] [--opt LEVEL] [--against DIR] [--no-helper]``.
 """
 
 from __future__ import annotations
@@ -64,29 +70,34 @@ print(json.dumps({
 COLUMNS = ("import", "reset", "first step", "first 3 steps", "total")
 
 
-def measure(cache_dir: str, extra_env: dict | None = None) -> dict:
-    """Run :data:`CHILD` in a fresh process whose numba cache is ``cache_dir``."""
-    env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir, **(extra_env or {})}
-    out = subprocess.run([sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, check=True)
+HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def measure(cache_dir: str, extra_env: dict | None = None, tree: str = HERE) -> dict:
+    """Run :data:`CHILD` in a fresh process whose numba cache is ``cache_dir``, importing
+    the packages of the checkout ``tree``."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir, "PYTHONPATH": tree, **(extra_env or {})}
+    out = subprocess.run([sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, check=True,
+                         cwd=tree)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def main_job(cache_dir: str, out_dir: str) -> float:
     """Wall seconds of the README's main job with numba's cache in ``cache_dir``."""
-    env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir, "MPLBACKEND": "Agg"}
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir, "MPLBACKEND": "Agg", "PYTHONPATH": HERE}
     cmd = [sys.executable, "-m", "baselines.compare", "--plots", out_dir, "--json", os.path.join(out_dir, "runs.json")]
     t0 = time.perf_counter()
-    subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
+    subprocess.run(cmd, env=env, capture_output=True, text=True, check=True, cwd=HERE)
     return time.perf_counter() - t0
 
 
 def _table(title: str, rows: list[tuple[str, dict]]) -> None:
     print(title)
-    print(f"{'':22s}" + "".join(f"{c:>15s}" for c in COLUMNS) + f"{'compiled':>10s}")
+    print(f"{'':32s}" + "".join(f"{c:>15s}" for c in COLUMNS) + f"{'compiled':>10s}")
     for label, r in rows:
         for clock in ("wall", "cpu"):
             cells = "".join(f"{r[clock][c]:15.2f}" for c in COLUMNS)
-            print(f"{label + ' ' + clock:22s}{cells}{r['compiled']:10d}")
+            print(f"{label + ' ' + clock:32s}{cells}{r['compiled']:10d}")
 
 
 def _median(rows: list[dict]) -> dict:
@@ -100,17 +111,32 @@ def main(argv=None) -> None:
     parser.add_argument("--repeats", type=int, default=1, help="cold/warm pairs (medians are printed)")
     parser.add_argument("--main-job", action="store_true", help="also time the README's main job cold and warm")
     parser.add_argument("--opt", default=None, help="run the children with this NUMBA_OPT (default: numba's)")
+    parser.add_argument("--against", default=None, metavar="DIR",
+                        help="also run the children from this checkout, interleaved (the 'before')")
+    parser.add_argument("--no-helper", action="store_true",
+                        help="also run this tree without the helper process (SWEEP_ENV_BACKGROUND_COMPILE=0)")
     args = parser.parse_args(argv)
     extra = {} if args.opt is None else {"NUMBA_OPT": args.opt}
-    cold, warm = [], []
+    variants = [("", HERE, extra)]
+    if args.against:
+        variants.insert(0, ("before ", os.path.abspath(args.against), extra))
+    if args.no_helper:
+        variants.append(("no helper ", HERE, {**extra, "SWEEP_ENV_BACKGROUND_COMPILE": "0"}))
+    cold = {v[0]: [] for v in variants}
+    warm = {v[0]: [] for v in variants}
+    loads = []
     for _ in range(args.repeats):
-        with tempfile.TemporaryDirectory(prefix="numba-cold-") as cache:
-            cold.append(measure(cache, extra))
-            warm.append(measure(cache, extra))
-    print(f"python {sys.version.split()[0]}, {os.cpu_count()} CPUs, load average "
-          f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}; seconds, median of {args.repeats}")
-    _table("== import sweep_env, reset and first steps (5 robots, kurabayashi1996)",
-           [("cold", _median(cold)), ("warm", _median(warm))])
+        for label, tree, env in variants:
+            with tempfile.TemporaryDirectory(prefix="numba-cold-") as cache:
+                loads.append(os.getloadavg()[0])
+                cold[label].append(measure(cache, env, tree))
+                warm[label].append(measure(cache, env, tree))
+    print(f"python {sys.version.split()[0]}, {os.cpu_count()} CPUs, load average (1 min) during the runs "
+          f"{min(loads):.1f}-{max(loads):.1f}; seconds, median of {args.repeats}")
+    rows = []
+    for label, _, _ in variants:
+        rows += [(label + "cold", _median(cold[label])), (label + "warm", _median(warm[label]))]
+    _table("== import sweep_env, reset and first steps (5 robots, kurabayashi1996)", rows)
     if args.main_job:
         with tempfile.TemporaryDirectory(prefix="numba-cold-") as cache, \
                 tempfile.TemporaryDirectory(prefix="sweep-out-") as out:
