@@ -17,13 +17,17 @@ Prints, in one run on this machine:
    observations, physics and the rest (API dicts, rewards), and what
    ``metrics()`` costs at the end of the episode.
 
-Figures are medians of repeated runs. ``--quick`` runs CI-sized versions.
-Run: ``python benchmarks/env_throughput.py [--quick]``.
+Figures are medians of repeated runs. ``--quick`` runs CI-sized versions. ``--against
+DIR`` runs only part 1's headline (``env.step`` and MPE, wall and CPU) in fresh
+processes, alternating between another checkout (the "before", e.g. a worktree at an
+older commit) and this one, so that both see the same load.
+Run: ``python benchmarks/env_throughput.py [--quick] [--against DIR]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import time
@@ -115,6 +119,32 @@ def union_paths(steps, seed=0):
     finally:
         coverage_module.unite_pieces = unite
     return total["n"], count["geos"]
+
+
+def against(before: str, steps: int, reps: int, quick: bool) -> None:
+    """``env.step`` and MPE rates of ``before``'s tree and this one, run by run alternately."""
+    import subprocess
+    import sys
+
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    runs = {before: [], here: []}
+    for r in range(reps):
+        for tree in runs:
+            cmd = [sys.executable, os.path.abspath(__file__), "--child", str(r)] + (["--quick"] if quick else [])
+            out = subprocess.run(cmd, cwd=tree, env={**os.environ, "PYTHONPATH": tree}, capture_output=True,
+                                 text=True, check=True)
+            runs[tree].append(json.loads(out.stdout.strip().splitlines()[-1]))
+    print(f"== env.step, 5 robots on kurabayashi1996, against MPE simple_spread (N=5) in the same process; "
+          f"median of {reps} runs of {steps} steps each, alternating; load average now "
+          f"{os.getloadavg()[0]:.1f}")
+    print(f"{'':10s} {'steps/s':>9s} {'MPE':>7s} {'/ MPE':>6s} {'CPU steps/s':>12s} {'MPE CPU':>8s} {'/ MPE':>6s}")
+    for label, tree in (("before", before), ("now", here)):
+        a = np.array(runs[tree], dtype=float)
+        if np.isnan(a[:, 2]).any():
+            print(f"{label:10s} {np.median(a[:, 0]):9.0f}  (MPE not installed: pip install mpe2)")
+            continue
+        print(f"{label:10s} {np.median(a[:, 0]):9.0f} {np.median(a[:, 2]):7.0f} {np.median(a[:, 0] / a[:, 2]):6.2f} "
+              f"{np.median(a[:, 1]):12.0f} {np.median(a[:, 3]):8.0f} {np.median(a[:, 1] / a[:, 3]):6.2f}")
 
 
 def _simple_spread():
@@ -264,9 +294,20 @@ def breakdown(steps, repeats, area="kurabayashi1996"):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="CI-sized runs")
+    parser.add_argument("--against", default=None, metavar="DIR",
+                        help="only env.step against MPE, this tree and DIR's alternately in fresh processes")
+    parser.add_argument("--child", type=int, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     q = args.quick
     steps, reps = (300, 3) if q else (2000, 5)
+    if args.child is not None:  # one run of --against, in the tree on PYTHONPATH
+        cpu, mpe_cpu = [], mpe_cpu_rate(steps)
+        wall = sweep_rate(steps, 1, seed0=args.child, cpu=cpu)
+        print(json.dumps([wall, cpu[0], mpe_rate(steps, 1), mpe_cpu]))
+        return
+    if args.against is not None:
+        against(os.path.abspath(args.against), steps, reps, q)
+        return
 
     print(f"== throughput, 5 robots on kurabayashi1996 (median of {reps} runs of {steps} steps)")
     rows = {"env": [], "lean": [], "geos": [], "mpe": [], "pymunk": []}
