@@ -34,7 +34,7 @@ from sweep_env.observations import (
 from sweep_env.physics import MAX_SUBSTEPS, PhysicsWorld, boundary_segments, team_substeps
 from sweep_env.rewards import local_rewards, mix_team
 
-__all__ = ["SweepEnv", "KINEMATICS", "FAILED_BODIES", "SPEED_PER_RADIUS"]
+__all__ = ["SweepEnv", "KINEMATICS", "FAILED_BODIES", "SPEED_PER_RADIUS", "INFO_METRICS", "FLAT_METRICS"]
 
 KINEMATICS = ("omni", "unicycle")
 #: The default ``max_speed`` in sweep radii per second (4/3: 20 units/s at the default r = 15),
@@ -46,6 +46,11 @@ FAILED_BODIES = ("obstacle", "removed")
 #: Round-off allowance, in steps, when a failure or pause time is compared with the step ends ``n*dt``.
 _STEP_TOL = 1e-9
 _NEVER = np.iinfo(np.int64).max
+#: The forms of the episode metrics in the infos (``info_metrics``).
+INFO_METRICS = (True, "flat", False)
+#: The scalar metrics that ``info_metrics="flat"`` puts in every step's infos as ``metric_<name>``.
+FLAT_METRICS = ("coverage", "covered_area", "coverable_area", "overlap_area", "overlap_ratio", "resweep_area",
+                "collisions", "wall_contacts", "contact_time", "blocked_distance", "time", "completion_time")
 
 
 def _agent_dict(mapping, name: str, agents: list) -> dict:
@@ -86,6 +91,22 @@ def _check_pauses(pauses, name: str, agents: list) -> dict:
             checked.append((check_number(pair[0], f"{label} time_s", minimum=0.0),
                             check_number(pair[1], f"{label} duration_s (must be > 0)")))
         out[agent] = tuple(checked)
+    return out
+
+
+def _flat_metrics(m: dict | None, n_robots: int) -> dict:
+    """The ``metric_*`` infos of ``info_metrics="flat"``: float numbers and one (n_robots,) array,
+    all NaN while ``m`` is None (before the episode's last step); None metrics are NaN too."""
+    nan = math.nan
+    if m is None:
+        out = dict.fromkeys((f"metric_{k}" for k in FLAT_METRICS), nan)
+        out["metric_failures"] = out["metric_repairs"] = nan
+        out["metric_path_lengths"] = np.full(n_robots, nan, dtype=np.float32)
+        return out
+    out = {f"metric_{k}": nan if m[k] is None else float(m[k]) for k in FLAT_METRICS}
+    out["metric_failures"] = float(len(m["failures"]))
+    out["metric_repairs"] = float(sum(m["repairs"].values()))
+    out["metric_path_lengths"] = np.asarray(m["path_lengths"], dtype=np.float32)
     return out
 
 
@@ -273,7 +294,23 @@ class SweepEnv(ParallelEnv, EzPickle):
     robot observes; equal to ``position`` without ``position_noise``), ``heading``
     (radians), ``new_area`` (float), ``collided`` (bool), ``failed`` (bool: True in
     the step its failure takes effect) and ``paused`` (bool: a pause held it in this
-    step). Only the episode's last step adds ``"metrics"``.
+    step). The episode metrics come in the form ``info_metrics`` asks for:
+
+    - ``True`` (default): only the episode's last step adds ``"metrics"``, the dict of
+      :meth:`metrics` (nested: ``path_lengths`` is a list, ``failures`` and ``repairs`` dicts).
+    - ``"flat"`` (tensor-friendly; what :func:`sweep_env.torchrl_env` and the BenchMARL
+      task use): every step and the reset carry the same keys more, each a float or a
+      fixed-shape float32 array: ``metric_<name>`` for the scalars of
+      :data:`FLAT_METRICS` (``completion_time`` and the ``robot_sets`` metrics NaN where
+      :meth:`metrics` has None), ``metric_failures`` (how many robots failed),
+      ``metric_repairs`` (the repairs' total) and ``metric_path_lengths`` (shape
+      ``(n_robots,)``). All are NaN until the episode's last step, which fills them.
+    - ``False``: no metrics in the infos (read :meth:`metrics`).
+
+    With ``"flat"`` or ``False`` every info value is a number, a bool or a fixed-shape
+    array from ``reset()`` on, as TorchRL's ``PettingZooWrapper``, BenchMARL and
+    SuperSuit's vector envs need (a dict that appears only at the episode's end makes
+    them fail at the first episode end).
 
     ## Map coordinates
     Every position the environment takes or reports (``start_positions``, infos,
@@ -336,6 +373,7 @@ class SweepEnv(ParallelEnv, EzPickle):
       episodes replay with the seed, and switching a noise on or off changes no other
       draw (starts, headings, random areas, the other noise). With both 0 no number is
       drawn and the environment is bit-identical to one without them.
+    - ``info_metrics`` (True, ``"flat"`` or False), see *Infos*.
 
     ``reset(seed=None, options=None)``; options: ``"start_positions"``
     ``{agent: (x, y)}`` (each inside the robot's free space, no two overlapping,
@@ -349,7 +387,7 @@ class SweepEnv(ParallelEnv, EzPickle):
       ``action_noise`` and ``position_noise`` and the infos ``observed_position``,
       ``failed`` and ``paused``; mixed teams (per-robot ``max_speed``, ``sweep_radius``
       and ``robot_radius``), the optional ``ability`` block and the metrics ``speeds``,
-      ``sweep_radii`` and ``robot_radii``. All are off by default, and an episode
+      ``sweep_radii`` and ``robot_radii``; ``info_metrics``. All are off by default, and an episode
       without them is bit-identical to one before they existed (hence no new version).
 
     Examples
@@ -419,6 +457,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         failed_body: str = "obstacle",
         action_noise: float = 0.0,
         position_noise: float = 0.0,
+        info_metrics: bool | str = True,
     ):
         EzPickle.__init__(
             self, area=area, n_robots=n_robots, sweep_radius=sweep_radius,
@@ -430,6 +469,7 @@ class SweepEnv(ParallelEnv, EzPickle):
             patch_extent=patch_extent, render_mode=render_mode, quad_segs=quad_segs,
             robot_sets=robot_sets, max_substeps=max_substeps, failures=failures, pauses=pauses,
             failed_body=failed_body, action_noise=action_noise, position_noise=position_noise,
+            info_metrics=info_metrics,
         )
         # ---- check every argument before any work
         self.n_robots = k = check_int(n_robots, "n_robots", minimum=1)
@@ -478,6 +518,9 @@ class SweepEnv(ParallelEnv, EzPickle):
         self._failed_body = failed_body
         self._action_noise = check_number(action_noise, "action_noise", minimum=0.0)
         self._position_noise = check_number(position_noise, "position_noise", minimum=0.0)
+        if not any(info_metrics is form for form in (True, False)) and info_metrics != "flat":
+            raise ValueError(f"info_metrics must be one of {INFO_METRICS}, got {info_metrics!r}")
+        self._info_metrics = info_metrics
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {self.metadata['render_modes']}, "
@@ -812,6 +855,9 @@ class SweepEnv(ParallelEnv, EzPickle):
             }
             for i, a in enumerate(self.agents)
         }
+        if self._info_metrics == "flat":
+            for info in infos.values():
+                info.update(_flat_metrics(None, k))
         return obs, infos
 
     def _schedule(self, failures: dict, pauses: dict) -> None:
@@ -1038,10 +1084,15 @@ class SweepEnv(ParallelEnv, EzPickle):
             }
             for a, i in zip(agents, idx, strict=True)
         }
-        if done or trunc:
-            m = self.metrics()
+        if self._info_metrics == "flat":
+            flat = _flat_metrics(self.metrics() if done or trunc else None, k)
             for a in agents:
-                infos[a]["metrics"] = m
+                infos[a].update(flat)
+        if done or trunc:
+            if self._info_metrics is True:
+                m = self.metrics()
+                for a in agents:
+                    infos[a]["metrics"] = m
             self.agents = []
         elif fails:
             self._live_idx = [int(i) for i in np.flatnonzero(self._alive)]
