@@ -2,7 +2,8 @@
 
 The core is :class:`sweep_env.sweep.SweepEnv` (its class docstring is the spec
 sheet); :mod:`sweep_env.sweep_v0` is the versioned entry point, as in PettingZoo's
-own environments. Work areas come from :mod:`areas` (``areas.load_area``,
+own environments. :func:`sweep_env.torchrl_env` gives it as a ready TorchRL
+environment (TorchRL imported only then). Work areas come from :mod:`areas` (``areas.load_area``,
 ``areas.map_names``), which this package uses and never the other way round.
 
 Importing this package registers the environment with PettingZoo's registry as
@@ -24,5 +25,6 @@ Examples
 
 from sweep_env.sweep import SweepEnv
 from sweep_env.sweep_v0 import env, parallel_env, raw_env
+from sweep_env.torchrl_env import torchrl_env
 
-__all__ = ["SweepEnv", "env", "parallel_env", "raw_env"]
+__all__ = ["SweepEnv", "env", "parallel_env", "raw_env", "torchrl_env"]
