@@ -3,7 +3,7 @@
     python -m baselines.compare [--map NAME|FILE ...] [--robots K ...] [--radius R ...]
         [--seeds N] [--policies NAME ...] [--max-time S] [--json FILE] [--csv FILE]
         [--plots DIR] [--gif] [--processes P] [--backend {local,ray} [--address ADDR]]
-        [--sb3-model FILE] [--starts {random,depot,planned} [--depot X Y]]
+        [--sb3-model FILE] [--torchrl-model FILE] [--starts {random,depot,planned} [--depot X Y]]
         [--fail WHO@T ...] [--pause WHO@T+D ...] [--action-noise S] [--position-noise S]
         [--max-speed V] [--dt S] [--speeds F ...] [--radii R ...]
 
@@ -329,6 +329,8 @@ def _parser():
     p.add_argument("--address", default=None,
                    help="with --backend ray: the cluster, HOST:PORT, ray://HOST:PORT or auto (default: a local Ray)")
     p.add_argument("--sb3-model", default=None, help="saved Stable-Baselines3 model for the sb3 policy")
+    p.add_argument("--torchrl-model", default=None,
+                   help="saved TorchRL actor (baselines.torchrl_policy.save_actor) for the torchrl policy")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--starts", choices=START_SETTINGS, default="random",
                    help="where every team starts: the seed's random positions (default), packed at a depot, or "
@@ -576,7 +578,11 @@ def main(argv=None) -> int:
         parser.error("--address needs --backend ray")
     if "sb3" in args.policies and not args.sb3_model:
         parser.error("the sb3 policy needs --sb3-model FILE")
+    if "torchrl" in args.policies and not args.torchrl_model:
+        parser.error("the torchrl policy needs --torchrl-model FILE")
     policy_kwargs = {"sb3": {"model": args.sb3_model}} if args.sb3_model else {}
+    if args.torchrl_model:
+        policy_kwargs["torchrl"] = {"model": args.torchrl_model}
     # everything that can be checked before the runs: a mistake costs seconds, not the whole comparison
     try:
         _check_numbers(args)

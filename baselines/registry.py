@@ -2,7 +2,8 @@
 
 - The built-in policies (:data:`POLICIES`): the two planned teams and the five reactive graze teams.
 - The learned ones (:data:`LEARNED`): ``"random_actions"``, and ``"sb3"`` (a trained
-  Stable-Baselines3 model, :class:`~baselines.learned.SB3Policy`) when stable-baselines3 is installed.
+  Stable-Baselines3 model, :class:`~baselines.learned.SB3Policy`) when stable-baselines3 is installed,
+  and ``"torchrl"`` (a trained TorchRL actor, :class:`~baselines.torchrl_policy.TorchRLPolicy`) when TorchRL is.
 - Policies registered at run time with :func:`register_policy` (e.g. a trained RL policy of your own).
 
 This module is all a worker process needs to build a policy from its name. A policy
@@ -61,10 +62,13 @@ _BUILT_IN: dict[str, Callable] = {
 _LEARNED: dict[str, Callable] = {"random_actions": RandomActions}
 if importlib.util.find_spec("stable_baselines3") is not None:
     _LEARNED["sb3"] = SB3Policy
+if importlib.util.find_spec("torchrl") is not None:
+    # a path, so that the registry imports no torch until the policy is made
+    _LEARNED["torchrl"] = "baselines.torchrl_policy:TorchRLPolicy"
 
 #: The built-in team policies, in the order of the comparison table.
 POLICIES: tuple[str, ...] = tuple(_BUILT_IN)
-#: The learned policies and their reference (``"sb3"`` only when stable-baselines3 is installed).
+#: The learned policies and their reference (``"sb3"``/``"torchrl"`` only when their library is installed).
 LEARNED: tuple[str, ...] = tuple(_LEARNED)
 
 # Policies registered at run time: name -> a factory, or the "module:attr" path of one.
@@ -155,7 +159,8 @@ def make_policy(name: str, **kwargs):
     """
     factory = _BUILT_IN.get(name) or _LEARNED.get(name) or _registered.get(name)
     if factory is None:
-        hint = "; the sb3 policy needs stable-baselines3: pip install 'coopsweep[rl]'" if name == "sb3" else ""
+        hint = {"sb3": "; the sb3 policy needs stable-baselines3: pip install 'coopsweep[rl]'",
+                "torchrl": "; the torchrl policy needs TorchRL: pip install 'coopsweep[torchrl]'"}.get(name, "")
         raise ValueError(f"unknown policy {name!r}: use one of {', '.join(policy_names())}{hint}")
     return _resolve(factory)(**kwargs)
 

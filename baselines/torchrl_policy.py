@@ -1,0 +1,208 @@
+"""Learned team policies from TorchRL: a trained actor as a harness :class:`~baselines.policy.Policy`.
+
+A parameter-shared actor (one network for every robot, as trained by
+``examples/torchrl_mappo.py``) reads each robot's observation under
+``("robot", "observation")``, as :func:`sweep_env.torchrl_env` names it, and writes
+its action under ``("robot", "action")``. :class:`TorchRLPolicy` puts the live
+robots' observations in one TensorDict, runs the actor on it (its mean action
+by default) and hands the actions to the harness, so that a learned team is
+scored with the same metrics, seeds and starts as the baselines::
+
+    sweep-compare --map cross l_room --policies planned bounce torchrl --torchrl-model mappo.pt
+
+:mod:`baselines.registry` knows :class:`TorchRLPolicy` as ``"torchrl"`` when TorchRL is
+installed (``pip install 'coopsweep[torchrl]'``). A saved model (:func:`save_actor`) is
+a small file of the network's sizes and weights; :func:`make_actor` builds the same
+actor again, so loading runs no pickled code.
+"""
+
+from __future__ import annotations
+
+from os import PathLike
+from pathlib import Path
+
+import numpy as np
+
+from areas.checks import check_bool, check_int
+
+__all__ = ["FORMAT", "TorchRLPolicy", "load_actor", "make_actor", "save_actor"]
+
+#: The ``format`` tag of a file written by :func:`save_actor`.
+FORMAT = "coopsweep-torchrl-actor/1"
+_OBS = ("robot", "observation")
+_ACT = ("robot", "action")
+
+
+def _mlp(obs_dim: int, hidden: int, depth: int):
+    import torch
+    from tensordict.nn import NormalParamExtractor
+
+    layers, width = [], obs_dim
+    for _ in range(depth):
+        layers += [torch.nn.Linear(width, hidden), torch.nn.Tanh()]
+        width = hidden
+    # loc and a softplus scale per action component: one network shared by every robot
+    layers += [torch.nn.Linear(width, 4), NormalParamExtractor()]
+    return torch.nn.Sequential(*layers)
+
+
+def make_actor(obs_dim: int, hidden: int = 256, depth: int = 2):
+    """A parameter-shared TanhNormal actor on ``("robot", "observation")``.
+
+    Parameters
+    ----------
+    obs_dim : int
+        Length of one robot's observation vector.
+    hidden, depth : int
+        Width and number of the hidden layers (tanh).
+
+    Returns
+    -------
+    torchrl.modules.ProbabilisticActor
+        Writes ``("robot", "loc")``, ``("robot", "scale")``, ``("robot", "action")`` in
+        [-1, 1] and, when sampling, ``("robot", "action_log_prob")``. The MLP acts on
+        the last axis, so any number of robots (live ones only, say) can come in.
+
+    Examples
+    --------
+    >>> import torch
+    >>> from tensordict import TensorDict
+    >>> actor = make_actor(5, hidden=8)
+    >>> td = actor(TensorDict({("robot", "observation"): torch.zeros(3, 5)}, batch_size=[3]))
+    >>> td["robot", "action"].shape, bool(td["robot", "action"].abs().max() <= 1)
+    (torch.Size([3, 2]), True)
+    """
+    check_int(obs_dim, "obs_dim", minimum=1)
+    check_int(hidden, "hidden", minimum=1)
+    check_int(depth, "depth", minimum=1)
+    from tensordict.nn import TensorDictModule
+    from torchrl.modules import ProbabilisticActor, TanhNormal
+
+    net = TensorDictModule(_mlp(obs_dim, hidden, depth), in_keys=[_OBS],
+                           out_keys=[("robot", "loc"), ("robot", "scale")])
+    return ProbabilisticActor(
+        net, in_keys=[("robot", "loc"), ("robot", "scale")], out_keys=[_ACT],
+        distribution_class=TanhNormal, distribution_kwargs={"low": -1.0, "high": 1.0},
+        return_log_prob=True, log_prob_key=("robot", "action_log_prob"),
+    )
+
+
+def save_actor(path: str | PathLike, actor, *, obs_dim: int, hidden: int, depth: int, **meta) -> Path:
+    """Write an actor made by :func:`make_actor` (its sizes and weights, plus ``meta``) to ``path``.
+
+    ``meta`` (e.g. the training environment's options, the frames trained) is kept
+    as is; it must be plain data (numbers, strings, lists, dicts).
+    """
+    import torch
+
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save({"format": FORMAT, "obs_dim": int(obs_dim), "hidden": int(hidden), "depth": int(depth),
+                "state_dict": actor.state_dict(), "meta": dict(meta)}, tmp)
+    tmp.replace(path)  # a checkpoint is never half written
+    return path
+
+
+def load_actor(path: str | PathLike):
+    """Read a file written by :func:`save_actor`: ``(actor, info)``, ``info`` its sizes and ``meta``.
+
+    Raises
+    ------
+    ValueError
+        If there is no such file or it is not a saved actor.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"no TorchRL model file at {str(path)!r}: pass the path that save_actor() wrote")
+    import torch
+
+    try:
+        blob = torch.load(p, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises many kinds for a file that is not its own
+        raise ValueError(f"{str(path)!r} is not a saved TorchRL actor ({type(exc).__name__}: {exc})") from None
+    if not isinstance(blob, dict) or blob.get("format") != FORMAT:
+        raise ValueError(f"{str(path)!r} is not a saved TorchRL actor (no format {FORMAT!r}): "
+                         "write it with save_actor()")
+    actor = make_actor(blob["obs_dim"], blob["hidden"], blob["depth"])
+    actor.load_state_dict(blob["state_dict"])
+    info = {k: blob[k] for k in ("obs_dim", "hidden", "depth")}
+    info["meta"] = blob.get("meta", {})
+    return actor, info
+
+
+class TorchRLPolicy:
+    """A parameter-shared TorchRL actor driving every robot of the team.
+
+    Parameters
+    ----------
+    model : TensorDictModule or str or path-like
+        An actor that reads ``("robot", "observation")`` and writes ``("robot", "action")``
+        (e.g. from :func:`make_actor`), or the path of one saved by :func:`save_actor`.
+    deterministic : bool
+        The distribution's mode (True) or a sample (seeded by :meth:`reset`).
+    name : str
+        Label of the policy in the harness records.
+
+    Examples
+    --------
+    >>> import sweep_env
+    >>> env = sweep_env.parallel_env(area="cross", n_robots=2, max_cycles=3)
+    >>> obs, _ = env.reset(seed=0)
+    >>> dim = env.observation_space("robot_0").shape[0]
+    >>> policy = TorchRLPolicy(make_actor(dim, hidden=8))
+    >>> policy.reset(env, seed=0)
+    >>> actions = policy.act(obs)
+    >>> sorted(actions), actions["robot_0"].shape
+    (['robot_0', 'robot_1'], (2,))
+    """
+
+    def __init__(self, model, deterministic: bool = True, name: str = "torchrl"):
+        self.deterministic = check_bool(deterministic, "deterministic")
+        self.info = None
+        if isinstance(model, (str, PathLike)):
+            model, self.info = load_actor(model)
+        from tensordict.nn import TensorDictModuleBase
+
+        if not isinstance(model, TensorDictModuleBase):
+            raise TypeError(
+                f"model must be a TensorDict module (e.g. make_actor()) or the path of a saved one, "
+                f"got {type(model).__name__}"
+            )
+        self.model = model.eval()
+        self.name = name
+        self.obs_dim = None if self.info is None else self.info["obs_dim"]
+
+    def reset(self, env, seed: int | None = None) -> dict | None:
+        """Check the robots' observation size against the model's; the robots stay where the env put them."""
+        shape = env.observation_space(env.possible_agents[0]).shape
+        if self.obs_dim is not None and shape != (self.obs_dim,):
+            raise ValueError(
+                f"the robots' observations have shape {shape} but the model expects ({self.obs_dim},): build the "
+                "environment with the observation options (obs_blocks, n_rays, patch_size, n_neighbors) the model "
+                "was trained with"
+            )
+        if seed is not None:
+            import torch
+
+            torch.manual_seed(seed)  # sampled actions repeat for the same seed
+        return None
+
+    def act(self, observations: dict) -> dict:
+        """One batched forward pass for all live robots."""
+        if not observations:
+            return {}
+        import torch
+        from tensordict import TensorDict
+        from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+        agents = list(observations)
+        batch = torch.as_tensor(np.stack([np.asarray(observations[a], dtype=np.float32) for a in agents]))
+        mode = ExplorationType.DETERMINISTIC if self.deterministic else ExplorationType.RANDOM
+        with torch.no_grad(), set_exploration_type(mode):
+            td = self.model(TensorDict({_OBS: batch}, batch_size=[len(agents)]))
+        actions = td[_ACT].numpy().astype(np.float32).reshape(len(agents), -1)
+        return {a: actions[i] for i, a in enumerate(agents)}
+
+    @property
+    def planned_time(self) -> float | None:
+        return None
