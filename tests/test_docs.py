@@ -20,6 +20,9 @@ PACKAGES = ("areas", "planners", "sweep_env", "baselines")
 EXTRAS = {
     "sweep_env.render": ("pygame", "imageio"),  # the render extra
     "baselines.ray_backend": ("ray",),  # the ray extra
+    "sweep_env.torchrl_env": ("torchrl",),  # the torchrl extra
+    "baselines.torchrl_policy": ("torchrl",),
+    "baselines.benchmarl_task": ("benchmarl",),  # the benchmarl extra
 }
 #: Modules with no examples, and why; every other module must have some.
 NO_EXAMPLES = {

@@ -19,6 +19,10 @@ ARGS = {
                              "--policies", "planned", "bounce"],
     "train_sb3_ppo.py": ["--timesteps", "1000", "--eval-seeds", "1", "--cpus", "0"],
     "rllib_ppo.py": ["--iterations", "1", "--batch", "200", "--max-cycles", "50", "--robots", "2"],
+    "torchrl_mappo.py": ["--frames", "100", "--frames-per-batch", "100", "--minibatch", "50", "--epochs", "1",
+                         "--max-cycles", "50", "--robots", "2", "--hidden", "16", "--save", "mappo.pt",
+                         "--eval-maps", "cross", "--eval-robots", "2", "--eval-seeds", "1", "--eval-max-time", "2",
+                         "--eval-policies", "bounce", "torchrl"],
 }
 
 

@@ -1,0 +1,239 @@
+"""Shared-parameter MAPPO with TorchRL: trained on procedural maps, scored on built-in maps it never saw.
+
+- Environment: :func:`sweep_env.torchrl_env` with ``area="random"`` (a new procedural
+  floor plan at every reset), ``robot_sets=False`` (no per-robot polygons: faster), the
+  robots in one group ``"robot"`` and the global ``state()``.
+- Actor: one MLP shared by every robot (:func:`baselines.torchrl_policy.make_actor`,
+  TanhNormal actions in [-1, 1]) on the robot's own observation.
+- Critic: centralised, an MLP on ``state()`` (all robots' observations) giving one
+  value per robot.
+- Loop: TorchRL's ``Collector`` -> GAE -> ``ClipPPOLoss`` over minibatches, with a
+  wall-clock budget (``--minutes``) as well as a frame budget; the actor is saved
+  every ``--checkpoint-every`` iterations (a partial run still yields a model), with
+  the learning curve (``--curve``: JSON, ``--png``: the plot).
+- Evaluation (``--eval-maps``): the harness scores the learned team beside the
+  planned and reactive teams on the same seeds and starts, as
+  ``sweep-compare --policies ... torchrl --torchrl-model FILE`` does.
+
+Run ``python examples/torchrl_mappo.py --minutes 50 --save mappo.pt --curve curve.json --png curve.png
+--eval-maps cross l_room office kurabayashi1996``; ``--frames 400 --frames-per-batch 200`` is a smoke test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+import torch
+from tensordict.nn import TensorDictModule
+from torch import nn
+from torchrl.collectors import Collector
+from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacement
+from torchrl.envs import ParallelEnv
+from torchrl.objectives import ClipPPOLoss, ValueEstimators
+
+from baselines.torchrl_policy import make_actor, save_actor
+from sweep_env import torchrl_env
+
+ROBOT = "robot"
+
+
+class StateCritic(nn.Module):
+    """A centralised critic: ``state()`` (all robots' observations) -> one value per robot."""
+
+    def __init__(self, state_dim: int, n_robots: int, hidden: int, depth: int):
+        super().__init__()
+        layers, width = [], state_dim
+        for _ in range(depth):
+            layers += [nn.Linear(width, hidden), nn.Tanh()]
+            width = hidden
+        layers.append(nn.Linear(width, n_robots))
+        self.net = nn.Sequential(*layers)
+
+    def forward(self, state):
+        return self.net(state).unsqueeze(-1)  # (..., n_robots, 1), as ("robot", "state_value")
+
+
+def env_kwargs(args) -> dict:
+    return {"area": args.area, "n_robots": args.robots, "sweep_radius": args.radius, "dt": args.dt,
+            "max_cycles": args.max_cycles, "robot_sets": False, "team_ratio": args.team_ratio}
+
+
+def train(args) -> dict:
+    torch.manual_seed(args.seed)
+    torch.set_num_threads(args.threads)
+    if args.envs > 1:  # one process per copy, each drawing its own maps
+        env = ParallelEnv(args.envs, [partial(torchrl_env, seed=args.seed + 1000 * i, **env_kwargs(args))
+                                      for i in range(args.envs)])
+    else:
+        env = torchrl_env(seed=args.seed, **env_kwargs(args))
+    obs_dim = env.observation_spec[ROBOT, "observation"].shape[-1]
+    state_dim = env.observation_spec["state"].shape[-1]
+    actor = make_actor(obs_dim, args.hidden, args.depth)
+    critic = TensorDictModule(StateCritic(state_dim, args.robots, args.hidden, args.depth),
+                              in_keys=["state"], out_keys=[(ROBOT, "state_value")])
+    collector = Collector(env, actor, frames_per_batch=args.frames_per_batch, total_frames=args.frames)
+    buffer = ReplayBuffer(storage=LazyTensorStorage(args.frames_per_batch),
+                          sampler=SamplerWithoutReplacement(), batch_size=args.minibatch)
+    loss = ClipPPOLoss(actor_network=actor, critic_network=critic, clip_epsilon=0.2,
+                       entropy_coeff=args.entropy, normalize_advantage=True)
+    loss.set_keys(reward=(ROBOT, "reward"), action=(ROBOT, "action"), value=(ROBOT, "state_value"),
+                  sample_log_prob=(ROBOT, "action_log_prob"), done=(ROBOT, "done"),
+                  terminated=(ROBOT, "terminated"))
+    loss.make_value_estimator(ValueEstimators.GAE, gamma=args.gamma, lmbda=0.95)
+    optim = torch.optim.Adam(loss.parameters(), lr=args.lr)
+
+    sizes = {"obs_dim": obs_dim, "hidden": args.hidden, "depth": args.depth}
+    curve: list[dict] = []
+    start = time.perf_counter()
+    frames = 0
+
+    def checkpoint():
+        if args.save:
+            save_actor(args.save, actor, **sizes, env_kwargs=env_kwargs(args), frames=frames,
+                       minutes=(time.perf_counter() - start) / 60.0, curve=curve)
+        if args.curve:
+            Path(args.curve).write_text(json.dumps({"env_kwargs": env_kwargs(args), "curve": curve}, indent=1))
+        if args.png and curve:
+            plot_curve(curve, args.png)
+
+    for it, data in enumerate(collector):
+        frames += data.numel()
+        nxt = data["next"]
+        # episode ends in this batch: the flat metrics of the last step (NaN before it)
+        ended = nxt["done"].squeeze(-1)
+        cov = nxt[ROBOT, "info", "metric_coverage"][..., 0][ended]
+        data[("next", ROBOT, "reward")] = nxt[ROBOT, "reward"] * args.reward_scale
+        with torch.no_grad():
+            loss.value_estimator(data, params=loss.critic_network_params,
+                                 target_params=loss.target_critic_network_params)
+        buffer.extend(data.reshape(-1))
+        for _ in range(args.epochs):
+            for _ in range(args.frames_per_batch // args.minibatch):
+                batch = buffer.sample()
+                parts = loss(batch)
+                total = parts["loss_objective"] + parts["loss_critic"] + parts["loss_entropy"]
+                optim.zero_grad()
+                total.backward()
+                nn.utils.clip_grad_norm_(loss.parameters(), 1.0)
+                optim.step()
+        collector.update_policy_weights_()
+        point = {"iteration": it, "frames": frames, "minutes": (time.perf_counter() - start) / 60.0,
+                 "episodes": int(ended.sum()), "coverage": float(cov.mean()) if len(cov) else None,
+                 "reward": float(nxt[ROBOT, "reward"].sum(-2).mean())}
+        curve.append(point)
+        if not args.quiet:
+            c = "—" if point["coverage"] is None else f"{point['coverage']:.3f}"
+            print(f"it {it:4d}  frames {frames:8d}  {point['minutes']:6.1f} min  episodes {point['episodes']:3d}  "
+                  f"final coverage {c}", flush=True)
+        if (it + 1) % args.checkpoint_every == 0:
+            checkpoint()
+        if args.minutes and point["minutes"] >= args.minutes:
+            break
+    collector.shutdown()
+    checkpoint()
+    return {"frames": frames, "minutes": (time.perf_counter() - start) / 60.0, "curve": curve, "actor": actor}
+
+
+def plot_curve(curve: list[dict], png) -> None:
+    """Final coverage of the episodes that ended in each iteration, against frames (and a running mean)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pts = [(p["frames"], p["coverage"]) for p in curve if p["coverage"] is not None]
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    if pts:
+        x, y = np.array(pts).T
+        ax.plot(x, y, ".", alpha=0.4, label="episodes ending in an iteration")
+        w = max(1, len(y) // 15)
+        ax.plot(x, np.convolve(y, np.ones(w) / w, mode="same"), "-", label=f"running mean ({w})")
+    ax.set_xlabel("environment steps (frames)")
+    ax.set_ylabel("final coverage of an episode")
+    ax.set_title("MAPPO on procedural maps (area='random')")
+    ax.set_ylim(0, 1)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+
+
+def evaluate(args, model_path) -> list[dict]:
+    """The harness on unseen built-in maps: the learned team beside the planned and reactive ones."""
+    from baselines.compare import format_table, summarise
+    from baselines.harness import run_many
+    from baselines.spec import RunSpec
+
+    policies = list(args.eval_policies)
+    specs = [RunSpec(p, m, n_robots=args.eval_robots, radius=args.radius, seed=s, max_time=args.eval_max_time,
+                     policy_kwargs={"model": str(model_path)} if p == "torchrl" else {})
+             for m in args.eval_maps for p in policies for s in range(args.eval_seeds)]
+    records = run_many(specs, processes=args.processes, progress=False)
+    print(format_table(summarise(records), 0.99))
+    return records
+
+
+def main(argv=None) -> dict:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--area", default="random", help="training maps (default: a procedural one every episode)")
+    p.add_argument("--dt", type=float, default=0.1,
+                   help="training step (s); the actor maps an observation to a velocity, so a longer step "
+                        "trains on more simulated time per frame and the harness still scores it at dt=0.1")
+    p.add_argument("--robots", type=int, default=5)
+    p.add_argument("--radius", type=float, default=15.0)
+    p.add_argument("--max-cycles", type=int, default=500, help="steps per training episode")
+    p.add_argument("--team-ratio", type=float, default=0.5)
+    p.add_argument("--frames", type=int, default=2_000_000, help="frame budget (env steps)")
+    p.add_argument("--minutes", type=float, default=0.0, help="wall-clock budget (0: none)")
+    p.add_argument("--frames-per-batch", type=int, default=2000)
+    p.add_argument("--minibatch", type=int, default=500)
+    p.add_argument("--epochs", type=int, default=4)
+    p.add_argument("--lr", type=float, default=3e-4)
+    p.add_argument("--gamma", type=float, default=0.99)
+    p.add_argument("--entropy", type=float, default=1e-3)
+    p.add_argument("--reward-scale", type=float, default=100.0)
+    p.add_argument("--hidden", type=int, default=256)
+    p.add_argument("--depth", type=int, default=2)
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--envs", type=int, default=1, help="copies of the environment, one process each (ParallelEnv)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--checkpoint-every", type=int, default=5)
+    p.add_argument("--save", type=Path, default=None, help="the actor file (baselines.torchrl_policy.save_actor)")
+    p.add_argument("--curve", type=Path, default=None, help="the learning curve as JSON")
+    p.add_argument("--png", type=Path, default=None, help="the learning curve as a PNG")
+    p.add_argument("--load", type=Path, default=None, help="skip training: evaluate this saved actor")
+    p.add_argument("--eval-maps", nargs="*", default=[])
+    p.add_argument("--eval-policies", nargs="+",
+                   default=["planned", "random_walk", "bounce", "spiral", "wall_follow", "potential_field", "torchrl"])
+    p.add_argument("--eval-robots", type=int, default=5)
+    p.add_argument("--eval-seeds", type=int, default=3)
+    p.add_argument("--eval-max-time", type=float, default=300.0)
+    p.add_argument("--eval-json", type=Path, default=None)
+    p.add_argument("--processes", type=int, default=1)
+    p.add_argument("--quiet", action="store_true")
+    args = p.parse_args(argv)
+    if args.frames_per_batch % args.minibatch:
+        p.error("--frames-per-batch must be a multiple of --minibatch")
+    out: dict = {}
+    model = args.load
+    if model is None:
+        out = train(args)
+        model = args.save
+    if args.eval_maps:
+        if model is None:
+            p.error("--eval-maps needs a model: --save (to train one) or --load")
+        records = evaluate(args, model)
+        out["records"] = records
+        if args.eval_json:
+            args.eval_json.write_text(json.dumps(records, indent=1, default=lambda o: None if o != o else str(o)))
+    return out
+
+
+if __name__ == "__main__":
+    main()

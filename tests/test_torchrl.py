@@ -1,0 +1,260 @@
+"""The environment with the RL clients researchers bring: TorchRL (and SuperSuit), unmodified.
+
+The infos are tensor-friendly (``info_metrics="flat"`` or False: the same keys every
+step, numbers and fixed-shape arrays), every observation block is bounded, and
+``sweep_env.torchrl_env`` gives a ready ``PettingZooWrapper``: specs check, rollouts
+run through episode ends, batched copies run, a MAPPO loop learns and its actor is
+scored by the harness. Tiny maps and short episodes keep it fast.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sweep_env import SweepEnv
+from sweep_env.sweep import FLAT_METRICS
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = {"area": "cross", "n_robots": 2, "max_cycles": 3, "robot_sets": False}
+
+
+def _random_episode_infos(env, seed=0):
+    """Every step's infos (reset's first) of one episode with random actions."""
+    _, infos = env.reset(seed=seed)
+    out = [infos]
+    rng = np.random.default_rng(seed)
+    while env.agents:
+        *_, infos = env.step({a: rng.uniform(-1, 1, 2) for a in env.agents})
+        out.append(infos)
+    return out
+
+
+def _signature(info):
+    return {k: np.shape(v) for k, v in info.items()}
+
+
+# ------------------------------------------------------------------ infos
+@pytest.mark.parametrize("form", ["flat", False])
+def test_tensor_friendly_infos_have_the_same_keys_and_shapes_every_step(form):
+    env = SweepEnv(**TINY, info_metrics=form)
+    steps = _random_episode_infos(env)
+    first = _signature(steps[0]["robot_0"])
+    for infos in steps:
+        for info in infos.values():
+            assert _signature(info) == first
+            for v in info.values():
+                assert isinstance(v, (bool, float, tuple, np.ndarray)), type(v)
+    assert ("metric_coverage" in first) == (form == "flat")
+
+
+def test_flat_metrics_are_nan_until_the_last_step_then_equal_metrics():
+    env = SweepEnv(**TINY, info_metrics="flat")
+    steps = _random_episode_infos(env)
+    for infos in steps[:-1]:
+        assert all(math.isnan(infos["robot_0"][f"metric_{k}"]) for k in FLAT_METRICS)
+        assert np.isnan(infos["robot_0"]["metric_path_lengths"]).all()
+    last, m = steps[-1]["robot_1"], env.metrics()
+    assert last["metric_coverage"] == m["coverage"] and last["metric_time"] == m["time"]
+    assert math.isnan(last["metric_completion_time"])  # the goal was not reached in 3 steps
+    assert math.isnan(last["metric_overlap_area"])  # robot_sets=False: None in metrics()
+    assert last["metric_failures"] == 0.0 and last["metric_repairs"] == float(sum(m["repairs"].values()))
+    np.testing.assert_array_equal(last["metric_path_lengths"], np.float32(m["path_lengths"]))
+    assert "metrics" not in last
+
+
+def test_default_infos_keep_the_nested_metrics_of_the_last_step():
+    env = SweepEnv(**TINY)
+    steps = _random_episode_infos(env)
+    assert all("metrics" not in i["robot_0"] for i in steps[:-1])
+    assert steps[-1]["robot_0"]["metrics"] == env.metrics()
+
+
+def test_flat_metrics_count_failures():
+    env = SweepEnv(area="cross", n_robots=2, max_cycles=5, info_metrics="flat", failures={"robot_1": 0.1})
+    steps = _random_episode_infos(env)
+    assert steps[-1]["robot_0"]["metric_failures"] == 1.0
+    assert "robot_1" not in steps[-1]
+
+
+@pytest.mark.parametrize("bad", ["nested", 1, None])
+def test_info_metrics_is_checked(bad):
+    with pytest.raises(ValueError, match="info_metrics"):
+        SweepEnv(**TINY, info_metrics=bad)
+
+
+def test_every_observation_block_is_bounded():
+    env = SweepEnv(**TINY)
+    space = env.observation_space("robot_0")
+    assert np.isfinite(space.low).all() and np.isfinite(space.high).all()
+    assert np.isfinite(env.state_space.low).all() and np.isfinite(env.state_space.high).all()
+
+
+# --------------------------------------------------------------- SuperSuit
+@pytest.mark.parametrize("form", [True, "flat"])
+def test_supersuit_normalize_obs_and_vec_env_across_episode_ends(form):
+    ss = pytest.importorskip("supersuit")
+    env = SweepEnv(**TINY, info_metrics=form)
+    env = ss.normalize_obs_v0(env, env_min=0.0, env_max=1.0)
+    obs, _ = env.reset(seed=0)
+    assert 0.0 <= obs["robot_0"].min() and obs["robot_0"].max() <= 1.0
+    vec = ss.pettingzoo_env_to_vec_env_v1(env)
+    obs, _ = vec.reset(seed=0)
+    ends = 0
+    for _ in range(10):  # three episode ends of 3 steps each
+        obs, rew, term, trunc, infos = vec.step(np.zeros((vec.num_envs, 2), dtype=np.float32))
+        assert obs.shape == (2, env.observation_space("robot_0").shape[0])
+        assert (0.0 <= obs).all() and (obs <= 1.0).all()
+        ends += int(np.all(trunc))
+    assert ends == 3
+
+
+# ------------------------------------------------------------------ TorchRL
+torchrl = pytest.importorskip("torchrl")
+import torch  # noqa: E402
+from torchrl.envs import ParallelEnv, SerialEnv  # noqa: E402
+from torchrl.envs.utils import check_env_specs  # noqa: E402
+
+from sweep_env import torchrl_env  # noqa: E402
+
+
+def test_check_env_specs():
+    env = torchrl_env(**TINY, seed=0)
+    check_env_specs(env)
+    assert env.observation_spec["robot", "observation"].shape == (2, env.observation_spec["state"].shape[-1] // 2)
+    assert env.full_action_spec["robot", "action"].shape == (2, 2)
+
+
+def test_rollout_through_episode_ends_auto_resets():
+    env = torchrl_env(**TINY, seed=0)
+    td = env.rollout(12, break_when_any_done=False)
+    done = td["next", "done"].squeeze(-1)
+    assert done.tolist() == [False, False, True] * 4
+    cov = td["next", "robot", "info", "metric_coverage"]
+    assert torch.isnan(cov[~done]).all() and (cov[done] > 0).all() and (cov[done] <= 1).all()
+    # the reset after an episode end starts a new episode: the first observation differs from the last
+    spec = env.observation_spec["robot", "observation"]
+    assert spec.is_in(td["next", "robot", "observation"][0])
+    assert td["next", "state"].shape == (12, spec.shape[-1] * 2)
+    assert td["next", "robot", "info", "metric_path_lengths"].shape == (12, 2, 2)
+
+
+@pytest.mark.parametrize("batched", [SerialEnv, ParallelEnv])
+def test_two_copies_batched(batched):
+    make = [partial(torchrl_env, seed=s, **TINY) for s in (0, 1)]
+    env = batched(2, make) if batched is SerialEnv else batched(2, make, mp_start_method="fork")
+    try:
+        td = env.rollout(7, break_when_any_done=False)
+        assert td["next", "robot", "observation"].shape[:3] == (2, 7, 2)
+        assert td["next", "done"].squeeze(-1).sum(-1).tolist() == [2, 2]
+        # two seeds: two different episodes
+        assert not torch.equal(td["robot", "observation"][0, 0], td["robot", "observation"][1, 0])
+    finally:
+        env.close()
+
+
+def test_failed_robots_are_masked():
+    env = torchrl_env(area="cross", n_robots=3, max_cycles=4, failures={"robot_1": 0.15}, use_mask=True, seed=0)
+    check_env_specs(env)
+    td = env.rollout(8, break_when_any_done=False)
+    mask = td["next", "robot", "mask"]
+    # robot_1 fails in step 2 and is masked from then to the episode's end; every agent
+    # leaves the PettingZoo env at the end (PettingZoo's convention), so the last step masks all
+    assert mask[:4].tolist() == [[True, True, True], [True, False, True], [True, False, True], [False] * 3]
+    assert torch.equal(mask[4:], mask[:4])
+    assert td["next", "done"].squeeze(-1).tolist() == [False, False, False, True] * 2
+
+
+def test_helper_refuses_what_the_wrapper_cannot_take():
+    with pytest.raises(ValueError, match="use_mask=True"):
+        torchrl_env(**TINY, failures={"robot_1": 0.1})
+    with pytest.raises(ValueError, match="flat"):
+        torchrl_env(**TINY, info_metrics=True)
+    with pytest.raises(TypeError, match="use_mask"):
+        torchrl_env(**TINY, use_mask="yes")
+
+
+def _example():
+    spec = importlib.util.spec_from_file_location("torchrl_mappo", ROOT / "examples" / "torchrl_mappo.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_mappo_loop_learns_and_the_harness_scores_its_actor(tmp_path):
+    from baselines.episode import RunSpec, run_episode
+    from baselines.torchrl_policy import TorchRLPolicy, load_actor, make_actor
+
+    mappo = _example()
+    model = tmp_path / "mappo.pt"
+    out = mappo.main(["--frames", "240", "--frames-per-batch", "120", "--minibatch", "60", "--epochs", "1",
+                      "--max-cycles", "20", "--robots", "2", "--area", "cross", "--hidden", "16", "--save", str(model),
+                      "--curve", str(tmp_path / "curve.json"), "--png", str(tmp_path / "curve.png"), "--quiet"])
+    assert out["frames"] == 240 and len(out["curve"]) == 2
+    assert [p["episodes"] for p in out["curve"]] == [6, 6]  # 120 frames = 6 episodes of 20 steps
+    assert all(0 < p["coverage"] <= 1 for p in out["curve"])
+    assert json.loads((tmp_path / "curve.json").read_text())["curve"] == out["curve"]
+    assert (tmp_path / "curve.png").stat().st_size > 0
+    actor, info = load_actor(model)
+    assert info["meta"]["frames"] == 240 and info["hidden"] == 16
+    # the loop changed the weights (a fresh actor of the same seed differs from the trained one)
+    torch.manual_seed(0)
+    fresh = make_actor(info["obs_dim"], 16, 2)
+    assert any(not torch.equal(a, b) for a, b in zip(fresh.parameters(), actor.parameters(), strict=True))
+    rec = run_episode(RunSpec("torchrl", "l_room", n_robots=3, seed=0, max_time=3.0,
+                              policy_kwargs={"model": str(model)}))
+    assert rec["status"] == "ok" and rec["policy"] == "torchrl" and 0 < rec["coverage"] < 1
+    # deterministic: the same seed gives the same record
+    again = run_episode(RunSpec("torchrl", "l_room", n_robots=3, seed=0, max_time=3.0,
+                                policy_kwargs={"model": str(model)}))
+    assert again["coverage"] == rec["coverage"] and again["path_length_max"] == rec["path_length_max"]
+    # an actor object works as well as its file
+    assert TorchRLPolicy(actor).act({"robot_0": np.zeros(info["obs_dim"], np.float32)})["robot_0"].shape == (2,)
+
+
+def test_torchrl_policy_checks_its_model(tmp_path):
+    from baselines.torchrl_policy import TorchRLPolicy, make_actor, save_actor
+
+    with pytest.raises(ValueError, match="no TorchRL model file"):
+        TorchRLPolicy(tmp_path / "missing.pt")
+    (tmp_path / "junk.pt").write_text("not a model")
+    with pytest.raises(ValueError, match="not a saved TorchRL actor"):
+        TorchRLPolicy(tmp_path / "junk.pt")
+    torch.save({"weights": 1}, tmp_path / "other.pt")
+    with pytest.raises(ValueError, match="format"):
+        TorchRLPolicy(tmp_path / "other.pt")
+    with pytest.raises(TypeError, match="TensorDict module"):
+        TorchRLPolicy(torch.nn.Linear(3, 2))
+    save_actor(tmp_path / "small.pt", make_actor(7, 8, 1), obs_dim=7, hidden=8, depth=1)
+    policy = TorchRLPolicy(tmp_path / "small.pt")
+    env = SweepEnv(**TINY)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"expects \(7,\)"):
+        policy.reset(env, seed=0)
+
+
+def test_sweep_compare_scores_a_torchrl_model(tmp_path, capsys):
+    from baselines.compare import main
+    from baselines.torchrl_policy import make_actor, save_actor
+
+    env = SweepEnv(**TINY)
+    dim = env.observation_space("robot_0").shape[0]
+    torch.manual_seed(0)
+    save_actor(tmp_path / "m.pt", make_actor(dim, 16, 1), obs_dim=dim, hidden=16, depth=1)
+    js = tmp_path / "runs.json"
+    code = main(["--map", "cross", "--robots", "2", "--seeds", "1", "--max-time", "2", "--processes", "1",
+                 "--policies", "torchrl", "bounce", "--torchrl-model", str(tmp_path / "m.pt"), "--json", str(js),
+                 "--quiet"])
+    assert code == 0
+    recs = json.loads(js.read_text())
+    assert [r["policy"] for r in recs] == ["torchrl", "bounce"] and all(r["status"] == "ok" for r in recs)
+    assert "torchrl" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        main(["--map", "cross", "--policies", "torchrl"])
+    assert "--torchrl-model" in capsys.readouterr().err
