@@ -142,6 +142,10 @@ class TorchRLPolicy:
         The distribution's mode (True) or a sample (seeded by :meth:`reset`).
     name : str
         Label of the policy in the harness records.
+    threads : int or None
+        torch's intra-op threads, set when the policy is made (default 1; None leaves them). A
+        small MLP gains nothing from more, and on a loaded machine idle threads spin: one step of
+        five robots took 342 ms with 2 threads and 21 ms with 1 (load average 13 on 2 cores).
 
     Examples
     --------
@@ -156,8 +160,12 @@ class TorchRLPolicy:
     (['robot_0', 'robot_1'], (2,))
     """
 
-    def __init__(self, model, deterministic: bool = True, name: str = "torchrl"):
+    def __init__(self, model, deterministic: bool = True, name: str = "torchrl", threads: int | None = 1):
         self.deterministic = check_bool(deterministic, "deterministic")
+        if threads is not None:
+            import torch
+
+            torch.set_num_threads(check_int(threads, "threads", minimum=1))
         self.info = None
         if isinstance(model, (str, PathLike)):
             model, self.info = load_actor(model)

@@ -139,7 +139,7 @@ def train(args) -> dict:
     return {"frames": frames, "minutes": (time.perf_counter() - start) / 60.0, "curve": curve, "actor": actor}
 
 
-def plot_curve(curve: list[dict], png) -> None:
+def plot_curve(curve: list[dict], png, title: str = "MAPPO on procedural maps (area='random')") -> None:
     """Final coverage of the episodes that ended in each iteration, against frames (and a running mean)."""
     import matplotlib
 
@@ -151,11 +151,12 @@ def plot_curve(curve: list[dict], png) -> None:
     if pts:
         x, y = np.array(pts).T
         ax.plot(x, y, ".", alpha=0.4, label="episodes ending in an iteration")
-        w = max(1, len(y) // 15)
-        ax.plot(x, np.convolve(y, np.ones(w) / w, mode="same"), "-", label=f"running mean ({w})")
+        w = max(1, len(y) // 10)
+        trailing = [y[max(0, i + 1 - w):i + 1].mean() for i in range(len(y))]
+        ax.plot(x, trailing, "-", label=f"mean of the last {w} iterations")
     ax.set_xlabel("environment steps (frames)")
     ax.set_ylabel("final coverage of an episode")
-    ax.set_title("MAPPO on procedural maps (area='random')")
+    ax.set_title(title, fontsize=10)
     ax.set_ylim(0, 1)
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right")
