@@ -114,8 +114,8 @@ def test_planned_policy_completes_within_its_planned_time(area):
     assert rec["status"] == "ok" and rec["repairs"] == {}
     assert rec["coverage"] >= 0.99
     assert rec["completion_time"] is not None
-    assert rec["completion_time"] <= 1.15 * rec["planned_time"]
-    assert rec["collisions"] == 0
+    assert rec["completion_time"] <= 1.05 * rec["planned_time"]  # the plan's waits included (issue 11)
+    assert rec["collisions"] == 0 and rec["give_way_events"] == 0
 
 
 @pytest.mark.parametrize("starts", ["planned", "random"])  # random: was a head-on wait (issue 11)

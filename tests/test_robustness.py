@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 from types import SimpleNamespace
 
@@ -300,10 +301,21 @@ def test_compare_records_the_scenario(tmp_path, capsys):
     assert recs[0]["replans"] == 1 and recs[1]["replans"] == 0
 
 
-@pytest.mark.xfail(strict=False, reason="issue 11 (interference): from the depot in kurabayashi1996's lower-left "
-                   "corner "
-                   "the fixed-priority give-way rule herds robot_3 off its path into robots 0 and 1, and the three "
-                   "stand locked (seed 0: 66 % coverage, 71 collisions; boustrophedon 88 %)")
+@functools.lru_cache(maxsize=1)
+def _from_the_depot() -> dict:
+    return run_episode(RunSpec("planned", "kurabayashi1996", 5, 15.0, seed=0, max_time=60.0, starts="depot"))
+
+
 def test_planned_team_leaves_the_depot():
-    rec = run_episode(RunSpec("planned", "kurabayashi1996", 5, 15.0, seed=0, max_time=60.0, starts="depot"))
+    # was (issue 11): the fixed-priority give-way rule herded robot_3 off its path into robots 0 and 1 and the
+    # three stood locked (66 % coverage, 71 collisions); the plan's waits now let them out one after another
+    rec = _from_the_depot()
     assert rec["coverage"] >= 0.99
+    assert rec["completion_time"] <= 1.05 * rec["planned_time"]
+
+
+@pytest.mark.xfail(strict=False, reason="issue 11: robots packed at the depot start 18.45 apart, inside the plan's "
+                   "margin (2 x 10); the plan keeps them from coming closer than they started, but the followers lag "
+                   "up to a step while they pull apart (seed 0: 3 contacts, 2.1 s, 24 give-way steps)")
+def test_planned_team_leaves_the_depot_without_contacts():
+    assert _from_the_depot()["collisions"] == 0
