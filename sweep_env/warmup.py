@@ -41,6 +41,9 @@ _DONE = False
 #: The helper process compiling the union, and the process that started it.
 _HELPER: subprocess.Popen | None = None
 _HELPER_PID = -1
+#: Seconds the first union waits for the helper at most (a cold compile on a loaded
+#: machine takes minutes).
+_HELPER_TIMEOUT = 900.0
 
 
 def union_signature():
@@ -115,7 +118,11 @@ def wait_for_union() -> None:
     helper, _HELPER = _HELPER, None
     if helper is not None and _HELPER_PID == os.getpid():
         try:
-            helper.wait()
+            helper.wait(timeout=_HELPER_TIMEOUT)
+        except subprocess.TimeoutExpired:
+            # Stuck (e.g. waiting on another process's lock for ever): the first union
+            # compiles in this process instead.
+            helper.kill()
         except OSError:
             pass
 
