@@ -10,7 +10,8 @@ Two things cut that first wait:
   process starts a helper process that compiles it into the cache while this process
   builds the environment and compiles the other kernels (a machine has two cores or
   more); the first union waits for the helper (:func:`wait_for_union`) and loads it
-  from the cache. Nothing else changes: the same compiled code runs either way. The
+  from the cache (only while a core is idle: otherwise the helper's extra work costs
+  more than it overlaps). Nothing else changes: the same compiled code runs either way. The
   helpers of processes started together take turns on a lock file beside the cache,
   so the union is compiled once, not side by side (the second loads it). Set
   ``SWEEP_ENV_BACKGROUND_COMPILE=0`` to compile everything in the process itself.
@@ -61,6 +62,19 @@ def union_signature():
     return tuple(numba.typeof(a) for a in args)
 
 
+def _idle_core() -> bool:
+    """Whether a core is left idle for the helper: it compiles some helpers of the
+    union that this process compiles too, and starts Python and numba, so on a machine
+    with no idle core it costs more than it overlaps (2026-12-17, 2 cores at load 2-4:
+    23.7 s to the first steps with it, 21.4 s without)."""
+    n = os.cpu_count() or 1
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):  # not available here: count the cores only
+        load = 0.0
+    return n >= 2 and load <= n - 1.5
+
+
 def _lock_path() -> str | None:
     from .kernels import unite_pieces
 
@@ -85,7 +99,8 @@ def _union_ready() -> bool:
 
 def compile_union_in_background() -> bool:
     """Start a helper process that compiles the union into numba's cache, unless this
-    process has it, the cache holds it, a helper runs already, or it is switched off
+    process has it, the cache holds it, a helper runs already, no core is idle (the
+    1-minute load average above the cores less 1.5), or it is switched off
     (``SWEEP_ENV_BACKGROUND_COMPILE=0``, or numba's JIT disabled). Returns whether one
     was started. Never raises: without a helper the first union compiles in place."""
     global _HELPER, _HELPER_PID
@@ -93,7 +108,7 @@ def compile_union_in_background() -> bool:
 
     if os.environ.get("SWEEP_ENV_BACKGROUND_COMPILE", "1") == "0" or numba.config.DISABLE_JIT:
         return False
-    if (_HELPER is not None and _HELPER_PID == os.getpid()) or _union_ready():
+    if (_HELPER is not None and _HELPER_PID == os.getpid()) or not _idle_core() or _union_ready():
         return False
     lock = _lock_path()
     if lock is None:
