@@ -29,6 +29,7 @@ Mobile Robots", Proc. IEEE ICRA 1996, pp. 1744-1749.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import threading
 import time
@@ -613,6 +614,16 @@ def _diagnostics(req: _Request, part_plans: list[_PartPlan], assignment: list[_A
     }
 
 
+def _with_waits_over_bound(plan: Plan) -> Plan:
+    """A mixed plan's ``time_over_bound`` with its waits (the planned time); the cut's alone is kept beside it."""
+    d = dict(plan.diagnostics)
+    bound = d.get("capability_bound")
+    if bound:
+        d["time_over_bound_without_waits"] = d.get("time_over_bound")
+        d["time_over_bound"] = max(plan.times) / bound
+    return dataclasses.replace(plan, diagnostics=d)
+
+
 def plan_sweep(
     area,
     n_robots: int,
@@ -735,7 +746,7 @@ def plan_sweep(
             if not avoid_conflicts or k == 1:
                 return mixed
             body = robot_radius if robot_radius is not None else start_clearance or 0.6 * min(radii)
-            return resolve_conflicts(mixed, float(body))
+            return _with_waits_over_bound(resolve_conflicts(mixed, float(body)))
         radius = radii[0]
     req = _check_request(area, n_robots, radius, starts=starts, start_clearance=start_clearance,
                          cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
