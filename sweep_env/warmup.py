@@ -65,14 +65,15 @@ def union_signature():
 def _idle_core() -> bool:
     """Whether a core is left idle for the helper: it compiles some helpers of the
     union that this process compiles too, and starts Python and numba, so on a machine
-    with no idle core it costs more than it overlaps (2026-12-17, 2 cores at load 2-4:
-    23.7 s to the first steps with it, 21.4 s without)."""
+    with no idle core it costs more than it overlaps (2026-12-17, 2 cores: at load 2-4
+    23.7 s to the first steps with it, 21.4 s without; at load 0.8-1.2 16.0 s with it,
+    21.1 s without)."""
     n = os.cpu_count() or 1
     try:
         load = os.getloadavg()[0]
     except (AttributeError, OSError):  # not available here: count the cores only
         load = 0.0
-    return n >= 2 and load <= n - 1.5
+    return n >= 2 and load <= n - 0.75
 
 
 def _lock_path() -> str | None:
@@ -100,7 +101,7 @@ def _union_ready() -> bool:
 def compile_union_in_background() -> bool:
     """Start a helper process that compiles the union into numba's cache, unless this
     process has it, the cache holds it, a helper runs already, no core is idle (the
-    1-minute load average above the cores less 1.5), or it is switched off
+    1-minute load average above the cores less 0.75), or it is switched off
     (``SWEEP_ENV_BACKGROUND_COMPILE=0``, or numba's JIT disabled). Returns whether one
     was started. Never raises: without a helper the first union compiles in place."""
     global _HELPER, _HELPER_PID
