@@ -40,6 +40,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass
 
@@ -277,6 +278,7 @@ def plan_mixed(
     turn_rate: float | None = None,
     max_area_ratio: float = MAX_AREA_RATIO,
     iterations: int = MIXED_ITERATIONS,
+    robot_radius: float | None = None,
 ) -> Plan:
     """Plan a sweep by robots of different sweep radii (and speeds): one region per radius.
 
@@ -299,6 +301,12 @@ def plan_mixed(
         largest radius, the other classes use the same multiple of their radius.
     iterations : int
         Rounds of re-balancing the regions (default :data:`MIXED_ITERATIONS`).
+    robot_radius : float, optional
+        With it, each layout's plan gets the waits that keep bodies of this radius apart
+        (:func:`planners.conflicts.resolve_conflicts`) and the layout that finishes first
+        with its waits is kept: the waits differ much between layouts (on ``office`` at
+        radii 15 15 10: 3099 with the corners layout against 9294 with the one that is
+        fastest before waits).
 
     Returns
     -------
@@ -355,9 +363,10 @@ def plan_mixed(
     minx, miny, maxx, maxy = poly.bounds
     axis = 0 if maxx - minx >= maxy - miny else 1
     cap = np.array([sum(2.0 * cl.radius * s for s in cl.speeds) for cl in classes])
-    rounds, best = [], None
+    rounds, bests = [], []
     for kind in (LAYOUTS if len(classes) > 1 else ("end",)):
         layout = _layout(len(classes), kind)
+        best = None
         shares = cap / cap.sum()  # the first guess: ground in proportion to capability
         for _ in range(iterations):
             own_repairs = Repairs()  # only the chosen regions' repairs are the plan's
@@ -376,8 +385,22 @@ def plan_mixed(
             shares = shares.copy()
             shares[held] = shares[held] * np.sqrt(times[held].mean() / times[held])
             shares = shares / shares.sum()
-    _, shares, cuts, plans, layout, repairs = best
+        bests.append(best)
+    assemble = functools.partial(_assemble, classes=classes, k=k, r_min=r_min, cm=cm, poly=poly, speeds=speeds,
+                                 radii=radii, st=st, cov_min=cov_min, v=v, clearance=clearance, axis=axis,
+                                 rounds=rounds, timings=timings, t_start=t_start)
+    if robot_radius is None:
+        return assemble(min(bests, key=lambda b: b[0]))
+    from .conflicts import resolve_conflicts
 
+    resolved = [resolve_conflicts(assemble(b), float(robot_radius)) for b in bests]
+    return min(resolved, key=lambda p: (p.diagnostics["conflicts"]["left"], max(p.times)))
+
+
+def _assemble(best, *, classes, k, r_min, cm, poly, speeds, radii, st, cov_min, v, clearance, axis, rounds, timings,
+              t_start) -> Plan:
+    """The plan of one layout's best round (its paths, coverage and diagnostics)."""
+    _, shares, cuts, plans, layout, repairs = best
     paths, l1, l2, turn = [LineString()] * k, [0.0] * k, [0.0] * k, [0.0] * k
     for cl, cp in zip(classes, plans, strict=True):
         for p in cp.pieces:
@@ -408,6 +431,6 @@ def plan_mixed(
         "class_times": [cp.time for cp in plans],
         "rounds": rounds,
         "repairs": repairs.as_dict(),
-        "timings": timings,
+        "timings": dict(timings),
     })
     return plan

@@ -740,13 +740,12 @@ def plan_sweep(
             if not frame.is_identity:
                 area = frame.to_local(validate_area(area))
                 starts = None if starts is None else frame.points_to_local(check_starts(starts, k))
+            body = robot_radius if robot_radius is not None else start_clearance or 0.6 * min(radii)
             mixed = plan_to_map(plan_mixed(area, radii, speeds=speeds, starts=starts, start_clearance=start_clearance,
                                           cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
-                                          turn_rate=turn_rate, max_area_ratio=max_area_ratio), frame)
-            if not avoid_conflicts or k == 1:
-                return mixed
-            body = robot_radius if robot_radius is not None else start_clearance or 0.6 * min(radii)
-            return _with_waits_over_bound(resolve_conflicts(mixed, float(body)))
+                                          turn_rate=turn_rate, max_area_ratio=max_area_ratio,
+                                          robot_radius=float(body) if avoid_conflicts and k > 1 else None), frame)
+            return _with_waits_over_bound(mixed) if avoid_conflicts and k > 1 else mixed
         radius = radii[0]
     req = _check_request(area, n_robots, radius, starts=starts, start_clearance=start_clearance,
                          cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,

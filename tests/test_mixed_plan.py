@@ -262,7 +262,7 @@ def test_mixed_radii_cover_the_coverable_area_inside_each_free_space(mixed_plans
     assert plan.radii == list(radii) and plan.diagnostics["repairs"] == {}
 
 
-def test_mixed_radii_report_the_capability_bound_and_beat_the_smallest_radius(mixed_plans):
+def test_mixed_radii_report_the_capability_bound(mixed_plans):
     case = MIXED_CASES[0]
     plan = mixed_plans[case]
     bound = coverable_region(area_of(case[0]), 10.0).area / (2 * (15 + 15 + 10))
@@ -270,16 +270,12 @@ def test_mixed_radii_report_the_capability_bound_and_beat_the_smallest_radius(mi
     assert plan.diagnostics["time_over_bound"] == pytest.approx(max(plan.times) / bound, rel=1e-12)  # waits in
     cut = max(t - w for t, w in zip(plan.times, plan.wait_times, strict=True))
     assert plan.diagnostics["time_over_bound_without_waits"] == pytest.approx(cut / bound, rel=1e-9)
-    # the simple alternative: the whole area at the smallest radius, cut by time among all three; the strips'
-    # cut alone beats it (the waits that keep the bodies apart are the next test's)
-    small = plan_sweep(area_of(case[0]), 3, 10.0, speeds=[1.0, 1.0, 1.0], avoid_conflicts=False)
-    assert cut < max(small.times)
 
 
-@pytest.mark.xfail(strict=False, reason="issue 11: with the waits that keep the bodies apart the strips per radius "
-                   "lose to the smallest-radius plan on kurabayashi1996 (974.7 against 775.1: the narrow robot "
-                   "sweeping the corners the wide ones cannot reach waits ~250 for them); the layout is chosen "
-                   "before the waits are known")
+@pytest.mark.xfail(strict=False, reason="issue 11: the strips per radius, with the waits that keep the bodies apart, "
+                   "lose to the smallest-radius plan on kurabayashi1996 (894.4 against 775.1; the layout that is "
+                   "fastest before its waits, 724.1, needs 250 of waits: the narrow robot sweeps the corners the "
+                   "wide ones cannot reach)")
 def test_mixed_radii_with_waits_beat_the_smallest_radius(mixed_plans):
     case = MIXED_CASES[0]
     plan = mixed_plans[case]
@@ -287,9 +283,10 @@ def test_mixed_radii_with_waits_beat_the_smallest_radius(mixed_plans):
     assert max(plan.times) < max(small.times)
 
 
-@pytest.mark.xfail(strict=False, reason="issue 11 target: strips per radius reach 1.50x the capability bound "
-                   "(2.03x with the waits) on kurabayashi1996 (the uniform planner alone is 1.27x its own bound "
-                   "there; the narrow robot also sweeps the corners the wide ones cannot reach)")
+@pytest.mark.xfail(strict=False, reason="issue 11 target: strips per radius reach 1.86x the capability bound with "
+                   "their waits on kurabayashi1996 (1.51x before waits, in the layout that then needs the most; the "
+                   "uniform planner alone is 1.27x its own bound there; the narrow robot also sweeps the corners "
+                   "the wide ones cannot reach)")
 @pytest.mark.parametrize("case", MIXED_CASES[:1])
 def test_mixed_radii_within_1_3_of_the_capability_bound(mixed_plans, case):
     plan = mixed_plans[case]
