@@ -209,7 +209,7 @@ class PlannedSweepPolicy(TeamPolicy):
         plan = None
         team = team_plan_options(self.planner, sim)
         options = dict(self.plan_options)
-        if self.planner is plan_sweep:
+        if self.planner in (plan_sweep, plan_boustrophedon):
             # the bodies kept apart, with a margin for the follower's lag behind its schedule
             options.setdefault("robot_radius", self.body_margin())
         if self.place_robots:

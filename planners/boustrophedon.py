@@ -27,7 +27,8 @@ Examples
 >>> plan = plan_boustrophedon(box(0, 0, 120, 80), 2, 10.0, angle=0)
 >>> len(plan.paths), plan.diagnostics["n_cells"]
 (2, 1)
->>> bool(plan.makespan <= plan.tour_length / 2 + 1e-9)
+>>> drive = [c - w for c, w in zip(plan.costs, plan.wait_times)]  # the cut; waits keep bodies apart
+>>> bool(max(drive) <= plan.tour_length / 2 + 1e-9)
 True
 """
 
@@ -43,8 +44,9 @@ from shapely.geometry import LineString, Polygon
 from shapely.ops import substring
 
 from areas import QUAD_SEGS, area_bound, coverable_region, free_parts, validate_area
-from areas.checks import check_number
+from areas.checks import check_bool, check_number
 from areas.frame import LocalFrame
+from planners.conflicts import resolve_conflicts
 from planners.frame import enter_in_map_terms, plan_to_map
 from planners.inputs import MAX_AREA_RATIO, check_cost_model, check_starts, check_work, validate_inputs
 from planners.plan import PathPiece, Plan, Tour
@@ -602,6 +604,8 @@ def plan_boustrophedon(
     speed=None,
     turn_rate=None,
     max_area_ratio=MAX_AREA_RATIO,
+    avoid_conflicts=True,
+    robot_radius=None,
 ) -> Plan:
     """Plan direction-parallel sweeping for k robots (the paper's Fig. 6 comparison).
 
@@ -636,6 +640,9 @@ def plan_boustrophedon(
     max_area_ratio : float
         The largest work area / r² (and area / spacing²) planned, as in
         :func:`planners.plan_sweep`.
+    avoid_conflicts, robot_radius
+        As in :func:`planners.plan_sweep`: waits that keep bodies of ``robot_radius``
+        (default ``start_clearance``, else 0.6 r) apart (:func:`planners.conflicts.resolve_conflicts`).
 
     Returns
     -------
@@ -664,7 +671,7 @@ def plan_boustrophedon(
     >>> plan = plan_boustrophedon(builtin_map("cross"), 3, 15.0)
     >>> bool(plan.diagnostics["coverage"] >= 0.999)
     True
-    >>> bool(abs(sum(plan.costs) - sum(p.length for p in plan.paths)) < 1e-6)
+    >>> bool(abs(sum(plan.costs) - sum(plan.wait_times) - sum(p.length for p in plan.paths)) < 1e-6)
     True
     """
     timings: dict[str, float] = {}
@@ -679,6 +686,9 @@ def plan_boustrophedon(
     angles = _check_angle(angle)
     cm = check_cost_model(cost_model, speed, turn_rate)
     clearance = check_clearance(start_clearance, r)
+    check_bool(avoid_conflicts, "avoid_conflicts")
+    if robot_radius is not None:
+        check_number(robot_radius, "robot_radius", minimum=0.0)
     free = _check_connected(free, r)
     timings["validate"] = time.perf_counter() - t0
 
@@ -725,4 +735,9 @@ def plan_boustrophedon(
             "timings": timings,
         }
     )
+    if avoid_conflicts and k > 1:
+        t = time.perf_counter()
+        body = robot_radius if robot_radius is not None else clearance if clearance > 0 else 0.6 * r
+        plan = resolve_conflicts(plan, float(body))
+        timings["conflicts"] = time.perf_counter() - t
     return plan_to_map(plan, frame)

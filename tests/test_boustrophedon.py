@@ -49,14 +49,16 @@ def _check_plan(area, plan: Plan, k: int, r: float, *, starts=False, allow=froze
     for p in plan.paths:
         assert isinstance(p, LineString)
         assert p.is_empty or shapely.covers(grown, p)
-    # default cost model: C_i is the length driven, split into sweep + deadhead
-    rows = zip(plan.paths, plan.costs, plan.sweep_lengths, plan.deadhead_lengths, strict=True)
+    # default cost model: C_i is the length driven (split into sweep + deadhead) plus the waits that keep
+    # the bodies apart
+    drive = [c - w for c, w in zip(plan.costs, plan.wait_times, strict=True)]
+    rows = zip(plan.paths, drive, plan.sweep_lengths, plan.deadhead_lengths, strict=True)
     for p, c, a, b in rows:
         assert c == pytest.approx(p.length, rel=1e-9, abs=1e-9)
         assert a + b == pytest.approx(p.length, rel=1e-9, abs=1e-9)
         assert a >= 0 and b >= 0
     if not starts:
-        assert plan.makespan <= plan.tour_length / k * (1 + 1e-9) + 1e-9
+        assert max(drive) <= plan.tour_length / k * (1 + 1e-9) + 1e-9
     # every connection of the tour stays inside the free space too
     tour = plan.tour
     seg = np.stack([tour.coords[:-1], tour.coords[1:]], axis=1)
