@@ -195,9 +195,9 @@ def test_starts_where_the_body_fits(planner):
         assert entry.is_empty or body.covers(entry), i
         rest = LineString(np.asarray(p.coords)[max(len(entry.coords) - 1, 0):])
         assert free.buffer(1e-6).covers(rest), i
-        # the cost of the path counts every metre of it, the entry as deadhead
+        # the cost of the path counts every metre of it, the entry as deadhead (plus the waits that keep bodies apart)
         assert plan.sweep_lengths[i] + plan.deadhead_lengths[i] == pytest.approx(p.length, rel=1e-9)
-        assert plan.costs[i] == pytest.approx(p.length, rel=1e-9)
+        assert plan.costs[i] - plan.wait_times[i] == pytest.approx(p.length, rel=1e-9)
     # straight into the free space where the segment stays in the area: the nearest point
     assert _entry(plan.paths[0], free).length == pytest.approx(math.hypot(7, 7), abs=1e-6)
     assert _entry(plan.paths[1], free).length == pytest.approx(6.0, abs=1e-6)
