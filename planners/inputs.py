@@ -22,6 +22,7 @@ __all__ = [
     "MAX_AREA_RATIO",
     "check_cost_model",
     "check_per_robot",
+    "check_points",
     "check_radius",
     "check_robots",
     "check_starts",
@@ -45,19 +46,22 @@ def check_robots(n_robots) -> int:
     return check_int(n_robots, "n_robots", minimum=1)
 
 
+def check_points(points, k: int, name: str) -> np.ndarray:
+    """Validate one position per robot (``name`` in the messages): a finite (k, 2) array."""
+    try:
+        arr = np.asarray(points, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a sequence of (x, y) positions, one per robot") from None
+    if arr.shape != (k, 2):
+        raise ValueError(f"{name} must have shape ({k}, 2), one (x, y) per robot, got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} contains NaN or infinite coordinates; give finite positions")
+    return arr
+
+
 def check_starts(starts, k: int):
     """Validate robot start positions: None, or a finite (k, 2) array."""
-    if starts is None:
-        return None
-    try:
-        arr = np.asarray(starts, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError("starts must be a sequence of (x, y) start positions, one per robot") from None
-    if arr.shape != (k, 2):
-        raise ValueError(f"starts must have shape ({k}, 2), one (x, y) per robot, got {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise ValueError("starts contains NaN or infinite coordinates; give finite start positions")
-    return arr
+    return None if starts is None else check_points(starts, k, "starts")
 
 
 def check_per_robot(values, k: int, name: str) -> list[float]:

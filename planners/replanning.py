@@ -63,6 +63,7 @@ from areas.frame import LocalFrame
 
 from .conflicts import resolve_conflicts
 from .frame import enter_in_map_terms, plan_to_local, plan_to_map
+from .inputs import check_points
 from .plan import CostModel, PathPiece, Plan, Tour, turning_angles
 from .visibility import FreeSpaceRouter
 
@@ -124,18 +125,6 @@ def _check_progress(progress, plan: Plan) -> np.ndarray:
         shown = ", ".join(f"robot {i}: {arr[i]:g} (path length {lengths[i]:g})" for i in bad[:5])
         raise ValueError(f"progress out of range, each must be in [0, length of the robot's path]: {shown}")
     return np.minimum(arr, lengths)
-
-
-def _check_positions(positions, k: int) -> np.ndarray:
-    try:
-        arr = np.asarray(positions, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError("positions must be a sequence of (x, y), one per robot") from None
-    if arr.shape != (k, 2):
-        raise ValueError(f"positions must have shape ({k}, 2), one (x, y) per robot of the plan, got {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise ValueError("positions contains NaN or infinite coordinates; give finite positions")
-    return arr
 
 
 def _check_obstacles(obstacles) -> np.ndarray:
@@ -678,7 +667,7 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
     k = plan.n_robots
     progress = _check_progress(progress, plan)
     survivors = _check_alive(alive, k)
-    positions = _check_positions(positions, k)
+    positions = check_points(positions, k, "positions")
     cm = plan.cost_model if cost_model is None else cost_model
     if not isinstance(cm, CostModel):
         raise TypeError(f"cost_model must be a planners.CostModel, got {type(cm).__name__}")

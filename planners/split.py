@@ -656,6 +656,27 @@ def _assign(prof, appr, cuts, k):
     return order
 
 
+def _alternate(best, order, rounds: int, search, assign, evaluate):
+    """Alternate the cut for a fixed robot order (``search(order, cuts) -> (makespan, cuts)``)
+    and the assignment for fixed cuts (``assign(cuts) -> order``) while either helps;
+    ``best`` is ``(makespan, order, cuts)``, ``order`` the order the first cut starts from."""
+    for _ in range(rounds):
+        mk, cuts = search(order, best[2])
+        improved = False
+        if mk < best[0] * (1 - 1e-12):
+            best = (mk, order, cuts)
+            improved = True
+        new_order = assign(best[2])
+        mk2 = evaluate(new_order, best[2])
+        if mk2 < best[0] * (1 - 1e-12):
+            best = (mk2, new_order, best[2])
+            improved = True
+        order = best[1]
+        if not improved:
+            break
+    return best
+
+
 def _with_starts(prof, appr, k, cuts0, improve):
     def evaluate(order, cuts):
         return float(_evaluate(prof, cuts, order, appr).max())
@@ -669,21 +690,10 @@ def _with_starts(prof, appr, k, cuts0, improve):
     mk = evaluate(one, all_cuts)
     if mk < best[0]:
         best = (mk, one, all_cuts)
-    for _ in range(12 if improve else 1):
-        # a heuristic here, so a looser tolerance and wider rounds (fewer approach calls)
-        mk, cuts = _search(prof, k, best[2], order, appr, rel_tol=1e-6, n_cand=16)
-        improved = False
-        if mk < best[0] * (1 - 1e-12):
-            best = (mk, order, cuts)
-            improved = True
-        new_order = _assign(prof, appr, best[2], k)
-        mk2 = evaluate(new_order, best[2])
-        if mk2 < best[0] * (1 - 1e-12):
-            best = (mk2, new_order, best[2])
-            improved = True
-        order = best[1]
-        if not improved:
-            break
+    # a heuristic here, so a looser tolerance and wider rounds (fewer approach calls)
+    best = _alternate(best, order, 12 if improve else 1,
+                      lambda o, c: _search(prof, k, c, o, appr, rel_tol=1e-6, n_cand=16),
+                      lambda c: _assign(prof, appr, c, k), evaluate)
     if improve:
         cuts = _pair_sweeps(prof, best[2], k, best[1], appr, max_sweeps=3, rel_tol=1e-6, n_cand=8)
         mk = evaluate(best[1], cuts)
@@ -963,21 +973,9 @@ def _team_with_starts(team: _Team, appr: _Approach, k: int, order0, cuts0, impro
         mk = evaluate(one, all_cuts)
         if mk < best[0]:
             best = (mk, one, all_cuts)
-    order = best[1]
-    for _ in range(12 if improve else 1):
-        mk, _, cuts = _team_search(team, np.asarray(order)[None], best[2][None], appr, rel_tol=1e-6)
-        improved = False
-        if mk < best[0] * (1 - 1e-12):
-            best = (mk, order, cuts)
-            improved = True
-        new_order = _team_assign(team, appr, best[2], k)
-        mk2 = evaluate(new_order, best[2])
-        if mk2 < best[0] * (1 - 1e-12):
-            best = (mk2, new_order, best[2])
-            improved = True
-        order = best[1]
-        if not improved:
-            break
+    best = _alternate(best, best[1], 12 if improve else 1,
+                      lambda o, c: _team_search(team, np.asarray(o)[None], c[None], appr, rel_tol=1e-6)[::2],
+                      lambda c: _team_assign(team, appr, c, k), evaluate)
     if improve:
         # the local search on the cut points, then a new assignment for them, while it helps
         for _ in range(3):
