@@ -40,6 +40,7 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import time
 from dataclasses import dataclass
@@ -393,8 +394,17 @@ def plan_mixed(
         return assemble(min(bests, key=lambda b: b[0]))
     from .conflicts import resolve_conflicts
 
-    resolved = [resolve_conflicts(assemble(b), float(robot_radius)) for b in bests]
+    resolved = [_with_waits(resolve_conflicts(assemble(b), float(robot_radius))) for b in bests]
     return min(resolved, key=lambda p: (p.diagnostics["conflicts"]["left"], max(p.times)))
+
+
+def _with_waits(plan: Plan) -> Plan:
+    """``time_over_bound`` with the plan's waits (its planned time); the cut's alone kept beside it."""
+    d = dict(plan.diagnostics)
+    d["time_over_bound_without_waits"] = d["time_over_bound"]
+    bound = d["capability_bound"]
+    d["time_over_bound"] = max(plan.times) / bound if bound > 0 else None
+    return dataclasses.replace(plan, diagnostics=d)
 
 
 def _assemble(best, *, classes, k, r_min, cm, poly, speeds, radii, st, cov_min, v, clearance, axis, rounds, timings,

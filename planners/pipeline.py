@@ -29,7 +29,6 @@ Mobile Robots", Proc. IEEE ICRA 1996, pp. 1744-1749.
 
 from __future__ import annotations
 
-import dataclasses
 import os
 import threading
 import time
@@ -614,16 +613,6 @@ def _diagnostics(req: _Request, part_plans: list[_PartPlan], assignment: list[_A
     }
 
 
-def _with_waits_over_bound(plan: Plan) -> Plan:
-    """A mixed plan's ``time_over_bound`` with its waits (the planned time); the cut's alone is kept beside it."""
-    d = dict(plan.diagnostics)
-    bound = d.get("capability_bound")
-    if bound:
-        d["time_over_bound_without_waits"] = d.get("time_over_bound")
-        d["time_over_bound"] = max(plan.times) / bound
-    return dataclasses.replace(plan, diagnostics=d)
-
-
 def plan_sweep(
     area,
     n_robots: int,
@@ -745,7 +734,7 @@ def plan_sweep(
                                           cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
                                           turn_rate=turn_rate, max_area_ratio=max_area_ratio,
                                           robot_radius=float(body) if avoid_conflicts and k > 1 else None), frame)
-            return _with_waits_over_bound(mixed) if avoid_conflicts and k > 1 else mixed
+            return mixed
         radius = radii[0]
     req = _check_request(area, n_robots, radius, starts=starts, start_clearance=start_clearance,
                          cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
