@@ -62,7 +62,7 @@ from .harness import run_many
 from .records import RECORD_KEYS, is_failed
 from .registry import POLICIES, is_known, policy_names
 from .spec import RunSpec
-from .starts import START_SETTINGS, depot_starts
+from .starts import START_SETTINGS, depot_starts, packing_capacity
 
 __all__ = ["failure_lines", "format_table", "main", "parse_failure", "parse_pause", "scenario_line", "speedups",
            "summarise"]
@@ -499,12 +499,26 @@ def _check_runs(maps: list[str], robots: list[int], radii: list[float], seeds: i
                         if starts == "depot" and (seed == 0 or area is None):
                             depot_starts(env.unwrapped, depot)
                 except ValueError as exc:
+                    if env is not None and "could not place" in str(exc):
+                        raise ValueError(_placement_message(m, k, r, env.unwrapped, team)) from None
                     raise ValueError(f"the map {m} with --robots {k} --radius {r:g}: {exc}") from None
                 finally:
                     if env is not None:
                         goal = env.unwrapped.coverage_goal
                         env.close()
     return goal
+
+
+def _placement_message(m: str, k: int, r: float, sim, team: dict) -> str:
+    """What to change when the environment cannot place ``k`` robots on map ``m`` (sweep-compare's flags)."""
+    rr = float(np.max(sim.robot_radii))
+    fit = packing_capacity(sim.body_free_space, rr)
+    radius = "--radii" if team.get("radii") else f"--radius {r:g}"
+    return (f"the map {m} has no room for --robots {k} with {radius}: the robots' bodies (radius {rr:g}, by "
+            f"default 0.6 x the sweep radius) are placed at random without overlap in the free space of a body, "
+            f"and {k} of them did not fit (about {fit} fit even packed in a hexagonal grid). Use fewer robots "
+            f"(--robots {max(fit // 2, 1)} places at random easily), a smaller --radius (the bodies shrink with "
+            "it) or a larger map")
 
 
 def _check_paths(args) -> None:

@@ -32,7 +32,8 @@ from shapely.ops import nearest_points
 
 from areas.checks import check_number
 
-__all__ = ["DEPOT_SPACING", "START_SETTINGS", "check_depot", "default_depot", "depot_starts", "planned_starts"]
+__all__ = ["DEPOT_SPACING", "START_SETTINGS", "check_depot", "default_depot", "depot_starts", "packing_capacity",
+           "planned_starts"]
 
 #: The start settings of :class:`~baselines.spec.RunSpec` and ``sweep-compare --starts``.
 START_SETTINGS = ("random", "depot", "planned")
@@ -109,6 +110,34 @@ def depot_starts(sim, depot=None) -> np.ndarray:
             f"{s:g} apart lie in the robots' body free space there; give another --depot or use fewer robots"
         )
     return np.asarray(out, float)
+
+
+def packing_capacity(body_free_space, robot_radius: float) -> int:
+    """How many robot bodies of ``robot_radius`` fit in ``body_free_space`` (where a centre may be) on a
+    hexagonal lattice of spacing :data:`DEPOT_SPACING` robot radii: a count of places that certainly fit,
+    for messages that say how many robots to ask for (the best of a few lattice offsets).
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> packing_capacity(box(0, 0, 100, 10), 5.0)  # one row of centres 10.25 apart
+    10
+    """
+    rr = check_number(robot_radius, "robot_radius", positive=True)
+    if body_free_space.is_empty:
+        return 0
+    s = DEPOT_SPACING * rr
+    minx, miny, maxx, maxy = body_free_space.bounds
+    h = s * math.sqrt(3.0) / 2.0
+    best = 0
+    for ox, oy in ((0.0, 0.0), (0.5, 0.5), (0.25, 0.75), (0.75, 0.25)):
+        ys = np.arange(miny + oy * h, maxy + 1e-9, h)
+        pts = [(x, y) for n, y in enumerate(ys)
+               for x in np.arange(minx + (ox + 0.5 * (n % 2)) * s, maxx + 1e-9, s)]
+        if pts:
+            xy = np.asarray(pts, float)
+            best = max(best, int(shapely.contains_xy(body_free_space, xy[:, 0], xy[:, 1]).sum()))
+    return best
 
 
 def _hex_ring(c: np.ndarray, n: int, s: float) -> list[np.ndarray]:

@@ -287,6 +287,36 @@ def test_compare_rejects_bad_scenarios(capsys, args, message):
     assert err.startswith("sweep-compare: error: ") and message in err, err
 
 
+def test_compare_says_how_many_robots_fit(capsys):
+    """Too many robots for the map: the message names the map, robots and radius and how many fit."""
+    assert compare_main(["--map", "l_room", "--robots", "200", "--policies", "bounce", "--seeds", "1", "--quiet",
+                         "--processes", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "the map l_room has no room for --robots 200 with --radius 15" in err, err
+    assert "radius 9" in err and "Use fewer robots (--robots " in err, err
+    fit = int(err.split("about ")[1].split(" fit")[0])
+    env = sweep_env.parallel_env(area="l_room", n_robots=fit // 2, sweep_radius=15.0)
+    env.reset(seed=0)  # the number it suggests places
+    env.close()
+    assert fit < 200
+
+
+def test_packing_capacity_is_a_packing():
+    from baselines.starts import packing_capacity
+
+    body = shapely.box(0, 0, 100, 10)
+    assert packing_capacity(body, 5.0) == 10  # a row of centres 10.25 apart in [0, 100]
+    assert packing_capacity(shapely.box(0, 0, 1, 1).difference(shapely.box(0, 0, 1, 1)), 1.0) == 0
+    env = sweep_env.parallel_env(area="kurabayashi1996", n_robots=3, sweep_radius=15.0)
+    env.reset(seed=0)
+    sim = env.unwrapped
+    n = packing_capacity(sim.body_free_space, sim.robot_radius)
+    # no more bodies than the free space's area allows (discs of the spacing's radius do not overlap)
+    assert 0 < n <= sim.body_free_space.buffer(DEPOT_SPACING / 2 * sim.robot_radius).area / (
+        np.pi * (DEPOT_SPACING / 2 * sim.robot_radius) ** 2)
+    env.close()
+
+
 def test_compare_records_the_scenario(tmp_path, capsys):
     out = tmp_path / "o.json"
     assert compare_main(["--map", "cross", "--robots", "3", "--policies", "planned", "bounce", "--seeds", "1",
