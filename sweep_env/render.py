@@ -65,6 +65,8 @@ OVERLAP = (112, 98, 150)
 HEADER = (30, 32, 38)
 TEXT = (236, 236, 236)
 OUTLINE = (20, 20, 24)
+#: A failed robot (stopped for good) is drawn in this grey with a cross, and without its sweep circle.
+FAILED = (128, 128, 128)
 # How much of the robot colour tints the floor where only that robot swept.
 _TINT = 0.3
 # Trails are drawn this many pixels either side of the centre line.
@@ -200,6 +202,17 @@ def _per_robot(value, n: int, name: str) -> np.ndarray:
     if arr.shape != (n,) or not np.isfinite(arr).all() or (arr <= 0).any():
         raise ValueError(f"{name} must be a number > 0 or {n} finite numbers > 0 (one per robot), got {value!r}")
     return arr.copy()
+
+
+def _check_failed(failed, n: int) -> np.ndarray:
+    """``failed`` as n booleans (None: no robot failed)."""
+    if failed is None:
+        return np.zeros(n, bool)
+    arr = np.asarray(failed)
+    if arr.shape != (n,) or arr.dtype != bool:
+        raise ValueError(f"failed must be {n} booleans, one per robot (True: the robot has failed), "
+                         f"got {arr.dtype} of shape {arr.shape}")
+    return arr
 
 
 def _check_points(a, n: int, name: str) -> np.ndarray:
@@ -449,7 +462,7 @@ class Renderer:
             "trail": self._trail.reshape(shape).copy(),
         }
 
-    def render(self, positions, headings, robot_radius, info_text=""):
+    def render(self, positions, headings, robot_radius, info_text="", failed=None):
         """Draw one frame.
 
         Parameters
@@ -462,6 +475,9 @@ class Renderer:
             Radius of each robot's body, in map units (one for all, or one per robot).
         info_text : str
             One line of text for the band at the top.
+        failed : array_like of bool, shape (n_robots,), optional
+            The robots that have failed (stopped for good): drawn grey with a dark cross and no
+            sweep circle, so that they stand out from the working ones (default: none).
 
         Returns
         -------
@@ -478,6 +494,7 @@ class Renderer:
         robot_radius = _per_robot(robot_radius, n, "robot_radius")
         if not isinstance(info_text, str):
             raise TypeError(f"info_text must be a str, got {type(info_text).__name__}")
+        dead = _check_failed(failed, n)
 
         self._flush()
         if self._canvas is None:
@@ -487,7 +504,7 @@ class Renderer:
         canvas.blit(pg.image.frombuffer(rgb.tobytes(), (self.width, self.map_height), "RGB"),
                     (0, HEADER_PX))
         self._draw_outline(canvas)
-        self._draw_robots(canvas, pos, None if headings is None else head, robot_radius)
+        self._draw_robots(canvas, pos, None if headings is None else head, robot_radius, dead)
         self._draw_header(canvas, info_text)
 
         if self.render_mode == "human":
@@ -510,7 +527,7 @@ class Renderer:
             pts = self.to_pixels(np.asarray(ring.coords)) + (0.5, 0.5 + HEADER_PX)
             pg.draw.lines(canvas, OUTLINE, True, pts.tolist(), 1)
 
-    def _draw_robots(self, canvas, pos, head, robot_radius):
+    def _draw_robots(self, canvas, pos, head, robot_radius, dead):
         pg = self._pg
         px = self.to_pixels(pos) + (0.5, 0.5 + HEADER_PX)
         for i in range(self.n_robots):
@@ -518,6 +535,15 @@ class Renderer:
             rs = float(self.sweep_radii[i]) * self.scale
             c = tuple(int(v) for v in self.colors[i])
             centre = (float(px[i, 0]), float(px[i, 1]))
+            if dead[i]:  # stopped for good: a grey body with a cross, no sweep circle, no heading
+                pg.draw.circle(canvas, FAILED, centre, rr)
+                pg.draw.circle(canvas, OUTLINE, centre, rr, 1)
+                d = rr / math.sqrt(2.0)
+                width = max(1, round(rr / 4))
+                for sx in (-1.0, 1.0):
+                    pg.draw.line(canvas, OUTLINE, (centre[0] - d, centre[1] - sx * d),
+                                 (centre[0] + d, centre[1] + sx * d), width)
+                continue
             pg.draw.circle(canvas, c, centre, rs, 1)
             pg.draw.circle(canvas, c, centre, rr)
             pg.draw.circle(canvas, OUTLINE, centre, rr, 1)

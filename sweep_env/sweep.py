@@ -1274,7 +1274,8 @@ class SweepEnv(ParallelEnv, EzPickle):
             raise RuntimeError("call reset() before render()")
         text = f"t={self._steps * self._dt:.1f}s  coverage={self.coverage:.3f}"
         return self._ensure_renderer().render(self._pos, self._heading,
-                                              self._robot_radii if self.mixed_team else self._rr, text)
+                                              self._robot_radii if self.mixed_team else self._rr, text,
+                                              failed=~self._alive)
 
     def close(self):
         """Close the render window, if any."""

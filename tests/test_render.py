@@ -12,6 +12,7 @@ import shapely
 from areas import builtin_map
 from areas.palette import robot_colors
 from sweep_env.render import (
+    FAILED,
     HEADER_PX,
     DependencyNotInstalled,
     Renderer,
@@ -192,6 +193,42 @@ def test_robots_drawn(renderer):
     assert _pixel(no_heading, renderer, (64.0, 40.0)) == tuple(renderer.colors[0])
 
 
+def test_failed_robots_drawn_grey_with_a_cross(renderer):
+    pos = np.array([[60.0, 40.0], [150.0, 170.0], [40.0, 170.0]])
+    heads = np.array([0.0, np.pi / 2, np.pi])
+    frame = renderer.render(pos, heads, 8.0, failed=np.array([False, True, False]))
+    # the failed robot's body is grey, its centre on the cross (dark), no heading tick, no sweep circle
+    assert _pixel(frame, renderer, (150.0 + 4.0, 170.0)) == FAILED
+    assert _pixel(frame, renderer, (150.0, 170.0)) == (20, 20, 24)
+    assert _pixel(frame, renderer, (150.0, 170.0 + 4.0)) == FAILED
+    circle = [_pixel(frame, renderer, (150.0 + R * np.cos(t), 170.0 + R * np.sin(t)))
+              for t in np.linspace(0, 2 * np.pi, 16, endpoint=False)]
+    assert tuple(renderer.colors[1]) not in circle
+    # the live robots as before
+    assert _pixel(frame, renderer, (60.0, 40.0 - 4.0)) == tuple(renderer.colors[0])
+    assert _pixel(frame, renderer, (64.0, 40.0)) == (255, 255, 255)
+    alive = renderer.render(pos, heads, 8.0, failed=np.zeros(3, bool))
+    assert np.array_equal(alive, renderer.render(pos, heads, 8.0))
+    assert _pixel(alive, renderer, (150.0 + 4.0, 170.0)) == tuple(renderer.colors[1])
+
+
+def test_env_draws_a_failed_robot_grey():
+    import sweep_env
+
+    env = sweep_env.parallel_env(area="kurabayashi1996", n_robots=2, sweep_radius=R, render_mode="rgb_array",
+                                 failures={"robot_1": 0.2})
+    env.reset(seed=0)
+    while "robot_1" in env.agents:
+        env.step({a: np.zeros(2, np.float32) for a in env.agents})
+    frame = env.render()
+    u = env.unwrapped
+    r = u._ensure_renderer()
+    at = u._pos[1] + (0.5 * u._rr, 0.0)
+    assert _pixel(frame, r, at) == FAILED
+    assert _pixel(frame, r, u._pos[0] + (0.5 * u._rr, 0.0)) == tuple(r.colors[0])
+    env.close()
+
+
 def test_human_mode_headless(area, monkeypatch):
     monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
     r = Renderer(area, sweep_radius=R, n_robots=2, render_mode="human", width_px=120, fps=1000)
@@ -212,6 +249,8 @@ def test_human_mode_headless(area, monkeypatch):
         (lambda r: r.render(FAR, None, -1.0), ValueError, "robot_radius"),
         (lambda r: r.render(FAR, None, "8"), TypeError, "robot_radius"),
         (lambda r: r.render(FAR, None, 1.0, info_text=3), TypeError, "info_text"),
+        (lambda r: r.render(FAR, None, 1.0, failed=[True]), ValueError, "failed must be 3 booleans"),
+        (lambda r: r.render(FAR, None, 1.0, failed=[0, 1, 0]), ValueError, "failed must be 3 booleans"),
     ],
 )
 def test_bad_calls(renderer, call, exc, words):
