@@ -4,7 +4,24 @@ Robots with different sweep widths cannot share one set of contour paths (the
 rings of a disc of radius r lie 2r apart in its own free space). So the area is
 cut into one region per radius (the robots of one radius form a *class*), each
 region is swept by its class at its own radius, and the regions are balanced by
-their planned times:
+their planned times. Two kinds of regions are tried, and the plan that finishes
+first (with the waits that keep the bodies apart) is kept.
+
+The band (two classes): the narrow class drives stretches of its outermost ring,
+along the walls, through the corners that only its disc reaches (a wide disc
+cannot reach into a room's corner); the wide class sweeps the rest as a work area
+of its own, its rings starting r_w off the band. The band's length is balanced by
+the planned times (a scan, then finer steps). Along the walls the rings of both
+classes lie side by side as in one contour plan, so the band costs little extra
+boundary, and the narrow robots sweep the corners on their way instead of driving
+out to each:
+
+    _band_marks       the narrow rings, and where on them lie the corners only the narrow disc reaches
+    _band_arcs        each ring with marks less its largest gap between marks, lengthened or shortened
+    _plan_band        the wide class inside (rings off the band), the narrow class on the band and the rest
+    _best_band        the band length that finishes first
+
+Strips across the area (any number of classes):
 
     classes           robots grouped by radius, largest first
     _layout           which class takes which strip (LAYOUTS: each is tried, the plan that finishes first kept)
@@ -23,12 +40,16 @@ is everything the team can reach (``coverable_region(area, min r)``) that the
 other classes' targets leave. On a map with many convex corners (``office``: 20)
 that tour to the corners, not the area, decides the narrow robots' time.
 
-How good is it? The capability bound: a disc of radius r_i at speed v_i sweeps
+How good is it? On ``kurabayashi1996`` with radii (15, 15, 10) the band plans 1.25x the
+capability bound, waits included (the strips 1.86x). The capability bound: a disc of radius r_i at speed v_i sweeps
 at most ``2 r_i v_i`` of new ground per second, so the team needs at least
 ``coverable / sum(2 r_i v_i)`` (``plan.diagnostics["capability_bound"]``; the
 plan's ``"time_over_bound"`` says how far it is). The simple alternative, one
 tour at the smallest radius cut by time among all robots, ignores the wide
-robots' width (see ``benchmarks/teams.py --part mixed``).
+robots' width (see ``benchmarks/teams.py --part mixed``). A second bound limits maps with
+many corners: the narrow robots must visit every corner only they reach, so the team needs
+at least the shortest tree through those corners over the narrow robots' speed
+(``"corner_bound"``; on ``cross`` 1.86x the capability bound).
 
 Examples
 --------
@@ -48,11 +69,12 @@ from dataclasses import dataclass
 import networkx as nx
 import numpy as np
 import shapely
-from shapely.geometry import LineString, box
+import shapely.ops
+from shapely.geometry import LineString, Polygon, box
 
 from areas import QUAD_SEGS, free_parts, free_space
 
-from .contours import contour_rings
+from .contours import contour_rings, polygon_rings
 from .graph import build_graph
 from .inputs import MAX_AREA_RATIO, check_cost_model, check_per_robot, check_starts, validate_inputs
 from .pipeline import (
@@ -179,19 +201,24 @@ def _largest_component(g: nx.MultiGraph):
     return g.subgraph(keep).copy(), dropped
 
 
-def _class_tour(cl: _Class, strip, target, coverage: float, factors, timings: dict, repairs: Repairs):
-    """One class's tour: rings of its free space inside its strip, then what they leave of ``target``.
+def _strip_rings(cl: _Class, strip):
+    """The rings of a class's free space inside its strip, for each spacing factor.
 
     The strip is narrowed by r at its cuts: the rings along a cut then sweep up to the cut and
     not r beyond it, into the neighbour's strip (the small diamonds left where a cut meets a
     wall get spurs like any other leftover).
     """
-    r = cl.radius
     own = shapely.intersection(cl.free, strip)
+    return lambda f: [] if own.is_empty else contour_rings(own, f * cl.radius)
+
+
+def _class_tour(cl: _Class, rings_of, target, coverage: float, factors, timings: dict, repairs: Repairs):
+    """One class's tour: its rings (``rings_of(spacing factor)``), then what they leave of ``target``."""
+    r = cl.radius
     budget = (1.0 - coverage) * target.area
     cands = []
     for f in factors:
-        rings = [] if own.is_empty else contour_rings(own, f * r)
+        rings = rings_of(f)
         t = time.perf_counter()
         lines, kinds, leftover = generate_paths(cl.free, r, spacing=f * r, coverable=target, uncovered_budget=budget,
                                                 rings=rings, repairs=repairs)
@@ -256,13 +283,177 @@ def _plan_classes(area, classes, shares, layout, axis, cov_min, cost_model, cove
                      else cov_min)
     plans = []
     for c, cl in enumerate(classes):
-        tour, _ = _class_tour(cl, own[c], targets[c], coverage, factors, timings, repairs)
-        pieces = split_tour(tour, len(cl.members), cost_model=cost_model, speeds=cl.speeds, starts=cl.starts,
-                            approach=cl.approach)
-        models = speed_models(cost_model, cl.speeds)
-        plans.append(_ClassPlan(tour, pieces, max(p.cost(models[p.robot]) for p in pieces),
-                                float(targets[c].area)))
+        tour, _ = _class_tour(cl, _strip_rings(cl, own[c]), targets[c], coverage, factors, timings, repairs)
+        plans.append(_class_plan(cl, tour, targets[c], cost_model))
     return cuts, plans
+
+
+def _class_plan(cl: _Class, tour: Tour, target, cost_model) -> _ClassPlan:
+    """The class's tour cut among its robots by time."""
+    pieces = split_tour(tour, len(cl.members), cost_model=cost_model, speeds=cl.speeds, starts=cl.starts,
+                        approach=cl.approach)
+    models = speed_models(cost_model, cl.speeds)
+    return _ClassPlan(tour, pieces, max(p.cost(models[p.robot]) for p in pieces), float(target.area))
+
+
+#: The band layout's arc lengths tried first, as multiples of the narrow class's share of the coverable
+#: area over its sweep width; then :data:`BAND_REFINE` rounds halve the step around the best.
+BAND_LENGTHS = (0.7, 0.8, 0.9, 1.0, 1.1, 1.25)
+BAND_REFINE = 2
+
+
+def _ring_arc(ring: LineString, a: float, b: float) -> LineString:
+    """The stretch of a closed ring from arc length ``a`` to ``b`` (``0 < b - a < length``), across its seam."""
+    c = ring.length
+    a0 = a % c
+    b0 = a0 + (b - a)
+    if b0 <= c:
+        return shapely.ops.substring(ring, a0, b0)
+    head, tail = shapely.ops.substring(ring, a0, c), shapely.ops.substring(ring, 0.0, b0 - c)
+    return LineString([*head.coords, *tail.coords[1:]])
+
+
+#: A corner only the narrow disc reaches is marked if larger than this times r_n^2 (a right-angled
+#: corner of a disc of 15 against 10 is 0.27 r_n^2; the rounded arcs of the two buffers leave slivers).
+CORNER_AREA = 1e-2
+
+
+def _band_marks(narrow: _Class, wide: _Class, cov_min) -> tuple[list[LineString], dict[int, np.ndarray]]:
+    """The narrow free space's boundary rings, and where on them lie the corners only the narrow disc reaches.
+
+    A corner a wide disc cannot reach (``coverable(min r)`` less the wide class's coverable region)
+    is marked at the point of the nearest ring closest to it; the narrow class's band runs through
+    the marks so that it sweeps those corners on its way instead of driving out to each.
+    """
+    r = narrow.radius
+    rings = polygon_rings(narrow.free)
+    corners = shapely.difference(cov_min, wide.coverable)
+    marks: dict[int, list[float]] = {}
+    for g in getattr(corners, "geoms", [corners]):
+        if g.is_empty or g.area <= CORNER_AREA * r * r:  # rounding slivers between the two buffers
+            continue
+        c = g.centroid
+        i = int(np.argmin([ring.distance(c) for ring in rings]))
+        marks.setdefault(i, []).append(float(rings[i].project(c)))
+    return rings, {i: np.sort(m) for i, m in marks.items()}
+
+
+def _band_arcs(rings, marks, length: float) -> list[LineString]:
+    """Stretches of the rings, about ``length`` long in all, that run through every mark they can.
+
+    On each ring with marks the base arc is the ring less its largest gap between marks; the base
+    arcs are lengthened (or shortened) at both ends, each in proportion to its length, to make up
+    ``length``. Without marks the band starts at the outer ring's start.
+    """
+    base = []  # (ring, start, base length)
+    for i, m in sorted(marks.items()):
+        c = rings[i].length
+        gaps = np.diff(np.r_[m, m[0] + c])
+        j = int(np.argmax(gaps))
+        base.append((rings[i], float(m[(j + 1) % len(m)]), float(c - gaps[j])))
+    if not base:
+        base = [(rings[0], 0.0, 0.0)]
+    total = sum(b for _, _, b in base)
+    arcs = []
+    for ring, a, b in base:
+        delta = (length - total) * (b / total if total > 0 else 1.0 / len(base))
+        n = min(b + delta, ring.length)
+        if n >= ring.length * (1 - 1e-9):
+            arcs.append(ring)
+        elif n > 1e-6 * ring.length:
+            arcs.append(_ring_arc(ring, a - 0.5 * (n - b), a + b + 0.5 * (n - b)))
+    return arcs
+
+
+def _corner_bound(classes, cov_min, cm, v) -> float:
+    """A lower bound on the team's time from the corners only the narrowest class reaches.
+
+    Its disc sweeps a corner's tip only with its centre within r_n of the tip, so its robots' paths
+    together pass within r_n of every tip: they are at least the shortest forest of
+    ``n_narrow`` trees through the tips, each edge shortened by 2 r_n (the minimum spanning tree
+    less its ``n_narrow - 1`` longest edges), driven at the fastest narrow robot's speed.
+    """
+    narrow = classes[-1]
+    if len(classes) < 2:
+        return 0.0
+    wider = shapely.union_all([cl.coverable for cl in classes[:-1]])
+    tips = []  # any point of a corner will do; the one deepest in it, farthest from the wider discs, bounds best
+    corners = shapely.difference(cov_min, wider)
+    for g in getattr(corners, "geoms", [corners]):
+        if isinstance(g, Polygon) and g.area > CORNER_AREA * narrow.radius ** 2:
+            xy = shapely.get_coordinates(g.exterior)
+            tips.append(xy[int(np.argmax(shapely.distance(shapely.points(xy), wider)))])
+    if len(tips) < 2:
+        return 0.0
+    tips = np.array(tips)
+    d = np.maximum(np.hypot(*(tips[:, None] - tips[None]).transpose(2, 0, 1)) - 2.0 * narrow.radius, 0.0)
+    tree = nx.minimum_spanning_tree(nx.from_numpy_array(d))
+    edges = sorted((w for _, _, w in tree.edges(data="weight")), reverse=True)
+    length = float(sum(edges[len(narrow.members) - 1:]))
+    return length * min(cm.alpha, cm.beta) / max(v[i] for i in narrow.members)
+
+
+def _plan_band(classes, cov_min, length: float, cm, coverage, factors, timings, repairs):
+    """The band layout for two classes: the narrow one along the walls, the wide one inside.
+
+    The narrow class drives stretches of its ring along the walls (:func:`_band_arcs`), sweeping a
+    band of width 2 r_n that holds the corners only it reaches. The wide class plans the rest as a
+    work area of its own: its rings lie in its free space r_w off that band (so they sweep up to
+    the band, not into it), and it sweeps what they can reach of its coverable region less the band.
+    What the wide rings' discs cannot reach (the wedges where the band turns a corner) is left with
+    the rest to the narrow class, whose spurs from its ring are short there.
+    Returns ``(plans, arcs)`` with the wide class's plan first, or None when the band leaves the
+    wide class nothing.
+    """
+    wide, narrow = classes
+    rings, marks = _band_marks(narrow, wide, cov_min)
+    arcs = _band_arcs(rings, marks, length)
+    band = shapely.buffer(shapely.union_all(arcs), narrow.radius, quad_segs=QUAD_SEGS) if arcs else Polygon()
+    rw = wide.radius
+    own = _difference(wide.free, shapely.buffer(band, rw, quad_segs=QUAD_SEGS), repairs)
+    if own.is_empty:
+        return None
+    reach = shapely.buffer(own, rw * (1 + 1e-9), quad_segs=QUAD_SEGS)
+    target_w = shapely.intersection(_difference(wide.coverable, band, repairs), reach)
+    target_n = _difference(cov_min, target_w, repairs)
+    tour_w, _ = _class_tour(wide, lambda f: contour_rings(own, f * rw), target_w, coverage, factors, timings,
+                            repairs)
+    tour_n, _ = _class_tour(narrow, lambda f: list(arcs), target_n, coverage, factors[:1], timings, repairs)
+    return [_class_plan(wide, tour_w, target_w, cm), _class_plan(narrow, tour_n, target_n, cm)], arcs
+
+
+def _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds):
+    """The band layout with the arc length that finishes first: a scan, then finer steps around the best."""
+    r_n = classes[-1].radius
+    guess = float(cap[-1] / cap.sum()) * cov_min.area / (2.0 * r_n)
+    tried: dict[float, tuple] = {}
+
+    def run(m: float):
+        m = round(m, 6)
+        if m in tried or m <= 0:
+            return
+        own_repairs = Repairs()
+        out = _plan_band(classes, cov_min, m * guess, cm, coverage, factors, timings, own_repairs)
+        if out is None:
+            return
+        plans, arcs = out
+        times = [p.time for p in plans]
+        length = float(sum(a.length for a in arcs))
+        rounds.append({"layout": "band", "band_length": length, "class_times": times})
+        areas_ = np.array([p.target_area for p in plans])
+        tried[m] = (float(max(times)), (areas_ / areas_.sum()).tolist(), [], plans, "band", own_repairs, length)
+
+    for m in BAND_LENGTHS:
+        run(m)
+    step = float(np.min(np.diff(BAND_LENGTHS)))
+    for _ in range(BAND_REFINE):
+        if not tried:
+            break
+        step *= 0.5
+        m0 = min(tried, key=lambda m: tried[m][0])
+        run(m0 - step)
+        run(m0 + step)
+    return min(tried.values(), key=lambda b: b[0]) if tried else None
 
 
 def plan_mixed(
@@ -387,6 +578,10 @@ def plan_mixed(
             shares[held] = shares[held] * np.sqrt(times[held].mean() / times[held])
             shares = shares / shares.sum()
         bests.append(best)
+    if len(classes) == 2:
+        band = _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds)
+        if band is not None:
+            bests.append(band)
     assemble = functools.partial(_assemble, classes=classes, k=k, r_min=r_min, cm=cm, poly=poly, speeds=speeds,
                                  radii=radii, st=st, cov_min=cov_min, v=v, clearance=clearance, axis=axis,
                                  rounds=rounds, timings=timings, t_start=t_start)
@@ -410,7 +605,7 @@ def _with_waits(plan: Plan) -> Plan:
 def _assemble(best, *, classes, k, r_min, cm, poly, speeds, radii, st, cov_min, v, clearance, axis, rounds, timings,
               t_start) -> Plan:
     """The plan of one layout's best round (its paths, coverage and diagnostics)."""
-    _, shares, cuts, plans, layout, repairs = best
+    _, shares, cuts, plans, layout, repairs, *band = best
     paths, l1, l2, turn = [LineString()] * k, [0.0] * k, [0.0] * k, [0.0] * k
     for cl, cp in zip(classes, plans, strict=True):
         for p in cp.pieces:
@@ -432,12 +627,14 @@ def _assemble(best, *, classes, k, r_min, cm, poly, speeds, radii, st, cov_min, 
         "coverage": 1.0 - uncovered / cov_a if cov_a > 0 else 1.0,
         "capability_bound": bound,
         "time_over_bound": max(plan.times) / bound if bound > 0 else None,
+        "corner_bound": _corner_bound(classes, cov_min, cm, v),
         "classes": [{"radius": cl.radius, "robots": cl.members} for cl in classes],
         "start_clearance": clearance,
         "shares": list(map(float, shares)),
         "cuts": list(map(float, cuts)),
         "cut_axis": "xy"[axis],
         "layout": layout,
+        "band_length": band[0] if band else None,
         "class_times": [cp.time for cp in plans],
         "rounds": rounds,
         "repairs": repairs.as_dict(),

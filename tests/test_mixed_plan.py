@@ -272,10 +272,6 @@ def test_mixed_radii_report_the_capability_bound(mixed_plans):
     assert plan.diagnostics["time_over_bound_without_waits"] == pytest.approx(cut / bound, rel=1e-9)
 
 
-@pytest.mark.xfail(strict=False, reason="issue 11: the strips per radius, with the waits that keep the bodies apart, "
-                   "lose to the smallest-radius plan on kurabayashi1996 (894.4 against 775.1; the layout that is "
-                   "fastest before its waits, 724.1, needs 250 of waits: the narrow robot sweeps the corners the "
-                   "wide ones cannot reach)")
 def test_mixed_radii_with_waits_beat_the_smallest_radius(mixed_plans):
     case = MIXED_CASES[0]
     plan = mixed_plans[case]
@@ -283,10 +279,6 @@ def test_mixed_radii_with_waits_beat_the_smallest_radius(mixed_plans):
     assert max(plan.times) < max(small.times)
 
 
-@pytest.mark.xfail(strict=False, reason="issue 11 target: strips per radius reach 1.86x the capability bound with "
-                   "their waits on kurabayashi1996 (1.51x before waits, in the layout that then needs the most; the "
-                   "uniform planner alone is 1.27x its own bound there; the narrow robot also sweeps the corners "
-                   "the wide ones cannot reach)")
 @pytest.mark.parametrize("case", MIXED_CASES[:1])
 def test_mixed_radii_within_1_3_of_the_capability_bound(mixed_plans, case):
     plan = mixed_plans[case]
@@ -294,7 +286,35 @@ def test_mixed_radii_within_1_3_of_the_capability_bound(mixed_plans, case):
     bound = coverable_region(area_of(case[0]), min(case[1])).area / sum(2 * r * s for r, s in
                                                                            zip(case[1], v, strict=True))
     assert plan.diagnostics["capability_bound"] == pytest.approx(bound, rel=1e-9)
-    assert max(plan.times) <= 1.3 * bound
+    assert max(plan.times) <= 1.3 * bound  # waits included
+    assert plan.diagnostics["layout"] == "band"
+
+
+def test_the_corner_bound_is_a_lower_bound(mixed_plans):
+    for case in MIXED_CASES:
+        plan = mixed_plans[case]
+        assert 0 < plan.diagnostics["corner_bound"] <= max(plan.times)
+    # kurabayashi1996: the narrow disc must visit the room's four corners (tips 2.93 off each wall):
+    # three sides of 200 - 2 * 2.93, each less 2r = 20
+    plan = mixed_plans[MIXED_CASES[0]]
+    tip = 10 - 10 / math.sqrt(2)
+    assert plan.diagnostics["corner_bound"] == pytest.approx(3 * (200 - 2 * tip - 20), rel=1e-3)
+
+
+def test_band_arcs_run_through_the_marks_and_have_the_length_asked():
+    from planners.mixed import _band_arcs
+
+    ring = LineString([(0, 0), (100, 0), (100, 50), (0, 50), (0, 0)])  # 300 long
+    marks = {0: np.array([0.0, 100.0, 150.0, 250.0])}  # the four corners; the largest gaps 100
+    for length in (150.0, 200.0, 260.0, 299.0):
+        arcs = _band_arcs([ring], marks, length)
+        assert sum(a.length for a in arcs) == pytest.approx(length, rel=1e-9)
+        assert all(a.within(ring.buffer(1e-9)) for a in arcs)
+    base = _band_arcs([ring], marks, 200.0)[0]  # the ring less one largest gap: every corner on it
+    for m in marks[0]:
+        assert base.distance(ring.interpolate(m)) <= 1e-9
+    assert _band_arcs([ring], marks, 400.0) == [ring]  # longer than the ring: all of it
+    assert _band_arcs([ring], {}, 30.0)[0].length == pytest.approx(30.0)  # no marks: from the ring's start
 
 
 def test_mixed_plan_is_deterministic_and_round_trips():
