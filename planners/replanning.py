@@ -31,6 +31,11 @@ empty path for each robot that no longer works (or gets nothing), and
 reach: it stays unswept), ``blocked_work`` (sweeping length given up where it runs
 through ``obstacles``, e.g. failed robots' bodies) and ``seconds``.
 
+A team of different speeds (``plan.speeds``, from ``plan_sweep(..., speeds=)``) keeps them: each
+survivor's pieces are priced at its own speed (:func:`planners.split.speed_models`), so that the cut
+balances the survivors' times. A team of different sweep radii (``plan.radii``) is refused with a
+clear error: its robots' work lies in different free spaces.
+
 A plan whose robots were kept apart (``diagnostics["conflicts"]``, see
 :mod:`planners.conflicts`) gets a re-plan whose survivors are kept apart too, at the same body radius.
 
@@ -65,6 +70,7 @@ from .conflicts import resolve_conflicts
 from .frame import enter_in_map_terms, plan_to_local, plan_to_map
 from .inputs import check_points
 from .plan import CostModel, PathPiece, Plan, Tour, turning_angles
+from .split import speed_models
 from .visibility import FreeSpaceRouter
 
 __all__ = ["APPROACH_POINTS", "left_stretches", "leftover_tour", "replan"]
@@ -84,6 +90,12 @@ _BISECT_REL = 1e-4  # the cuts' balance, relative to the makespan (finer than th
 def _check_plan(plan) -> None:
     if not isinstance(plan, Plan):
         raise TypeError(f"plan must be a planners.Plan, got {type(plan).__name__}")
+    if plan.radii is not None and len(set(plan.radii)) > 1:
+        raise ValueError(
+            f"replan cannot re-plan a team of different sweep radii (plan.radii = {plan.radii}): each robot's work "
+            "lies in its own free space, and the leftover tour of one radius does not fit the others; plan the "
+            "survivors again with plan_sweep(area, k, radii=[...]) (their radii), or give the team one radius"
+        )
     if not plan.pieces or not isinstance(plan.area, Polygon):
         raise ValueError(
             "replan needs a plan that says where its paths lie on its tours and for which area (Plan.pieces, "
@@ -407,10 +419,10 @@ def _work_by_part(plan: Plan, progress, router, discs) -> dict[int, list[_Stretc
     return {p: sorted(ws, key=lambda w: (w.tour, w.start)) for p, ws in sorted(out.items())}, dropped, cut
 
 
-def _makespan(lines: dict, cm: CostModel, late) -> float:
-    """The largest cost of the lines (keyed by survivor) counted from now: each survivor's path after
-    its ``late[survivor]``."""
-    return max((late[n] + cm.path_cost(*line.lengths()) for n, line in lines.items()), default=0.0)
+def _makespan(lines: dict, models, late) -> float:
+    """The largest cost of the lines (keyed by survivor) counted from now: each survivor's path at its own
+    cost model ``models[survivor]`` (its speed) after its ``late[survivor]``."""
+    return max((late[n] + models[n].path_cost(*line.lengths()) for n, line in lines.items()), default=0.0)
 
 
 def _reversed(line: _Line) -> _Line:
@@ -418,7 +430,7 @@ def _reversed(line: _Line) -> _Line:
     return _Line(line.coords[::-1].copy(), line.flags[::-1].copy(), line.ids[::-1].copy())
 
 
-def _plan_part(stretches: list[_Stretch], local, members, entries, cm: CostModel, router, late):
+def _plan_part(stretches: list[_Stretch], local, members, entries, models, router, late):
     """The survivors ``local`` (indices into ``members``) in one part: their lines, the best of the ways
     to share the work (each keeps to the stretch it stands in and the others' stretches are cut among
     them; the same with the stretches of the survivors who are ``late`` shared too; or the whole
@@ -451,9 +463,10 @@ def _plan_part(stretches: list[_Stretch], local, members, entries, cm: CostModel
     for heads, work, rws in ways:
         if not work:
             continue
-        cut = _intervals(_joined(work, router), [heads[n] for n in local], cm, router, prices, rws, late[local])
+        cut = _intervals(_joined(work, router), [heads[n] for n in local], [models[n] for n in local], router,
+                         prices, rws, late[local])
         candidates.append({**heads, **{int(local[i]): line for i, line in cut.items()}})
-    spans = np.array([_makespan(c, cm, late) for c in candidates])
+    spans = np.array([_makespan(c, models, late) for c in candidates])
     return candidates[int(np.flatnonzero(spans <= spans.min() * (1 + 1e-9))[0])]  # ties: the first
 
 
@@ -506,9 +519,10 @@ class _Chain:
         self.cost_prv = np.where(self.prv >= 0, cost[np.maximum(self.prv, 0)], -np.inf)
 
 
-def _intervals(chain: _Line, heads: list[_Line], cm: CostModel, router, prices: _Prices, rows, late):
+def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router, prices: _Prices, rows, late):
     """The contiguous pieces of the chain for the survivors who first do their ``heads``: each piece
-    driven from whichever of its ends is nearer (forward or backward), any survivor for any piece.
+    driven from whichever of its ends is nearer (forward or backward), any survivor for any piece,
+    each survivor's costs by its own model (``models``: a team of different speeds).
 
     For a makespan M, a survivor's farthest reach from a cut is monotone in the cut (a later cut
     costs less: the way to it grows by at most what the piece loses), so the best order is found by
@@ -516,18 +530,22 @@ def _intervals(chain: _Line, heads: list[_Line], cm: CostModel, router, prices: 
     bisection: the optimum of this family up to the chain's sampling and the approach prices; the
     lines built from it have exact costs.
     """
-    ch = _Chain(chain, cm)
+    by_model: dict[CostModel, _Chain] = {}  # one per speed of the team
+    chains = [by_model[cm] if cm in by_model else by_model.setdefault(cm, _Chain(chain, cm)) for cm in models]
+    ch = chains[0]  # the samples, and which of them sweep, are the same for every model
     m = len(heads)
-    offsets = np.asarray(late, dtype=float) + np.array([cm.path_cost(*h.lengths()) for h in heads])
-    beta = cm.beta
+    offsets = np.asarray(late, dtype=float) + np.array([cm.path_cost(*h.lengths()) for cm, h in zip(models, heads,
+                                                                                                   strict=True)])
     d = np.full((m, len(ch.arcs)), np.inf)  # cost of the way from each survivor to each sweeping point
     if len(ch.sweep_points):
-        d[:, ch.sweep_points] = beta * prices.lengths(rows, ch.points[ch.sweep_points])
+        d[:, ch.sweep_points] = (np.array([cm.beta for cm in models])[:, None]
+                                 * prices.lengths(rows, ch.points[ch.sweep_points]))
     # cost to the end of a piece ending at sample b, plus the way there: non-decreasing in b up to the
     # prices' rounding, made so (a cut may then be a hair earlier than it could be)
+    cost_prv = np.array([c.cost_prv for c in chains])
     with np.errstate(invalid="ignore"):  # -inf + inf before any sweeping point: replaced by -inf
         reach_back = np.maximum.accumulate(np.where(ch.prv[None, :] >= 0,
-                                                    ch.cost_prv[None, :] + d[:, np.maximum(ch.prv, 0)], -np.inf),
+                                                    cost_prv + d[:, np.maximum(ch.prv, 0)], -np.inf),
                                            axis=1)
     n = len(ch.arcs)
 
@@ -538,8 +556,9 @@ def _intervals(chain: _Line, heads: list[_Line], cm: CostModel, router, prices: 
         budget = M - offsets[j]
         if budget < 0:
             return a
-        b1 = int(ch.cost_prv.searchsorted(budget + ch.cost[s] - d[j, s], side="right")) - 1
-        b2 = int(reach_back[j].searchsorted(budget + ch.cost[s], side="right")) - 1
+        cj = chains[j]
+        b1 = int(cj.cost_prv.searchsorted(budget + cj.cost[s] - d[j, s], side="right")) - 1
+        b2 = int(reach_back[j].searchsorted(budget + cj.cost[s], side="right")) - 1
         return max(a, b1, b2)
 
     def solve(M):
@@ -560,11 +579,14 @@ def _intervals(chain: _Line, heads: list[_Line], cm: CostModel, router, prices: 
         return None
 
     # every survivor's cost is at least its head's, and all of them together at least the sweeping
-    lo = max(float(offsets.max()), (float(offsets.sum()) + cm.alpha * float(chain.lengths()[0])) / m)
+    # (the sweeping at the cheapest survivor's rate)
+    lo = max(float(offsets.max()),
+             (float(offsets.sum()) + min(cm.alpha for cm in models) * float(chain.lengths()[0])) / m)
     hi = lo
     if len(ch.sweep_points):  # one survivor doing it all from the first sweeping point is feasible
         first = ch.sweep_points[0]
-        hi = float((offsets + ch.cost_prv[-1] - ch.cost[first] + d[:, first]).min())
+        hi = float(min(offsets[j] + chains[j].cost_prv[-1] - chains[j].cost[first] + d[j, first]
+                       for j in range(m)))
     best = solve(hi * (1 + 1e-9))
     for _ in range(_BISECTIONS):
         if hi - lo <= _BISECT_REL * hi:
@@ -646,7 +668,7 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
     Raises
     ------
     TypeError, ValueError
-        For a plan without pieces or area, no survivor, an unknown robot index,
+        For a plan without pieces or area, a plan of different sweep radii, no survivor, an unknown robot index,
         progress of the wrong length, negative or beyond a path's length, ``late`` of
         the wrong length, negative or not finite,
         positions of the wrong shape or not finite, and survivors standing
@@ -706,6 +728,9 @@ def _replan(plan: Plan, progress: np.ndarray, survivors: list, positions: np.nda
         discs, ignored = np.zeros((0, 3)), 0
     members = np.asarray(survivors)
     late = late[members]
+    # a team of different speeds: each survivor's costs at its own speed (as plan_sweep(speeds=) cut them)
+    models = ([cm] * len(members) if plan.speeds is None
+              else speed_models(cm, [plan.speeds[i] for i in members]))
     entries = enter_in_map_terms(plan.area, r, positions[members], router, frame or LocalFrame(), clearance=clearance,
                                  robots=members)
     timings["router"] = time.perf_counter() - t
@@ -722,7 +747,7 @@ def _replan(plan: Plan, progress: np.ndarray, survivors: list, positions: np.nda
         if not len(local):  # no survivor can reach this part of the free space: its work stays undone
             unreached += sum(w.line.lengths()[0] for w in stretches)
             continue
-        lines.update(_plan_part(stretches, local, members, entries, cm, router, late))
+        lines.update(_plan_part(stretches, local, members, entries, models, router, late))
     timings["split"] = time.perf_counter() - t
 
     paths, l1, l2, turn = [LineString()] * k, [0.0] * k, [0.0] * k, [0.0] * k
@@ -766,6 +791,7 @@ def _replan(plan: Plan, progress: np.ndarray, survivors: list, positions: np.nda
         pieces=tuple(on_tour),
         area=plan.area,
         router=router,
+        speeds=plan.speeds,
     )
     # a plan whose robots were kept apart keeps them apart after the re-plan too (the survivors only)
     body = (plan.diagnostics.get("conflicts") or {}).get("robot_radius")

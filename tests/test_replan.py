@@ -167,6 +167,39 @@ def test_a_late_robot_gets_less_of_the_work(plans):
     assert replan(plan, progress, range(5), at, late=np.zeros(5)).makespan == pytest.approx(blind.makespan)
 
 
+def test_a_mixed_speed_team_keeps_its_speeds():
+    """A team of two fast and two slow robots (plan_sweep(speeds=)): the re-plan keeps the speeds, cuts the
+    work at each survivor's own speed (its planned time in seconds-like units beats the speed-blind cut's at
+    the same speeds), covers the work left, and its speed-1 survivor gets more sweeping than either slow one."""
+    import dataclasses
+
+    area = builtin_map("kurabayashi1996")
+    speeds = [1.0, 1.0, 0.5, 0.5]
+    plan = plan_sweep(area, 4, R, speeds=speeds)
+    t = 0.25 * max(plan.times)
+    progress = [min(t * v, p.length) for v, p in zip(speeds, plan.paths, strict=True)]
+    at = _at(plan, progress)
+    new = replan(plan, progress, [0, 2, 3], at)
+    assert new.speeds == speeds
+    blind = dataclasses.replace(replan(dataclasses.replace(plan, speeds=None), progress, [0, 2, 3], at),
+                                speeds=speeds)
+    assert max(new.times) < 0.9 * max(blind.times)
+    assert new.sweep_lengths[0] > max(new.sweep_lengths[2], new.sweep_lengths[3])
+    driven = [substring(p, 0, d) for p, d in zip(plan.paths, progress, strict=True) if d > 0]
+    missed, unswept = _missed(plan, new, area, driven)
+    assert missed <= 1e-3 * unswept, missed / unswept
+    _check_inside(new, area)
+    again = replan(new, [0.0] * 4, [0, 2], _at(new, [0.0] * 4, at))  # a re-plan of the re-plan keeps them too
+    assert again.speeds == speeds and again.paths[3].is_empty
+
+
+def test_a_mixed_radius_team_is_refused_clearly():
+    plan = plan_sweep(builtin_map("kurabayashi1996"), 3, None, radii=[15.0, 15.0, 10.0])
+    at = _at(plan, [0.0] * 3)
+    with pytest.raises(ValueError, match="different sweep radii.*plan_sweep"):
+        replan(plan, [0.0] * 3, [0, 1], at)
+
+
 def test_failed_body_as_an_obstacle(plans):
     """Robot 2 failed where it stands, its body a disc the survivors' centres keep out of: the new paths go
     round it, the work through it is given up and counted, the rest of the work left is covered."""
