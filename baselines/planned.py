@@ -439,6 +439,12 @@ class PlannedSweepPolicy(TeamPolicy):
         segment = shapely.LineString([p, target]) if np.hypot(*(target - p)) > 1e-12 else shapely.Point(p)
         blocked = bool((shapely.distance(segment, shapely.points(bodies)) < keep_off).any())
         way = self._detour.get(agent)
+        if blocked and way is not None and way[0]:
+            # a way found from where the robot stood earlier may lead into a body now (it was pushed, or it
+            # is pressed against one): found afresh from here
+            leg = shapely.LineString([p, way[0][0]]) if np.hypot(*(way[0][0] - p)) > 1e-12 else shapely.Point(p)
+            if (shapely.distance(leg, shapely.points(bodies)) < 2.0 * self.sim.robot_radius - 1e-6).any():
+                way = None
         if blocked and (way is None or way[1] != f.s):
             try:
                 line = self._walkable().path(p, target)

@@ -162,6 +162,23 @@ def test_the_replan_keeps_off_a_failed_body(failed_body):
     env.close()
 
 
+def test_a_mixed_speed_team_replans_at_its_speeds_and_reaches_the_goal():
+    """Two fast robots and a slow one; the slow one fails and its body stays: the re-plan keeps the team's
+    speeds, and a survivor pressed against the failed body finds its way round it afresh (it pushed into
+    the body for good when the way it had found earlier led through it)."""
+    env = sweep_env.parallel_env(area="cross", n_robots=3, sweep_radius=15.0, max_speed=[2.0, 2.0, 1.0],
+                                 failures={"robot_2": 2.0})
+    obs, _ = env.reset(seed=0)
+    pol = PlannedSweepPolicy()
+    pol.reset(env, 0)
+    assert pol.plan.speeds == [1.0, 1.0, 0.5]
+    while env.agents:
+        obs, *_ = env.step(pol.act(obs))
+    assert pol.replans == 1 and pol.plan.speeds == [1.0, 1.0, 0.5]
+    assert env.unwrapped.coverage >= 0.99
+    env.close()
+
+
 def test_every_policy_of_a_seed_loses_the_same_robots():
     drawn = {RunSpec(p, "cross", 5, seed=3, failures=((2, 10.0),)).fault_schedule()[0] == {} for p in TEAMS}
     assert drawn == {False}
