@@ -9,6 +9,7 @@ only strings them together, per connected part of the free space, and
 distributes the robots among the parts. :func:`plan_sweep` reads as its steps:
 
     _check_request        every argument, before any work (bounded by max_area_ratio)
+    (method="hybrid": headland rings and interior lanes, planners.hybrid, tried beside the rings)
     _robots_for_parts     which robots may serve which part of the free space
     per part (_plan_part):
       _candidates         the path graph for each ring spacing (built side by side in threads)
@@ -49,6 +50,7 @@ from .conflicts import resolve_conflicts
 from .contours import contour_rings
 from .frame import enter_in_map_terms, plan_to_map
 from .graph import build_graph
+from .hybrid import HYBRID_RINGS, hybrid_paths
 from .inputs import (
     MAX_AREA_RATIO,
     check_cost_model,
@@ -74,13 +76,16 @@ from .split import Piece, robot_path, speed_models, split_tour
 from .starts import Entries, check_clearance
 from .visibility import FreeSpaceRouter
 
-__all__ = ["AUTO_SPACING", "SPACING_TIE", "PartGraph", "PartTour", "generate_paths", "graph_for_part", "plan_sweep",
-           "tour_for_part", "unswept_area"]
+__all__ = ["AUTO_SPACING", "METHODS", "SPACING_TIE", "PartGraph", "PartTour", "check_method", "generate_paths",
+           "graph_for_part", "plan_sweep", "tour_for_part", "unswept_area"]
 
 #: Ring spacings tried by ``spacing="auto"``, as multiples of r, widest first.
 AUTO_SPACING = (2.0, 1.75, 1.6)
 #: Relative margin within which ``spacing="auto"`` prefers a wider spacing.
 SPACING_TIE = 0.01
+#: The path layouts ``plan_sweep(method=...)`` knows: the paper's contour rings, and headland rings
+#: with lanes or medial lines in the interior (:mod:`planners.hybrid`) tried beside them.
+METHODS = ("kurabayashi1996", "hybrid")
 
 
 def _grid(*geoms) -> float:
@@ -336,6 +341,7 @@ class _Request:
     coverage: float
     frame: LocalFrame = LocalFrame()  # area, free and starts are in this local frame (see areas.frame)
     speeds: list | None = None  # each robot's speed (None: one speed for all)
+    method: str = "kurabayashi1996"
 
 
 @dataclass
@@ -361,8 +367,27 @@ class _Assignment(NamedTuple):
     piece: Piece
 
 
+def check_method(method) -> str:
+    """``method`` checked: one of :data:`METHODS`.
+
+    Examples
+    --------
+    >>> check_method("hybrid")
+    'hybrid'
+    >>> check_method("rings")
+    Traceback (most recent call last):
+    ...
+    ValueError: method must be one of 'kurabayashi1996', 'hybrid', got 'rings'
+    """
+    if not isinstance(method, str):
+        raise TypeError(f"method must be a string, one of {', '.join(map(repr, METHODS))}, got {method!r}")
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}")
+    return method
+
+
 def _check_request(area, n_robots, radius, *, starts, start_clearance, cost_model, spacing, coverage, speed,
-                   turn_rate, max_area_ratio, speeds=None) -> _Request:
+                   turn_rate, max_area_ratio, speeds=None, method="kurabayashi1996") -> _Request:
     """Step 0: every argument, before any work; the map moved into its local frame."""
     given = validate_area(area)
     frame = LocalFrame.of(given)
@@ -392,7 +417,8 @@ def _check_request(area, n_robots, radius, *, starts, start_clearance, cost_mode
     else:
         check_work(poly, float(spacing), "spacing", max_area_ratio)
         factors = (float(spacing) / r,)
-    return _Request(poly, k, r, free, cost_model, start_arr, clearance, factors, float(coverage), frame, speeds)
+    return _Request(poly, k, r, free, cost_model, start_arr, clearance, factors, float(coverage), frame, speeds,
+                    method)
 
 
 def _listing(parts, indices, frame: LocalFrame) -> str:
@@ -428,19 +454,30 @@ def _robots_for_parts(req: _Request, parts, router) -> tuple[np.ndarray | None, 
     return part_of, entries
 
 
+def _layouts(part, req: _Request):
+    """The path layouts tried for one part: ``(spacing factor, lines)``, the rings for each spacing,
+    and for ``method="hybrid"`` also each number of headland rings with the interior's lanes."""
+    r = req.r
+    for f in req.factors:
+        yield f, contour_rings(part, f * r)
+    if req.method == "hybrid":
+        for f in req.factors:
+            for n in HYBRID_RINGS:
+                yield f, hybrid_paths(part, r, n_rings=n, spacing=f * r)
+
+
 def _candidates(part, req: _Request, router, budget: float, timings: dict, repairs: Repairs) -> list[PartGraph]:
     """Step 2: the path graph for each ring spacing (one per spacing, in the order tried)."""
     r = req.r
     keys, todo = [], {}
-    for f in req.factors:
+    t = time.perf_counter()
+    for f, rings in _layouts(part, req):
         # everything after the rings depends on the rings alone: spacings that give the same
         # rings (the offsets vanish after the same ring) give the same graph
-        t = time.perf_counter()
-        rings = contour_rings(part, f * r)
         key = tuple(shapely.to_wkb(np.asarray(rings, dtype=object)).tolist()) if rings else ()
-        _add_time(timings, "paths", time.perf_counter() - t)
         keys.append(key)
         todo.setdefault(key, (f, rings))
+    _add_time(timings, "paths", time.perf_counter() - t)
 
     def build(item):
         f, rings = item
@@ -502,9 +539,30 @@ def _plan_part(index: int, part, req: _Request, router, timings: dict, repairs: 
     """Steps 2-4 for one connected part of the free space."""
     coverable = shapely.buffer(part, req.r, quad_segs=QUAD_SEGS)
     budget = (1.0 - req.coverage) * coverable.area
-    best = _pick_candidate(_candidates(part, req, router, budget, timings, repairs))
-    tour, lost, n_cuts = _cut_tour(best, part, req.r, budget, coverable, timings, repairs)
+    cands = _candidates(part, req, router, budget, timings, repairs)
+    if req.method == "hybrid":
+        # the spiral cuts shorten the layouts by very different amounts (a medial line linked to
+        # the rings loses its link walked twice): every distinct layout's cut tour is compared
+        best, (tour, lost, n_cuts) = _shortest_cut(cands, part, req.r, budget, coverable, timings, repairs)
+    else:
+        best = _pick_candidate(cands)
+        tour, lost, n_cuts = _cut_tour(best, part, req.r, budget, coverable, timings, repairs)
     return _PartPlan(index, part, coverable, tour, best.graph, best.leftover, best.n_links, lost, n_cuts)
+
+
+def _shortest_cut(cands: list[PartGraph], part, r: float, budget: float, coverable, timings: dict,
+                  repairs: Repairs):
+    """The candidate whose cut tour is shortest (the first listed on a tie), with that cut tour."""
+    best = None
+    seen: set[int] = set()
+    for pg in cands:
+        if id(pg) in seen:  # spacings that gave the same rings share one candidate
+            continue
+        seen.add(id(pg))
+        cut = _cut_tour(pg, part, r, budget, coverable, timings, repairs)
+        if best is None or cut[0].length < best[1][0].length * (1 - 1e-12):
+            best = (pg, cut)
+    return best
 
 
 def _allocate(makespan_of, n_parts: int, k: int) -> list[int]:
@@ -610,6 +668,7 @@ def _diagnostics(req: _Request, part_plans: list[_PartPlan], assignment: list[_A
         "start_clearance": req.start_clearance,
         "repairs": repairs.as_dict(),
         "timings": timings,
+        "method": req.method,
     }
 
 
@@ -630,6 +689,7 @@ def plan_sweep(
     radii=None,
     avoid_conflicts: bool = True,
     robot_radius: float | None = None,
+    method: str = "kurabayashi1996",
 ) -> Plan:
     """Plan a cooperative sweep of ``area`` by ``n_robots`` discs of radius ``radius``.
 
@@ -684,6 +744,14 @@ def plan_sweep(
     robot_radius : float, optional
         The body radius kept apart (default ``start_clearance`` if it is > 0, else
         0.6 r, the environment's default body).
+    method : {"kurabayashi1996", "hybrid"}
+        The path layout. ``"kurabayashi1996"`` (default): the paper's contour
+        rings at each spacing tried, the shortest estimated tour kept.
+        ``"hybrid"``: also headlands and swaths (:mod:`planners.hybrid`: 1-3
+        rings along the walls, the interior swept by lanes or its medial axis),
+        and the layout whose tour after the spiral cuts is shortest is kept, so
+        it is never longer than the paper's; planning takes several times longer.
+        Not with differing ``radii``.
 
     Returns
     -------
@@ -712,6 +780,7 @@ def plan_sweep(
     {}
     """
     t_start = time.perf_counter()
+    check_method(method)
     check_bool(avoid_conflicts, "avoid_conflicts")
     if robot_radius is not None:
         check_number(robot_radius, "robot_radius", minimum=0.0)
@@ -723,6 +792,10 @@ def plan_sweep(
                              f"min(radii) = {min(radii):g})")
         if len(set(radii)) > 1:
             from .mixed import plan_mixed
+
+            if method != "kurabayashi1996":
+                raise ValueError(f"method={method!r} is not available with differing radii (the mixed planner "
+                                 f"lays its own rings per strip): use method='kurabayashi1996'")
 
             # a map far from the origin: planned in its local frame (areas.frame), as below
             frame = LocalFrame.of(validate_area(area))
@@ -738,7 +811,7 @@ def plan_sweep(
         radius = radii[0]
     req = _check_request(area, n_robots, radius, starts=starts, start_clearance=start_clearance,
                          cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
-                         turn_rate=turn_rate, max_area_ratio=max_area_ratio, speeds=speeds)
+                         turn_rate=turn_rate, max_area_ratio=max_area_ratio, speeds=speeds, method=method)
     body = (req.start_clearance if req.start_clearance > 0 else 0.6 * req.r) if robot_radius is None else \
         float(robot_radius)
     timings: dict[str, float] = {}
