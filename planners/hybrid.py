@@ -166,7 +166,7 @@ def candidate_angles(ground, n: int = LANE_DIRECTIONS) -> list[float]:
     Examples
     --------
     >>> from shapely.geometry import box
-    >>> candidate_angles(box(0, 0, 100, 60))
+    >>> [round(a, 6) for a in candidate_angles(box(0, 0, 100, 60))]
     [0.0, 1.570796]
     """
     angles: list[float] = []
@@ -175,7 +175,7 @@ def candidate_angles(ground, n: int = LANE_DIRECTIONS) -> list[float]:
         a = math.atan2(dy, dx) % math.pi
         a = 0.0 if abs(a - math.pi) < 1e-9 else a
         if all(min(abs(a - b), math.pi - abs(a - b)) > 1e-3 for b in angles):
-            angles.append(round(a, 6))
+            angles.append(a)
 
     rect = shapely.oriented_envelope(ground)
     if isinstance(rect, Polygon):

@@ -50,7 +50,7 @@ from .conflicts import resolve_conflicts
 from .contours import contour_rings
 from .frame import enter_in_map_terms, plan_to_map
 from .graph import build_graph
-from .hybrid import HYBRID_RINGS, hybrid_paths
+from .hybrid import HYBRID_RINGS, hybrid_paths, interior
 from .inputs import (
     MAX_AREA_RATIO,
     check_cost_model,
@@ -463,7 +463,9 @@ def _layouts(part, req: _Request):
     if req.method == "hybrid":
         for f in req.factors:
             for n in HYBRID_RINGS:
-                yield f, hybrid_paths(part, r, n_rings=n, spacing=f * r)
+                # one headland ring is the same at every spacing; with no interior left the layout is the rings'
+                if (n > 1 or f == req.factors[0]) and not interior(part, r, n, f * r)[1].is_empty:
+                    yield f, hybrid_paths(part, r, n_rings=n, spacing=f * r)
 
 
 def _candidates(part, req: _Request, router, budget: float, timings: dict, repairs: Repairs) -> list[PartGraph]:

@@ -1,0 +1,163 @@
+"""plan_sweep(method="hybrid"): headland rings and interior lanes (planners.hybrid)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from shapely.geometry import LineString, box
+
+from areas import QUAD_SEGS, builtin_map, coverable_region, free_space, map_names, random_area
+from planners import plan_sweep
+from planners.hybrid import candidate_angles, hybrid_paths, interior, lanes
+
+R = 15.0
+MAPS = list(map_names())
+#: T / area bound of method="kurabayashi1996" at r = 15 on 2026-12-17 (benchmarks/planner_quality.py).
+TARGET_GEOMEAN = 1.18
+
+
+@pytest.fixture(scope="module")
+def plans():
+    """Both methods' plans of every built-in map at r = 15 (one robot: T does not depend on k)."""
+    out = {}
+    for name in MAPS:
+        area = builtin_map(name)
+        out[name] = {m: plan_sweep(area, 1, R, method=m) for m in ("kurabayashi1996", "hybrid")}
+    return out
+
+
+def _coverage(plan, area, r):
+    cov = coverable_region(area, r)
+    return plan.swept_area(quad_segs=16).intersection(cov).area / cov.area
+
+
+@pytest.mark.parametrize("name", MAPS)
+def test_hybrid_sweeps_the_coverable_area_inside_the_free_space(plans, name):
+    area, plan = builtin_map(name), plans[name]["hybrid"]
+    assert _coverage(plan, area, R) >= 0.9995
+    assert plan.diagnostics["coverage"] >= 0.9995
+    assert plan.diagnostics["repairs"] == {}
+    assert plan.diagnostics["method"] == "hybrid"
+    free = shapely.buffer(free_space(area, R), 1e-7 * R)
+    for path in plan.paths:
+        assert free.covers(path)
+
+
+@pytest.mark.parametrize("name", MAPS)
+def test_hybrid_is_never_longer_than_the_papers_layout(plans, name):
+    assert plans[name]["hybrid"].tour_length <= plans[name]["kurabayashi1996"].tour_length * (1 + 1e-12)
+
+
+def test_hybrid_shortens_the_l_room():
+    # after the C-space edge the interior is an L-shaped strip 2r wide: its medial axis sweeps it once,
+    # where the paper's rings drive the collapsed inner ring out and back (T 1152.0)
+    plan = plan_sweep(builtin_map("l_room"), 1, R, method="hybrid")
+    assert plan.tour_length < 1060.0
+    assert plan.tour_length / plan.diagnostics["area_bound_tour"] < 1.18
+
+
+@pytest.mark.xfail(strict=False, reason="issue 14 section 3: the hybrid reaches a geometric mean T / area bound of "
+                   "1.228 at r = 15 (1.246 for the paper's rings); pillar_hall (1.44, its 12 pillars' C-space circles "
+                   "must be driven) and rooms whose width is not a multiple of 2r keep it above 1.18")
+def test_geometric_mean_reaches_the_target(plans):
+    ratios = [p["hybrid"].tour_length / p["hybrid"].diagnostics["area_bound_tour"] for p in plans.values()]
+    assert math.exp(np.mean(np.log(ratios))) <= TARGET_GEOMEAN
+
+
+@pytest.mark.parametrize("name", ["kurabayashi1996", "cross", "l_room"])
+def test_hybrid_at_r30_covers_and_is_no_longer(name):
+    area = builtin_map(name)
+    paper, hybrid = (plan_sweep(area, 3, 30.0, method=m) for m in ("kurabayashi1996", "hybrid"))
+    assert hybrid.tour_length <= paper.tour_length * (1 + 1e-12)
+    assert _coverage(hybrid, area, 30.0) >= 0.9995
+
+
+def test_hybrid_is_deterministic():
+    area = builtin_map("l_room")
+    a, b = (plan_sweep(area, 3, R, method="hybrid") for _ in range(2))
+    assert a.tour_length == b.tour_length and a.costs == b.costs
+    for pa, pb in zip(a.paths, b.paths, strict=True):
+        assert np.array_equal(np.asarray(pa.coords), np.asarray(pb.coords))
+
+
+def test_default_method_is_the_papers():
+    area = builtin_map("cross")
+    a, b = plan_sweep(area, 2, R), plan_sweep(area, 2, R, method="kurabayashi1996")
+    assert a.tour_length == b.tour_length and a.diagnostics["method"] == "kurabayashi1996"
+
+
+@pytest.mark.parametrize("w, h, r", [(180.0, 80.0, 10.0), (200.0, 100.0, 15.0), (97.0, 61.0, 7.0), (50.0, 50.0, 5.0)])
+def test_lanes_of_a_rectangle_have_their_exact_length(w, h, r):
+    free = box(0, 0, w, h)
+    region, ground = interior(free, r, 1, 2 * r)
+    assert ground.equals(box(r, r, w - r, h - r))
+    for angle, along, across in ((0.0, w, h), (math.pi / 2, h, w)):
+        got = lanes(region, ground, r, angle)
+        n = math.ceil((across - 2 * r) / (2 * r) - 1e-9)
+        d = (across - 2 * r) / n
+        # n lanes, each the ground's length along them, joined at alternate ends by n - 1 turns d long
+        assert len(got) == 1
+        assert got[0].length == pytest.approx(n * (along - 2 * r) + (n - 1) * d, rel=1e-12)
+    paths = hybrid_paths(free, r, n_rings=1)
+    assert paths[0].length == pytest.approx(2 * (w + h), rel=1e-12)  # the C-space edge
+    lane_len = min(n * (a - 2 * r) + (n - 1) * (c - 2 * r) / n for a, c in ((w, h), (h, w))
+                   for n in [math.ceil((c - 2 * r) / (2 * r) - 1e-9)])
+    assert sum(p.length for p in paths[1:]) == pytest.approx(lane_len, rel=1e-12)
+
+
+def test_a_rectangle_is_swept_completely():
+    area = box(0, 0, 200, 100)
+    plan = plan_sweep(area, 2, 15.0, method="hybrid")
+    assert _coverage(plan, area, 15.0) >= 0.9995
+    assert plan.tour_length <= plan_sweep(area, 2, 15.0).tour_length * (1 + 1e-12)
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), r=st.sampled_from([4.0, 6.0, 9.0]), n=st.integers(1, 2))
+def test_lanes_sweep_all_the_rings_leave(seed, r, n):
+    area = random_area(seed, sweep_radius=r)
+    for part in shapely.get_parts(free_space(area, r)):
+        region, ground = interior(part, r, n, 2 * r)
+        for piece in shapely.get_parts(ground):
+            if piece.is_empty:
+                continue
+            for angle in candidate_angles(piece):
+                got = lanes(region, piece, r, angle)
+                swept = shapely.union_all([shapely.buffer(ln, r, quad_segs=QUAD_SEGS) for ln in got])
+                # the discs are polygons of QUAD_SEGS segments a quarter: they reach r cos(pi / 4q) at least
+                assert shapely.difference(piece, swept).area <= 1e-3 * r * piece.length
+                tol = shapely.buffer(region, 1e-7 * r)
+                assert all(tol.covers(ln) for ln in got)
+
+
+@settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000))
+def test_hybrid_on_random_areas(seed):
+    area = random_area(seed, sweep_radius=R)
+    plan = plan_sweep(area, 2, R, method="hybrid")
+    assert _coverage(plan, area, R) >= 0.9995
+    free = shapely.buffer(free_space(area, R), 1e-7 * R)
+    assert all(free.covers(p) for p in plan.paths)
+    assert plan.tour_length <= plan_sweep(area, 2, R).tour_length * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("method, error", [("rings", ValueError), ("Hybrid", ValueError), ("", ValueError),
+                                           (None, TypeError), (1, TypeError), (["hybrid"], TypeError)])
+def test_bad_method_is_refused_before_any_work(method, error):
+    with pytest.raises(error, match="method must be"):
+        plan_sweep(builtin_map("cross"), 2, R, method=method)
+
+
+def test_hybrid_with_differing_radii_is_refused():
+    with pytest.raises(ValueError, match="not available with differing radii"):
+        plan_sweep(builtin_map("cross"), 3, None, radii=[15, 15, 10], method="hybrid")
+
+
+def test_lanes_of_nothing():
+    assert lanes(box(0, 0, 10, 10), shapely.Polygon(), 1.0, 0.0) == []
+    assert isinstance(hybrid_paths(box(0, 0, 10, 10), 10.0)[0], LineString)
