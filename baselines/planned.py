@@ -110,7 +110,8 @@ def team_plan_options(planner, sim) -> dict:
     speeds, radii = np.asarray(sim.max_speeds, float), np.asarray(sim.sweep_radii, float)
     if np.ptp(speeds) and "speeds" in params:
         out["speeds"] = (speeds / speeds.max()).tolist()
-    if np.ptp(radii) and "radii" in params:
+    # a planner that sweeps with one radius only (plan_boustrophedon) plans at the smallest
+    if np.ptp(radii) and "radii" in params and getattr(planner, "mixed_radii", True):
         out["radii"] = radii.tolist()
     return out
 

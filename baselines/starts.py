@@ -152,19 +152,22 @@ def planned_starts(sim) -> np.ndarray:
     """The starts of the paths of the contour-parallel plan for the env's map, team and radius (no starts).
 
     The plan is :func:`planners.plan_sweep` with the cost model the planned policy uses
-    (:func:`baselines.planned.team_cost_model`) and no other options; a robot left without
-    a path keeps its current position. The starts are kept per process for each map, team,
-    radius and cost model (every team of a comparison asks for the same ones).
+    (:func:`baselines.planned.team_cost_model`) and a mixed team's speeds and radii as it
+    plans them (:func:`baselines.planned.team_plan_options`), no other options; a robot left
+    without a path keeps its current position. The starts are kept per process for each map,
+    team, radius and cost model (every team of a comparison asks for the same ones).
     """
     from planners import plan_sweep
 
-    from .planned import team_cost_model
+    from .planned import team_cost_model, team_plan_options
 
     cost, _ = team_cost_model(sim)
-    key = (sim.area.wkt, sim.n_robots, float(sim.sweep_radius), float(sim.robot_radius), repr(cost))
+    team = team_plan_options(plan_sweep, sim)
+    key = (sim.area.wkt, sim.n_robots, float(sim.sweep_radius), float(sim.robot_radius), repr(cost),
+           repr(sorted(team.items())))
     if key not in _PLANNED:
         plan = plan_sweep(sim.area, sim.n_robots, sim.sweep_radius, cost_model=cost,
-                          start_clearance=min(sim.robot_radius, 0.999 * sim.sweep_radius))
+                          start_clearance=min(sim.robot_radius, 0.999 * sim.sweep_radius), **team)
         if len(_PLANNED) >= _CACHE_SIZE:
             _PLANNED.pop(next(iter(_PLANNED)))
         _PLANNED[key] = [None if path.is_empty else tuple(path.coords[0]) for path in plan.paths]

@@ -48,7 +48,15 @@ from areas.checks import check_bool, check_number
 from areas.frame import LocalFrame
 from planners.conflicts import resolve_conflicts
 from planners.frame import enter_in_map_terms, plan_to_map
-from planners.inputs import MAX_AREA_RATIO, check_cost_model, check_starts, check_work, validate_inputs
+from planners.inputs import (
+    MAX_AREA_RATIO,
+    check_cost_model,
+    check_per_robot,
+    check_robots,
+    check_starts,
+    check_work,
+    validate_inputs,
+)
 from planners.plan import PathPiece, Plan, Tour
 from planners.repairs import Repairs
 from planners.split import robot_path, split_tour
@@ -560,10 +568,11 @@ def _best_tour(free, router: FreeSpaceRouter, r: float, spacing: float, angles):
     return (*best, tried)
 
 
-def _split_plan(tour: Tour, k: int, r: float, cm, starts, entries, router: FreeSpaceRouter, area) -> Plan:
-    """The min-max cut of the tour among k robots, as a Plan (diagnostics still to fill)."""
+def _split_plan(tour: Tour, k: int, r: float, cm, starts, entries, router: FreeSpaceRouter, area,
+                speeds=None, radii=None) -> Plan:
+    """The min-max cut of the tour among k robots (by time with ``speeds``), as a Plan (diagnostics still to fill)."""
     approach = None if starts is None else entries.approach(router, np.arange(k))
-    pieces = split_tour(tour, k, cost_model=cm, starts=starts, approach=approach)
+    pieces = split_tour(tour, k, cost_model=cm, starts=starts, approach=approach, speeds=speeds)
     paths = [LineString()] * k
     on_tour = [None] * k
     L1, L2, th = [0.0] * k, [0.0] * k, [0.0] * k
@@ -583,12 +592,29 @@ def _split_plan(tour: Tour, k: int, r: float, cm, starts, entries, router: FreeS
         pieces=tuple(on_tour),
         area=area,
         router=router,
+        speeds=speeds,
+        radii=radii,
     )
 
 
 # ---------------------------------------------------------------------------
 # public entry point
 # ---------------------------------------------------------------------------
+
+
+def _check_radii(radii, n_robots, radius):
+    """The one radius the direction-parallel plan sweeps with (``radius``, or the value of equal ``radii``),
+    and the radii to record."""
+    if radii is None:
+        return radius, None
+    radii = check_per_robot(radii, check_robots(n_robots), "radii")
+    if len(set(radii)) > 1:
+        raise ValueError(f"plan_boustrophedon sweeps with one radius, got radii {radii}: its sweep lines suit one "
+                         f"disc; plan robots of different sweep radii with plan_sweep(area, k, None, radii=...), "
+                         f"which gives each radius its own region")
+    if radius is not None and check_number(radius, "radius") != radii[0]:
+        raise ValueError(f"radius = {radius!r} and radii = {radii}: with radii, give radius=None (or {radii[0]:g})")
+    return radii[0], radii
 
 
 def plan_boustrophedon(
@@ -606,6 +632,8 @@ def plan_boustrophedon(
     max_area_ratio=MAX_AREA_RATIO,
     avoid_conflicts=True,
     robot_radius=None,
+    speeds=None,
+    radii=None,
 ) -> Plan:
     """Plan direction-parallel sweeping for k robots (the paper's Fig. 6 comparison).
 
@@ -643,6 +671,16 @@ def plan_boustrophedon(
     avoid_conflicts, robot_radius
         As in :func:`planners.plan_sweep`: waits that keep bodies of ``robot_radius``
         (default ``start_clearance``, else 0.6 r) apart (:func:`planners.conflicts.resolve_conflicts`).
+    speeds : sequence of float, optional
+        Each robot's speed, as in :func:`planners.plan_sweep`: the one tour is cut so that the
+        largest *time* is least, and which robot takes which piece is searched too
+        (:func:`planners.split.split_tour`); ``turn_rate`` may be given, ``speed`` not.
+        ``plan.times`` gives each robot's planned time.
+    radii : sequence of float, optional
+        Each robot's sweep radius. Only equal radii are planned (``radius`` None or their
+        value): the sweep lines of one spacing suit one disc, so robots of different sweep
+        radii are refused with a pointer to ``plan_sweep(radii=...)``, which gives each its
+        own region.
 
     Returns
     -------
@@ -673,9 +711,13 @@ def plan_boustrophedon(
     True
     >>> bool(abs(sum(plan.costs) - sum(plan.wait_times) - sum(p.length for p in plan.paths)) < 1e-6)
     True
+    >>> timed = plan_boustrophedon(builtin_map("cross"), 3, 15.0, speeds=[1.0, 1.0, 0.5], avoid_conflicts=False)
+    >>> bool(max(timed.times) < max(c / v for c, v in zip(plan.costs, [1.0, 1.0, 0.5])))
+    True
     """
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
+    radius, radii = _check_radii(radii, n_robots, radius)
     # a map far from the origin is planned in its local frame (areas.frame) and the plan shifted back
     given = validate_area(area)
     frame = LocalFrame.of(given)
@@ -684,7 +726,14 @@ def plan_boustrophedon(
     s = _check_spacing(spacing, r)
     check_work(poly, s, "spacing", max_area_ratio)
     angles = _check_angle(angle)
-    cm = check_cost_model(cost_model, speed, turn_rate)
+    if speeds is not None:
+        speeds = check_per_robot(speeds, k, "speeds")
+        if speed is not None:
+            raise ValueError("give either speed (one for all robots) or speeds (one per robot), not both")
+        # each robot's time: the team's unit-speed cost at its own speed, as in plan_sweep
+        cm = check_cost_model(cost_model) if turn_rate is None else check_cost_model(cost_model, 1.0, turn_rate)
+    else:
+        cm = check_cost_model(cost_model, speed, turn_rate)
     clearance = check_clearance(start_clearance, r)
     check_bool(avoid_conflicts, "avoid_conflicts")
     if robot_radius is not None:
@@ -704,7 +753,7 @@ def plan_boustrophedon(
     timings["tour"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    plan = _split_plan(tour, k, r, cm, st, entries, router, poly)
+    plan = _split_plan(tour, k, r, cm, st, entries, router, poly, speeds, radii)
     timings["split"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -741,3 +790,8 @@ def plan_boustrophedon(
         plan = resolve_conflicts(plan, float(body))
         timings["conflicts"] = time.perf_counter() - t
     return plan_to_map(plan, frame)
+
+
+#: It refuses different sweep radii (see ``radii``): a mixed team's harness then plans it at the
+#: smallest radius (:func:`baselines.planned.team_plan_options`).
+plan_boustrophedon.mixed_radii = False

@@ -115,8 +115,8 @@ def main(argv=None) -> int:
         parser.error("--turn-rate needs --speed or --speeds")
     if args.speed is not None and args.speeds is not None:
         parser.error("give --speed (one for all) or --speeds (one per robot), not both")
-    if (args.speeds or args.radii) and args.planner != "contour":
-        parser.error("--speeds and --radii need --planner contour")
+    if args.radii and len(set(args.radii)) > 1 and args.planner != "contour":
+        parser.error("different --radii need --planner contour (boustrophedon sweeps with one radius)")
     given = [len(v) for v in (args.speeds, args.radii) if v]
     if args.robots is None:
         args.robots = given[0] if given else 5

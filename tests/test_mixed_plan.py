@@ -376,7 +376,84 @@ def test_sweep_plan_refuses_bad_teams(capsys):
     assert main(["cross", "--robots", "3", "--radii", "15", "10"]) == 2
     assert "radii has 2 values for 3 robots" in capsys.readouterr().err
     for argv in (["cross", "--speed", "1", "--speeds", "1", "1"], ["cross", "--planner", "boustrophedon",
-                                                                   "--speeds", "1", "1"]):
+                                                                   "--radii", "15", "10"]):
         with pytest.raises(SystemExit) as exc:
             main(argv)
         assert exc.value.code == 2
+
+
+def test_sweep_plan_boustrophedon_takes_speeds(tmp_path, capsys):
+    from planners.cli import main
+
+    out = tmp_path / "plan.json"
+    assert main(["cross", "--planner", "boustrophedon", "--speeds", "1", "1", "0.5", "--out", str(out)]) == 0
+    assert "planned time max t_i" in capsys.readouterr().out
+    assert Plan.from_json(out).speeds == [1.0, 1.0, 0.5]
+
+
+# -- the direction-parallel planner and the planned starts with mixed teams ----------------------------------
+
+
+@pytest.fixture(scope="module")
+def boustrophedon_plans():
+    from planners import plan_boustrophedon
+
+    cross = builtin_map("cross")
+    return (plan_boustrophedon(cross, 3, 15.0, avoid_conflicts=False),
+            plan_boustrophedon(cross, 3, 15.0, speeds=[1.0, 1.0, 0.5], avoid_conflicts=False),
+            plan_boustrophedon(cross, 3, 15.0, speeds=[1.0, 1.0, 0.5]))
+
+
+def test_boustrophedon_cuts_its_tour_by_time(boustrophedon_plans):
+    plain, timed, waited = boustrophedon_plans
+    assert timed.tours[0].coords.tobytes() == plain.tours[0].coords.tobytes()  # the same tour, another cut
+    assert timed.speeds == [1.0, 1.0, 0.5] and plain.speeds is None
+    v = [1.0, 1.0, 0.5]
+    length_balanced = max(c / s for c, s in zip(plain.costs, v, strict=True))
+    assert max(timed.times) < 0.9 * length_balanced
+    assert min(timed.times) >= 0.99 * max(timed.times)  # every robot within 1 % of the makespan
+    # the slow robot drives half as far as each fast one
+    slow = timed.sweep_lengths[2] + timed.deadhead_lengths[2]
+    assert slow == pytest.approx(0.5 * (timed.sweep_lengths[0] + timed.deadhead_lengths[0]), rel=0.02)
+    assert waited.diagnostics["conflicts"]["left"] == 0 and waited.conflicts(9.0) == []
+    assert Plan.from_json(waited.to_json()).times == pytest.approx(waited.times, rel=1e-12)
+
+
+def test_boustrophedon_plans_one_radius_only():
+    from planners import plan_boustrophedon
+
+    a = box(0, 0, 200, 100)
+    plain, same = plan_boustrophedon(a, 2, 10.0), plan_boustrophedon(a, 2, None, radii=[10, 10])
+    assert [p.wkb for p in same.paths] == [p.wkb for p in plain.paths] and same.radii == [10.0, 10.0]
+    with pytest.raises(ValueError, match=r"plan_boustrophedon sweeps with one radius.*plan_sweep\(area, k, None"):
+        plan_boustrophedon(a, 2, None, radii=[15, 10])
+    with pytest.raises(ValueError, match="radii has 1 values for 2 robots"):
+        plan_boustrophedon(a, 2, None, radii=[15])
+    with pytest.raises(ValueError, match="radius=None"):
+        plan_boustrophedon(a, 2, 12.0, radii=[10, 10])
+    with pytest.raises(ValueError, match=r"speeds\[1\] must be a finite number > 0"):
+        plan_boustrophedon(a, 2, 10.0, speeds=[1, 0])
+    with pytest.raises(ValueError, match="either speed"):
+        plan_boustrophedon(a, 2, 10.0, speeds=[1, 1], speed=2.0)
+
+
+def test_planned_starts_of_a_mixed_team_are_its_plans_path_starts():
+    import sweep_env
+    from baselines.planned import team_cost_model, team_plan_options
+    from baselines.starts import planned_starts
+    from planners import plan_boustrophedon
+
+    env = sweep_env.parallel_env(area="l_room", n_robots=3, max_speed=[20.0, 20.0, 10.0],
+                                 sweep_radius=[15.0, 15.0, 10.0])
+    env.reset(seed=0)
+    sim = env.unwrapped
+    team = team_plan_options(plan_sweep, sim)
+    assert team == {"speeds": [1.0, 1.0, 0.5], "radii": [15.0, 15.0, 10.0]}
+    assert team_plan_options(plan_boustrophedon, sim) == {"speeds": [1.0, 1.0, 0.5]}  # one radius: the smallest
+    plan = plan_sweep(sim.area, 3, None, cost_model=team_cost_model(sim)[0],
+                      start_clearance=min(sim.robot_radius, 0.999 * 10.0), **team)
+    pts = planned_starts(sim)
+    np.testing.assert_allclose(pts, [p.coords[0] for p in plan.paths])
+    for p, r in zip(pts, (15.0, 15.0, 10.0), strict=True):  # each where its own disc's paths begin
+        assert free_space(sim.area, r).buffer(1e-6).contains(shapely.Point(p))
+    env.close()
