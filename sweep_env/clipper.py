@@ -55,6 +55,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import kernel_cache
 from .rings import _polygon_area, _region_in_convex, njit_internal, ring_parity
 
 __all__ = ["unite_convex", "unite_convex_rings"]
@@ -575,3 +576,7 @@ def unite_convex(t, px, py, xy, ring_start, ring_len, ring_box, tile_first, tile
     if abs(gain - (p_area - held)) > 1e-9 * (p_area + abs(area_old)) + eps * eps:
         return False, out[:0], lens[:0], np.zeros(kept.shape[0], np.bool_), 0.0
     return True, out, lens, kept, gain
+
+
+# Serve these kernels from the prebuilt file where numba's own cache misses (sweep_env.kernel_cache).
+kernel_cache.adopt(globals())

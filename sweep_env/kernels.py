@@ -27,6 +27,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import kernel_cache
 from .clipper import _unite_convex_rings
 from .rings import (
     _polygon_area,
@@ -639,3 +640,7 @@ def neighbor_block(positions, n_neighbors, scale):
             out[i, 3 * q + 1] = (positions[j, 1] - positions[i, 1]) / scale[1]
             out[i, 3 * q + 2] = 1.0
     return out
+
+
+# Serve these kernels from the prebuilt file where numba's own cache misses (sweep_env.kernel_cache).
+kernel_cache.adopt(globals())

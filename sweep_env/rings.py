@@ -46,6 +46,8 @@ import numpy as np
 import shapely
 from numba import njit
 
+from . import kernel_cache
+
 __all__ = [
     "RingStore", "box_inside", "boxes_inside", "clip_to_box", "njit_internal", "points_inside", "polygon_area",
     "region_in_box", "region_in_convex", "region_parity", "replace_block", "ring_in_box", "ring_parity",
@@ -640,3 +642,7 @@ def boxes_inside(lo, h, tiles, xy, ring_start, ring_len, ring_box, tile_first, t
         out[j] = box_inside(lo[j, 0], lo[j, 1], lo[j, 0] + h[0], lo[j, 1] + h[1], tiles[j], xy, ring_start,
                             ring_len, ring_box, tile_first, tile_count)
     return out
+
+
+# Serve these kernels from the prebuilt file where numba's own cache misses (sweep_env.kernel_cache).
+kernel_cache.adopt(globals())

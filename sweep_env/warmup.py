@@ -86,11 +86,15 @@ def _lock_path() -> str | None:
 
 
 def _union_ready() -> bool:
-    """Whether this process has the union already, or the cache holds it (numba loads it
-    at the first call; a stale entry is compiled then, which is slower, not wrong)."""
+    """Whether this process has the union already, or the prebuilt kernels
+    (:mod:`sweep_env.kernel_cache`) or numba's cache hold it (numba loads it at the first
+    call; a stale entry is compiled then, which is slower, not wrong)."""
     from .kernels import unite_pieces
 
     if unite_pieces.signatures:
+        return True
+    in_prebuilt = getattr(unite_pieces._cache, "in_prebuilt", None)  # sweep_env.kernel_cache
+    if in_prebuilt is not None and in_prebuilt(union_signature()):
         return True
     try:
         return os.path.exists(unite_pieces._cache._cache_file._index_path)
