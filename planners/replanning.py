@@ -37,7 +37,9 @@ balances the survivors' times. A team of different sweep radii (``plan.radii``) 
 clear error: its robots' work lies in different free spaces.
 
 A plan whose robots were kept apart (``diagnostics["conflicts"]``, see
-:mod:`planners.conflicts`) gets a re-plan whose survivors are kept apart too, at the same body radius.
+:mod:`planners.conflicts`) gets a re-plan whose survivors are kept apart too, at the same body radius;
+when the waits found leave as many conflicts as there were without them (a survivor's path ends on
+another's: no wait frees that), the re-plan goes without them (``diagnostics["conflicts"]["dropped_wait_time"]``).
 
 Examples
 --------
@@ -55,6 +57,7 @@ True
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from numbers import Integral
 from typing import NamedTuple
@@ -78,7 +81,7 @@ __all__ = ["APPROACH_POINTS", "left_stretches", "leftover_tour", "replan"]
 #: The cut prices a survivor's way to a point of the work left from exact distances to about
 #: ``APPROACH_POINTS`` points evenly spaced along it, ``h = length / APPROACH_POINTS`` apart
 #: (see _Prices: a price is then within h of the exact length).
-APPROACH_POINTS = 60
+APPROACH_POINTS = 120
 #: The interval cut (:func:`_intervals`) places its cuts at the chain's vertices and about this many
 #: evenly spaced points of it.
 INTERVAL_SAMPLES = 1000
@@ -330,8 +333,15 @@ class _Prices:
 
     def lengths(self, rows, points: np.ndarray) -> np.ndarray:
         q = self.tree.query_nearest(shapely.points(points), all_matches=False)[1]
-        gap = np.hypot(*(points - self.samples[q]).T)
-        return self.dist[np.ix_(rows, q)] + gap[None, :]
+        out = None
+        # the nearest sample and its neighbours along the work (each d(q') + |p - q'| bounds the length from
+        # above: the least of them is the tightest, about twice as close as the nearest's alone between two)
+        for n in (q - 1, q, q + 1):
+            n = np.clip(n, 0, len(self.samples) - 1)
+            gap = np.hypot(*(points - self.samples[n]).T)
+            price = self.dist[np.ix_(rows, n)] + gap[None, :]
+            out = price if out is None else np.minimum(out, price)
+        return out
 
 
 class _Stretch(NamedTuple):
@@ -795,4 +805,15 @@ def _replan(plan: Plan, progress: np.ndarray, survivors: list, positions: np.nda
     )
     # a plan whose robots were kept apart keeps them apart after the re-plan too (the survivors only)
     body = (plan.diagnostics.get("conflicts") or {}).get("robot_radius")
-    return new if body is None or len(survivors) < 2 else resolve_conflicts(new, body, robots=survivors)
+    if body is None or len(survivors) < 2:
+        return new
+    safe = resolve_conflicts(new, body, robots=survivors)
+    info = safe.diagnostics["conflicts"]
+    if safe.waits and info["left"] >= info["before"]:
+        # the waits leave as many conflicts as there were (a robot parked at its path's end on another's
+        # path, which no wait frees): by resolve_conflicts' own criterion (fewest conflicts left, then the
+        # smallest makespan) the plan without them is the better one; the executor's give-way (a robot done
+        # makes room) handles that meeting. Said in the diagnostics: ``dropped_wait_time``
+        info = {**info, "left": info["before"], "waits": 0, "wait_time": 0.0, "dropped_wait_time": info["wait_time"]}
+        safe = dataclasses.replace(safe, waits=(), diagnostics={**safe.diagnostics, "conflicts": info})
+    return safe

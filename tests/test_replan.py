@@ -167,6 +167,27 @@ def test_a_late_robot_gets_less_of_the_work(plans):
     assert replan(plan, progress, range(5), at, late=np.zeros(5)).makespan == pytest.approx(blind.makespan)
 
 
+def test_waits_that_free_no_conflict_are_dropped():
+    """kurabayashi1996 with the bodies kept apart, robot 0 failed at 25 %: one survivor's path ends on
+    another's, which no wait frees; the waits found for it only made the re-plan later, so it has none
+    (said in its conflicts diagnostics), and its makespan is the cut's."""
+    from planners.conflicts import resolve_conflicts
+
+    plan = plan_sweep(builtin_map("kurabayashi1996"), 5, R, robot_radius=10.0)
+    progress = _progress(plan, 0.25)
+    new = replan(plan, progress, [1, 2, 3, 4], _at(plan, progress))
+    info = new.diagnostics["conflicts"]
+    assert new.waits == () and info["waits"] == 0 and info["left"] == info["before"] >= 1
+    assert info["dropped_wait_time"] > 0
+    again = resolve_conflicts(new, 10.0, robots=[1, 2, 3, 4])
+    assert again.waits and again.diagnostics["conflicts"]["left"] == info["left"]  # the waits free nothing
+    assert new.makespan < again.makespan
+    # a re-plan whose waits do free its conflicts keeps them
+    kept = replan(plan, progress, [0, 1, 3, 4], _at(plan, progress))
+    assert kept.waits and "dropped_wait_time" not in kept.diagnostics["conflicts"]
+    assert kept.diagnostics["conflicts"]["left"] < kept.diagnostics["conflicts"]["before"]
+
+
 def test_a_mixed_speed_team_keeps_its_speeds():
     """A team of two fast and two slow robots (plan_sweep(speeds=)): the re-plan keeps the speeds, cuts the
     work at each survivor's own speed (its planned time in seconds-like units beats the speed-blind cut's at
