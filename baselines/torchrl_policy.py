@@ -14,6 +14,12 @@ scored with the same metrics, seeds and starts as the baselines::
 installed (``pip install 'coopsweep[torchrl]'``). A saved model (:func:`save_actor`) is
 a small file of the network's sizes and weights; :func:`make_actor` builds the same
 actor again, so loading runs no pickled code.
+
+A model trained with the optional ``coverage_map`` observation block (its saved
+``env_kwargs["obs_blocks"]`` name it) is scored in an environment without it, as the
+harness builds them: the policy appends each robot's block itself
+(:meth:`sweep_env.SweepEnv.coverage_map_rows`, the same values the environment would
+observe; the block is the last one of an observation).
 """
 
 from __future__ import annotations
@@ -179,10 +185,21 @@ class TorchRLPolicy:
         self.model = model.eval()
         self.name = name
         self.obs_dim = None if self.info is None else self.info["obs_dim"]
+        trained = {} if self.info is None else self.info["meta"].get("env_kwargs", {})
+        self._map_grid = (int(trained.get("coverage_grid", 8)) if "coverage_map" in trained.get("obs_blocks", ())
+                          else None)
+        self._env = None  # set by reset() when the policy adds the coverage_map block itself
 
     def reset(self, env, seed: int | None = None) -> dict | None:
         """Check the robots' observation size against the model's; the robots stay where the env put them."""
         shape = env.observation_space(env.possible_agents[0]).shape
+        base = getattr(env, "unwrapped", env)
+        self._env = None
+        if (self._map_grid is not None and "coverage_map" not in base.observation_layout
+                and shape[0] + self._map_grid**2 + 2 == self.obs_dim):
+            self._env = base  # the harness's env lacks the block the model was trained with: add it
+            self._rows = {a: i for i, a in enumerate(base.possible_agents)}
+            shape = (self.obs_dim,)
         if self.obs_dim is not None and shape != (self.obs_dim,):
             raise ValueError(
                 f"the robots' observations have shape {shape} but the model expects ({self.obs_dim},): build the "
@@ -204,7 +221,11 @@ class TorchRLPolicy:
         from torchrl.envs.utils import ExplorationType, set_exploration_type
 
         agents = list(observations)
-        batch = torch.as_tensor(np.stack([np.asarray(observations[a], dtype=np.float32) for a in agents]))
+        rows = np.stack([np.asarray(observations[a], dtype=np.float32) for a in agents])
+        if self._env is not None:
+            extra = self._env.coverage_map_rows(self._map_grid)[[self._rows[a] for a in agents]]
+            rows = np.concatenate([rows, extra], axis=1)
+        batch = torch.as_tensor(rows)
         mode = ExplorationType.DETERMINISTIC if self.deterministic else ExplorationType.RANDOM
         with torch.no_grad(), set_exploration_type(mode):
             td = self.model(TensorDict({_OBS: batch}, batch_size=[len(agents)]))

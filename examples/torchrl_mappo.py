@@ -38,6 +38,7 @@ from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
 from baselines.torchrl_policy import make_actor, save_actor
 from sweep_env import torchrl_env
+from sweep_env.observations import OBS_BLOCKS
 
 ROBOT = "robot"
 
@@ -60,7 +61,9 @@ class StateCritic(nn.Module):
 
 def env_kwargs(args) -> dict:
     return {"area": args.area, "n_robots": args.robots, "sweep_radius": args.radius, "dt": args.dt,
-            "max_cycles": args.max_cycles, "robot_sets": False, "team_ratio": args.team_ratio}
+            "max_cycles": args.max_cycles, "robot_sets": False, "team_ratio": args.team_ratio,
+            "obs_blocks": list(args.obs_blocks), "coverage_grid": args.coverage_grid,
+            "collision_weight": args.collision_weight}
 
 
 def train(args) -> dict:
@@ -184,12 +187,16 @@ def main(argv=None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--area", default="random", help="training maps (default: a procedural one every episode)")
     p.add_argument("--dt", type=float, default=0.1,
-                   help="training step (s); the actor maps an observation to a velocity, so a longer step "
-                        "trains on more simulated time per frame and the harness still scores it at dt=0.1")
+                   help="training step (s); the harness scores at dt=0.1, the default")
     p.add_argument("--robots", type=int, default=5)
     p.add_argument("--radius", type=float, default=15.0)
     p.add_argument("--max-cycles", type=int, default=500, help="steps per training episode")
     p.add_argument("--team-ratio", type=float, default=0.5)
+    p.add_argument("--obs-blocks", nargs="+", default=[*OBS_BLOCKS, "coverage_map"],
+                   help="observation blocks (default: the default ones and the map-scale coverage_map)")
+    p.add_argument("--coverage-grid", type=int, default=8, help="cells per side of the coverage_map block")
+    p.add_argument("--collision-weight", type=float, default=0.005,
+                   help="reward lost per step in contact (the environment's default is 0.001)")
     p.add_argument("--frames", type=int, default=2_000_000, help="frame budget (env steps)")
     p.add_argument("--minutes", type=float, default=0.0, help="wall-clock budget (0: none)")
     p.add_argument("--frames-per-batch", type=int, default=2000)

@@ -22,6 +22,10 @@ patch      patch_size ** 2    local coverage samples on a square grid of half-wi
 ability    2                  optional: own max speed / the team's largest max speed, own sweep
                               radius / the team's largest sweep radius, each in (0, 1] (1 and 1
                               for every robot of a uniform team)
+coverage_  coverage_grid ** 2 optional: the unswept fraction of each cell of a coarse grid over
+map        + 2                the area's bounds, in [0, 1], then the offset to the nearest cell
+                              with work left / map size, in [-1, 1]
+                              (:mod:`sweep_env.coverage_map`; exact, from the swept geometry)
 ========== ================== ===============================================================
 
 With omni kinematics (world-frame velocity actions) the rays and the patch are
@@ -71,7 +75,7 @@ __all__ = [
 #: The blocks of the default observation, in order.
 OBS_BLOCKS = ("position", "velocity", "heading", "neighbors", "rays", "patch")
 #: Blocks that are off unless ``obs_blocks`` names them (they come after the default ones).
-OPTIONAL_BLOCKS = ("ability",)
+OPTIONAL_BLOCKS = ("ability", "coverage_map")
 #: Every block name, in the order the blocks appear in an observation.
 BLOCK_NAMES = OBS_BLOCKS + OPTIONAL_BLOCKS
 #: Bound of the velocity block, in units of ``max_speed``: a robot pushed by a contact
@@ -99,6 +103,8 @@ class ObservationSpec:
         Samples per side of the coverage patch (>= 1).
     patch_extent : float
         Half-width of the patch (> 0); set by the environment.
+    coverage_grid : int
+        Cells per side of the optional ``coverage_map`` block (>= 1).
 
     Examples
     --------
@@ -114,6 +120,7 @@ class ObservationSpec:
     ray_range: float = 60.0
     patch_size: int = 9
     patch_extent: float = 45.0
+    coverage_grid: int = 8
 
     def __post_init__(self):
         blocks = self.blocks
@@ -132,6 +139,7 @@ class ObservationSpec:
         for name in ("n_neighbors", "n_rays"):
             object.__setattr__(self, name, check_int(getattr(self, name), name, minimum=0))
         object.__setattr__(self, "patch_size", check_int(self.patch_size, "patch_size", minimum=1))
+        object.__setattr__(self, "coverage_grid", check_int(self.coverage_grid, "coverage_grid", minimum=1))
         for name in ("ray_range", "patch_extent"):
             object.__setattr__(self, name, check_number(getattr(self, name), name))
 
@@ -145,6 +153,7 @@ class ObservationSpec:
             "rays": self.n_rays,
             "patch": self.patch_size**2,
             "ability": 2,
+            "coverage_map": self.coverage_grid**2 + 2,
         }
         return {b: sizes[b] for b in self.blocks}
 
@@ -174,6 +183,8 @@ class ObservationSpec:
             "patch": (-1.0, 1.0),
             # fractions of the team's largest speed and sweep radius: in (0, 1]
             "ability": (0.0, 1.0),
+            # unswept fractions in [0, 1], then the offset to the nearest work in [-1, 1]
+            "coverage_map": (np.r_[np.zeros(self.coverage_grid**2), -1.0, -1.0], 1.0),
         }
         for name, size in self.block_sizes().items():
             lo, hi = bounds[name]

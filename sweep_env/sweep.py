@@ -21,6 +21,7 @@ from areas import DEFAULT_MAP, disc_area, free_space, load_area
 from areas.checks import check_bool, check_fraction, check_int, check_number
 from areas.frame import LocalFrame
 from sweep_env.coverage import TiledCoverage, per_robot, team_coverable_region
+from sweep_env.coverage_map import CoverageMap
 from sweep_env.metrics import EpisodeMetrics
 from sweep_env.observations import (
     OBS_BLOCKS,
@@ -198,6 +199,9 @@ class SweepEnv(ParallelEnv, EzPickle):
     | ability   | 2              | optional (name it in ``obs_blocks``): own max speed /  |
     |           |                | the team's largest, own sweep radius / the team's      |
     |           |                | largest, each in (0, 1]                                |
+    | coverage_ | coverage_grid  | optional: unswept fraction of each cell of a coarse    |
+    | map       | **2 + 2        | grid over the bounds in [0, 1] (exact), then the       |
+    |           |                | offset to the nearest cell with work / map size        |
 
     The velocity block is in units of the robot's own ``max_speed``; it is bounded
     because a robot pushed by a contact can move faster than ``max_speed`` (random
@@ -357,7 +361,8 @@ class SweepEnv(ParallelEnv, EzPickle):
     - ``obs_blocks`` (all of ``position, velocity, heading, neighbors, rays, patch``;
       add ``"ability"`` for the optional block), ``n_neighbors`` (2), ``n_rays`` (16),
       ``ray_range`` (``4*sweep_radius``),
-      ``patch_size`` (9), ``patch_extent`` (``3*sweep_radius``).
+      ``patch_size`` (9), ``patch_extent`` (``3*sweep_radius``), ``coverage_grid`` (8: cells
+      per side of the optional ``coverage_map`` block, :mod:`sweep_env.coverage_map`).
     - ``render_mode`` (None, "human" or "rgb_array"; "human" draws the window in every
       ``reset()`` and ``step()``, paced to ``metadata["render_fps"]`` = ``1/dt``, real
       time), ``quad_segs`` (8: segments per
@@ -448,6 +453,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         ray_range: float | None = None,
         patch_size: int = 9,
         patch_extent: float | None = None,
+        coverage_grid: int = 8,
         render_mode: str | None = None,
         quad_segs: int = 8,
         robot_sets: bool = True,
@@ -466,7 +472,7 @@ class SweepEnv(ParallelEnv, EzPickle):
             overlap_weight=overlap_weight, collision_weight=collision_weight,
             team_ratio=team_ratio, obs_blocks=obs_blocks, n_neighbors=n_neighbors,
             n_rays=n_rays, ray_range=ray_range, patch_size=patch_size,
-            patch_extent=patch_extent, render_mode=render_mode, quad_segs=quad_segs,
+            patch_extent=patch_extent, coverage_grid=coverage_grid, render_mode=render_mode, quad_segs=quad_segs,
             robot_sets=robot_sets, max_substeps=max_substeps, failures=failures, pauses=pauses,
             failed_body=failed_body, action_noise=action_noise, position_noise=position_noise,
             info_metrics=info_metrics,
@@ -535,7 +541,9 @@ class SweepEnv(ParallelEnv, EzPickle):
             ray_range=4.0 * self._r if ray_range is None else ray_range,
             patch_size=patch_size,
             patch_extent=3.0 * self._r if patch_extent is None else patch_extent,
+            coverage_grid=coverage_grid,
         )
+        self._coverage_map = None  # made on first use, for the current coverage tracker
         self._random_area = isinstance(area, str) and area == "random"
         fixed = None if self._random_area else load_area(area)
 
@@ -1150,6 +1158,8 @@ class SweepEnv(ParallelEnv, EzPickle):
             parts.append(self._patch_values(pos, heading if uni else None))
         if "ability" in blocks:
             parts.append(self._ability if idx is None else self._ability[idx])
+        if "coverage_map" in blocks:
+            parts.append(self._coverage_rows(spec.coverage_grid, pos, heading if uni else None))
         return np.concatenate(parts, axis=1).astype(np.float32)
 
     def _observe_some(self, idx: list) -> np.ndarray:
@@ -1172,6 +1182,29 @@ class SweepEnv(ParallelEnv, EzPickle):
         else:
             pts = (pos[:, None, :] + off[None, :, :]).reshape(-1, 2)
         return self._cov.sample(pts).reshape(len(pos), -1)
+
+    def _coverage_rows(self, grid: int, pos, heading) -> np.ndarray:
+        cmap = self._coverage_map
+        if cmap is None or cmap.coverage is not self._cov or cmap.grid != grid:
+            cmap = self._coverage_map = CoverageMap(self._cov, grid)
+        return cmap.block(pos, heading)
+
+    def coverage_map_rows(self, grid: int | None = None) -> np.ndarray:
+        """Every robot's ``coverage_map`` block now, shape (n_robots, grid**2 + 2), float32,
+        whether ``obs_blocks`` names it or not (for a policy trained with the block).
+
+        ``grid`` defaults to ``coverage_grid``; see :mod:`sweep_env.coverage_map`.
+
+        Examples
+        --------
+        >>> env = SweepEnv(area="cross", n_robots=2, max_cycles=3)
+        >>> _ = env.reset(seed=0)
+        >>> env.coverage_map_rows(4).shape
+        (2, 18)
+        """
+        grid = self._obs_spec.coverage_grid if grid is None else check_int(grid, "grid", minimum=1)
+        uni = self._kinematics == "unicycle"
+        return self._coverage_rows(grid, self._obs_pos, self._heading if uni else None).astype(np.float32)
 
     def observe(self, agent):
         """The latest observation of ``agent``."""
