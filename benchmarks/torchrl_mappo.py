@@ -65,11 +65,16 @@ def main(argv=None) -> None:
     p.add_argument("--seeds", type=int, default=2)
     p.add_argument("--max-time", type=float, default=150.0)
     p.add_argument("--processes", type=int, default=2)
+    p.add_argument("--dt", type=float, default=0.1,
+                   help="the step of every team's runs (s); give the learned team's training dt to score it there")
     p.add_argument("--out", type=Path, default=None, help="markdown results")
     p.add_argument("--reference", type=Path, default=None,
                    help="records (sweep-compare --json) of the planned and reactive teams on the same maps, seeds "
                         "and --max-time: only the learned team runs, and its starts are checked against theirs")
     args = p.parse_args(argv)
+    if args.reference and args.dt != 0.1:
+        p.error("--reference records do not say their dt: run every team here (leave --reference off) with --dt")
+    env_kwargs = {} if args.dt == 0.1 else {"dt": args.dt}
     policies = ["planned", *REACTIVE, "torchrl"]
     reference = []
     if args.reference:
@@ -82,7 +87,7 @@ def main(argv=None) -> None:
         if missing:
             p.error(f"--reference lacks the runs {missing}")
         policies = ["torchrl"]
-    specs = [RunSpec(pol, m, args.robots, 15.0, s, args.max_time,
+    specs = [RunSpec(pol, m, args.robots, 15.0, s, args.max_time, env_kwargs=env_kwargs,
                      policy_kwargs={"model": str(args.model)} if pol == "torchrl" else {})
              for m in args.maps for pol in policies for s in range(args.seeds)]
     t0 = time.perf_counter()
@@ -117,8 +122,9 @@ def main(argv=None) -> None:
             f"{time.strftime('%Y-%m-%d')}, {platform.machine()}, loaded machine; "
             f"`python benchmarks/torchrl_mappo.py --model {args.model.name} --maps {' '.join(args.maps)} "
             f"--seeds {args.seeds} --max-time {args.max_time:g}"
+            + (f" --dt {args.dt:g}" if env_kwargs else "")
             + (f" --reference {args.reference.name}" if args.reference else "")
-            + f"` ({len(specs)} runs in {wall:.0f} s wall"
+            + f"` ({len(specs)} runs in {wall:.0f} s wall; every team at dt = {args.dt:g} s"
             + (f"; the other teams' {len(reference)} records from the reference run" if reference else "") + ").\n"
             f"Training: {json.dumps(meta)}\n\n```\n{table}\n```\n\n" + "\n".join(lines) + "\n")
 

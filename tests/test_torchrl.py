@@ -258,3 +258,34 @@ def test_sweep_compare_scores_a_torchrl_model(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["--map", "cross", "--policies", "torchrl"])
     assert "--torchrl-model" in capsys.readouterr().err
+
+
+def test_torchrl_policy_adds_the_coverage_map_block_a_model_was_trained_with(tmp_path):
+    from baselines.torchrl_policy import TorchRLPolicy, make_actor, save_actor
+    from sweep_env.observations import OBS_BLOCKS
+
+    blocks = [*OBS_BLOCKS, "coverage_map"]
+    with_block = SweepEnv(**TINY, obs_blocks=blocks, coverage_grid=3)
+    plain = SweepEnv(**TINY)
+    dim = with_block.observation_space("robot_0").shape[0]
+    assert dim == plain.observation_space("robot_0").shape[0] + 11
+    torch.manual_seed(0)
+    save_actor(tmp_path / "m.pt", make_actor(dim, 16, 1), obs_dim=dim, hidden=16, depth=1,
+               env_kwargs={"obs_blocks": blocks, "coverage_grid": 3})
+    policy = TorchRLPolicy(tmp_path / "m.pt")
+    obs_b, _ = with_block.reset(seed=2)
+    obs_p, _ = plain.reset(seed=2)
+    for _ in range(3):
+        policy.reset(with_block)
+        act_b = policy.act(obs_b)
+        policy.reset(plain)  # the harness's environment: the policy appends the block
+        act_p = policy.act(obs_p)
+        for a in act_b:
+            np.testing.assert_array_equal(act_b[a], act_p[a])
+        obs_b, *_ = with_block.step(act_b)
+        obs_p, *_ = plain.step(act_p)
+    # a model of another size is still refused
+    save_actor(tmp_path / "w.pt", make_actor(dim + 1, 16, 1), obs_dim=dim + 1, hidden=16, depth=1,
+               env_kwargs={"obs_blocks": blocks, "coverage_grid": 3})
+    with pytest.raises(ValueError, match="expects"):
+        TorchRLPolicy(tmp_path / "w.pt").reset(plain)
