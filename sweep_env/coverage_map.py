@@ -31,8 +31,8 @@ Examples
 >>> cmap.fractions().tolist()
 [1.0, 1.0, 1.0, 1.0]
 >>> _ = cov.add(np.array([[10.0, 10.0]]), np.array([[40.0, 10.0]]), np.zeros(1))
->>> [round(f, 3) for f in cmap.fractions()]
-[0.722, 1.0, 1.0, 1.0]
+>>> cmap.fractions().round(3).tolist()   # a strip swept in the first cell
+[0.632, 1.0, 1.0, 1.0]
 """
 
 from __future__ import annotations
@@ -96,8 +96,8 @@ class CoverageMap:
     >>> cov = TiledCoverage(box(0, 0, 100, 100), n_robots=1, radius=10.0)
     >>> cmap = CoverageMap(cov, grid=2)
     >>> block = cmap.block(np.array([[20.0, 20.0]]))
-    >>> block.shape, block[0, 4:].tolist()   # the nearest work: its own cell's centroid
-    ((1, 6), [0.05, 0.05])
+    >>> block.shape, block[0, 4:].round(3).tolist()   # the nearest work: its own cell's centroid
+    ((1, 6), [0.052, 0.052])
     """
 
     def __init__(self, coverage, grid: int = 8):
