@@ -47,4 +47,7 @@ def test_example_runs(name, tmp_path):
 def _env():
     import os
 
-    return {k: v for k, v in os.environ.items() if k not in ("MPLBACKEND", "SDL_VIDEODRIVER")}
+    env = {k: v for k, v in os.environ.items() if k not in ("MPLBACKEND", "SDL_VIDEODRIVER")}
+    # the examples import this checkout's packages, not whichever one the editable install points at
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH", "")) if p)
+    return env
