@@ -179,6 +179,7 @@ def _max_weight_matching(adj: dict, maxcardinality: bool = False) -> set:
     # blossomparent[b] is its immediate parent (sub-)blossom.
     # If b is a top-level blossom, blossomparent[b] is None.
     blossomparent = dict(zip(gnodes, repeat(None)))
+    order = {v: i for i, v in enumerate(gnodes)}  # (added) blossomparent's order, for ties
 
     # If b is a (sub-)blossom,
     # blossombase[b] is its base VERTEX (i.e. recursive sub-blossom).
@@ -287,6 +288,7 @@ def _max_weight_matching(adj: dict, maxcardinality: bool = False) -> set:
         bw = inblossom[w]
         # Create blossom.
         b = Blossom()
+        order[b] = len(order)  # (added)
         blossombase[b] = base
         blossomparent[b] = None
         blossomparent[bb] = b
@@ -677,8 +679,8 @@ def _max_weight_matching(adj: dict, maxcardinality: bool = False) -> set:
                 v = queue.pop()
                 assert label[inblossom[v]] == 1
 
-                # Scan its neighbors:
-                for w in adj[v]:
+                # Scan its neighbors (networkx's scan with each lookup made once; the same steps):
+                for w, wt in adj[v].items():
                     if w == v:
                         continue  # ignore self-loops
                     # w is a neighbor to v
@@ -687,17 +689,24 @@ def _max_weight_matching(adj: dict, maxcardinality: bool = False) -> set:
                     if bv == bw:
                         # this edge is internal to a blossom; ignore it
                         continue
-                    if (v, w) not in allowedge:
-                        kslack = dualvar[v] + dualvar[w] - 2 * adj[v][w]  # slack(v, w), inlined
+                    vw = (v, w)
+                    lbw = label.get(bw)
+                    if vw not in allowedge:
+                        kslack = dualvar[v] + dualvar[w] - 2 * wt  # slack(v, w), inlined
                         if kslack <= 0:
                             # edge k has zero slack => it is allowable
-                            allowedge[(v, w)] = allowedge[(w, v)] = True
-                    if (v, w) in allowedge:
-                        if label.get(bw) is None:
+                            allowedge[vw] = allowedge[(w, v)] = True
+                            allowed = True
+                        else:
+                            allowed = False
+                    else:
+                        allowed = True
+                    if allowed:
+                        if lbw is None:
                             # (C1) w is a free vertex;
                             # label w with T and label its mate with S (R12).
                             assignLabel(w, 2, v)
-                        elif label.get(bw) == 1:
+                        elif lbw == 1:
                             # (C2) w is an S-vertex (not in the same blossom);
                             # follow back-links to discover either an
                             # augmenting path or a new blossom.
@@ -717,20 +726,22 @@ def _max_weight_matching(adj: dict, maxcardinality: bool = False) -> set:
                             # yet been reached from outside the blossom;
                             # mark it as reached (we need this to relabel
                             # during T-blossom expansion).
-                            assert label[bw] == 2
+                            assert lbw == 2
                             label[w] = 2
-                            labeledge[w] = (v, w)
-                    elif label.get(bw) == 1:
+                            labeledge[w] = vw
+                    elif lbw == 1:
                         # keep track of the least-slack non-allowable edge to
                         # a different S-blossom.
-                        if bestedge.get(bv) is None or kslack < slack(*bestedge[bv]):
-                            bestedge[bv] = (v, w)
+                        be = bestedge.get(bv)
+                        if be is None or kslack < dualvar[be[0]] + dualvar[be[1]] - 2 * adj[be[0]][be[1]]:
+                            bestedge[bv] = vw
                     elif label.get(w) is None:
                         # w is a free vertex (or an unreached vertex inside
                         # a T-blossom) but we can not reach it yet;
                         # keep track of the least-slack edge that reaches w.
-                        if bestedge.get(w) is None or kslack < slack(*bestedge[w]):
-                            bestedge[w] = (v, w)
+                        be = bestedge.get(w)
+                        if be is None or kslack < dualvar[be[0]] + dualvar[be[1]] - 2 * adj[be[0]][be[1]]:
+                            bestedge[w] = vw
 
             if augmented:
                 break
@@ -748,33 +759,40 @@ def _max_weight_matching(adj: dict, maxcardinality: bool = False) -> set:
                 delta = min(dualvar.values())
 
             # Compute delta2: the minimum slack on any edge between
-            # an S-vertex and a free vertex.
-            for v in gnodes:
-                if label.get(inblossom[v]) is None and bestedge.get(v) is not None:
-                    d = slack(*bestedge[v])
-                    if deltatype == -1 or d < delta:
-                        delta = d
-                        deltatype = 2
-                        deltaedge = bestedge[v]
+            # an S-vertex and a free vertex. (networkx scans every vertex in order and keeps
+            # the first least; only vertices with a least-slack edge can count, so those are
+            # scanned, and a tie goes to the one first in networkx's order.)
+            best = None
+            for v, be in bestedge.items():
+                if be is not None and v in inblossom and label.get(inblossom[v]) is None:
+                    d = dualvar[be[0]] + dualvar[be[1]] - 2 * adj[be[0]][be[1]]
+                    if best is None or d < best[0] or (d == best[0] and order[v] < best[1]):
+                        best = (d, order[v], be)
+            if best is not None and (deltatype == -1 or best[0] < delta):
+                delta = best[0]
+                deltatype = 2
+                deltaedge = best[2]
 
             # Compute delta3: half the minimum slack on any edge between
-            # a pair of S-blossoms.
-            for b in blossomparent:
-                if (
-                    blossomparent[b] is None
-                    and label.get(b) == 1
-                    and bestedge.get(b) is not None
-                ):
-                    kslack = slack(*bestedge[b])
-                    if allinteger:
-                        assert (kslack % 2) == 0
-                        d = kslack // 2
-                    else:
-                        d = kslack / 2.0
-                    if deltatype == -1 or d < delta:
-                        delta = d
-                        deltatype = 3
-                        deltaedge = bestedge[b]
+            # a pair of S-blossoms. (The same: the top-level S-blossoms with a least-slack
+            # edge, a tie to the one first in networkx's order, blossomparent's.)
+            best = None
+            for b, be in bestedge.items():
+                if be is not None and label.get(b) == 1 and blossomparent.get(b, 0) is None:
+                    kslack = dualvar[be[0]] + dualvar[be[1]] - 2 * adj[be[0]][be[1]]
+                    if best is None or kslack < best[0] or (kslack == best[0] and order[b] < best[1]):
+                        best = (kslack, order[b], be)
+            if best is not None:
+                kslack = best[0]
+                if allinteger:
+                    assert (kslack % 2) == 0
+                    d = kslack // 2
+                else:
+                    d = kslack / 2.0
+                if deltatype == -1 or d < delta:
+                    delta = d
+                    deltatype = 3
+                    deltaedge = best[2]
 
             # Compute delta4: minimum z variable of any T-blossom.
             for b in blossomdual:
