@@ -25,7 +25,7 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, MultiLineString, MultiPolygon, Polygon
 
-__all__ = ["leftover_paths", "medial_axis", "thin_axis"]
+__all__ = ["leftover_paths", "medial_axis", "thin_axis", "tolerant_free"]
 
 
 def _parts(geom) -> list[Polygon]:
@@ -90,12 +90,11 @@ def medial_axis(piece: Polygon, *, step: float, prune: float = 0.35) -> list[Lin
         corners, which the discs of the trunk cover anyway.
     """
     boundary = shapely.segmentize(piece.boundary, step)
-    pts = shapely.points(shapely.get_coordinates(boundary))
-    pts = shapely.multipoints(np.unique(shapely.get_coordinates(pts), axis=0))
-    if len(pts.geoms) < 3:
+    coords = np.unique(shapely.get_coordinates(boundary), axis=0)
+    if len(coords) < 3:
         return []
-    edges = shapely.voronoi_polygons(pts, only_edges=True)
-    segs = np.asarray(list(edges.geoms)) if hasattr(edges, "geoms") else np.asarray([edges])
+    edges = shapely.voronoi_polygons(shapely.multipoints(coords), only_edges=True)
+    segs = shapely.get_parts(edges)
     inside = shapely.contains_properly(piece, segs) if len(segs) else np.zeros(0, bool)
     segs = segs[inside]
     if len(segs) == 0:
@@ -181,8 +180,23 @@ def spur(piece: Polygon, radius: float, attach, free_tol) -> LineString | None:
     return line if free_tol.covers(line) else None
 
 
+def tolerant_free(free, radius: float):
+    """The free space grown by a round-off margin (1e-9 max(r, 1)), prepared: what a path on the
+    leftovers must stay in.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> tolerant_free(box(0, 0, 10, 10), 1.0).covers(box(0, 0, 10, 10))
+    True
+    """
+    free_tol = shapely.buffer(free, 1e-9 * max(radius, 1.0), quad_segs=2)
+    shapely.prepare(free_tol)
+    return free_tol
+
+
 def leftover_paths(
-    leftover, *, free, radius: float, min_area: float | None = None, attach=None
+    leftover, *, free, radius: float, min_area: float | None = None, attach=None, free_tol=None
 ) -> list[LineString]:
     """Paths that sweep the unswept leftover, one group per connected piece.
 
@@ -200,6 +214,9 @@ def leftover_paths(
     attach : geometry, optional
         The paths so far: a piece one disc can cover is reached by a
         :func:`spur` from them where possible.
+    free_tol : Polygon, optional
+        :func:`tolerant_free` of ``free`` and ``radius``, if already made (the
+        rounds of :func:`planners.pipeline.generate_paths` share one).
 
     Returns
     -------
@@ -208,8 +225,8 @@ def leftover_paths(
     """
     if min_area is None:
         min_area = 1e-4 * radius * radius
-    free_tol = shapely.buffer(free, 1e-9 * max(radius, 1.0), quad_segs=2)
-    shapely.prepare(free_tol)
+    if free_tol is None:
+        free_tol = tolerant_free(free, radius)
     out: list[LineString] = []
     if attach is not None and not attach.is_empty:
         attach = _Attach(attach)

@@ -60,7 +60,7 @@ from .inputs import (
     check_work,
     validate_inputs,
 )
-from .medial import leftover_paths
+from .medial import leftover_paths, tolerant_free
 from .plan import CostModel, PathPiece, Plan, Tour, path_discs
 from .postman import (
     component_links,
@@ -189,10 +189,15 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
     swept = _swept(lines, radius, repairs)
     leftover = _difference(coverable, swept, repairs)
     budget = float(uncovered_budget)
+    free_tol = None  # made once for all rounds
     for _ in range(max_rounds):
         target, budget = _spend_budget(leftover, budget)
+        if target.is_empty:
+            break
+        if free_tol is None:
+            free_tol = tolerant_free(free_part, radius)
         new = leftover_paths(target, free=free_part, radius=radius,
-                             attach=shapely.MultiLineString(lines) if lines else None)
+                             attach=shapely.MultiLineString(lines) if lines else None, free_tol=free_tol)
         if not new:
             break
         lines += new
