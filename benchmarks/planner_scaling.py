@@ -1,7 +1,7 @@
 """Planning time against problem size area / r^2, up to the 1200 x 800 warehouse and traced ROS floor maps.
 
     python benchmarks/planner_scaling.py [--repeats 3] [--quick] [--serial] [--cases NAME ...]
-    python benchmarks/planner_scaling.py --against DIR [--repeats 3] [--cases NAME ...]
+    python benchmarks/planner_scaling.py --against DIR [--repeats 3] [--cases NAME ...] [--conflicts on|off|both]
 
 Prints, for each case, the median wall time of ``plan_sweep`` (5 robots on the built-in maps, 3 on the ROS
 floors at r = 0.25 m), the tour's T / area bound, and the time of each step: the self time (time not spent in
@@ -19,11 +19,14 @@ the steps can add up to more than the wall time unless ``--serial``):
     euler      the Euler tour and the check of the cut tour's coverage
     router     the free-space router (built on first use)
     split      the min-max cut among the robots and the robots' paths
+    conflicts  the waits that keep the robots' bodies apart (``avoid_conflicts``, planners.conflicts)
 
 With ``--against DIR`` (a checkout of older code, e.g. ``git worktree add --detach /tmp/before main``) each
 case is planned by the older code and by this tree in turn, in fresh processes, alternating, and the medians of
 both are printed with their ratio, as wall time and as the CPU time of the planning process (on a shared
 machine whose CPU share is throttled the wall time mostly measures the wait), and whether T is the same to 1e-9.
+``--conflicts off`` times the tour and the split alone (``avoid_conflicts=False``), ``on`` the default plan with
+its waits, ``both`` each in turn (default).
 
 Last, the exponent b of a least-squares fit log(seconds) = a + b log(area / r^2) over the cases: b <= 1 is
 planning time growing no faster than linearly in the problem size.
@@ -76,6 +79,7 @@ STEPS = {
     "euler": [("planners.pipeline", "euler_tour"), ("planners.pipeline", "unswept_area")],
     "router": [("planners.pipeline", "FreeSpaceRouter")],
     "split": [("planners.pipeline", "split_tour"), ("planners.pipeline", "robot_path")],
+    "conflicts": [("planners.pipeline", "resolve_conflicts")],
 }
 
 
@@ -166,41 +170,62 @@ from planner_scaling import _area
 from pathlib import Path
 from planners import plan_sweep
 area = _area(sys.argv[3], Path(sys.argv[6]))
-plan_sweep(area, int(sys.argv[5]), float(sys.argv[4]))  # warm: imports, caches
+ac = sys.argv[7] == "on"
+plan_sweep(area, int(sys.argv[5]), float(sys.argv[4]), avoid_conflicts=ac)  # warm: imports, caches
 t, c = time.perf_counter(), time.process_time()
-plan = plan_sweep(area, int(sys.argv[5]), float(sys.argv[4]))
+plan = plan_sweep(area, int(sys.argv[5]), float(sys.argv[4]), avoid_conflicts=ac)
 print(time.perf_counter() - t, time.process_time() - c, repr(plan.tour_length))
 """
 
 
-def _child_run(code_dir: Path, case, tmp: Path):
+def _child_run(code_dir: Path, case, tmp: Path, conflicts: str = "on"):
     import subprocess
     import sys
 
     name, r, k = case
     out = subprocess.run([sys.executable, "-c", _CHILD, str(code_dir), str(Path(__file__).parent), name, str(r),
-                          str(k), str(tmp)], capture_output=True, text=True, check=True).stdout.split()
+                          str(k), str(tmp), conflicts], capture_output=True, text=True, check=True).stdout.split()
     return float(out[0]), float(out[1]), float(out[2])
 
 
-def against(before: Path, cases, reps: int) -> None:
-    """Interleaved before/after medians of each case, in fresh processes."""
+def against(before: Path, cases, reps: int, conflicts: str = "both") -> list:
+    """Interleaved before/after medians of each case, in fresh processes; returns
+    ``[(case, mode, cpu_before, cpu_after), ...]`` for the fit."""
     here = Path(__file__).resolve().parents[1]
+    modes = ["off", "on"] if conflicts == "both" else [conflicts]
     print(f"# plan_sweep before ({before}) and after ({here}); {time.strftime('%Y-%m-%d %H:%M')}, "
-          f"{platform.machine()}, load {os.getloadavg()[0]:.1f}; median of {reps}, alternating")
-    print(f"{'map':20s} {'r':>5} {'wall before':>11} {'after':>7} {'ratio':>6} {'cpu before':>10} {'after':>7} "
-          f"{'ratio':>6}  same T")
+          f"{platform.machine()}, load {os.getloadavg()[0]:.1f}; median of {reps}, alternating; "
+          f"avoid_conflicts off = tour + split, on = with the waits")
+    print(f"{'map':20s} {'r':>5} {'waits':>5} {'wall before':>11} {'after':>7} {'ratio':>6} {'cpu before':>10} "
+          f"{'after':>7} {'ratio':>6}  same T")
+    rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for case in cases:
-            runs = {"before": [], "after": []}
-            for _ in range(reps):
-                runs["before"].append(_child_run(before.resolve(), case, Path(tmp)))
-                runs["after"].append(_child_run(here, case, Path(tmp)))
-            wb, wa = (statistics.median(x[0] for x in runs[k]) for k in ("before", "after"))
-            cb, ca = (statistics.median(x[1] for x in runs[k]) for k in ("before", "after"))
-            same = all(abs(b[2] - a[2]) <= 1e-9 for b, a in zip(runs["before"], runs["after"], strict=True))
-            print(f"{case[0]:20s} {case[1]:>5g} {wb:>11.3f} {wa:>7.3f} {wb / wa:>6.2f} {cb:>10.3f} {ca:>7.3f} "
-                  f"{cb / ca:>6.2f}  {'yes' if same else 'NO'}", flush=True)
+            for mode in modes:
+                runs = {"before": [], "after": []}
+                for _ in range(reps):
+                    runs["before"].append(_child_run(before.resolve(), case, Path(tmp), mode))
+                    runs["after"].append(_child_run(here, case, Path(tmp), mode))
+                wb, wa = (statistics.median(x[0] for x in runs[k]) for k in ("before", "after"))
+                cb, ca = (statistics.median(x[1] for x in runs[k]) for k in ("before", "after"))
+                same = all(abs(b[2] - a[2]) <= 1e-9 for b, a in zip(runs["before"], runs["after"], strict=True))
+                print(f"{case[0]:20s} {case[1]:>5g} {mode:>5} {wb:>11.3f} {wa:>7.3f} {wb / wa:>6.2f} {cb:>10.3f} "
+                      f"{ca:>7.3f} {cb / ca:>6.2f}  {'yes' if same else 'NO'}", flush=True)
+                rows.append((case, mode, cb, ca))
+    for mode in modes:
+        pts = [(c[0], c[1], cb, ca) for c, m, cb, ca in rows if m == mode]
+        if len(pts) >= 2:
+            sizes = [_size(name, r) for name, r, _, _ in pts]
+            b_before, _ = fit_exponent(sizes, [p[2] for p in pts])
+            b_after, _ = fit_exponent(sizes, [p[3] for p in pts])
+            print(f"# avoid_conflicts {mode}: exponent of CPU seconds vs area / r^2 over {len(pts)} cases: "
+                  f"before {b_before:.2f}, after {b_after:.2f}")
+    return rows
+
+
+def _size(name: str, r: float) -> float:
+    with tempfile.TemporaryDirectory() as tmp:
+        return _area(name, Path(tmp)).area / r**2
 
 
 def main(argv=None):
@@ -212,13 +237,15 @@ def main(argv=None):
     ap.add_argument("--serial", action="store_true", help="build the spacing candidates one after another")
     ap.add_argument("--cases", nargs="*", help="only the cases whose name starts with one of these")
     ap.add_argument("--against", type=Path, metavar="DIR", help="a checkout of older code to time side by side")
+    ap.add_argument("--conflicts", choices=["on", "off", "both"], default="both",
+                    help="with --against: time plans with their waits (on), the tour + split alone (off), or both")
     args = ap.parse_args(argv)
     cases = QUICK if args.quick else CASES
     if args.cases:
         cases = [c for c in cases if any(c[0].startswith(p) for p in args.cases)]
     reps = 1 if args.quick else args.repeats
     if args.against is not None:
-        against(args.against, cases, reps)
+        against(args.against, cases, reps, args.conflicts)
         return
     if args.serial:
         os.cpu_count = lambda: 1  # the pipeline builds as many candidates at once as there are cores

@@ -679,12 +679,14 @@ def _max_weight_matching(adj: dict, maxcardinality: bool = False) -> set:
                 v = queue.pop()
                 assert label[inblossom[v]] == 1
 
-                # Scan its neighbors (networkx's scan with each lookup made once; the same steps):
+                # Scan its neighbors (networkx's scan with each lookup made once; the same steps).
+                # v's dual is fixed during the scan, and its blossom changes only when a new one forms.
+                dv = dualvar[v]
+                bv = inblossom[v]
                 for w, wt in adj[v].items():
                     if w == v:
                         continue  # ignore self-loops
                     # w is a neighbor to v
-                    bv = inblossom[v]
                     bw = inblossom[w]
                     if bv == bw:
                         # this edge is internal to a blossom; ignore it
@@ -692,7 +694,7 @@ def _max_weight_matching(adj: dict, maxcardinality: bool = False) -> set:
                     vw = (v, w)
                     lbw = label.get(bw)
                     if vw not in allowedge:
-                        kslack = dualvar[v] + dualvar[w] - 2 * wt  # slack(v, w), inlined
+                        kslack = dv + dualvar[w] - 2 * wt  # slack(v, w), inlined
                         if kslack <= 0:
                             # edge k has zero slack => it is allowable
                             allowedge[vw] = allowedge[(w, v)] = True
@@ -715,6 +717,7 @@ def _max_weight_matching(adj: dict, maxcardinality: bool = False) -> set:
                                 # Found a new blossom; add it to the blossom
                                 # bookkeeping and turn it into an S-blossom.
                                 addBlossom(base, v, w)
+                                bv = inblossom[v]
                             else:
                                 # Found an augmenting path; augment the
                                 # matching and end this stage.
