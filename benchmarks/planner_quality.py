@@ -2,6 +2,12 @@
 
     python benchmarks/planner_quality.py [--robots 5] [--radius 15 30] [--json out.json] [--check]
     python benchmarks/planner_quality.py --spacing-scan [--radius 15] [--maps NAME ...]
+    python benchmarks/planner_quality.py --planners contour hybrid [--radius 15 30]
+
+The planners: ``contour`` (``plan_sweep``, the paper's rings, ``method="kurabayashi1996"``), ``hybrid``
+(``plan_sweep(method="hybrid")``: headland rings with lanes or medial lines in the interior, tried
+beside the rings, :mod:`planners.hybrid`) and ``boustrophedon``. "time s" is wall time, "cpu s"
+the process's CPU time (the machine is shared: compare methods within one run).
 
 With ``--check`` it exits 1 unless the README's claims hold: the geometric mean of
 T / area bound of the contour planner over the built-in maps at r = 15 is at most
@@ -34,6 +40,7 @@ import math
 import platform
 import sys
 import time
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -100,13 +107,13 @@ def run(maps, k, radii, planners):
         area = builtin_map(name)
         for r in radii:
             for label, fn in planners.items():
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 try:
                     plan = fn(area, k, r)
                 except ValueError as exc:
                     rows.append({"map": name, "radius": r, "planner": label, "error": str(exc)[:80]})
                     continue
-                dt = time.perf_counter() - t0
+                dt, cpu = time.perf_counter() - t0, time.process_time() - c0
                 bound = plan.diagnostics["area_bound_tour"]
                 edge = free_space(area, r).boundary.length
                 comb = complete_sweep_bound(area, r)["bound"]
@@ -117,7 +124,7 @@ def run(maps, k, radii, planners):
                     "T_over_both": plan.tour_length / max(bound, edge),
                     "T_over_comb": plan.tour_length / comb, "complete_bound": comb,
                     "repairs": plan.diagnostics["repairs"],
-                    "seconds": dt,
+                    "seconds": dt, "cpu_seconds": cpu,
                 })
     return rows
 
@@ -174,6 +181,10 @@ def check(rows) -> list[str]:
     return failed
 
 
+PLANNERS = {"contour": plan_sweep, "hybrid": partial(plan_sweep, method="hybrid"),
+            "boustrophedon": plan_boustrophedon}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--robots", type=int, default=5)
@@ -182,16 +193,17 @@ def main(argv=None):
     ap.add_argument("--json", type=Path)
     ap.add_argument("--check", action="store_true", help="exit 1 unless the README's claims hold")
     ap.add_argument("--spacing-scan", action="store_true", help="one ring spacing after another, and the corridor")
+    ap.add_argument("--planners", nargs="+", choices=sorted(PLANNERS), default=["contour", "hybrid", "boustrophedon"])
     args = ap.parse_args(argv)
     if args.spacing_scan:
         spacing_scan(args.maps, args.robots, args.radius)
         return 0
-    planners = {"contour": plan_sweep, "boustrophedon": plan_boustrophedon}
+    planners = {name: PLANNERS[name] for name in args.planners}
     rows = run(args.maps, args.robots, args.radius, planners)
     print(f"# planner quality, k = {args.robots}; {time.strftime('%Y-%m-%d')}, {platform.machine()}, "
           f"{platform.python_implementation()} {platform.python_version()}")
     print(f"{'map':16s} {'r':>4} {'planner':13s} {'T':>8} {'max C_i':>8} {'T/k':>8} {'T/bound':>8} "
-          f"{'T/both':>7} {'T/comb':>7} {'coverage':>9} {'time s':>7}")
+          f"{'T/both':>7} {'T/comb':>7} {'coverage':>9} {'time s':>7} {'cpu s':>7}")
     for row in rows:
         if "error" in row:
             print(f"{row['map']:16s} {row['radius']:>4g} {row['planner']:13s} error: {row['error']}")
@@ -200,7 +212,7 @@ def main(argv=None):
               f"{row['T_over_k']:>8.1f} {row['T_over_bound']:>8.3f} {row['T_over_both']:>7.3f} "
               f"{row['T_over_comb']:>7.3f} "
               f"{100 * row['coverage']:>8.3f}% "
-              f"{row['seconds']:>7.3f}")
+              f"{row['seconds']:>7.3f} {row['cpu_seconds']:>7.3f}")
     for r in args.radius:
         for label in planners:
             for key, what in (("T_over_bound", "T/area bound"), ("T_over_both", "T/max(area bound, C-space edge)"),
@@ -209,6 +221,16 @@ def main(argv=None):
                 if ratios:
                     gm = geometric_mean(ratios)
                     print(f"geometric mean {what}, r = {r:g}, {label}: {gm:.3f} over {len(ratios)} maps")
+    if "contour" in planners and "hybrid" in planners:
+        by = {(row["map"], row["radius"], row["planner"]): row for row in rows if "T" in row}
+        for r in args.radius:
+            pairs = [(by[(m, r, "hybrid")], by[(m, r, "contour")]) for m in args.maps
+                     if (m, r, "hybrid") in by and (m, r, "contour") in by]
+            if pairs:
+                print(f"hybrid / contour, r = {r:g}: T " + ", ".join(
+                    f"{h['map']} {h['T'] / c['T']:.4f}" for h, c in pairs)
+                    + f"; CPU time {geometric_mean(h['cpu_seconds'] / c['cpu_seconds'] for h, c in pairs):.2f}x "
+                      f"(geometric mean)")
     for r, (t_paper, c_paper) in PAPER.items():
         if r in args.radius and "kurabayashi1996" in args.maps:
             area = builtin_map("kurabayashi1996")
