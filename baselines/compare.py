@@ -56,6 +56,7 @@ import sweep_env
 from areas import free_space, load_area
 from areas.checks import check_output_dir, check_output_file
 from areas.palette import robot_color
+from planners.pipeline import METHODS
 
 from .episode import run_episode
 from .harness import run_many
@@ -332,6 +333,9 @@ def _parser():
     p.add_argument("--torchrl-model", default=None,
                    help="saved TorchRL actor (baselines.torchrl_policy.save_actor) for the torchrl policy")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--plan-method", choices=METHODS, default=None,
+                   help="the planned team's path layout (plan_sweep(method=...)): kurabayashi1996 (the paper's, "
+                        "default) or hybrid (headland rings and interior lanes)")
     p.add_argument("--starts", choices=START_SETTINGS, default="random",
                    help="where every team starts: the seed's random positions (default), packed at a depot, or "
                         "at the planned team's path starts")
@@ -597,6 +601,8 @@ def main(argv=None) -> int:
     policy_kwargs = {"sb3": {"model": args.sb3_model}} if args.sb3_model else {}
     if args.torchrl_model:
         policy_kwargs["torchrl"] = {"model": args.torchrl_model}
+    if args.plan_method is not None:
+        policy_kwargs["planned"] = {"method": args.plan_method}
     # everything that can be checked before the runs: a mistake costs seconds, not the whole comparison
     try:
         _check_numbers(args)

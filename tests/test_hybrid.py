@@ -161,3 +161,22 @@ def test_hybrid_with_differing_radii_is_refused():
 def test_lanes_of_nothing():
     assert lanes(box(0, 0, 10, 10), shapely.Polygon(), 1.0, 0.0) == []
     assert isinstance(hybrid_paths(box(0, 0, 10, 10), 10.0)[0], LineString)
+
+
+def test_planned_team_plans_with_the_method():
+    import sweep_env
+    from baselines.planned import PlannedSweepPolicy
+
+    env = sweep_env.parallel_env(area="l_room", n_robots=3, sweep_radius=R)
+    env.reset(seed=0)
+    policy = PlannedSweepPolicy(method="hybrid")
+    policy.reset(env, 0)
+    assert policy.plan.diagnostics["method"] == "hybrid"
+
+
+def test_compare_cli_refuses_an_unknown_plan_method(capsys):
+    from baselines.compare import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--plan-method", "rings", "--policies", "planned"])
+    assert exc.value.code == 2 and "--plan-method" in capsys.readouterr().err
