@@ -17,7 +17,7 @@ from planners.hybrid import candidate_angles, hybrid_paths, interior, lanes
 
 R = 15.0
 MAPS = list(map_names())
-#: T / area bound of method="kurabayashi1996" at r = 15 on 2026-12-17 (benchmarks/planner_quality.py).
+#: The issue's target for the geometric mean of T / area bound over the built-in maps at r = 15.
 TARGET_GEOMEAN = 1.18
 
 
@@ -62,7 +62,7 @@ def test_hybrid_shortens_the_l_room():
 
 
 @pytest.mark.xfail(strict=False, reason="issue 14 section 3: the hybrid reaches a geometric mean T / area bound of "
-                   "1.228 at r = 15 (1.246 for the paper's rings); pillar_hall (1.44, its 12 pillars' C-space circles "
+                   "1.227 at r = 15 (1.246 for the paper's rings); pillar_hall (1.44, its 12 pillars' C-space circles "
                    "must be driven) and rooms whose width is not a multiple of 2r keep it above 1.18")
 def test_geometric_mean_reaches_the_target(plans):
     ratios = [p["hybrid"].tour_length / p["hybrid"].diagnostics["area_bound_tour"] for p in plans.values()]
