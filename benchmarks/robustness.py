@@ -1,7 +1,7 @@
 """Robustness: what robot failures do to the planned team, with and without online re-planning.
 
     python benchmarks/robustness.py [--maps kurabayashi1996 office] [--robots 5] [--radius 15]
-        [--seeds 3] [--max-time 300] [--processes 2] [--json FILE]
+        [--seeds 3] [--max-time 300] [--processes 2] [--json FILE] [--png FILE]
 
 For each map and seed, every team starts from the same random positions (``starts="random"``).
 First the no-failure runs: the planned team, the boustrophedon team and the five reactive graze
@@ -22,6 +22,9 @@ Then delays: one robot, drawn from the seed, stands still from 25 % of the plann
 a robot falls more than ``delay_threshold``, by default a quarter of the planned time, behind its
 schedule; ``--delay-thresholds S ...`` adds a row per fixed threshold in seconds), and the best reactive
 team: the median time to 99 %, its ratio to the planned team's no-pause time, and the re-plans.
+
+``--png FILE``: coverage over time with one failure (one panel per map, seed 0), the failure time
+marked, for every team of the failure table and the planned team without a failure.
 """
 
 from __future__ import annotations
@@ -32,6 +35,8 @@ import statistics
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 from baselines.harness import RunSpec, run_many
 
@@ -63,6 +68,45 @@ def _fmt_t(recs):
     return "never"
 
 
+def plot(rows: dict, maps: list[str], path: Path, robots: int, radius: float) -> None:
+    """Coverage over time on seed 0 with one failure (the failure time marked), one panel per map."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from areas.palette import robot_color
+
+    fig, axes = plt.subplots(1, len(maps), figsize=(6.2 * len(maps), 4.2), squeeze=False)
+    for ax, m in zip(axes.flat, maps, strict=False):
+        labels = [label for mm, label in rows if mm == m]
+        curves = [("planned, no failure", next((r for r in rows[(m, labels[0])][0] if r["seed"] == 0), None))]
+        curves += [(label, next((r for r in rows[(m, label)].get(1, []) if r["seed"] == 0), None))
+                   for label in labels]
+        t_fail, t_end = None, 0.0
+        for j, (label, rec) in enumerate(curves):
+            if rec is None or rec["status"] != "ok":
+                continue
+            c = np.asarray(rec["coverage_curve"], float)
+            ax.plot(c[:, 0], 100 * c[:, 1], color="0.35" if j == 0 else robot_color(j - 1),
+                    ls="--" if j == 0 else "-", lw=2 if "planned" in label else 1.3, label=label)
+            t_fail = t_fail or next(iter((rec.get("failed") or {}).values()), None)
+            t_end = max(t_end, rec["completion_time"] or c[-1, 0])
+        if t_fail is not None:
+            ax.axvline(t_fail, color="#b22", ls=":", lw=1.2, label=f"a robot fails ({t_fail:g} s)")
+        ax.axhline(99, color="0.6", ls=":", lw=0.8)
+        ax.set_xlim(0, 1.05 * t_end)
+        ax.set_ylim(0, 101)
+        ax.set_xlabel("simulated time (s)")
+        ax.set_ylabel("coverage of the coverable area (%)")
+        ax.set_title(f"{m}: {robots} robots, r = {radius:g}, one failure at 25 % of the planned time (seed 0)",
+                     fontsize=9)
+        ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--maps", nargs="+", default=["kurabayashi1996", "office"])
@@ -76,6 +120,7 @@ def main(argv=None) -> int:
     ap.add_argument("--delay-thresholds", type=float, nargs="*", default=[2.0],
                     help="fixed delay thresholds (s) for extra on_failure_or_delay rows in the pause table")
     ap.add_argument("--json", type=Path, default=None, help="write every record here")
+    ap.add_argument("--png", type=Path, default=None, help="plot coverage over time with one failure here")
     args = ap.parse_args(argv)
     if args.robots < 3:
         ap.error("--robots must be >= 3 (two of them fail)")
@@ -188,6 +233,8 @@ def main(argv=None) -> int:
     for r in failed:
         print(f"failed run: {r['policy']} {r['map']} seed {r['seed']}: {r.get('error')}")
     print(f"\n{len(records)} runs in {time.perf_counter() - t0:.0f} s wall (the machine was shared)")
+    if args.png:
+        plot(rows, args.maps, args.png, args.robots, args.radius)
     if args.json:
         args.json.write_text(json.dumps([{k: v for k, v in r.items() if k not in ("trajectory", "area_wkt")}
                                          for r in records], indent=1))
