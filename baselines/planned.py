@@ -44,7 +44,9 @@ planned time) behind its schedule (the time
 its path gives it, at full speed, to get as far as it has; paused, pushed or
 slowed by noise), all the live robots taking part and each late robot counted as
 starting as much later as it has been behind since it first fell behind
-(``planners.replan(..., late=...)``): its stretch is shared among the others.
+(``planners.replan(..., late=...)``): its stretch is shared among the others, and
+its new schedule starts that much later (the delay the re-plan counted on is not
+a new delay).
 ``policy.delay_replans`` counts these re-plans (``replans`` counts all of them).
 """
 
@@ -330,17 +332,20 @@ class PlannedSweepPolicy(TeamPolicy):
         self._steps += 1
         return live
 
-    def _start_schedule(self) -> None:
+    def _start_schedule(self, late: dict[str, float] | None = None) -> None:
         """From now on, the time (s, at full speed) each robot's current path gives it to reach each of
         its vertices, and to leave each place its schedule waits at (the plan's schedule, turns and waits
-        included: a robot standing at a wait is not late)."""
+        included: a robot standing at a wait is not late); a robot re-planned as ``late`` (seconds it is
+        expected to be held up still) starts its schedule that much later, so that the delay the re-plan
+        counted on does not trigger the next one."""
+        late = late or {}
         schedule = self.plan.schedule(speeds=[float(v) for v in self.sim.max_speeds])
         self._schedule = {}
         for agent, path, s in zip(self.agents, self.plan.paths, schedule.robots, strict=True):
             if path.is_empty:
                 continue
             leave = np.concatenate([np.diff(s.arcs) > 0, [True]])  # the last breakpoint at each arc length
-            self._schedule[agent] = (s.arcs[leave], s.times[leave])
+            self._schedule[agent] = (s.arcs[leave], s.times[leave] + late.get(agent, 0.0))
         self._schedule_step = self._steps
 
     def _lags(self, live: list[str]) -> dict[str, float]:
@@ -394,7 +399,7 @@ class PlannedSweepPolicy(TeamPolicy):
         for a in self.failed:
             self.followers.pop(a, None)
         self._follow(new, live)
-        self._start_schedule()
+        self._start_schedule(late)
 
     def _skip_failed_bodies(self, live: list[str]) -> None:
         """Move carrots off the discs of failed robots that stay as obstacles (their bodies cover the path).

@@ -218,25 +218,31 @@ def test_no_delay_replan_in_ideal_conditions():
 
 
 def test_a_paused_robot_triggers_delay_replans():
-    """robot_1 stands still 6 s from 1 s: with a threshold of 1.5 s the team re-plans as it falls behind (each
-    time its schedule starts afresh), the late robot gets less of the work, and the team reaches the goal."""
+    """robot_1 stands still 6 s from 1 s: with a threshold of 1.5 s the team re-plans as it falls behind, the
+    late robot counted as held up as long again as it has been, and its new schedule starts that much later
+    (so the delay the re-plan counted on triggers no other): a re-plan at 1.5 s behind (expected to stand
+    1.5 s more), one more 1.5 s past that (its new schedule's own wait included), as the pause ends, and none
+    once it goes on (a schedule started afresh at each re-plan re-planned 3 or 4 times); it gets less of the
+    work, and the team reaches the goal."""
     env = sweep_env.parallel_env(area="cross", n_robots=3, sweep_radius=15.0, pauses={"robot_1": (1.0, 6.0)})
     obs, _ = env.reset(seed=0)
     pol = PlannedSweepPolicy(replan="on_failure_or_delay", delay_threshold=1.5)
     pol.reset(env, 0)
     first = pol.plan
-    seen = []
+    seen, held, when = [], [], []
     while env.agents and env.unwrapped.coverage < 0.99:
         before = pol.delay_replans
         lags = pol._lags(pol._alive)
         obs, *_ = env.step(pol.act(obs))
         if pol.delay_replans > before:
             seen.append(lags)
+            held.append(dict(pol._held))
+            when.append(pol._time)
     assert env.unwrapped.coverage >= 0.99
-    # 6 s held, a re-plan each 1.5 s behind: 3 or 4 (the last one as the pause ends)
-    assert 3 <= pol.delay_replans == pol.replans <= 4 and pol.failed == []
-    assert len(seen) == pol.delay_replans  # each for robot_1 alone, more than 1.5 s behind
+    assert pol.delay_replans == pol.replans == 2 and pol.failed == []
     assert all(lags["robot_1"] > 1.5 and max(v for a, v in lags.items() if a != "robot_1") <= 1.5 for lags in seen)
+    assert [h["robot_1"] for h in held] == pytest.approx([1.5, 3.0], abs=0.11)  # each lag a step past 1.5 s
+    assert when[0] == pytest.approx(2.7, abs=0.11) and when[1] <= 7.1 + 1e-9  # the pause ends at 7 s
     assert pol.plan is not first and not pol.plan.paths[1].is_empty
     env.close()
     same = run_episode(RunSpec("planned", "cross", 3, 15.0, seed=0, max_time=60.0, pauses=((1, 1.0, 6.0),),
