@@ -48,8 +48,10 @@ plan's ``"time_over_bound"`` says how far it is). The simple alternative, one
 tour at the smallest radius cut by time among all robots, ignores the wide
 robots' width (see ``benchmarks/teams.py --part mixed``). A second bound limits maps with
 many corners: the narrow robots must visit every corner only they reach, so the team needs
-at least the shortest tree through those corners over the narrow robots' speed
-(``"corner_bound"``; on ``cross`` 1.86x the capability bound).
+at least the shortest tree through those corners in the free space over the narrow robots'
+speed (``"corner_bound"``, :func:`_corner_bound`; with radii 15 15 10 on ``cross`` 2.28x the
+capability bound, on ``office`` 2.36x: there no plan that keeps each robot in its own free
+space comes within 1.3x).
 
 Examples
 --------
@@ -95,7 +97,7 @@ from .repairs import Repairs, count
 from .split import robot_path, speed_models, split_tour
 from .starts import check_clearance, enter_free_space
 
-__all__ = ["MIXED_ITERATIONS", "plan_mixed"]
+__all__ = ["ALL_LAYOUTS", "LAYOUTS", "MIXED_ITERATIONS", "plan_mixed"]
 
 #: Rounds of re-balancing the regions by their planned times.
 MIXED_ITERATIONS = 3
@@ -243,6 +245,8 @@ def _class_tour(cl: _Class, rings_of, target, coverage: float, factors, timings:
 
 #: The strip layouts tried (see :func:`_layout`).
 LAYOUTS = ("ends", "end", "corners")
+#: Every layout: the band (:func:`_plan_band`) and the strips.
+ALL_LAYOUTS = ("band", *LAYOUTS)
 
 
 def _layout(n_classes: int, kind: str) -> list[int]:
@@ -300,6 +304,8 @@ def _class_plan(cl: _Class, tour: Tour, target, cost_model) -> _ClassPlan:
 #: area over its sweep width; then :data:`BAND_REFINE` rounds halve the step around the best.
 BAND_LENGTHS = (0.7, 0.8, 0.9, 1.0, 1.1, 1.25)
 BAND_REFINE = 2
+#: The band layout is tried leaving out 1, 2, ... this many gaps between marks (one stretch of ring more each).
+BAND_DROPS = 4
 
 
 def _ring_arc(ring: LineString, a: float, b: float) -> LineString:
@@ -338,26 +344,38 @@ def _band_marks(narrow: _Class, wide: _Class, cov_min) -> tuple[list[LineString]
     return rings, {i: np.sort(m) for i, m in marks.items()}
 
 
-def _band_arcs(rings, marks, length: float) -> list[LineString]:
+def _band_arcs(rings, marks, length: float, drops: int = 1) -> list[LineString]:
     """Stretches of the rings, about ``length`` long in all, that run through every mark they can.
 
-    On each ring with marks the base arc is the ring less its largest gap between marks; the base
-    arcs are lengthened (or shortened) at both ends, each in proportion to its length, to make up
-    ``length``. Without marks the band starts at the outer ring's start.
+    The base arcs are the rings with marks less their ``drops`` largest gaps between marks (at
+    least each ring's largest: a ring is driven as stretches, the link across a gap left out is
+    shorter than the gap where the ring goes round an arm or a wall); they are lengthened (or
+    shortened) at both ends, in proportion to their lengths, to make up ``length``, and never
+    into each other. Without marks the band starts at the outer ring's start.
     """
-    base = []  # (ring, start, base length)
+    gaps, per_ring = [], {}
     for i, m in sorted(marks.items()):
-        c = rings[i].length
-        gaps = np.diff(np.r_[m, m[0] + c])
-        j = int(np.argmax(gaps))
-        base.append((rings[i], float(m[(j + 1) % len(m)]), float(c - gaps[j])))
+        g = np.diff(np.r_[m, m[0] + rings[i].length])
+        per_ring[i] = (m, g)
+        order = np.argsort(-g, kind="stable")
+        gaps += [(True, 0.0, i, int(order[0]))] + [(False, -float(g[j]), i, int(j)) for j in order[1:]]
+    forced = [x for x in gaps if x[0]]
+    dropped = forced + sorted(x for x in gaps if not x[0])[:max(drops - len(forced), 0)]
+    base = []  # (ring, start, base length, the most it may grow)
+    for i, (m, g) in per_ring.items():
+        n, js = len(m), sorted(j for _, _, ri, j in dropped if ri == i)
+        for a, b in zip(js, [*js[1:], js[0] + n], strict=True):
+            # from the mark after gap a to the mark before gap b: the gaps a+1 .. b-1 between
+            grow = min(g[a], g[b % n])
+            base.append((rings[i], float(m[(a + 1) % n]), float(sum(g[t % n] for t in range(a + 1, b))), grow))
     if not base:
-        base = [(rings[0], 0.0, 0.0)]
-    total = sum(b for _, _, b in base)
+        base = [(rings[0], 0.0, 0.0, rings[0].length)]
+    weights = np.array([b for _, _, b, _ in base])
+    weights = weights + 0.1 * weights.mean() + 1e-12  # an arc of one mark grows too
+    total = sum(b for _, _, b, _ in base)
     arcs = []
-    for ring, a, b in base:
-        delta = (length - total) * (b / total if total > 0 else 1.0 / len(base))
-        n = min(b + delta, ring.length)
+    for (ring, a, b, grow), w in zip(base, weights / weights.sum(), strict=True):
+        n = min(b + (length - total) * w, b + grow)
         if n >= ring.length * (1 - 1e-9):
             arcs.append(ring)
         elif n > 1e-6 * ring.length:
@@ -368,36 +386,51 @@ def _band_arcs(rings, marks, length: float) -> list[LineString]:
 def _corner_bound(classes, cov_min, cm, v) -> float:
     """A lower bound on the team's time from the corners only the narrowest class reaches.
 
-    Its disc sweeps a corner's tip only with its centre within r_n of the tip, so its robots' paths
-    together pass within r_n of every tip: they are at least the shortest forest of
-    ``n_narrow`` trees through the tips, each edge shortened by 2 r_n (the minimum spanning tree
-    less its ``n_narrow - 1`` longest edges), driven at the fastest narrow robot's speed.
+    Its disc sweeps a corner's tip t only with its centre in ``D_t``, the free space within r_n of
+    t, so its robots' paths together pass through every ``D_t``: they are at least the shortest
+    forest of ``n_narrow`` trees joining them, driven at the fastest narrow robot's speed. Between
+    ``D_s`` and ``D_t`` a path in the free space is at least the shortest path from ``p_s`` to
+    ``p_t`` (the free space's points nearest the tips) less ``rho_s + rho_t``, each ``D``'s farthest
+    point from its ``p`` along the free space (0 at a right-angled corner, where ``D`` is one point):
+    the minimum spanning tree of those lengths less its ``n_narrow - 1`` longest edges. It holds
+    for plans that sweep every such corner (these do).
     """
     narrow = classes[-1]
     if len(classes) < 2:
         return 0.0
+    r = narrow.radius
     wider = shapely.union_all([cl.coverable for cl in classes[:-1]])
-    tips = []  # any point of a corner will do; the one deepest in it, farthest from the wider discs, bounds best
     corners = shapely.difference(cov_min, wider)
+    tips = []  # any point of a corner will do; the one deepest in it, farthest from the wider discs, bounds best
     for g in getattr(corners, "geoms", [corners]):
-        if isinstance(g, Polygon) and g.area > CORNER_AREA * narrow.radius ** 2:
+        if isinstance(g, Polygon) and g.area > CORNER_AREA * r * r:
             xy = shapely.get_coordinates(g.exterior)
             tips.append(xy[int(np.argmax(shapely.distance(shapely.points(xy), wider)))])
     if len(tips) < 2:
         return 0.0
-    tips = np.array(tips)
-    d = np.maximum(np.hypot(*(tips[:, None] - tips[None]).transpose(2, 0, 1)) - 2.0 * narrow.radius, 0.0)
-    tree = nx.minimum_spanning_tree(nx.from_numpy_array(d))
+    near = np.array([shapely.get_coordinates(shapely.ops.nearest_points(narrow.free, shapely.Point(t))[0])[0]
+                     for t in tips])
+    rho = np.zeros(len(tips))
+    for i, t in enumerate(tips):
+        reach = shapely.intersection(narrow.free, shapely.buffer(shapely.Point(t), r * (1 + 1e-9)))
+        xy = shapely.get_coordinates(reach)
+        if len(xy):
+            # a shortest path's farthest point in a polygon from a point lies at one of its vertices
+            rho[i] = float(np.max(narrow.router.distances(near[i:i + 1], xy)[0]))
+    d = narrow.router.distances(near, near)
+    d = np.maximum(d - rho[:, None] - rho[None, :], 0.0)
+    tree = nx.minimum_spanning_tree(nx.from_numpy_array(np.where(np.isfinite(d), d, 0.0)))
     edges = sorted((w for _, _, w in tree.edges(data="weight")), reverse=True)
     length = float(sum(edges[len(narrow.members) - 1:]))
     return length * min(cm.alpha, cm.beta) / max(v[i] for i in narrow.members)
 
 
-def _plan_band(classes, cov_min, length: float, cm, coverage, factors, timings, repairs):
+def _plan_band(classes, cov_min, rings, marks, length: float, drops: int, cm, coverage, factors, timings, repairs):
     """The band layout for two classes: the narrow one along the walls, the wide one inside.
 
     The narrow class drives stretches of its ring along the walls (:func:`_band_arcs`), sweeping a
-    band of width 2 r_n that holds the corners only it reaches. The wide class plans the rest as a
+    band of width 2 r_n that holds the corners only it reaches (``rings`` and ``marks`` from
+    :func:`_band_marks`, ``drops`` gaps left out). The wide class plans the rest as a
     work area of its own: its rings lie in its free space r_w off that band (so they sweep up to
     the band, not into it), and it sweeps what they can reach of its coverable region less the band.
     What the wide rings' discs cannot reach (the wedges where the band turns a corner) is left with
@@ -406,8 +439,7 @@ def _plan_band(classes, cov_min, length: float, cm, coverage, factors, timings, 
     wide class nothing.
     """
     wide, narrow = classes
-    rings, marks = _band_marks(narrow, wide, cov_min)
-    arcs = _band_arcs(rings, marks, length)
+    arcs = _band_arcs(rings, marks, length, drops)
     band = shapely.buffer(shapely.union_all(arcs), narrow.radius, quad_segs=QUAD_SEGS) if arcs else Polygon()
     rw = wide.radius
     own = _difference(wide.free, shapely.buffer(band, rw, quad_segs=QUAD_SEGS), repairs)
@@ -423,36 +455,42 @@ def _plan_band(classes, cov_min, length: float, cm, coverage, factors, timings, 
 
 
 def _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds):
-    """The band layout with the arc length that finishes first: a scan, then finer steps around the best."""
+    """The band layout that finishes first: for each number of gaps left out (:data:`BAND_DROPS`) a
+    scan of arc lengths, then finer steps around the best of all."""
     r_n = classes[-1].radius
     guess = float(cap[-1] / cap.sum()) * cov_min.area / (2.0 * r_n)
-    tried: dict[float, tuple] = {}
+    rings, marks = _band_marks(classes[-1], classes[0], cov_min)
+    n_gaps = sum(len(m) for m in marks.values())
+    tried: dict[tuple, tuple] = {}
 
-    def run(m: float):
-        m = round(m, 6)
-        if m in tried or m <= 0:
+    def run(m: float, drops: int):
+        key = (round(m, 6), drops)
+        if key in tried or m <= 0:
             return
         own_repairs = Repairs()
-        out = _plan_band(classes, cov_min, m * guess, cm, coverage, factors, timings, own_repairs)
+        out = _plan_band(classes, cov_min, rings, marks, m * guess, drops, cm, coverage, factors, timings,
+                         own_repairs)
         if out is None:
             return
         plans, arcs = out
         times = [p.time for p in plans]
         length = float(sum(a.length for a in arcs))
-        rounds.append({"layout": "band", "band_length": length, "class_times": times})
+        rounds.append({"layout": "band", "band_length": length, "gaps_left_out": drops, "class_times": times})
         areas_ = np.array([p.target_area for p in plans])
-        tried[m] = (float(max(times)), (areas_ / areas_.sum()).tolist(), [], plans, "band", own_repairs, length)
+        tried[key] = (float(max(times)), (areas_ / areas_.sum()).tolist(), [], plans, "band", own_repairs, length)
 
-    for m in BAND_LENGTHS:
-        run(m)
+    # each ring with marks leaves out at least one gap: fewer drops than rings would repeat that plan
+    for drops in sorted({min(max(d, len(marks)), max(n_gaps, 1)) for d in range(1, BAND_DROPS + 1)}):
+        for m in BAND_LENGTHS:
+            run(m, drops)
     step = float(np.min(np.diff(BAND_LENGTHS)))
     for _ in range(BAND_REFINE):
         if not tried:
             break
         step *= 0.5
-        m0 = min(tried, key=lambda m: tried[m][0])
-        run(m0 - step)
-        run(m0 + step)
+        m0, d0 = min(tried, key=lambda key: tried[key][0])
+        run(m0 - step, d0)
+        run(m0 + step, d0)
     return min(tried.values(), key=lambda b: b[0]) if tried else None
 
 
@@ -471,6 +509,7 @@ def plan_mixed(
     max_area_ratio: float = MAX_AREA_RATIO,
     iterations: int = MIXED_ITERATIONS,
     robot_radius: float | None = None,
+    layouts=None,
 ) -> Plan:
     """Plan a sweep by robots of different sweep radii (and speeds): one region per radius.
 
@@ -499,6 +538,9 @@ def plan_mixed(
         with its waits is kept: the waits differ much between layouts (on ``office`` at
         radii 15 15 10: 3099 with the corners layout against 9294 with the one that is
         fastest before waits).
+    layouts : sequence of str, optional
+        The layouts tried (default all of :data:`ALL_LAYOUTS`): ``"band"`` (two classes only; skipped
+        for more) and the strips :data:`LAYOUTS`.
 
     Returns
     -------
@@ -535,6 +577,12 @@ def plan_mixed(
         raise ValueError(f"coverage must be a fraction in (0, 1], got {coverage!r}")
     if isinstance(iterations, bool) or not isinstance(iterations, int) or iterations < 1:
         raise ValueError(f"iterations must be an int >= 1, got {iterations!r}")
+    if layouts is None:
+        layouts = ALL_LAYOUTS
+    if isinstance(layouts, str) or not hasattr(layouts, "__iter__") or not layouts or \
+            not set(layouts) <= set(ALL_LAYOUTS):
+        raise ValueError(f"layouts must be a non-empty sequence of {', '.join(map(repr, ALL_LAYOUTS))}, "
+                         f"got {layouts!r}")
     r_max = max(radii)
     if spacing is None or spacing == "auto":
         factors = AUTO_SPACING
@@ -556,7 +604,11 @@ def plan_mixed(
     axis = 0 if maxx - minx >= maxy - miny else 1
     cap = np.array([sum(2.0 * cl.radius * s for s in cl.speeds) for cl in classes])
     rounds, bests = [], []
-    for kind in (LAYOUTS if len(classes) > 1 else ("end",)):
+    strips = [kind for kind in LAYOUTS if kind in layouts] if len(classes) > 1 else ["end"]
+    if len(classes) > 1 and not strips and (len(classes) != 2 or "band" not in layouts):
+        raise ValueError(f"layouts {list(layouts)} leave nothing to plan for {len(classes)} radius classes: "
+                         f"the band takes two classes only; add one of {', '.join(map(repr, LAYOUTS))}")
+    for kind in strips:
         layout = _layout(len(classes), kind)
         best = None
         shares = cap / cap.sum()  # the first guess: ground in proportion to capability
@@ -578,7 +630,7 @@ def plan_mixed(
             shares[held] = shares[held] * np.sqrt(times[held].mean() / times[held])
             shares = shares / shares.sum()
         bests.append(best)
-    if len(classes) == 2:
+    if len(classes) == 2 and "band" in layouts:
         band = _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds)
         if band is not None:
             bests.append(band)

@@ -294,11 +294,12 @@ def test_the_corner_bound_is_a_lower_bound(mixed_plans):
     for case in MIXED_CASES:
         plan = mixed_plans[case]
         assert 0 < plan.diagnostics["corner_bound"] <= max(plan.times)
-    # kurabayashi1996: the narrow disc must visit the room's four corners (tips 2.93 off each wall):
-    # three sides of 200 - 2 * 2.93, each less 2r = 20
+    # kurabayashi1996: the narrow disc must visit the room's four corners, each from the one point
+    # (10, 10) off it: three sides of its free space, 180 each
     plan = mixed_plans[MIXED_CASES[0]]
-    tip = 10 - 10 / math.sqrt(2)
-    assert plan.diagnostics["corner_bound"] == pytest.approx(3 * (200 - 2 * tip - 20), rel=1e-3)
+    assert plan.diagnostics["corner_bound"] == pytest.approx(3 * 180.0, rel=1e-6)
+    # rect_hole (200 x 120, radii 15 and 10): two short sides and one long one of its free space
+    assert mixed_plans[MIXED_CASES[1]].diagnostics["corner_bound"] == pytest.approx(2 * 100.0 + 180.0, rel=1e-6)
 
 
 def test_band_arcs_run_through_the_marks_and_have_the_length_asked():
@@ -315,6 +316,11 @@ def test_band_arcs_run_through_the_marks_and_have_the_length_asked():
         assert base.distance(ring.interpolate(m)) <= 1e-9
     assert _band_arcs([ring], marks, 400.0) == [ring]  # longer than the ring: all of it
     assert _band_arcs([ring], {}, 30.0)[0].length == pytest.approx(30.0)  # no marks: from the ring's start
+    # the two long gaps left out: the two short sides, each grown into its gaps evenly, never into the other
+    two = _band_arcs([ring], marks, 120.0, drops=2)
+    assert sorted(round(a.length, 9) for a in two) == [60.0, 60.0]
+    assert sum(a.length for a in _band_arcs([ring], marks, 10_000.0, drops=2)) == pytest.approx(300.0)
+    assert shapely.union_all(_band_arcs([ring], marks, 10_000.0, drops=2)).length == pytest.approx(300.0)
 
 
 def test_mixed_plan_is_deterministic_and_round_trips():
