@@ -18,7 +18,9 @@
 2. Radii. Radii (15, 15, 10) (and speeds 1, 1, 0.5) on each map: the mixed plan
    (``plan_sweep(..., radii=...)``, regions per radius) against the simple alternative, one tour at
    the smallest radius cut by time among all robots, both as planned time over the capability
-   bound ``coverable / sum(2 r_i v_i)``. Target: the mixed plan within 1.3x the bound.
+   bound ``coverable / sum(2 r_i v_i)``, beside the strips alone (the mixed plan before the band
+   layout) and the corner bound (the narrow robots' shortest forest through the corners only
+   their disc reaches; no plan can beat it either). Target: the mixed plan within 1.3x the bound.
 
 ``--part interference`` (issue 11, "Interference-free timing"): the planned team
 (``PlannedSweepPolicy``: ``plan_sweep`` keeps the bodies, radius 9 plus half a step, apart by
@@ -46,6 +48,7 @@ from dataclasses import fields
 
 from areas import coverable_region, load_area
 from planners import plan_sweep
+from planners.mixed import LAYOUTS, plan_mixed
 
 SPEEDS = (1.0, 1.0, 1.0, 0.5, 0.5)
 RADII = (15.0, 15.0, 10.0)
@@ -99,16 +102,21 @@ def _env_speeds(name: str, seeds: int, max_time: float) -> dict | None:
 def _radii(name: str, speeds) -> dict:
     area = load_area(name)
     v = speeds or (1.0,) * len(RADII)
-    t = time.perf_counter()
+    t = time.process_time()
     mixed = plan_sweep(area, len(RADII), None, radii=RADII, speeds=speeds)
-    t_mixed = time.perf_counter() - t
+    t_mixed = time.process_time() - t
+    # the strips alone (the mixed plan before the band layout), with the same waits (plan_sweep's default body)
+    strips = plan_mixed(area, RADII, speeds=speeds, layouts=LAYOUTS, robot_radius=0.6 * min(RADII))
     small = plan_sweep(area, len(RADII), min(RADII), speeds=v)
     bound = coverable_region(area, min(RADII)).area / sum(2 * r * s for r, s in zip(RADII, v, strict=True))
     return {"map": name, "speeds": list(v), "bound": bound, "mixed": max(mixed.times),
             "mixed_over_bound": max(mixed.times) / bound, "coverage": mixed.diagnostics["coverage"],
-            "layout": mixed.diagnostics["layout"], "smallest_radius": max(small.times),
-            "smallest_over_bound": max(small.times) / bound, "planning_s": t_mixed,
-            "repairs": mixed.diagnostics["repairs"]}
+            "layout": mixed.diagnostics["layout"], "band_length": mixed.diagnostics["band_length"],
+            "corner_bound": mixed.diagnostics["corner_bound"],
+            "corner_over_bound": mixed.diagnostics["corner_bound"] / bound,
+            "strips": max(strips.times), "strips_over_bound": max(strips.times) / bound,
+            "smallest_radius": max(small.times), "smallest_over_bound": max(small.times) / bound,
+            "planning_s": t_mixed, "repairs": mixed.diagnostics["repairs"]}
 
 
 def run_mixed(args) -> dict:
@@ -120,7 +128,8 @@ def run_mixed(args) -> dict:
     print(f"| time-balanced (`speeds=`) | **{sp['time_balanced']:.1f}** ({100 * sp['gain']:.1f} % sooner) |")
     env = None if args.no_env else _env_speeds("kurabayashi1996", args.seeds, args.max_time)
     if env is None:
-        print("\n(the environment takes no per-robot speeds here: planned times only)")
+        why = "--no-env" if args.no_env else "the environment takes no per-robot speeds here"
+        print(f"\n({why}: planned times only)")
     else:
         def fmt(ts):
             return ", ".join("never" if t is None else f"{t:.1f}" for t in ts)
@@ -136,13 +145,17 @@ def run_mixed(args) -> dict:
     for speeds in (() if args.no_radii else (None, (1.0, 1.0, 0.5))):
         tag = "1 1 1" if speeds is None else "1 1 0.5"
         print(f"\n## Mixed teams: radii 15 15 10, speeds {tag} (planned time / capability bound)\n")
-        print("| map | bound (s) | mixed plan | over bound | coverage % | smallest radius for all | over bound |")
-        print("|---|---|---|---|---|---|---|")
+        print("| map | bound (s) | corner bound / bound | mixed plan (layout) | over bound | coverage % | "
+              "strips only | over bound | smallest radius for all | over bound | planning CPU s |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|")
         for name in args.maps:
             r = _radii(name, speeds)
             results["radii"].append(r)
-            print(f"| {name} | {r['bound']:.1f} | {r['mixed']:.1f} | **{r['mixed_over_bound']:.2f}** | "
-                  f"{100 * r['coverage']:.2f} | {r['smallest_radius']:.1f} | {r['smallest_over_bound']:.2f} |")
+            lay = r["layout"] if isinstance(r["layout"], str) else "strips"
+            print(f"| {name} | {r['bound']:.1f} | {r['corner_over_bound']:.2f} | {r['mixed']:.1f} ({lay}) | "
+                  f"**{r['mixed_over_bound']:.2f}** | {100 * r['coverage']:.2f} | {r['strips']:.1f} | "
+                  f"{r['strips_over_bound']:.2f} | {r['smallest_radius']:.1f} | {r['smallest_over_bound']:.2f} | "
+                  f"{r['planning_s']:.1f} |")
             sys.stdout.flush()
     k = [r for r in results["radii"] if r["map"] == "kurabayashi1996" and r["speeds"] == [1.0] * 3]
     if k:
