@@ -3,6 +3,7 @@
     python benchmarks/planner_quality.py [--robots 5] [--radius 15 30] [--json out.json] [--check]
     python benchmarks/planner_quality.py --spacing-scan [--radius 15] [--maps NAME ...]
     python benchmarks/planner_quality.py --planners contour hybrid [--radius 15 30]
+    python benchmarks/planner_quality.py --planners contour hybrid --radius 10 --maps random:1 random:2 ...
 
 The planners: ``contour`` (``plan_sweep``, the paper's rings, ``method="kurabayashi1996"``), ``hybrid``
 (``plan_sweep(method="hybrid")``: headland rings with lanes or medial lines in the interior, tried
@@ -46,7 +47,7 @@ from pathlib import Path
 import numpy as np
 import shapely
 
-from areas import QUAD_SEGS, SMALL_MAPS, builtin_map, coverable_region, free_parts, free_space
+from areas import QUAD_SEGS, SMALL_MAPS, builtin_map, coverable_region, free_parts, free_space, random_area
 from planners import plan_boustrophedon, plan_sweep
 
 PAPER = {15.0: (1584.0, 314.2), 30.0: (881.0, 175.6)}
@@ -101,11 +102,18 @@ def _coverage(plan, area, r):
     return plan.swept_area(quad_segs=16).intersection(cov).area / cov.area
 
 
+def _area(name: str, r: float):
+    """A built-in map, or ``random:SEED``: the procedural floor plan of that seed for sweep radius r."""
+    if name.startswith("random:"):
+        return random_area(int(name.split(":", 1)[1]), sweep_radius=r)
+    return builtin_map(name)
+
+
 def run(maps, k, radii, planners):
     rows = []
     for name in maps:
-        area = builtin_map(name)
         for r in radii:
+            area = _area(name, r)
             for label, fn in planners.items():
                 t0, c0 = time.perf_counter(), time.process_time()
                 try:
@@ -189,7 +197,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--robots", type=int, default=5)
     ap.add_argument("--radius", type=float, nargs="+", default=[15.0, 30.0])
-    ap.add_argument("--maps", nargs="+", default=list(SMALL_MAPS) + ["warehouse"])
+    ap.add_argument("--maps", nargs="+", default=list(SMALL_MAPS) + ["warehouse"],
+                    help="built-in map names, or random:SEED for a procedural floor plan")
     ap.add_argument("--json", type=Path)
     ap.add_argument("--check", action="store_true", help="exit 1 unless the README's claims hold")
     ap.add_argument("--spacing-scan", action="store_true", help="one ring spacing after another, and the corridor")
