@@ -80,7 +80,11 @@ __all__ = ["APPROACH_POINTS", "left_stretches", "leftover_tour", "replan"]
 
 #: The cut prices a survivor's way to a point of the work left from exact distances to about
 #: ``APPROACH_POINTS`` points evenly spaced along it, ``h = length / APPROACH_POINTS`` apart
-#: (see _Prices: a price is then within h of the exact length).
+#: (see _Prices: a price is then within h of the exact length). Each way to share the work is cut
+#: twice, with these prices and with half as many samples (each price from the nearest one alone), and
+#: the cut of the smaller exact makespan is kept: the cut is optimal for its prices, not for the exact
+#: lengths, and neither sampling wins everywhere (on kurabayashi1996 and office, 1 or 2 failures at 25 or
+#: 50 %, each was better in some of the 60 cases, by up to 17 %).
 APPROACH_POINTS = 120
 #: The interval cut (:func:`_intervals`) places its cuts at the chain's vertices and about this many
 #: evenly spaced points of it.
@@ -318,9 +322,11 @@ class _Prices:
     are exact.
     """
 
-    def __init__(self, router, lines: list[_Line], sources: np.ndarray):
+    def __init__(self, router, lines: list[_Line], sources: np.ndarray, points: int | None = None,
+                 neighbours: bool = True):
         total = sum(float(LineString(ln.coords).length) for ln in lines)
-        h = total / APPROACH_POINTS if total > 0 else 1.0
+        h = total / (points or APPROACH_POINTS) if total > 0 else 1.0
+        self.neighbours = neighbours
         pts = []
         for ln in lines:
             geom = LineString(ln.coords)
@@ -336,7 +342,7 @@ class _Prices:
         out = None
         # the nearest sample and its neighbours along the work (each d(q') + |p - q'| bounds the length from
         # above: the least of them is the tightest, about twice as close as the nearest's alone between two)
-        for n in (q - 1, q, q + 1):
+        for n in (q - 1, q, q + 1) if self.neighbours else (q,):
             n = np.clip(n, 0, len(self.samples) - 1)
             gap = np.hypot(*(points - self.samples[n]).T)
             price = self.dist[np.ix_(rows, n)] + gap[None, :]
@@ -459,7 +465,9 @@ def _plan_part(stretches: list[_Stretch], local, members, entries, models, route
         return keep  # nothing to share
     m = len(local)
     ends = [keep[n].coords[-1] for n in local] + [fresh[n].coords[-1] for n in local]
-    prices = _Prices(router, [w.line for w in stretches], np.array(ends))
+    lines = [w.line for w in stretches]
+    samplings = (_Prices(router, lines, np.array(ends)),
+                 _Prices(router, lines, np.array(ends), max(APPROACH_POINTS // 2, 1), neighbours=False))
     rows = np.arange(m)
     ways = [(keep, shared, rows)]  # (heads, the work they share, their rows in the prices)
     slow = {int(members[n]) for n in local if late[n] > 0} & set(own)
@@ -473,9 +481,11 @@ def _plan_part(stretches: list[_Stretch], local, members, entries, models, route
     for heads, work, rws in ways:
         if not work:
             continue
-        cut = _intervals(_joined(work, router), [heads[n] for n in local], [models[n] for n in local], router,
-                         prices, rws, late[local])
-        candidates.append({**heads, **{int(local[i]): line for i, line in cut.items()}})
+        chain = _joined(work, router)
+        for prices in samplings:
+            cut = _intervals(chain, [heads[n] for n in local], [models[n] for n in local], router, prices, rws,
+                             late[local])
+            candidates.append({**heads, **{int(local[i]): line for i, line in cut.items()}})
     spans = np.array([_makespan(c, models, late) for c in candidates])
     return candidates[int(np.flatnonzero(spans <= spans.min() * (1 + 1e-9))[0])]  # ties: the first
 
