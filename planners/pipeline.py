@@ -548,13 +548,20 @@ def _plan_part(index: int, part, req: _Request, router, timings: dict, repairs: 
     budget = (1.0 - req.coverage) * coverable.area
     cands = _candidates(part, req, router, budget, timings, repairs)
     if req.method == "hybrid":
-        # the spiral cuts shorten the layouts by very different amounts (a medial line linked to
-        # the rings loses its link walked twice): every distinct layout's cut tour is compared
-        best, (tour, lost, n_cuts) = _shortest_cut(cands, part, req.r, budget, coverable, timings, repairs)
+        # the spiral cuts shorten the layouts by very different amounts (a medial line linked to the
+        # rings loses its link walked twice): the paper's pick and the best hybrid layout are both cut
+        nf = len(req.factors)
+        best, (tour, lost, n_cuts) = _shortest_cut(_finalists(cands[:nf], cands[nf:]), part, req.r, budget,
+                                                   coverable, timings, repairs)
     else:
         best = _pick_candidate(cands)
         tour, lost, n_cuts = _cut_tour(best, part, req.r, budget, coverable, timings, repairs)
     return _PartPlan(index, part, coverable, tour, best.graph, best.leftover, best.n_links, lost, n_cuts)
+
+
+def _finalists(rings: list[PartGraph], hybrids: list[PartGraph]) -> list[PartGraph]:
+    """The paper's pick among the ring layouts, then the hybrid layout of least estimate (if any)."""
+    return [_pick_candidate(rings), *([min(hybrids, key=lambda c: c.estimate)] if hybrids else [])]
 
 
 def _shortest_cut(cands: list[PartGraph], part, r: float, budget: float, coverable, timings: dict,
@@ -755,9 +762,10 @@ def plan_sweep(
         The path layout. ``"kurabayashi1996"`` (default): the paper's contour
         rings at each spacing tried, the shortest estimated tour kept.
         ``"hybrid"``: also headlands and swaths (:mod:`planners.hybrid`: 1-3
-        rings along the walls, the interior swept by lanes or its medial axis),
-        and the layout whose tour after the spiral cuts is shortest is kept, so
-        it is never longer than the paper's; planning takes several times longer.
+        rings along the walls, the interior swept by lanes or its medial axis);
+        the paper's pick and the hybrid layout of least estimate are both cut
+        (spiral cuts) and the shorter tour is kept, so it is never longer than
+        the paper's; planning takes 2-5 times longer.
         Not with differing ``radii``.
 
     Returns
