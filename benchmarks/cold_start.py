@@ -8,8 +8,11 @@ kernels load from the cache). Each child process times ``import sweep_env``,
 and in the process's CPU time (on a shared machine the CPU time is the steadier
 figure), and how many kernel signatures numba compiled. Optionally (``--main-job``)
 it also times the README's main job (``sweep-compare --plots out --json
-out/runs.json``: 21 runs on 2 worker processes) cold and warm, each in a fresh
-cache directory of its own for the cold run.
+out/runs.json``: 21 runs on 2 worker processes) cold and warm alternately, each
+cold run in a fresh cache directory of its own, and counts the kernels the cold runs
+compiled (the index files numba saved there; 0 when the prebuilt kernels of
+:mod:`sweep_env.kernel_cache` serve every one). ``SWEEP_ENV_PREBUILT=0`` in the
+environment switches the prebuilt kernels off (numba compiles on first use).
 
 With ``--against DIR`` (another checkout, e.g. a worktree at an older commit) the
 same children run from that tree too, interleaved with this one's round by round,
@@ -138,13 +141,21 @@ def main(argv=None) -> None:
         rows += [(label + "cold", _median(cold[label])), (label + "warm", _median(warm[label]))]
     _table("== import sweep_env, reset and first steps (5 robots, kurabayashi1996)", rows)
     if args.main_job:
-        with tempfile.TemporaryDirectory(prefix="numba-cold-") as cache, \
-                tempfile.TemporaryDirectory(prefix="sweep-out-") as out:
-            t_cold = main_job(cache, out)
-            t_warm = main_job(cache, out)
-        print(f"\n== main job (sweep-compare --plots out --json out/runs.json): cold {t_cold:.1f} s, "
-              f"warm {t_warm:.1f} s, cold / warm {t_cold / t_warm:.2f}")
-
+        # Cold and warm alternately, each cold run in a fresh cache directory of its own;
+        # what the cold run compiled is what numba saved there (its index files).
+        t_cold, t_warm, n_saved = [], [], []
+        for _ in range(args.repeats):
+            with tempfile.TemporaryDirectory(prefix="numba-cold-") as cache, \
+                    tempfile.TemporaryDirectory(prefix="sweep-out-") as out:
+                t_cold.append(main_job(cache, out))
+                n_saved.append(sum(name.endswith(".nbi") for _, _, files in os.walk(cache) for name in files))
+                t_warm.append(main_job(cache, out))
+        c, w = float(np.median(t_cold)), float(np.median(t_warm))
+        print(f"\n== main job (sweep-compare --plots out --json out/runs.json), median of {args.repeats}: "
+              f"cold {c:.1f} s, warm {w:.1f} s, cold / warm {c / w:.2f} (runs: cold "
+              f"{', '.join(f'{x:.1f}' for x in t_cold)}; warm {', '.join(f'{x:.1f}' for x in t_warm)}); "
+              f"kernels the cold runs compiled and cached: {', '.join(map(str, n_saved))}; load average now "
+              f"{os.getloadavg()[0]:.1f}")
 
 if __name__ == "__main__":
     main()

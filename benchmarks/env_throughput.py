@@ -20,7 +20,9 @@ Prints, in one run on this machine:
 Figures are medians of repeated runs. ``--quick`` runs CI-sized versions. ``--against
 DIR`` runs only part 1's headline (``env.step`` and MPE, wall and CPU) in fresh
 processes, alternating between another checkout (the "before", e.g. a worktree at an
-older commit) and this one, so that both see the same load.
+older commit) and this one, so that both see the same load (``--no-prebuilt`` adds this
+tree with the kernels compiled for this machine instead of the prebuilt generic ones,
+:mod:`sweep_env.kernel_cache`).
 Run: ``python benchmarks/env_throughput.py [--quick] [--against DIR]``.
 """
 
@@ -121,29 +123,44 @@ def union_paths(steps, seed=0):
     return total["n"], count["geos"]
 
 
-def against(before: str, steps: int, reps: int, quick: bool) -> None:
-    """``env.step`` and MPE rates of ``before``'s tree and this one, run by run alternately."""
+def against(before: str, steps: int, reps: int, quick: bool, no_prebuilt: bool = False) -> None:
+    """``env.step`` and MPE rates of ``before``'s tree and this one (and, with
+    ``no_prebuilt``, this one with ``SWEEP_ENV_PREBUILT=0``: kernels compiled for this
+    machine's CPU instead of the prebuilt generic ones), run by run alternately. Every
+    variant runs once untimed first, so that no timed run includes a compile."""
     import subprocess
     import sys
+    import tempfile
 
     here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    runs = {before: [], here: []}
-    for r in range(reps):
-        for tree in runs:
-            cmd = [sys.executable, os.path.abspath(__file__), "--child", str(r)] + (["--quick"] if quick else [])
-            out = subprocess.run(cmd, cwd=tree, env={**os.environ, "PYTHONPATH": tree}, capture_output=True,
-                                 text=True, check=True)
-            runs[tree].append(json.loads(out.stdout.strip().splitlines()[-1]))
+    # This tree's variants get numba caches of their own: numba's cache is asked before
+    # the prebuilt kernels, so one holding kernels compiled here would serve "now" too.
+    caches = [tempfile.TemporaryDirectory(prefix="numba-tp-") for _ in range(2)]
+    variants = [("before", before, {}), ("now", here, {"NUMBA_CACHE_DIR": caches[0].name})]
+    if no_prebuilt:
+        variants.append(("now, kernels compiled here", here,
+                         {"SWEEP_ENV_PREBUILT": "0", "NUMBA_CACHE_DIR": caches[1].name}))
+    runs = {label: [] for label, _, _ in variants}
+    for r in range(-1, reps):
+        for label, tree, extra in variants:
+            cmd = [sys.executable, os.path.abspath(__file__), "--child", str(max(r, 0))]
+            out = subprocess.run(cmd + (["--quick"] if quick else []), cwd=tree,
+                                 env={**os.environ, "PYTHONPATH": tree, **extra}, capture_output=True, text=True,
+                                 check=True)
+            if r >= 0:
+                runs[label].append(json.loads(out.stdout.strip().splitlines()[-1]))
+    for c in caches:
+        c.cleanup()
     print(f"== env.step, 5 robots on kurabayashi1996, against MPE simple_spread (N=5) in the same process; "
           f"median of {reps} runs of {steps} steps each, alternating; load average now "
           f"{os.getloadavg()[0]:.1f}")
-    print(f"{'':10s} {'steps/s':>9s} {'MPE':>7s} {'/ MPE':>6s} {'CPU steps/s':>12s} {'MPE CPU':>8s} {'/ MPE':>6s}")
-    for label, tree in (("before", before), ("now", here)):
-        a = np.array(runs[tree], dtype=float)
+    print(f"{'':28s} {'steps/s':>9s} {'MPE':>7s} {'/ MPE':>6s} {'CPU steps/s':>12s} {'MPE CPU':>8s} {'/ MPE':>6s}")
+    for label, _, _ in variants:
+        a = np.array(runs[label], dtype=float)
         if np.isnan(a[:, 2]).any():
-            print(f"{label:10s} {np.median(a[:, 0]):9.0f}  (MPE not installed: pip install mpe2)")
+            print(f"{label:28s} {np.median(a[:, 0]):9.0f}  (MPE not installed: pip install mpe2)")
             continue
-        print(f"{label:10s} {np.median(a[:, 0]):9.0f} {np.median(a[:, 2]):7.0f} {np.median(a[:, 0] / a[:, 2]):6.2f} "
+        print(f"{label:28s} {np.median(a[:, 0]):9.0f} {np.median(a[:, 2]):7.0f} {np.median(a[:, 0] / a[:, 2]):6.2f} "
               f"{np.median(a[:, 1]):12.0f} {np.median(a[:, 3]):8.0f} {np.median(a[:, 1] / a[:, 3]):6.2f}")
 
 
@@ -296,6 +313,8 @@ def main(argv=None):
     parser.add_argument("--quick", action="store_true", help="CI-sized runs")
     parser.add_argument("--against", default=None, metavar="DIR",
                         help="only env.step against MPE, this tree and DIR's alternately in fresh processes")
+    parser.add_argument("--no-prebuilt", action="store_true",
+                        help="with --against, also this tree with SWEEP_ENV_PREBUILT=0 (kernels compiled here)")
     parser.add_argument("--child", type=int, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     q = args.quick
@@ -306,7 +325,7 @@ def main(argv=None):
         print(json.dumps([wall, cpu[0], mpe_rate(steps, 1), mpe_cpu]))
         return
     if args.against is not None:
-        against(os.path.abspath(args.against), steps, reps, q)
+        against(os.path.abspath(args.against), steps, reps, q, args.no_prebuilt)
         return
 
     print(f"== throughput, 5 robots on kurabayashi1996 (median of {reps} runs of {steps} steps)")

@@ -1,12 +1,14 @@
 """Compile (or load from numba's on-disk cache) every kernel a step uses, once per process.
 
-The first step of the first episode in a fresh install pays numba's compilation of
-the step's kernels; later processes load them from the cache beside the sources.
-Two things cut that first wait:
+The step's kernels normally ship prebuilt (:mod:`sweep_env.kernel_cache`): a fresh
+install loads them and compiles nothing. Where the prebuilt file does not serve (other
+numba or Python version, another platform, edited kernel sources), the first step of
+the first episode pays numba's compilation of the step's kernels, and later processes
+load them from numba's cache. Two things cut that first wait:
 
 - :func:`compile_union_in_background`: the compiled union
   (:func:`sweep_env.kernels.unite_pieces`) is more than half of all compilation. When
-  it is not in the cache, the first :class:`~sweep_env.coverage.TiledCoverage` of a
+  it is neither prebuilt nor in the cache, the first :class:`~sweep_env.coverage.TiledCoverage` of a
   process starts a helper process that compiles it into the cache while this process
   builds the environment and compiles the other kernels (a machine has two cores or
   more); the first union waits for the helper (:func:`wait_for_union`) and loads it
