@@ -13,12 +13,16 @@ the ground up to r inside it, so what is left is ``G = P.buffer(-r)``. A point
 ``p`` of ``G`` lies within ``d / 2 <= r`` of a lane's line (the lanes are ``d``
 apart across ``G``'s extent); its foot on that line lies in the disc of radius r
 about ``p``, which ``P`` contains, so it lies on a piece of the line clipped to
-``P``. Each such piece ends on the last ring, so the lanes join the rings' graph
-where they meet it, and the turns between lanes are stretches of that ring: the
-graph, its links, the Chinese Postman tour and the min-max cut of
-:func:`planners.plan_sweep` work on it unchanged. What the rings and lanes leave
-(corner diamonds) is left to :func:`planners.pipeline.generate_paths`'s Voronoi
-lines and spurs, as for the rings alone.
+``P``, within the stretch of that piece whose strip holds ground of ``G``: the
+lane keeps that stretch. Where neighbouring rows hold one lane each, a straight
+turn inside ``P`` joins them at alternate ends (a serpentine); a piece that is
+nearly 2r wide may instead take its medial axis, one pass, when that is cheaper.
+The lines are handed to :func:`planners.pipeline.generate_paths` as the rings
+are, so the graph, its links (which join the serpentines to the rings), the
+Chinese Postman tour, the spiral cuts and the min-max cut of
+:func:`planners.plan_sweep` work on them unchanged, and what they leave (corner
+diamonds, what a medial axis misses) gets Voronoi lines and spurs as for the
+rings alone.
 
 Examples
 --------
@@ -39,6 +43,7 @@ import shapely
 from shapely.geometry import LineString, MultiLineString, Polygon
 
 from areas import QUAD_SEGS
+from areas.checks import check_int, check_number
 
 from .contours import contour_rings
 from .medial import medial_axis
@@ -228,8 +233,28 @@ def hybrid_paths(free_part, radius: float, *, n_rings: int = 1, spacing: float |
     -------
     list of LineString
         The rings (outermost first, as :func:`planners.contours.contour_rings`), then the lanes.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a radius that is not a number > 0, ``n_rings`` not an integer >= 1, or a spacing
+        outside (0, 2r].
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> [round(ln.length, 6) for ln in hybrid_paths(box(10, 10, 90, 70), 10.0, n_rings=1, angle=0.0)]
+    [280.0, 140.0]
+    >>> hybrid_paths(box(10, 10, 90, 70), 10.0, n_rings=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: n_rings must be >= 1, got 0
     """
-    s = 2.0 * radius if spacing is None else float(spacing)
+    check_number(radius, "radius", positive=True)
+    check_int(n_rings, "n_rings", minimum=1)
+    s = 2.0 * radius if spacing is None else check_number(spacing, "spacing", positive=True)
+    if s > 2.0 * radius * (1 + 1e-12):
+        raise ValueError(f"spacing must be in (0, 2r] = (0, {2 * radius:g}], got {spacing!r}")
     rings = contour_rings(free_part, s, max_rings=n_rings)
     region, ground = interior(free_part, radius, n_rings, s)
     out = list(rings)

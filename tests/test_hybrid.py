@@ -180,3 +180,12 @@ def test_compare_cli_refuses_an_unknown_plan_method(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["--plan-method", "rings", "--policies", "planned"])
     assert exc.value.code == 2 and "--plan-method" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("kwargs, error, match", [({"n_rings": 0}, ValueError, "n_rings"),
+                                                   ({"n_rings": 1.5}, TypeError, "n_rings"),
+                                                   ({"spacing": 25.0}, ValueError, "spacing"),
+                                                   ({"spacing": -1.0}, ValueError, "spacing")])
+def test_hybrid_paths_checks_its_arguments(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        hybrid_paths(box(0, 0, 100, 60), 10.0, **kwargs)
