@@ -37,6 +37,8 @@ Examples
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import shapely
 from numba import njit
@@ -64,11 +66,47 @@ def coverage_map_size(grid: int) -> int:
 
 
 @njit(cache=True, nogil=True)
-def _swept_in_boxes(which, piece_tile, piece_box, out, xy, ring_start, ring_len, ring_box, tile_first, tile_count):
-    """``out[p]`` = area of tile ``piece_tile[p]``'s region inside ``piece_box[p]``, for ``p`` in ``which``."""
-    for p in which:
-        out[p] = region_in_box(piece_tile[p], piece_box[p], xy, ring_start, ring_len, ring_box,
-                               tile_first, tile_count)
+def _fractions(full, tile_area, seen_area, piece_tile, piece_box, piece_cell, box_area, swept_w, inv, frac,
+               xy, ring_start, ring_len, ring_box, tile_first, tile_count):
+    """Re-measure the pieces of the tiles whose swept area changed (all of them if ``full``),
+    note the areas seen, and write each cell's unswept fraction into ``frac``."""
+    for p in range(len(piece_tile)):
+        t = piece_tile[p]
+        if full or tile_area[t] != seen_area[t]:
+            swept_w[p] = region_in_box(t, piece_box[p], xy, ring_start, ring_len, ring_box, tile_first, tile_count)
+    seen_area[:] = tile_area
+    frac[:] = 0.0
+    for p in range(len(piece_tile)):
+        left = box_area[p] - swept_w[p]
+        if left > 0.0:
+            frac[piece_cell[p]] += left
+    for c in range(len(frac)):
+        # two area computations (shapely's once, the rings' now) differ by round-off: a fresh
+        # cell reads 1, not 0.9999999999999999
+        frac[c] = round(min(frac[c] * inv[c], 1.0) * 1e12) / 1e12
+
+
+@njit(cache=True, nogil=True)
+def _offsets(frac, centroids, span, pos, heading, turn, work_left, out):
+    """``out[i]`` = offset from robot ``i`` to the nearest centroid of a cell with work left, / ``span``
+    (turned into the robot's frame if ``turn``), clipped to [-1, 1]; (0, 0) when no cell has work."""
+    for i in range(len(pos)):
+        best = np.inf
+        bx = by = 0.0
+        for c in range(len(frac)):
+            if frac[c] >= work_left:
+                dx = centroids[c, 0] - pos[i, 0]
+                dy = centroids[c, 1] - pos[i, 1]
+                d = dx * dx + dy * dy
+                if d < best:
+                    best, bx, by = d, dx, dy
+        bx /= span[0]
+        by /= span[1]
+        if turn:
+            ch, sh = math.cos(heading[i]), math.sin(heading[i])
+            bx, by = ch * bx + sh * by, -sh * bx + ch * by
+        out[i, 0] = min(max(bx, -1.0), 1.0)
+        out[i, 1] = min(max(by, -1.0), 1.0)
 
 
 class CoverageMap:
@@ -138,44 +176,29 @@ class CoverageMap:
             self.centroids[has, d] = s[has] / self.cell_coverable[has]
         self._has = has
         self._inv = np.where(has, 1.0 / np.where(has, self.cell_coverable, 1.0), 0.0)
-        self._by_tile = {}
-        for p, tt in enumerate(self._tile.tolist()):
-            self._by_tile.setdefault(tt, []).append(p)
-        self._by_tile = {tt: np.array(ps, dtype=np.int64) for tt, ps in self._by_tile.items()}
         self._swept_w = np.zeros(len(self._box))  # area of the tile's W (swept or static) in each box
+        self._frac = np.zeros(g * g)
+        self._no_heading = np.zeros(0)
         self._seen = None  # the tracker's tile-area array last read (a reset replaces it)
-        self._seen_area = None
-
-    def _refresh(self) -> None:
-        cov = self.coverage
-        area = cov._tile_area
-        if area is not self._seen:
-            which = np.arange(len(self._box), dtype=np.int64)
-        else:
-            changed = np.flatnonzero(area != self._seen_area)
-            if not changed.size:
-                return
-            got = [self._by_tile[t] for t in changed.tolist() if t in self._by_tile]
-            if not got:
-                self._seen_area = area.copy()
-                return
-            which = np.concatenate(got)
-        _swept_in_boxes(which, self._tile, self._box, self._swept_w, *cov._rings.arrays())
-        self._seen = area
-        self._seen_area = area.copy()
+        self._seen_area = np.zeros_like(cov._tile_area)
 
     def fractions(self) -> np.ndarray:
-        """Unswept fraction of each cell's coverable area, shape (grid**2,), in [0, 1].
+        """Unswept fraction of each cell's coverable area, shape (grid**2,), in [0, 1] (a copy).
 
         The box's area less the tile geometry's area inside it (the geometry holds the
-        never-coverable part too) is the unswept coverable area of a piece.
+        never-coverable part too) is the unswept coverable area of a piece; a step
+        re-measures only the pieces of the tiles whose swept area changed.
         """
-        self._refresh()
-        left = np.maximum(self._box_area - self._swept_w, 0.0)
-        per_cell = np.bincount(self._cell, weights=left, minlength=self.grid**2)
-        # two area computations (shapely's once, the rings' now) differ by round-off: a fresh
-        # cell reads 1, not 0.9999999999999999
-        return np.round(np.minimum(per_cell * self._inv, 1.0), 12)
+        return self._refresh().copy()
+
+    def _refresh(self) -> np.ndarray:
+        cov = self.coverage
+        area = cov._tile_area
+        full = area is not self._seen
+        _fractions(full, area, self._seen_area, self._tile, self._box, self._cell, self._box_area, self._swept_w,
+                   self._inv, self._frac, *cov._rings.arrays())
+        self._seen = area
+        return self._frac
 
     def block(self, pos: np.ndarray, heading=None) -> np.ndarray:
         """The ``coverage_map`` rows of robots at ``pos`` (k, 2), shape (k, grid**2 + 2).
@@ -183,20 +206,11 @@ class CoverageMap:
         ``heading`` (k,) turns the offset to the nearest work into each robot's frame
         (unicycle kinematics); None keeps it world-aligned.
         """
-        pos = np.asarray(pos, dtype=float).reshape(-1, 2)
-        frac = self.fractions()
-        k = len(pos)
-        out = np.empty((k, self.grid**2 + 2))
+        pos = np.ascontiguousarray(pos, dtype=float).reshape(-1, 2)
+        frac = self._refresh()
+        out = np.empty((len(pos), self.grid**2 + 2))
         out[:, :-2] = frac
-        work = np.flatnonzero(frac >= WORK_LEFT)
-        if not work.size:
-            out[:, -2:] = 0.0
-            return out
-        d = self.centroids[work][None, :, :] - pos[:, None, :]  # (k, w, 2)
-        near = np.argmin((d * d).sum(axis=2), axis=1)
-        off = d[np.arange(k), near] / self._span
-        if heading is not None:
-            c, s = np.cos(heading), np.sin(heading)
-            off = np.stack([c * off[:, 0] + s * off[:, 1], -s * off[:, 0] + c * off[:, 1]], axis=1)
-        out[:, -2:] = np.clip(off, -1.0, 1.0)
+        turn = heading is not None
+        h = np.ascontiguousarray(heading, dtype=float).reshape(-1) if turn else self._no_heading
+        _offsets(frac, self.centroids, self._span, pos, h, turn, WORK_LEFT, out[:, -2:])
         return out
