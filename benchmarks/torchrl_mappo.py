@@ -40,6 +40,8 @@ def t90_lines(rows: list[dict]) -> list[str]:
     out = []
     for m in dict.fromkeys(r["map"] for r in rows):
         by = {r["policy"]: r for r in rows if r["map"] == m}
+        if "torchrl" not in by:
+            continue
         mine = by.get("torchrl", {}).get("time_to_90", (None,))[0]
         reactive = {p: by[p]["time_to_90"][0] for p in REACTIVE if p in by}
         known = {p: t for p, t in reactive.items() if t is not None}
@@ -57,7 +59,7 @@ def t90_lines(rows: list[dict]) -> list[str]:
 
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--model", type=Path, required=True)
+    p.add_argument("--model", type=Path, default=None, help="the learned actor (none: the other teams only)")
     p.add_argument("--curve", type=Path, default=None, help="the training's --curve JSON")
     p.add_argument("--png", type=Path, default=None, help="write the learning curve here")
     p.add_argument("--maps", nargs="+", default=["cross", "l_room", "kurabayashi1996", "office"])
@@ -71,11 +73,10 @@ def main(argv=None) -> None:
     p.add_argument("--reference", type=Path, default=None,
                    help="records (sweep-compare --json) of the planned and reactive teams on the same maps, seeds "
                         "and --max-time: only the learned team runs, and its starts are checked against theirs")
+    p.add_argument("--json", type=Path, default=None, help="write every record here (a --reference for later)")
     args = p.parse_args(argv)
-    if args.reference and args.dt != 0.1:
-        p.error("--reference records do not say their dt: run every team here (leave --reference off) with --dt")
     env_kwargs = {} if args.dt == 0.1 else {"dt": args.dt}
-    policies = ["planned", *REACTIVE, "torchrl"]
+    policies = ["planned", *REACTIVE, "torchrl"] if args.model else ["planned", *REACTIVE]
     reference = []
     if args.reference:
         reference = [r for r in json.loads(args.reference.read_text())
@@ -86,6 +87,10 @@ def main(argv=None) -> None:
                    if (m, pol, s) not in have]
         if missing:
             p.error(f"--reference lacks the runs {missing}")
+        # a record's step is its simulated time over its steps
+        other = sorted({round(r["sim_time"] / r["steps"], 9) for r in reference if r["steps"]} - {round(args.dt, 9)})
+        if other:
+            p.error(f"--reference holds runs at dt {other}, not --dt {args.dt:g}: make them with sweep-compare --dt")
         policies = ["torchrl"]
     specs = [RunSpec(pol, m, args.robots, 15.0, s, args.max_time, env_kwargs=env_kwargs,
                      policy_kwargs={"model": str(args.model)} if pol == "torchrl" else {})
@@ -99,6 +104,8 @@ def main(argv=None) -> None:
             raise SystemExit(f"{r['map']} seed {r['seed']}: the learned team's starts differ from the reference's")
     order = {pol: i for i, pol in enumerate(["planned", *REACTIVE, "torchrl"])}
     records = sorted(reference + records, key=lambda r: (args.maps.index(r["map"]), order[r["policy"]], r["seed"]))
+    if args.json:
+        args.json.write_text(json.dumps(records, indent=1, default=lambda o: None if o != o else str(o)))
     rows = summarise(records)
     table = format_table(rows, 0.99)
     lines = t90_lines(rows)
@@ -120,7 +127,8 @@ def main(argv=None) -> None:
         args.out.write_text(
             f"# The learned MAPPO team on unseen built-in maps\n\n"
             f"{time.strftime('%Y-%m-%d')}, {platform.machine()}, loaded machine; "
-            f"`python benchmarks/torchrl_mappo.py --model {args.model.name} --maps {' '.join(args.maps)} "
+            f"`python benchmarks/torchrl_mappo.py" + (f" --model {args.model.name}" if args.model else "")
+            + f" --maps {' '.join(args.maps)} "
             f"--seeds {args.seeds} --max-time {args.max_time:g}"
             + (f" --dt {args.dt:g}" if env_kwargs else "")
             + (f" --reference {args.reference.name}" if args.reference else "")
