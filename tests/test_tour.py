@@ -340,6 +340,30 @@ def test_blossom_gives_networkx_matching(n, edges, open_path):
     assert list(ours) == list(theirs)  # the same pairs, oriented alike: the tour's ends come from this order
 
 
+@pytest.mark.parametrize("seed", range(12))
+def test_blossom_gives_networkx_matching_on_grid_postman_graphs(seed):
+    """Odd vertices on a grid (a traced map's staircase corners), each offered its nearest by
+    distance as the postman does, with the open tour's two zero-cost ends: many equal weights,
+    blossoms, and the least-slack scans over many vertices, where ties must go as networkx's."""
+    from planners.blossom import min_weight_matching
+
+    rng = np.random.default_rng(seed)
+    cells = rng.choice(400, size=2 * int(rng.integers(20, 45)), replace=False)
+    xy = np.column_stack([cells % 20, cells // 20]).astype(float)
+    d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    g = nx.Graph()
+    for u in range(len(xy)):
+        for v in np.argsort(d[u], kind="stable")[1:7]:
+            g.add_edge(u, int(v), weight=float(d[u, v]))
+    if seed % 2:
+        for u in list(g.nodes):
+            g.add_edge(-1, u, weight=0.0)
+            g.add_edge(-2, u, weight=0.0)
+    ours, theirs = min_weight_matching(g), nx.min_weight_matching(g, weight="weight")
+    assert ours == theirs
+    assert list(ours) == list(theirs)
+
+
 def test_blossom_rejects_a_multigraph():
     from planners.blossom import min_weight_matching
 
