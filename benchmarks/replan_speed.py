@@ -4,21 +4,24 @@ kurabayashi1996 and office, 5 robots, r = 15: one and two robots fail at 25 % of
 time (every choice of the failed robots: 5 single failures, 10 pairs); the survivors stand where
 their paths had brought them. Reported, per map and number of failures:
 
-- ``plan_s``: plan_sweep's wall time (median of ``--repeats``);
-- ``first_s``: replan's wall time as online, the first re-plan after plan_sweep: on a plan fresh from
+- ``plan_s``: plan_sweep's CPU time (``time.process_time``, median of ``--repeats``);
+- ``first_s``: replan's CPU time as online, the first re-plan after plan_sweep: on a plan fresh from
   plan_sweep for each choice (its router as plan_sweep left it, so that no call profits from
   another's caches); median over the choices;
 - ``cold_s``: the same with no router on the plan (a plan read back from JSON): replan builds one;
 - ``obst_s``: the first re-plan with the failed robots' bodies as obstacles (discs of radius
   ``BODY`` = 2 x 0.6 r x 1.05 round where they stopped, as the planned policy passes them): it builds a
   router for the free space without them;
-- ``ratio``: first_s / plan_s (the target is below 0.2), ``cold``: cold_s / plan_s, and ``obst``:
-  obst_s / plan_s;
+- ``cut_s``: the first re-plan without the waits that keep the survivors apart (a plan without
+  ``diagnostics["conflicts"]``): the cut alone; ``first_s - cut_s`` is :func:`planners.resolve_conflicts`'s;
+- ``ratio``: first_s / plan_s (the target is below 0.2), ``cold``: cold_s / plan_s, ``obst``:
+  obst_s / plan_s, and ``cut``: cut_s / plan_s;
 - ``makespan``: the re-plan's makespan over the no-failure makespan, median and worst over the
   choices, and ``finish``: (25 % of the planned time + the re-plan's makespan) over the no-failure
   makespan: when the team finishes, relative to no failure (the length cost: time = length).
 
-Timings are noisy on a shared machine: plan_sweep and replan run interleaved in one process.
+Times are CPU seconds of this process (``time.process_time``), so that the load other processes put on a
+shared machine does not count; plan_sweep and replan run interleaved in one process.
 
 Run: ``python benchmarks/replan_speed.py [--repeats 3] [--json out.json]``
 """
@@ -32,14 +35,22 @@ import json
 import statistics
 import time
 
-from timing import median_time  # benchmarks/timing.py (scripts run from this folder)
-
 from areas import builtin_map
 from planners import plan_sweep, replan
 
 MAPS = ("kurabayashi1996", "office")
 K, R, AT = 5, 15.0, 0.25
 BODY = 2 * 0.6 * R * 1.05
+
+
+def median_time(fn, repeats: int):
+    """``(median CPU seconds over repeats, fn's last result)``."""
+    times, out = [], None
+    for _ in range(repeats):
+        t0 = time.process_time()
+        out = fn()
+        times.append(time.process_time() - t0)
+    return statistics.median(times), out
 
 
 def scenario(plan, failed):
@@ -56,27 +67,33 @@ def main(argv=None) -> None:
     ap.add_argument("--json", help="write the rows to this file")
     args = ap.parse_args(argv)
     rows = []
-    print(f"{K} robots, r = {R:g}, failures at {AT:.0%} of the planned time; median seconds (machine shared)")
+    print(f"{K} robots, r = {R:g}, failures at {AT:.0%} of the planned time; median CPU seconds")
     print(f"{'map':16s} {'fail':>4s} {'plan_s':>7s} {'first_s':>7s} {'cold_s':>7s} {'obst_s':>7s} {'ratio':>6s} "
-          f"{'cold':>6s} {'obst':>6s} {'makespan med/max':>17s} {'finish med/max':>15s}")
+          f"{'cold':>6s} {'obst':>6s} {'cut_s':>6s} {'cut':>6s} {'makespan med/max':>17s} {'finish med/max':>15s}")
     for name in MAPS:
         area = builtin_map(name)
         plan_s, plan = median_time(lambda area=area: plan_sweep(area, K, R), args.repeats)
         cold_plan = dataclasses.replace(plan, router=None)
         for n_fail in (1, 2):
-            cold, first, obst, spans, finish = [], [], [], [], []
+            cold, first, obst, spans, finish, cut = [], [], [], [], [], []
             for failed in itertools.combinations(range(K), n_fail):
                 progress, alive, at = scenario(plan, failed)
                 c, new = median_time(lambda q=cold_plan, p=progress, a=alive, x=at: replan(q, p, a, x), args.repeats)
                 fresh = plan_sweep(area, K, R)  # the same plan (deterministic), its router as plan_sweep left it
-                t0 = time.perf_counter()
+                t0 = time.process_time()
                 replan(fresh, progress, alive, at)
-                first.append(time.perf_counter() - t0)
+                first.append(time.process_time() - t0)
                 fresh = plan_sweep(area, K, R)
                 bodies = [(*at[i], BODY) for i in failed]
-                t0 = time.perf_counter()
+                t0 = time.process_time()
                 replan(fresh, progress, alive, at, obstacles=bodies)
-                obst.append(time.perf_counter() - t0)
+                obst.append(time.process_time() - t0)
+                fresh = plan_sweep(area, K, R)
+                bare = dataclasses.replace(fresh, diagnostics={k: v for k, v in fresh.diagnostics.items()
+                                                               if k != "conflicts"})
+                t0 = time.process_time()
+                replan(bare, progress, alive, at)
+                cut.append(time.process_time() - t0)
                 cold.append(c)
                 spans.append(new.makespan / plan.makespan)
                 finish.append((AT * plan.makespan + new.makespan) / plan.makespan)
@@ -86,6 +103,7 @@ def main(argv=None) -> None:
                 "ratio": statistics.median(first) / plan_s, "ratio_worst": max(first) / plan_s,
                 "ratio_cold": statistics.median(cold) / plan_s,
                 "replan_obstacles_s": statistics.median(obst), "ratio_obstacles": statistics.median(obst) / plan_s,
+                "replan_cut_s": statistics.median(cut), "ratio_cut": statistics.median(cut) / plan_s,
                 "makespan_ratio_median": statistics.median(spans), "makespan_ratio_max": max(spans),
                 "finish_ratio_median": statistics.median(finish), "finish_ratio_max": max(finish),
                 "no_failure_makespan": plan.makespan,
@@ -93,7 +111,7 @@ def main(argv=None) -> None:
             rows.append(row)
             print(f"{name:16s} {n_fail:4d} {plan_s:7.3f} {row['replan_first_s']:7.3f} {row['replan_cold_s']:7.3f} "
                   f"{row['replan_obstacles_s']:7.3f} {row['ratio']:6.3f} {row['ratio_cold']:6.3f} "
-                  f"{row['ratio_obstacles']:6.3f} "
+                  f"{row['ratio_obstacles']:6.3f} {row['replan_cut_s']:6.3f} {row['ratio_cut']:6.3f} "
                   f"{row['makespan_ratio_median']:8.3f}/{row['makespan_ratio_max']:.3f} "
                   f"{row['finish_ratio_median']:7.3f}/{row['finish_ratio_max']:.3f}")
     if args.json:
