@@ -518,11 +518,10 @@ def _placement_message(m: str, k: int, r: float, sim, team: dict) -> str:
     rr = float(np.max(sim.robot_radii))
     fit = packing_capacity(sim.body_free_space, rr)
     radius = "--radii" if team.get("radii") else f"--radius {r:g}"
-    return (f"the map {m} has no room for --robots {k} with {radius}: the robots' bodies (radius {rr:g}, by "
-            f"default 0.6 x the sweep radius) are placed at random without overlap in the free space of a body, "
-            f"and {k} of them did not fit (about {fit} fit even packed in a hexagonal grid). Use fewer robots "
-            f"(--robots {max(fit // 2, 1)} places at random easily), a smaller --radius (the bodies shrink with "
-            "it) or a larger map")
+    return (f"the map {m} has no room for --robots {k} with {radius}: could not place {k} robots of radius "
+            f"{rr:g} (by default 0.6 x the sweep radius) at random without overlap in the free space of a body "
+            f"(about {fit} fit even packed in a hexagonal grid). Use fewer robots (--robots {max(fit // 2, 1)} "
+            "places at random easily), a smaller --radius (the bodies shrink with it) or a larger map")
 
 
 def _check_paths(args) -> None:
