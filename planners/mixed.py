@@ -455,8 +455,8 @@ def _plan_band(classes, cov_min, rings, marks, length: float, drops: int, cm, co
 
 
 def _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds):
-    """The band layout that finishes first: for each number of gaps left out (:data:`BAND_DROPS`) a
-    scan of arc lengths, then finer steps around the best of all."""
+    """The band layouts that finish first: for each number of gaps left out (:data:`BAND_DROPS`) a
+    scan of arc lengths, then finer steps around the best of all; the best of each number of gaps."""
     r_n = classes[-1].radius
     guess = float(cap[-1] / cap.sum()) * cov_min.area / (2.0 * r_n)
     rings, marks = _band_marks(classes[-1], classes[0], cov_min)
@@ -491,7 +491,12 @@ def _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds):
         m0, d0 = min(tried, key=lambda key: tried[key][0])
         run(m0 - step, d0)
         run(m0 + step, d0)
-    return min(tried.values(), key=lambda b: b[0]) if tried else None
+    # the best of each number of gaps: the waits differ much between them (they are added later)
+    best = {}
+    for (_, drops), b in tried.items():
+        if drops not in best or b[0] < best[drops][0]:
+            best[drops] = b
+    return [best[d] for d in sorted(best)]
 
 
 def plan_mixed(
@@ -631,9 +636,7 @@ def plan_mixed(
             shares = shares / shares.sum()
         bests.append(best)
     if len(classes) == 2 and "band" in layouts:
-        band = _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds)
-        if band is not None:
-            bests.append(band)
+        bests += _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds)
     assemble = functools.partial(_assemble, classes=classes, k=k, r_min=r_min, cm=cm, poly=poly, speeds=speeds,
                                  radii=radii, st=st, cov_min=cov_min, v=v, clearance=clearance, axis=axis,
                                  rounds=rounds, timings=timings, t_start=t_start)
