@@ -480,8 +480,8 @@ def _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds):
         tried[key] = (float(max(times)), (areas_ / areas_.sum()).tolist(), [], plans, "band", own_repairs, length)
 
     # each ring with marks leaves out at least one gap: fewer drops than rings would repeat that plan
-    for drops in sorted({min(max(d, len(marks)), max(n_gaps, 1)) for d in range(1, BAND_DROPS + 1)}):
-        for m in BAND_LENGTHS:
+    for i, drops in enumerate(sorted({min(max(d, len(marks)), max(n_gaps, 1)) for d in range(1, BAND_DROPS + 1)})):
+        for m in BAND_LENGTHS if i == 0 else BAND_LENGTHS[1::2]:  # more gaps: a coarser scan
             run(m, drops)
     step = float(np.min(np.diff(BAND_LENGTHS)))
     for _ in range(BAND_REFINE):

@@ -449,7 +449,7 @@ def test_planned_starts_of_a_mixed_team_are_its_plans_path_starts():
     from baselines.starts import planned_starts
     from planners import plan_boustrophedon
 
-    env = sweep_env.parallel_env(area="l_room", n_robots=3, max_speed=[20.0, 20.0, 10.0],
+    env = sweep_env.parallel_env(area=area_of("rect_hole"), n_robots=3, max_speed=[20.0, 20.0, 10.0],
                                  sweep_radius=[15.0, 15.0, 10.0])
     env.reset(seed=0)
     sim = env.unwrapped
