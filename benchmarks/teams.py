@@ -99,6 +99,28 @@ def _env_speeds(name: str, seeds: int, max_time: float) -> dict | None:
     return out
 
 
+def _env_radii(name: str, seeds: int, max_time: float) -> dict:
+    """Episodes of the planned team with radii (15, 15, 10), from the plan's path starts and from the seeds'
+    random starts: time to 99 % against the capability bound in seconds (every robot at 20 units/s)."""
+    from baselines.episode import run_episode
+    from baselines.harness import RunSpec
+
+    out = {}
+    for starts in ("planned", "random"):
+        rows = []
+        for seed in range(seeds):
+            spec = RunSpec("planned", name, n_robots=len(RADII), radius=min(RADII), radii=RADII, seed=seed,
+                           max_time=max_time, starts=starts)
+            rec = run_episode(spec)
+            bound = coverable_region(load_area(name), min(RADII)).area / sum(
+                2 * r * v for r, v in zip(RADII, spec.max_speeds, strict=True))
+            rows.append({"seed": seed, "t99": rec["time_to"].get("0.99"), "planned": rec.get("planned_time"),
+                         "collisions": rec.get("collisions"), "give_way": rec.get("give_way_events"),
+                         "bound_s": bound})
+        out[starts] = rows
+    return out
+
+
 def _radii(name: str, speeds) -> dict:
     area = load_area(name)
     v = speeds or (1.0,) * len(RADII)
@@ -117,6 +139,19 @@ def _radii(name: str, speeds) -> dict:
             "strips": max(strips.times), "strips_over_bound": max(strips.times) / bound,
             "smallest_radius": max(small.times), "smallest_over_bound": max(small.times) / bound,
             "planning_s": t_mixed, "repairs": mixed.diagnostics["repairs"]}
+
+
+def print_env_radii(env: dict, seeds: int) -> None:
+    print(f"\n## Mixed teams in the environment: kurabayashi1996, radii 15 15 10, every robot 20 units/s "
+          f"({seeds} seeds)\n")
+    print("| starts | seed | time to 99 % (s) | planned (s) | / capability bound | contacts | give-way steps |")
+    print("|---|---|---|---|---|---|---|")
+    for starts, rows in env.items():
+        for r in rows:
+            t = "never" if r["t99"] is None else f"{r['t99']:.1f}"
+            over = "" if r["t99"] is None else f"{r['t99'] / r['bound_s']:.2f}"
+            print(f"| {starts} | {r['seed']} | {t} | {r['planned']:.1f} | {over} | {r['collisions']} | "
+                  f"{r['give_way']} |")
 
 
 def run_mixed(args) -> dict:
@@ -157,6 +192,9 @@ def run_mixed(args) -> dict:
                   f"{r['strips_over_bound']:.2f} | {r['smallest_radius']:.1f} | {r['smallest_over_bound']:.2f} | "
                   f"{r['planning_s']:.1f} |")
             sys.stdout.flush()
+    if not args.no_env and not args.no_radii:
+        results["env_radii"] = env = _env_radii("kurabayashi1996", args.seeds, args.max_time)
+        print_env_radii(env, args.seeds)
     k = [r for r in results["radii"] if r["map"] == "kurabayashi1996" and r["speeds"] == [1.0] * 3]
     if k:
         print(f"\ntarget (kurabayashi1996, radii 15 15 10): mixed plan {k[0]['mixed_over_bound']:.2f}x the "
