@@ -125,6 +125,10 @@ class _ClassPlan:
     target_area: float
 
 
+class _NothingToSweep(ValueError):
+    """A layout leaves a class nothing to sweep (the corners layout on a map without corners): it is skipped."""
+
+
 def _classes(area, radii, speeds, timings) -> list[_Class]:
     out = []
     for r in sorted(set(radii), reverse=True):
@@ -227,7 +231,7 @@ def _class_tour(cl: _Class, rings_of, target, coverage: float, factors, timings:
         walls, leftover = _wall_paths(leftover, cl.free, r, budget, repairs)
         lines, kinds = [*lines, *walls], [*kinds, *["medial"] * len(walls)]
         if not lines:
-            raise ValueError(f"the strip of the robots of radius {r:g} holds nothing they can sweep")
+            raise _NothingToSweep(f"the region of the robots of radius {r:g} holds nothing they can sweep")
         g = build_graph(lines, kinds)
         links = component_links(g, cl.free, router=cl.router)
         if links:
@@ -468,8 +472,11 @@ def _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds):
         if key in tried or m <= 0:
             return
         own_repairs = Repairs()
-        out = _plan_band(classes, cov_min, rings, marks, m * guess, drops, cm, coverage, factors, timings,
-                         own_repairs)
+        try:
+            out = _plan_band(classes, cov_min, rings, marks, m * guess, drops, cm, coverage, factors, timings,
+                             own_repairs)
+        except _NothingToSweep:
+            out = None
         if out is None:
             return
         plans, arcs = out
@@ -608,7 +615,7 @@ def plan_mixed(
     minx, miny, maxx, maxy = poly.bounds
     axis = 0 if maxx - minx >= maxy - miny else 1
     cap = np.array([sum(2.0 * cl.radius * s for s in cl.speeds) for cl in classes])
-    rounds, bests = [], []
+    rounds, bests, skipped = [], [], None
     strips = [kind for kind in LAYOUTS if kind in layouts] if len(classes) > 1 else ["end"]
     if len(classes) > 1 and not strips and (len(classes) != 2 or "band" not in layouts):
         raise ValueError(f"layouts {list(layouts)} leave nothing to plan for {len(classes)} radius classes: "
@@ -619,8 +626,12 @@ def plan_mixed(
         shares = cap / cap.sum()  # the first guess: ground in proportion to capability
         for _ in range(iterations):
             own_repairs = Repairs()  # only the chosen regions' repairs are the plan's
-            cuts, plans = _plan_classes(poly, classes, shares, layout, axis, cov_min, cm, coverage, factors,
-                                        timings, own_repairs)
+            try:
+                cuts, plans = _plan_classes(poly, classes, shares, layout, axis, cov_min, cm, coverage, factors,
+                                            timings, own_repairs)
+            except _NothingToSweep as exc:
+                skipped = exc
+                break
             times = np.array([p.time for p in plans])
             rounds.append({"layout": layout, "shares": shares.tolist(), "cuts": cuts,
                            "class_times": times.tolist()})
@@ -634,9 +645,13 @@ def plan_mixed(
             shares = shares.copy()
             shares[held] = shares[held] * np.sqrt(times[held].mean() / times[held])
             shares = shares / shares.sum()
-        bests.append(best)
+        if best is not None:
+            bests.append(best)
     if len(classes) == 2 and "band" in layouts:
         bests += _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds)
+    if not bests:
+        raise ValueError(f"no layout of {list(layouts)} leaves every radius something to sweep ({skipped}); "
+                         f"try more layouts")
     assemble = functools.partial(_assemble, classes=classes, k=k, r_min=r_min, cm=cm, poly=poly, speeds=speeds,
                                  radii=radii, st=st, cov_min=cov_min, v=v, clearance=clearance, axis=axis,
                                  rounds=rounds, timings=timings, t_start=t_start)

@@ -302,6 +302,25 @@ def test_the_corner_bound_is_a_lower_bound(mixed_plans):
     assert mixed_plans[MIXED_CASES[1]].diagnostics["corner_bound"] == pytest.approx(2 * 100.0 + 180.0, rel=1e-6)
 
 
+def test_a_map_without_corners_gets_a_band_from_its_ring_start():
+    from shapely.geometry import Point
+
+    from planners.mixed import plan_mixed
+
+    disc = Point(100, 100).buffer(60, quad_segs=32)
+    plan = plan_mixed(disc, [15.0, 10.0], iterations=1)
+    assert plan.diagnostics["corner_bound"] == 0.0  # no corner a wide disc misses
+    assert plan.diagnostics["coverage"] >= 0.999
+    for path, r in zip(plan.paths, (15.0, 10.0), strict=True):
+        assert not path.is_empty and path.within(free_space(disc, r).buffer(1e-6 * r))
+    # the corners layout leaves the narrow robot nothing there: skipped, and alone a clear error
+    assert plan.diagnostics["layout"] != [0]
+    with pytest.raises(ValueError, match="no layout of \\['corners'\\] leaves every radius something to sweep"):
+        plan_mixed(disc, [15.0, 10.0], layouts=["corners"])
+    with pytest.raises(ValueError, match="layouts must be a non-empty sequence"):
+        plan_mixed(disc, [15.0, 10.0], layouts="band")
+
+
 def test_band_arcs_run_through_the_marks_and_have_the_length_asked():
     from planners.mixed import _band_arcs
 
