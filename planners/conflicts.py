@@ -1,5 +1,24 @@
-"""resolve_conflicts: waits that keep a plan's robots out of each other's way (a prioritised pass).
+"""resolve_conflicts: a layout and waits that keep a plan's robots out of each other's way.
 
+With ``layout=True`` (what :func:`planners.plan_sweep` does) the conflicts are first
+resolved by the choice of cut points and path directions, as far as they can be:
+a small local search over the plan's layout, each layout scored by its makespan
+*with* the waits it still needs (the objective the team lives by). Its changes, for
+the robots that wait or are waited for: every combination of their directions
+(a piece driven backwards, ``PathPiece.reverse``), the cut between two
+neighbouring pieces of a tour moved by half a body diameter to eight, or by a
+waiting robot's wait (it drives instead of waiting), and, for a plan with starts,
+two robots swapping pieces (each with its own way there). A layout that is slower
+without waits than the best so far cannot win and is skipped; one without
+conflicts is worth its makespan exactly; the others get the waits pass below,
+given up as soon as one robot's time reaches the best so far. The best change is
+kept and the search goes on from it until none gains or ``budget`` layouts were
+scored. Every layout's pieces still cover the whole tour (a cut moves, it drops
+nothing), so the plan sweeps what it swept; the min-max cut's makespan is kept as
+``makespan_before`` and the chosen layout's before waits as ``makespan_layout``, so
+the cost of the change is reported, not hidden.
+
+Then the waits, a prioritised pass:
 The robots are fixed one after another in a priority order, as in prioritised
 multi-agent path finding: each keeps its path, and where it would come closer
 than ``2 * robot_radius`` to a robot fixed before it, it waits before the
@@ -10,15 +29,20 @@ then bisection) after which its first conflict lies further along its path; a
 robot that cannot be freed so (another stands at its path's end for good) keeps
 that conflict, counted as left. A few priority orders are tried (the longest
 robot first, so that waits fall on those with time to spare, then index order
-and its reverse) and the one with the fewest conflicts left, then the smallest
-makespan, wins.
+and its reverse, then the robots by their start time) and the one with the fewest
+conflicts left, then the smallest makespan, wins. With ``late`` (a robot held up, for
+:func:`planners.replan`) each robot's schedule starts ``late[i]`` later: the waits are
+found on that real timeline, so the others pass a late robot instead of waiting for it,
+and the makespan compared is counted from now, ``max(late[i] + times[i])``.
 
 The waits are written into the plan (``plan.waits``, :class:`planners.schedule.Wait`)
 in the plan's time unit (:func:`planners.schedule.plan_speeds`) and count in its
 costs, so ``plan.makespan`` includes them. ``plan.diagnostics["conflicts"]``
 says what was done: ``robot_radius``, ``before`` and ``left`` (conflicts without
 and with the waits), ``waits`` (how many), ``wait_time`` (their total),
-``makespan_before``, ``order`` (the priority order kept) and ``close_starts``: the pairs
+``makespan_before`` (the plan as given, without waits), ``order`` (the priority order kept),
+with ``layout=True`` ``makespan_layout``, ``layout`` (the changes kept, in order) and
+``layout_evaluations``, with ``late`` the robots' start times ``late``, and ``close_starts``: the pairs
 of robots that start closer than ``2 * robot_radius`` (packed at a depot). Such a pair
 cannot be kept that far apart at the start; it is kept from coming any closer than it
 started instead (``before`` and ``left`` count its conflicts at that distance), so
@@ -43,11 +67,13 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from shapely.geometry import LineString
 
-from areas.checks import check_number
+from areas.checks import check_bool, check_int, check_number
 
-from .plan import Plan
+from .plan import PathPiece, Plan, turning_angles
 from .schedule import RobotSchedule, Wait, _pair_conflicts, plan_schedule, plan_speeds
+from .split import _line_between, _Profile
 
 __all__ = ["resolve_conflicts"]
 
@@ -60,15 +86,31 @@ _BISECT = 7
 
 
 class _Robot:
-    """One robot's path, speed and waits so far, and its schedule."""
+    """One robot's path, speed, start time (``late``) and waits so far, and its schedule."""
 
-    def __init__(self, index: int, path, speed: float, turn_cost: float, start):
+    def __init__(self, index: int, path, speed: float, turn_cost: float, start, late: float = 0.0):
         self.index, self.path, self.speed, self.turn_cost, self.start = index, path, speed, turn_cost, start
+        self.late = late
         self.waits: list[Wait] = []
         self.sched = self.drive(self.waits)
+        # the box of every place the robot goes (waits do not move it)
+        self.lo, self.hi = self.sched.points.min(axis=0), self.sched.points.max(axis=0)
+
+    def apart(self, other: _Robot, reach: float) -> bool:
+        """Whether the two robots' boxes lie further apart than ``reach``: they cannot meet."""
+        return bool((self.lo - other.hi >= reach).any() or (other.lo - self.hi >= reach).any())
 
     def drive(self, waits) -> RobotSchedule:
-        return RobotSchedule.drive(self.path, self.speed, waits=waits, turn_cost=self.turn_cost, start=self.start)
+        s = RobotSchedule.drive(self.path, self.speed, waits=waits, turn_cost=self.turn_cost, start=self.start)
+        return _delayed(s, self.late)
+
+
+def _delayed(s: RobotSchedule, late: float) -> RobotSchedule:
+    """The schedule ``s`` started ``late`` later: the robot stands at its start until then."""
+    if late <= 0:
+        return s
+    return RobotSchedule(np.concatenate([[0.0], s.times + late]), np.concatenate([[0.0], s.arcs]),
+                         np.vstack([s.points[:1], s.points]))
 
 
 def _reach(a: RobotSchedule, b: RobotSchedule, reach: float) -> float:
@@ -78,23 +120,28 @@ def _reach(a: RobotSchedule, b: RobotSchedule, reach: float) -> float:
     return min(reach, d0 * (1 - 1e-6)) if np.isfinite(d0) else reach
 
 
-def _first_conflict(sched: RobotSchedule, j: int, fixed: list[_Robot], reach: float):
-    """The earliest conflict of robot ``j`` (schedule ``sched``) with the robots fixed before it."""
+def _first_conflict(sched: RobotSchedule, robot: _Robot, fixed: list[_Robot], reach: float, since: float = 0.0):
+    """The earliest conflict of ``robot`` (schedule ``sched``) with the robots fixed before it, of those that
+    start at ``since`` or later (the caller knows there is none before)."""
     best = None
+    j = robot.index
     for other in fixed:
+        if robot.apart(other, reach):
+            continue
         horizon = max(sched.end_time, other.sched.end_time)
         pair = (j, other.index)
-        cs = _pair_conflicts(sched, other.sched, _reach(sched, other.sched, reach), pair, horizon)
+        cs = _pair_conflicts(sched, other.sched, _reach(sched, other.sched, reach), pair, horizon, since=since)
         if cs and (best is None or cs[0].start < best.start):
             best = cs[0]
     return best
 
 
-def _progress(sched: RobotSchedule, j, fixed, reach, arc_end: float, end_c: float, eps: float) -> bool:
+def _progress(sched: RobotSchedule, robot, fixed, reach, arc_end: float, end_c: float, eps: float,
+              since: float) -> bool:
     """Whether ``sched`` is free of the old conflict: its first conflict starts past the old one's
     stretch of path (``arc_end``) or after the old one's end ``end_c`` (the fixed robots do not move
-    differently, so that is another meeting)."""
-    nxt = _first_conflict(sched, j, fixed, reach)
+    differently, so that is another meeting). Before ``since`` (the wait) nothing changed."""
+    nxt = _first_conflict(sched, robot, fixed, reach, since)
     if nxt is None:
         return True
     return float(sched.arc_at(nxt.start)) > arc_end + eps or nxt.start >= end_c + eps
@@ -117,10 +164,10 @@ def _fix(robot: _Robot, c, fixed: list[_Robot], reach: float, horizon: float):
         tried.add(arc_w)
         t_w = sched.time_at(arc_w)
 
-        def attempt(w, arc_w=arc_w):
+        def attempt(w, arc_w=arc_w, t_w=t_w):
             wait = Wait(j, arc_w, float(w), other.index, 0.0)
             s = robot.drive([*robot.waits, wait])
-            return s if _progress(s, j, fixed, reach, arc_end, c.end, eps) else None
+            return s if _progress(s, robot, fixed, reach, arc_end, c.end, eps, t_w) else None
 
         # the longest useful wait outlasts every fixed robot
         w_max = max(horizon - t_w, 0.0) + unit
@@ -149,8 +196,9 @@ def _fix(robot: _Robot, c, fixed: list[_Robot], reach: float, horizon: float):
     return None
 
 
-def _prioritised(robots: list[_Robot], order: list[int], reach: float) -> tuple[list[Wait], int]:
-    """Fix the robots in ``order``: the waits, and how many conflicts stay."""
+def _prioritised(robots: list[_Robot], order: list[int], reach: float, cutoff=None):
+    """Fix the robots in ``order``: the waits, and how many conflicts stay; None as soon as a robot's
+    time with its waits, ``cutoff[0][i] + waits``, reaches ``cutoff[1]`` (it cannot win)."""
     for r in robots:
         r.waits = []
         r.sched = r.drive(())
@@ -160,7 +208,7 @@ def _prioritised(robots: list[_Robot], order: list[int], reach: float) -> tuple[
     for j in order:
         robot = by_index[j]
         for _ in range(_MAX_FIXES):
-            c = _first_conflict(robot.sched, j, fixed, reach)
+            c = _first_conflict(robot.sched, robot, fixed, reach)
             if c is None:
                 break
             horizon = max([f.sched.end_time for f in fixed] + [robot.sched.end_time])
@@ -169,17 +217,89 @@ def _prioritised(robots: list[_Robot], order: list[int], reach: float) -> tuple[
                 break
             robot.waits.append(fix[0])
             robot.sched = fix[1]
+            if cutoff is not None and cutoff[0][j] + sum(w.duration for w in robot.waits) >= cutoff[1]:
+                return None
         fixed.append(robot)
     # what stays, counted over every pair of the final schedules
     for n, a in enumerate(fixed):
         for b in fixed[n + 1:]:
+            if a.apart(b, reach):
+                continue
             horizon = max(a.sched.end_time, b.sched.end_time)
             left += len(_pair_conflicts(a.sched, b.sched, _reach(a.sched, b.sched, reach), (a.index, b.index),
                                         horizon))
     return [w for r in robots for w in r.waits], left
 
 
-def resolve_conflicts(plan, robot_radius: float, *, robots=None):
+def _check_late(late, k: int) -> np.ndarray:
+    if late is None:
+        return np.zeros(k)
+    try:
+        arr = np.asarray(late, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("late must be a sequence of numbers, one per robot of the plan") from None
+    if arr.shape != (k,):
+        raise ValueError(f"late must hold one number per robot of the plan ({k}), got shape {arr.shape}")
+    if not np.isfinite(arr).all() or (arr < 0).any():
+        raise ValueError(f"late must be finite and >= 0 (how much later each robot starts), got {arr.tolist()}")
+    return arr
+
+
+def _with_waits(plan, reach: float, active: list[int], late: np.ndarray, cutoff: float | None = None):
+    """The prioritised pass: ``(plan with waits, info)``, or None if no order finishes before ``cutoff``
+    without conflicts left (the plan's time counted from now, :func:`_objective`)."""
+    bare = dataclasses.replace(plan, waits=())
+    base = plan_schedule(bare)
+    speeds = plan_speeds(plan)
+    team = [_Robot(i, plan.paths[i], speeds[i], float(plan.cost_model.turn_cost),
+                   plan.starts[i] if plan.starts is not None else (np.nan, np.nan), float(late[i])) for i in active]
+    scheds = {r.index: r.sched for r in team}
+    before = close = 0
+    for n, a in enumerate(active):
+        for b in active[n + 1:]:
+            sa, sb = scheds[a], scheds[b]
+            horizon = max(sa.end_time, sb.end_time)
+            pair_reach = _reach(base.robots[a], base.robots[b], reach)
+            close += pair_reach < reach
+            before += len(_pair_conflicts(sa, sb, pair_reach, (a, b), horizon))
+    info = {"robot_radius": reach / 2, "before": before, "left": 0, "waits": 0, "wait_time": 0.0,
+            "makespan_before": bare.makespan, "order": active, "close_starts": int(close)}
+    if late.any():
+        info["late"] = late.tolist()
+    if before == 0:
+        return dataclasses.replace(plan, waits=()), info
+    ends = {r.index: r.sched.end_time for r in team}
+    orders = []
+    for order in (sorted(active, key=lambda i: (-ends[i], i)), active, active[::-1],
+                  sorted(active, key=lambda i: (late[i], -ends[i], i))):
+        if order not in orders:
+            orders.append(order)
+    best = None
+    own = np.asarray(bare.times, float) + np.where([not p.is_empty for p in plan.paths], late, 0.0)
+    for order in orders:
+        # an order slower than the best so far (or than the caller's cutoff) is given up as soon as it shows
+        bar = min(x for x in (cutoff, best[0][1] if best is not None and not best[0][0] else None, np.inf)
+                  if x is not None)
+        out = _prioritised(team, order, reach, (own, bar) if np.isfinite(bar) else None)
+        if out is None:
+            continue
+        waits, left = out
+        trial = dataclasses.replace(plan, waits=tuple(waits))
+        key = (left, _objective(trial, late), sum(w.duration for w in waits))
+        if best is None or key < best[0]:
+            best = (key, trial, left, order)
+        if left == 0 and not waits:
+            break
+    if best is None:
+        return None
+    _, trial, left, order = best
+    info.update(left=left, waits=len(trial.waits), wait_time=float(sum(w.duration for w in trial.waits)),
+                order=list(order))
+    return trial, info
+
+
+def resolve_conflicts(plan, robot_radius: float, *, robots=None, late=None, layout: bool = False, approach=None,
+                      budget: int = 40):
     """The plan with waits that keep its robots' bodies ``2 * robot_radius`` apart, where waiting can.
 
     Parameters
@@ -190,6 +310,22 @@ def resolve_conflicts(plan, robot_radius: float, *, robots=None):
         The body radius to keep apart (add a margin for an executor that lags its schedule).
     robots : sequence of int, optional
         The robots that drive (default all); the others (failed ones) are ignored.
+    late : array_like, shape (k,), optional
+        How much later than the others each robot starts on its path (plan time units, >= 0): the
+        waits are found on that timeline (a robot held up is passed by the others), and the priority
+        order is chosen by the makespan counted from now, ``max(late[i] + times[i])``. Default 0.
+    layout : bool
+        First search the plan's layout (a plan from :func:`planners.plan_sweep`, with pieces on its
+        tours): reverse a robot's piece, move the cut between two neighbouring pieces, swap two
+        robots' pieces (with starts), keeping a change only if the makespan with its waits drops
+        (a local search of at most ``budget`` evaluations; see the module docstring). Default False:
+        the paths stay as they are.
+    approach : callable, optional
+        With ``layout`` and a plan with starts: ``approach(points) -> (lengths (k, m), path(i, j))``,
+        each robot's way from its start to tour points (:meth:`planners.starts.Entries.approach`).
+        Without it, a plan with starts keeps each robot's piece and direction.
+    budget : int
+        The most layouts evaluated with their waits (``layout=True``).
 
     Returns
     -------
@@ -203,39 +339,257 @@ def resolve_conflicts(plan, robot_radius: float, *, robots=None):
     active = list(range(k)) if robots is None else sorted({int(i) for i in robots})
     if any(not 0 <= i < k for i in active):
         raise ValueError(f"robots must be indices of the plan's {k} robots, got {list(robots)}")
-    bare = dataclasses.replace(plan, waits=())
-    base = plan_schedule(bare)
-    speeds = plan_speeds(plan)
+    late = _check_late(late, k)
+    check_bool(layout, "layout")
+    budget = check_int(budget, "budget", minimum=1)
+    if approach is not None and not callable(approach):
+        raise TypeError(f"approach must be callable (points -> (lengths, path)), got {type(approach).__name__}")
+    if layout and (not plan.pieces or len(plan.pieces) != k):
+        raise ValueError("layout=True needs a plan that says where its paths lie on its tours (Plan.pieces, as "
+                         "plan_sweep makes); pass layout=False to keep the paths and only add waits")
+    if layout and plan.starts is not None and approach is None:
+        layout = False  # no way to tell the robots' ways to other pieces: directions and pieces stay
     reach = 2.0 * r
-    team = [_Robot(i, plan.paths[i], speeds[i], float(plan.cost_model.turn_cost),
-                   plan.starts[i] if plan.starts is not None else (np.nan, np.nan)) for i in active]
-    before = close = 0
-    for n, a in enumerate(active):
-        for b in active[n + 1:]:
-            sa, sb = base.robots[a], base.robots[b]
-            horizon = max(sa.end_time, sb.end_time)
-            pair_reach = _reach(sa, sb, reach)
-            close += pair_reach < reach
-            before += len(_pair_conflicts(sa, sb, pair_reach, (a, b), horizon))
-    info = {"robot_radius": r, "before": before, "left": 0, "waits": 0, "wait_time": 0.0,
-            "makespan_before": bare.makespan, "order": active, "close_starts": int(close)}
-    if before == 0:
-        return dataclasses.replace(plan, waits=(), diagnostics={**plan.diagnostics, "conflicts": info})
-    ends = {i: base.robots[i].end_time for i in active}
-    orders = []
-    for order in (sorted(active, key=lambda i: (-ends[i], i)), active, active[::-1]):
-        if order not in orders:
-            orders.append(order)
-    best = None
-    for order in orders:
-        waits, left = _prioritised(team, order, reach)
-        trial = dataclasses.replace(plan, waits=tuple(waits))
-        key = (left, trial.makespan, sum(w.duration for w in waits))
-        if best is None or key < best[0]:
-            best = (key, trial, left, order)
-        if left == 0 and not waits:
-            break
-    _, trial, left, order = best
-    info.update(left=left, waits=len(trial.waits), wait_time=float(sum(w.duration for w in trial.waits)),
-                order=list(order))
+    if not layout:
+        trial, info = _with_waits(plan, reach, active, late)
+        return dataclasses.replace(trial, diagnostics={**plan.diagnostics, "conflicts": info})
+    trial, info = _search_layout(plan, reach, active, late, approach, budget)
     return dataclasses.replace(trial, diagnostics={**plan.diagnostics, "conflicts": info})
+
+
+# -- the layout: which robot drives which stretch of the tour, in which direction ---------------------
+
+
+def _objective(plan, late=None) -> float:
+    """The team's planned time counted from now, waits included: ``max(late[i] + times[i])`` (``times`` the
+    costs for robots of one speed)."""
+    times = np.asarray(plan.times, float)
+    if late is not None:  # a robot without a path is not late for anything
+        times = times + np.where([not p.is_empty for p in plan.paths], late, 0.0)
+    return float(np.max(times)) if len(times) else 0.0
+
+
+class _Layout:
+    """Plans from layouts: per robot ``(tour, start, end, reverse)`` or None (idle), on the plan's tours.
+
+    A robot's path is its stretch of the tour (backwards if ``reverse``), after its way from its start
+    (``approach``, in the form :func:`planners.split.split_tour` takes) when the plan has starts.
+    """
+
+    def __init__(self, plan: Plan, approach=None, late=None):
+        self.plan, self.approach = plan, approach
+        self.late = np.zeros(plan.n_robots) if late is None else late
+        self.speeds = plan_speeds(plan)
+        self.scheds: dict[tuple, tuple] = {}
+        self.pairs: dict[tuple, int] = {}
+        self.base = tuple(None if p is None else (p.tour, p.start, p.end, p.reverse) for p in plan.pieces)
+        self.profiles: dict[int, _Profile] = {}
+        self.paths: dict[tuple, tuple] = {}
+        self.plans: dict[tuple, Plan] = {}
+
+    def profile(self, tour: int) -> _Profile:
+        if tour not in self.profiles:
+            self.profiles[tour] = _Profile(self.plan.tours[tour], self.plan.cost_model)
+        return self.profiles[tour]
+
+    def path(self, robot: int, piece) -> tuple:
+        """``(path, sweep length, deadhead length, turning)`` of ``robot`` driving ``piece``."""
+        key = (robot, piece)
+        if key in self.paths:
+            return self.paths[key]
+        plan = self.plan
+        if piece == self.base[robot]:
+            out = (plan.paths[robot], plan.sweep_lengths[robot], plan.deadhead_lengths[robot], plan.turning[robot])
+        else:
+            tour, s, e, rev = piece
+            prof = self.profile(tour)
+            line = np.asarray(_line_between(prof, s, e).coords)
+            if rev:
+                line = line[::-1]
+            l1 = float(prof.quantity(prof.q_sweep, s, e))
+            l2 = float(prof.quantity(prof.q_dead, s, e))
+            if self.approach is not None:
+                lengths, way = self.approach(line[:1])
+                if lengths[robot, 0] > 0:
+                    head = np.asarray(way(robot, 0).coords)
+                    l2 += float(np.hypot(*np.diff(head, axis=0).T).sum())
+                    line = np.vstack([head, line[1:]])
+            out = (LineString(line), max(l1, 0.0), max(l2, 0.0), float(turning_angles(line).sum()))
+        self.paths[key] = out
+        return out
+
+    def schedule(self, robot: int, piece) -> RobotSchedule:
+        """The robot's schedule driving ``piece`` without waits (from its start time ``late``)."""
+        key = (robot, piece)
+        if key not in self.scheds:
+            plan = self.plan
+            path = self.path(robot, piece)[0] if piece is not None else plan.paths[robot]
+            start = plan.starts[robot] if plan.starts is not None else (np.nan, np.nan)
+            s = RobotSchedule.drive(path, self.speeds[robot], turn_cost=float(plan.cost_model.turn_cost), start=start)
+            self.scheds[key] = (_delayed(s, float(self.late[robot])), s.points.min(axis=0), s.points.max(axis=0))
+        return self.scheds[key]
+
+    def n_conflicts(self, layout: tuple, active, reach: float) -> int:
+        """How many conflicts the layout has without waits (pairs of unchanged pieces counted once)."""
+        n = 0
+        for m, i in enumerate(active):
+            for j in active[m + 1:]:
+                key = (i, layout[i], j, layout[j])
+                if key not in self.pairs:
+                    (a, alo, ahi), (b, blo, bhi) = self.schedule(i, layout[i]), self.schedule(j, layout[j])
+                    if (alo - bhi >= reach).any() or (blo - ahi >= reach).any():
+                        self.pairs[key] = 0  # boxes further apart than the reach cannot meet
+                    else:
+                        horizon = max(a.end_time, b.end_time)
+                        self.pairs[key] = len(_pair_conflicts(a, b, _reach(a, b, reach), (i, j), horizon))
+                n += self.pairs[key]
+        return n
+
+    def packs(self, layout: tuple, active, reach: float) -> bool:
+        """Whether two of the layout's paths begin closer than ``reach`` where the plan's did not (a start
+        so close is taken for robots packed at a depot, :func:`_reach`, and kept only as close)."""
+        def first(i, piece):
+            path = self.path(i, piece)[0] if piece is not None else self.plan.paths[i]
+            return np.asarray(path.coords[0]) if not path.is_empty else None
+
+        for m, i in enumerate(active):
+            for j in active[m + 1:]:
+                if (layout[i], layout[j]) == (self.base[i], self.base[j]):
+                    continue
+                a, b = first(i, layout[i]), first(j, layout[j])
+                if a is not None and b is not None and np.hypot(*(a - b)) < reach:
+                    a0, b0 = first(i, self.base[i]), first(j, self.base[j])
+                    if a0 is None or b0 is None or np.hypot(*(a0 - b0)) >= reach:
+                        return True
+        return False
+
+    def plan_of(self, layout: tuple) -> Plan:
+        if layout == self.base:
+            return self.plan
+        if layout not in self.plans:
+            parts = [self.path(i, p) if p is not None else (self.plan.paths[i], 0.0, 0.0, 0.0)
+                     for i, p in enumerate(layout)]
+            pieces = tuple(None if p is None else PathPiece(*p) for p in layout)
+            self.plans[layout] = dataclasses.replace(
+                self.plan, paths=[q[0] for q in parts], sweep_lengths=[q[1] for q in parts],
+                deadhead_lengths=[q[2] for q in parts], turning=[q[3] for q in parts], pieces=pieces, waits=())
+        return self.plans[layout]
+
+    # -- the changes tried ------------------------------------------------------------------------------
+    def neighbours(self, layout: tuple, robots, steps) -> list[tuple[str, tuple]]:
+        """Layouts one change from ``layout`` for the ``robots`` in conflict: a piece reversed, a cut
+        between two neighbouring pieces of one tour moved by each of ``steps`` (arc length), either
+        way, and (with starts) two robots' pieces swapped."""
+        out = []
+        # every choice of directions for the robots in conflict (few: their conflicts are screened cheaply)
+        turnable = [i for i in robots if layout[i] is not None][:_MAX_FLIPS]
+        for mask in range(1, 2 ** len(turnable)):
+            flip = [i for n, i in enumerate(turnable) if mask >> n & 1]
+            out.append(("reverse " + " ".join(map(str, flip)),
+                        _set(layout, {i: (*layout[i][:3], not layout[i][3]) for i in flip})))
+        # neighbouring pieces on each tour, in tour order
+        by_tour: dict[int, list[int]] = {}
+        for i, p in enumerate(layout):
+            if p is not None:
+                by_tour.setdefault(p[0], []).append(i)
+        for tour, members in by_tour.items():
+            prof = self.profile(tour)
+            members.sort(key=lambda i: layout[i][1])
+            for a, b in zip(members, members[1:], strict=False):
+                if a not in robots and b not in robots:
+                    continue
+                (_, sa, ea, ra), (_, sb, eb, rb) = layout[a], layout[b]
+                for d in steps:
+                    for x in (sb + d, ea - d):  # the cut moved into b's piece, or into a's
+                        e_new = float(prof.trim_end(np.array([x]))[0])
+                        s_new = float(prof.next_start(np.array([x]))[0])
+                        if not (sa < e_new and s_new < eb):
+                            continue
+                        out.append((f"cut {a}|{b} at {x:.1f}",
+                                    _set(layout, {a: (tour, sa, e_new, ra), b: (tour, s_new, eb, rb)})))
+        if self.approach is not None:
+            for n, i in enumerate(robots):
+                for j in list(robots)[n + 1:] + [j for j in range(len(layout)) if j not in robots]:
+                    pi, pj = layout[i], layout[j]
+                    if pi is not None and pj is not None and pi[0] == pj[0]:
+                        out.append((f"swap {i}<>{j}", _set(layout, {i: pj, j: pi})))
+        return out
+
+
+def _set(layout: tuple, changes: dict) -> tuple:
+    return tuple(changes.get(i, p) for i, p in enumerate(layout))
+
+
+# cut moves tried, in body diameters of arc length
+_STEPS = (0.5, 1.0, 2.0, 4.0, 8.0)
+# the least a change of the layout must gain, as a share of the makespan
+_MIN_GAIN = 1e-4
+# the most robots whose directions are tried in every combination (2^n layouts, screened for conflicts)
+_MAX_FLIPS = 6
+
+
+def _involved(trial: Plan, info: dict, active) -> list[int]:
+    """The robots that wait, those they wait for, and those left in conflict."""
+    out = {w.robot for w in trial.waits} | {w.after for w in trial.waits if w.after >= 0}
+    if info.get("left"):
+        out |= {i for c in trial.conflicts(info["robot_radius"]) for i in c.robots}
+    return sorted(out & set(active))
+
+
+def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray, approach, budget: int):
+    """A local search over the plan's layout (see :func:`resolve_conflicts`), then its waits."""
+    lay = _Layout(plan, approach, late)
+
+    def evaluate(layout, cutoff=None):
+        out = _with_waits(lay.plan_of(layout), reach, active, late, cutoff)
+        if out is None:
+            return None
+        trial, info = out
+        return (info["left"], _objective(trial, late)), trial, info
+
+    current = lay.base
+    key, trial, info = evaluate(current)
+    evaluations, changes = 1, []
+    tol = 1e-9 * max(key[1], 1.0)
+    gain = _MIN_GAIN * key[1]  # a change must pay this much, so the budget goes to changes that matter
+    while evaluations < budget and (trial.waits or info["left"]):
+        robots = _involved(trial, info, active)
+        # cut moves: body diameters, and the waits of the robots that wait (driving instead of waiting)
+        speeds = plan_speeds(trial)
+        steps = {f * reach for f in _STEPS}
+        for i, w in enumerate(trial.wait_times):
+            if w > 0:
+                steps |= {0.5 * w * speeds[i], w * speeds[i]}
+        candidates = []
+        for label, cand in lay.neighbours(current, robots, sorted(steps)):
+            if lay.packs(cand, active, reach):
+                continue  # paths that begin closer than the bodies allow: not a start the plan may choose
+            # the waits only add: a layout slower without them cannot win
+            bound = _objective(lay.plan_of(cand), late)
+            if bound < key[1] - gain or key[0]:
+                n = lay.n_conflicts(cand, active, reach)
+                candidates.append((n > 0, bound, n, label, cand))
+        found = None
+        # a layout without conflicts is worth its bound exactly; the others are evaluated best bound first
+        for conflicted, bound, _, label, cand in sorted(candidates, key=lambda c: c[:3]):
+            if conflicted and evaluations >= budget:
+                break
+            if found is not None and not found[0][0] and bound >= found[0][1] - tol:
+                continue  # it cannot beat the best found
+            evaluations += conflicted
+            # only a layout faster than the current one (and the best neighbour so far) is worth finishing
+            bar = None if key[0] else (found[0][1] if found is not None and not found[0][0] else key[1] - gain)
+            out = evaluate(cand, bar)
+            if out is None:
+                continue
+            c_key, c_trial, c_info = out
+            if c_key < (key[0], key[1] - gain) and (found is None or c_key < found[0]):
+                found = (c_key, c_trial, c_info, cand, label)
+        if found is None:
+            break
+        key, trial, info, current, label = found
+        changes.append(label)
+    info = {**info, "makespan_before": dataclasses.replace(plan, waits=()).makespan,
+            "makespan_layout": lay.plan_of(current).makespan, "layout": changes,
+            "layout_evaluations": evaluations}
+    return trial, info

@@ -17,7 +17,8 @@ distributes the robots among the parts. :func:`plan_sweep` reads as its steps:
       _cut_tour           the postman tour with spiral cuts, checked once against the budget
     _split_among_robots   the min-max cut of each part's tour among its robots
     _diagnostics          coverage, bounds, graph size, repairs, timings
-    resolve_conflicts     waits that keep the robots' bodies apart (avoid_conflicts, planners.conflicts)
+    resolve_conflicts     the layout and waits that keep the robots' bodies apart (avoid_conflicts,
+                          planners.conflicts)
 
 Fallbacks that change a result are counted into ``plan.diagnostics["repairs"]``
 (see :mod:`planners.repairs`).
@@ -755,6 +756,11 @@ def plan_sweep(
         Write waits into the plan so that no two robots' bodies come closer than
         ``2 * robot_radius`` at the same time (default; :func:`planners.conflicts.resolve_conflicts`).
         ``plan.makespan`` then includes the waits, and ``diagnostics["conflicts"]`` says what they cost.
+        First the cut points, the pieces' directions and (with ``starts``) which robot drives which
+        piece are searched for the layout whose makespan *with* its waits is smallest
+        (``resolve_conflicts(layout=True)``): a piece may then be driven backwards
+        (``plan.pieces[i].reverse``) and a cut lie off the min-max optimum, whose makespan stays in
+        ``diagnostics["conflicts"]["makespan_before"]``.
     robot_radius : float, optional
         The body radius kept apart (default ``start_clearance`` if it is > 0, else
         0.6 r, the environment's default body).
@@ -874,6 +880,8 @@ def plan_sweep(
     plan.diagnostics["tour_over_bound"] = plan.tour_length / bound if bound else None
     if avoid_conflicts and req.k > 1:
         t = time.perf_counter()
-        plan = resolve_conflicts(plan, body)
+        # the cut points, directions and (with starts) assignment first, waits for what is left
+        approach = None if entries is None else entries.approach(router, np.arange(req.k))
+        plan = resolve_conflicts(plan, body, layout=True, approach=approach)
         timings["conflicts"] = time.perf_counter() - t
     return plan_to_map(plan, req.frame)

@@ -189,12 +189,15 @@ class PathPiece(NamedTuple):
 
     The path is its approach (travel from the robot's start, not sweeping) followed by
     that stretch of the tour, so a point ``t`` along the path (``t >= approach length
-    = path.length - (end - start)``) is at arc length ``start + t - approach`` on the tour.
+    = path.length - (end - start)``) is at arc length ``start + t - approach`` on the tour;
+    ``reverse``: the stretch is driven backwards, from ``end`` to ``start`` (chosen to keep
+    robots out of each other's way, :mod:`planners.conflicts`), and ``t`` is at ``end - (t - approach)``.
     """
 
     tour: int
     start: float
     end: float
+    reverse: bool = False
 
 
 def _line_to_list(line: LineString) -> list[list[float]]:
@@ -282,7 +285,8 @@ class Plan:
         if self.pieces:
             if len(self.pieces) != k:
                 raise ValueError(f"Plan.pieces has {len(self.pieces)} entries for {k} paths")
-            pieces = tuple(None if p is None else PathPiece(int(p[0]), float(p[1]), float(p[2]))
+            pieces = tuple(None if p is None else PathPiece(int(p[0]), float(p[1]), float(p[2]),
+                                                            bool(p[3]) if len(p) > 3 else False)
                            for p in self.pieces)
             for i, p in enumerate(pieces):
                 if p is not None and not (0 <= p.tour < len(self.tours) and p.start <= p.end):

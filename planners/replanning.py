@@ -199,7 +199,8 @@ def left_stretches(plan: Plan, progress) -> list[list[tuple[float, float, int]]]
     Robot i with ``plan.pieces[i] = (j, start, end)`` and approach length
     ``a = path.length - (end - start)`` has reached arc length
     ``start + progress[i] - a`` of tour j (clamped to its piece): the rest of
-    its piece is left. Returned per tour, in tour order.
+    its piece is left (for a piece driven backwards, ``reverse``, it has reached
+    ``end - (progress[i] - a)`` and the piece's beginning is left). Returned per tour, in tour order.
 
     Examples
     --------
@@ -217,9 +218,12 @@ def left_stretches(plan: Plan, progress) -> list[list[tuple[float, float, int]]]
             continue
         span = piece.end - piece.start
         approach = max(plan.paths[i].length - span, 0.0)
-        u = piece.start + min(max(float(progress[i]) - approach, 0.0), span)
-        if u < piece.end:
-            out[piece.tour].append((u, piece.end, i))
+        done = min(max(float(progress[i]) - approach, 0.0), span)
+        if done >= span:
+            continue
+        # a reversed piece (planners.conflicts) is driven from its end: what is left is its beginning
+        out[piece.tour].append((piece.start, piece.end - done, i) if piece.reverse else
+                               (piece.start + done, piece.end, i))
     return [sorted(s) for s in out]
 
 
@@ -663,7 +667,9 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
         How much later than the others each robot is expected to start on its new path
         (in the cost model's units, >= 0; default 0): a robot held up, whose delay is
         expected to last, gets less of the work. The makespan the cut balances counts it;
-        the returned paths and costs do not.
+        the returned paths and costs do not. The waits that keep the robots apart are found
+        on that timeline (:func:`planners.conflicts.resolve_conflicts` with ``late``): the
+        others pass a late robot instead of waiting for it.
     obstacles : array_like, shape (n, 3), optional
         Discs ``(x, y, radius)`` the robots' centres must keep out of now, e.g. a failed
         robot's body: its centre, and its radius plus a working robot's plus a margin (the
@@ -747,7 +753,7 @@ def _replan(plan: Plan, progress: np.ndarray, survivors: list, positions: np.nda
         router = plan.router if plan.router is not None else FreeSpaceRouter(free_space(plan.area, r))
         discs, ignored = np.zeros((0, 3)), 0
     members = np.asarray(survivors)
-    late = late[members]
+    held, late = late, late[members]
     # a team of different speeds: each survivor's costs at its own speed (as plan_sweep(speeds=) cut them)
     models = ([cm] * len(members) if plan.speeds is None
               else speed_models(cm, [plan.speeds[i] for i in members]))
@@ -813,11 +819,12 @@ def _replan(plan: Plan, progress: np.ndarray, survivors: list, positions: np.nda
         router=router,
         speeds=plan.speeds,
     )
-    # a plan whose robots were kept apart keeps them apart after the re-plan too (the survivors only)
+    # a plan whose robots were kept apart keeps them apart after the re-plan too (the survivors only), on the
+    # real timeline: a late robot starts ``late`` later, and the others pass it rather than wait for it
     body = (plan.diagnostics.get("conflicts") or {}).get("robot_radius")
     if body is None or len(survivors) < 2:
         return new
-    safe = resolve_conflicts(new, body, robots=survivors)
+    safe = resolve_conflicts(new, body, robots=survivors, late=held)
     info = safe.diagnostics["conflicts"]
     if safe.waits and info["left"] >= info["before"]:
         # the waits leave as many conflicts as there were (a robot parked at its path's end on another's

@@ -184,10 +184,13 @@ class RobotSchedule:
 
 
 def _pair_conflicts(a: RobotSchedule, b: RobotSchedule, reach: float, pair: tuple[int, int],
-                    horizon: float) -> list[Conflict]:
-    """Exact conflicts of two schedules: closest approach and threshold crossings per linear interval."""
+                    horizon: float, since: float = 0.0) -> list[Conflict]:
+    """Exact conflicts of two schedules: closest approach and threshold crossings per linear interval
+    (from ``since`` on: a conflict under way then is reported as starting then)."""
     t = np.union1d(a.times, b.times)
     t = t[t <= horizon]
+    if since > 0:
+        t = np.concatenate([[since], t[t > since]]) if since < horizon else t[-1:]
     if len(t) == 0 or t[-1] < horizon:
         t = np.append(t, horizon)
     d = a.position_at(t) - b.position_at(t)

@@ -3,6 +3,7 @@ without conflicts, and the planned team in the environment without contacts."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -15,8 +16,11 @@ from shapely.geometry import LineString
 from areas import builtin_map
 from baselines.episode import RunSpec, run_episode
 from planners import Plan, plan_sweep
-from planners.conflicts import resolve_conflicts
+from planners.conflicts import _Layout, resolve_conflicts
+from planners.plan import PathPiece, Tour
+from planners.replanning import left_stretches
 from planners.schedule import RobotSchedule, Wait, find_conflicts
+from planners.split import piece_line
 
 RECT_WITH_HOLE = "POLYGON ((0 0,200 0,200 120,0 120,0 0),(60 40,100 40,100 80,60 80,60 40))"
 
@@ -175,9 +179,16 @@ def test_planned_maps_are_conflict_free(area, k):
     assert info["left"] == 0 and info["robot_radius"] == body
     bare = plan_sweep(poly, k, 15.0, start_clearance=9.0, avoid_conflicts=False)
     assert bare.waits == () and "conflicts" not in bare.diagnostics
-    assert [p.wkb for p in bare.paths] == [p.wkb for p in plan.paths]
-    assert info["before"] == len(bare.conflicts(body))
-    assert plan.makespan == pytest.approx(max(c + w for c, w in zip(bare.costs, plan.wait_times, strict=True)))
+    # the layout may reverse pieces and move cuts, but the pieces still sweep the whole tour
+    _assert_pieces_cover_the_tour(plan)
+    assert sum(plan.sweep_lengths) == pytest.approx(sum(bare.sweep_lengths), rel=1e-9)
+    assert info["makespan_before"] == pytest.approx(bare.makespan)
+    laid_out = dataclasses.replace(plan, waits=())
+    assert info["makespan_layout"] == pytest.approx(laid_out.makespan)
+    assert plan.makespan == pytest.approx(max(c + w for c, w in zip(laid_out.costs, plan.wait_times, strict=True)))
+    if not info["layout"]:
+        assert [p.wkb for p in bare.paths] == [p.wkb for p in plan.paths]
+        assert info["before"] == len(bare.conflicts(body))
     # the plan's JSON keeps the waits
     assert Plan.from_dict(json.loads(plan.to_json())).waits == plan.waits
 
@@ -211,3 +222,169 @@ def test_rectangle_with_hole_regression():
     rec = _run(RECT_WITH_HOLE, 2)
     assert rec["coverage"] >= 0.99 and rec["collisions"] == 0
     assert rec["completion_time"] <= 1.05 * rec["planned_time"]
+
+
+# -- the layout: cut points, directions and pieces chosen against the waits ----------------------------
+
+
+def _assert_pieces_cover_the_tour(plan):
+    """Each robot's path is its piece of the tour (backwards if reversed) after its way there, and the
+    pieces together hold every sweeping segment of the tour exactly once."""
+    for t, tour in enumerate(plan.tours):
+        mine = sorted((p.start, p.end) for p in plan.pieces if p is not None and p.tour == t)
+        assert all(a[1] <= b[0] + 1e-9 for a, b in zip(mine, mine[1:], strict=False))  # no overlap
+        seg = tour.segment_lengths
+        s0 = np.concatenate([[0.0], np.cumsum(seg)])
+        for n in np.flatnonzero(tour.sweeping & (seg > 1e-9)):
+            mid = 0.5 * (s0[n] + s0[n + 1])
+            assert sum(a - 1e-9 <= mid <= b + 1e-9 for a, b in mine) == 1, f"segment {n} of tour {t}"
+    for i, (path, piece) in enumerate(zip(plan.paths, plan.pieces, strict=True)):
+        if piece is None:
+            continue
+        line = np.asarray(piece_line(plan.tours[piece.tour], piece.start, piece.end).coords)
+        if piece.reverse:
+            line = line[::-1]
+        tail = np.asarray(path.coords)[-len(line):]
+        assert np.allclose(tail, line, atol=1e-6), f"robot {i}'s path is not its piece"
+        assert path.length == pytest.approx(plan.sweep_lengths[i] + plan.deadhead_lengths[i], rel=1e-9)
+
+
+@pytest.fixture(scope="module")
+def pillar5():
+    return plan_sweep(builtin_map("pillar_hall"), 5, 15.0, start_clearance=9.0, avoid_conflicts=False)
+
+
+def test_every_layout_change_keeps_the_tour(pillar5):
+    starts = [(30.0, 30.0), (150.0, 30.0), (270.0, 30.0), (150.0, 100.0), (200.0, 170.0)]
+    with_starts = plan_sweep(builtin_map("pillar_hall"), 5, 15.0, starts=starts, start_clearance=9.0,
+                             avoid_conflicts=False)
+    router = with_starts.router
+    for plan, approach in ((pillar5, None), (with_starts, router.approach(np.asarray(starts)))):
+        lay = _Layout(plan, approach)
+        moves = lay.neighbours(lay.base, list(range(5)), [10.0, 40.0, 160.0])
+        kinds = {label.split()[0] for label, _ in moves}
+        assert kinds == ({"reverse", "cut"} if approach is None else {"reverse", "cut", "swap"})
+        for _, layout in moves:
+            changed = lay.plan_of(layout)
+            _assert_pieces_cover_the_tour(changed)
+            # the whole tour's sweeping is still driven, by someone
+            assert sum(changed.sweep_lengths) == pytest.approx(plan.tour.sweep_length, rel=1e-9)
+            if approach is not None:  # each path still begins where its robot stands
+                for p, q in zip(changed.paths, starts, strict=True):
+                    assert p.coords[0] == pytest.approx(q)
+
+
+def test_the_hard_case_pillar_hall_5_robots(pillar5):
+    plan = resolve_conflicts(pillar5, 10.0, layout=True)
+    info = plan.diagnostics["conflicts"]
+    assert plan.conflicts(10.0) == [] and info["left"] == 0
+    _assert_pieces_cover_the_tour(plan)
+    # waits alone cost 9.85 % of the min-max makespan here; the layout and its waits 4.93 %
+    waits_only = resolve_conflicts(pillar5, 10.0)
+    assert waits_only.makespan == pytest.approx(1.0985 * pillar5.makespan, rel=1e-3)
+    assert info["layout"] and plan.makespan < waits_only.makespan
+    assert plan.makespan <= 1.05 * pillar5.makespan
+    assert info["layout_evaluations"] <= 40
+    # the same plan every time
+    assert resolve_conflicts(pillar5, 10.0, layout=True).paths == plan.paths
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11: on pillar_hall with 5 robots the layout search and its waits "
+                   "leave 4.93 % over the min-max makespan (robot 1 starts where robot 4 passes, and meets robot 3 "
+                   "at its end); the 3 % target is not met")
+def test_pillar_hall_5_robots_waits_within_3_percent(pillar5):
+    plan = resolve_conflicts(pillar5, 10.0, layout=True)
+    assert plan.makespan <= 1.03 * pillar5.makespan
+
+
+def test_a_reversed_piece_is_consistent_with_replan():
+    tour = Tour(np.array([[0.0, 0.0], [10.0, 0.0]]), np.array([True]), np.array([0]))
+    plan = Plan([LineString([(5, 0), (0, 0)]), LineString([(5, 0), (10, 0)])], [5.0, 5.0], [0.0, 0.0],
+                [0.0, 0.0], 1.0, tours=(tour,), pieces=(PathPiece(0, 0.0, 5.0, True), (0, 5.0, 10.0)))
+    # robot 0 drives 5 -> 0: after 2 it stands at 3, and 0..3 is left
+    assert left_stretches(plan, [2.0, 1.0]) == [[(0.0, 3.0, 0), (6.0, 10.0, 1)]]
+    assert left_stretches(plan, [5.0, 5.0]) == [[]]
+    back = Plan.from_json(plan.to_json())
+    assert back.pieces == plan.pieces and back.pieces[0].reverse and not back.pieces[1].reverse
+
+
+def test_replan_of_a_plan_with_reversed_pieces(pillar5):
+    from planners import replan
+
+    plan = resolve_conflicts(pillar5, 10.0, layout=True)
+    half = [0.5 * p.length for p in plan.paths]
+    at = [p.interpolate(d).coords[0] for p, d in zip(plan.paths, half, strict=True)]
+    left = sum(b - a for ps in left_stretches(plan, half) for a, b, _ in ps)
+    assert left == pytest.approx(0.5 * sum(p.end - p.start for p in plan.pieces), rel=1e-9)
+    new = replan(plan, half, [0, 2, 3, 4], at)
+    # the work left is the unswept half of every piece, whichever way it was driven
+    undone = sum(_sweep_between(plan.tour, a, b) for ps in left_stretches(plan, half) for a, b, _ in ps)
+    assert new.diagnostics["replan"]["left_work"] == pytest.approx(undone, rel=1e-6)
+    assert sum(new.sweep_lengths) == pytest.approx(undone, rel=1e-6)
+
+
+def _sweep_between(tour, a, b):
+    seg = tour.segment_lengths
+    s0 = np.concatenate([[0.0], np.cumsum(seg)])
+    lo, hi = np.maximum(s0[:-1], a), np.minimum(s0[1:], b)
+    return float(np.where(tour.sweeping, np.maximum(hi - lo, 0.0), 0.0).sum())
+
+
+# -- late-aware waits: the others' waits on a late robot's real timeline -----------------------------------
+
+
+def _real_conflicts(plan, r, late):
+    """Conflicts of the plan's schedules with robot i starting ``late[i]`` later (the real timeline)."""
+    scheds = []
+    for s, d in zip(plan.schedule().robots, late, strict=True):
+        scheds.append(s if d <= 0 else RobotSchedule(np.concatenate([[0.0], s.times + d]),
+                                                     np.concatenate([[0.0], s.arcs]), np.vstack([s.points[:1],
+                                                                                                 s.points])))
+    return find_conflicts(scheds, r)
+
+
+def test_late_robot_is_passed_not_waited_for():
+    plan = Plan.from_paths([LineString([(0, 0), (20, 0)]), LineString([(10, -10), (10, 10)])], 1.0)
+    # both reach (10, 0) at t = 10; robot 1, held up for 15, comes there at 25, long after robot 0 passed
+    safe = resolve_conflicts(plan, 1.0, late=[0.0, 15.0])
+    assert safe.waits == () and safe.diagnostics["conflicts"]["late"] == [0.0, 15.0]
+    assert _real_conflicts(safe, 1.0, [0.0, 15.0]) == []
+    # on the timeline without the delay a wait was needed; applied to the real one it is a wait for nothing
+    assert len(resolve_conflicts(plan, 1.0).waits) == 1
+
+
+@pytest.mark.parametrize("d", [0.5, 1.0, 2.0, 3.0, 8.0, 9.5])
+def test_late_aware_waits_hold_on_the_real_timeline(d):
+    plan = Plan.from_paths([LineString([(0, 0), (20, 0)]), LineString([(10, -10), (10, 10)]),
+                            LineString([(20, 2), (0, 2)])], 1.0)
+    late = [0.0, d, 0.0]
+    safe = resolve_conflicts(plan, 1.0, late=late)
+    assert safe.diagnostics["conflicts"]["left"] == 0
+    assert _real_conflicts(safe, 1.0, late) == []
+    # the makespan it picks its order by counts the delay
+    ends = [s.end_time + x for s, x in zip(safe.schedule().robots, late, strict=True)]
+    assert max(ends) == pytest.approx(max(t + x for t, x in zip(safe.times, late, strict=True)))
+
+
+def test_replan_waits_on_the_late_robots_timeline():
+    from planners import replan
+
+    plan = plan_sweep(builtin_map("cross"), 3, 15.0, start_clearance=9.0, robot_radius=10.0)
+    where = [p.coords[0] for p in plan.paths]
+    late = [0.0, 60.0, 0.0]
+    new = replan(plan, [0.0] * 3, [0, 1, 2], where, late=late)
+    info = new.diagnostics["conflicts"]
+    assert info["late"] == late and info["left"] == 0
+    assert _real_conflicts(new, 10.0, late) == []
+
+
+@pytest.mark.parametrize("kw, error, match", [
+    ({"late": [1.0]}, ValueError, "late"), ({"late": [0.0, -1.0]}, ValueError, "late"),
+    ({"late": [0.0, np.nan]}, ValueError, "late"), ({"late": ["a", "b"]}, TypeError, "late"),
+    ({"layout": "yes"}, TypeError, "layout"), ({"budget": 0}, ValueError, "budget"),
+    ({"budget": 2.5}, TypeError, "budget"), ({"layout": True, "approach": 3}, TypeError, "approach"),
+    ({"layout": True}, ValueError, "pieces")])
+def test_resolve_bad_inputs(kw, error, match):
+    plan = Plan.from_paths([LineString([(0, 0), (20, 0)]), LineString([(10, -10), (10, 10)])], 1.0)
+    with pytest.raises(error, match=match):
+        resolve_conflicts(plan, 1.0, **kw)

@@ -158,9 +158,15 @@ def test_time_balanced_plan_finishes_sooner(speed_plans):
     v = [1, 1, 1, 0.5, 0.5]
     length_balanced = max(c / s for c, s in zip(plain.costs, v, strict=True))
     assert max(timed.times) <= 0.85 * length_balanced  # waits (resolve_conflicts) included
-    # the cut balances the times: every robot within 1 % of the makespan before the waits are added
-    cut = [t - w for t, w in zip(timed.times, timed.wait_times, strict=True)]
+    # the cut balances the times: every robot within 1 % of the makespan before the waits are added (and
+    # before planners.conflicts moves a cut where that saves more waits than it costs)
+    bare = plan_sweep(builtin_map("kurabayashi1996"), 5, 15.0, speeds=v, avoid_conflicts=False)
+    cut = bare.times
     assert min(cut) >= 0.99 * max(cut)
+    # the layout search keeps a change only if it beats the cut with its own waits
+    from planners.conflicts import resolve_conflicts
+
+    assert max(timed.times) <= max(resolve_conflicts(bare, timed.diagnostics["conflicts"]["robot_radius"]).times) + 1e-9
     assert sum(timed.wait_times) <= 0.05 * max(timed.times)
     assert timed.speeds == [1.0, 1.0, 1.0, 0.5, 0.5]
     # the team's time is at least the fluid bound: the tour's length over the summed speeds (less the cuts)

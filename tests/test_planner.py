@@ -49,9 +49,11 @@ def _check_plan(plan: Plan, area: Polygon, k: int, r: float, *, starts=None, rep
     if starts is None:
         d = plan.diagnostics
         per_part = [t / n for t, n in zip(d["part_tour_lengths"], d["robots_per_part"], strict=True)]
-        assert max(drive) <= max(per_part) + 1e-6
+        # the min-max cut's (planners.conflicts may then move a cut where that saves more waits than it costs)
+        cut = (d.get("conflicts") or {}).get("makespan_before", max(drive))
+        assert cut <= max(per_part) + 1e-6
         if len(per_part) == 1:
-            assert max(drive) <= plan.tour_length / k + 1e-6
+            assert cut <= plan.tour_length / k + 1e-6
     # never better than the physical bound
     assert plan.makespan >= area_bound(cov.area, r, k) - 1e-6
     return frac
