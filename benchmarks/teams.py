@@ -26,10 +26,13 @@
 (``PlannedSweepPolicy``: ``plan_sweep`` keeps the bodies, radius 9 plus half a step, apart by
 waits, and the robots follow the schedule) on every built-in map from the plan's path starts
 (the paper's setting, ``sweep-compare``'s default) and from the seed's random starts (seed 0),
-and on 20 procedural maps (``area="random"``, seeds 0-19, path starts), 3 and 5 robots, r = 15.
+and on 20 procedural maps (``area="random"``, seeds 0-19, path starts and random starts), 3 and 5 robots,
+r = 15.
 Per row: robot-robot contacts (the record's ``collisions``), contact time, the lowest coverage,
 completion (99 %) over the planned time (waits included), the conflicts the plan had without
-waits, the waits written, the largest share the waits add to the makespan, and the steps in
+waits, the waits written, the changes of layout kept (``diagnostics["conflicts"]["layout"]``: pieces
+reversed, cuts moved, pieces swapped), the largest share the waits (and the layout's moved cuts) add to
+the min-max makespan, and the steps in
 which the give-way safety net acted. Targets: 0 contacts, completion <= 1.05 x planned,
 waits <= 3 % of the makespan.
 
@@ -223,6 +226,7 @@ def _interference_run(job: tuple) -> dict:
             "conflicts": info.get("before", 0), "left": info.get("left", 0), "waits": info.get("waits", 0),
             "wait_share": 0.0 if not before else policy.first_plan.makespan / before - 1.0,
             "give_way": rec["give_way_events"], "close_starts": info.get("close_starts", 0),
+            "layout": len(info.get("layout") or ()),
             "repairs": rec["repairs"]}
 
 
@@ -234,7 +238,8 @@ def _interference_row(label: str, runs: list[dict]) -> str:
     return (f"| {label} | {len(runs)} | {sum(r['contacts'] for r in runs)} | "
             f"{sum(r['contact_time'] for r in runs):.1f} | {100 * min(r['coverage'] for r in runs):.1f} | "
             f"{median} | {worst} | {sum(r['conflicts'] for r in runs)} | {sum(r['waits'] for r in runs)} | "
-            f"{100 * max(r['wait_share'] for r in runs):.2f} | {sum(r['give_way'] for r in runs)} |")
+            f"{sum(r['layout'] for r in runs)} | {100 * max(r['wait_share'] for r in runs):.2f} | "
+            f"{sum(r['give_way'] for r in runs)} |")
 
 
 def run_interference(args) -> dict:
@@ -247,16 +252,18 @@ def run_interference(args) -> dict:
         for k in args.robots:
             groups += [(f"{name}, {k} robots, {starts} starts", [(name, k, 0, starts, args.max_time)])
                        for name in map_names()]
-    for k in args.robots:
-        groups.append((f"random maps (seeds 0-{args.random_maps - 1}), {k} robots, path starts",
-                       [("random", k, seed, "planned", args.max_time) for seed in range(args.random_maps)]))
+    for starts, tag in (("planned", "path"), ("random", "random")):
+        for k in args.robots:
+            groups.append((f"random maps (seeds 0-{args.random_maps - 1}), {k} robots, {tag} starts",
+                           [("random", k, seed, starts, args.max_time) for seed in range(args.random_maps)]))
     jobs = [job for _, js in groups for job in js]
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         done = dict(zip(jobs, pool.map(_interference_run, jobs), strict=True))
     print("## Interference-free plans (r = 15; bodies of radius 9 kept 2 x 10 apart: half a step of margin)\n")
     print("| runs | n | contacts | contact s | min coverage % | median completion / planned | "
-          "worst completion / planned | conflicts without waits | waits | max waits / makespan % | give-way steps |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "worst completion / planned | conflicts without waits | waits | layout changes | "
+          "max waits / makespan % | give-way steps |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for label, js in groups:
         print(_interference_row(label, [done[j] for j in js]))
     results = list(done.values())

@@ -12,11 +12,12 @@ two robots swapping pieces (each with its own way there). A layout that is slowe
 without waits than the best so far cannot win and is skipped; one without
 conflicts is worth its makespan exactly; the others get the waits pass below,
 given up as soon as one robot's time reaches the best so far. The best change is
-kept and the search goes on from it until none gains or ``budget`` layouts were
-scored. Every layout's pieces still cover the whole tour (a cut moves, it drops
-nothing), so the plan sweeps what it swept; the min-max cut's makespan is kept as
-``makespan_before`` and the chosen layout's before waits as ``makespan_layout``, so
-the cost of the change is reported, not hidden.
+kept and the search goes on from it until none gains, ``budget`` layouts were
+scored, or the waits add at most 1 % to the plan's makespan. Every layout's
+pieces still cover the whole tour (a cut moves, it drops nothing), so the plan
+sweeps what it swept; the min-max cut's makespan is kept as ``makespan_before``
+and the chosen layout's before waits as ``makespan_layout``, so the cost of the
+change is reported, not hidden.
 
 Then the waits, a prioritised pass:
 The robots are fixed one after another in a priority order, as in prioritised
@@ -29,7 +30,8 @@ then bisection) after which its first conflict lies further along its path; a
 robot that cannot be freed so (another stands at its path's end for good) keeps
 that conflict, counted as left. A few priority orders are tried (the longest
 robot first, so that waits fall on those with time to spare, then index order
-and its reverse, then the robots by their start time) and the one with the fewest
+and its reverse, then the robots by their start time; for up to four robots every
+order) and the one with the fewest
 conflicts left, then the smallest makespan, wins. With ``late`` (a robot held up, for
 :func:`planners.replan`) each robot's schedule starts ``late[i]`` later: the waits are
 found on that real timeline, so the others pass a late robot instead of waiting for it,
@@ -65,6 +67,7 @@ True
 from __future__ import annotations
 
 import dataclasses
+import itertools
 
 import numpy as np
 from shapely.geometry import LineString
@@ -83,6 +86,8 @@ _BACKS = (0.1, 0.5, 1.0, 2.0, 4.0, 8.0)
 _MAX_FIXES = 60
 # bisection steps refining the shortest wait that works
 _BISECT = 7
+# up to this many robots every priority order is tried
+_ALL_ORDERS = 4
 
 
 class _Robot:
@@ -270,8 +275,10 @@ def _with_waits(plan, reach: float, active: list[int], late: np.ndarray, cutoff:
         return dataclasses.replace(plan, waits=()), info
     ends = {r.index: r.sched.end_time for r in team}
     orders = []
+    # a few robots: every order (the slower ones are given up early, see _prioritised)
+    every = [list(o) for o in itertools.permutations(active)] if len(active) <= _ALL_ORDERS else []
     for order in (sorted(active, key=lambda i: (-ends[i], i)), active, active[::-1],
-                  sorted(active, key=lambda i: (late[i], -ends[i], i))):
+                  sorted(active, key=lambda i: (late[i], -ends[i], i)), *every):
         if order not in orders:
             orders.append(order)
     best = None
@@ -522,6 +529,8 @@ def _set(layout: tuple, changes: dict) -> tuple:
 
 # cut moves tried, in body diameters of arc length
 _STEPS = (0.5, 1.0, 2.0, 4.0, 8.0)
+# the search stops once the makespan with waits is within this share of the plan's without them
+_GOOD_ENOUGH = 0.01
 # the least a change of the layout must gain, as a share of the makespan
 _MIN_GAIN = 1e-4
 # the most robots whose directions are tried in every combination (2^n layouts, screened for conflicts)
@@ -552,7 +561,8 @@ def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray
     evaluations, changes = 1, []
     tol = 1e-9 * max(key[1], 1.0)
     gain = _MIN_GAIN * key[1]  # a change must pay this much, so the budget goes to changes that matter
-    while evaluations < budget and (trial.waits or info["left"]):
+    enough = (1.0 + _GOOD_ENOUGH) * _objective(dataclasses.replace(plan, waits=()), late)
+    while evaluations < budget and (trial.waits or info["left"]) and (info["left"] or key[1] > enough):
         robots = _involved(trial, info, active)
         # cut moves: body diameters, and the waits of the robots that wait (driving instead of waiting)
         speeds = plan_speeds(trial)
