@@ -129,21 +129,33 @@ class _NothingToSweep(ValueError):
     """A layout leaves a class nothing to sweep (the corners layout on a map without corners): it is skipped."""
 
 
-def _classes(area, radii, speeds, timings) -> list[_Class]:
-    out = []
+def _classes(area, radii, speeds, timings) -> tuple[list[_Class], int]:
+    """The classes, largest radius first, and how many parts of wider classes' free spaces were left over.
+
+    A wider class whose free space falls apart (a passage only a narrower disc passes) sweeps its
+    largest part; the others are left to the narrowest class (its target is everything the team
+    reaches that the other classes' targets leave), counted as the repair ``"mixed.free_part_left"``.
+    The narrowest class must have one connected free space.
+    """
+    out, left = [], 0
+    r_min = min(radii)
     for r in sorted(set(radii), reverse=True):
         members = [i for i, ri in enumerate(radii) if ri == r]
         free = free_space(area, r)
         parts = free_parts(free)
-        if len(parts) != 1:
+        if not parts or (len(parts) > 1 and r == r_min):
             raise ValueError(
                 f"for radius {r:g} the free space is {'empty' if not parts else f'{len(parts)} parts'}; "
-                f"mixed radii are planned on one connected free space per radius: use radii whose discs "
-                f"pass every passage (at most half the narrowest passage)"
+                f"mixed radii are planned on one connected free space for the smallest radius (a wider radius "
+                f"may have several: its largest part is its robots', the rest the smallest radius's): use a "
+                f"smallest radius whose disc passes every passage (at most half the narrowest passage)"
             )
+        if len(parts) > 1:
+            left += len(parts) - 1
+            parts = [max(parts, key=lambda g: g.area)]
         out.append(_Class(r, members, [speeds[i] for i in members], parts[0],
                           shapely.buffer(parts[0], r, quad_segs=QUAD_SEGS), _LazyRouter(parts[0], timings)))
-    return out
+    return out, left
 
 
 def _cut_positions(area, shares, axis: int) -> list[float]:
@@ -604,7 +616,7 @@ def plan_mixed(
         factors = (float(spacing) / r_max,)
     timings: dict[str, float] = {}
     v = [1.0] * k if speeds is None else speeds
-    classes = _classes(poly, radii, v, timings)
+    classes, parts_left = _classes(poly, radii, v, timings)
     if st is not None:
         for cl in classes:
             # each robot enters its own disc's free space, as in plan_sweep (planners.starts)
@@ -652,9 +664,9 @@ def plan_mixed(
     if not bests:
         raise ValueError(f"no layout of {list(layouts)} leaves every radius something to sweep ({skipped}); "
                          f"try more layouts")
-    assemble = functools.partial(_assemble, classes=classes, k=k, r_min=r_min, cm=cm, poly=poly, speeds=speeds,
-                                 radii=radii, st=st, cov_min=cov_min, v=v, clearance=clearance, axis=axis,
-                                 rounds=rounds, timings=timings, t_start=t_start)
+    assemble = functools.partial(_assemble, parts_left=parts_left, classes=classes, k=k, r_min=r_min, cm=cm,
+                                 poly=poly, speeds=speeds, radii=radii, st=st, cov_min=cov_min, v=v,
+                                 clearance=clearance, axis=axis, rounds=rounds, timings=timings, t_start=t_start)
     if robot_radius is None:
         return assemble(min(bests, key=lambda b: b[0]))
     from .conflicts import resolve_conflicts
@@ -672,10 +684,11 @@ def _with_waits(plan: Plan) -> Plan:
     return dataclasses.replace(plan, diagnostics=d)
 
 
-def _assemble(best, *, classes, k, r_min, cm, poly, speeds, radii, st, cov_min, v, clearance, axis, rounds, timings,
-              t_start) -> Plan:
+def _assemble(best, *, parts_left, classes, k, r_min, cm, poly, speeds, radii, st, cov_min, v, clearance, axis,
+              rounds, timings, t_start) -> Plan:
     """The plan of one layout's best round (its paths, coverage and diagnostics)."""
     _, shares, cuts, plans, layout, repairs, *band = best
+    count(repairs, "mixed.free_part_left", parts_left)
     paths, l1, l2, turn = [LineString()] * k, [0.0] * k, [0.0] * k, [0.0] * k
     for cl, cp in zip(classes, plans, strict=True):
         for p in cp.pieces:

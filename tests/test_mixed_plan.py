@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, box
 
-from areas import builtin_map, coverable_region, free_space
+from areas import builtin_map, coverable_region, free_parts, free_space
 from planners import CostModel, Plan, plan_sweep
 from planners.split import EXACT_ORDERS, robot_path, speed_models, split_tour
 from tests.test_split import check_pieces, random_tours, ref_cost
@@ -325,6 +325,23 @@ def test_a_map_without_corners_gets_a_band_from_its_ring_start():
         plan_mixed(disc, [15.0, 10.0], layouts=["corners"])
     with pytest.raises(ValueError, match="layouts must be a non-empty sequence"):
         plan_mixed(disc, [15.0, 10.0], layouts="band")
+
+
+def test_a_wider_free_space_in_parts_leaves_the_rest_to_the_narrow_robots():
+    from planners.mixed import plan_mixed
+
+    # two rooms joined by a corridor 25 wide: a disc of 10 passes it, one of 15 does not
+    a = shapely.union_all([box(0, 0, 70, 70), box(69, 25, 111, 50), box(110, 0, 180, 70)])
+    plan = plan_mixed(a, [15.0, 10.0], iterations=1, layouts=("band", "end"))
+    assert plan.diagnostics["repairs"] == {"mixed.free_part_left": 1}  # counted: the wide robot keeps one room
+    cov = coverable_region(a, 10.0)
+    swept = shapely.union_all([p.buffer(r, quad_segs=16) for p, r in zip(plan.paths, (15.0, 10.0), strict=True)])
+    assert shapely.difference(cov, swept).area <= 1e-3 * cov.area
+    wide = max(free_parts(free_space(a, 15.0)), key=lambda g: g.area)
+    assert plan.paths[0].within(wide.buffer(1e-6)) and plan.paths[1].within(free_space(a, 10.0).buffer(1e-5))
+    # the smallest radius's free space must be one piece
+    with pytest.raises(ValueError, match="for radius 10 the free space is 2 parts"):
+        plan_mixed(shapely.union_all([box(0, 0, 70, 70), box(69, 25, 111, 40), box(110, 0, 180, 70)]), [15.0, 10.0])
 
 
 def test_band_arcs_run_through_the_marks_and_have_the_length_asked():
