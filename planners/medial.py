@@ -25,6 +25,8 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, MultiLineString, MultiPolygon, Polygon
 
+from .repairs import count
+
 __all__ = ["leftover_paths", "medial_axis", "thin_axis", "tolerant_free"]
 
 
@@ -76,7 +78,16 @@ def _visit(centre: np.ndarray, radius: float, direction=(1.0, 0.0)) -> LineStrin
     return LineString([centre - h, centre + h])
 
 
-def medial_axis(piece: Polygon, *, step: float, prune: float = 0.35) -> list[LineString]:
+def _voronoi_edges(coords: np.ndarray, step: float, repairs):
+    sites = shapely.multipoints(coords)
+    try:
+        return shapely.voronoi_polygons(sites, only_edges=True)
+    except shapely.errors.GEOSException:
+        count(repairs, "medial.voronoi_snap")
+        return shapely.voronoi_polygons(sites, tolerance=1e-3 * step, only_edges=True)
+
+
+def medial_axis(piece: Polygon, *, step: float, prune: float = 0.35, repairs=None) -> list[LineString]:
     """Approximate medial axis of a polygon from its boundary's Voronoi diagram.
 
     Parameters
@@ -88,12 +99,17 @@ def medial_axis(piece: Polygon, *, step: float, prune: float = 0.35) -> list[Lin
         Keep Voronoi edges whose ends are at least ``prune * R`` from the
         boundary, R the largest inscribed radius: this drops the spikes into
         corners, which the discs of the trunk cover anyway.
+    repairs : planners.repairs.Repairs, optional
+        Counts ``"medial.voronoi_snap"``: GEOS cannot build the diagram of some
+        near-cocircular sites (a sampled square: "Edge direction cannot be
+        determined"), so it is built again with the sites snapped together
+        within ``1e-3 * step``.
     """
     boundary = shapely.segmentize(piece.boundary, step)
     coords = np.unique(shapely.get_coordinates(boundary), axis=0)
     if len(coords) < 3:
         return []
-    edges = shapely.voronoi_polygons(shapely.multipoints(coords), only_edges=True)
+    edges = _voronoi_edges(coords, step, repairs)
     segs = shapely.get_parts(edges)
     inside = shapely.contains_properly(piece, segs) if len(segs) else np.zeros(0, bool)
     segs = segs[inside]
@@ -196,7 +212,8 @@ def tolerant_free(free, radius: float):
 
 
 def leftover_paths(
-    leftover, *, free, radius: float, min_area: float | None = None, attach=None, free_tol=None
+    leftover, *, free, radius: float, min_area: float | None = None, attach=None, free_tol=None,
+    repairs=None,
 ) -> list[LineString]:
     """Paths that sweep the unswept leftover, one group per connected piece.
 
@@ -217,6 +234,8 @@ def leftover_paths(
     free_tol : Polygon, optional
         :func:`tolerant_free` of ``free`` and ``radius``, if already made (the
         rounds of :func:`planners.pipeline.generate_paths` share one).
+    repairs : planners.repairs.Repairs, optional
+        Counts the fallbacks of :func:`medial_axis`.
 
     Returns
     -------
@@ -245,7 +264,7 @@ def leftover_paths(
         # Thick piece: its medial axis, clipped to the free space.
         before = len(out)
         step = max(radius / 4.0, math.sqrt(piece.area) / 200.0)
-        for line in medial_axis(piece, step=step):
+        for line in medial_axis(piece, step=step, repairs=repairs):
             clipped = line if free_tol.covers(line) else line.intersection(free)
             for part in getattr(clipped, "geoms", [clipped]):
                 if isinstance(part, LineString) and not part.is_empty:

@@ -198,7 +198,8 @@ def generate_paths(free_part, radius: float, *, spacing: float | None = None, ma
         if free_tol is None:
             free_tol = tolerant_free(free_part, radius)
         new = leftover_paths(target, free=free_part, radius=radius,
-                             attach=shapely.MultiLineString(lines) if lines else None, free_tol=free_tol)
+                             attach=shapely.MultiLineString(lines) if lines else None, free_tol=free_tol,
+                             repairs=repairs)
         if not new:
             break
         lines += new
