@@ -21,7 +21,7 @@ from areas.checks import check_output_file
 
 from .boustrophedon import plan_boustrophedon
 from .inputs import MAX_AREA_RATIO
-from .pipeline import plan_sweep
+from .pipeline import METHODS, plan_sweep
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -33,6 +33,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--radius", "-r", type=float, default=15.0, help="sweep radius in map units (default 15)")
     p.add_argument("--planner", choices=["contour", "boustrophedon"], default="contour",
                    help="contour-parallel (the paper's) or direction-parallel (default contour)")
+    p.add_argument("--method", choices=METHODS, default="kurabayashi1996",
+                   help="with --planner contour: the paper's rings (kurabayashi1996, default) or hybrid "
+                        "(headland rings and lanes, kept where its tour is shorter)")
     p.add_argument("--speed", type=float, default=None, help="balance time: robot speed (units/s)")
     p.add_argument("--turn-rate", type=float, default=None, help="with --speed or --speeds: turn rate in rad/s")
     p.add_argument("--speeds", type=float, nargs="+", metavar="V",
@@ -115,6 +118,8 @@ def main(argv=None) -> int:
         parser.error("--turn-rate needs --speed or --speeds")
     if args.speed is not None and args.speeds is not None:
         parser.error("give --speed (one for all) or --speeds (one per robot), not both")
+    if args.method != "kurabayashi1996" and args.planner != "contour":
+        parser.error("--method is an option of --planner contour")
     if args.radii and len(set(args.radii)) > 1 and args.planner != "contour":
         parser.error("different --radii need --planner contour (boustrophedon sweeps with one radius)")
     given = [len(v) for v in (args.speeds, args.radii) if v]
@@ -131,6 +136,8 @@ def main(argv=None) -> int:
             options = {"speeds": args.speeds, "turn_rate": args.turn_rate}
         if args.radii is not None:
             options["radii"] = args.radii
+        if args.planner == "contour":
+            options["method"] = args.method
         radius = None if args.radii is not None else args.radius
         plan = planner(area, args.robots, radius, max_area_ratio=args.max_area_ratio, **options)
     except (TypeError, ValueError) as exc:

@@ -158,3 +158,23 @@ def test_sweep_plan_ros_map_to_nav2_and_geojson(tmp_path, capsys):
 def test_sweep_plan_grid_options_only_for_grid_maps(capsys):
     assert main(["cross", "--inflate", "2"]) == 2
     assert "grid map files" in capsys.readouterr().err
+
+
+def test_sweep_plan_method_hybrid(tmp_path, capsys):
+    # l_room at r = 15: the hybrid's medial pass through the L's bend is shorter than the paper's rings
+    paper, hybrid = tmp_path / "paper.json", tmp_path / "hybrid.json"
+    assert main(["l_room", "--robots", "5", "--radius", "15", "--out", str(paper)]) == 0
+    assert main(["l_room", "--robots", "5", "--radius", "15", "--method", "hybrid", "--out", str(hybrid)]) == 0
+    capsys.readouterr()
+    t_paper, t_hybrid = Plan.from_json(paper).tour_length, Plan.from_json(hybrid).tour_length
+    assert t_hybrid < 0.95 * t_paper
+    assert Plan.from_json(hybrid).diagnostics["method"] == "hybrid"
+
+
+def test_sweep_plan_method_needs_the_contour_planner(capsys):
+    import pytest
+
+    with pytest.raises(SystemExit) as exc:
+        main(["cross", "--planner", "boustrophedon", "--method", "hybrid"])
+    assert exc.value.code == 2
+    assert "--method is an option of --planner contour" in capsys.readouterr().err
