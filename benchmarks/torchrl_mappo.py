@@ -48,7 +48,8 @@ def t90_lines(rows: list[dict]) -> list[str]:
         best = min(known, key=known.get) if known else None
         if mine is None or by["torchrl"]["time_to_90"][2] < by["torchrl"]["runs"]:
             verdict = "the learned team does not reach 90 % in every run"
-        elif best is None or mine < known[best] and len(known) == len(reactive):
+        elif best is None or mine < known[best]:
+            # a reactive team that never reached 90 % is slower than one that always does
             verdict = "the learned team is faster than every reactive team"
         else:
             verdict = f"the best reactive team ({best}, {known[best]:.1f} s) is faster"

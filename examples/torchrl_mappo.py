@@ -36,7 +36,7 @@ from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacem
 from torchrl.envs import ParallelEnv
 from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
-from baselines.torchrl_policy import make_actor, save_actor
+from baselines.torchrl_policy import load_actor, make_actor, save_actor
 from sweep_env import torchrl_env
 from sweep_env.observations import OBS_BLOCKS
 
@@ -59,6 +59,31 @@ class StateCritic(nn.Module):
         return self.net(state).unsqueeze(-1)  # (..., n_robots, 1), as ("robot", "state_value")
 
 
+def widen_from(actor, path, obs_dim: int) -> None:
+    """Start ``actor`` as the saved one at ``path``, whose observation is a prefix of this one's.
+
+    The weights of the first layer for the new inputs (blocks appended after the saved
+    model's, such as ``coverage_map``) are zero, so the widened actor acts exactly as the
+    saved one until training changes them.
+    """
+    old, info = load_actor(path)
+    n = info["obs_dim"]
+    if info["depth"] != len([m for m in actor.modules() if isinstance(m, nn.Linear)]) - 1 or n > obs_dim:
+        raise SystemExit(f"--init {path}: its actor (obs {n}, depth {info['depth']}) does not fit this one")
+    new_sd, old_sd = actor.state_dict(), old.state_dict()
+    with torch.no_grad():
+        for key, w in old_sd.items():
+            if new_sd[key].shape == w.shape:
+                new_sd[key].copy_(w)
+            elif w.ndim == 2 and new_sd[key].shape == (w.shape[0], obs_dim) and w.shape[1] == n:
+                new_sd[key].zero_()
+                new_sd[key][:, :n].copy_(w)
+            else:
+                raise SystemExit(f"--init {path}: {key} has shape {tuple(w.shape)}, this actor's "
+                                 f"{tuple(new_sd[key].shape)}: give the same --hidden and --depth")
+    actor.load_state_dict(new_sd)
+
+
 def env_kwargs(args) -> dict:
     return {"area": args.area, "n_robots": args.robots, "sweep_radius": args.radius, "dt": args.dt,
             "max_cycles": args.max_cycles, "robot_sets": False, "team_ratio": args.team_ratio,
@@ -77,6 +102,8 @@ def train(args) -> dict:
     obs_dim = env.observation_spec[ROBOT, "observation"].shape[-1]
     state_dim = env.observation_spec["state"].shape[-1]
     actor = make_actor(obs_dim, args.hidden, args.depth)
+    if args.init:
+        widen_from(actor, args.init, obs_dim)
     critic = TensorDictModule(StateCritic(state_dim, args.robots, args.hidden, args.depth),
                               in_keys=["state"], out_keys=[(ROBOT, "state_value")])
     collector = Collector(env, actor, frames_per_batch=args.frames_per_batch, total_frames=args.frames)
@@ -92,8 +119,12 @@ def train(args) -> dict:
 
     sizes = {"obs_dim": obs_dim, "hidden": args.hidden, "depth": args.depth}
     curve: list[dict] = []
-    start = time.perf_counter()
-    frames = 0
+    frames, minutes0 = 0, 0.0
+    if args.init:  # the saved actor's own training comes first in the budget and the curve
+        prior = load_actor(args.init)[1]["meta"]
+        curve = [dict(p, stage="init") for p in prior.get("curve", [])]
+        frames, minutes0 = int(prior.get("frames", 0)), float(prior.get("minutes", 0.0))
+    start = time.perf_counter() - 60.0 * minutes0
 
     def checkpoint():
         if args.save:
@@ -119,7 +150,9 @@ def train(args) -> dict:
             for _ in range(args.frames_per_batch // args.minibatch):
                 batch = buffer.sample()
                 parts = loss(batch)
-                total = parts["loss_objective"] + parts["loss_critic"] + parts["loss_entropy"]
+                total = parts["loss_critic"]
+                if it >= args.critic_warmup:  # a fresh critic learns the values first
+                    total = total + parts["loss_objective"] + parts["loss_entropy"]
                 optim.zero_grad()
                 total.backward()
                 nn.utils.clip_grad_norm_(loss.parameters(), 1.0)
@@ -135,7 +168,7 @@ def train(args) -> dict:
                   f"final coverage {c}", flush=True)
         if (it + 1) % args.checkpoint_every == 0:
             checkpoint()
-        if args.minutes and point["minutes"] >= args.minutes:
+        if args.minutes and point["minutes"] - minutes0 >= args.minutes:
             break
     collector.shutdown()
     checkpoint()
@@ -151,6 +184,9 @@ def plot_curve(curve: list[dict], png, title: str = "MAPPO on procedural maps (a
 
     pts = [(p["frames"], p["coverage"]) for p in curve if p["coverage"] is not None]
     fig, ax = plt.subplots(figsize=(6, 3.5))
+    init = [p["frames"] for p in curve if p.get("stage") == "init"]
+    if init and len(init) < len(curve):
+        ax.axvline(max(init), color="grey", lw=1, ls="--", label="continued with --init from here")
     if pts:
         x, y = np.array(pts).T
         ax.plot(x, y, ".", alpha=0.4, label="episodes ending in an iteration")
@@ -216,6 +252,11 @@ def main(argv=None) -> dict:
     p.add_argument("--curve", type=Path, default=None, help="the learning curve as JSON")
     p.add_argument("--png", type=Path, default=None, help="the learning curve as a PNG")
     p.add_argument("--load", type=Path, default=None, help="skip training: evaluate this saved actor")
+    p.add_argument("--init", type=Path, default=None,
+                   help="start from this saved actor (its observation a prefix of this one: zero weights for the "
+                        "new blocks)")
+    p.add_argument("--critic-warmup", type=int, default=0,
+                   help="iterations that train the critic alone (with --init: the actor waits for values)")
     p.add_argument("--eval-maps", nargs="*", default=[])
     p.add_argument("--eval-policies", nargs="+",
                    default=["planned", "random_walk", "bounce", "spiral", "wall_follow", "potential_field", "torchrl"])

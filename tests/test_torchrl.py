@@ -289,3 +289,27 @@ def test_torchrl_policy_adds_the_coverage_map_block_a_model_was_trained_with(tmp
                env_kwargs={"obs_blocks": blocks, "coverage_grid": 3})
     with pytest.raises(ValueError, match="expects"):
         TorchRLPolicy(tmp_path / "w.pt").reset(plain)
+
+
+def test_init_widens_a_saved_actor_to_a_longer_observation_acting_the_same(tmp_path):
+    from tensordict import TensorDict
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    from baselines.torchrl_policy import make_actor, save_actor
+
+    mappo = _example()
+    torch.manual_seed(1)
+    old = make_actor(7, 16, 2)
+    save_actor(tmp_path / "old.pt", old, obs_dim=7, hidden=16, depth=2, frames=100, minutes=1.0,
+               curve=[{"frames": 100, "coverage": 0.5}])
+    new = make_actor(10, 16, 2)
+    mappo.widen_from(new, tmp_path / "old.pt", 10)
+    x = torch.rand(4, 10)
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        a = old(TensorDict({("robot", "observation"): x[:, :7]}, [4]))["robot", "action"]
+        b = new(TensorDict({("robot", "observation"): x}, [4]))["robot", "action"]
+    assert torch.equal(a, b)
+    with pytest.raises(SystemExit, match="--hidden"):
+        mappo.widen_from(make_actor(10, 8, 2), tmp_path / "old.pt", 10)
+    with pytest.raises(SystemExit, match="does not fit"):
+        mappo.widen_from(make_actor(5, 16, 2), tmp_path / "old.pt", 5)
