@@ -17,6 +17,9 @@
 
 Run ``python examples/torchrl_mappo.py --minutes 50 --save mappo.pt --curve curve.json --png curve.png
 --eval-maps cross l_room office kurabayashi1996``; ``--frames 400 --frames-per-batch 200`` is a smoke test.
+``--init FILE`` continues from a saved actor (its observation a prefix of this one's: the
+``coverage_map`` block's inputs start with zero weights), ``--critic-warmup N`` trains the
+fresh critic alone for the first N iterations.
 """
 
 from __future__ import annotations
@@ -231,8 +234,9 @@ def main(argv=None) -> dict:
     p.add_argument("--obs-blocks", nargs="+", default=[*OBS_BLOCKS, "coverage_map"],
                    help="observation blocks (default: the default ones and the map-scale coverage_map)")
     p.add_argument("--coverage-grid", type=int, default=8, help="cells per side of the coverage_map block")
-    p.add_argument("--collision-weight", type=float, default=0.005,
-                   help="reward lost per step in contact (the environment's default is 0.001)")
+    p.add_argument("--collision-weight", type=float, default=0.002,
+                   help="reward lost per step in contact (the environment's default is 0.001; 0.005 made a "
+                        "timid team, see the README)")
     p.add_argument("--frames", type=int, default=2_000_000, help="frame budget (env steps)")
     p.add_argument("--minutes", type=float, default=0.0, help="wall-clock budget (0: none)")
     p.add_argument("--frames-per-batch", type=int, default=2000)
