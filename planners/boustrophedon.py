@@ -50,10 +50,10 @@ from planners.conflicts import resolve_conflicts
 from planners.frame import enter_in_map_terms, plan_to_map
 from planners.inputs import (
     MAX_AREA_RATIO,
-    check_cost_model,
     check_per_robot,
     check_robots,
     check_starts,
+    check_team_speeds,
     check_work,
     validate_inputs,
 )
@@ -726,14 +726,7 @@ def plan_boustrophedon(
     s = _check_spacing(spacing, r)
     check_work(poly, s, "spacing", max_area_ratio)
     angles = _check_angle(angle)
-    if speeds is not None:
-        speeds = check_per_robot(speeds, k, "speeds")
-        if speed is not None:
-            raise ValueError("give either speed (one for all robots) or speeds (one per robot), not both")
-        # each robot's time: the team's unit-speed cost at its own speed, as in plan_sweep
-        cm = check_cost_model(cost_model) if turn_rate is None else check_cost_model(cost_model, 1.0, turn_rate)
-    else:
-        cm = check_cost_model(cost_model, speed, turn_rate)
+    speeds, cm = check_team_speeds(speeds, k, cost_model, speed, turn_rate)
     clearance = check_clearance(start_clearance, r)
     check_bool(avoid_conflicts, "avoid_conflicts")
     if robot_radius is not None:

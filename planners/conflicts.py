@@ -74,6 +74,7 @@ from shapely.geometry import LineString
 
 from areas.checks import check_bool, check_int, check_number
 
+from .inputs import check_late
 from .plan import PathPiece, Plan, turning_angles
 from .schedule import RobotSchedule, Wait, _pair_conflicts, plan_schedule, plan_speeds
 from .split import _line_between, _Profile
@@ -236,20 +237,6 @@ def _prioritised(robots: list[_Robot], order: list[int], reach: float, cutoff=No
     return [w for r in robots for w in r.waits], left
 
 
-def _check_late(late, k: int) -> np.ndarray:
-    if late is None:
-        return np.zeros(k)
-    try:
-        arr = np.asarray(late, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError("late must be a sequence of numbers, one per robot of the plan") from None
-    if arr.shape != (k,):
-        raise ValueError(f"late must hold one number per robot of the plan ({k}), got shape {arr.shape}")
-    if not np.isfinite(arr).all() or (arr < 0).any():
-        raise ValueError(f"late must be finite and >= 0 (how much later each robot starts), got {arr.tolist()}")
-    return arr
-
-
 def _with_waits(plan, reach: float, active: list[int], late: np.ndarray, cutoff: float | None = None):
     """The prioritised pass: ``(plan with waits, info)``, or None if no order finishes before ``cutoff``
     without conflicts left (the plan's time counted from now, :func:`_objective`)."""
@@ -346,7 +333,7 @@ def resolve_conflicts(plan, robot_radius: float, *, robots=None, late=None, layo
     active = list(range(k)) if robots is None else sorted({int(i) for i in robots})
     if any(not 0 <= i < k for i in active):
         raise ValueError(f"robots must be indices of the plan's {k} robots, got {list(robots)}")
-    late = _check_late(late, k)
+    late = check_late(late, k)
     check_bool(layout, "layout")
     budget = check_int(budget, "budget", minimum=1)
     if approach is not None and not callable(approach):

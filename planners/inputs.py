@@ -21,11 +21,13 @@ from areas.checks import check_int, check_number
 __all__ = [
     "MAX_AREA_RATIO",
     "check_cost_model",
+    "check_late",
     "check_per_robot",
     "check_points",
     "check_radius",
     "check_robots",
     "check_starts",
+    "check_team_speeds",
     "check_work",
     "validate_inputs",
 ]
@@ -81,6 +83,55 @@ def check_per_robot(values, k: int, name: str) -> list[float]:
     if len(values) != k:
         raise ValueError(f"{name} has {len(values)} values for {k} robots; give one per robot")
     return [check_number(v, f"{name}[{i}]") for i, v in enumerate(values)]
+
+
+def check_team_speeds(speeds, k: int, cost_model=None, speed=None, turn_rate=None):
+    """``(speeds, cost model)``: one speed per robot or None, and the cost model they price with.
+
+    With ``speeds`` each robot's time is the team's unit-speed cost at its own speed
+    (:func:`planners.split.speed_models`), so the cost model is the unit-speed one
+    (with ``turn_rate`` if given); without, :func:`check_cost_model`.
+
+    Examples
+    --------
+    >>> check_team_speeds([1, 0.5], 2)
+    ([1.0, 0.5], CostModel(alpha=1.0, beta=1.0, turn_cost=0.0))
+    >>> check_team_speeds([1, 0.5], 2, speed=2.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: give either speed (one for all robots) or speeds (one per robot), not both
+    """
+    if speeds is None:
+        return None, check_cost_model(cost_model, speed, turn_rate)
+    speeds = check_per_robot(speeds, k, "speeds")
+    if speed is not None:
+        raise ValueError("give either speed (one for all robots) or speeds (one per robot), not both")
+    return speeds, (check_cost_model(cost_model) if turn_rate is None else check_cost_model(cost_model, 1.0, turn_rate))
+
+
+def check_late(late, k: int, unit: str = "plan time units") -> np.ndarray:
+    """How much later each of ``k`` robots starts (>= 0, finite), as an array; zeros for None.
+
+    Examples
+    --------
+    >>> check_late(None, 2).tolist()
+    [0.0, 0.0]
+    >>> check_late([1.5, -1], 2)
+    Traceback (most recent call last):
+    ...
+    ValueError: late must be finite and >= 0 (how much later each robot starts), got [1.5, -1.0]
+    """
+    if late is None:
+        return np.zeros(k)
+    try:
+        arr = np.asarray(late, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"late must be a sequence of numbers ({unit}), one per robot of the plan") from None
+    if arr.shape != (k,):
+        raise ValueError(f"late must hold one number per robot of the plan ({k}), got shape {arr.shape}")
+    if not (np.isfinite(arr).all() and (arr >= 0).all()):
+        raise ValueError(f"late must be finite and >= 0 (how much later each robot starts), got {arr.tolist()}")
+    return arr
 
 
 def check_cost_model(cost_model, speed=None, turn_rate=None):

@@ -78,7 +78,7 @@ from areas import QUAD_SEGS, free_parts, free_space
 
 from .contours import contour_rings, polygon_rings
 from .graph import build_graph
-from .inputs import MAX_AREA_RATIO, check_cost_model, check_per_robot, check_starts, validate_inputs
+from .inputs import MAX_AREA_RATIO, check_per_robot, check_starts, check_team_speeds, validate_inputs
 from .pipeline import (
     AUTO_SPACING,
     PartGraph,
@@ -590,13 +590,7 @@ def plan_mixed(
     poly, _, r_min, free_min = validate_inputs(area, k, min(radii), max_area_ratio=max_area_ratio)
     st = check_starts(starts, k)
     clearance = check_clearance(start_clearance, r_min)
-    if speeds is not None:
-        speeds = check_per_robot(speeds, k, "speeds")
-        if speed is not None:
-            raise ValueError("give either speed (one for all robots) or speeds (one per robot), not both")
-        cm = check_cost_model(cost_model) if turn_rate is None else check_cost_model(cost_model, 1.0, turn_rate)
-    else:
-        cm = check_cost_model(cost_model, speed, turn_rate)
+    speeds, cm = check_team_speeds(speeds, k, cost_model, speed, turn_rate)
     if isinstance(coverage, bool) or not isinstance(coverage, (int, float)) or not 0 < coverage <= 1:
         raise ValueError(f"coverage must be a fraction in (0, 1], got {coverage!r}")
     if isinstance(iterations, bool) or not isinstance(iterations, int) or iterations < 1:

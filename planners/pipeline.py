@@ -54,10 +54,10 @@ from .graph import build_graph
 from .hybrid import HYBRID_RINGS, hybrid_paths, interior
 from .inputs import (
     MAX_AREA_RATIO,
-    check_cost_model,
     check_per_robot,
     check_robots,
     check_starts,
+    check_team_speeds,
     check_work,
     validate_inputs,
 )
@@ -400,15 +400,7 @@ def _check_request(area, n_robots, radius, *, starts, start_clearance, cost_mode
     frame = LocalFrame.of(given)
     poly, k, r, free = validate_inputs(frame.to_local(given), n_robots, radius,
                                        max_area_ratio=max_area_ratio, frame=frame)
-    if speeds is not None:
-        speeds = check_per_robot(speeds, k, "speeds")
-        if speed is not None:
-            raise ValueError("give either speed (one for all robots) or speeds (one per robot), not both")
-        # each robot's time: the team's unit-speed cost at its own speed (planners.split.speed_models)
-        cost_model = check_cost_model(cost_model) if turn_rate is None else check_cost_model(
-            cost_model, 1.0, turn_rate)
-    else:
-        cost_model = check_cost_model(cost_model, speed, turn_rate)
+    speeds, cost_model = check_team_speeds(speeds, k, cost_model, speed, turn_rate)
     start_arr = check_starts(starts, k)
     if start_arr is not None:
         start_arr = frame.points_to_local(start_arr)

@@ -71,7 +71,7 @@ from areas.frame import LocalFrame
 
 from .conflicts import resolve_conflicts
 from .frame import enter_in_map_terms, plan_to_local, plan_to_map
-from .inputs import check_points
+from .inputs import check_late, check_points
 from .plan import CostModel, PathPiece, Plan, Tour, turning_angles
 from .split import speed_models
 from .visibility import FreeSpaceRouter
@@ -177,20 +177,6 @@ def _passable(free, discs: np.ndarray) -> tuple[np.ndarray, int]:
                                                                                          strict=True) if k]))) > n:
         keep = [False] * len(keep)  # together they do: none
     return discs[np.array(keep, bool)], int(len(keep) - sum(keep))
-
-
-def _check_late(late, k: int) -> np.ndarray:
-    if late is None:
-        return np.zeros(k)
-    try:
-        arr = np.asarray(late, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError("late must be a sequence of numbers (costs), one per robot") from None
-    if arr.shape != (k,):
-        raise ValueError(f"late must hold one number per robot of the plan ({k}), got shape {arr.shape}")
-    if not (np.isfinite(arr).all() and (arr >= 0).all()):
-        raise ValueError(f"late must be finite and >= 0 (how much later each robot starts), got {arr.tolist()}")
-    return arr
 
 
 def left_stretches(plan: Plan, progress) -> list[list[tuple[float, float, int]]]:
@@ -719,7 +705,7 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
     cm = plan.cost_model if cost_model is None else cost_model
     if not isinstance(cm, CostModel):
         raise TypeError(f"cost_model must be a planners.CostModel, got {type(cm).__name__}")
-    late = _check_late(late, k)
+    late = check_late(late, k, "costs")
     obstacles = _check_obstacles(obstacles)
     # a map far from the origin is re-planned in its local frame (areas.frame), as it was planned
     frame = LocalFrame.of(plan.area)
