@@ -223,7 +223,8 @@ def _pair_conflicts(a: RobotSchedule, b: RobotSchedule, reach: float, pair: tupl
     # an interval below the limit from end to end gives its breakpoints exactly
     starts = np.where(u0 <= 0.0, t[hit], t[hit] + u0 * span[hit])
     ends = np.where(u1 >= 1.0, t[hit + 1], t[hit] + u1 * span[hit])
-    when = t[hit] + u_star[hit] * span[hit]
+    # the closest approach, kept inside [start, end] (t + u * span can round past a breakpoint)
+    when = np.clip(np.where(u_star[hit] >= 1.0, t[hit + 1], t[hit] + u_star[hit] * span[hit]), starts, ends)
     dist = closest[hit]
     # one conflict per run of intervals that touch (an interval below the limit up to its end and the next from 0)
     out: list[Conflict] = []

@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString
 
@@ -83,6 +83,8 @@ def _team(draw):
 
 @settings(max_examples=60, deadline=None)
 @given(_team())
+# the closest approach at the end of an interval, where t + u * span rounded one ulp past the conflict's end
+@example(([[(0.0, 0.0), (10.0, 10.625)], [(0.0, 0.0), (9.0, 11.0)]], [2.0, 0.5], [[], []], 1.0))
 def test_conflicts_match_dense_sampling(team):
     paths, speeds, waits, r = team
     scheds = [RobotSchedule.drive(p, v, waits=w) for p, v, w in zip(paths, speeds, waits, strict=True)]
