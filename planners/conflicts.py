@@ -262,22 +262,35 @@ def _with_waits(plan, reach: float, active: list[int], late: np.ndarray, cutoff:
         return dataclasses.replace(plan, waits=()), info
     ends = {r.index: r.sched.end_time for r in team}
     orders = []
-    # a few robots: every order (the slower ones are given up early, see _prioritised)
-    every = [list(o) for o in itertools.permutations(active)] if len(active) <= _ALL_ORDERS else []
     for order in (sorted(active, key=lambda i: (-ends[i], i)), active, active[::-1],
-                  sorted(active, key=lambda i: (late[i], -ends[i], i)), *every):
+                  sorted(active, key=lambda i: (late[i], -ends[i], i))):
         if order not in orders:
             orders.append(order)
+    n_heuristic = len(orders)
+    # a few robots: every order too (the slower ones are given up early, see _prioritised), unless one
+    # of the four above already finishes within _GOOD_ENOUGH of the plan without waits and leaves no
+    # conflict, or each of the four left every conflict there was (one no wait frees, as where a path
+    # ends on another's: its waits are of no use, and replan drops them)
+    if len(active) <= _ALL_ORDERS:
+        orders += [o for o in map(list, itertools.permutations(active)) if o not in orders]
     best = None
     own = np.asarray(bare.times, float) + np.where([not p.is_empty for p in plan.paths], late, 0.0)
-    for order in orders:
+    good_enough = (1.0 + _GOOD_ENOUGH) * _objective(bare, late)
+    lefts = set()
+    for n_tried, order in enumerate(orders):
+        if n_tried == n_heuristic and best is not None and (
+                (best[2] == 0 and best[0][1] <= good_enough) or lefts == {before}):
+            break
         # an order slower than the best so far (or than the caller's cutoff) is given up as soon as it shows
         bar = min(x for x in (cutoff, best[0][1] if best is not None and not best[0][0] else None, np.inf)
                   if x is not None)
         out = _prioritised(team, order, reach, (own, bar) if np.isfinite(bar) else None)
         if out is None:
+            lefts.add(None)
             continue
         waits, left = out
+        if n_tried < n_heuristic:
+            lefts.add(left)
         trial = dataclasses.replace(plan, waits=tuple(waits))
         key = (left, _objective(trial, late), sum(w.duration for w in waits))
         if best is None or key < best[0]:
