@@ -76,7 +76,7 @@ from areas.checks import check_bool, check_int, check_number
 
 from .inputs import check_late
 from .plan import PathPiece, Plan, turning_angles
-from .schedule import RobotSchedule, Wait, _pair_conflicts, plan_schedule, plan_speeds
+from .schedule import RobotSchedule, Wait, _pair_conflicts, _Route, plan_schedule, plan_speeds
 from .split import _line_between, _Profile
 
 __all__ = ["resolve_conflicts"]
@@ -97,6 +97,7 @@ class _Robot:
     def __init__(self, index: int, path, speed: float, turn_cost: float, start, late: float = 0.0):
         self.index, self.path, self.speed, self.turn_cost, self.start = index, path, speed, turn_cost, start
         self.late = late
+        self.route = _Route(path, turn_cost, start)  # the path's part of each schedule, worked out once
         self.waits: list[Wait] = []
         self.sched = self.drive(self.waits)
         # the box of every place the robot goes (waits do not move it)
@@ -107,8 +108,7 @@ class _Robot:
         return bool((self.lo - other.hi >= reach).any() or (other.lo - self.hi >= reach).any())
 
     def drive(self, waits) -> RobotSchedule:
-        s = RobotSchedule.drive(self.path, self.speed, waits=waits, turn_cost=self.turn_cost, start=self.start)
-        return _delayed(s, self.late)
+        return _delayed(self.route.drive(self.speed, waits), self.late)
 
 
 def _delayed(s: RobotSchedule, late: float) -> RobotSchedule:
@@ -126,19 +126,25 @@ def _reach(a: RobotSchedule, b: RobotSchedule, reach: float) -> float:
     return min(reach, d0 * (1 - 1e-6)) if np.isfinite(d0) else reach
 
 
-def _first_conflict(sched: RobotSchedule, robot: _Robot, fixed: list[_Robot], reach: float, since: float = 0.0):
+def _first_conflict(sched: RobotSchedule, robot: _Robot, fixed: list[_Robot], reach: float, since: float = 0.0,
+                    whole: bool = True):
     """The earliest conflict of ``robot`` (schedule ``sched``) with the robots fixed before it, of those that
-    start at ``since`` or later (the caller knows there is none before)."""
-    best = None
+    start at ``since`` or later (the caller knows there is none before). Each pair after the first is only
+    looked at up to the earliest start so far (``until``: a later one cannot win), so the conflict found
+    may be cut short; with ``whole`` it is worked out in full (the same as without the bound), else only its
+    ``start`` is sure."""
+    best, best_args, bounded = None, None, False
     j = robot.index
     for other in fixed:
         if robot.apart(other, reach):
             continue
         horizon = max(sched.end_time, other.sched.end_time)
-        pair = (j, other.index)
-        cs = _pair_conflicts(sched, other.sched, _reach(sched, other.sched, reach), pair, horizon, since=since)
+        args = (sched, other.sched, _reach(sched, other.sched, reach), (j, other.index), horizon, since)
+        cs = _pair_conflicts(*args, until=np.inf if best is None else best.start)
         if cs and (best is None or cs[0].start < best.start):
-            best = cs[0]
+            best, best_args, bounded = cs[0], args, best is not None
+    if whole and best is not None and bounded:
+        best = _pair_conflicts(*best_args)[0]
     return best
 
 
@@ -147,7 +153,7 @@ def _progress(sched: RobotSchedule, robot, fixed, reach, arc_end: float, end_c: 
     """Whether ``sched`` is free of the old conflict: its first conflict starts past the old one's
     stretch of path (``arc_end``) or after the old one's end ``end_c`` (the fixed robots do not move
     differently, so that is another meeting). Before ``since`` (the wait) nothing changed."""
-    nxt = _first_conflict(sched, robot, fixed, reach, since)
+    nxt = _first_conflict(sched, robot, fixed, reach, since, whole=False)
     if nxt is None:
         return True
     return float(sched.arc_at(nxt.start)) > arc_end + eps or nxt.start >= end_c + eps

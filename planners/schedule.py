@@ -116,38 +116,7 @@ class RobotSchedule:
         """
         check_number(speed, "speed", positive=True)
         check_number(turn_cost, "turn_cost", minimum=0.0)
-        c = np.asarray(getattr(path, "coords", path), float).reshape(-1, 2)
-        if len(c) == 0:
-            at = np.zeros(2) if start is None else np.asarray(start, float).reshape(2)
-            return cls(np.zeros(1), np.zeros(1), at[None, :])
-        seg = np.hypot(*np.diff(c, axis=0).T)
-        keep = np.concatenate([[True], seg > 1e-12])
-        c = c[keep]
-        arcs = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(c, axis=0).T))])
-        # stops: (arc, duration) at each vertex that turns and at each wait; then the timeline
-        stops: list[tuple[float, float]] = []
-        if turn_cost > 0 and len(c) >= 3:
-            d = np.diff(c, axis=0)
-            h = np.arctan2(d[:, 1], d[:, 0])
-            turn = np.abs((np.diff(h) + np.pi) % (2 * np.pi) - np.pi) * turn_cost
-            stops += [(float(a), float(w)) for a, w in zip(arcs[1:-1], turn, strict=True) if w > 0]
-        for w in waits:
-            arc, duration = (w.arc, w.duration) if isinstance(w, Wait) else w
-            if duration > 0:
-                stops.append((float(min(max(arc, 0.0), arcs[-1])), float(duration)))
-        # breakpoints: the vertices, and each stop's arc twice (arrive, leave)
-        stop_arcs = np.array([a for a, _ in stops], float)
-        all_arcs = np.concatenate([arcs, stop_arcs, stop_arcs])
-        kind = np.concatenate([np.zeros(len(arcs)), np.ones(len(stops)), 2 * np.ones(len(stops))])
-        dwell = np.concatenate([np.zeros(len(arcs)), np.zeros(len(stops)), [w for _, w in stops]])
-        order = np.lexsort((kind, all_arcs))
-        all_arcs, dwell = all_arcs[order], dwell[order]
-        move = np.diff(all_arcs) / speed
-        times = np.concatenate([[0.0], np.cumsum(move + dwell[1:])])
-        pts = np.column_stack([np.interp(all_arcs, arcs, c[:, 0]), np.interp(all_arcs, arcs, c[:, 1])])
-        # a vertex on a stop's arc, or a zero-length move, gives two breakpoints at one time and place: keep one
-        keep = np.concatenate([[True], np.diff(times) > 0])
-        return cls(times[keep], all_arcs[keep], pts[keep])
+        return _Route(path, turn_cost, start).drive(speed, waits)
 
     @property
     def end_time(self) -> float:
@@ -183,16 +152,82 @@ class RobotSchedule:
         return float(self.times[i - 1] + (arc - a0) / (a1 - a0) * (self.times[i] - self.times[i - 1]))
 
 
+class _Route:
+    """What :meth:`RobotSchedule.drive` needs of a path that does not depend on its waits (its
+    vertices, arc lengths and turns), worked out once for a robot whose waits are tried many times
+    (:func:`planners.resolve_conflicts`); :meth:`drive` gives the very same schedule as
+    :meth:`RobotSchedule.drive`."""
+
+    def __init__(self, path, turn_cost: float = 0.0, start=None):
+        c = np.asarray(getattr(path, "coords", path), float).reshape(-1, 2)
+        self.empty = len(c) == 0
+        if self.empty:
+            self.at = np.zeros(2) if start is None else np.asarray(start, float).reshape(2)
+            return
+        seg = np.hypot(*np.diff(c, axis=0).T)
+        keep = np.concatenate([[True], seg > 1e-12])
+        c = c[keep]
+        arcs = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(c, axis=0).T))])
+        # stops: (arc, duration) at each vertex that turns (the waits are added to them)
+        stops: list[tuple[float, float]] = []
+        if turn_cost > 0 and len(c) >= 3:
+            d = np.diff(c, axis=0)
+            h = np.arctan2(d[:, 1], d[:, 0])
+            turn = np.abs((np.diff(h) + np.pi) % (2 * np.pi) - np.pi) * turn_cost
+            stops += [(float(a), float(w)) for a, w in zip(arcs[1:-1], turn, strict=True) if w > 0]
+        self.c, self.arcs, self.stops = c, arcs, stops
+
+    def drive(self, speed: float, waits=()) -> RobotSchedule:
+        """The schedule at ``speed`` with ``waits`` (checked by the caller)."""
+        if self.empty:
+            return RobotSchedule(np.zeros(1), np.zeros(1), self.at[None, :])
+        c, arcs = self.c, self.arcs
+        stops = list(self.stops)
+        for w in waits:
+            arc, duration = (w.arc, w.duration) if isinstance(w, Wait) else w
+            if duration > 0:
+                stops.append((float(min(max(arc, 0.0), arcs[-1])), float(duration)))
+        # breakpoints: the vertices, and each stop's arc twice (arrive, leave)
+        stop_arcs = np.array([a for a, _ in stops], float)
+        all_arcs = np.concatenate([arcs, stop_arcs, stop_arcs])
+        kind = np.concatenate([np.zeros(len(arcs)), np.ones(len(stops)), 2 * np.ones(len(stops))])
+        dwell = np.concatenate([np.zeros(len(arcs)), np.zeros(len(stops)), [w for _, w in stops]])
+        order = np.lexsort((kind, all_arcs))
+        all_arcs, dwell = all_arcs[order], dwell[order]
+        move = np.diff(all_arcs) / speed
+        times = np.concatenate([[0.0], np.cumsum(move + dwell[1:])])
+        pts = np.column_stack([np.interp(all_arcs, arcs, c[:, 0]), np.interp(all_arcs, arcs, c[:, 1])])
+        # a vertex on a stop's arc, or a zero-length move, gives two breakpoints at one time and place: keep one
+        keep = np.concatenate([[True], np.diff(times) > 0])
+        return RobotSchedule(times[keep], all_arcs[keep], pts[keep])
+
+
 def _pair_conflicts(a: RobotSchedule, b: RobotSchedule, reach: float, pair: tuple[int, int],
-                    horizon: float, since: float = 0.0) -> list[Conflict]:
+                    horizon: float, since: float = 0.0, until: float = np.inf) -> list[Conflict]:
     """Exact conflicts of two schedules: closest approach and threshold crossings per linear interval
-    (from ``since`` on: a conflict under way then is reported as starting then)."""
-    t = np.union1d(a.times, b.times)
+    (from ``since`` on: a conflict under way then is reported as starting then).
+
+    With ``until`` only the intervals that begin before it are looked at (the same intervals, so
+    the same numbers, as without it): the conflicts that start before ``until`` are found with
+    their exact ``start``, but the last one found may be cut short (``end``, ``time``, ``distance``).
+    A caller that only wants to know whether one starts before ``until`` saves the rest.
+    """
+    ta, tb = a.times, b.times
+    if since > 0 and since < horizon:  # only the breakpoints after since count (since itself is added)
+        ta, tb = ta[ta.searchsorted(since, side="right"):], tb[tb.searchsorted(since, side="right"):]
+    cut = until < np.inf and not (since > 0 and since >= horizon)
+    if cut:  # up to the first breakpoint at or after until: the intervals that begin before it
+        ta, tb = ta[:ta.searchsorted(until, side="left") + 1], tb[:tb.searchsorted(until, side="left") + 1]
+    t = np.union1d(ta, tb)
     t = t[t <= horizon]
     if since > 0:
         t = np.concatenate([[since], t[t > since]]) if since < horizon else t[-1:]
     if len(t) == 0 or t[-1] < horizon:
         t = np.append(t, horizon)
+    if cut:
+        if t[0] >= until:
+            return []  # nothing begins before until
+        t = t[:t.searchsorted(until, side="left") + 1]
     d = a.position_at(t) - b.position_at(t)
     limit = reach * (1.0 - _TOUCH)
     if len(t) == 1:
