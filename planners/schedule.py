@@ -99,6 +99,9 @@ class RobotSchedule:
         object.__setattr__(self, "times", t)
         object.__setattr__(self, "arcs", s)
         object.__setattr__(self, "points", p)
+        # contiguous copies of the coordinates for np.interp (find_conflicts interpolates them many times)
+        object.__setattr__(self, "xs", np.ascontiguousarray(p[:, 0]))
+        object.__setattr__(self, "ys", np.ascontiguousarray(p[:, 1]))
 
     @classmethod
     def drive(cls, path, speed: float, *, waits=(), turn_cost: float = 0.0, start=None) -> RobotSchedule:
@@ -133,8 +136,8 @@ class RobotSchedule:
         """Positions at times ``t`` (any shape; result shape ``t.shape + (2,)``); still before 0 and after the end."""
         t = np.asarray(t, float)
         flat = t.reshape(-1)
-        x = np.interp(flat, self.times, self.points[:, 0])
-        y = np.interp(flat, self.times, self.points[:, 1])
+        x = np.interp(flat, self.times, self.xs)
+        y = np.interp(flat, self.times, self.ys)
         return np.stack([x, y], axis=-1).reshape(t.shape + (2,))
 
     def arc_at(self, t) -> np.ndarray:
@@ -228,22 +231,24 @@ def _pair_conflicts(a: RobotSchedule, b: RobotSchedule, reach: float, pair: tupl
         if t[0] >= until:
             return []  # nothing begins before until
         t = t[:t.searchsorted(until, side="left") + 1]
-    d = a.position_at(t) - b.position_at(t)
+    # the separation at each breakpoint, by coordinate (np.interp on each robot's contiguous x and y)
+    dx = np.interp(t, a.times, a.xs) - np.interp(t, b.times, b.xs)
+    dy = np.interp(t, a.times, a.ys) - np.interp(t, b.times, b.ys)
     limit = reach * (1.0 - _TOUCH)
     if len(t) == 1:
-        dist = float(np.hypot(*d[0]))
+        dist = float(np.hypot(dx[0], dy[0]))
         if dist < limit:
             return [Conflict(pair, float(t[0]), float(t[0]), float(t[0]), dist, (tuple(a.points[-1]),
                                                                                   tuple(b.points[-1])))]
         return []
-    d0, d1 = d[:-1], d[1:]
-    dd = d1 - d0
-    qa = np.einsum("ij,ij->i", dd, dd)
-    qb = 2.0 * np.einsum("ij,ij->i", d0, dd)
-    qc = np.einsum("ij,ij->i", d0, d0) - limit * limit
+    d0x, d0y = dx[:-1], dy[:-1]
+    ddx, ddy = dx[1:] - d0x, dy[1:] - d0y
+    qa = ddx * ddx + ddy * ddy
+    qb = 2.0 * (d0x * ddx + d0y * ddy)
+    qc = (d0x * d0x + d0y * d0y) - limit * limit
     with np.errstate(divide="ignore", invalid="ignore"):
-        u_star = np.where(qa > 0, np.clip(-qb / (2 * qa), 0.0, 1.0), 0.0)
-    closest = np.hypot(*(d0 + u_star[:, None] * dd).T)
+        u_star = np.where(qa > 0, np.minimum(np.maximum(-qb / (2 * qa), 0.0), 1.0), 0.0)
+    closest = np.hypot(d0x + u_star * ddx, d0y + u_star * ddy)
     hit = np.flatnonzero(closest < limit)
     if not len(hit):
         return []
