@@ -246,6 +246,8 @@ class PlannedSweepPolicy(TeamPolicy):
         self._follow(plan, self.agents)
         self._steps = 0
         self._held: dict[str, float] = {}
+        # per pair of robots, the gap the safety net keeps (see _update_floors)
+        self._floors: dict[frozenset, float] = {}
         self._threshold = (DELAY_FRACTION * self.planned_time if self.delay_threshold is None
                            else self.delay_threshold)
         self._start_schedule()
@@ -482,7 +484,9 @@ class PlannedSweepPolicy(TeamPolicy):
         plan's waits were found in, else the index), and each step it does is
         counted in ``give_way_events``. In that order, a robot
         whose next position would come within reach of a higher-priority robot's
-        next position waits, or backs away if it stands in that robot's way; a
+        next position waits, or backs away if it stands in that robot's way (robots
+        that stand closer than that, packed at a depot, only when their gap would
+        shrink below the one they stood at, see :meth:`_update_floors`); a
         robot done with its path makes room for any robot that comes near.
         """
         sim = self.sim
@@ -494,6 +498,7 @@ class PlannedSweepPolicy(TeamPolicy):
         dt, vmax = sim.dt, sim.max_speed
         reach = 2.0 * sim.robot_radius + 0.25 * vmax * dt
         uni = sim.kinematics == "unicycle"
+        self._update_floors(pos, reach)
         nxt: dict[str, np.ndarray] = {}
         out = {}
         for a in self._by_priority(agents):
@@ -511,7 +516,7 @@ class PlannedSweepPolicy(TeamPolicy):
                 near = [q for q in others if np.hypot(*(q - p)) < 1.5 * reach]
                 self.give_way_events += bool(near)
                 cmd, step = self._away(p, near, uni, cmd, observations[a])
-            elif any(np.hypot(*(p + step - q)) < reach for q in ahead):
+            elif any(np.hypot(*(p + step - q)) < self._floors[frozenset((a, b))] for b, q in nxt.items()):
                 self.give_way_events += 1
                 in_way = [b for b in nxt if np.hypot(*(p - nxt[b])) < reach]
                 cmd, step = self._away(p, [nxt[b] for b in in_way], uni, cmd, observations[a],
@@ -519,6 +524,20 @@ class PlannedSweepPolicy(TeamPolicy):
             nxt[a] = p + step
             out[a] = np.asarray(cmd, dtype=np.float32)
         return out
+
+    def _update_floors(self, pos: dict, reach: float) -> None:
+        """Per pair, the gap below which the safety net makes a robot give way to the other: ``reach``, or
+        for a pair standing closer than that (packed at a depot) the gap it stood at then (less a hair for
+        the bodies' jitter), raised as they pull apart and never lowered. Such a pair is left to its
+        schedule while its gap does not shrink: giving way there pushed packed robots into each other."""
+        agents = list(pos)
+        tol = 0.01 * self.sim.robot_radius
+        for n, a in enumerate(agents):
+            for b in agents[n + 1:]:
+                gap = float(np.hypot(*(pos[a] - pos[b])))
+                key = frozenset((a, b))
+                self._floors[key] = reach if gap >= reach else min(reach, max(self._floors.get(key, -np.inf),
+                                                                              gap - tol))
 
     def _by_priority(self, agents: list[str]) -> list[str]:
         """``agents`` in the order the plan's waits were found in (a robot waits only for those before

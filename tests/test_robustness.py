@@ -367,8 +367,55 @@ def test_planned_team_leaves_the_depot():
     assert rec["completion_time"] <= 1.05 * rec["planned_time"]
 
 
-@pytest.mark.xfail(strict=False, reason="issue 11: robots packed at the depot start 18.45 apart, inside the plan's "
-                   "margin (2 x 10); the plan keeps them from coming closer than they started, but the followers lag "
-                   "up to a step while they pull apart (seed 0: 3 contacts, 2.1 s, 24 give-way steps)")
 def test_planned_team_leaves_the_depot_without_contacts():
-    assert _from_the_depot()["collisions"] == 0
+    # was an xfail (issue 11: 3 contacts, 2.1 s): robots packed 18.45 apart stand inside the safety net's reach
+    # (2 x 9 + 0.5), so the first step made robots 0 and 1 give way, into each other; a packed pair whose gap
+    # does not shrink is now left to its schedule, which keeps it from coming closer than it started
+    rec = _from_the_depot()
+    assert rec["collisions"] == 0 and rec["contact_time"] == 0.0
+    assert rec["give_way_events"] <= 1
+
+
+def _packed_pair(toward: bool):
+    """Two robots packed at a depot in the middle of a plain rectangle: the first in the safety net's order
+    holds at the start of its path, the other drives away from it or, with ``toward``, straight at it (the
+    plan's waits replaced: only the safety net keeps them apart). The gaps after each of 20 steps."""
+    from baselines.follow import PathFollower
+
+    env = sweep_env.parallel_env(area=shapely.box(0, 0, 200, 120), n_robots=2, sweep_radius=15.0)
+    obs, _ = env.reset(seed=0)
+    sim = env.unwrapped
+    obs, _ = env.reset(seed=0, options={"start_positions": dict(zip(sim.possible_agents,
+                                                                     map(tuple, depot_starts(sim, (100.0, 60.0))),
+                                                                     strict=True))})
+    policy = PlannedSweepPolicy()
+    policy.reset(env, 0)
+    first, mover = policy._by_priority(list(sim.possible_agents))
+    at = dict(zip(sim.possible_agents, np.asarray(sim.positions, float), strict=True))
+    way = (at[first] - at[mover]) / np.hypot(*(at[first] - at[mover])) * (1.0 if toward else -1.0)
+    policy.followers = {first: PathFollower(np.array([at[first], at[first] + (0.0, 60.0)]), max_speed=sim.max_speed,
+                                            dt=sim.dt),
+                        mover: PathFollower(np.array([at[mover], at[mover] + 60.0 * way]), max_speed=sim.max_speed,
+                                            dt=sim.dt)}
+    policy._gates = {first: [(0.0, np.inf, None, 0.0)], mover: []}  # the first waits at its start for good
+    gaps = []
+    for _ in range(20):
+        obs, *_ = env.step(policy.act(obs))
+        gaps.append(float(np.hypot(*np.subtract(*sim.positions))))
+    return policy, sim, gaps
+
+
+def test_safety_net_leaves_a_packed_pair_that_pulls_apart_alone():
+    policy, sim, gaps = _packed_pair(toward=False)
+    step = sim.max_speed * sim.dt
+    np.testing.assert_allclose(gaps[:3], DEPOT_SPACING * sim.robot_radius + step * np.arange(1, 4), atol=1e-3)
+    assert policy.give_way_events == 0 and sim.metrics()["collisions"] == 0
+    # the pair's floor rose with its gap, back to the full reach once they stood farther apart
+    assert policy._floors[frozenset(sim.possible_agents)] == pytest.approx(2.0 * sim.robot_radius + 0.25 * step)
+
+
+def test_safety_net_still_stops_a_packed_robot_that_closes_in():
+    policy, sim, gaps = _packed_pair(toward=True)
+    assert policy.give_way_events == 20  # every step: it would close in each time
+    assert sim.metrics()["collisions"] == 0
+    assert min(gaps) >= DEPOT_SPACING * sim.robot_radius - 0.01 * sim.robot_radius - 1e-6  # never below its start
