@@ -127,12 +127,12 @@ def _reach(a: RobotSchedule, b: RobotSchedule, reach: float) -> float:
 
 
 def _first_conflict(sched: RobotSchedule, robot: _Robot, fixed: list[_Robot], reach: float, since: float = 0.0,
-                    whole: bool = True):
+                    whole: bool = True, until: float = np.inf):
     """The earliest conflict of ``robot`` (schedule ``sched``) with the robots fixed before it, of those that
-    start at ``since`` or later (the caller knows there is none before). Each pair after the first is only
-    looked at up to the earliest start so far (``until``: a later one cannot win), so the conflict found
-    may be cut short; with ``whole`` it is worked out in full (the same as without the bound), else only its
-    ``start`` is sure."""
+    start at ``since`` or later (the caller knows there is none before) and before ``until`` (None if none
+    does). Each pair is only looked at up to ``until`` or the earliest start so far (a later one cannot
+    win), so the conflict found may be cut short; with ``whole`` it is worked out in full (the same as
+    without the bounds), else only its ``start`` is sure."""
     best, best_args, bounded = None, None, False
     j = robot.index
     for other in fixed:
@@ -140,9 +140,10 @@ def _first_conflict(sched: RobotSchedule, robot: _Robot, fixed: list[_Robot], re
             continue
         horizon = max(sched.end_time, other.sched.end_time)
         args = (sched, other.sched, _reach(sched, other.sched, reach), (j, other.index), horizon, since)
-        cs = _pair_conflicts(*args, until=np.inf if best is None else best.start)
-        if cs and (best is None or cs[0].start < best.start):
-            best, best_args, bounded = cs[0], args, best is not None
+        bound = until if best is None else best.start
+        cs = _pair_conflicts(*args, until=bound)
+        if cs and cs[0].start < bound:
+            best, best_args, bounded = cs[0], args, bound < np.inf
     if whole and best is not None and bounded:
         best = _pair_conflicts(*best_args)[0]
     return best
@@ -152,8 +153,9 @@ def _progress(sched: RobotSchedule, robot, fixed, reach, arc_end: float, end_c: 
               since: float) -> bool:
     """Whether ``sched`` is free of the old conflict: its first conflict starts past the old one's
     stretch of path (``arc_end``) or after the old one's end ``end_c`` (the fixed robots do not move
-    differently, so that is another meeting). Before ``since`` (the wait) nothing changed."""
-    nxt = _first_conflict(sched, robot, fixed, reach, since, whole=False)
+    differently, so that is another meeting). Before ``since`` (the wait) nothing changed; a conflict
+    that starts at ``end_c + eps`` or later passes whatever it is, so the search stops there."""
+    nxt = _first_conflict(sched, robot, fixed, reach, since, whole=False, until=end_c + eps)
     if nxt is None:
         return True
     return float(sched.arc_at(nxt.start)) > arc_end + eps or nxt.start >= end_c + eps

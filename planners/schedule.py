@@ -221,7 +221,10 @@ def _pair_conflicts(a: RobotSchedule, b: RobotSchedule, reach: float, pair: tupl
     cut = until < np.inf and not (since > 0 and since >= horizon)
     if cut:  # up to the first breakpoint at or after until: the intervals that begin before it
         ta, tb = ta[:ta.searchsorted(until, side="left") + 1], tb[:tb.searchsorted(until, side="left") + 1]
-    t = np.union1d(ta, tb)
+    t = np.concatenate([ta, tb])  # their union, sorted (np.union1d without its checks)
+    t.sort()
+    if len(t):
+        t = t[np.concatenate([[True], t[1:] != t[:-1]])]
     t = t[t <= horizon]
     if since > 0:
         t = np.concatenate([[since], t[t > since]]) if since < horizon else t[-1:]
