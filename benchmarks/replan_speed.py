@@ -23,7 +23,11 @@ their paths had brought them. Reported, per map and number of failures:
 Times are CPU seconds of this process (``time.process_time``), so that the load other processes put on a
 shared machine does not count; plan_sweep and replan run interleaved in one process.
 
-Run: ``python benchmarks/replan_speed.py [--repeats 3] [--json out.json]``
+``--replans out.json`` writes every re-plan itself (per map and choice of failed robots: its makespan and
+waits, exactly, as ``repr`` of the floats), so that two commits can be checked to give the same re-plans
+(``cmp`` the two files): a change that only makes replan faster must not change them.
+
+Run: ``python benchmarks/replan_speed.py [--repeats 3] [--json out.json] [--replans replans.json]``
 """
 
 from __future__ import annotations
@@ -65,8 +69,9 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3, help="timed repeats of each call (median)")
     ap.add_argument("--json", help="write the rows to this file")
+    ap.add_argument("--replans", help="write every re-plan's makespan and waits (exact) to this file")
     args = ap.parse_args(argv)
-    rows = []
+    rows, replans = [], []
     print(f"{K} robots, r = {R:g}, failures at {AT:.0%} of the planned time; median CPU seconds")
     print(f"{'map':16s} {'fail':>4s} {'plan_s':>7s} {'first_s':>7s} {'cold_s':>7s} {'obst_s':>7s} {'ratio':>6s} "
           f"{'cold':>6s} {'obst':>6s} {'cut_s':>6s} {'cut':>6s} {'makespan med/max':>17s} {'finish med/max':>15s}")
@@ -95,6 +100,8 @@ def main(argv=None) -> None:
                 replan(bare, progress, alive, at)
                 cut.append(time.process_time() - t0)
                 cold.append(c)
+                replans.append({"map": name, "failed": list(failed), "makespan": repr(new.makespan),
+                                "waits": [[repr(float(x)) for x in w] for w in new.waits]})
                 spans.append(new.makespan / plan.makespan)
                 finish.append((AT * plan.makespan + new.makespan) / plan.makespan)
             row = {
@@ -117,6 +124,9 @@ def main(argv=None) -> None:
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(rows, fh, indent=1)
+    if args.replans:
+        with open(args.replans, "w") as fh:
+            json.dump(replans, fh, indent=1)
 
 
 if __name__ == "__main__":
