@@ -6,8 +6,9 @@ their paths had brought them. Reported, per map and number of failures:
 
 - ``plan_s``: plan_sweep's CPU time (``time.process_time``, median of ``--repeats``);
 - ``first_s``: replan's CPU time as online, the first re-plan after plan_sweep: on a plan fresh from
-  plan_sweep for each choice (its router as plan_sweep left it, so that no call profits from
-  another's caches); median over the choices;
+  plan_sweep for each call (its router as plan_sweep left it, so that no call profits from
+  another's caches); the fastest of ``--repeats`` calls (the least disturbed by a loaded machine),
+  median over the choices;
 - ``cold_s``: the same with no router on the plan (a plan read back from JSON): replan builds one;
 - ``obst_s``: the first re-plan with the failed robots' bodies as obstacles (discs of radius
   ``BODY`` = 2 x 0.6 r x 1.05 round where they stopped, as the planned policy passes them): it builds a
@@ -84,10 +85,13 @@ def main(argv=None) -> None:
             for failed in itertools.combinations(range(K), n_fail):
                 progress, alive, at = scenario(plan, failed)
                 c, new = median_time(lambda q=cold_plan, p=progress, a=alive, x=at: replan(q, p, a, x), args.repeats)
-                fresh = plan_sweep(area, K, R)  # the same plan (deterministic), its router as plan_sweep left it
-                t0 = time.process_time()
-                replan(fresh, progress, alive, at)
-                first.append(time.process_time() - t0)
+                runs = []
+                for _ in range(args.repeats):
+                    fresh = plan_sweep(area, K, R)  # the same plan (deterministic), its router as plan_sweep left it
+                    t0 = time.process_time()
+                    replan(fresh, progress, alive, at)
+                    runs.append(time.process_time() - t0)
+                first.append(min(runs))
                 fresh = plan_sweep(area, K, R)
                 bodies = [(*at[i], BODY) for i in failed]
                 t0 = time.process_time()
