@@ -44,7 +44,8 @@ says what was done: ``robot_radius``, ``before`` and ``left`` (conflicts without
 and with the waits), ``waits`` (how many), ``wait_time`` (their total),
 ``makespan_before`` (the plan as given, without waits), ``order`` (the priority order kept),
 with ``layout=True`` ``makespan_layout``, ``layout`` (the changes kept, in order) and
-``layout_evaluations``, with ``late`` the robots' start times ``late``, and ``close_starts``: the pairs
+``layout_evaluations`` (or ``layout_skipped`` for a team of more than ``LAYOUT_MAX_ROBOTS``),
+with ``late`` the robots' start times ``late``, and ``close_starts``: the pairs
 of robots that start closer than ``2 * robot_radius`` (packed at a depot). Such a pair
 cannot be kept that far apart at the start; it is kept from coming any closer than it
 started instead (``before`` and ``left`` count its conflicts at that distance), so
@@ -79,7 +80,7 @@ from .plan import PathPiece, Plan, turning_angles
 from .schedule import RobotSchedule, Wait, _pair_conflicts, _Route, plan_schedule, plan_speeds
 from .split import _line_between, _Profile
 
-__all__ = ["resolve_conflicts"]
+__all__ = ["LAYOUT_MAX_ROBOTS", "resolve_conflicts"]
 
 # wait points tried before a conflict, in body diameters of travel back along the path
 _BACKS = (0.1, 0.5, 1.0, 2.0, 4.0, 8.0)
@@ -89,6 +90,11 @@ _MAX_FIXES = 60
 _BISECT = 7
 # up to this many robots every priority order is tried
 _ALL_ORDERS = 4
+#: The layout search runs for teams of at most this many driving robots: each of its evaluations is a
+#: waits pass, whose cost grows with the square of the team (50 robots on kurabayashi1996: 5.5 CPU s a
+#: pass, 40 passes 246 s); larger teams get the waits alone (``diagnostics["conflicts"]["layout_skipped"]``
+#: says so).
+LAYOUT_MAX_ROBOTS = 12
 
 
 class _Robot:
@@ -334,7 +340,8 @@ def resolve_conflicts(plan, robot_radius: float, *, robots=None, late=None, layo
         tours): reverse a robot's piece, move the cut between two neighbouring pieces, swap two
         robots' pieces (with starts), keeping a change only if the makespan with its waits drops
         (a local search of at most ``budget`` evaluations; see the module docstring). Default False:
-        the paths stay as they are.
+        the paths stay as they are. Teams of more than :data:`LAYOUT_MAX_ROBOTS` driving robots get
+        the waits alone.
     approach : callable, optional
         With ``layout`` and a plan with starts: ``approach(points) -> (lengths (k, m), path(i, j))``,
         each robot's way from its start to tour points (:meth:`planners.starts.Entries.approach`).
@@ -365,8 +372,11 @@ def resolve_conflicts(plan, robot_radius: float, *, robots=None, late=None, layo
     if layout and plan.starts is not None and approach is None:
         layout = False  # no way to tell the robots' ways to other pieces: directions and pieces stay
     reach = 2.0 * r
-    if not layout:
+    too_many = layout and len(active) > LAYOUT_MAX_ROBOTS
+    if not layout or too_many:
         trial, info = _with_waits(plan, reach, active, late)
+        if too_many:
+            info["layout_skipped"] = f"{len(active)} robots > LAYOUT_MAX_ROBOTS = {LAYOUT_MAX_ROBOTS}"
         return dataclasses.replace(trial, diagnostics={**plan.diagnostics, "conflicts": info})
     trial, info = _search_layout(plan, reach, active, late, approach, budget)
     return dataclasses.replace(trial, diagnostics={**plan.diagnostics, "conflicts": info})

@@ -390,3 +390,23 @@ def test_resolve_bad_inputs(kw, error, match):
     plan = Plan.from_paths([LineString([(0, 0), (20, 0)]), LineString([(10, -10), (10, 10)])], 1.0)
     with pytest.raises(error, match=match):
         resolve_conflicts(plan, 1.0, **kw)
+
+
+def test_a_large_team_gets_waits_without_the_layout_search():
+    # the layout search costs a waits pass per evaluation, quadratic in the team: above LAYOUT_MAX_ROBOTS the
+    # plan gets the waits alone, and its diagnostics say why
+    from planners.conflicts import LAYOUT_MAX_ROBOTS
+
+    k = LAYOUT_MAX_ROBOTS + 1
+    area = shapely.box(0, 0, 60.0 * k, 120)
+    plan = plan_sweep(area, k, 15.0, robot_radius=10.0)
+    info = plan.diagnostics["conflicts"]
+    assert info["layout_skipped"] == f"{k} robots > LAYOUT_MAX_ROBOTS = {LAYOUT_MAX_ROBOTS}"
+    assert "layout_evaluations" not in info
+    # exactly the waits pass alone
+    bare = plan_sweep(area, k, 15.0, avoid_conflicts=False)
+    from planners.conflicts import resolve_conflicts
+
+    alone = resolve_conflicts(bare, 10.0, layout=False)
+    assert plan.waits == alone.waits and info["before"] > 0
+    assert [list(p.coords) for p in plan.paths] == [list(p.coords) for p in alone.paths]
