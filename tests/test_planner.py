@@ -505,3 +505,14 @@ def test_complete_sweep_bound_of_a_room_and_below_every_complete_plan():
         plan = plan_sweep(area, 1, r, coverage=1.0)
         assert plan.diagnostics["coverage"] >= 1 - 1e-6  # (up to polygonisation slivers)
         assert plan.tour_length >= bound(area, r)["bound"]
+
+
+@pytest.mark.xfail(reason="a path leaves the free space by 0.0128 (found by hypothesis 2026-12-17; not yet traced)",
+                   strict=False)
+def test_random_polygon_path_stays_in_the_free_space():
+    area = shapely.from_wkt(
+        "POLYGON ((0 0, 0 80, 93 80, 93 11.25, 74 49.25, 49.75 0.75, 93 0.75, 93 0, 0 0), (9.1875 36.171875, "
+        "50.1875 36.171875, 29.6875 77.171875, 9.1875 36.171875))")
+    r = 8.30859375
+    plan = plan_sweep(area, 1, r)
+    _check_plan(plan, area, 1, r, repairs=plan.diagnostics["repairs"])
