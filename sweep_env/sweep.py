@@ -33,7 +33,7 @@ from sweep_env.observations import (
     patch_offsets,
 )
 from sweep_env.physics import MAX_SUBSTEPS, PhysicsWorld, boundary_segments, team_substeps
-from sweep_env.rewards import local_rewards, mix_team
+from sweep_env.rewards import finish_rewards, local_rewards, mix_team
 
 __all__ = ["SweepEnv", "KINEMATICS", "FAILED_BODIES", "SPEED_PER_RADIUS", "INFO_METRICS", "FLAT_METRICS"]
 
@@ -262,6 +262,14 @@ class SweepEnv(ParallelEnv, EzPickle):
     over the robots acting in the step (a robot in its failing step included; failed
     robots no longer count).
 
+    Finishing terms, all off by default (:mod:`sweep_env.rewards`), are added to the
+    local reward before the mix: ``scarcity_cap`` (1: off) multiplies the area term by
+    ``min(scarcity_cap, 1 / (1 - coverage))`` (the team's coverage before the step: the
+    last ground pays more), ``milestone_bonus`` (0) is paid to every acting robot in the
+    step the team's coverage first reaches 0.9, 0.95 and 0.99 (each once), and
+    ``time_penalty`` (0) is taken from every acting robot every step. With them the sum
+    of an episode's rewards is no longer bounded by 1.
+
     ## Failures and pauses
     ``failures={agent: time_s}`` (constructor, or the reset option of the same name
     for one episode): the robot stops for good at ``time_s``. Times are mapped to
@@ -357,7 +365,9 @@ class SweepEnv(ParallelEnv, EzPickle):
       ``max_speed`` that need more substeps per step than this raise ``ValueError``
       (pass a larger ``max_substeps`` to lift the limit).
     - ``overlap_weight`` (0: covered ground already earns nothing; a positive weight
-      also penalises sweeping it again), ``collision_weight`` (0.001), ``team_ratio`` (0).
+      also penalises sweeping it again), ``collision_weight`` (0.001), ``team_ratio`` (0);
+      the finishing terms ``scarcity_cap`` (1, >= 1), ``milestone_bonus`` (0) and
+      ``time_penalty`` (0), see *Rewards*.
     - ``obs_blocks`` (all of ``position, velocity, heading, neighbors, rays, patch``;
       add ``"ability"`` for the optional block), ``n_neighbors`` (2), ``n_rays`` (16),
       ``ray_range`` (``4*sweep_radius``),
@@ -447,6 +457,9 @@ class SweepEnv(ParallelEnv, EzPickle):
         overlap_weight: float = 0.0,
         collision_weight: float = 0.001,
         team_ratio: float = 0.0,
+        scarcity_cap: float = 1.0,
+        milestone_bonus: float = 0.0,
+        time_penalty: float = 0.0,
         obs_blocks=OBS_BLOCKS,
         n_neighbors: int = 2,
         n_rays: int = 16,
@@ -470,7 +483,8 @@ class SweepEnv(ParallelEnv, EzPickle):
             robot_radius=robot_radius, max_speed=max_speed, dt=dt, max_cycles=max_cycles,
             coverage_goal=coverage_goal, kinematics=kinematics, max_turn_rate=max_turn_rate,
             overlap_weight=overlap_weight, collision_weight=collision_weight,
-            team_ratio=team_ratio, obs_blocks=obs_blocks, n_neighbors=n_neighbors,
+            team_ratio=team_ratio, scarcity_cap=scarcity_cap, milestone_bonus=milestone_bonus,
+            time_penalty=time_penalty, obs_blocks=obs_blocks, n_neighbors=n_neighbors,
             n_rays=n_rays, ray_range=ray_range, patch_size=patch_size,
             patch_extent=patch_extent, coverage_grid=coverage_grid, render_mode=render_mode, quad_segs=quad_segs,
             robot_sets=robot_sets, max_substeps=max_substeps, failures=failures, pauses=pauses,
@@ -514,6 +528,10 @@ class SweepEnv(ParallelEnv, EzPickle):
         self.overlap_weight = check_number(overlap_weight, "overlap_weight", minimum=0.0)
         self.collision_weight = check_number(collision_weight, "collision_weight", minimum=0.0)
         self.team_ratio = check_fraction(team_ratio, "team_ratio", allow_zero=True)
+        self.scarcity_cap = check_number(scarcity_cap, "scarcity_cap", minimum=1.0)
+        self.milestone_bonus = check_number(milestone_bonus, "milestone_bonus", minimum=0.0)
+        self.time_penalty = check_number(time_penalty, "time_penalty", minimum=0.0)
+        self._finishing = self.scarcity_cap > 1.0 or self.milestone_bonus > 0.0 or self.time_penalty > 0.0
         self._quad_segs = check_int(quad_segs, "quad_segs", minimum=1)
         self.robot_sets = check_bool(robot_sets, "robot_sets")
         agents = [f"robot_{i}" for i in range(self.n_robots)]
@@ -1036,6 +1054,7 @@ class SweepEnv(ParallelEnv, EzPickle):
             self._heading = np.where(going, self._motion_dir, self._heading)
         else:
             self._heading = phys.headings.copy()
+        covered_before = self._cov.coverage if self._finishing else 0.0
         new_area, new_overlap = self._cov.add(
             start, end, self._motion_dir, with_overlap=self.overlap_weight > 0
         )
@@ -1052,6 +1071,11 @@ class SweepEnv(ParallelEnv, EzPickle):
             new_area, new_overlap, collided, self._cov.coverable_area,
             overlap_weight=self.overlap_weight, collision_weight=self.collision_weight,
         )
+        if self._finishing:  # off by default: the plain rewards stay bit for bit
+            local = local + finish_rewards(
+                new_area, self._cov.coverable_area, covered_before, self._cov.coverage,
+                scarcity_cap=self.scarcity_cap, milestone_bonus=self.milestone_bonus, time_penalty=self.time_penalty,
+            )
         agents, idx = self.agents, self._live_idx
         # the team mean is over the robots acting in this step (a failing one included)
         reward = mix_team(local, self.team_ratio, live=None if len(idx) == k else self._alive)
