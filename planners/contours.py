@@ -74,8 +74,26 @@ def collapsed_line(poly, spacing: float) -> LineString | None:
         l0, l1 = l1, l0
     if l1 > COLLAPSE_WIDTH * spacing or l0 <= l1:
         return None
-    a, b = 0.5 * (xy[0] + xy[3]), 0.5 * (xy[1] + xy[2])  # the midpoints of the two short sides
-    return LineString([a, b])
+    # The midpoints of the envelope's short sides lie off a tapered strip (by up to half its width, and
+    # so outside the free space when the strip is part of it): the line runs instead through the middle
+    # of the strip's cross-section at each of its vertices, which is the strip's exact centre line between
+    # them (both sides are straight there), and ends at the strip's own extreme points.
+    o, u = xy[0], (xy[1] - xy[0]) / l0
+    nrm = np.array([-u[1], u[0]])
+    verts = shapely.get_coordinates(poly.exterior)[:-1] - o
+    ts = np.unique(verts @ u)
+    ts = ts[np.concatenate(([True], np.diff(ts) > 1e-9 * l0))]
+    reach = 2.0 * l1 + 1e-6 * l0
+    base = o + ts[:, None] * u
+    cuts = shapely.linestrings(np.stack([base - reach * nrm, base + reach * nrm], axis=1))
+    mids = np.empty((len(ts), 2))
+    for i, piece in enumerate(shapely.intersection(cuts, poly)):
+        pts = shapely.get_coordinates(piece)
+        if len(pts) == 0:  # an end's cut that missed its vertex in floating point: the vertices there
+            pts = verts[np.abs(verts @ u - ts[i]) <= 1e-9 * l0 + 1e-12] + o
+        s = (pts - o) @ nrm
+        mids[i] = o + ts[i] * u + 0.5 * (s.min() + s.max()) * nrm
+    return LineString(mids)
 
 
 #: A thin stretch of a wider offset is driven once only if it is at least this long (times the spacing):
@@ -114,11 +132,11 @@ def _poly_paths(poly, spacing: float) -> list[LineString]:
     out = polygon_rings(rest)
     edge = rest.boundary
     for _, axis in strips:
-        a, b = np.asarray(axis.coords)
-        if edge.distance(shapely.points(a)) > edge.distance(shapely.points(b)):
-            a, b = b, a  # a: the mouth
-        mouth = np.asarray(shapely.line_interpolate_point(edge, edge.project(shapely.points(a))).coords[0])
-        out.append(LineString([mouth, a, b]))
+        line = np.asarray(axis.coords)
+        if edge.distance(shapely.points(line[0])) > edge.distance(shapely.points(line[-1])):
+            line = line[::-1]  # line[0]: the mouth's end
+        mouth = np.asarray(shapely.line_interpolate_point(edge, edge.project(shapely.points(line[0]))).coords[0])
+        out.append(LineString([mouth, *line]))
     return out
 
 

@@ -507,12 +507,12 @@ def test_complete_sweep_bound_of_a_room_and_below_every_complete_plan():
         assert plan.tour_length >= bound(area, r)["bound"]
 
 
-@pytest.mark.xfail(reason="a path leaves the free space by 0.0128 (found by hypothesis 2026-12-17; not yet traced)",
-                   strict=False)
 def test_random_polygon_path_stays_in_the_free_space():
+    # found by hypothesis on 2026-12-17: a needle-thin stretch of the free space between a hole's corner and a
+    # wall was driven once along its centre line, whose end lay 0.006 outside the free space (planners.contours)
     area = shapely.from_wkt(
         "POLYGON ((0 0, 0 80, 93 80, 93 11.25, 74 49.25, 49.75 0.75, 93 0.75, 93 0, 0 0), (9.1875 36.171875, "
         "50.1875 36.171875, 29.6875 77.171875, 9.1875 36.171875))")
     r = 8.30859375
-    plan = plan_sweep(area, 1, r)
-    _check_plan(plan, area, 1, r, repairs=plan.diagnostics["repairs"])
+    plan = plan_sweep(area, 3, r)  # the free space falls into 3 parts
+    _check_plan(plan, area, 3, r)

@@ -423,6 +423,27 @@ def test_corridor_ring_collapses_to_its_centre_line():
     assert collapsed_line(box(0, 0, 10, 10).difference(box(4, 4, 6, 6)), 1e6) is None  # holes: a ring
 
 
+
+@settings(max_examples=60, deadline=None)
+# (a taper of 1e-300 puts a vertex at denormal coordinates, where GEOS's oriented envelope is garbage)
+@given(st.floats(10, 200), st.floats(1e-4, 4e-3), st.one_of(st.just(0.0), st.floats(1e-3, 1)), st.floats(0, 3.1))
+def test_a_tapered_strip_centre_line_stays_inside_it(length, width, taper, angle):
+    # a needle (one end narrower than the other): the envelope's short-side midpoints lie off it by up to
+    # half its width, which took a path out of the free space (found by hypothesis on 2026-12-17)
+    from shapely import affinity
+
+    from planners.contours import collapsed_line
+
+    strip = Polygon([(0, 0), (length, 0), (length, width), (0, taper * width)])
+    strip = affinity.rotate(strip, angle, origin=(0, 0), use_radians=True)
+    line = collapsed_line(strip, 1.0)
+    assert line is not None
+    assert strip.buffer(1e-9 * length).covers(line)
+    # it runs the strip's whole length, end to end (within the strip's width: it may end at a corner)
+    assert length - width <= line.length <= length + 2 * width
+    ends = shapely.points(np.asarray(line.coords)[[0, -1]])
+    assert max(shapely.distance(ends, strip)) <= 1e-9 * length
+
 def test_collapse_leaves_the_offsets_of_wide_areas_alone():
     # a room's rings never collapse: the same rings as polygon boundaries
     free = free_space(box(0, 0, 100, 80), 10.0)
