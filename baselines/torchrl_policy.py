@@ -20,6 +20,11 @@ A model trained with the optional ``coverage_map`` observation block (its saved
 harness builds them: the policy appends each robot's block itself
 (:meth:`sweep_env.SweepEnv.coverage_map_rows`, the same values the environment would
 observe; the block is the last one of an observation).
+
+A model trained on stacked frames (``frame_stack=K`` in :func:`save_actor`: the example's
+``--frame-stack``, TorchRL's ``CatFrames`` on ``("robot", "observation")``) reads each robot's
+last ``K`` observations, oldest first, the first one repeated at an episode's start; the
+policy keeps them itself between :meth:`TorchRLPolicy.reset` and the episode's steps.
 """
 
 from __future__ import annotations
@@ -93,18 +98,24 @@ def make_actor(obs_dim: int, hidden: int = 256, depth: int = 2):
     )
 
 
-def save_actor(path: str | PathLike, actor, *, obs_dim: int, hidden: int, depth: int, **meta) -> Path:
+def save_actor(path: str | PathLike, actor, *, obs_dim: int, hidden: int, depth: int, frame_stack: int = 1,
+               **meta) -> Path:
     """Write an actor made by :func:`make_actor` (its sizes and weights, plus ``meta``) to ``path``.
 
-    ``meta`` (e.g. the training environment's options, the frames trained) is kept
-    as is; it must be plain data (numbers, strings, lists, dicts).
+    ``obs_dim`` is the actor's input, ``frame_stack`` robot observations of
+    ``obs_dim // frame_stack`` each (1: no stacking). ``meta`` (e.g. the training
+    environment's options, the frames trained) is kept as is; it must be plain data
+    (numbers, strings, lists, dicts).
     """
     import torch
 
+    check_int(frame_stack, "frame_stack", minimum=1)
+    if obs_dim % frame_stack:
+        raise ValueError(f"obs_dim {obs_dim} is not frame_stack ({frame_stack}) observations of one length")
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     torch.save({"format": FORMAT, "obs_dim": int(obs_dim), "hidden": int(hidden), "depth": int(depth),
-                "state_dict": actor.state_dict(), "meta": dict(meta)}, tmp)
+                "frame_stack": int(frame_stack), "state_dict": actor.state_dict(), "meta": dict(meta)}, tmp)
     tmp.replace(path)  # a checkpoint is never half written
     return path
 
@@ -132,6 +143,7 @@ def load_actor(path: str | PathLike):
     actor = make_actor(blob["obs_dim"], blob["hidden"], blob["depth"])
     actor.load_state_dict(blob["state_dict"])
     info = {k: blob[k] for k in ("obs_dim", "hidden", "depth")}
+    info["frame_stack"] = int(blob.get("frame_stack", 1))  # files from before stacking hold one frame
     info["meta"] = blob.get("meta", {})
     return actor, info
 
@@ -184,7 +196,10 @@ class TorchRLPolicy:
             )
         self.model = model.eval()
         self.name = name
-        self.obs_dim = None if self.info is None else self.info["obs_dim"]
+        self.frame_stack = 1 if self.info is None else self.info["frame_stack"]
+        # one robot observation's length (the model reads frame_stack of them)
+        self.obs_dim = None if self.info is None else self.info["obs_dim"] // self.frame_stack
+        self._frames: dict = {}
         trained = {} if self.info is None else self.info["meta"].get("env_kwargs", {})
         self._map_grid = (int(trained.get("coverage_grid", 8)) if "coverage_map" in trained.get("obs_blocks", ())
                           else None)
@@ -195,6 +210,7 @@ class TorchRLPolicy:
         shape = env.observation_space(env.possible_agents[0]).shape
         base = getattr(env, "unwrapped", env)
         self._env = None
+        self._frames = {}  # a new episode: no past frames
         if (self._map_grid is not None and "coverage_map" not in base.observation_layout
                 and shape[0] + self._map_grid**2 + 2 == self.obs_dim):
             self._env = base  # the harness's env lacks the block the model was trained with: add it
@@ -225,12 +241,22 @@ class TorchRLPolicy:
         if self._env is not None:
             extra = self._env.coverage_map_rows(self._map_grid)[[self._rows[a] for a in agents]]
             rows = np.concatenate([rows, extra], axis=1)
+        if self.frame_stack > 1:
+            rows = np.concatenate([self._stack(a, row) for a, row in zip(agents, rows, strict=True)]).reshape(
+                len(agents), -1)
         batch = torch.as_tensor(rows)
         mode = ExplorationType.DETERMINISTIC if self.deterministic else ExplorationType.RANDOM
         with torch.no_grad(), set_exploration_type(mode):
             td = self.model(TensorDict({_OBS: batch}, batch_size=[len(agents)]))
         actions = td[_ACT].numpy().astype(np.float32).reshape(len(agents), -1)
         return {a: actions[i] for i, a in enumerate(agents)}
+
+    def _stack(self, agent, row: np.ndarray) -> np.ndarray:
+        """The agent's last ``frame_stack`` observations, oldest first (CatFrames' "same" padding at the start)."""
+        past = self._frames.get(agent)
+        past = [row] * self.frame_stack if past is None else [*past[1:], row]
+        self._frames[agent] = past
+        return np.concatenate(past)
 
     @property
     def planned_time(self) -> float | None:

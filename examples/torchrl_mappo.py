@@ -19,7 +19,11 @@ Run ``python examples/torchrl_mappo.py --minutes 50 --save mappo.pt --curve curv
 --eval-maps cross l_room office kurabayashi1996``; ``--frames 400 --frames-per-batch 200`` is a smoke test.
 ``--init FILE`` continues from a saved actor (its observation a prefix of this one's: the
 ``coverage_map`` block's inputs start with zero weights), ``--critic-warmup N`` trains the
-fresh critic alone for the first N iterations.
+fresh critic alone for the first N iterations. ``--frame-stack K`` feeds the actor each
+robot's last K observations (TorchRL's ``CatFrames``; with ``--init`` the saved actor's
+weights read the newest frame, the older ones start at zero). ``--scarcity-cap``,
+``--milestone-bonus`` and ``--time-penalty`` switch on the environment's finishing reward
+terms (:mod:`sweep_env.rewards`), which pay for the last of the ground.
 """
 
 from __future__ import annotations
@@ -36,7 +40,7 @@ from tensordict.nn import TensorDictModule
 from torch import nn
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacement
-from torchrl.envs import ParallelEnv
+from torchrl.envs import CatFrames, ParallelEnv, TransformedEnv
 from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
 from baselines.torchrl_policy import load_actor, make_actor, save_actor
@@ -62,16 +66,21 @@ class StateCritic(nn.Module):
         return self.net(state).unsqueeze(-1)  # (..., n_robots, 1), as ("robot", "state_value")
 
 
-def widen_from(actor, path, obs_dim: int) -> None:
+def widen_from(actor, path, obs_dim: int, frame_stack: int = 1) -> None:
     """Start ``actor`` as the saved one at ``path``, whose observation is a prefix of this one's.
 
     The weights of the first layer for the new inputs (blocks appended after the saved
-    model's, such as ``coverage_map``) are zero, so the widened actor acts exactly as the
-    saved one until training changes them.
+    model's, such as ``coverage_map``, and with ``frame_stack`` > 1 the older frames: the
+    saved weights read the newest frame, the last of the stack) are zero, so the widened
+    actor acts exactly as the saved one until training changes them.
     """
     old, info = load_actor(path)
+    if info["frame_stack"] != 1:
+        raise SystemExit(f"--init {path}: a frame-stacked actor ({info['frame_stack']} frames) cannot be widened")
     n = info["obs_dim"]
-    if info["depth"] != len([m for m in actor.modules() if isinstance(m, nn.Linear)]) - 1 or n > obs_dim:
+    frame = obs_dim // frame_stack
+    at = obs_dim - frame  # the newest frame's first input
+    if info["depth"] != len([m for m in actor.modules() if isinstance(m, nn.Linear)]) - 1 or n > frame:
         raise SystemExit(f"--init {path}: its actor (obs {n}, depth {info['depth']}) does not fit this one")
     new_sd, old_sd = actor.state_dict(), old.state_dict()
     with torch.no_grad():
@@ -80,7 +89,7 @@ def widen_from(actor, path, obs_dim: int) -> None:
                 new_sd[key].copy_(w)
             elif w.ndim == 2 and new_sd[key].shape == (w.shape[0], obs_dim) and w.shape[1] == n:
                 new_sd[key].zero_()
-                new_sd[key][:, :n].copy_(w)
+                new_sd[key][:, at:at + n].copy_(w)
             else:
                 raise SystemExit(f"--init {path}: {key} has shape {tuple(w.shape)}, this actor's "
                                  f"{tuple(new_sd[key].shape)}: give the same --hidden and --depth")
@@ -91,7 +100,17 @@ def env_kwargs(args) -> dict:
     return {"area": args.area, "n_robots": args.robots, "sweep_radius": args.radius, "dt": args.dt,
             "max_cycles": args.max_cycles, "robot_sets": False, "team_ratio": args.team_ratio,
             "obs_blocks": list(args.obs_blocks), "coverage_grid": args.coverage_grid,
-            "collision_weight": args.collision_weight}
+            "collision_weight": args.collision_weight, "scarcity_cap": args.scarcity_cap,
+            "milestone_bonus": args.milestone_bonus, "time_penalty": args.time_penalty}
+
+
+def stacked(env, k: int):
+    """``env`` with each robot's last ``k`` observations in ``("robot", "observation")`` (k = 1: as it is)."""
+    if k == 1:
+        return env
+    key = (ROBOT, "observation")
+    # the root "_reset" (every robot ends together): CatFrames cannot pick among the nested ones
+    return TransformedEnv(env, CatFrames(N=k, dim=-1, in_keys=[key], out_keys=[key], reset_key="_reset"))
 
 
 def train(args) -> dict:
@@ -102,11 +121,12 @@ def train(args) -> dict:
                                       for i in range(args.envs)])
     else:
         env = torchrl_env(seed=args.seed, **env_kwargs(args))
+    env = stacked(env, args.frame_stack)
     obs_dim = env.observation_spec[ROBOT, "observation"].shape[-1]
     state_dim = env.observation_spec["state"].shape[-1]
     actor = make_actor(obs_dim, args.hidden, args.depth)
     if args.init:
-        widen_from(actor, args.init, obs_dim)
+        widen_from(actor, args.init, obs_dim, args.frame_stack)
     critic = TensorDictModule(StateCritic(state_dim, args.robots, args.hidden, args.depth),
                               in_keys=["state"], out_keys=[(ROBOT, "state_value")])
     collector = Collector(env, actor, frames_per_batch=args.frames_per_batch, total_frames=args.frames)
@@ -120,7 +140,7 @@ def train(args) -> dict:
     loss.make_value_estimator(ValueEstimators.GAE, gamma=args.gamma, lmbda=0.95)
     optim = torch.optim.Adam(loss.parameters(), lr=args.lr)
 
-    sizes = {"obs_dim": obs_dim, "hidden": args.hidden, "depth": args.depth}
+    sizes = {"obs_dim": obs_dim, "hidden": args.hidden, "depth": args.depth, "frame_stack": args.frame_stack}
     curve: list[dict] = []
     frames, minutes0 = 0, 0.0
     if args.init:  # the saved actor's own training comes first in the budget and the curve
@@ -237,6 +257,13 @@ def main(argv=None) -> dict:
     p.add_argument("--collision-weight", type=float, default=0.002,
                    help="reward lost per step in contact (the environment's default is 0.001; 0.005 made a "
                         "timid team, see the README)")
+    p.add_argument("--scarcity-cap", type=float, default=1.0,
+                   help="the area reward times min(cap, 1/(1-coverage)) (1: off; sweep_env.rewards)")
+    p.add_argument("--milestone-bonus", type=float, default=0.0,
+                   help="reward to every robot when the team reaches 90, 95, 99 %% coverage (0: off)")
+    p.add_argument("--time-penalty", type=float, default=0.0, help="reward lost by every robot every step (0: off)")
+    p.add_argument("--frame-stack", type=int, default=1,
+                   help="the actor reads each robot's last K observations (1: the current one only)")
     p.add_argument("--frames", type=int, default=2_000_000, help="frame budget (env steps)")
     p.add_argument("--minutes", type=float, default=0.0, help="wall-clock budget (0: none)")
     p.add_argument("--frames-per-batch", type=int, default=2000)

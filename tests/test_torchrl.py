@@ -313,3 +313,86 @@ def test_init_widens_a_saved_actor_to_a_longer_observation_acting_the_same(tmp_p
         mappo.widen_from(make_actor(10, 8, 2), tmp_path / "old.pt", 10)
     with pytest.raises(SystemExit, match="does not fit"):
         mappo.widen_from(make_actor(5, 16, 2), tmp_path / "old.pt", 5)
+
+
+def test_init_widens_a_saved_actor_to_stacked_frames_acting_on_the_newest(tmp_path):
+    from tensordict import TensorDict
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    from baselines.torchrl_policy import load_actor, make_actor, save_actor
+
+    mappo = _example()
+    torch.manual_seed(1)
+    old = make_actor(7, 16, 2)
+    save_actor(tmp_path / "old.pt", old, obs_dim=7, hidden=16, depth=2)
+    new = make_actor(20, 16, 2)  # two frames of 10 (the old 7 inputs and 3 new ones)
+    mappo.widen_from(new, tmp_path / "old.pt", 20, frame_stack=2)
+    x = torch.rand(4, 20)
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        a = old(TensorDict({("robot", "observation"): x[:, 10:17]}, [4]))["robot", "action"]
+        b = new(TensorDict({("robot", "observation"): x}, [4]))["robot", "action"]
+    assert torch.equal(a, b)
+    save_actor(tmp_path / "new.pt", new, obs_dim=20, hidden=16, depth=2, frame_stack=2)
+    assert load_actor(tmp_path / "new.pt")[1]["frame_stack"] == 2
+    with pytest.raises(SystemExit, match="frame-stacked"):
+        mappo.widen_from(make_actor(40, 16, 2), tmp_path / "new.pt", 40, frame_stack=2)
+    with pytest.raises(ValueError, match="frame_stack"):
+        save_actor(tmp_path / "odd.pt", make_actor(7, 16, 2), obs_dim=7, hidden=16, depth=2, frame_stack=2)
+
+
+def test_stacked_frames_in_training_and_in_the_harness_are_the_same(tmp_path):
+    """CatFrames in the example and TorchRLPolicy's own stack: last K observations, oldest first, the first repeated."""
+    from tensordict import TensorDict
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    from baselines.torchrl_policy import TorchRLPolicy, make_actor, save_actor
+    from sweep_env import torchrl_env
+
+    mappo = _example()
+    env = mappo.stacked(torchrl_env(**{**TINY, "max_cycles": 4}, seed=0), 3)
+    td = env.rollout(9, break_when_any_done=False)
+    obs = td["robot", "observation"]  # (9, robots, 3 * d)
+    d = obs.shape[-1] // 3
+    plain = obs[..., 2 * d:]  # the newest frame: the environment's own observation
+    starts = [0, 4, 8]  # episodes of 4 steps, auto-reset
+    for t in range(9):
+        s = max(u for u in starts if u <= t)
+        want = torch.cat([plain[max(s, t - 2)], plain[max(s, t - 1)], plain[t]], dim=-1)
+        assert torch.equal(obs[t], want), t
+    # the harness policy stacks the same way
+    sweep = SweepEnv(**TINY)
+    dim = sweep.observation_space("robot_0").shape[0]
+    torch.manual_seed(0)
+    actor = make_actor(3 * dim, 16, 1)
+    save_actor(tmp_path / "s.pt", actor, obs_dim=3 * dim, hidden=16, depth=1, frame_stack=3)
+    policy = TorchRLPolicy(tmp_path / "s.pt")
+    for episode in range(2):
+        o, _ = sweep.reset(seed=episode)
+        policy.reset(sweep)
+        past = []
+        for _ in range(3):
+            past = [o] * 3 if not past else [*past[1:], o]
+            rows = torch.as_tensor(np.stack([np.concatenate([p[a] for p in past]) for a in sorted(o)]))
+            with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+                want = actor(TensorDict({("robot", "observation"): rows}, [len(o)]))["robot", "action"].numpy()
+            got = policy.act(o)
+            np.testing.assert_array_equal(np.stack([got[a] for a in sorted(o)]), want)
+            o, *_ = sweep.step(got)
+
+
+def test_mappo_with_stacked_frames_and_finishing_rewards_is_scored_by_the_harness(tmp_path):
+    from baselines.episode import RunSpec, run_episode
+    from baselines.torchrl_policy import load_actor
+
+    mappo = _example()
+    model = tmp_path / "fs.pt"
+    out = mappo.main(["--frames", "120", "--frames-per-batch", "120", "--minibatch", "60", "--epochs", "1",
+                      "--max-cycles", "20", "--robots", "2", "--area", "cross", "--hidden", "16", "--frame-stack", "2",
+                      "--scarcity-cap", "10", "--milestone-bonus", "0.1", "--time-penalty", "0.001",
+                      "--save", str(model), "--quiet"])
+    assert out["frames"] == 120
+    _, info = load_actor(model)
+    assert info["frame_stack"] == 2 and info["meta"]["env_kwargs"]["scarcity_cap"] == 10
+    rec = run_episode(RunSpec("torchrl", "l_room", n_robots=3, seed=0, max_time=2.0,
+                              policy_kwargs={"model": str(model)}))
+    assert rec["status"] == "ok" and 0 < rec["coverage"] < 1
