@@ -35,8 +35,12 @@ def arc_lengths(c: np.ndarray) -> np.ndarray:
     >>> arc_lengths(np.array([[0.0, 0.0], [3.0, 4.0], [3.0, 5.0]])).tolist()
     [0.0, 5.0, 6.0]
     """
-    d = c[1:] - c[:-1]
-    return np.concatenate([[0.0], np.cumsum(np.hypot(d[:, 0], d[:, 1]))])
+    # (called thousands of times on short pieces: one output array, no concatenation)
+    out = np.zeros(max(len(c), 1))
+    if len(c) > 1:
+        d = c[1:] - c[:-1]
+        np.cumsum(np.hypot(d[:, 0], d[:, 1]), out=out[1:])
+    return out
 
 
 def _substring(c: np.ndarray, cum: np.ndarray, a: float, b: float) -> np.ndarray:

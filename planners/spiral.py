@@ -576,6 +576,17 @@ class _Cutter:
         self.last_new = new
         return True
 
+    def _stamp(self, vertex) -> tuple:
+        own = {t for *_, t in self.h.edges(vertex, data="_tok")}
+        return tuple(sorted(self.version.get(t, 0) for t in own)), self.h.degree(vertex)
+
+    def stale(self, vertex) -> bool:
+        """Whether :meth:`current` would recompute the options at ``vertex``."""
+        if vertex not in self.h:
+            return False
+        hit = self.cache.get(vertex)
+        return hit is None or hit[0] != self._stamp(vertex)
+
     def current(self, vertex, estimate: bool = True) -> list:
         """The options at ``vertex``, recomputed when a path at it changed (a cut nearby changes only
         their losses, which are measured again before a cut is made). Without ``estimate`` a
@@ -583,8 +594,7 @@ class _Cutter:
         h = self.h
         if vertex not in h:
             return []
-        own = {t for *_, t in h.edges(vertex, data="_tok")}
-        stamp = (tuple(sorted(self.version.get(t, 0) for t in own)), h.degree(vertex))
+        stamp = self._stamp(vertex)
         hit = self.cache.get(vertex)
         if hit is None or hit[0] != stamp:
             if estimate or hit is None:
@@ -700,6 +710,8 @@ def _cut_rounds(cutter: _Cutter, budget: float, rounds: int, repairs) -> int:
                 touched += [vertex, cutter.last_new]
                 cut_done.add(vertex)
         batch = cutter.refresh(sorted(set(touched)))
+        # the options the cuts made stale, estimated in one batch (as one by one: each vertex's alone)
+        cutter.refresh([v for v in cands if v not in cut_done and v not in batch and cutter.stale(v)])
         batch.update({v: m for v in cands if v not in cut_done and v not in batch and (m := cutter.current(v))})
         if not touched or not batch:
             break
