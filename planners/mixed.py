@@ -67,6 +67,7 @@ import dataclasses
 import functools
 import time
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import networkx as nx
 import numpy as np
@@ -75,6 +76,7 @@ import shapely.ops
 from shapely.geometry import LineString, Polygon, box
 
 from areas import QUAD_SEGS, free_parts, free_space
+from areas.checks import check_fraction, check_int, check_number
 
 from .contours import contour_rings, polygon_rings
 from .graph import build_graph
@@ -123,6 +125,19 @@ class _ClassPlan:
     pieces: list
     time: float
     target_area: float
+
+
+class _Candidate(NamedTuple):
+    """One layout's best plan of the classes, before it is assembled into a Plan (:func:`_assemble`)."""
+
+    time: float  # its makespan without waits
+    shares: list  # each class's share of the ground (the band: of the target area)
+    cuts: list  # the strips' cut positions (none for the band)
+    plans: list  # per class, its _ClassPlan
+    layout: object  # which class sweeps each strip (list of class indices), or "band"
+    repairs: Repairs
+    name: str  # the layout's name: one of ALL_LAYOUTS
+    band_length: float | None = None
 
 
 class _NothingToSweep(ValueError):
@@ -496,7 +511,8 @@ def _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds):
         length = float(sum(a.length for a in arcs))
         rounds.append({"layout": "band", "band_length": length, "gaps_left_out": drops, "class_times": times})
         areas_ = np.array([p.target_area for p in plans])
-        tried[key] = (float(max(times)), (areas_ / areas_.sum()).tolist(), [], plans, "band", own_repairs, length)
+        tried[key] = _Candidate(float(max(times)), (areas_ / areas_.sum()).tolist(), [], plans, "band", own_repairs,
+                                "band", length)
 
     # each ring with marks leaves out at least one gap: fewer drops than rings would repeat that plan
     for i, drops in enumerate(sorted({min(max(d, len(marks)), max(n_gaps, 1)) for d in range(1, BAND_DROPS + 1)})):
@@ -507,13 +523,13 @@ def _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds):
         if not tried:
             break
         step *= 0.5
-        m0, d0 = min(tried, key=lambda key: tried[key][0])
+        m0, d0 = min(tried, key=lambda key: tried[key].time)
         run(m0 - step, d0)
         run(m0 + step, d0)
     # the best of each number of gaps: the waits differ much between them (they are added later)
     best = {}
     for (_, drops), b in tried.items():
-        if drops not in best or b[0] < best[drops][0]:
+        if drops not in best or b.time < best[drops].time:
             best[drops] = b
     return [best[d] for d in sorted(best)]
 
@@ -572,8 +588,13 @@ def plan_mixed(
         With ``radii`` and ``speeds`` set; ``plan.times`` are the robots' planned
         times; ``plan.tours`` one tour per class (largest radius first);
         ``plan.diagnostics``: ``"coverage"`` of ``coverable_region(area, min(radii))``,
-        ``"capability_bound"``, ``"time_over_bound"``, the classes' ``"shares"``,
-        ``"class_times"``, ``"cuts"`` and ``"rounds"`` (each round's shares and times).
+        ``"capability_bound"``, ``"time_over_bound"`` (with ``robot_radius``: waits included,
+        the cut's alone in ``"time_over_bound_without_waits"``, and ``"conflicts"``),
+        ``"corner_bound"``, the layout kept (``"layout_name"``, one of :data:`ALL_LAYOUTS`;
+        ``"layout"``, which class sweeps each strip, or ``"band"``; ``"band_length"`` for
+        the band), the classes' ``"shares"``, ``"class_times"``, ``"cuts"`` (none for the
+        band) and ``"rounds"`` (each layout round tried: the strips' shares, cuts and
+        times, the band's length, gaps left out and times).
 
     Examples
     --------
@@ -591,10 +612,10 @@ def plan_mixed(
     st = check_starts(starts, k)
     clearance = check_clearance(start_clearance, r_min)
     speeds, cm = check_team_speeds(speeds, k, cost_model, speed, turn_rate)
-    if isinstance(coverage, bool) or not isinstance(coverage, (int, float)) or not 0 < coverage <= 1:
-        raise ValueError(f"coverage must be a fraction in (0, 1], got {coverage!r}")
-    if isinstance(iterations, bool) or not isinstance(iterations, int) or iterations < 1:
-        raise ValueError(f"iterations must be an int >= 1, got {iterations!r}")
+    coverage = check_fraction(coverage, "coverage")
+    iterations = check_int(iterations, "iterations", minimum=1)
+    if robot_radius is not None:
+        robot_radius = check_number(robot_radius, "robot_radius", minimum=0.0)
     if layouts is None:
         layouts = ALL_LAYOUTS
     if isinstance(layouts, str) or not hasattr(layouts, "__iter__") or not layouts or \
@@ -641,8 +662,8 @@ def plan_mixed(
             times = np.array([p.time for p in plans])
             rounds.append({"layout": layout, "shares": shares.tolist(), "cuts": cuts,
                            "class_times": times.tolist()})
-            if best is None or times.max() < best[0]:
-                best = (float(times.max()), shares, cuts, plans, layout, own_repairs)
+            if best is None or times.max() < best.time:
+                best = _Candidate(float(times.max()), shares, cuts, plans, layout, own_repairs, kind)
             held = sorted(set(layout))  # the classes with strips: only their shares move
             if len(layout) == 1 or times[held].max() <= times[held].min() * (1 + 1e-3):
                 break
@@ -658,14 +679,16 @@ def plan_mixed(
     if not bests:
         raise ValueError(f"no layout of {list(layouts)} leaves every radius something to sweep ({skipped}); "
                          f"try more layouts")
+    # the corner bound depends on the classes only, not on the layout: once for every plan assembled
     assemble = functools.partial(_assemble, parts_left=parts_left, classes=classes, k=k, r_min=r_min, cm=cm,
                                  poly=poly, speeds=speeds, radii=radii, st=st, cov_min=cov_min, v=v,
-                                 clearance=clearance, axis=axis, rounds=rounds, timings=timings, t_start=t_start)
+                                 clearance=clearance, axis=axis, rounds=rounds, timings=timings, t_start=t_start,
+                                 corner_bound=_corner_bound(classes, cov_min, cm, v))
     if robot_radius is None:
-        return assemble(min(bests, key=lambda b: b[0]))
+        return assemble(min(bests, key=lambda b: b.time))
     from .conflicts import resolve_conflicts
 
-    resolved = [_with_waits(resolve_conflicts(assemble(b), float(robot_radius))) for b in bests]
+    resolved = [_with_waits(resolve_conflicts(assemble(b), robot_radius)) for b in bests]
     return min(resolved, key=lambda p: (p.diagnostics["conflicts"]["left"], max(p.times)))
 
 
@@ -678,10 +701,10 @@ def _with_waits(plan: Plan) -> Plan:
     return dataclasses.replace(plan, diagnostics=d)
 
 
-def _assemble(best, *, parts_left, classes, k, r_min, cm, poly, speeds, radii, st, cov_min, v, clearance, axis,
-              rounds, timings, t_start) -> Plan:
+def _assemble(best: _Candidate, *, parts_left, classes, k, r_min, cm, poly, speeds, radii, st, cov_min, v,
+              clearance, axis, rounds, timings, t_start, corner_bound: float) -> Plan:
     """The plan of one layout's best round (its paths, coverage and diagnostics)."""
-    _, shares, cuts, plans, layout, repairs, *band = best
+    shares, cuts, plans, repairs = best.shares, best.cuts, best.plans, best.repairs
     count(repairs, "mixed.free_part_left", parts_left)
     paths, l1, l2, turn = [LineString()] * k, [0.0] * k, [0.0] * k, [0.0] * k
     for cl, cp in zip(classes, plans, strict=True):
@@ -704,14 +727,15 @@ def _assemble(best, *, parts_left, classes, k, r_min, cm, poly, speeds, radii, s
         "coverage": 1.0 - uncovered / cov_a if cov_a > 0 else 1.0,
         "capability_bound": bound,
         "time_over_bound": max(plan.times) / bound if bound > 0 else None,
-        "corner_bound": _corner_bound(classes, cov_min, cm, v),
+        "corner_bound": corner_bound,
         "classes": [{"radius": cl.radius, "robots": cl.members} for cl in classes],
         "start_clearance": clearance,
         "shares": list(map(float, shares)),
         "cuts": list(map(float, cuts)),
         "cut_axis": "xy"[axis],
-        "layout": layout,
-        "band_length": band[0] if band else None,
+        "layout": best.layout,
+        "layout_name": best.name,
+        "band_length": best.band_length,
         "class_times": [cp.time for cp in plans],
         "rounds": rounds,
         "repairs": repairs.as_dict(),

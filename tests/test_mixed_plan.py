@@ -293,7 +293,8 @@ def test_mixed_radii_within_1_3_of_the_capability_bound(mixed_plans, case):
                                                                            zip(case[1], v, strict=True))
     assert plan.diagnostics["capability_bound"] == pytest.approx(bound, rel=1e-9)
     assert max(plan.times) <= 1.3 * bound  # waits included
-    assert plan.diagnostics["layout"] == "band"
+    assert plan.diagnostics["layout"] == "band" and plan.diagnostics["layout_name"] == "band"
+    assert plan.diagnostics["band_length"] > 0 and plan.diagnostics["cuts"] == []
 
 
 def test_the_corner_bound_is_a_lower_bound(mixed_plans):
@@ -320,7 +321,7 @@ def test_a_map_without_corners_gets_a_band_from_its_ring_start():
     for path, r in zip(plan.paths, (15.0, 10.0), strict=True):
         assert not path.is_empty and path.within(free_space(disc, r).buffer(1e-6 * r))
     # the corners layout leaves the narrow robot nothing there: skipped, and alone a clear error
-    assert plan.diagnostics["layout"] != [0]
+    assert plan.diagnostics["layout"] != [0] and plan.diagnostics["layout_name"] != "corners"
     with pytest.raises(ValueError, match="no layout of \\['corners'\\] leaves every radius something to sweep"):
         plan_mixed(disc, [15.0, 10.0], layouts=["corners"])
     with pytest.raises(ValueError, match="layouts must be a non-empty sequence"):
@@ -505,3 +506,25 @@ def test_planned_starts_of_a_mixed_team_are_its_plans_path_starts():
     for p, r in zip(pts, (15.0, 15.0, 10.0), strict=True):  # each where its own disc's paths begin
         assert free_space(sim.area, r).buffer(1e-6).contains(shapely.Point(p))
     env.close()
+
+
+@pytest.mark.parametrize("kwargs, error, match", [({"robot_radius": -1.0}, ValueError, "robot_radius"),
+                                                   ({"robot_radius": "9"}, TypeError, "robot_radius"),
+                                                   ({"coverage": 1.5}, ValueError, "coverage must be a fraction"),
+                                                   ({"coverage": "all"}, TypeError, "coverage"),
+                                                   ({"iterations": 0}, ValueError, "iterations must be >= 1"),
+                                                   ({"iterations": 2.0}, TypeError, "iterations")])
+def test_plan_mixed_checks_its_options_before_planning(kwargs, error, match):
+    from planners.mixed import plan_mixed
+
+    with pytest.raises(error, match=match):
+        plan_mixed(box(0, 0, 200, 100), [15.0, 10.0], **kwargs)
+
+
+def test_plan_mixed_names_the_strip_layout_it_kept():
+    from planners.mixed import LAYOUTS, plan_mixed
+
+    plan = plan_mixed(box(0, 0, 200, 100), [15.0, 10.0], iterations=1, layouts=("end",))
+    assert plan.diagnostics["layout_name"] == "end" and plan.diagnostics["layout"] == [0, 1]
+    assert plan.diagnostics["band_length"] is None and len(plan.diagnostics["cuts"]) == 1
+    assert set(LAYOUTS) == {"ends", "end", "corners"}
