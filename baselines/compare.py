@@ -597,6 +597,8 @@ def main(argv=None) -> int:
         parser.error("the sb3 policy needs --sb3-model FILE")
     if "torchrl" in args.policies and not args.torchrl_model:
         parser.error("the torchrl policy needs --torchrl-model FILE")
+    if args.plan_method is not None and "planned" not in args.policies:
+        parser.error("--plan-method is the planned team's option: add planned to --policies")
     policy_kwargs = {"sb3": {"model": args.sb3_model}} if args.sb3_model else {}
     if args.torchrl_model:
         policy_kwargs["torchrl"] = {"model": args.torchrl_model}

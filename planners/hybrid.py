@@ -91,8 +91,9 @@ def _rotate(geom, c: float, s: float):
 
 
 def _rows(region, ground, radius: float, angle: float):
-    """The lanes in the frame turned by ``-angle`` (lanes along x), one list of ``(x0, x1)`` per row,
-    and the rows' y; each lane trimmed to where its strip holds ``ground``."""
+    """The lanes in the frame turned by ``-angle`` (lanes along x): the rows' y, one list of ``(x0, x1)``
+    per row, each lane trimmed to where its strip holds ``ground``, the turn ``(cos, sin)`` and ``region``
+    in that frame."""
     c, s = math.cos(angle), math.sin(angle)
     reg, gr = _rotate(region, c, -s), _rotate(ground, c, -s)
     _, y0, _, y1 = gr.bounds
@@ -116,7 +117,7 @@ def _rows(region, ground, radius: float, angle: float):
             hx0, _, hx1, _ = held.bounds
             spans.append((max(px0, hx0), min(px1, hx1)))
         out.append(sorted(spans))
-    return ys, out, (c, s)
+    return ys, out, (c, s), reg
 
 
 def lanes(region, ground, radius: float, angle: float) -> list[LineString]:
@@ -136,8 +137,7 @@ def lanes(region, ground, radius: float, angle: float) -> list[LineString]:
     """
     if ground.is_empty:
         return []
-    ys, rows, (c, s) = _rows(region, ground, radius, angle)
-    reg = _rotate(region, c, -s)
+    ys, rows, (c, s), reg = _rows(region, ground, radius, angle)
     shapely.prepare(reg)
     out: list[list] = []
     chain: list | None = None
@@ -237,8 +237,8 @@ def hybrid_paths(free_part, radius: float, *, n_rings: int = 1, spacing: float |
     Raises
     ------
     TypeError, ValueError
-        For a radius that is not a number > 0, ``n_rings`` not an integer >= 1, or a spacing
-        outside (0, 2r].
+        For a radius that is not a number > 0, ``n_rings`` not an integer >= 1, a spacing
+        outside (0, 2r], or an angle that is not a finite number.
 
     Examples
     --------
@@ -255,6 +255,8 @@ def hybrid_paths(free_part, radius: float, *, n_rings: int = 1, spacing: float |
     s = 2.0 * radius if spacing is None else check_number(spacing, "spacing", positive=True)
     if s > 2.0 * radius * (1 + 1e-12):
         raise ValueError(f"spacing must be in (0, 2r] = (0, {2 * radius:g}], got {spacing!r}")
+    if angle is not None:
+        angle = check_number(angle, "angle", positive=False)
     rings = contour_rings(free_part, s, max_rings=n_rings)
     region, ground = interior(free_part, radius, n_rings, s)
     out = list(rings)

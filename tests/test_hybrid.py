@@ -180,6 +180,9 @@ def test_compare_cli_refuses_an_unknown_plan_method(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["--plan-method", "rings", "--policies", "planned"])
     assert exc.value.code == 2 and "--plan-method" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:  # an option no team of the run would use
+        main(["--plan-method", "hybrid", "--policies", "bounce"])
+    assert exc.value.code == 2 and "add planned to --policies" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("kwargs, error, match", [({"n_rings": 0}, ValueError, "n_rings"),
@@ -189,3 +192,10 @@ def test_compare_cli_refuses_an_unknown_plan_method(capsys):
 def test_hybrid_paths_checks_its_arguments(kwargs, error, match):
     with pytest.raises(error, match=match):
         hybrid_paths(box(0, 0, 100, 60), 10.0, **kwargs)
+
+
+@pytest.mark.parametrize("angle, error", [("0", TypeError), (float("nan"), ValueError), (True, TypeError)])
+def test_hybrid_paths_checks_its_angle(angle, error):
+    with pytest.raises(error, match="angle"):
+        hybrid_paths(box(0, 0, 100, 60), 10.0, angle=angle)
+    assert len(hybrid_paths(box(0, 0, 100, 60), 10.0, angle=-0.5)) == 2  # any finite direction is a direction
