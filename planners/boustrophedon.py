@@ -60,7 +60,7 @@ from planners.inputs import (
 from planners.plan import PathPiece, Plan, Tour
 from planners.repairs import Repairs
 from planners.split import robot_path, split_tour
-from planners.starts import check_clearance
+from planners.starts import body_radius, check_clearance
 from planners.visibility import FreeSpaceRouter
 
 __all__ = ["plan_boustrophedon", "sweep_segments", "boustrophedon_cells"]
@@ -779,8 +779,7 @@ def plan_boustrophedon(
     )
     if avoid_conflicts and k > 1:
         t = time.perf_counter()
-        body = robot_radius if robot_radius is not None else clearance if clearance > 0 else 0.6 * r
-        plan = resolve_conflicts(plan, float(body))
+        plan = resolve_conflicts(plan, body_radius(robot_radius, clearance, r))
         timings["conflicts"] = time.perf_counter() - t
     return plan_to_map(plan, frame)
 

@@ -43,11 +43,30 @@ from areas.checks import check_number
 
 from .visibility import FreeSpaceRouter
 
-__all__ = ["Entries", "check_clearance", "enter_free_space"]
+__all__ = ["BODY_FACTOR", "Entries", "body_radius", "check_clearance", "enter_free_space"]
+
+#: The environment's default body radius as a fraction of the sweep radius (``sweep_env``'s
+#: ``robot_radius`` default, ``0.6 * sweep_radius``): the body a plan keeps apart when told none.
+BODY_FACTOR = 0.6
 
 #: Spacing of the free-space boundary points a routed entry may end at, as a fraction of r
 #: (the last leg is then straightened onto the nearest point of the free space).
 _ENTRY_SAMPLING = 0.25
+
+
+def body_radius(robot_radius, clearance: float, radius: float) -> float:
+    """The body radius a planner keeps apart (:func:`planners.conflicts.resolve_conflicts`): ``robot_radius``
+    if given, else the checked ``clearance`` if it is > 0 (the body's own radius, by its meaning), else
+    :data:`BODY_FACTOR` times the (smallest) sweep radius, the environment's default body.
+
+    Examples
+    --------
+    >>> body_radius(None, 0.0, 15.0), body_radius(None, 8.0, 15.0), body_radius(4, 8.0, 15.0)
+    (9.0, 8.0, 4.0)
+    """
+    if robot_radius is not None:
+        return check_number(robot_radius, "robot_radius", minimum=0.0)
+    return float(clearance) if clearance > 0 else BODY_FACTOR * float(radius)
 
 
 def check_clearance(start_clearance, radius: float) -> float:
