@@ -85,20 +85,26 @@ def _child(extra_env: dict, steps: int) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+def _cpu_with_children() -> float:
+    """CPU seconds of this process and of its children that have ended (the build runs in a child)."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
 def build(steps: int = 40, verify: bool = True) -> dict:
     """Compile the workload's kernels for the generic CPU and write
     :data:`~sweep_env.kernel_cache.PREBUILT`; with ``verify``, run the workload again
     with an empty numba cache and report what it loaded and compiled."""
     from . import kernel_cache
 
-    t0 = time.process_time()
+    t0 = _cpu_with_children()
     with tempfile.TemporaryDirectory(prefix="sweep-build-") as tmp:
         parts, cache = os.path.join(tmp, "parts"), os.path.join(tmp, "numba")
         os.makedirs(parts)
         _child({"NUMBA_CPU_NAME": "generic", "NUMBA_CPU_FEATURES": "", "NUMBA_CACHE_DIR": cache,
                 kernel_cache.BUILD_ENV: parts}, steps)
         head = kernel_cache.write_prebuilt(parts)
-    head["build_cpu_s"] = time.process_time() - t0  # the parent's share; the child's is in wall time
+    head["build_cpu_s"] = _cpu_with_children() - t0  # this process and the build child (the compiles)
     if verify:
         with tempfile.TemporaryDirectory(prefix="sweep-verify-") as cache:
             head["verify"] = _child({"NUMBA_CACHE_DIR": cache}, steps)
@@ -116,7 +122,7 @@ def main(argv=None) -> None:
 
     print(f"{PREBUILT}: {head['n_entries']} kernel signatures, {os.path.getsize(PREBUILT) / 2**20:.2f} MiB, "
           f"numba {head['numba']}, Python {head['python']}, target {head['magic']}, "
-          f"{time.perf_counter() - t0:.0f} s wall")
+          f"{time.perf_counter() - t0:.0f} s wall, {head['build_cpu_s']:.0f} CPU s to build")
     if "verify" in head:
         v = head["verify"]
         print(f"fresh numba cache, same workload: {v['loaded_prebuilt']} loaded prebuilt, {v['compiled']} compiled "
