@@ -15,11 +15,12 @@ import time
 __all__ = ["median_time"]
 
 
-def median_time(fn, repeats: int):
-    """``(median seconds over repeats, fn's last result)`` of calling ``fn()`` ``repeats`` times."""
+def median_time(fn, repeats: int, clock=time.perf_counter):
+    """``(median seconds over repeats, fn's last result)`` of calling ``fn()`` ``repeats`` times, timed
+    by ``clock`` (wall time by default; ``time.process_time`` for CPU time on a loaded machine)."""
     times, out = [], None
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         out = fn()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return statistics.median(times), out
