@@ -12,8 +12,9 @@ the process's CPU time (the machine is shared: compare methods within one run).
 
 With ``--check`` it exits 1 unless the README's claims hold: the geometric mean of
 T / area bound of the contour planner over the built-in maps at r = 15 is at most
-1.25, every plan sweeps at least 99.95 % of the coverable area, and none needed a
-geometry repair.
+1.25, every plan sweeps at least 99.95 % of the coverable area, none needed a
+geometry repair, and (when both ran) no hybrid tour is longer than the paper's on the same
+map and radius.
 
 The area bound is (coverable - pi r^2) / (2r): a disc sweeps at most 2r of new
 area per unit length, so no tour is shorter. The C-space edge (the boundary of
@@ -186,6 +187,12 @@ def check(rows) -> list[str]:
             failed.append(f"{where}: coverage {row['coverage']:.5f} < {MIN_COVERAGE}")
         if row["repairs"]:
             failed.append(f"{where}: geometry repairs {row['repairs']}")
+    # the hybrid keeps the paper's layout where it is shorter, so its tour is never the longer one
+    paper = {(row["map"], row["radius"]): row["T"] for row in rows if row["planner"] == "contour" and "T" in row}
+    for row in rows:
+        key = (row["map"], row["radius"])
+        if row["planner"] == "hybrid" and "T" in row and key in paper and row["T"] > paper[key] * (1 + 1e-12):
+            failed.append(f"{key[0]} r = {key[1]:g}: hybrid T {row['T']:.1f} > the paper's {paper[key]:.1f}")
     return failed
 
 
