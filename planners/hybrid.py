@@ -212,7 +212,7 @@ def lane_cost(lines, radius: float) -> float:
 
 
 def hybrid_paths(free_part, radius: float, *, n_rings: int = 1, spacing: float | None = None,
-                 angle: float | None = None) -> list[LineString]:
+                 angle: float | None = None, repairs=None) -> list[LineString]:
     """The headland rings and the interior's lanes of one connected part of the free space.
 
     Parameters
@@ -228,6 +228,9 @@ def hybrid_paths(free_part, radius: float, *, n_rings: int = 1, spacing: float |
     angle : float, optional
         The lanes' direction in radians; by default each connected piece of the
         interior takes the one of :func:`candidate_angles` with the least :func:`lane_cost`.
+    repairs : planners.repairs.Repairs, optional
+        Counts the fallbacks of the medial axes tried (``"medial.voronoi_snap"``,
+        :func:`planners.medial.medial_axis`).
 
     Returns
     -------
@@ -270,7 +273,7 @@ def hybrid_paths(free_part, radius: float, *, n_rings: int = 1, spacing: float |
         if core.area <= MEDIAL_CORE * piece.area:
             # (nearly) thin: its medial axis sweeps it in one pass; what it leaves costs spurs, about
             # its area / r (there and back), which the leftover paths of generate_paths then drive
-            axis = medial_axis(piece, step=radius / 4.0)
+            axis = medial_axis(piece, step=radius / 4.0, repairs=repairs)
             if axis:
                 swept = shapely.union_all(shapely.buffer(np.asarray(axis, dtype=object), radius,
                                                          quad_segs=QUAD_SEGS))

@@ -199,3 +199,24 @@ def test_hybrid_paths_checks_its_angle(angle, error):
     with pytest.raises(error, match="angle"):
         hybrid_paths(box(0, 0, 100, 60), 10.0, angle=angle)
     assert len(hybrid_paths(box(0, 0, 100, 60), 10.0, angle=-0.5)) == 2  # any finite direction is a direction
+
+
+def test_hybrid_paths_counts_the_medial_axis_fallback(monkeypatch):
+    # l_room at r = 15: the interior the C-space edge leaves is a strip 2r wide, also tried with its medial
+    # axis; a Voronoi diagram GEOS cannot build is built again with snapped sites, and that is counted
+    from planners.repairs import Repairs
+
+    original = shapely.voronoi_polygons
+
+    def refuse_unsnapped(sites, tolerance=0.0, **kw):
+        if tolerance == 0.0:
+            raise shapely.errors.GEOSException("Edge direction cannot be determined")
+        return original(sites, tolerance=tolerance, **kw)
+
+    part = free_space(builtin_map("l_room"), R)
+    plain = hybrid_paths(part, R)
+    monkeypatch.setattr(shapely, "voronoi_polygons", refuse_unsnapped)
+    repairs = Repairs()
+    snapped = hybrid_paths(part, R, repairs=repairs)
+    assert repairs.as_dict().get("medial.voronoi_snap", 0) >= 1
+    assert len(snapped) == len(plain)  # the same layout, from the snapped diagram
