@@ -10,6 +10,7 @@ import tempfile
 import textwrap
 import zlib
 
+import pytest
 from numba.core import serialize
 
 from sweep_env import kernel_cache
@@ -36,8 +37,8 @@ EPISODE = textwrap.dedent("""
 """)
 
 
-def _episode(cache_dir, **env):
-    out = subprocess.run([sys.executable, "-c", EPISODE], cwd=ROOT, capture_output=True, text=True, check=True,
+def _episode(cache_dir, _code=EPISODE, **env):
+    out = subprocess.run([sys.executable, "-c", _code], cwd=ROOT, capture_output=True, text=True, check=True,
                          env={**os.environ, "PYTHONPATH": ROOT, "NUMBA_CACHE_DIR": str(cache_dir),
                               "SWEEP_ENV_BACKGROUND_COMPILE": "0", **env})
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -111,3 +112,20 @@ def test_a_compile_the_file_does_not_serve_is_counted_and_logged(tmp_path, monke
     assert kernel_cache.stats()["compiled"] == before + 1
     assert any("compiling numba kernels" in r.getMessage() and "not among the prebuilt" in r.getMessage()
                for r in caplog.records)
+
+
+#: The same short episode with every optional observation block: each kernel it needs must ship prebuilt.
+EVERY_BLOCK = EPISODE.replace('n_robots=5, max_cycles=60)',
+                              'n_robots=5, max_cycles=60, obs_blocks=(*sweep_env.observations.BLOCK_NAMES,))')
+
+
+@pytest.mark.xfail(strict=False, reason="review3: sweep_env/coverage_map.py's two numba kernels (_fractions, "
+                   "_offsets) are not adopted by kernel_cache, not in SOURCES and not in build_cache.WORKLOAD: a fresh "
+                   "cache compiles them (about 3.5 CPU s) and kernel_cache.stats() does not count it. Remove this mark "
+                   "when the prebuilt file holds them")
+def test_a_fresh_numba_cache_compiles_nothing_with_every_observation_block(tmp_path):
+    assert "BLOCK_NAMES" in EVERY_BLOCK
+    out = _episode(tmp_path, _code=EVERY_BLOCK)
+    assert out["stats"]["compiled"] == 0 and out["stats"]["prebuilt_status"] == "ok"
+    # what numba compiled and saved itself, counted or not (a kernel module that kernel_cache does not adopt)
+    assert sorted(p.name for p in tmp_path.rglob("*.nbi")) == []
