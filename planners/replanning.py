@@ -59,6 +59,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from bisect import bisect_right
 from numbers import Integral
 from typing import NamedTuple
 
@@ -558,34 +559,45 @@ def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router
                                                     cost_prv + d[:, np.maximum(ch.prv, 0)], -np.inf),
                                            axis=1)
     n = len(ch.arcs)
-
-    def extend(j, a, M):
-        s = ch.nxt[a]
-        if s >= n:
-            return n - 1  # nothing left to sweep from a on
-        budget = M - offsets[j]
-        if budget < 0:
-            return a
-        cj = chains[j]
-        b1 = int(cj.cost_prv.searchsorted(budget + cj.cost[s] - d[j, s], side="right")) - 1
-        b2 = int(reach_back[j].searchsorted(budget + cj.cost[s], side="right")) - 1
-        return max(a, b1, b2)
+    # the dynamic programme below runs some 60 times per re-plan: plain lists and bisect (the same
+    # comparisons as numpy's searchsorted(side="right"), in a fraction of its per-call time)
+    nxt, last_work = ch.nxt.tolist(), ch.last_work
+    cost_lists = [c.cost.tolist() for c in chains]
+    d_lists = d.tolist()
+    prv_lists = [c.cost_prv.tolist() for c in chains]
+    back_lists = reach_back.tolist()
+    off = offsets.tolist()
+    bits = [1 << j for j in range(m)]
 
     def solve(M):
         """The farthest reach of each subset of survivors and who went last, and a subset that reaches
         the last sweeping point (None when M is too small)."""
-        reach = np.full(1 << m, -1, np.int64)
-        choice = np.full(1 << m, -1, np.int64)
+        reach = [-1] * (1 << m)
+        choice = [-1] * (1 << m)
         reach[0] = 0
+        budgets = [M - o for o in off]
         for mask in range(1 << m):  # a subset comes after all of its own subsets
-            a = int(reach[mask])
+            a = reach[mask]
             if a < 0:
                 continue
-            if a >= ch.last_work:
+            if a >= last_work:
                 return reach, choice, mask  # the others stay idle
+            s = nxt[a]
             for j in range(m):
-                if not mask >> j & 1 and (b := extend(j, a, M)) > reach[mask | 1 << j]:
-                    reach[mask | 1 << j], choice[mask | 1 << j] = b, j
+                bit = bits[j]
+                if mask & bit:
+                    continue
+                # survivor j's farthest reach from a for makespan M
+                if s >= n:
+                    b = n - 1  # nothing left to sweep from a on
+                elif budgets[j] < 0:
+                    b = a
+                else:
+                    cs = cost_lists[j][s]
+                    b = max(a, bisect_right(prv_lists[j], budgets[j] + cs - d_lists[j][s]) - 1,
+                            bisect_right(back_lists[j], budgets[j] + cs) - 1)
+                if b > reach[mask | bit]:
+                    reach[mask | bit], choice[mask | bit] = b, j
         return None
 
     # every survivor's cost is at least its head's, and all of them together at least the sweeping
