@@ -325,11 +325,13 @@ class _Prices:
             pts.append(shapely.get_coordinates(shapely.line_interpolate_point(geom, np.linspace(0, geom.length,
                                                                                                  n + 1))))
         self.samples = np.vstack(pts)
-        self.tree = shapely.STRtree(shapely.points(self.samples))
         self.dist = router.distances(sources, self.samples)
 
     def lengths(self, rows, points: np.ndarray) -> np.ndarray:
-        q = self.tree.query_nearest(shapely.points(points), all_matches=False)[1]
+        # the nearest sample of each point (a dense comparison: the few hundred samples and thousand points of a
+        # re-plan take less time so than as an STRtree query)
+        q = np.argmin((points[:, None, 0] - self.samples[None, :, 0]) ** 2
+                      + (points[:, None, 1] - self.samples[None, :, 1]) ** 2, axis=1)
         out = None
         # the nearest sample and its neighbours along the work (each d(q') + |p - q'| bounds the length from
         # above: the least of them is the tightest, about twice as close as the nearest's alone between two)
