@@ -53,8 +53,11 @@ class BounceWalk:
             if infos and infos[a]["collided"]:
                 self.heading[i] += self.rng.uniform(1.5, 3.0)
         self.heading += self.rng.normal(0.0, 0.05, len(self.heading))
-        c, s = np.cos(self.heading), np.sin(self.heading)
-        return {a: np.array([c[i], s[i]], dtype=np.float32) for i, a in enumerate(agents)}
+        # one float32 array for all robots, a row each: the same commands as one small
+        # array per robot, for less of the policy's time in the CPU steps/s (which, unlike
+        # the wall times and MPE's loop, time the whole loop: a CPU clock read costs microseconds here)
+        rows = np.stack([np.cos(self.heading), np.sin(self.heading)], axis=1).astype(np.float32)
+        return dict(zip(agents, rows, strict=True))
 
 
 def step_times(env, steps, seed=0, cpu=None):

@@ -42,6 +42,14 @@ import numpy as np
 import pymunk
 from shapely.geometry import Polygon
 
+try:  # pymunk's own C calls for a body's velocity and position, without the property and
+    # setattr layers around them (the same calls: about 2 us less per body and substep)
+    from pymunk._chipmunk import lib as _chipmunk
+
+    _SET_VELOCITY, _GET_POSITION = _chipmunk.cpBodySetVelocity, _chipmunk.cpBodyGetPosition
+except (ImportError, AttributeError):  # another pymunk: its public properties
+    _SET_VELOCITY = _GET_POSITION = None
+
 from areas.checks import check_int, check_number
 
 __all__ = ["MAX_SUBSTEPS", "PhysicsWorld", "boundary_segments", "substeps_for", "team_substeps"]
@@ -197,6 +205,7 @@ class PhysicsWorld:
         self._add_walls(area)
         self.bodies: list[pymunk.Body] = []
         self._moving: list[tuple[int, pymunk.Body]] = []
+        self._direct, self._handles, self._moving_handles = False, [], []
         self._wrecks: list[pymunk.Shape] = []  # static discs of failed robots
         self.n = 0
 
@@ -294,6 +303,9 @@ class PhysicsWorld:
             self.bodies.append(body)
         # (index, body) of the robots that move: a retired robot leaves this list
         self._moving = list(enumerate(self.bodies))
+        self._direct = _SET_VELOCITY is not None and all(hasattr(b, "_body") for b in self.bodies)
+        self._handles = [b._body for b in self.bodies] if self._direct else []
+        self._moving_handles = [(i, b, b._body) for i, b in self._moving] if self._direct else []
         self.headings = np.asarray(headings, dtype=float).reshape(-1).copy()
 
     def retire(self, i: int, *, obstacle: bool) -> None:
@@ -321,6 +333,7 @@ class PhysicsWorld:
             raise ValueError(f"robot {i} is already retired")
         self.space.remove(body, *body.shapes)
         self._moving = [(j, b) for j, b in self._moving if j != i]
+        self._moving_handles = [m for m in self._moving_handles if m[0] != i]
         self._touching[i] = self._wall_touching[i] = 0
         if obstacle:
             wreck = pymunk.Circle(self.space.static_body, float(self.robot_radii[i]), offset=tuple(body.position))
@@ -340,16 +353,26 @@ class PhysicsWorld:
     @property
     def positions(self) -> np.ndarray:
         """Robot centres, shape (n, 2) (a fresh array)."""
+        if self._direct:
+            return np.array([(p.x, p.y) for p in map(_GET_POSITION, self._handles)], dtype=float).reshape(-1, 2)
         return np.array([b.position for b in self.bodies], dtype=float).reshape(-1, 2)
 
     def _substep(self, vel: np.ndarray, in_contact: np.ndarray) -> None:
         touching_before = self._touching.tolist()
         vel = vel.tolist()
-        for i, body in self._moving:
-            vx, vy = vel[i]
-            if touching_before[i] > 0:
-                vx, vy = self._slide(body, vx, vy)
-            body.velocity = (vx, vy)
+        if self._direct:
+            set_velocity = _SET_VELOCITY
+            for i, body, handle in self._moving_handles:
+                vx, vy = vel[i]
+                if touching_before[i] > 0:
+                    vx, vy = self._slide(body, vx, vy)
+                set_velocity(handle, (vx, vy))
+        else:
+            for i, body in self._moving:
+                vx, vy = vel[i]
+                if touching_before[i] > 0:
+                    vx, vy = self._slide(body, vx, vy)
+                body.velocity = (vx, vy)
         self.space.step(self.sub_dt)
         touching = self._touching > 0
         in_contact |= touching

@@ -1095,24 +1095,30 @@ class SweepEnv(ParallelEnv, EzPickle):
             self._obs = self._observe()
         else:
             self._obs = self._observe_some(idx)
-        obs = {a: self._obs[i] for a, i in zip(agents, idx, strict=True)}
-        rewards = {a: float(reward[i]) for a, i in zip(agents, idx, strict=True)}
+        # Python numbers once per array (tolist), not a numpy scalar per robot and key
+        rows = self._obs
+        obs = {a: rows[i] for a, i in zip(agents, idx, strict=True)}
+        reward_of = reward.tolist()
+        rewards = {a: reward_of[i] for a, i in zip(agents, idx, strict=True)}
+        failing_of = None if failing is None else failing.tolist()
         if done or trunc or not fails:  # the episode's end (or its going on) decides for everyone
-            terms = {a: bool(done) for a in agents}
-            truncs = {a: bool(trunc and not done) for a in agents}
+            terms = dict.fromkeys(agents, bool(done))
+            truncs = dict.fromkeys(agents, bool(trunc and not done))
         else:  # a failure in an episode that goes on terminates that robot only
-            terms = {a: bool(failing[i]) for a, i in zip(agents, idx, strict=True)}
+            terms = {a: failing_of[i] for a, i in zip(agents, idx, strict=True)}
             truncs = dict.fromkeys(agents, False)
-        end, seen = self._in_map(end), self._in_map(self._obs_pos)
+        end_of, seen_of = self._in_map(end).tolist(), self._in_map(self._obs_pos).tolist()
+        heading_of, area_of, collided_of = self._heading.tolist(), new_area.tolist(), collided.tolist()
+        paused_of = None if paused is None else paused.tolist()
         infos = {
             a: {
-                "position": (float(end[i, 0]), float(end[i, 1])),
-                "observed_position": (float(seen[i, 0]), float(seen[i, 1])),
-                "heading": float(self._heading[i]),
-                "new_area": float(new_area[i]),
-                "collided": bool(collided[i]),
-                "failed": failing is not None and bool(failing[i]),
-                "paused": paused is not None and bool(paused[i]),
+                "position": tuple(end_of[i]),
+                "observed_position": tuple(seen_of[i]),
+                "heading": heading_of[i],
+                "new_area": area_of[i],
+                "collided": collided_of[i],
+                "failed": failing_of is not None and failing_of[i],
+                "paused": paused_of is not None and paused_of[i],
             }
             for a, i in zip(agents, idx, strict=True)
         }
