@@ -950,20 +950,24 @@ class TiledCoverage:
         todo = np.flatnonzero(~(still & self._has_prev))
         if todo.size == 0:
             return new_area, new_overlap
-        s, e, d = starts[todo], ends[todo], directions[todo]
+        if todo.size == k:  # every robot moved (most steps): the arrays as they are
+            s, e, d = np.ascontiguousarray(starts), np.ascontiguousarray(ends), np.ascontiguousarray(directions)
+        else:
+            s, e, d = starts[todo], ends[todo], directions[todo]
         rad = self.radii[todo] if self._mixed else self.radius  # each capsule's radius
         # A disc does not sweep through a wall: capsules that may reach through one are
         # cut to the ground their segment reaches within the area (None: not cut).
         # Capsules on marked cells add nothing whatever they reach: only the others are
         # tested here (the per-robot sets test the rest when they are folded).
         team_done, touched, counts, _ = self._mark_cells(s, e, rad)
-        reach = self._reachable_parts(todo, s, e, d, ~team_done)
+        open_ = ~team_done
+        reach = self._reachable_parts(todo, s, e, d, open_)
         cut = None if reach is None else np.array([g is not None for g in reach], dtype=bool)
         if cut is not None and cut.any():
             self._unmark_cut(s, e, cut, rad)
         if self.robot_sets:
-            self._record(todo, s, e, d, reach, ~team_done)
-        go = np.flatnonzero(~team_done)
+            self._record(todo, s, e, d, reach, open_)
+        go = np.flatnonzero(open_)
         # The previous capsules (for the overlap term) are read before they are replaced.
         had = self._has_prev[todo]
         pv = self._prev_capsule[todo[had]] if with_overlap and had.any() else None
@@ -1010,8 +1014,9 @@ class TiledCoverage:
             # tile holds already, in one compiled call: only pieces that add ground
             # go to GEOS.
             r_run = float(self.radii[todo[run[0]]])
+            whole = run.size == len(s)
             pc, pt, coords, offsets, p_area, held = capsule_pieces(
-                s[run], e[run], d[run], r_run, _arc_offsets(self.quad_segs), self.origin, self.tile,
+                s if whole else s[run], e if whole else e[run], d if whole else d[run], r_run, _arc_offsets(self.quad_segs), self.origin, self.tile,
                 self.nx, self.ny, self._tile_live, self._tile_lo, self._tile_hi, self._rings.arrays(),
             )
             adds = np.flatnonzero(p_area - held > _GAIN_TOL * p_area)
@@ -1019,13 +1024,14 @@ class TiledCoverage:
                 c = run[pc[adds]]
                 gain = self._unite(s[c], e[c], d[c], pt[adds], coords, offsets[adds], offsets[adds + 1],
                                    p_area[adds], held[adds], r_run)
-                np.add.at(new_area, todo[c], gain)
+                for i, g in zip(todo[c].tolist(), gain.tolist(), strict=True):  # in order, as np.add.at
+                    new_area[i] += g
                 self.covered_area += float(gain.sum())
         self._commit_marks()
         if go.size:
             # Capsules that needed polygon work but added nothing lie on swept ground:
             # certify the cells they touch, so the next capsules there need none.
-            idle = ~team_done & (new_area[todo] == 0.0)
+            idle = open_ & (new_area[todo] == 0.0)
             if idle.any():
                 certify_cells(touched, counts, idle, self._cell_done, self._cell_ver, self._cell_tile,
                               self._tile_version, self._cell_origin, self._cell_size, self._cells_y,
@@ -1193,7 +1199,10 @@ class TiledCoverage:
         if not which.any():
             return None
         sel = np.flatnonzero(which)
-        unsafe = self._unsafe(robots[sel], p0[sel], p1[sel])
+        if sel.size == len(which):
+            unsafe = self._unsafe(robots, p0, p1)
+        else:
+            unsafe = self._unsafe(robots[sel], p0[sel], p1[sel])
         if unsafe is None:
             return None
         test = sel[unsafe]

@@ -1173,7 +1173,7 @@ class SweepEnv(ParallelEnv, EzPickle):
             def neighbours(ix):
                 return nearest_neighbors(seen if ix is None else seen[ix], spec.n_neighbors, self._span)
 
-            parts.append(_rows_among(neighbours, idx, team))
+            parts.append(neighbours(None) if idx is None and team is None else _rows_among(neighbours, idx, team))
         if "rays" in blocks and spec.n_rays:
             true = self._pos
 
@@ -1183,14 +1183,16 @@ class SweepEnv(ParallelEnv, EzPickle):
                 return self._rays.cast(origins, self._ray_angles[None, :] + h[:, None] if uni else None,
                                        robot_radii=None if ix is None else self._robot_radii[ix])
 
-            parts.append(_rows_among(rays, idx, bodies) * (1.0 / spec.ray_range))
+            rows = rays(None) if idx is None and bodies is None else _rows_among(rays, idx, bodies)
+            parts.append(rows * (1.0 / spec.ray_range))
         if "patch" in blocks:
             parts.append(self._patch_values(pos, heading if uni else None))
         if "ability" in blocks:
             parts.append(self._ability if idx is None else self._ability[idx])
         if "coverage_map" in blocks:
             parts.append(self._coverage_rows(spec.coverage_grid, pos, heading if uni else None))
-        return np.concatenate(parts, axis=1).astype(np.float32)
+        # cast to float32 while joining (the same values as joining, then casting)
+        return np.concatenate(parts, axis=1, dtype=np.float32)
 
     def _observe_some(self, idx: list) -> np.ndarray:
         """All rows, those of robots ``idx`` (the step's agents) new: the others failed
