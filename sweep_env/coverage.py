@@ -1016,8 +1016,9 @@ class TiledCoverage:
             r_run = float(self.radii[todo[run[0]]])
             whole = run.size == len(s)
             pc, pt, coords, offsets, p_area, held = capsule_pieces(
-                s if whole else s[run], e if whole else e[run], d if whole else d[run], r_run, _arc_offsets(self.quad_segs), self.origin, self.tile,
-                self.nx, self.ny, self._tile_live, self._tile_lo, self._tile_hi, self._rings.arrays(),
+                s if whole else s[run], e if whole else e[run], d if whole else d[run], r_run,
+                _arc_offsets(self.quad_segs), self.origin, self.tile, self.nx, self.ny, self._tile_live,
+                self._tile_lo, self._tile_hi, self._rings.arrays(),
             )
             adds = np.flatnonzero(p_area - held > _GAIN_TOL * p_area)
             if adds.size:

@@ -516,6 +516,9 @@ class SweepEnv(ParallelEnv, EzPickle):
         self._max_speed = float(self._speeds.max())
         self._ability = ability_block(self._speeds, self._radii).astype(float)
         self._dt = check_number(dt, "dt")
+        # per episode constants of the step: each robot's longest step, and speeds as a column
+        self._step_len = self._speeds * self._dt
+        self._speed_col = self._speeds[:, None]
         # Refuse a step the physics would take minutes over (dt=1e6) before any work.
         self._max_substeps = check_int(max_substeps, "max_substeps", minimum=1)
         team_substeps(self._speeds, self._dt, self._robot_radii, max_substeps=self._max_substeps)
@@ -1034,12 +1037,12 @@ class SweepEnv(ParallelEnv, EzPickle):
         start = self._pos
         phys = self._physics
         speeds = self._speeds  # each robot's own
-        step_len = speeds * self._dt
+        step_len = self._step_len
         if self._kinematics == "omni":
             norm = np.hypot(cmd[:, 0], cmd[:, 1])
             cmd = cmd / np.maximum(norm, 1.0)[:, None]
             commanded = np.minimum(norm, 1.0) * step_len
-            collided = phys.step_omni(cmd * speeds[:, None])
+            collided = phys.step_omni(cmd * self._speed_col)
         else:
             commanded = np.abs(cmd[:, 0]) * step_len
             collided = phys.step_unicycle(
@@ -1059,7 +1062,7 @@ class SweepEnv(ParallelEnv, EzPickle):
             start, end, self._motion_dir, with_overlap=self.overlap_weight > 0
         )
         self._path_len += moved
-        self._blocked += float(np.sum(np.maximum(commanded - moved, 0.0)))
+        self._blocked += float(np.maximum(commanded - moved, 0.0).sum())
         self._vel = delta / self._dt
         self._pos = end
         self._steps += 1
@@ -1159,7 +1162,7 @@ class SweepEnv(ParallelEnv, EzPickle):
         if "position" in blocks:
             parts.append(2.0 * (pos - self._lo) / self._span - 1.0)
         if "velocity" in blocks:
-            vel = (self._vel / self._speeds[:, None] if idx is None
+            vel = (self._vel / self._speed_col if idx is None
                    else self._vel[idx] / self._speeds[idx][:, None])
             # in place: np.clip's Python wrapper alone costs several microseconds on a (k, 2) array
             np.minimum(vel, VELOCITY_BOUND, out=vel)
