@@ -235,11 +235,12 @@ def _largest_component(g: nx.MultiGraph):
 
 
 def _strip_rings(cl: _Class, strip):
-    """The rings of a class's free space inside its strip, for each spacing factor.
+    """The rings of a class's free space inside ``strip``, for each spacing factor.
 
-    The strip is narrowed by r at its cuts: the rings along a cut then sweep up to the cut and
-    not r beyond it, into the neighbour's strip (the small diamonds left where a cut meets a
-    wall get spurs like any other leftover).
+    ``strip`` is the class's strip already narrowed by r at its cuts (:func:`_plan_classes`'
+    ``inner``): the rings along a cut then sweep up to the cut and not r beyond it, into the
+    neighbour's strip (the small diamonds left where a cut meets a wall get spurs like any
+    other leftover).
     """
     own = shapely.intersection(cl.free, strip)
     return lambda f: [] if own.is_empty else contour_rings(own, f * cl.radius)
@@ -590,7 +591,9 @@ def plan_mixed(
         ``plan.diagnostics``: ``"coverage"`` of ``coverable_region(area, min(radii))``,
         ``"capability_bound"``, ``"time_over_bound"`` (with ``robot_radius``: waits included,
         the cut's alone in ``"time_over_bound_without_waits"``, and ``"conflicts"``),
-        ``"corner_bound"``, the layout kept (``"layout_name"``, one of :data:`ALL_LAYOUTS`;
+        ``"corner_bound"``, the layout kept (``"layout_name"``, one of :data:`ALL_LAYOUTS`; the
+        layouts asked for that left a class nothing to sweep, or the band for other than two
+        classes, in ``"layouts_skipped"``;
         ``"layout"``, which class sweeps each strip, or ``"band"``; ``"band_length"`` for
         the band), the classes' ``"shares"``, ``"class_times"``, ``"cuts"`` (none for the
         band) and ``"rounds"`` (each layout round tried: the strips' shares, cuts and
@@ -642,7 +645,7 @@ def plan_mixed(
     minx, miny, maxx, maxy = poly.bounds
     axis = 0 if maxx - minx >= maxy - miny else 1
     cap = np.array([sum(2.0 * cl.radius * s for s in cl.speeds) for cl in classes])
-    rounds, bests, skipped = [], [], None
+    rounds, bests, skipped, names_skipped = [], [], None, []
     strips = [kind for kind in LAYOUTS if kind in layouts] if len(classes) > 1 else ["end"]
     if len(classes) > 1 and not strips and (len(classes) != 2 or "band" not in layouts):
         raise ValueError(f"layouts {list(layouts)} leave nothing to plan for {len(classes)} radius classes: "
@@ -674,8 +677,14 @@ def plan_mixed(
             shares = shares / shares.sum()
         if best is not None:
             bests.append(best)
-    if len(classes) == 2 and "band" in layouts:
-        bests += _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds)
+        else:
+            names_skipped.append(kind)
+    if "band" in layouts:
+        band = _best_band(classes, cov_min, cap, cm, coverage, factors, timings, rounds) if len(classes) == 2 \
+            else []
+        bests += band
+        if not band:
+            names_skipped.append("band")
     if not bests:
         raise ValueError(f"no layout of {list(layouts)} leaves every radius something to sweep ({skipped}); "
                          f"try more layouts")
@@ -683,7 +692,7 @@ def plan_mixed(
     assemble = functools.partial(_assemble, parts_left=parts_left, classes=classes, k=k, r_min=r_min, cm=cm,
                                  poly=poly, speeds=speeds, radii=radii, st=st, cov_min=cov_min, v=v,
                                  clearance=clearance, axis=axis, rounds=rounds, timings=timings, t_start=t_start,
-                                 corner_bound=_corner_bound(classes, cov_min, cm, v))
+                                 corner_bound=_corner_bound(classes, cov_min, cm, v), skipped=names_skipped)
     if robot_radius is None:
         return assemble(min(bests, key=lambda b: b.time))
     from .conflicts import resolve_conflicts
@@ -702,7 +711,7 @@ def _with_waits(plan: Plan) -> Plan:
 
 
 def _assemble(best: _Candidate, *, parts_left, classes, k, r_min, cm, poly, speeds, radii, st, cov_min, v,
-              clearance, axis, rounds, timings, t_start, corner_bound: float) -> Plan:
+              clearance, axis, rounds, timings, t_start, corner_bound: float, skipped: list) -> Plan:
     """The plan of one layout's best round (its paths, coverage and diagnostics)."""
     shares, cuts, plans, repairs = best.shares, best.cuts, best.plans, best.repairs
     count(repairs, "mixed.free_part_left", parts_left)
@@ -735,6 +744,7 @@ def _assemble(best: _Candidate, *, parts_left, classes, k, r_min, cm, poly, spee
         "cut_axis": "xy"[axis],
         "layout": best.layout,
         "layout_name": best.name,
+        "layouts_skipped": list(skipped),
         "band_length": best.band_length,
         "class_times": [cp.time for cp in plans],
         "rounds": rounds,

@@ -322,6 +322,7 @@ def test_a_map_without_corners_gets_a_band_from_its_ring_start():
         assert not path.is_empty and path.within(free_space(disc, r).buffer(1e-6 * r))
     # the corners layout leaves the narrow robot nothing there: skipped, and alone a clear error
     assert plan.diagnostics["layout"] != [0] and plan.diagnostics["layout_name"] != "corners"
+    assert plan.diagnostics["layouts_skipped"] == ["corners"]  # said, not silent
     with pytest.raises(ValueError, match="no layout of \\['corners'\\] leaves every radius something to sweep"):
         plan_mixed(disc, [15.0, 10.0], layouts=["corners"])
     with pytest.raises(ValueError, match="layouts must be a non-empty sequence"):
@@ -527,4 +528,5 @@ def test_plan_mixed_names_the_strip_layout_it_kept():
     plan = plan_mixed(box(0, 0, 200, 100), [15.0, 10.0], iterations=1, layouts=("end",))
     assert plan.diagnostics["layout_name"] == "end" and plan.diagnostics["layout"] == [0, 1]
     assert plan.diagnostics["band_length"] is None and len(plan.diagnostics["cuts"]) == 1
+    assert plan.diagnostics["layouts_skipped"] == []
     assert set(LAYOUTS) == {"ends", "end", "corners"}
