@@ -521,7 +521,8 @@ def _placement_message(m: str, k: int, r: float, sim, team: dict) -> str:
     return (f"the map {m} has no room for --robots {k} with {radius}: could not place {k} robots of radius "
             f"{rr:g} (by default 0.6 x the sweep radius) at random without overlap in the free space of a body "
             f"(about {fit} fit even packed in a hexagonal grid). Use fewer robots (--robots {max(fit // 2, 1)} "
-            "places at random easily), a smaller --radius (the bodies shrink with it) or a larger map")
+            f"places at random easily), {'smaller --radii' if team.get('radii') else 'a smaller --radius'} (the "
+            "bodies shrink with it) or a larger map")
 
 
 def _check_paths(args) -> None:
