@@ -16,6 +16,10 @@ it plans without starts and re-places the robots at the starts of their paths
 infeasible for the robot bodies it plans from where they stand instead, a repair
 counted in ``policy.repairs["placement_fallback"]`` and so in the harness's record.
 
+Robots packed at a depot (closer than the plan keeps bodies apart) leave it one after another
+(:func:`baselines.starts.leave_depot`): the plan gets the order they leave in, ways out round
+the robots still standing, and its waits found again in that order.
+
 Interference: the planner writes waits into the plan that keep the robots'
 bodies apart (``plan_sweep(..., robot_radius=...)``, the body radius plus a margin
 for the follower's lag, see :meth:`PlannedSweepPolicy.body_margin`); each robot follows its path on the
@@ -62,6 +66,7 @@ from planners import CostModel, plan_boustrophedon, plan_sweep, replan
 from .follow import PathFollower
 from .plan_cache import cached_plan
 from .policy import TeamPolicy
+from .starts import leave_depot
 
 __all__ = ["DELAY_FRACTION", "REPLAN_MODES", "BoustrophedonPolicy", "PlannedSweepPolicy", "team_cost_model"]
 
@@ -187,7 +192,9 @@ class PlannedSweepPolicy(TeamPolicy):
         #: the plan was made again from where they stand; ``"replan_nudge"`` when a survivor stood
         #: closer to a wall than the plan's start clearance (pressed there by a contact) and was
         #: re-planned from the nearest point at that clearance; ``"replan_error"`` when a re-plan
-        #: raised and the survivors kept their old paths.
+        #: raised and the survivors kept their old paths; ``"depot_way_out"`` when robots packed at a
+        #: depot got new ways to their pieces, round the robots still standing there
+        #: (:func:`baselines.starts.leave_depot`, ``plan.diagnostics["depot"]``).
         self.repairs: dict[str, int] = {}
         #: Steps of the last episode in which a robot gave way by the index rule (the safety net).
         self.give_way_events = 0
@@ -235,6 +242,12 @@ class PlannedSweepPolicy(TeamPolicy):
             plan = cached_plan(self.planner, sim.area, k, sim.sweep_radius, cost_model=cost,
                                starts=np.asarray(sim.positions, float), start_clearance=self._clearance,
                                **team, **options)
+        if "robot_radius" in options and plan.starts is not None:
+            # robots packed at a depot: the order they leave in, their ways out clear of those still there
+            plan = leave_depot(plan, options["robot_radius"], sim.body_free_space)
+            depot = plan.diagnostics.get("depot") or {}
+            if depot.get("kept") and depot["rerouted"]:
+                self.repairs["depot_way_out"] = len(depot["rerouted"])
         self.plan = self.first_plan = plan
         self._cost_in_seconds = use_time
         self._alive = list(self.agents)
@@ -511,16 +524,18 @@ class PlannedSweepPolicy(TeamPolicy):
                 cmd = self._around_failed(a, p, f.command(p), f)
                 step = cmd * vmax * dt
             ahead = list(nxt.values())  # where the higher-priority robots are going
+            # every other robot: where it is going (higher priority) or stands (the rest), and its floor
+            around = [(nxt.get(b, pos[b]), self._floors[frozenset((a, b))]) for b in agents if b != a]
             if f.done:
                 others = ahead + [pos[b] for b in agents if b not in nxt and b != a]
                 near = [q for q in others if np.hypot(*(q - p)) < 1.5 * reach]
                 self.give_way_events += bool(near)
-                cmd, step = self._away(p, near, uni, cmd, observations[a])
+                cmd, step = self._away(p, near, uni, cmd, observations[a], around=around)
             elif any(np.hypot(*(p + step - q)) < self._floors[frozenset((a, b))] for b, q in nxt.items()):
                 self.give_way_events += 1
                 in_way = [b for b in nxt if np.hypot(*(p - nxt[b])) < reach]
                 cmd, step = self._away(p, [nxt[b] for b in in_way], uni, cmd, observations[a],
-                                       [nxt[b] - pos[b] for b in in_way])
+                                       [nxt[b] - pos[b] for b in in_way], around=around)
             nxt[a] = p + step
             out[a] = np.asarray(cmd, dtype=np.float32)
         return out
@@ -546,12 +561,15 @@ class PlannedSweepPolicy(TeamPolicy):
         rank = {self.agents[i]: n for n, i in enumerate(order) if 0 <= i < len(self.agents)}
         return sorted(agents, key=lambda a: (rank.get(a, len(rank)), self.agents.index(a)))
 
-    def _away(self, p, threats, uni: bool, cmd, obs=None, moves=None):
+    def _away(self, p, threats, uni: bool, cmd, obs=None, moves=None, around=()):
         """Get out of the way of ``threats`` at half speed (stand still if there are none).
 
         Candidates are straight away and both sides of each threat's motion; the
         one with the most free room along the range rays wins (a robot pushed
-        into a corner steps sideways out of the other's path).
+        into a corner steps sideways out of the other's path). A candidate that would take the
+        robot closer than its floor (and than it stands now) to one of the robots ``around``
+        (``(where it is going or stands, floor)``) is dropped: backing away from one robot of a
+        depot's pack pushed it into the one behind.
         """
         still = (np.array([0.0, cmd[1]]) if uni else np.zeros(2)), np.zeros(2)
         if not threats or uni:
@@ -561,9 +579,12 @@ class PlannedSweepPolicy(TeamPolicy):
         for m in moves or []:
             if np.hypot(*m) > 1e-9:
                 cands += [np.array([m[1], -m[0]]), np.array([-m[1], m[0]])]
+        step = 0.5 * self.sim.max_speed * self.sim.dt
+        cands = [c / np.hypot(*c) for c in cands]
+        cands = [c for c in cands if all(np.hypot(*(p + step * c - q)) >= min(floor, np.hypot(*(p - q)))
+                                         for q, floor in around)]
         if not cands:
             return still
-        cands = [c / np.hypot(*c) for c in cands]
         if obs is not None and self.reader.n_rays:
             room = [self.reader.clearance(obs, float(np.arctan2(c[1], c[0]))) for c in cands]
             best = cands[int(np.argmax(room))]

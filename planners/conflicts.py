@@ -251,9 +251,11 @@ def _prioritised(robots: list[_Robot], order: list[int], reach: float, cutoff=No
     return [w for r in robots for w in r.waits], left
 
 
-def _with_waits(plan, reach: float, active: list[int], late: np.ndarray, cutoff: float | None = None):
+def _with_waits(plan, reach: float, active: list[int], late: np.ndarray, cutoff: float | None = None,
+                first: list[int] | None = None):
     """The prioritised pass: ``(plan with waits, info)``, or None if no order finishes before ``cutoff``
-    without conflicts left (the plan's time counted from now, :func:`_objective`)."""
+    without conflicts left (the plan's time counted from now, :func:`_objective`); ``first``: a priority
+    order to try before the heuristic ones (the caller's, as robots leave a depot in turn)."""
     bare = dataclasses.replace(plan, waits=())
     base = plan_schedule(bare)
     speeds = plan_speeds(plan)
@@ -275,7 +277,7 @@ def _with_waits(plan, reach: float, active: list[int], late: np.ndarray, cutoff:
     if before == 0:
         return dataclasses.replace(plan, waits=()), info
     ends = {r.index: r.sched.end_time for r in team}
-    orders = []
+    orders = [list(first)] if first is not None else []
     for order in (sorted(active, key=lambda i: (-ends[i], i)), active, active[::-1],
                   sorted(active, key=lambda i: (late[i], -ends[i], i))):
         if order not in orders:
@@ -320,7 +322,7 @@ def _with_waits(plan, reach: float, active: list[int], late: np.ndarray, cutoff:
 
 
 def resolve_conflicts(plan, robot_radius: float, *, robots=None, late=None, layout: bool = False, approach=None,
-                      budget: int = 40):
+                      budget: int = 40, order=None):
     """The plan with waits that keep its robots' bodies ``2 * robot_radius`` apart, where waiting can.
 
     Parameters
@@ -348,6 +350,10 @@ def resolve_conflicts(plan, robot_radius: float, *, robots=None, late=None, layo
         Without it, a plan with starts keeps each robot's piece and direction.
     budget : int
         The most layouts evaluated with their waits (``layout=True``).
+    order : sequence of int, optional
+        A priority order of the driving robots tried first (with ``layout=False``), before the
+        heuristic ones: the order robots packed at a depot leave it in
+        (:func:`baselines.starts.leave_depot`).
 
     Returns
     -------
@@ -371,10 +377,16 @@ def resolve_conflicts(plan, robot_radius: float, *, robots=None, late=None, layo
                          "plan_sweep makes); pass layout=False to keep the paths and only add waits")
     if layout and plan.starts is not None and approach is None:
         layout = False  # no way to tell the robots' ways to other pieces: directions and pieces stay
+    if order is not None:
+        order = [int(i) for i in order]
+        if sorted(order) != active:
+            raise ValueError(f"order must list each driving robot {active} once, got {order}")
+        if layout:
+            raise ValueError("order is for layout=False (the layout search chooses its own orders)")
     reach = 2.0 * r
     too_many = layout and len(active) > LAYOUT_MAX_ROBOTS
     if not layout or too_many:
-        trial, info = _with_waits(plan, reach, active, late)
+        trial, info = _with_waits(plan, reach, active, late, first=order)
         if too_many:
             info["layout_skipped"] = f"{len(active)} robots > LAYOUT_MAX_ROBOTS = {LAYOUT_MAX_ROBOTS}"
         return dataclasses.replace(trial, diagnostics={**plan.diagnostics, "conflicts": info})

@@ -421,10 +421,11 @@ def test_safety_net_still_stops_a_packed_robot_that_closes_in():
     assert min(gaps) >= DEPOT_SPACING * sim.robot_radius - 0.01 * sim.robot_radius - 1e-6  # never below its start
 
 
-@pytest.mark.xfail(strict=False, reason="issue 11: on cross, 5 robots from the default depot (its lower-left corner) "
-                   "lock: 50 collisions, 90.6 % at 40 s against a planned 10.7 s, 1071 give-way steps; found while "
-                   "checking the depot fix on every built-in map (pillar_hall from the depot: 86 and 105 collisions "
-                   "with 3 and 5 robots; warehouse: 2 and 22 collisions, 28 % and 42 % at 150 s), not yet looked into")
 def test_planned_team_leaves_the_depot_on_cross():
+    # was an xfail (issue 11): 5 robots from the default depot (its lower-left corner) locked: 50 collisions,
+    # 90.6 % at 40 s against a planned 10.7 s; robot 2's way to its piece ran 8.0 from robot 1 standing at its
+    # start (no wait frees that). Now the robots leave the depot in turn (baselines.starts.leave_depot): robot 2
+    # drives its piece backwards, round the robots still standing, and robot 1 waits its turn
     rec = run_episode(RunSpec("planned", "cross", 5, 15.0, seed=0, max_time=40.0, starts="depot"))
     assert rec["collisions"] == 0 and rec["coverage"] >= 0.99
+    assert rec["completion_time"] <= 1.05 * rec["planned_time"]
