@@ -4,8 +4,8 @@ When the inner offsets vanish, a core of the free space is still unswept, and
 at convex corners neighbouring rings leave small diamonds. A disc of radius r
 centred on the medial axis of such a leftover covers every point of it whose
 distance to the axis is at most r, so the axis is the path that sweeps it.
-The axis is approximated by the edges of ``shapely.voronoi_polygons`` of the
-densified leftover boundary that lie inside the leftover, pruned of the spikes
+The axis is approximated by the Voronoi edges of the densified leftover boundary
+(from its Delaunay triangulation) that lie inside the leftover, pruned of the spikes
 towards boundary vertices. Thin leftovers (half-width <= r) are swept by one
 straight segment along their long axis.
 
@@ -78,13 +78,73 @@ def _visit(centre: np.ndarray, radius: float, direction=(1.0, 0.0)) -> LineStrin
     return LineString([centre - h, centre + h])
 
 
-def _voronoi_edges(coords: np.ndarray, step: float, repairs):
-    sites = shapely.multipoints(coords)
+def _circumcentres(tri: np.ndarray) -> np.ndarray:
+    """Circumcentres of triangles ``tri`` (n, 3, 2), in extended precision rounded once to double: what
+    GEOS's double-double ``Triangle::circumcentreDD`` gives (its Voronoi vertices), bit for bit but for
+    the rare triangle whose centre extended precision does not round the same way."""
+    t = tri.astype(np.longdouble)
+    cx, cy = t[:, 2, 0], t[:, 2, 1]
+    ax, ay = t[:, 0, 0] - cx, t[:, 0, 1] - cy
+    bx, by = t[:, 1, 0] - cx, t[:, 1, 1] - cy
+    den = 2 * (ax * by - ay * bx)
+    a2, b2 = ax * ax + ay * ay, bx * bx + by * by
+    with np.errstate(divide="ignore", invalid="ignore"):  # a flat triangle has no centre (inf or nan)
+        return np.column_stack([cx - (ay * b2 - a2 * by) / den, cy + (ax * b2 - a2 * bx) / den]).astype(float)
+
+
+def _merge_close(pts: np.ndarray, tol: float) -> np.ndarray:
+    """Points within ``tol`` of each other (chains of them too) moved onto the first of them: the
+    Voronoi vertices of near-cocircular sites, which differ by round-off and would otherwise leave
+    edges of length ~1e-12 that split the medial lines (GEOS's overlay snaps them together)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(pts).query_pairs(tol, output_type="ndarray")
+    if len(pairs) == 0:
+        return pts
+    n = len(pts)
+    _, label = connected_components(coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)),
+                                    directed=False)
+    first = np.full(label.max() + 1, n)
+    np.minimum.at(first, label, np.arange(n))
+    return pts[first[label]]
+
+
+def _voronoi_edges(coords: np.ndarray, step: float, repairs) -> np.ndarray:
+    """The finite edges of the Voronoi diagram of ``coords`` (distinct sites): one LineString between the
+    circumcentres of every two Delaunay triangles that share a side.
+
+    These are the edges of ``shapely.voronoi_polygons(only_edges=True)`` that can lie inside the sampled
+    polygon (the others run out to its clip envelope, beyond the sites' hull); GEOS builds the cells'
+    polygons and clips them all in one overlay, ten times the time of the triangulation, and nodes the
+    edges of near-cocircular sites with snapping (coordinates moved by ~1e-12). Zero-length edges (of
+    cocircular sites) are left out. Sites qhull cannot triangulate fall back to GEOS's diagram (counted).
+    """
+    from scipy.spatial import Delaunay, QhullError  # (imported on first use: not every plan needs it)
+
     try:
-        return shapely.voronoi_polygons(sites, only_edges=True)
-    except shapely.errors.GEOSException:
-        count(repairs, "medial.voronoi_snap")
-        return shapely.voronoi_polygons(sites, tolerance=1e-3 * step, only_edges=True)
+        tri = Delaunay(coords)
+    except QhullError:
+        count(repairs, "medial.voronoi_geos")
+        sites = shapely.multipoints(coords)
+        try:
+            edges = shapely.voronoi_polygons(sites, only_edges=True)
+        except shapely.errors.GEOSException:
+            count(repairs, "medial.voronoi_snap")
+            edges = shapely.voronoi_polygons(sites, tolerance=1e-3 * step, only_edges=True)
+        return shapely.get_parts(edges)
+    cc = _circumcentres(coords[tri.simplices])
+    # qhull's triangulated output may hold flat triangles along collinear sites of the hull: their edges
+    # are rays to infinity, beyond the hull like the others GEOS clips off
+    ok = np.isfinite(cc).all(axis=1)
+    cc[ok] = _merge_close(cc[ok], 1e-9 * step)
+    i = np.repeat(np.arange(len(cc)), 3)
+    j = tri.neighbors.ravel()  # -1 beyond the hull
+    once = (j > i) & ok[i] & ok[np.maximum(j, 0)]  # each shared side once
+    segs = np.stack([cc[i[once]], cc[j[once]]], axis=1)
+    segs = segs[(segs[:, 0] != segs[:, 1]).any(axis=1)]
+    return shapely.linestrings(segs) if len(segs) else np.zeros(0, dtype=object)
 
 
 def medial_axis(piece: Polygon, *, step: float, prune: float = 0.35, repairs=None) -> list[LineString]:
@@ -100,17 +160,15 @@ def medial_axis(piece: Polygon, *, step: float, prune: float = 0.35, repairs=Non
         boundary, R the largest inscribed radius: this drops the spikes into
         corners, which the discs of the trunk cover anyway.
     repairs : planners.repairs.Repairs, optional
-        Counts ``"medial.voronoi_snap"``: GEOS cannot build the diagram of some
-        near-cocircular sites (a sampled square: "Edge direction cannot be
-        determined"), so it is built again with the sites snapped together
-        within ``1e-3 * step``.
+        Counts ``"medial.voronoi_geos"``: sites qhull cannot triangulate, whose
+        diagram GEOS builds (and ``"medial.voronoi_snap"`` if GEOS cannot either:
+        built again with the sites snapped together within ``1e-3 * step``).
     """
     boundary = shapely.segmentize(piece.boundary, step)
     coords = np.unique(shapely.get_coordinates(boundary), axis=0)
     if len(coords) < 3:
         return []
-    edges = _voronoi_edges(coords, step, repairs)
-    segs = shapely.get_parts(edges)
+    segs = _voronoi_edges(coords, step, repairs)
     inside = shapely.contains_properly(piece, segs) if len(segs) else np.zeros(0, bool)
     segs = segs[inside]
     if len(segs) == 0:

@@ -204,9 +204,15 @@ def test_hybrid_paths_checks_its_angle(angle, error):
 def test_hybrid_paths_counts_the_medial_axis_fallback(monkeypatch):
     # l_room at r = 15: the interior the C-space edge leaves is a strip 2r wide, also tried with its medial
     # axis; a Voronoi diagram GEOS cannot build is built again with snapped sites, and that is counted
+    # (the diagram comes from scipy's triangulation: it is refused too, so that GEOS's is built, counted)
+    import scipy.spatial
+
     from planners.repairs import Repairs
 
     original = shapely.voronoi_polygons
+
+    def refuse_triangulation(*args, **kw):
+        raise scipy.spatial.QhullError("QH6154 initial simplex is flat")
 
     def refuse_unsnapped(sites, tolerance=0.0, **kw):
         if tolerance == 0.0:
@@ -216,7 +222,9 @@ def test_hybrid_paths_counts_the_medial_axis_fallback(monkeypatch):
     part = free_space(builtin_map("l_room"), R)
     plain = hybrid_paths(part, R)
     monkeypatch.setattr(shapely, "voronoi_polygons", refuse_unsnapped)
+    monkeypatch.setattr(scipy.spatial, "Delaunay", refuse_triangulation)
     repairs = Repairs()
     snapped = hybrid_paths(part, R, repairs=repairs)
     assert repairs.as_dict().get("medial.voronoi_snap", 0) >= 1
+    assert repairs.as_dict().get("medial.voronoi_geos", 0) >= 1
     assert len(snapped) == len(plain)  # the same layout, from the snapped diagram

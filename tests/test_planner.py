@@ -340,9 +340,11 @@ def test_random_polygons(area, k, r):
     # GEOS sometimes returns an invalid buffer for a long sweeping run that comes back within 2r of
     # itself without crossing itself (6 of 150 random polygons here, e.g. the last _REGRESSION case):
     # the run is buffered in pieces and "buffer.pieces" counted; GEOS cannot build the Voronoi diagram of
-    # some sampled leftovers (a square, the last _REGRESSION case): "medial.voronoi_snap". No other repair.
+    # some sampled leftovers (a square, the last _REGRESSION case), so it is built from their Delaunay
+    # triangulation; sites qhull cannot triangulate would fall back to GEOS ("medial.voronoi_geos", and
+    # "medial.voronoi_snap" if GEOS fails too). No other repair.
     repairs = plan.diagnostics["repairs"]
-    assert set(repairs) <= {"buffer.pieces", "medial.voronoi_snap"}, repairs
+    assert set(repairs) <= {"buffer.pieces", "medial.voronoi_geos", "medial.voronoi_snap"}, repairs
     _check_plan(plan, area, k, r, repairs=repairs)
 
 
@@ -439,13 +441,14 @@ _REGRESSION = [
     ("POLYGON ((0 0, 0 197.02478769693334, 52.36423344357568 197.02478769693334, 52.36423344357568 "
      "118.21487261816, 87.27372240595946 118.21487261816, 87.27372240595946 0, 0 0))", 2, 8.158051537924347),
     # a square whose leftover's sampled boundary GEOS cannot build a Voronoi diagram of ("Edge direction
-    # cannot be determined because endpoints are equal"): built again with the sites snapped
+    # cannot be determined because endpoints are equal"; was built again with the sites snapped): the
+    # diagram from the Delaunay triangulation (planners.medial._voronoi_edges) needs no repair, same tour
     ("POLYGON ((0 0, 0 97.54911392926968, 97.54911392926968 97.54911392926968, 97.54911392926968 0, 0 0))",
      1, 6.0),
 ]
 
 
-_REGRESSION_REPAIRS = [{}, {"buffer.pieces": 2}, {}, {}, {"buffer.pieces": 1}, {"medial.voronoi_snap": 1}]
+_REGRESSION_REPAIRS = [{}, {"buffer.pieces": 2}, {}, {}, {"buffer.pieces": 1}, {}]
 
 
 @pytest.mark.parametrize(("wkt", "k", "r", "repairs"),
