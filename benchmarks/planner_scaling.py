@@ -1,6 +1,6 @@
 """Planning time against problem size area / r^2, up to the 1200 x 800 warehouse and traced ROS floor maps.
 
-    python benchmarks/planner_scaling.py [--repeats 3] [--quick] [--serial] [--cases NAME ...]
+    python benchmarks/planner_scaling.py [--repeats 3] [--quick] [--serial] [--cases NAME[:R] ...]
     python benchmarks/planner_scaling.py --against DIR [--repeats 3] [--cases NAME ...] [--conflicts on|off|both]
 
 Prints, for each case, the median wall time of ``plan_sweep`` (5 robots on the built-in maps, 3 on the ROS
@@ -228,6 +228,18 @@ def _size(name: str, r: float) -> float:
         return _area(name, Path(tmp)).area / r**2
 
 
+def _matches(case, pattern: str) -> bool:
+    """``NAME`` (a prefix of the map's name) or ``NAME:R`` (and that radius) picks a case.
+
+    Examples
+    --------
+    >>> _matches(("kurabayashi1996", 15.0, 5), "kura"), _matches(("kurabayashi1996", 15.0, 5), "kura:30")
+    (True, False)
+    """
+    name, _, r = pattern.partition(":")
+    return case[0].startswith(name) and (not r or float(r) == case[1])
+
+
 def main(argv=None):
     from planners import plan_sweep
 
@@ -235,14 +247,15 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="one repeat, small cases only")
     ap.add_argument("--serial", action="store_true", help="build the spacing candidates one after another")
-    ap.add_argument("--cases", nargs="*", help="only the cases whose name starts with one of these")
+    ap.add_argument("--cases", nargs="*", help="only the cases whose name starts with one of these (NAME:R: and "
+                    "whose radius is R)")
     ap.add_argument("--against", type=Path, metavar="DIR", help="a checkout of older code to time side by side")
     ap.add_argument("--conflicts", choices=["on", "off", "both"], default="both",
                     help="with --against: time plans with their waits (on), the tour + split alone (off), or both")
     args = ap.parse_args(argv)
     cases = QUICK if args.quick else CASES
     if args.cases:
-        cases = [c for c in cases if any(c[0].startswith(p) for p in args.cases)]
+        cases = [c for c in cases if any(_matches(c, p) for p in args.cases)]
     reps = 1 if args.quick else args.repeats
     if args.against is not None:
         against(args.against, cases, reps, args.conflicts)
