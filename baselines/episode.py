@@ -22,7 +22,7 @@ import sweep_env
 from planners import plan_sweep
 
 from . import registry
-from .records import MILESTONES, failed_record, spec_fields
+from .records import MILESTONES, failed_record, plan_method, spec_fields
 from .spec import RunSpec
 from .starts import depot_starts, planned_starts
 
@@ -173,6 +173,7 @@ def run_episode(spec: RunSpec, *, policy=None, frames: list | None = None, frame
             "blocked_distance": float(metrics["blocked_distance"]),
             "sim_time": float(metrics["time"]),
             "plan_seconds": plan_seconds if planned is not None else None,
+            "plan_method": plan_method(getattr(pol, "first_plan", None)),
             "time_to": {str(k): v for k, v in reached.items()},
             "coverage_curve": curve,
         }

@@ -28,11 +28,14 @@ A run that finished also carries ``give_way_events`` (steps in which a planned t
 by its fixed-priority safety net instead of following its schedule; 0 for other policies), ``failed``
 (``{agent: time_s}`` of the robots that did fail within
 the episode, the environment's ``metrics()["failures"]``), ``wall_contacts``, ``overlap_area``, ``resweep_area``,
-``blocked_distance``, ``sim_time``, ``plan_seconds``, ``time_to`` (``{"0.5": s, ...}``: the first time
-each coverage level of :data:`MILESTONES` was reached) and ``coverage_curve`` ((time, coverage)
-samples); a run that recorded its trajectory also ``trajectory`` and ``area_wkt`` (plot data, left
-out of ``--json``). A failed run carries ``error`` (``"<type>: <message>"``), its metrics are None and
-``time_to`` and ``coverage_curve`` are empty (:func:`failed_record`).
+``blocked_distance``, ``sim_time``, ``plan_seconds``, ``plan_method`` (which planner made a planned team's
+first plan: ``plan_sweep``'s ``method`` (``"kurabayashi1996"`` or ``"hybrid"``), ``"boustrophedon"``, or
+``"mixed:<layout>"`` for a team of different sweep radii; None for a policy that does not plan),
+``time_to`` (``{"0.5": s, ...}``: the first time each coverage level of :data:`MILESTONES` was
+reached) and ``coverage_curve`` ((time, coverage) samples); a run that recorded its trajectory also
+``trajectory`` and ``area_wkt`` (plot data, left out of ``--json``). A failed run carries ``error``
+(``"<type>: <message>"``), its metrics are None and ``time_to`` and ``coverage_curve`` are empty
+(:func:`failed_record`).
 
 Examples
 --------
@@ -44,7 +47,7 @@ Examples
 
 from __future__ import annotations
 
-__all__ = ["MILESTONES", "RECORD_KEYS", "failed_record", "is_failed", "spec_fields"]
+__all__ = ["MILESTONES", "RECORD_KEYS", "failed_record", "is_failed", "plan_method", "spec_fields"]
 
 #: Keys every record carries (the ``--json`` contract).
 RECORD_KEYS = (
@@ -59,7 +62,7 @@ MILESTONES = (0.5, 0.75, 0.9, 0.95, 0.99)
 
 # the keys of a finished run beyond RECORD_KEYS (None in a failed record)
 _MORE_METRICS = ("give_way_events", "failed", "wall_contacts", "overlap_area", "resweep_area", "blocked_distance",
-                 "sim_time", "plan_seconds")
+                 "sim_time", "plan_seconds", "plan_method")
 
 
 def spec_fields(spec) -> dict:
@@ -70,6 +73,16 @@ def spec_fields(spec) -> dict:
             "pauses": {a: [list(p) for p in spans] for a, spans in pauses.items()},
             "action_noise": float(spec.action_noise), "position_noise": float(spec.position_noise),
             "speeds": list(spec.max_speeds), "sweep_radii": list(spec.sweep_radii), "team": spec.team}
+
+
+def plan_method(plan) -> str | None:
+    """Which planner made ``plan`` (see the module's ``plan_method`` key); None for no plan."""
+    if plan is None:
+        return None
+    d = plan.diagnostics
+    if "layout_name" in d:  # planners.plan_mixed: one plan per sweep radius, laid out by this layout
+        return f"mixed:{d['layout_name']}"
+    return d.get("method") or d.get("planner")
 
 
 def failed_record(spec, error: BaseException, wall_time: float) -> dict:

@@ -8,9 +8,10 @@
 """
 
 from .boustrophedon import plan_boustrophedon
+from .conflicts import resolve_conflicts
 from .mixed import plan_mixed
 from .pipeline import plan_sweep
 from .plan import CostModel, Plan, Tour
 from .replanning import replan
 
-__all__ = ["CostModel", "Plan", "Tour", "plan_boustrophedon", "plan_mixed", "plan_sweep", "replan"]
+__all__ = ["CostModel", "Plan", "Tour", "plan_boustrophedon", "plan_mixed", "plan_sweep", "replan", "resolve_conflicts"]

@@ -14,6 +14,7 @@ from baselines import registry
 from baselines.compare import main as compare_main
 from baselines.harness import RECORD_KEYS, RunSpec, run_episode, run_many
 from baselines.records import failed_record
+from planners.mixed import ALL_LAYOUTS
 
 # office at r = 26: the free space splits into 6 parts, so one robot cannot plan; bounce runs all the same
 SPLIT = {"map": "office", "n_robots": 1, "radius": 26.0}
@@ -266,3 +267,19 @@ def test_compare_plots_a_random_map(tmp_path):
                      "--max-time", "3", "--plots", str(plots)], tmp_path) == 0
     for name in ("coverage_random_k2_r15.png", "trajectories_random_k2_r15.png"):
         assert (plots / name).stat().st_size > 0
+
+
+def test_a_record_names_the_planner_that_made_its_plan():
+    # the --json of `planned` with and without --plan-method hybrid must be told apart
+    runs = {
+        "paper": RunSpec("planned", "cross", 2, 15.0, seed=0, max_time=0.5),
+        "hybrid": RunSpec("planned", "cross", 2, 15.0, seed=0, max_time=0.5, policy_kwargs={"method": "hybrid"}),
+        "lanes": RunSpec("boustrophedon", "cross", 2, 15.0, seed=0, max_time=0.5),
+        "mixed": RunSpec("planned", "cross", 3, 10.0, seed=0, max_time=0.5, radii=(15, 15, 10)),
+        "reactive": RunSpec("bounce", "cross", 2, 15.0, seed=0, max_time=0.5),
+    }
+    methods = {name: run_episode(spec)["plan_method"] for name, spec in runs.items()}
+    assert methods["paper"] == "kurabayashi1996" and methods["hybrid"] == "hybrid"
+    assert methods["lanes"] == "boustrophedon" and methods["reactive"] is None
+    assert methods["mixed"].startswith("mixed:") and methods["mixed"].removeprefix("mixed:") in ALL_LAYOUTS
+    assert failed_record(runs["paper"], ValueError("x"), 0.0)["plan_method"] is None
