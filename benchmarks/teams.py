@@ -4,6 +4,8 @@
         [--no-env] [--no-radii] [--json FILE]
     python benchmarks/teams.py --part interference [--robots 3 5] [--random-maps 20] [--max-time 900]
         [--workers 2] [--json FILE]
+    python benchmarks/teams.py --part depot [--robots 3 5] [--maps ...] [--max-time 900] [--workers 2]
+        [--json FILE]
 
 ``--part mixed`` (issue 11, "Mixed teams in the planner"):
 
@@ -35,6 +37,16 @@ reversed, cuts moved, pieces swapped), the largest share the waits (and the layo
 the min-max makespan, and the steps in
 which the give-way safety net acted. Targets: 0 contacts, completion <= 1.05 x planned,
 waits <= 3 % of the makespan.
+
+``--part depot`` (issue 11, a planned team that leaves a depot): the planned team
+(``PlannedSweepPolicy``) on every built-in map from the default depot (``starts="depot"``: packed
+around the body free space's point nearest the lower-left corner, closer than the plan keeps bodies
+apart), seed 0, 3 and 5 robots, r = 15, until done (``--max-time 900``: warehouse's
+plans take up to 560 s). Per row: robot-robot contacts, contact time, coverage, time to 99 %, the
+planned time, completion / planned, the plan's conflicts left without and with the depot order
+(``plan.diagnostics["depot"]``: ``left_before``, ``left``), the robots whose way out changed and
+whose pieces are driven backwards, and the safety net's give-way steps. Targets: 0 contacts and
+completion <= 1.05 x planned on every map.
 
 Planning times on a loaded 2-core machine; the figures themselves do not depend on the load.
 """
@@ -277,7 +289,61 @@ def run_interference(args) -> dict:
     return {"interference": results}
 
 
-PARTS = {"mixed": run_mixed, "interference": run_interference}
+# -- leaving a depot (issue 11) -----------------------------------------------------------------------------
+
+
+def _depot_run(job: tuple) -> dict:
+    from baselines.episode import run_episode
+    from baselines.planned import PlannedSweepPolicy
+    from baselines.spec import RunSpec
+
+    area, k, max_time = job
+    policy = PlannedSweepPolicy()
+    t = time.process_time()
+    rec = run_episode(RunSpec("planned", area, n_robots=k, radius=15.0, seed=0, max_time=max_time, starts="depot"),
+                      policy=policy)
+    depot = policy.first_plan.diagnostics.get("depot") or {}
+    info = policy.first_plan.diagnostics.get("conflicts", {})
+    ratio = None if rec["completion_time"] is None else rec["completion_time"] / rec["planned_time"]
+    return {"map": area, "robots": k, "coverage": rec["coverage"], "contacts": rec["collisions"],
+            "contact_time": rec["contact_time"], "t99": rec["time_to"].get("0.99"),
+            "planned": rec["planned_time"], "ratio": ratio,
+            "left_before": depot.get("left_before", info.get("left", 0)), "left": info.get("left", 0),
+            "rerouted": depot.get("rerouted", []), "reversed": depot.get("reversed", []),
+            "order": depot.get("order"), "give_way": rec["give_way_events"], "repairs": rec["repairs"],
+            "cpu_s": time.process_time() - t}
+
+
+def run_depot(args) -> dict:
+    from concurrent.futures import ProcessPoolExecutor
+
+    from areas import map_names
+
+    names = [m for m in map_names() if m in args.maps] if args.maps != list(MIXED_MAPS) else map_names()
+    jobs = [(name, k, args.max_time) for name in names for k in args.robots]
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        results = list(pool.map(_depot_run, jobs))
+    print("## The planned team from the depot (default depot, seed 0, r = 15)\n")
+    print("| map | robots | contacts | contact s | coverage % | T99 (s) | planned (s) | completion / planned | "
+          "conflicts left without / with the depot order | ways out changed | pieces reversed | give-way steps |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in results:
+        t99 = "never" if r["t99"] is None else f"{r['t99']:.1f}"
+        ratio = "never" if r["ratio"] is None else f"{r['ratio']:.3f}"
+        print(f"| {r['map']} | {r['robots']} | {r['contacts']} | {r['contact_time']:.1f} | "
+              f"{100 * r['coverage']:.1f} | {t99} | {r['planned']:.1f} | {ratio} | {r['left_before']} / {r['left']} | "
+              f"{' '.join(map(str, r['rerouted'])) or '-'} | {' '.join(map(str, r['reversed'])) or '-'} | "
+              f"{r['give_way']} |")
+    bad = [r for r in results if r["contacts"] or r["ratio"] is None or r["ratio"] > 1.05]
+    print(f"\ntargets (0 contacts, completion <= 1.05 x planned): {len(results) - len(bad)} of {len(results)} "
+          f"runs meet both")
+    for r in bad:
+        ratio = "never" if r["ratio"] is None else f"{r['ratio']:.3f}"
+        print(f"- {r['map']}, {r['robots']} robots: contacts {r['contacts']}, completion / planned {ratio}")
+    return {"depot": results}
+
+
+PARTS = {"mixed": run_mixed, "interference": run_interference, "depot": run_depot}
 
 
 def main(argv=None) -> int:
@@ -290,7 +356,7 @@ def main(argv=None) -> int:
     p.add_argument("--no-radii", action="store_true", help="the speeds table only")
     p.add_argument("--robots", type=int, nargs="+", default=[3, 5], help="interference: team sizes")
     p.add_argument("--random-maps", type=int, default=20, help="interference: procedural maps (seeds 0..n-1)")
-    p.add_argument("--workers", type=int, default=2, help="interference: episodes run side by side")
+    p.add_argument("--workers", type=int, default=2, help="interference, depot: episodes run side by side")
     p.add_argument("--json", help="write the results here")
     args = p.parse_args(argv)
     results = PARTS[args.part](args)

@@ -63,10 +63,13 @@ def test_leave_depot_leaves_a_plan_without_packed_robots_alone():
         leave_depot(safe, -1.0, None)
 
 
-def test_pillar_hall_plan_from_the_depot_has_no_conflict_left():
-    # was (issue 11): robot 2's way to its piece ran 6.4 from robot 1's start while robot 1 stood there (no wait
-    # frees that: 86 collisions); now robot 2 leaves first, round robot 1, and robot 1 waits its turn
-    policy, sim = _from_depot("pillar_hall", 3)
+@pytest.mark.parametrize(("name", "k"), [("pillar_hall", 3), ("warehouse", 3), ("warehouse", 5)])
+def test_plan_from_the_depot_has_no_conflict_left(name, k):
+    # was (issue 11), pillar_hall 3: robot 2's way to its piece ran 6.4 from robot 1's start while robot 1 stood
+    # there (no wait frees that: 86 collisions); now robot 2 leaves first, round robot 1, and robot 1 waits its
+    # turn. warehouse: 1 and 2 conflicts left (2 and 22 collisions). pillar_hall 5 (4 left, 105 collisions, now
+    # 0 and 0) is in benchmarks/teams.py --part depot only: its plan takes a minute of CPU
+    policy, sim = _from_depot(name, k)
     plan, rr = policy.plan, policy.body_margin()
     depot = plan.diagnostics["depot"]
     assert depot["left_before"] >= 1 and depot["left"] == 0 and depot["kept"]
