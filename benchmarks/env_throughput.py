@@ -56,7 +56,10 @@ class BounceWalk:
         # one float32 array for all robots, a row each: the same commands as one small
         # array per robot, for less of the policy's time in the CPU steps/s (which, unlike
         # the wall times and MPE's loop, time the whole loop: a CPU clock read costs microseconds here)
-        rows = np.stack([np.cos(self.heading), np.sin(self.heading)], axis=1).astype(np.float32)
+        rows = np.empty((len(self.heading), 2))
+        np.cos(self.heading, out=rows[:, 0])
+        np.sin(self.heading, out=rows[:, 1])
+        rows = rows.astype(np.float32)
         return dict(zip(agents, rows, strict=True))
 
 

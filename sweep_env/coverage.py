@@ -947,7 +947,7 @@ class TiledCoverage:
         # A robot that stands still sweeps its disc, which lies inside its previous
         # capsule (same orientation): nothing changes, so skip it.
         still = (starts[:, 0] == ends[:, 0]) & (starts[:, 1] == ends[:, 1])
-        todo = np.flatnonzero(~(still & self._has_prev))
+        todo = (~(still & self._has_prev)).nonzero()[0]  # np.flatnonzero without its wrappers
         if todo.size == 0:
             return new_area, new_overlap
         if todo.size == k:  # every robot moved (most steps): the arrays as they are
@@ -967,7 +967,7 @@ class TiledCoverage:
             self._unmark_cut(s, e, cut, rad)
         if self.robot_sets:
             self._record(todo, s, e, d, reach, open_)
-        go = np.flatnonzero(open_)
+        go = open_.nonzero()[0]
         # The previous capsules (for the overlap term) are read before they are replaced.
         had = self._has_prev[todo]
         pv = self._prev_capsule[todo[had]] if with_overlap and had.any() else None
@@ -1020,7 +1020,7 @@ class TiledCoverage:
                 _arc_offsets(self.quad_segs), self.origin, self.tile, self.nx, self.ny, self._tile_live,
                 self._tile_lo, self._tile_hi, self._rings.arrays(),
             )
-            adds = np.flatnonzero(p_area - held > _GAIN_TOL * p_area)
+            adds = (p_area - held > _GAIN_TOL * p_area).nonzero()[0]
             if adds.size:
                 c = run[pc[adds]]
                 gain = self._unite(s[c], e[c], d[c], pt[adds], coords, offsets[adds], offsets[adds + 1],
@@ -1067,7 +1067,7 @@ class TiledCoverage:
     def _capsule_cells(self, p0, p1, rad):
         """:func:`~sweep_env.kernels.capsule_cells` of capsules of radii ``rad`` (a number,
         or one per capsule: one call per radius, the results in capsule order)."""
-        if np.ndim(rad) == 0:
+        if type(rad) is float or np.ndim(rad) == 0:  # a uniform team's radius, without np.ndim's wrapper
             return capsule_cells(p0, p1, *self._cell_args(rad))
         n = len(p0)
         done = np.zeros(n, dtype=bool)
@@ -1199,7 +1199,7 @@ class TiledCoverage:
         for the capsules :meth:`_unsafe` cannot clear."""
         if not which.any():
             return None
-        sel = np.flatnonzero(which)
+        sel = which.nonzero()[0]
         if sel.size == len(which):
             unsafe = self._unsafe(robots, p0, p1)
         else:
