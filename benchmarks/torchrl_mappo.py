@@ -5,9 +5,13 @@ Train first (the README's figures, 2026-12-17, x86_64, 2 cores, loaded: load ave
     python examples/torchrl_mappo.py --envs 2 --robots 5 --dt 0.25 --max-cycles 160 --frames-per-batch 960 \\
         --minibatch 320 --epochs 4 --minutes 50 --checkpoint-every 2 --save mappo.pt --curve curve.json --png curve.png
 
-then the other teams' records (once: ``python -m baselines.compare --map cross l_room kurabayashi1996 office
---robots 5 --seeds 2 --policies random_walk bounce spiral wall_follow potential_field planned --json ref.json``;
-or leave ``--reference`` off to run them here too), and score it::
+(stage 3, continued from the committed actor with the finishing reward terms, one run per actor form side by
+side: ``--init benchmarks/results/torchrl_mappo.pt --critic-warmup 3 --envs 1 --robots 5 --dt 0.25 --max-cycles 240
+--frames-per-batch 960 --minibatch 320 --epochs 4 --collision-weight 0.002 --team-ratio 0.5 --scarcity-cap 10
+--milestone-bonus 0.05 --time-penalty 0.0002 --minutes 78 --checkpoint-every 2`` with ``--frame-stack 1`` and
+``--frame-stack 2``), then the other teams' records (once: ``python -m baselines.compare --map cross l_room
+kurabayashi1996 office --robots 5 --seeds 2 --policies random_walk bounce spiral wall_follow potential_field planned
+--json ref.json``; or leave ``--reference`` off to run them here too), and score it::
 
     python benchmarks/torchrl_mappo.py --model mappo.pt --curve curve.json --png docs/torchrl_mappo_curve.png \\
         --maps cross l_room kurabayashi1996 office --seeds 2 --max-time 300 --reference ref.json \\
