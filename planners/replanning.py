@@ -11,7 +11,10 @@ kept:
 - *keep*: each survivor carries on with its own stretch, and the failed robots'
   stretches, in tour order joined by shortest links inside the free space, are
   cut among the survivors, each one's piece priced after its own stretch (its
-  cost so far, then the way from its stretch's end);
+  cost so far, then the way from its stretch's end) or before it (the way from
+  where it stands to the piece and back to its own stretch: the survivor next
+  behind a failed robot's stretch on the tour sweeps its tail first and then its
+  own, without a drive round its own stretch), whichever reaches farther;
 - *fresh*: all the stretches, in tour order joined the same way, form one
   leftover tour cut afresh among the survivors from where they stand.
 
@@ -442,8 +445,9 @@ def _reversed(line: _Line) -> _Line:
 def _plan_part(stretches: list[_Stretch], local, members, entries, models, router, late):
     """The survivors ``local`` (indices into ``members``) in one part: their lines, the best of the ways
     to share the work (each keeps to the stretch it stands in and the others' stretches are cut among
-    them; the same with the stretches of the survivors who are ``late`` shared too; or the whole
-    leftover tour is cut afresh from where they stand); on a tie, the first."""
+    them, each piece taken after or before its own stretch; the same with the stretches of the survivors
+    who are ``late`` shared too; or the whole leftover tour is cut afresh from where they stand); on a tie,
+    the first."""
     own: dict[int, _Line] = {}
     shared = []
     in_part = {int(members[n]): n for n in local}
@@ -462,7 +466,8 @@ def _plan_part(stretches: list[_Stretch], local, members, entries, models, route
     samplings = (_Prices(router, lines, np.array(ends)),
                  _Prices(router, lines, np.array(ends), max(APPROACH_POINTS // 2, 1), neighbours=False))
     rows = np.arange(m)
-    ways = [(keep, shared, rows)]  # (heads, the work they share, their rows in the prices)
+    # (heads, the work they share, their rows in the prices[, each survivor's piece before its own stretch])
+    ways = [(keep, shared, rows, ([fresh[n] for n in local], [own.get(int(members[n])) for n in local], rows + m))]
     slow = {int(members[n]) for n in local if late[n] > 0} & set(own)
     if slow:  # the late survivors' own stretches shared too (each may still take the start of its own)
         ways.append(({n: fresh[n] if int(members[n]) in slow else keep[n] for n in local},
@@ -471,13 +476,13 @@ def _plan_part(stretches: list[_Stretch], local, members, entries, models, route
     if own:  # fresh: all the work left, from where they stand
         ways.append((fresh, [w.line for w in stretches], rows + m))
     candidates = [] if shared else [keep]
-    for heads, work, rws in ways:
+    for heads, work, rws, *first in ways:
         if not work:
             continue
         chain = _joined(work, router)
         for prices in samplings:
             cut = _intervals(chain, [heads[n] for n in local], [models[n] for n in local], router, prices, rws,
-                             late[local])
+                             late[local], first[0] if first else None)
             candidates.append({**heads, **{int(local[i]): line for i, line in cut.items()}})
     spans = np.array([_makespan(c, models, late) for c in candidates])
     return candidates[int(np.flatnonzero(spans <= spans.min() * (1 + 1e-9))[0])]  # ties: the first
@@ -532,7 +537,8 @@ class _Chain:
         self.cost_prv = np.where(self.prv >= 0, cost[np.maximum(self.prv, 0)], -np.inf)
 
 
-def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router, prices: _Prices, rows, late):
+def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router, prices: _Prices, rows, late,
+               take_first=None):
     """The contiguous pieces of the chain for the survivors who first do their ``heads``: each piece
     driven from whichever of its ends is nearer (forward or backward), any survivor for any piece,
     each survivor's costs by its own model (``models``: a team of different speeds).
@@ -542,6 +548,13 @@ def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router
     a dynamic programme over the subsets of survivors (each subset's farthest reach), and M by
     bisection: the optimum of this family up to the chain's sampling and the approach prices; the
     lines built from it have exact costs.
+
+    ``take_first = (entries, owns, rows)``: a survivor with its own stretch (``owns[j]``, else None) may
+    instead take its piece before it: its entry (``entries[j]``), the way from where it stands (priced
+    from ``rows[j]``) to the piece, the piece, and back to its own stretch (priced from the same row:
+    a survivor stands at the start of its stretch). The farthest reach so is monotone too (the way
+    back grows by at most what the piece loses), and each survivor takes whichever of the two goes
+    farther.
     """
     by_model: dict[CostModel, _Chain] = {}  # one per speed of the team
     chains = [by_model[cm] if cm in by_model else by_model.setdefault(cm, _Chain(chain, cm)) for cm in models]
@@ -561,6 +574,21 @@ def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router
                                                     cost_prv + d[:, np.maximum(ch.prv, 0)], -np.inf),
                                            axis=1)
     n = len(ch.arcs)
+    # a piece before the own stretch: the way there and back from where the survivor stands
+    before = [j for j in range(m) if take_first is not None and take_first[1][j] is not None]
+    if before:
+        d_at = np.full((m, len(ch.arcs)), np.inf)
+        if len(ch.sweep_points):
+            d_at[:, ch.sweep_points] = (np.array([cm.beta for cm in models])[:, None]
+                                        * prices.lengths(take_first[2], ch.points[ch.sweep_points]))
+        off_first = np.asarray(late, dtype=float) + np.array(
+            [cm.path_cost(*e.lengths()) + (cm.path_cost(*o.lengths()) if o is not None else 0.0)
+             for cm, e, o in zip(models, take_first[0], take_first[1], strict=True)])
+        with np.errstate(invalid="ignore"):
+            back_at = np.maximum.accumulate(np.where(ch.prv[None, :] >= 0,
+                                                     cost_prv + d_at[:, np.maximum(ch.prv, 0)], -np.inf), axis=1)
+        at_lists, back_at_lists, off_first_l = d_at.tolist(), back_at.tolist(), off_first.tolist()
+    is_before = [j in before for j in range(m)]
     # the dynamic programme below runs some 60 times per re-plan: plain lists and bisect (the same
     # comparisons as numpy's searchsorted(side="right"), in a fraction of its per-call time)
     nxt, last_work = ch.nxt.tolist(), ch.last_work
@@ -578,6 +606,7 @@ def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router
         choice = [-1] * (1 << m)
         reach[0] = 0
         budgets = [M - o for o in off]
+        firsts = [M - o for o in off_first_l] if before else None
         for mask in range(1 << m):  # a subset comes after all of its own subsets
             a = reach[mask]
             if a < 0:
@@ -598,6 +627,8 @@ def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router
                     cs = cost_lists[j][s]
                     b = max(a, bisect_right(prv_lists[j], budgets[j] + cs - d_lists[j][s]) - 1,
                             bisect_right(back_lists[j], budgets[j] + cs) - 1)
+                if is_before[j] and s < n and firsts[j] >= 0:  # the piece first, then back to its own stretch
+                    b = max(b, bisect_right(back_at_lists[j], firsts[j] + cost_lists[j][s] - at_lists[j][s]) - 1)
                 if b > reach[mask | bit]:
                     reach[mask | bit], choice[mask | bit] = b, j
         return None
@@ -636,7 +667,20 @@ def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router
         return out
     ends = np.array([[piece.coords[0], piece.coords[-1]] for _, piece in lines]).reshape(-1, 2)
     priced = prices.lengths(rows, ends)  # every survivor to both ends of every piece, in one query
+    priced_at = prices.lengths(take_first[2], ends) if before else None
     for n, (j, piece) in enumerate(lines):
+        cm = models[j]
+        if is_before[j]:  # the piece before the own stretch when that costs less (by the prices)
+            after = offsets[j] + cm.beta * min(priced[j, 2 * n], priced[j, 2 * n + 1])
+            ahead = off_first[j] + cm.beta * (priced_at[j, 2 * n] + priced_at[j, 2 * n + 1])
+            if ahead < after:
+                if priced_at[j, 2 * n + 1] < priced_at[j, 2 * n]:
+                    piece = _reversed(piece)
+                entry, own = take_first[0][j], take_first[1][j]
+                way = _Line.move(router.path(entry.coords[-1], piece.coords[0]).coords)
+                back = _Line.move(router.path(piece.coords[-1], own.coords[0]).coords)
+                out[j] = entry.then(way).then(piece).then(back).then(own)
+                continue
         if priced[j, 2 * n + 1] < priced[j, 2 * n]:  # the far end is nearer: driven backwards
             piece = _reversed(piece)
         way = _Line.move(router.path(heads[j].coords[-1], piece.coords[0]).coords)
