@@ -289,8 +289,10 @@ def _point(tour, s):
     return LineString(tour.coords).interpolate(s).coords[0]
 
 
-def _brute(tour, sources, offsets, router, n_grid):
-    """min over cuts (grid and vertices) and assignments of max(offset + way to the nearer end + piece)."""
+def _brute(tour, sources, offsets, router, n_grid, before=None):
+    """min over cuts (grid and vertices) and assignments of max(offset + way to the nearer end + piece);
+    ``before = (positions, own starts, own costs)``: a robot with its own stretch may instead take its piece
+    first (from where it stands, through the piece either way, then to its own stretch)."""
     S = np.concatenate([[0.0], np.cumsum(tour.segment_lengths)])
     grid = np.unique(np.concatenate([np.linspace(0, S[-1], n_grid), S]))
     k = len(sources)
@@ -302,6 +304,15 @@ def _brute(tour, sources, offsets, router, n_grid):
             cache[(robot, p)] = router.distance(sources[robot], p)
         return cache[(robot, p)]
 
+    def dist(a, b):
+        if (a, b) not in cache:
+            cache[(a, b)] = router.distance(a, b)
+        return cache[(a, b)]
+
+    def first(robot, ends, cost):  # the piece before the robot's own stretch, the cheaper way through it
+        at, start, own = before[0][robot], before[1][robot], before[2][robot]
+        return own + cost + min(dist(at, ends[0]) + dist(ends[1], start), dist(at, ends[1]) + dist(ends[0], start))
+
     for cuts in itertools.combinations_with_replacement(grid, k - 1):
         costs, starts, ends = _trimmed_costs(tour, np.array(cuts))
         pts = [None if np.isnan(s) else (_point(tour, s), _point(tour, e)) for s, e in zip(starts, ends, strict=True)]
@@ -312,6 +323,8 @@ def _brute(tour, sources, offsets, router, n_grid):
                     c = offsets[robot]  # an idle robot does its own work only
                 else:  # driven from the nearer end, forwards or backwards
                     c = offsets[robot] + min(way(robot, pts[piece][0]), way(robot, pts[piece][1])) + costs[piece]
+                    if before is not None:
+                        c = min(c, first(robot, pts[piece], costs[piece]))
                 worst = max(worst, c)
                 if worst >= best:
                     break
@@ -321,18 +334,20 @@ def _brute(tour, sources, offsets, router, n_grid):
 
 def _families(plan, progress, alive, router):
     """The two families replan searches: (the whole leftover in tour order, from the positions) and
-    (each survivor's own stretch first, then a piece of the dead robots' stretches)."""
+    (each survivor's own stretch, with a piece of the dead robots' stretches after or before it)."""
     stretches = left_stretches(plan, progress)[0]
     whole = leftover_tour(plan.tours[0], stretches, router)
     at = np.array(_at(plan, progress))
-    fam = [(whole, at[alive], np.zeros(len(alive)))]
+    fam = [(whole, at[alive], np.zeros(len(alive)), None)]
     dead = [s for s in stretches if s[2] not in alive]
     own = {s[2]: leftover_tour(plan.tours[0], [s], router) for s in stretches if s[2] in alive}
     if dead and all(i in own for i in alive):
         shared = leftover_tour(plan.tours[0], dead, router)
         ends = np.array([own[i].coords[-1] for i in alive])
         ways = [router.distance(at[i], own[i].coords[0]) for i in alive]  # from where it stands to its stretch
-        fam.append((shared, ends, np.array([w + own[i].length for w, i in zip(ways, alive, strict=True)])))
+        before = ([tuple(at[i]) for i in alive], [tuple(own[i].coords[0]) for i in alive],
+                  [own[i].length for i in alive])
+        fam.append((shared, ends, np.array([w + own[i].length for w, i in zip(ways, alive, strict=True)]), before))
     return fam
 
 
@@ -348,8 +363,8 @@ def test_makespan_is_the_brute_force_optimum_on_small_tours(k, failed, fraction,
     new = replan(plan, progress, alive, _at(plan, progress))
     router = FreeSpaceRouter(free_space(area, 10.0))
     best, step = np.inf, 0.0
-    for tour, sources, offsets in _families(plan, progress, alive, router):
-        b, grid = _brute(tour, sources, offsets, router, n_grid)
+    for tour, sources, offsets, before in _families(plan, progress, alive, router):
+        b, grid = _brute(tour, sources, offsets, router, n_grid, before)
         best = min(best, b)
         step = max(step, float(np.diff(grid).max()))
     # the brute force on a grid is within 2 grid steps of its family's optimum (costs are 2-Lipschitz in a cut);
