@@ -40,22 +40,14 @@ import json
 import statistics
 import time
 
+from timing import median_time  # benchmarks/timing.py (scripts run from this folder)
+
 from areas import builtin_map
 from planners import plan_sweep, replan
 
 MAPS = ("kurabayashi1996", "office")
 K, R, AT = 5, 15.0, 0.25
 BODY = 2 * 0.6 * R * 1.05
-
-
-def median_time(fn, repeats: int):
-    """``(median CPU seconds over repeats, fn's last result)``."""
-    times, out = [], None
-    for _ in range(repeats):
-        t0 = time.process_time()
-        out = fn()
-        times.append(time.process_time() - t0)
-    return statistics.median(times), out
 
 
 def scenario(plan, failed):
@@ -78,13 +70,14 @@ def main(argv=None) -> None:
           f"{'cold':>6s} {'obst':>6s} {'cut_s':>6s} {'cut':>6s} {'makespan med/max':>17s} {'finish med/max':>15s}")
     for name in MAPS:
         area = builtin_map(name)
-        plan_s, plan = median_time(lambda area=area: plan_sweep(area, K, R), args.repeats)
+        plan_s, plan = median_time(lambda area=area: plan_sweep(area, K, R), args.repeats, time.process_time)
         cold_plan = dataclasses.replace(plan, router=None)
         for n_fail in (1, 2):
             cold, first, obst, spans, finish, cut = [], [], [], [], [], []
             for failed in itertools.combinations(range(K), n_fail):
                 progress, alive, at = scenario(plan, failed)
-                c, new = median_time(lambda q=cold_plan, p=progress, a=alive, x=at: replan(q, p, a, x), args.repeats)
+                c, new = median_time(lambda q=cold_plan, p=progress, a=alive, x=at: replan(q, p, a, x), args.repeats,
+                                   time.process_time)
                 runs = []
                 for _ in range(args.repeats):
                     fresh = plan_sweep(area, K, R)  # the same plan (deterministic), its router as plan_sweep left it
