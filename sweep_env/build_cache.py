@@ -40,6 +40,10 @@ WORKLOAD = (
     {"area": "room", "n_robots": 3, "sweep_radius": [10.0, 12.0, 8.0], "kinematics": "unicycle"},
     {"area": "room", "n_robots": 3, "sweep_radius": 10.0, "failures": {"robot_1": 1.0}},
     {"area": "room", "n_robots": 2, "sweep_radius": 10.0, "obs_blocks": ("position", "rays", "patch")},
+    {"area": "room", "n_robots": 2, "sweep_radius": 10.0, "obs_blocks": ("position", "coverage_map")},
+    {"area": "room", "n_robots": 2, "sweep_radius": 10.0, "obs_blocks": ("position", "coverage_map"),
+     "kinematics": "unicycle"},
+    {"area": "room", "n_robots": 3, "sweep_radius": 10.0, "overlap_weight": 0.5},
     {"area": "warehouse", "n_robots": 5},
     {"area": "l_room", "n_robots": 4, "sweep_radius": 30.0},
 )

@@ -45,6 +45,7 @@ from numba import njit
 
 from areas.checks import check_int
 
+from . import kernel_cache
 from .rings import region_in_box
 
 __all__ = ["WORK_LEFT", "CoverageMap", "coverage_map_size"]
@@ -214,3 +215,7 @@ class CoverageMap:
         h = np.ascontiguousarray(heading, dtype=float).reshape(-1) if turn else self._no_heading
         _offsets(frac, self.centroids, self._span, pos, h, turn, WORK_LEFT, out[:, -2:])
         return out
+
+
+# Serve these kernels from the prebuilt file where numba's own cache misses (sweep_env.kernel_cache).
+kernel_cache.adopt(globals())

@@ -11,8 +11,8 @@ compiled kernels with the package instead, in one compressed file
   x86-64 baseline every such machine runs, no host-specific instructions), so the
   file serves every machine with the same platform triple, Python minor version and
   numba version;
-- the file is keyed on the content (SHA-256) of the kernels' three source files
-  (:data:`SOURCES`, which only import each other), never on their times: any edit to
+- the file is keyed on the content (SHA-256) of the kernels' source files
+  (:data:`SOURCES`, whose kernels call only each other's), never on their times: any edit to
   them makes the whole file stale until it is rebuilt (``tests/test_kernel_cache.py``
   checks that the shipped file matches the sources).
 
@@ -56,7 +56,7 @@ _HERE = os.path.dirname(os.path.abspath(__file__))
 PREBUILT = os.path.join(_HERE, "prebuilt_kernels.bin")
 #: The kernels' source files: they import each other only, so their content decides
 #: the compiled code (with numba's and Python's versions).
-SOURCES = ("rings.py", "clipper.py", "kernels.py")
+SOURCES = ("rings.py", "clipper.py", "kernels.py", "coverage_map.py")
 #: Set by ``python -m sweep_env.build_cache`` in the processes that build the file:
 #: a directory where each process leaves what it compiled.
 BUILD_ENV = "SWEEP_ENV_KERNEL_CACHE_BUILD"

@@ -10,7 +10,6 @@ import tempfile
 import textwrap
 import zlib
 
-import pytest
 from numba.core import serialize
 
 from sweep_env import kernel_cache
@@ -45,7 +44,8 @@ def _episode(cache_dir, _code=EPISODE, **env):
 
 
 def test_the_shipped_file_matches_the_kernel_sources():
-    # Fails after an edit of rings.py, clipper.py or kernels.py until `python -m sweep_env.build_cache` is run.
+    # Fails after an edit of a kernel_cache.SOURCES file (rings.py, clipper.py, kernels.py, coverage_map.py)
+    # until `python -m sweep_env.build_cache` is run.
     entries, status = kernel_cache._read_prebuilt()
     assert status == "ok"
     assert len(entries) >= 20
@@ -119,10 +119,6 @@ EVERY_BLOCK = EPISODE.replace('n_robots=5, max_cycles=60)',
                               'n_robots=5, max_cycles=60, obs_blocks=(*sweep_env.observations.BLOCK_NAMES,))')
 
 
-@pytest.mark.xfail(strict=False, reason="review3: sweep_env/coverage_map.py's two numba kernels (_fractions, "
-                   "_offsets) are not adopted by kernel_cache, not in SOURCES and not in build_cache.WORKLOAD: a fresh "
-                   "cache compiles them (about 3.5 CPU s) and kernel_cache.stats() does not count it. Remove this mark "
-                   "when the prebuilt file holds them")
 def test_a_fresh_numba_cache_compiles_nothing_with_every_observation_block(tmp_path):
     assert "BLOCK_NAMES" in EVERY_BLOCK
     out = _episode(tmp_path, _code=EVERY_BLOCK)
