@@ -552,6 +552,103 @@ class _Layout:
                         out.append((f"swap {i}<>{j}", _set(layout, {i: pj, j: pi})))
         return out
 
+    def _way_cost(self, members, layout, prof, fixed):
+        """``way(n, s)``: the cost of robot ``members[n]`` besides its piece when the piece starts at ``s``:
+        ``fixed[n]`` now, changed by the longer or shorter way from its start (with starts; a reversed
+        piece is joined at its end, which the cut does not know yet, so its way stays)."""
+        if self.approach is None:
+            return lambda n, s: fixed[n]
+        beta = float(self.plan.cost_model.beta)
+        memo: dict[tuple[int, float], float] = {}
+
+        def length(n, s):
+            if (n, s) not in memo:
+                lengths, _ = self.approach(prof.point(s))
+                memo[(n, s)] = float(lengths[members[n], 0])
+            return memo[(n, s)]
+
+        def way(n, s):
+            piece = layout[members[n]]
+            if piece[3] or s == piece[1]:
+                return fixed[n]
+            return max(fixed[n] + beta * (length(n, s) - length(n, piece[1])), 0.0)
+
+        return way
+
+    def rebalance(self, layout: tuple, extra, aware: bool = True) -> tuple | None:
+        """The cuts of each tour moved so that every robot's time *with* ``extra`` (its waits, plan time
+        units) is balanced, or None if no cut moves.
+
+        Each robot's piece cost (approach included, as in the layout) and time are taken as they are now,
+        and its time per unit of piece cost kept; within each tour the pieces keep their order, the first
+        its start and the last its end, and the cuts between them are found by a bisection on the
+        makespan with each piece as long as its robot's budget ``M - extra[i]`` allows (exact for those
+        rates). The waits a moved cut needs are found again when the layout is scored, so this is a
+        guess at where the waits' time is shared out, judged like every other change."""
+        bare = dataclasses.replace(self.plan_of(layout), waits=())
+        bare_times, bare_costs = np.asarray(bare.times, float), np.asarray(bare.costs, float)
+        extra = np.asarray(extra, float)
+        by_tour: dict[int, list[int]] = {}
+        for i, p in enumerate(layout):
+            if p is not None:
+                by_tour.setdefault(p[0], []).append(i)
+        changes = {}
+        for tour, members in by_tour.items():
+            if len(members) < 2:
+                continue
+            members.sort(key=lambda i: layout[i][1])
+            prof = self.profile(tour)
+            piece = np.array([float(prof.piece_cost(layout[i][1], layout[i][2])) for i in members])
+            # the robot's cost besides its piece (its way there) and its time per unit of cost
+            fixed = np.maximum(bare_costs[members] - piece, 0.0)
+            rate = np.where(bare_costs[members] > 0, bare_times[members] / np.maximum(bare_costs[members], 1e-12), 1.0)
+            w = extra[members]
+            first, last = layout[members[0]][1], layout[members[-1]][2]
+            way = self._way_cost(members, layout, prof, fixed) if aware else (lambda n, s, fixed=fixed: fixed[n])
+
+            def cut(m, members=members, prof=prof, rate=rate, way=way, w=w, first=first, last=last):
+                """The cuts for makespan m, and the last piece's time (inf if a piece cannot start)."""
+                s, cuts = first, []
+                for n in range(len(members) - 1):
+                    budget = (m - w[n]) / rate[n] - way(n, s)
+                    if budget <= 0:
+                        return cuts, np.inf
+                    x = float(prof.reach(prof.cost_R(np.array([s])) + budget)[0])
+                    x = min(x, last)
+                    cuts.append(x)
+                    s = float(prof.next_start(np.array([x]))[0])
+                    if not s < last:
+                        return cuts, np.inf
+                c_last = float(prof.piece_cost(s, last))
+                return cuts, rate[-1] * (c_last + way(len(members) - 1, s)) + w[-1]
+
+            lo = float(np.max(rate * fixed + w))
+            hi = float(np.max(rate * (piece + fixed) + w))
+            best = None
+            for _ in range(60):
+                m = 0.5 * (lo + hi)
+                cuts, t_last = cut(m)
+                if t_last <= m:
+                    hi, best = m, cuts
+                else:
+                    lo = m
+                if hi - lo <= 1e-9 * hi:
+                    break
+            if best is None:
+                continue
+            s, mine = first, {}
+            for n, i in enumerate(members):
+                e = float(prof.trim_end(np.array([best[n]]))[0]) if n < len(members) - 1 else last
+                if not s < e:
+                    break  # a piece left empty: the tour keeps its cuts
+                mine[i] = (tour, s, e, layout[i][3])
+                if n < len(members) - 1:
+                    s = float(prof.next_start(np.array([best[n]]))[0])
+            else:
+                changes.update(mine)
+        new = _set(layout, changes)
+        return None if new == layout else new
+
 
 def _set(layout: tuple, changes: dict) -> tuple:
     return tuple(changes.get(i, p) for i, p in enumerate(layout))
@@ -563,6 +660,8 @@ _STEPS = (0.5, 1.0, 2.0, 4.0, 8.0)
 _GOOD_ENOUGH = 0.01
 # the least a change of the layout must gain, as a share of the makespan
 _MIN_GAIN = 1e-4
+# shares of the waits a rebalance spreads over the robots of their tour
+_SHARES = (1.0, 0.5)
 # the most robots whose directions are tried in every combination (2^n layouts, screened for conflicts)
 _MAX_FLIPS = 6
 
@@ -601,7 +700,13 @@ def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray
             if w > 0:
                 steps |= {0.5 * w * speeds[i], w * speeds[i]}
         candidates = []
-        for label, cand in lay.neighbours(current, robots, sorted(steps)):
+        moves = lay.neighbours(current, robots, sorted(steps))
+        # the waits' time shared out among the robots of each tour (all of it, or half: the waits change)
+        for share, aware in itertools.product(_SHARES, (True, False) if lay.approach is not None else (False,)):
+            cand = lay.rebalance(current, share * np.asarray(trial.wait_times, float), aware)
+            if cand is not None and all(cand != m for _, m in moves):
+                moves.append((f"rebalance {share:g}" + (" (ways)" if aware else ""), cand))
+        for label, cand in moves:
             if lay.packs(cand, active, reach):
                 continue  # paths that begin closer than the bodies allow: not a start the plan may choose
             # the waits only add: a layout slower without them cannot win
