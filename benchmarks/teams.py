@@ -269,8 +269,12 @@ def run_interference(args) -> dict:
             groups.append((f"random maps (seeds 0-{args.random_maps - 1}), {k} robots, {tag} starts",
                            [("random", k, seed, starts, args.max_time) for seed in range(args.random_maps)]))
     jobs = [job for _, js in groups for job in js]
+    done = {}
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        done = dict(zip(jobs, pool.map(_interference_run, jobs), strict=True))
+        # each run's record on stderr as it comes (in order), so that a long run can be followed
+        for job, rec in zip(jobs, pool.map(_interference_run, jobs), strict=True):
+            done[job] = rec
+            print(json.dumps(rec, default=str), file=sys.stderr, flush=True)
     print("## Interference-free plans (r = 15; bodies of radius 9 kept 2 x 10 apart: half a step of margin)\n")
     print("| runs | n | contacts | contact s | min coverage % | median completion / planned | "
           "worst completion / planned | conflicts without waits | waits | layout changes | "

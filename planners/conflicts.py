@@ -632,7 +632,7 @@ class _Layout:
                     hi, best = m, cuts
                 else:
                     lo = m
-                if hi - lo <= 1e-9 * hi:
+                if hi - lo <= _REBALANCE_TOL * hi:
                     break
             if best is None:
                 continue
@@ -662,6 +662,8 @@ _GOOD_ENOUGH = 0.01
 _MIN_GAIN = 1e-4
 # shares of the waits a rebalance spreads over the robots of their tour
 _SHARES = (1.0, 0.5)
+# how close a rebalance's bisection gets to its makespan (relative; it proposes, the waits pass judges)
+_REBALANCE_TOL = 1e-5
 # the most robots whose directions are tried in every combination (2^n layouts, screened for conflicts)
 _MAX_FLIPS = 6
 
@@ -706,6 +708,11 @@ def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray
             cand = lay.rebalance(current, share * np.asarray(trial.wait_times, float), aware)
             if cand is not None and all(cand != m for _, m in moves):
                 moves.append((f"rebalance {share:g}" + (" (ways)" if aware else ""), cand))
+        # a swap changes both robots' ways there: each also with the cuts balanced for the new ways
+        for label, cand in [m for m in moves if m[0].startswith("swap")]:
+            cand = lay.rebalance(cand, np.zeros(plan.n_robots), True)
+            if cand is not None:
+                moves.append((label + " rebalanced", cand))
         for label, cand in moves:
             if lay.packs(cand, active, reach):
                 continue  # paths that begin closer than the bodies allow: not a start the plan may choose
