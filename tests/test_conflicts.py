@@ -292,11 +292,95 @@ def test_the_hard_case_pillar_hall_5_robots(pillar5):
 
 
 @pytest.mark.xfail(strict=True, reason="issue 11: on pillar_hall with 5 robots the layout search and its waits "
-                   "leave 4.93 % over the min-max makespan (robot 1 starts where robot 4 passes, and meets robot 3 "
-                   "at its end); the 3 % target is not met")
+                   "leave 4.93 % over the min-max makespan: robot 1 starts on the ring round pillar (120, 50) where "
+                   "its bottom runs 10 from the outer ring that robot 4 drives the other way at the same time, and "
+                   "ends on the ring round (180, 50) where robot 3 passes below; the two must be about 50 apart in "
+                   "phase, which costs more than 3 % by waits (rebalanced or not) or by cuts alone (a grid of "
+                   "every cut moved by up to 64 in steps of 8 found none within 3 % without conflicts left)")
 def test_pillar_hall_5_robots_waits_within_3_percent(pillar5):
     plan = resolve_conflicts(pillar5, 10.0, layout=True)
     assert plan.makespan <= 1.03 * pillar5.makespan
+
+
+def test_rebalance_shares_the_waits_out(pillar5):
+    lay = _Layout(pillar5)
+    assert lay.rebalance(lay.base, np.zeros(5)) is None  # the min-max cut is balanced already
+    for extra in ([0.0, 52.4, 0.0, 0.0, 0.0], [10.0, 0.0, 30.0, 0.0, 5.0]):
+        extra = np.asarray(extra)
+        moved = lay.plan_of(lay.rebalance(lay.base, extra))
+        _assert_pieces_cover_the_tour(moved)
+        assert sum(moved.times) == pytest.approx(sum(pillar5.times), rel=1e-12)  # a cut moves, it drops nothing
+        # every robot's time with its extra is the mean, up to the bisection's tolerance
+        times = np.asarray(moved.times) + extra
+        mean = (sum(pillar5.times) + extra.sum()) / 5
+        assert times.max() <= mean * (1 + 2e-5) and times.min() >= mean * (1 - 2e-4)
+        # the pieces keep their order along the tour
+        assert [p.start for p in moved.pieces] == sorted(p.start for p in moved.pieces)
+
+
+def _bench_case(area, k, seed):
+    """A case of ``benchmarks/teams.py --part interference`` from random starts: the area and the seed's
+    random positions, as the harness draws them."""
+    from baselines.episode import _make_env
+
+    env = _make_env(RunSpec("planned", area, k, 15.0, seed=seed, max_time=900.0))
+    env.reset(seed=seed)
+    return env.unwrapped.area, np.asarray(env.unwrapped.positions, float)
+
+
+def _bench_plan(area, k, seed):
+    # what PlannedSweepPolicy plans from there: bodies of 9, kept 10 apart
+    area, starts = _bench_case(area, k, seed)
+    return plan_sweep(area, k, 15.0, starts=starts, start_clearance=9.0, robot_radius=10.0), starts
+
+
+@pytest.fixture(scope="module")
+def pillar5_random():
+    return _bench_plan("pillar_hall", 5, 0)
+
+
+def test_pillar_hall_5_robots_random_starts(pillar5_random):
+    plan, starts = pillar5_random
+    info = plan.diagnostics["conflicts"]
+    assert plan.conflicts(10.0) == [] and info["left"] == 0
+    _assert_pieces_cover_the_tour(plan)
+    for path, q in zip(plan.paths, starts, strict=True):
+        assert path.coords[0] == pytest.approx(tuple(q))
+    # waits alone 20.2 % over the min-max makespan, the layout search before the rebalanced swap 14.5 %
+    assert any(change.endswith("rebalanced") for change in info["layout"])
+    assert plan.makespan <= 1.06 * info["makespan_before"]
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11: pillar_hall, 5 robots, random starts (seed 0): a swap of robots 2 "
+                   "and 4 with the cuts rebalanced leaves 5.33 % over the min-max makespan at the search's budget "
+                   "of 40 layouts (a second rebalanced swap, 3 and 4, found at 64 layouts, beats the min-max cut "
+                   "by 5.5 %); the 3 % target is not met")
+def test_pillar_hall_5_robots_random_starts_waits_within_3_percent(pillar5_random):
+    plan, _ = pillar5_random
+    assert plan.makespan <= 1.03 * plan.diagnostics["conflicts"]["makespan_before"]
+
+
+@pytest.fixture(scope="module")
+def procedural17():
+    return _bench_plan("random", 3, 17)
+
+
+def test_procedural_map_17_random_starts(procedural17):
+    plan, _ = procedural17
+    info = plan.diagnostics["conflicts"]
+    assert plan.conflicts(10.0) == [] and info["left"] == 0
+    _assert_pieces_cover_the_tour(plan)
+    # waits alone 5.96 %, the layout search before the rebalance 4.46 % (two cuts moved)
+    assert info["layout"][0].startswith("rebalance")
+    assert plan.makespan <= 1.035 * info["makespan_before"]
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11: procedural map 17, 3 robots, random starts: the rebalance leaves "
+                   "3.18 % over the min-max makespan (robots 0 and 1 start 30 apart and head the same way; the "
+                   "rebalanced cut takes robot 0's start further from it, and its way there grows)")
+def test_procedural_map_17_random_starts_waits_within_3_percent(procedural17):
+    plan, _ = procedural17
+    assert plan.makespan <= 1.03 * plan.diagnostics["conflicts"]["makespan_before"]
 
 
 def test_a_reversed_piece_is_consistent_with_replan():
