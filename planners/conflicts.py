@@ -7,8 +7,12 @@ a small local search over the plan's layout, each layout scored by its makespan
 the robots that wait or are waited for: every combination of their directions
 (a piece driven backwards, ``PathPiece.reverse``), the cut between two
 neighbouring pieces of a tour moved by half a body diameter to eight, or by a
-waiting robot's wait (it drives instead of waiting), and, for a plan with starts,
-two robots swapping pieces (each with its own way there). A layout that is slower
+waiting robot's wait (it drives instead of waiting), the cuts of each tour
+rebalanced so that every robot's time *with its waits* is the same (all of the
+waits, or half; the waits' time shared out among the robots of the tour,
+:meth:`_Layout.rebalance`), and, for a plan with starts, two robots swapping
+pieces (each with its own way there), as they are and with the cuts rebalanced
+for the new ways (a swap alone leaves the robots unbalanced). A layout that is slower
 without waits than the best so far cannot win and is skipped; one without
 conflicts is worth its makespan exactly; the others get the waits pass below,
 given up as soon as one robot's time reaches the best so far. The best change is
@@ -339,8 +343,9 @@ def resolve_conflicts(plan, robot_radius: float, *, robots=None, late=None, layo
         order is chosen by the makespan counted from now, ``max(late[i] + times[i])``. Default 0.
     layout : bool
         First search the plan's layout (a plan from :func:`planners.plan_sweep`, with pieces on its
-        tours): reverse a robot's piece, move the cut between two neighbouring pieces, swap two
-        robots' pieces (with starts), keeping a change only if the makespan with its waits drops
+        tours): reverse a robot's piece, move the cut between two neighbouring pieces, rebalance the
+        cuts for the waits, swap two robots' pieces (with starts; also with the cuts rebalanced),
+        keeping a change only if the makespan with its waits drops
         (a local search of at most ``budget`` evaluations; see the module docstring). Default False:
         the paths stay as they are. Teams of more than :data:`LAYOUT_MAX_ROBOTS` driving robots get
         the waits alone.
