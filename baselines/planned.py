@@ -99,6 +99,27 @@ def team_cost_model(sim, time_cost: bool | None = None) -> tuple[CostModel, bool
     return cost, use_time
 
 
+def _planner_function(planner):
+    """The function under a ``functools.partial`` or a ``functools.wraps`` wrapper of a planner, whose
+    attributes (``mixed_radii``) say what it can plan."""
+    import functools
+    import inspect
+
+    while isinstance(planner, functools.partial):
+        planner = planner.func
+    return inspect.unwrap(planner)
+
+
+def _planner_params(planner):
+    """The keyword arguments ``planner`` takes (a partial's still open ones), or None if it has no signature."""
+    import inspect
+
+    try:
+        return inspect.signature(planner).parameters
+    except (TypeError, ValueError):
+        return None
+
+
 def team_plan_options(planner, sim) -> dict:
     """A mixed team's abilities for ``planner``, where they differ and it takes them.
 
@@ -107,18 +128,15 @@ def team_plan_options(planner, sim) -> dict:
     ``{}`` for a uniform team or a planner without those arguments (it then plans as for a
     uniform team at the smallest radius).
     """
-    import inspect
-
-    try:
-        params = inspect.signature(planner).parameters
-    except (TypeError, ValueError):
+    params = _planner_params(planner)
+    if params is None:
         return {}
     out = {}
     speeds, radii = np.asarray(sim.max_speeds, float), np.asarray(sim.sweep_radii, float)
     if np.ptp(speeds) and "speeds" in params:
         out["speeds"] = (speeds / speeds.max()).tolist()
     # a planner that sweeps with one radius only (plan_boustrophedon) plans at the smallest
-    if np.ptp(radii) and "radii" in params and getattr(planner, "mixed_radii", True):
+    if np.ptp(radii) and "radii" in params and getattr(_planner_function(planner), "mixed_radii", True):
         out["radii"] = radii.tolist()
     return out
 
@@ -219,8 +237,9 @@ class PlannedSweepPolicy(TeamPolicy):
         plan = None
         team = team_plan_options(self.planner, sim)
         options = dict(self.plan_options)
-        if self.planner in (plan_sweep, plan_boustrophedon):
+        if "robot_radius" in (_planner_params(self.planner) or {}):
             # the bodies kept apart, with a margin for the follower's lag behind its schedule
+            # (decided by the signature, so that a partial or a wrapper of a planner keeps it)
             options.setdefault("robot_radius", self.body_margin())
         if self.place_robots:
             # mixed radii: each path lies in its own robot's free space, where its body fits

@@ -232,3 +232,27 @@ def test_compare_cli_errors(capsys):
     assert "unknown map" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         compare_main(["--policies", "nope"])
+
+
+def test_a_wrapped_planner_keeps_the_followers_body_margin():
+    # the margin is given to any planner that takes robot_radius (it was decided by function identity, so a
+    # functools.wraps wrapper or a partial of plan_sweep planned bodies 0.6 r apart instead)
+    import functools
+
+    from baselines.planned import PlannedSweepPolicy
+    from planners import plan_sweep
+
+    calls = []
+
+    @functools.wraps(plan_sweep)
+    def spy(*args, **kwargs):
+        calls.append(kwargs)
+        return plan_sweep(*args, **kwargs)
+
+    env = sweep_env.parallel_env(area="cross", n_robots=2)
+    env.reset(seed=0)
+    pol = PlannedSweepPolicy()
+    pol.planner = spy
+    pol.reset(env, 0)
+    assert calls and calls[0]["robot_radius"] == pol.body_margin() > env.unwrapped.robot_radius
+    env.close()

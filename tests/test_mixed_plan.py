@@ -500,6 +500,10 @@ def test_planned_starts_of_a_mixed_team_are_its_plans_path_starts():
     team = team_plan_options(plan_sweep, sim)
     assert team == {"speeds": [1.0, 1.0, 0.5], "radii": [15.0, 15.0, 10.0]}
     assert team_plan_options(plan_boustrophedon, sim) == {"speeds": [1.0, 1.0, 0.5]}  # one radius: the smallest
+    # a partial of a planner is the planner: what it can plan is decided on the function under it
+    from functools import partial
+    assert team_plan_options(partial(plan_boustrophedon, angle=0.0), sim) == {"speeds": [1.0, 1.0, 0.5]}
+    assert team_plan_options(partial(plan_sweep, method="hybrid"), sim) == team
     plan = plan_sweep(sim.area, 3, None, cost_model=team_cost_model(sim)[0],
                       start_clearance=min(sim.robot_radius, 0.999 * 10.0), **team)
     pts = planned_starts(sim)
