@@ -125,8 +125,12 @@ def _delayed(s: RobotSchedule, late: float) -> RobotSchedule:
     """The schedule ``s`` started ``late`` later: the robot stands at its start until then."""
     if late <= 0:
         return s
-    return RobotSchedule(np.concatenate([[0.0], s.times + late]), np.concatenate([[0.0], s.arcs]),
-                         np.vstack([s.points[:1], s.points]))
+    times = np.concatenate([[0.0], s.times + late])
+    # the shift rounds: breakpoints less than an ulp of the shifted time apart (a wait placed next to a
+    # vertex) fall on one time; keep the first of them, as RobotSchedule.drive does for two at one time
+    keep = np.concatenate([[True], np.diff(times) > 0])
+    return RobotSchedule(times[keep], np.concatenate([[0.0], s.arcs])[keep],
+                         np.vstack([s.points[:1], s.points])[keep])
 
 
 def _reach(a: RobotSchedule, b: RobotSchedule, reach: float) -> float:

@@ -13,13 +13,17 @@ import itertools
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, box
 from shapely.ops import substring
 
 import planners.replanning as replanning
 from areas import builtin_map, coverable_region, free_space
 from planners import Plan, plan_sweep, replan
+from planners.conflicts import _delayed
 from planners.replanning import left_stretches, leftover_tour
+from planners.schedule import RobotSchedule
 from planners.visibility import FreeSpaceRouter
 
 R = 15.0
@@ -165,6 +169,71 @@ def test_a_late_robot_gets_less_of_the_work(plans):
     assert missed <= 1e-3 * unswept, missed / unswept
     _check_inside(new, area)
     assert replan(plan, progress, range(5), at, late=np.zeros(5)).makespan == pytest.approx(blind.makespan)
+
+
+def test_a_late_survivor_on_office_replans(plans):
+    """replan_speed.py's scenario on office (robot 3 failed at 25 % of the planned time) with the first
+    survivor 5 later: one of its schedules tried has two waits an ulp of arc apart, a leg of 1e-13 s that
+    starting 5 later rounds away; it raised "RobotSchedule.times must be strictly increasing"."""
+    plan = plans["office"]
+    progress = _progress(plan, 0.25)
+    alive = [0, 1, 2, 4]
+    late = np.zeros(5)
+    late[alive[0]] = 5.0
+    new = replan(plan, progress, alive, _at(plan, progress), late=late)
+    assert new.n_robots == 5 and new.paths[3].is_empty
+    info = new.diagnostics["conflicts"]
+    assert info["late"] == late.tolist() and info["left"] <= info["before"]  # as without the delay: 1 and 1
+
+
+def test_delayed_keeps_a_leg_the_shift_rounds_away():
+    """The breakpoints of that schedule: 1022.6765302391567 and ...568 s are one time once 5 is added."""
+    s = RobotSchedule([0.0, 1004.1150119891653, 1022.6765302391567, 1022.6765302391568, 1060.0895904617971],
+                      [0.0, 219.3701545530003, 219.3701545530003, 219.37015455300036, 219.37015455300036],
+                      [(0.0, 0.0), (87.78964214879755, 123.65370738970164), (87.78964214879755, 123.65370738970164),
+                       (87.78964214879751, 123.65370738970168), (87.78964214879751, 123.65370738970168)])
+    d = _delayed(s, 5.0)
+    assert d.times.tolist() == [0.0, 5.0, 1009.1150119891653, 1027.6765302391568, 1065.0895904617971]
+    assert d.arcs.tolist() == [0.0, 0.0, 219.3701545530003, 219.3701545530003, 219.37015455300036]
+    assert np.array_equal(d.points, s.points[[0, 0, 1, 2, 4]])
+    assert _delayed(s, 0.0) is s
+
+
+@st.composite
+def _schedules(draw):
+    """A schedule of a random path with random waits, some of them an ulp of arc off a vertex or another
+    wait (the legs a shift rounds away), and a random delay."""
+    n = draw(st.integers(2, 6))
+    coords = draw(st.lists(st.tuples(st.floats(0, 1000), st.floats(0, 1000)), min_size=n, max_size=n))
+    route = LineString(coords)
+    speed = draw(st.floats(0.05, 20))
+    arcs = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(np.asarray(coords), axis=0).T))])
+    waits = []
+    for _ in range(draw(st.integers(0, 5))):
+        arc = draw(st.one_of(st.floats(0, float(arcs[-1])), st.sampled_from(arcs.tolist()),
+                             st.sampled_from([a for a, _ in waits] or [0.0])))
+        arc = float(np.nextafter(arc, np.inf) if draw(st.booleans()) else arc)
+        waits.append((arc, draw(st.floats(1e-6, 500))))
+    late = draw(st.floats(1e-6, 1e5))
+    return RobotSchedule.drive(route, speed, waits=waits), late
+
+
+@settings(max_examples=300, deadline=None)
+@given(_schedules())
+def test_delayed_stands_at_its_start_then_drives_the_same(case):
+    s, late = case
+    d = _delayed(s, late)  # RobotSchedule checks its times strictly increasing
+    assert d.times[0] == 0.0 and d.times[1] == late and d.end_time == s.end_time + late
+    assert (np.diff(d.arcs) >= 0).all()
+    before = np.linspace(0.0, late, 7)
+    assert (d.position_at(before) == s.points[0]).all() and (d.arc_at(before) == 0.0).all()
+    # every breakpoint after the start is one of s's, shifted (those the shift merged are dropped)
+    j = np.searchsorted(s.times + late, d.times[1:])
+    assert np.array_equal(d.times[1:], (s.times + late)[j])
+    assert np.array_equal(d.points[1:], s.points[j]) and np.array_equal(d.arcs[1:], s.arcs[j])
+    t = np.linspace(0.0, s.end_time * 1.1, 41)
+    tol = 1e-9 * (1 + late + s.end_time) * (1 + float(np.abs(np.diff(s.arcs)).max(initial=0.0)))
+    assert np.allclose(d.position_at(t + late), s.position_at(t), rtol=0, atol=tol)
 
 
 def test_waits_that_free_no_conflict_are_dropped():
