@@ -212,7 +212,10 @@ def leave_depot(plan, robot_radius: float, body_free_space, *, budget: int = 12)
     are driven backwards one at a time (a local search of at most ``budget`` layouts, each with its own
     order and ways out), as long as that leaves fewer conflicts or the same sooner.
 
-    The plan is returned unchanged if it has no robots packed so close or no conflicts left; else the
+    The plan is returned unchanged if it has no robots packed so close or no conflicts left, or, with
+    ``diagnostics["depot"] = {"skipped": n}``, for a team of ``n`` driving robots more than
+    :data:`planners.conflicts.LAYOUT_MAX_ROBOTS` (each evaluation is a waits pass, quadratic in the team,
+    as for plan_sweep's layout search: 50 robots took minutes); else the
     better of the two (fewer conflicts left, then the sooner makespan). ``diagnostics["depot"]``
     says what was done: ``order``, ``rerouted`` (the robots whose way out changed), ``reversed`` (whose
     pieces are driven backwards), ``added`` (the length the ways out add), ``stuck`` (robots that left
@@ -240,6 +243,11 @@ def leave_depot(plan, robot_radius: float, body_free_space, *, budget: int = 12)
     info = plan.diagnostics.get("conflicts") or {}
     if plan.starts is None or not info.get("close_starts") or not info.get("left") or not plan.pieces:
         return plan
+    from planners import conflicts
+
+    driving = sum(1 for p, piece in zip(plan.paths, plan.pieces, strict=True) if not p.is_empty and piece is not None)
+    if driving > conflicts.LAYOUT_MAX_ROBOTS:
+        return dataclasses.replace(plan, diagnostics={**plan.diagnostics, "depot": {"skipped": driving}})
     depot = _Depot(plan, rr, body_free_space)
     best = depot.evaluate(frozenset())
     tried, evaluations = {frozenset()}, 1

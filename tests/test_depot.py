@@ -63,6 +63,22 @@ def test_leave_depot_leaves_a_plan_without_packed_robots_alone():
         leave_depot(safe, -1.0, None)
 
 
+def test_leave_depot_skips_a_team_larger_than_the_layout_search_takes(monkeypatch):
+    # each evaluation is a waits pass, quadratic in the team: 50 robots from random starts took minutes (and
+    # counted depot_way_out repairs); above planners.conflicts.LAYOUT_MAX_ROBOTS the plan is left as it is, said
+    import planners.conflicts
+    from baselines.plan_cache import clear_plans
+
+    monkeypatch.setattr(planners.conflicts, "LAYOUT_MAX_ROBOTS", 2)
+    clear_plans()  # the plans cached for the other tests were made with the layout search
+    try:
+        policy, _ = _from_depot("pillar_hall", 3)
+    finally:
+        clear_plans()  # nor may this one's serve them
+    assert policy.plan.diagnostics["depot"] == {"skipped": 3}
+    assert policy.repairs == {}
+
+
 @pytest.mark.parametrize(("name", "k"), [("pillar_hall", 3), ("warehouse", 3), ("warehouse", 5)])
 def test_plan_from_the_depot_has_no_conflict_left(name, k):
     # was (issue 11), pillar_hall 3: robot 2's way to its piece ran 6.4 from robot 1's start while robot 1 stood
