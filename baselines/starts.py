@@ -245,9 +245,9 @@ def leave_depot(plan, robot_radius: float, body_free_space, *, budget: int = 12)
         return plan
     from planners import conflicts
 
-    driving = sum(1 for p, piece in zip(plan.paths, plan.pieces, strict=True) if not p.is_empty and piece is not None)
-    if driving > conflicts.LAYOUT_MAX_ROBOTS:
-        return dataclasses.replace(plan, diagnostics={**plan.diagnostics, "depot": {"skipped": driving}})
+    driving = _driving(plan)
+    if len(driving) > conflicts.LAYOUT_MAX_ROBOTS:
+        return dataclasses.replace(plan, diagnostics={**plan.diagnostics, "depot": {"skipped": len(driving)}})
     depot = _Depot(plan, rr, body_free_space)
     best = depot.evaluate(frozenset())
     tried, evaluations = {frozenset()}, 1
@@ -275,6 +275,11 @@ def leave_depot(plan, robot_radius: float, body_free_space, *, budget: int = 12)
     return dataclasses.replace(out, diagnostics={**out.diagnostics, "depot": summary})
 
 
+def _driving(plan) -> list[int]:
+    """The robots of ``plan`` that drive a piece of its tour."""
+    return [i for i, p in enumerate(plan.paths) if not p.is_empty and plan.pieces[i] is not None]
+
+
 class _Depot:
     """The robots' starts, the pieces of the plan, and the ways out found so far (see :func:`leave_depot`)."""
 
@@ -284,7 +289,7 @@ class _Depot:
         self.plan, self.rr, self.body = plan, rr, body_free_space
         self.reach = 2.0 * rr
         self.starts = np.asarray(plan.starts, float)
-        self.active = [i for i, p in enumerate(plan.paths) if not p.is_empty and plan.pieces[i] is not None]
+        self.active = _driving(plan)
         s = self.starts
         d0 = np.hypot(*(s[:, None, :] - s[None, :, :]).transpose(2, 0, 1))
         self.keep = np.minimum(self.reach, d0 * (1 - 1e-6))  # how close a pair may come (conflicts._reach)
