@@ -23,7 +23,7 @@ from shapely.geometry import LinearRing, LineString, MultiPolygon, Polygon
 
 from areas import QUAD_SEGS
 
-__all__ = ["COLLAPSE_WIDTH", "STRIP_LENGTH", "collapsed_line", "contour_rings", "polygon_rings"]
+__all__ = ["COLLAPSE_WIDTH", "STRIP_LENGTH", "collapsed_line", "contour_rings", "polygon_rings", "ring_levels"]
 
 #: A ring's polygon at most this wide (times the ring spacing) and straight is a line: it is driven
 #: once along its centre line, not out along one side and back along the other.
@@ -160,14 +160,38 @@ def contour_rings(free, spacing: float, *, quad_segs: int = QUAD_SEGS, max_rings
         thin stretch at least ``STRIP_LENGTH`` spacings long of a wider offset is cut off
         and given as its centre line from the nearest point of the rest's ring.
     """
+    return [ring for _, rings in ring_levels(free, spacing, quad_segs=quad_segs, max_rings=max_rings)
+            for ring in rings]
+
+
+def ring_levels(free, spacing: float, *, quad_segs: int = QUAD_SEGS, max_rings: int = 10_000):
+    """The successive inner offsets of the free space with their rings: :func:`contour_rings` level by level.
+
+    Returns
+    -------
+    list of (Polygon or MultiPolygon, list of LineString)
+        Level j: the free space shrunk by ``j * spacing`` (non-empty) and its paths as
+        :func:`contour_rings` gives them; the rings of the first n levels are
+        ``contour_rings(free, spacing, max_rings=n)``, and level ``n - 1``'s polygon is the
+        region :func:`planners.hybrid.interior` gives for n rings (the same offsets).
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> levels = ring_levels(box(0, 0, 100, 100), 20.0)
+    >>> [(poly.bounds, [round(r.length, 6) for r in rings]) for poly, rings in levels]
+    [((0.0, 0.0, 100.0, 100.0), [400.0]), ((20.0, 20.0, 80.0, 80.0), [240.0]), ((40.0, 40.0, 60.0, 60.0), [80.0])]
+    """
     if not spacing > 0:
         raise ValueError(f"spacing must be > 0, got {spacing}")
-    rings: list[LineString] = []
+    levels = []
     current = free
     for _ in range(max_rings):
         if current.is_empty:
             break
+        rings: list[LineString] = []
         for poly in getattr(current, "geoms", [current]):
             rings.extend(_poly_paths(poly, spacing))
+        levels.append((current, rings))
         current = shapely.buffer(current, -spacing, quad_segs=quad_segs)
-    return rings
+    return levels

@@ -48,8 +48,8 @@ from areas.checks import check_int, check_number
 from .contours import contour_rings
 from .medial import medial_axis
 
-__all__ = ["HYBRID_RINGS", "LANE_DIRECTIONS", "candidate_angles", "hybrid_paths", "interior", "lane_cost",
-           "lanes"]
+__all__ = ["HYBRID_RINGS", "LANE_DIRECTIONS", "candidate_angles", "hybrid_paths", "interior", "interior_paths",
+           "lane_cost", "lanes"]
 
 #: Headland ring counts tried by ``plan_sweep(method="hybrid")``.
 HYBRID_RINGS = (1, 2, 3)
@@ -262,7 +262,25 @@ def hybrid_paths(free_part, radius: float, *, n_rings: int = 1, spacing: float |
         angle = check_number(angle, "angle", positive=False)
     rings = contour_rings(free_part, s, max_rings=n_rings)
     region, ground = interior(free_part, radius, n_rings, s)
-    out = list(rings)
+    return list(rings) + interior_paths(region, ground, radius, angle=angle, repairs=repairs)
+
+
+def interior_paths(region, ground, radius: float, *, angle: float | None = None, repairs=None) -> list[LineString]:
+    """The paths that sweep the interior ``ground`` inside ``region`` (:func:`interior`): for each of its
+    pieces the lanes of least :func:`lane_cost` (or in direction ``angle``), or its medial axis where that
+    costs less on a (nearly) thin piece.
+
+    :func:`hybrid_paths` without the headland rings and the checks, for a caller that has the
+    interior already (``plan_sweep`` builds the rings and the interior from one set of offsets).
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> region, ground = interior(box(10, 10, 90, 70), 10.0, 1, 20.0)
+    >>> [round(ln.length, 6) for ln in interior_paths(region, ground, 10.0, angle=0.0)]
+    [140.0]
+    """
+    out = []
     for piece in _polygons(ground):
         if angle is not None:
             out += lanes(region, piece, radius, angle)

@@ -48,10 +48,10 @@ from areas.checks import check_bool, check_number
 from areas.frame import LocalFrame
 
 from .conflicts import resolve_conflicts
-from .contours import contour_rings
+from .contours import contour_rings, ring_levels
 from .frame import enter_in_map_terms, plan_to_map
 from .graph import build_graph
-from .hybrid import HYBRID_RINGS, hybrid_paths, interior
+from .hybrid import HYBRID_RINGS, interior_paths
 from .inputs import (
     MAX_AREA_RATIO,
     check_per_robot,
@@ -74,7 +74,7 @@ from .postman import (
 from .repairs import Repairs, count
 from .spiral import spiral_cuts
 from .split import Piece, robot_path, speed_models, split_tour
-from .starts import Entries, check_clearance
+from .starts import Entries, body_radius, check_clearance
 from .visibility import FreeSpaceRouter
 
 __all__ = ["AUTO_SPACING", "METHODS", "SPACING_TIE", "PartGraph", "PartTour", "check_method", "generate_paths",
@@ -453,18 +453,27 @@ def _robots_for_parts(req: _Request, parts, router) -> tuple[np.ndarray | None, 
     return part_of, entries
 
 
-def _layouts(part, req: _Request):
+def _layouts(part, req: _Request, repairs: Repairs):
     """The path layouts tried for one part: ``(spacing factor, lines)``, the rings for each spacing,
-    and for ``method="hybrid"`` also each number of headland rings with the interior's lanes."""
+    and for ``method="hybrid"`` also each number of headland rings with the interior's lanes
+    (:func:`planners.hybrid.hybrid_paths`; its medial axes' fallbacks counted in ``repairs``)."""
     r = req.r
+    levels = {}
     for f in req.factors:
-        yield f, contour_rings(part, f * r)
+        # the offsets once: the rings of each level, and the regions inside the hybrid's headland rings
+        levels[f] = ring_levels(part, f * r)
+        yield f, [ring for _, rings in levels[f] for ring in rings]
     if req.method == "hybrid":
         for f in req.factors:
             for n in HYBRID_RINGS:
                 # one headland ring is the same at every spacing; with no interior left the layout is the rings'
-                if (n > 1 or f == req.factors[0]) and not interior(part, r, n, f * r)[1].is_empty:
-                    yield f, hybrid_paths(part, r, n_rings=n, spacing=f * r)
+                if n > len(levels[f]) or (n == 1 and f != req.factors[0]):
+                    continue
+                region = levels[f][n - 1][0]  # interior(part, r, n, f * r)'s region
+                ground = shapely.buffer(region, -r, quad_segs=QUAD_SEGS)
+                if not ground.is_empty:
+                    headland = [ring for _, rings in levels[f][:n] for ring in rings]
+                    yield f, headland + interior_paths(region, ground, r, repairs=repairs)
 
 
 def _candidates(part, req: _Request, router, budget: float, timings: dict, repairs: Repairs) -> list[PartGraph]:
@@ -472,7 +481,7 @@ def _candidates(part, req: _Request, router, budget: float, timings: dict, repai
     r = req.r
     keys, todo = [], {}
     t = time.perf_counter()
-    for f, rings in _layouts(part, req):
+    for f, rings in _layouts(part, req, repairs):
         # everything after the rings depends on the rings alone: spacings that give the same
         # rings (the offsets vanish after the same ring) give the same graph
         key = tuple(shapely.to_wkb(np.asarray(rings, dtype=object)).tolist()) if rings else ()
@@ -816,7 +825,7 @@ def plan_sweep(
             if not frame.is_identity:
                 area = frame.to_local(validate_area(area))
                 starts = None if starts is None else frame.points_to_local(check_starts(starts, k))
-            body = robot_radius if robot_radius is not None else start_clearance or 0.6 * min(radii)
+            body = body_radius(robot_radius, check_clearance(start_clearance, min(radii)), min(radii))
             mixed = plan_to_map(plan_mixed(area, radii, speeds=speeds, starts=starts, start_clearance=start_clearance,
                                           cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
                                           turn_rate=turn_rate, max_area_ratio=max_area_ratio,
@@ -826,8 +835,7 @@ def plan_sweep(
     req = _check_request(area, n_robots, radius, starts=starts, start_clearance=start_clearance,
                          cost_model=cost_model, spacing=spacing, coverage=coverage, speed=speed,
                          turn_rate=turn_rate, max_area_ratio=max_area_ratio, speeds=speeds, method=method)
-    body = (req.start_clearance if req.start_clearance > 0 else 0.6 * req.r) if robot_radius is None else \
-        float(robot_radius)
+    body = body_radius(robot_radius, req.start_clearance, req.r)
     timings: dict[str, float] = {}
     repairs = Repairs()
     router = _LazyRouter(req.free, timings)

@@ -228,3 +228,33 @@ def test_hybrid_paths_counts_the_medial_axis_fallback(monkeypatch):
     assert repairs.as_dict().get("medial.voronoi_snap", 0) >= 1
     assert repairs.as_dict().get("medial.voronoi_geos", 0) >= 1
     assert len(snapped) == len(plain)  # the same layout, from the snapped diagram
+
+
+def test_plan_sweep_hybrid_counts_the_medial_axis_fallback_of_its_layouts(monkeypatch):
+    # every triangulation refused falls back to GEOS's diagram, and each fallback is counted: the
+    # hybrid layouts' medial axes (l_room's interior is a strip 2r wide) as well as the leftovers'
+    import scipy.spatial
+
+    refused = []
+
+    def refuse_triangulation(*args, **kw):
+        refused.append(1)
+        raise scipy.spatial.QhullError("QH6154 initial simplex is flat")
+
+    import planners.hybrid
+
+    tried = []
+
+    def medial_axis(*args, **kw):
+        tried.append(1)
+        return original(*args, **kw)
+
+    original = planners.hybrid.medial_axis
+    monkeypatch.setattr(scipy.spatial, "Delaunay", refuse_triangulation)
+    monkeypatch.setattr(planners.hybrid, "medial_axis", medial_axis)
+    rings = plan_sweep(builtin_map("l_room"), 1, R)
+    from_rings = len(refused)
+    assert rings.diagnostics["repairs"].get("medial.voronoi_geos", 0) == from_rings and not tried
+    plan = plan_sweep(builtin_map("l_room"), 1, R, method="hybrid")
+    assert tried  # the hybrid layouts tried medial axes of their own
+    assert plan.diagnostics["repairs"]["medial.voronoi_geos"] == len(refused) - from_rings

@@ -396,6 +396,13 @@ def test_mixed_radii_from_starts():
         plan_mixed(a, [12.0, 8.0], starts=starts, start_clearance=9.0)
 
 
+@pytest.mark.parametrize("clearance, error", [("4", TypeError), (-1.0, ValueError), (8.0, ValueError)])
+def test_plan_sweep_mixed_radii_checks_start_clearance(clearance, error):
+    # the body the conflict pass keeps apart comes from the checked start_clearance (it was float()ed unchecked)
+    with pytest.raises(error, match="start_clearance"):
+        plan_sweep(box(0, 0, 160, 80), 2, None, radii=(12.0, 8.0), start_clearance=clearance)
+
+
 def test_times_field_checks():
     with pytest.raises(ValueError, match="Plan.speeds has 1 entries for 2 paths"):
         Plan.from_paths([LineString([(0, 0), (1, 0)]), LineString()], radius=1.0, speeds=[1.0])
