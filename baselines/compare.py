@@ -503,7 +503,7 @@ def _check_runs(maps: list[str], robots: list[int], radii: list[float], seeds: i
                         if starts == "depot" and (seed == 0 or area is None):
                             depot_starts(env.unwrapped, depot)
                 except ValueError as exc:
-                    if env is not None and "could not place" in str(exc):
+                    if env is not None and isinstance(exc, sweep_env.PlacementError):
                         raise ValueError(_placement_message(m, k, r, env.unwrapped, team)) from None
                     raise ValueError(f"the map {m} with --robots {k} --radius {r:g}: {exc}") from None
                 finally:

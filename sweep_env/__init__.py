@@ -23,8 +23,9 @@ Examples
 'robot_0'
 """
 
+from sweep_env.errors import PlacementError
 from sweep_env.sweep import SweepEnv
 from sweep_env.sweep_v0 import env, parallel_env, raw_env
 from sweep_env.torchrl_env import torchrl_env
 
-__all__ = ["SweepEnv", "env", "parallel_env", "raw_env", "torchrl_env"]
+__all__ = ["PlacementError", "SweepEnv", "env", "parallel_env", "raw_env", "torchrl_env"]

@@ -22,6 +22,7 @@ from areas.checks import check_bool, check_fraction, check_int, check_number
 from areas.frame import LocalFrame
 from sweep_env.coverage import TiledCoverage, per_robot, team_coverable_region
 from sweep_env.coverage_map import CoverageMap
+from sweep_env.errors import PlacementError
 from sweep_env.metrics import EpisodeMetrics
 from sweep_env.observations import (
     OBS_BLOCKS,
@@ -395,7 +396,8 @@ class SweepEnv(ParallelEnv, EzPickle):
     else ``ValueError``), ``"start_headings"`` ``{agent: radians}``, ``"area"`` (a
     new area spec for this and later episodes), ``"failures"`` and ``"pauses"`` (for
     this episode only, in place of the constructor's; None: none). Default starts are
-    drawn from the seed: inside the free space, not overlapping.
+    drawn from the seed: inside the free space, not overlapping (else
+    :class:`sweep_env.PlacementError`, a ``ValueError``).
 
     ## Version History
     - v0: initial version; later gained ``failures``, ``pauses``, ``failed_body``,
@@ -812,7 +814,9 @@ class SweepEnv(ParallelEnv, EzPickle):
         Raises
         ------
         ValueError
-            For unknown agents, infeasible start positions, bad failure or pause times.
+            For unknown agents, infeasible start positions, bad failure or pause times;
+            :class:`sweep_env.PlacementError` (a ``ValueError``) when the default starts
+            cannot be drawn (the robots do not fit without overlap).
         TypeError
             For options, failures or pauses of the wrong type.
         """
@@ -973,7 +977,7 @@ class SweepEnv(ParallelEnv, EzPickle):
                 pos[i] = p
                 break
             else:
-                raise ValueError(
+                raise PlacementError(
                     f"could not place {k} robots of radius {self._rr} without overlap in the "
                     "area's free space: use fewer robots, a smaller robot_radius, or give "
                     "start_positions"

@@ -336,8 +336,9 @@ def test_default_starts_are_seeded_feasible_and_apart():
 
 def test_too_many_robots_is_a_clear_error():
     env = sweep_env.parallel_env(n_robots=40, area=box(0, 0, 60, 60), sweep_radius=10.0)
-    with pytest.raises(ValueError, match="could not place 40 robots"):
+    with pytest.raises(sweep_env.PlacementError, match="could not place 40 robots") as exc:
         env.reset(seed=0)
+    assert isinstance(exc.value, ValueError)  # bad input, as every other check's error
 
 
 def test_random_area_changes_with_the_seed():

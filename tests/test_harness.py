@@ -220,7 +220,7 @@ def test_compare_many_robots_plan_from_where_they_stand(tmp_path, starts):
     (["--radius", "0"], "--radius must be a finite number > 0"),
     (["--radius", "nan"], "--radius must be a finite number > 0"),
     (["--robots", "0"], "--robots must be >= 1"),
-    (["--map", "cross", "--robots", "60"], "could not place 60 robots"),
+    (["--map", "cross", "--robots", "60"], "has no room for --robots 60 with --radius 15: could not place 60 robots"),
     (["--map", "nowhere"], "unknown map 'nowhere'"),
     (["--max-time", "-1"], "--max-time must be a finite number"),
 ])
