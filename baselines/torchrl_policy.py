@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from areas.checks import check_bool, check_int
+from sweep_env.coverage_map import coverage_map_size
 
 __all__ = ["FORMAT", "TorchRLPolicy", "load_actor", "make_actor", "save_actor"]
 
@@ -212,7 +213,7 @@ class TorchRLPolicy:
         self._env = None
         self._frames = {}  # a new episode: no past frames
         if (self._map_grid is not None and "coverage_map" not in base.observation_layout
-                and shape[0] + self._map_grid**2 + 2 == self.obs_dim):
+                and shape[0] + coverage_map_size(self._map_grid) == self.obs_dim):
             self._env = base  # the harness's env lacks the block the model was trained with: add it
             self._rows = {a: i for i, a in enumerate(base.possible_agents)}
             shape = (self.obs_dim,)

@@ -36,7 +36,11 @@ def measure(area: str, steps: int, block: int, robots: int, grid: int, seed: int
             for s in range(b, min(steps, b + block)):
                 env.step({a: actions[s, i] for i, a in enumerate(agents)})
             times[name].append((time.process_time() - t) / (min(steps, b + block) - b))
-    assert np.isclose(envs["with"].coverage, envs["without"].coverage)  # the block changes no dynamics
+    if not np.isclose(envs["with"].coverage, envs["without"].coverage):
+        # the block changes no dynamics: the two episodes must sweep the same
+        raise RuntimeError(f"{area}: coverage {envs['with'].coverage!r} with the coverage_map block and "
+                           f"{envs['without'].coverage!r} without it after the same actions: the block changed "
+                           "the dynamics, so the timings compare different episodes")
     med = {name: float(np.median(v)) * 1e3 for name, v in times.items()}
     return {"map": area, **med, "ratio": med["with"] / med["without"], "coverage": envs["with"].coverage}
 
@@ -49,6 +53,9 @@ def main(argv=None) -> None:
     p.add_argument("--robots", type=int, default=5)
     p.add_argument("--grid", type=int, default=8)
     args = p.parse_args(argv)
+    for name in ("steps", "block", "robots", "grid"):
+        if getattr(args, name) < 1:
+            p.error(f"--{name} must be >= 1, got {getattr(args, name)}")
     # compile once outside the timing
     measure(args.maps[0], 10, 5, args.robots, args.grid)
     print(f"{time.strftime('%Y-%m-%d')}, {platform.machine()}, loaded machine; {args.robots} robots, random actions, "

@@ -57,6 +57,7 @@ from gymnasium import spaces
 
 from areas.checks import check_int, check_number
 
+from .coverage_map import coverage_map_size
 from .kernels import neighbor_block, ray_distances
 
 __all__ = [
@@ -153,7 +154,7 @@ class ObservationSpec:
             "rays": self.n_rays,
             "patch": self.patch_size**2,
             "ability": 2,
-            "coverage_map": self.coverage_grid**2 + 2,
+            "coverage_map": coverage_map_size(self.coverage_grid),
         }
         return {b: sizes[b] for b in self.blocks}
 

@@ -566,7 +566,7 @@ class SweepEnv(ParallelEnv, EzPickle):
             patch_extent=3.0 * self._r if patch_extent is None else patch_extent,
             coverage_grid=coverage_grid,
         )
-        self._coverage_map = None  # made on first use, for the current coverage tracker
+        self._coverage_maps: dict = {}  # {grid: CoverageMap}, made on first use, for the current coverage tracker
         self._random_area = isinstance(area, str) and area == "random"
         fixed = None if self._random_area else load_area(area)
 
@@ -1223,9 +1223,13 @@ class SweepEnv(ParallelEnv, EzPickle):
         return self._cov.sample(pts).reshape(len(pos), -1)
 
     def _coverage_rows(self, grid: int, pos, heading) -> np.ndarray:
-        cmap = self._coverage_map
-        if cmap is None or cmap.coverage is not self._cov or cmap.grid != grid:
-            cmap = self._coverage_map = CoverageMap(self._cov, grid)
+        # one map per grid: a policy reading another grid than the observation's (coverage_map_rows)
+        # would otherwise rebuild both maps at every step
+        cmap = self._coverage_maps.get(grid)
+        if cmap is None or cmap.coverage is not self._cov:
+            if cmap is not None:  # a new tracker (a reset): every map is stale
+                self._coverage_maps.clear()
+            cmap = self._coverage_maps[grid] = CoverageMap(self._cov, grid)
         return cmap.block(pos, heading)
 
     def coverage_map_rows(self, grid: int | None = None) -> np.ndarray:

@@ -153,3 +153,29 @@ def test_env_block_unicycle_offset_turns_with_the_robot():
 
 def test_parallel_api_with_the_block():
     parallel_api_test(sweep_env.parallel_env(area="cross", max_cycles=30, obs_blocks=BLOCKS), num_cycles=40)
+
+
+def test_rows_of_another_grid_keep_their_own_map(monkeypatch):
+    # the observation's grid (4) and a policy's own (3) read side by side: one map each, built once (the
+    # maps follow the tracker's resets), and the same rows as a map built afresh at every step
+    import sweep_env.sweep
+
+    built = []
+
+    class Counted(CoverageMap):
+        def __init__(self, *args, **kw):
+            built.append(args[1] if len(args) > 1 else kw["grid"])
+            super().__init__(*args, **kw)
+
+    monkeypatch.setattr(sweep_env.sweep, "CoverageMap", Counted)
+    env = SweepEnv(area="cross", n_robots=2, obs_blocks=BLOCKS, coverage_grid=4, max_cycles=6)
+    rng = np.random.default_rng(0)
+    for seed in (0, 1):
+        env.reset(seed=seed)
+        while env.agents:
+            rows = env.coverage_map_rows(3)
+            fresh = CoverageMap(env._cov, 3).block(env._obs_pos)
+            np.testing.assert_array_equal(rows, fresh.astype(np.float32))
+            assert rows.shape == (2, coverage_map_size(3))
+            env.step({a: rng.uniform(-1, 1, 2).astype(np.float32) for a in env.agents})
+    assert sorted(built) == [3, 4]  # (the fresh ones above are not the env's)
