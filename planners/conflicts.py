@@ -17,7 +17,8 @@ without waits than the best so far cannot win and is skipped; one without
 conflicts is worth its makespan exactly; the others get the waits pass below,
 given up as soon as one robot's time reaches the best so far. The best change is
 kept and the search goes on from it until none gains, ``budget`` layouts were
-scored, or the waits add at most 1 % to the plan's makespan. Every layout's
+scored (``budget + extra_budget`` while the best leaves no conflict but its waits add
+more than 3 %: budget on demand), or the waits add at most 1 % to the plan's makespan. Every layout's
 pieces still cover the whole tour (a cut moves, it drops nothing), so the plan
 sweeps what it swept; the min-max cut's makespan is kept as ``makespan_before``
 and the chosen layout's before waits as ``makespan_layout``, so the cost of the
@@ -48,7 +49,8 @@ says what was done: ``robot_radius``, ``before`` and ``left`` (conflicts without
 and with the waits), ``waits`` (how many), ``wait_time`` (their total),
 ``makespan_before`` (the plan as given, without waits), ``order`` (the priority order kept),
 with ``layout=True`` ``makespan_layout``, ``layout`` (the changes kept, in order) and
-``layout_evaluations`` (or ``layout_skipped`` for a team of more than ``LAYOUT_MAX_ROBOTS``),
+``layout_evaluations`` (or ``layout_skipped`` for a team of more than ``LAYOUT_MAX_ROBOTS``, or a plan
+with starts and no ``approach``: why the waits alone were found),
 with ``late`` the robots' start times ``late``, and ``close_starts``: the pairs
 of robots that start closer than ``2 * robot_radius`` (packed at a depot). Such a pair
 cannot be kept that far apart at the start; it is kept from coming any closer than it
@@ -81,7 +83,7 @@ from areas.checks import check_bool, check_int, check_number
 
 from .inputs import check_late
 from .plan import PathPiece, Plan, turning_angles
-from .schedule import RobotSchedule, Wait, _pair_conflicts, _Route, plan_schedule, plan_speeds
+from .schedule import RobotSchedule, Wait, _pair_conflicts, _Route, plan_speeds
 from .split import _line_between, _Profile
 
 __all__ = ["LAYOUT_MAX_ROBOTS", "resolve_conflicts"]
@@ -104,10 +106,12 @@ LAYOUT_MAX_ROBOTS = 12
 class _Robot:
     """One robot's path, speed, start time (``late``) and waits so far, and its schedule."""
 
-    def __init__(self, index: int, path, speed: float, turn_cost: float, start, late: float = 0.0):
+    def __init__(self, index: int, path, speed: float, turn_cost: float, start, late: float = 0.0, route=None,
+                 key=None):
         self.index, self.path, self.speed, self.turn_cost, self.start = index, path, speed, turn_cost, start
-        self.late = late
-        self.route = _Route(path, turn_cost, start)  # the path's part of each schedule, worked out once
+        self.late, self.key = late, key  # key: what the robot drives (its piece), for _prioritised's memo
+        # the path's part of each schedule, worked out once (or given: _Layout keeps one per piece)
+        self.route = _Route(path, turn_cost, start) if route is None else route
         self.waits: list[Wait] = []
         self.sched = self.drive(self.waits)
         # the box of every place the robot goes (waits do not move it)
@@ -224,17 +228,31 @@ def _fix(robot: _Robot, c, fixed: list[_Robot], reach: float, horizon: float):
     return None
 
 
-def _prioritised(robots: list[_Robot], order: list[int], reach: float, cutoff=None):
+def _prioritised(robots: list[_Robot], order: list[int], reach: float, cutoff=None, memo=None):
     """Fix the robots in ``order``: the waits, and how many conflicts stay; None as soon as a robot's
-    time with its waits, ``cutoff[0][i] + waits``, reaches ``cutoff[1]`` (it cannot win)."""
+    time with its waits, ``cutoff[0][i] + waits``, reaches ``cutoff[1]`` (it cannot win).
+
+    ``memo`` (a dict, with each robot's ``key`` saying what it drives): a robot's waits depend only on
+    the robots fixed before it and on itself, so they are kept per prefix of the order and taken from
+    there when a layout changes only robots later in the order (the layout search's usual case)."""
     for r in robots:
         r.waits = []
         r.sched = r.drive(())
     fixed: list[_Robot] = []
     left = 0
     by_index = {r.index: r for r in robots}
+    prefix: tuple = ()
     for j in order:
         robot = by_index[j]
+        if memo is not None:
+            prefix = (*prefix, (j, robot.key))
+            if prefix in memo:
+                robot.waits, robot.sched = list(memo[prefix][0]), memo[prefix][1]
+                if robot.waits and cutoff is not None and (
+                        cutoff[0][j] + sum(w.duration for w in robot.waits) >= cutoff[1]):
+                    return None
+                fixed.append(robot)
+                continue
         for _ in range(_MAX_FIXES):
             c = _first_conflict(robot.sched, robot, fixed, reach)
             if c is None:
@@ -247,6 +265,8 @@ def _prioritised(robots: list[_Robot], order: list[int], reach: float, cutoff=No
             robot.sched = fix[1]
             if cutoff is not None and cutoff[0][j] + sum(w.duration for w in robot.waits) >= cutoff[1]:
                 return None
+        if memo is not None:
+            memo[prefix] = (tuple(robot.waits), robot.sched)
         fixed.append(robot)
     # what stays, counted over every pair of the final schedules
     for n, a in enumerate(fixed):
@@ -260,22 +280,31 @@ def _prioritised(robots: list[_Robot], order: list[int], reach: float, cutoff=No
 
 
 def _with_waits(plan, reach: float, active: list[int], late: np.ndarray, cutoff: float | None = None,
-                first: list[int] | None = None):
+                first: list[int] | None = None, lay=None, layout=None):
     """The prioritised pass: ``(plan with waits, info)``, or None if no order finishes before ``cutoff``
     without conflicts left (the plan's time counted from now, :func:`_objective`); ``first``: a priority
-    order to try before the heuristic ones (the caller's, as robots leave a depot in turn)."""
+    order to try before the heuristic ones (the caller's, as robots leave a depot in turn). ``lay`` and
+    ``layout`` (the layout search's :class:`_Layout`, and the layout ``plan`` is of): the robots' routes and
+    the waits of each prefix of a priority order are taken from, and kept in, ``lay``'s caches."""
     bare = dataclasses.replace(plan, waits=())
-    base = plan_schedule(bare)
     speeds = plan_speeds(plan)
-    team = [_Robot(i, plan.paths[i], speeds[i], float(plan.cost_model.turn_cost),
-                   plan.starts[i] if plan.starts is not None else (np.nan, np.nan), float(late[i])) for i in active]
+    turn_cost = float(plan.cost_model.turn_cost)
+
+    def robot(i):
+        start = plan.starts[i] if plan.starts is not None else (np.nan, np.nan)
+        if lay is None:
+            return _Robot(i, plan.paths[i], speeds[i], turn_cost, start, float(late[i]))
+        return _Robot(i, plan.paths[i], speeds[i], turn_cost, start, float(late[i]), lay.route(i, layout[i]),
+                      layout[i])
+
+    team = [robot(i) for i in active]
     scheds = {r.index: r.sched for r in team}
     before = close = 0
     for n, a in enumerate(active):
         for b in active[n + 1:]:
             sa, sb = scheds[a], scheds[b]
             horizon = max(sa.end_time, sb.end_time)
-            pair_reach = _reach(base.robots[a], base.robots[b], reach)
+            pair_reach = _reach(sa, sb, reach)  # a late start stands at the path's first point: the same
             close += pair_reach < reach
             before += len(_pair_conflicts(sa, sb, pair_reach, (a, b), horizon))
     info = {"robot_radius": reach / 2, "before": before, "left": 0, "waits": 0, "wait_time": 0.0,
@@ -308,7 +337,8 @@ def _with_waits(plan, reach: float, active: list[int], late: np.ndarray, cutoff:
         # an order slower than the best so far (or than the caller's cutoff) is given up as soon as it shows
         bar = min(x for x in (cutoff, best[0][1] if best is not None and not best[0][0] else None, np.inf)
                   if x is not None)
-        out = _prioritised(team, order, reach, (own, bar) if np.isfinite(bar) else None)
+        out = _prioritised(team, order, reach, (own, bar) if np.isfinite(bar) else None,
+                           None if lay is None else lay.memo)
         if out is None:
             lefts.add(None)
             continue
@@ -330,7 +360,7 @@ def _with_waits(plan, reach: float, active: list[int], late: np.ndarray, cutoff:
 
 
 def resolve_conflicts(plan, robot_radius: float, *, robots=None, late=None, layout: bool = False, approach=None,
-                      budget: int = 40, order=None):
+                      budget: int = 40, extra_budget: int = 60, order=None):
     """The plan with waits that keep its robots' bodies ``2 * robot_radius`` apart, where waiting can.
 
     Parameters
@@ -356,9 +386,13 @@ def resolve_conflicts(plan, robot_radius: float, *, robots=None, late=None, layo
     approach : callable, optional
         With ``layout`` and a plan with starts: ``approach(points) -> (lengths (k, m), path(i, j))``,
         each robot's way from its start to tour points (:meth:`planners.starts.Entries.approach`).
-        Without it, a plan with starts keeps each robot's piece and direction.
+        Without it, a plan with starts keeps each robot's piece and direction: the waits alone
+        (``diagnostics["conflicts"]["layout_skipped"]`` says so).
     budget : int
-        The most layouts evaluated with their waits (``layout=True``).
+        The layouts evaluated with their waits (``layout=True``).
+    extra_budget : int
+        Further layouts evaluated while the best so far leaves no conflict but its waits add more than
+        3 % to the makespan (``layout=True``; 0: at most ``budget``).
     order : sequence of int, optional
         A priority order of the driving robots tried first (with ``layout=False``), before the
         heuristic ones: the order robots packed at a depot leave it in
@@ -379,12 +413,14 @@ def resolve_conflicts(plan, robot_radius: float, *, robots=None, late=None, layo
     late = check_late(late, k)
     check_bool(layout, "layout")
     budget = check_int(budget, "budget", minimum=1)
+    extra_budget = check_int(extra_budget, "extra_budget", minimum=0)
     if approach is not None and not callable(approach):
         raise TypeError(f"approach must be callable (points -> (lengths, path)), got {type(approach).__name__}")
     if layout and (not plan.pieces or len(plan.pieces) != k):
         raise ValueError("layout=True needs a plan that says where its paths lie on its tours (Plan.pieces, as "
                          "plan_sweep makes); pass layout=False to keep the paths and only add waits")
-    if layout and plan.starts is not None and approach is None:
+    no_ways = layout and plan.starts is not None and approach is None
+    if no_ways:
         layout = False  # no way to tell the robots' ways to other pieces: directions and pieces stay
     if order is not None:
         order = [int(i) for i in order]
@@ -398,8 +434,10 @@ def resolve_conflicts(plan, robot_radius: float, *, robots=None, late=None, layo
         trial, info = _with_waits(plan, reach, active, late, first=order)
         if too_many:
             info["layout_skipped"] = f"{len(active)} robots > LAYOUT_MAX_ROBOTS = {LAYOUT_MAX_ROBOTS}"
+        elif no_ways:
+            info["layout_skipped"] = "the plan has starts and no approach: each robot's way to another piece is unknown"
         return dataclasses.replace(trial, diagnostics={**plan.diagnostics, "conflicts": info})
-    trial, info = _search_layout(plan, reach, active, late, approach, budget)
+    trial, info = _search_layout(plan, reach, active, late, approach, budget, extra_budget)
     return dataclasses.replace(trial, diagnostics={**plan.diagnostics, "conflicts": info})
 
 
@@ -432,6 +470,18 @@ class _Layout:
         self.profiles: dict[int, _Profile] = {}
         self.paths: dict[tuple, tuple] = {}
         self.plans: dict[tuple, Plan] = {}
+        self.routes: dict[tuple, _Route] = {}
+        self.memo: dict[tuple, tuple] = {}  # _prioritised's waits per prefix of a priority order
+
+    def route(self, robot: int, piece) -> _Route:
+        """The :class:`planners.schedule._Route` of ``robot`` driving ``piece``, worked out once."""
+        key = (robot, piece)
+        if key not in self.routes:
+            plan = self.plan
+            path = self.path(robot, piece)[0] if piece is not None else plan.paths[robot]
+            start = plan.starts[robot] if plan.starts is not None else (np.nan, np.nan)
+            self.routes[key] = _Route(path, float(plan.cost_model.turn_cost), start)
+        return self.routes[key]
 
     def profile(self, tour: int) -> _Profile:
         if tour not in self.profiles:
@@ -667,6 +717,8 @@ def _set(layout: tuple, changes: dict) -> tuple:
 _STEPS = (0.5, 1.0, 2.0, 4.0, 8.0)
 # the search stops once the makespan with waits is within this share of the plan's without them
 _GOOD_ENOUGH = 0.01
+# waits that add more than this share of the makespan get the search's extra budget (issue 11's target)
+_TARGET = 0.03
 # the least a change of the layout must gain, as a share of the makespan
 _MIN_GAIN = 1e-4
 # shares of the waits a rebalance spreads over the robots of their tour
@@ -685,12 +737,15 @@ def _involved(trial: Plan, info: dict, active) -> list[int]:
     return sorted(out & set(active))
 
 
-def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray, approach, budget: int):
-    """A local search over the plan's layout (see :func:`resolve_conflicts`), then its waits."""
+def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray, approach, budget: int,
+                   extra_budget: int = 0):
+    """A local search over the plan's layout (see :func:`resolve_conflicts`), then its waits: ``budget``
+    evaluations, and ``extra_budget`` more while the best layout leaves no conflict but its waits add more
+    than ``_TARGET`` to the makespan (budget on demand: most plans are done well within ``budget``)."""
     lay = _Layout(plan, approach, late)
 
     def evaluate(layout, cutoff=None):
-        out = _with_waits(lay.plan_of(layout), reach, active, late, cutoff)
+        out = _with_waits(lay.plan_of(layout), reach, active, late, cutoff, lay=lay, layout=layout)
         if out is None:
             return None
         trial, info = out
@@ -701,8 +756,14 @@ def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray
     evaluations, changes = 1, []
     tol = 1e-9 * max(key[1], 1.0)
     gain = _MIN_GAIN * key[1]  # a change must pay this much, so the budget goes to changes that matter
-    enough = (1.0 + _GOOD_ENOUGH) * _objective(dataclasses.replace(plan, waits=()), late)
-    while evaluations < budget and (trial.waits or info["left"]) and (info["left"] or key[1] > enough):
+    bare = _objective(dataclasses.replace(plan, waits=()), late)
+    enough, target = (1.0 + _GOOD_ENOUGH) * bare, (1.0 + _TARGET) * bare
+
+    def cap(best):
+        """The evaluations allowed while ``best`` (key) is the best layout so far."""
+        return budget + extra_budget if best[0] == 0 and best[1] > target else budget
+
+    while evaluations < cap(key) and (trial.waits or info["left"]) and (info["left"] or key[1] > enough):
         robots = _involved(trial, info, active)
         # cut moves: body diameters, and the waits of the robots that wait (driving instead of waiting)
         speeds = plan_speeds(trial)
@@ -733,7 +794,7 @@ def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray
         found = None
         # a layout without conflicts is worth its bound exactly; the others are evaluated best bound first
         for conflicted, bound, _, label, cand in sorted(candidates, key=lambda c: c[:3]):
-            if conflicted and evaluations >= budget:
+            if conflicted and evaluations >= cap(found[0] if found is not None and found[0] < key else key):
                 break
             if found is not None and not found[0][0] and bound >= found[0][1] - tol:
                 continue  # it cannot beat the best found

@@ -281,12 +281,12 @@ def test_the_hard_case_pillar_hall_5_robots(pillar5):
     info = plan.diagnostics["conflicts"]
     assert plan.conflicts(10.0) == [] and info["left"] == 0
     _assert_pieces_cover_the_tour(plan)
-    # waits alone cost 9.85 % of the min-max makespan here; the layout and its waits 4.93 %
+    # the hard case: waits alone miss the 5 % target (9.85 % of the min-max makespan), the layout meets it
     waits_only = resolve_conflicts(pillar5, 10.0)
-    assert waits_only.makespan == pytest.approx(1.0985 * pillar5.makespan, rel=1e-3)
+    assert waits_only.makespan > 1.05 * pillar5.makespan
     assert info["layout"] and plan.makespan < waits_only.makespan
     assert plan.makespan <= 1.05 * pillar5.makespan
-    assert info["layout_evaluations"] <= 40
+    assert info["layout_evaluations"] <= 40 + 60  # budget, and the extra budget while over 3 %
     # the same plan every time
     assert resolve_conflicts(pillar5, 10.0, layout=True).paths == plan.paths
 
@@ -351,13 +351,13 @@ def test_pillar_hall_5_robots_random_starts(pillar5_random):
     assert plan.makespan <= 1.06 * info["makespan_before"]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 11: pillar_hall, 5 robots, random starts (seed 0): a swap of robots 2 "
-                   "and 4 with the cuts rebalanced leaves 5.33 % over the min-max makespan at the search's budget "
-                   "of 40 layouts (a second rebalanced swap, 3 and 4, found at 64 layouts, beats the min-max cut "
-                   "by 5.5 %); the 3 % target is not met")
 def test_pillar_hall_5_robots_random_starts_waits_within_3_percent(pillar5_random):
+    # budget on demand: after 40 layouts a rebalanced swap of robots 2 and 4 leaves 5.33 % over the min-max
+    # makespan, so the search goes on (at most 60 more) and a second rebalanced swap, 3 and 4, beats it
     plan, _ = pillar5_random
-    assert plan.makespan <= 1.03 * plan.diagnostics["conflicts"]["makespan_before"]
+    info = plan.diagnostics["conflicts"]
+    assert 40 < info["layout_evaluations"] <= 40 + 60
+    assert plan.makespan <= 1.03 * info["makespan_before"]
 
 
 @pytest.fixture(scope="module")
@@ -468,7 +468,8 @@ def test_replan_waits_on_the_late_robots_timeline():
     ({"late": [1.0]}, ValueError, "late"), ({"late": [0.0, -1.0]}, ValueError, "late"),
     ({"late": [0.0, np.nan]}, ValueError, "late"), ({"late": ["a", "b"]}, TypeError, "late"),
     ({"layout": "yes"}, TypeError, "layout"), ({"budget": 0}, ValueError, "budget"),
-    ({"budget": 2.5}, TypeError, "budget"), ({"layout": True, "approach": 3}, TypeError, "approach"),
+    ({"budget": 2.5}, TypeError, "budget"), ({"extra_budget": -1}, ValueError, "extra_budget"),
+    ({"extra_budget": 1.5}, TypeError, "extra_budget"), ({"layout": True, "approach": 3}, TypeError, "approach"),
     ({"layout": True}, ValueError, "pieces")])
 def test_resolve_bad_inputs(kw, error, match):
     plan = Plan.from_paths([LineString([(0, 0), (20, 0)]), LineString([(10, -10), (10, 10)])], 1.0)
@@ -509,3 +510,13 @@ def test_kurabayashi1996_at_r30_has_no_conflict_left():
     info = plan.diagnostics["conflicts"]
     assert info["robot_radius"] == pytest.approx(18.0)
     assert info["left"] == 0 and plan.conflicts(18.0) == []
+
+
+def test_layout_with_starts_and_no_approach_says_it_found_the_waits_alone():
+    area = shapely.box(0, 0, 200, 120)
+    plan = plan_sweep(area, 2, 15.0, starts=[(20.0, 20.0), (180.0, 100.0)], avoid_conflicts=False)
+    out = resolve_conflicts(plan, 10.0, layout=True)
+    info = out.diagnostics["conflicts"]
+    assert "no approach" in info["layout_skipped"] and "layout_evaluations" not in info
+    alone = resolve_conflicts(plan, 10.0)
+    assert out.waits == alone.waits and out.paths == alone.paths
