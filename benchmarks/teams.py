@@ -3,7 +3,7 @@
     python benchmarks/teams.py --part mixed [--maps kurabayashi1996 cross] [--seeds 3] [--max-time 300]
         [--no-env] [--no-radii] [--json FILE]
     python benchmarks/teams.py --part interference [--robots 3 5] [--random-maps 20] [--max-time 900]
-        [--workers 2] [--json FILE]
+        [--workers 2] [--only MAP:ROBOTS:SEED:STARTS ...] [--json FILE]
     python benchmarks/teams.py --part depot [--robots 3 5] [--maps ...] [--max-time 900] [--workers 2]
         [--json FILE]
 
@@ -268,6 +268,12 @@ def run_interference(args) -> dict:
         for k in args.robots:
             groups.append((f"random maps (seeds 0-{args.random_maps - 1}), {k} robots, {tag} starts",
                            [("random", k, seed, starts, args.max_time) for seed in range(args.random_maps)]))
+    if args.only:  # the runs named "map:robots:seed:starts" alone (each its own row), e.g. to re-run changed cases
+        wanted = []
+        for spec in args.only:
+            name, k, seed, starts = spec.split(":")
+            wanted.append((name, int(k), int(seed), starts, args.max_time))
+        groups = [(f"{j[0]} (seed {j[2]}), {j[1]} robots, {j[3]} starts", [j]) for j in wanted]
     jobs = [job for _, js in groups for job in js]
     done = {}
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
@@ -361,6 +367,8 @@ def main(argv=None) -> int:
     p.add_argument("--robots", type=int, nargs="+", default=[3, 5], help="interference: team sizes")
     p.add_argument("--random-maps", type=int, default=20, help="interference: procedural maps (seeds 0..n-1)")
     p.add_argument("--workers", type=int, default=2, help="interference, depot: episodes run side by side")
+    p.add_argument("--only", nargs="+", metavar="MAP:ROBOTS:SEED:STARTS",
+                   help="interference: only these runs, e.g. random:3:17:random pillar_hall:5:0:planned")
     p.add_argument("--json", help="write the results here")
     args = p.parse_args(argv)
     results = PARTS[args.part](args)

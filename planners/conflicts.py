@@ -113,6 +113,7 @@ class _Robot:
         # the path's part of each schedule, worked out once (or given: _Layout keeps one per piece)
         self.route = _Route(path, turn_cost, start) if route is None else route
         self.waits: list[Wait] = []
+        self.reaches: dict[int, float] = {}  # _reach with each other robot (for one reach)
         self.sched = self.drive(self.waits)
         # the box of every place the robot goes (waits do not move it)
         self.lo, self.hi = self.sched.points.min(axis=0), self.sched.points.max(axis=0)
@@ -153,18 +154,37 @@ def _first_conflict(sched: RobotSchedule, robot: _Robot, fixed: list[_Robot], re
     without the bounds), else only its ``start`` is sure."""
     best, best_args, bounded = None, None, False
     j = robot.index
+    mine = None
     for other in fixed:
         if robot.apart(other, reach):
             continue
-        horizon = max(sched.end_time, other.sched.end_time)
-        args = (sched, other.sched, _reach(sched, other.sched, reach), (j, other.index), horizon, since)
         bound = until if best is None else best.start
+        if bound <= since:
+            continue  # nothing can start in [since, bound)
+        if bound < np.inf:  # only [since, bound] counts: where the two are then may lie far apart
+            mine = _window_box(sched, since, bound) if mine is None or mine[0] != bound else mine
+            lo, hi = _window_box(other.sched, since, bound)[1:]
+            if (mine[1] - hi >= reach).any() or (lo - mine[2] >= reach).any():
+                continue
+        horizon = max(sched.end_time, other.sched.end_time)
+        if other.index not in robot.reaches:  # waits do not move a start: the pair's reach stays
+            robot.reaches[other.index] = _reach(sched, other.sched, reach)
+        args = (sched, other.sched, robot.reaches[other.index], (j, other.index), horizon, since)
         cs = _pair_conflicts(*args, until=bound)
         if cs and cs[0].start < bound:
             best, best_args, bounded = cs[0], args, bound < np.inf
     if whole and best is not None and bounded:
         best = _pair_conflicts(*best_args)[0]
     return best
+
+
+def _window_box(sched: RobotSchedule, t0: float, t1: float):
+    """``(t1, lo, hi)``: the box of every place ``sched`` is at from ``t0`` to ``t1`` (it moves straight
+    between breakpoints, so the breakpoints in the window and the two around it bound it)."""
+    i0 = max(int(sched.times.searchsorted(t0, side="right")) - 1, 0)
+    i1 = int(sched.times.searchsorted(t1, side="left")) + 1
+    pts = sched.points[i0:i1]
+    return t1, pts.min(axis=0), pts.max(axis=0)
 
 
 def _progress(sched: RobotSchedule, robot, fixed, reach, arc_end: float, end_c: float, eps: float,
