@@ -36,16 +36,19 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from tensordict import TensorDict
 from tensordict.nn import TensorDictModule
 from torch import nn
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacement
 from torchrl.envs import CatFrames, ParallelEnv, TransformedEnv
+from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
 from baselines.torchrl_policy import load_actor, make_actor, save_actor
 from sweep_env import torchrl_env
 from sweep_env.observations import OBS_BLOCKS
+from sweep_env.sweep import SweepEnv
 
 ROBOT = "robot"
 
@@ -64,6 +67,103 @@ class StateCritic(nn.Module):
 
     def forward(self, state):
         return self.net(state).unsqueeze(-1)  # (..., n_robots, 1), as ("robot", "state_value")
+
+
+class LeanCollector:
+    """TorchRL ``Collector``'s batches, stepping ``n_envs`` plain :class:`SweepEnv` copies in this process.
+
+    It writes the keys the ``PettingZooWrapper`` (:func:`sweep_env.torchrl_env`) and the
+    ``Collector`` write, with the same values for the same seeds and actions (tested):
+    ``("robot", "observation")``, ``"state"``, the actor's outputs, and under ``"next"``
+    the observation and state after the step (the last one of an episode, before the
+    reset), ``("robot", "reward" | "done" | "terminated" | "truncated")``, the root
+    ``"done"`` and ``("robot", "info", "metric_coverage")`` (NaN but at an episode's last
+    step). The batch is ``[n_envs, frames_per_batch // n_envs]``, time last, as a
+    ``ParallelEnv`` gives. It skips the wrapper's per-step spec and TensorDict work
+    (about 4/5 of a step's CPU at dt 0.25 with 5 robots), so training sees more steps
+    in the same CPU time. Every copy's robots end their episodes together; failures
+    are not supported (use the wrapper with ``use_mask=True``).
+    """
+
+    def __init__(self, n_envs: int, env_kwargs: dict, seed: int, actor, frames_per_batch: int, total_frames: int,
+                 exploration_type=ExplorationType.RANDOM, map_size=None):
+        if env_kwargs.get("failures"):
+            raise SystemExit("--collector lean does not take failures: use --collector torchrl")
+        if frames_per_batch % n_envs:
+            raise SystemExit("--frames-per-batch must be a multiple of --envs with --collector lean")
+        if map_size is not None and env_kwargs.get("area") != "random":
+            raise SystemExit("--map-size draws procedural maps: it needs --area random")
+        self.envs = [SweepEnv(info_metrics="flat", **env_kwargs) for _ in range(n_envs)]
+        self.agents = list(self.envs[0].possible_agents)
+        # map_size (lo, hi): each side of a procedural map drawn in [lo, hi], from a generator of each copy's own
+        self.map_size, self.radius = map_size, float(env_kwargs.get("sweep_radius", 15.0))
+        self.map_rngs = [np.random.default_rng([seed, i, 7]) for i in range(n_envs)]
+        self.obs = np.stack([self._reset(e, seed=seed + 1000 * e) for e in range(n_envs)])
+        self.actor, self.steps, self.total = actor, frames_per_batch // n_envs, total_frames
+        self.exploration_type = exploration_type  # as Collector's: RANDOM samples the actions
+
+    def _reset(self, e: int, seed=None) -> np.ndarray:
+        options = None
+        if self.map_size is not None:
+            from areas.procgen import random_area
+
+            rng = self.map_rngs[e]
+            size = tuple(float(x) for x in rng.uniform(*self.map_size, size=2))
+            options = {"area": random_area(rng, sweep_radius=self.radius, size=size)}
+        return self._rows(self.envs[e].reset(seed=seed, options=options)[0])
+
+    def _rows(self, per_agent: dict) -> np.ndarray:
+        return np.stack([per_agent[a] for a in self.agents]).astype(np.float32)
+
+    def __iter__(self):
+        n_envs, k = len(self.envs), len(self.agents)
+        done_frames = 0
+        while done_frames < self.total:
+            shape = (n_envs, self.steps, k)
+            next_obs = np.empty(shape + self.obs.shape[-1:], np.float32)
+            reward = np.empty(shape, np.float32)
+            term, trunc = np.zeros(shape, bool), np.zeros(shape, bool)
+            coverage = np.full(shape, np.nan, np.float32)
+            steps = []
+            for t in range(self.steps):
+                td = TensorDict({(ROBOT, "observation"): torch.from_numpy(self.obs.copy())}, batch_size=[n_envs])
+                with torch.no_grad(), set_exploration_type(self.exploration_type):
+                    td = self.actor(td)
+                steps.append(td)
+                action = td[ROBOT, "action"].numpy()
+                for e, env in enumerate(self.envs):
+                    obs, rew, te, tr, infos = env.step({a: action[e, j] for j, a in enumerate(self.agents)})
+                    next_obs[e, t] = self._rows(obs)
+                    reward[e, t] = [rew[a] for a in self.agents]
+                    term[e, t] = [te[a] for a in self.agents]
+                    trunc[e, t] = [tr[a] for a in self.agents]
+                    if (term[e, t] | trunc[e, t]).all():
+                        coverage[e, t] = [infos[a]["metric_coverage"] for a in self.agents]
+                        self.obs[e] = self._reset(e)
+                    else:
+                        self.obs[e] = next_obs[e, t]
+            data = torch.stack(steps, dim=1)
+            data["state"] = data[ROBOT, "observation"].flatten(-2)
+            nobs = torch.from_numpy(next_obs)
+            done = torch.from_numpy(term | trunc)
+            data["next"] = TensorDict({
+                (ROBOT, "observation"): nobs, "state": nobs.flatten(-2),
+                (ROBOT, "reward"): torch.from_numpy(reward).unsqueeze(-1),
+                (ROBOT, "done"): done.unsqueeze(-1), (ROBOT, "terminated"): torch.from_numpy(term).unsqueeze(-1),
+                (ROBOT, "truncated"): torch.from_numpy(trunc).unsqueeze(-1),
+                (ROBOT, "info", "metric_coverage"): torch.from_numpy(coverage),
+                "done": done.all(-1, keepdim=True), "terminated": torch.from_numpy(term).all(-1, keepdim=True),
+                "truncated": torch.from_numpy(trunc).all(-1, keepdim=True),
+            }, batch_size=[n_envs, self.steps])
+            done_frames += data.numel()
+            yield data
+
+    def update_policy_weights_(self) -> None:
+        """Nothing to do: the copies act with the training actor itself."""
+
+    def shutdown(self) -> None:
+        for env in self.envs:
+            env.close()
 
 
 def widen_from(actor, path, obs_dim: int, frame_stack: int = 1) -> None:
@@ -101,7 +201,8 @@ def env_kwargs(args) -> dict:
             "max_cycles": args.max_cycles, "robot_sets": False, "team_ratio": args.team_ratio,
             "obs_blocks": list(args.obs_blocks), "coverage_grid": args.coverage_grid,
             "collision_weight": args.collision_weight, "scarcity_cap": args.scarcity_cap,
-            "milestone_bonus": args.milestone_bonus, "time_penalty": args.time_penalty}
+            "milestone_bonus": args.milestone_bonus, "time_penalty": args.time_penalty,
+            "coverage_goal": args.coverage_goal}
 
 
 def stacked(env, k: int):
@@ -116,10 +217,15 @@ def stacked(env, k: int):
 def train(args) -> dict:
     torch.manual_seed(args.seed)
     torch.set_num_threads(args.threads)
-    if args.envs > 1:  # one process per copy, each drawing its own maps
+    lean = args.collector == "lean"
+    if args.map_size is not None and not lean:
+        raise SystemExit("--map-size needs --collector lean")
+    if lean and args.frame_stack != 1:
+        raise SystemExit("--collector lean reads one frame: use --collector torchrl with --frame-stack")
+    if args.envs > 1 and not lean:  # one process per copy, each drawing its own maps
         env = ParallelEnv(args.envs, [partial(torchrl_env, seed=args.seed + 1000 * i, **env_kwargs(args))
                                       for i in range(args.envs)])
-    else:
+    else:  # the lean collector only reads the specs off it
         env = torchrl_env(seed=args.seed, **env_kwargs(args))
     env = stacked(env, args.frame_stack)
     obs_dim = env.observation_spec[ROBOT, "observation"].shape[-1]
@@ -129,7 +235,12 @@ def train(args) -> dict:
         widen_from(actor, args.init, obs_dim, args.frame_stack)
     critic = TensorDictModule(StateCritic(state_dim, args.robots, args.hidden, args.depth),
                               in_keys=["state"], out_keys=[(ROBOT, "state_value")])
-    collector = Collector(env, actor, frames_per_batch=args.frames_per_batch, total_frames=args.frames)
+    if lean:
+        env.close()
+        collector = LeanCollector(args.envs, env_kwargs(args), args.seed, actor, args.frames_per_batch, args.frames,
+                                  map_size=args.map_size)
+    else:
+        collector = Collector(env, actor, frames_per_batch=args.frames_per_batch, total_frames=args.frames)
     buffer = ReplayBuffer(storage=LazyTensorStorage(args.frames_per_batch),
                           sampler=SamplerWithoutReplacement(), batch_size=args.minibatch)
     loss = ClipPPOLoss(actor_network=actor, critic_network=critic, clip_epsilon=0.2,
@@ -148,11 +259,15 @@ def train(args) -> dict:
         curve = [dict(p, stage="init") for p in prior.get("curve", [])]
         frames, minutes0 = int(prior.get("frames", 0)), float(prior.get("minutes", 0.0))
     start = time.perf_counter() - 60.0 * minutes0
+    cpu0 = float(curve[-1].get("cpu_minutes", 0.0)) if curve else 0.0
 
     def checkpoint():
         if args.save:
-            save_actor(args.save, actor, **sizes, env_kwargs=env_kwargs(args), frames=frames,
+            save_actor(args.save, actor, **sizes, env_kwargs=env_kwargs(args), frames=frames, map_size=args.map_size,
                        minutes=(time.perf_counter() - start) / 60.0, curve=curve)
+            if args.keep_checkpoints:  # each one kept, to choose by the validation maps afterwards
+                kept = args.save.with_name(f"{args.save.stem}.{frames}{args.save.suffix}")
+                kept.write_bytes(args.save.read_bytes())
         if args.curve:
             Path(args.curve).write_text(json.dumps({"env_kwargs": env_kwargs(args), "curve": curve}, indent=1))
         if args.png and curve:
@@ -178,10 +293,15 @@ def train(args) -> dict:
                     total = total + parts["loss_objective"] + parts["loss_entropy"]
                 optim.zero_grad()
                 total.backward()
-                nn.utils.clip_grad_norm_(loss.parameters(), 1.0)
+                if args.clip == "separate":  # the critic's large value-loss gradients do not shrink the actor's
+                    nn.utils.clip_grad_norm_(list(loss.actor_network_params.values(True, True)), 1.0)
+                    nn.utils.clip_grad_norm_(list(loss.critic_network_params.values(True, True)), 1.0)
+                else:
+                    nn.utils.clip_grad_norm_(loss.parameters(), 1.0)
                 optim.step()
         collector.update_policy_weights_()
         point = {"iteration": it, "frames": frames, "minutes": (time.perf_counter() - start) / 60.0,
+                 "cpu_minutes": cpu0 + time.process_time() / 60.0,  # this process's (lean: all of it)
                  "episodes": int(ended.sum()), "coverage": float(cov.mean()) if len(cov) else None,
                  "reward": float(nxt[ROBOT, "reward"].sum(-2).mean())}
         curve.append(point)
@@ -190,12 +310,43 @@ def train(args) -> dict:
             print(f"it {it:4d}  frames {frames:8d}  {point['minutes']:6.1f} min  episodes {point['episodes']:3d}  "
                   f"final coverage {c}", flush=True)
         if (it + 1) % args.checkpoint_every == 0:
+            if args.val_maps:
+                point.update(validate(actor, env_kwargs(args), args.val_maps))
+                if not args.quiet:
+                    print(f"   validation: {point['val_t90']:.1f} s to 90 % ({point['val_missed']} missed)", flush=True)
             checkpoint()
         if args.minutes and point["minutes"] - minutes0 >= args.minutes:
             break
     collector.shutdown()
     checkpoint()
     return {"frames": frames, "minutes": (time.perf_counter() - start) / 60.0, "curve": curve, "actor": actor}
+
+
+def validate(actor, kwargs: dict, n_maps: int, seed: int = 10**6, max_steps: int = 800) -> dict:
+    """The deterministic actor on ``n_maps`` procedural maps training never draws: mean time to 90 %.
+
+    Each map is ``area="random"`` reset with seed ``seed + i`` (training seeds are small),
+    the episode ending at 90 % coverage or after ``max_steps``; a map not reached counts as
+    ``max_steps`` (so the mean is a lower bound then) and in ``missed``. It picks among
+    checkpoints without looking at the built-in maps the harness scores.
+    """
+    kw = dict(kwargs, coverage_goal=0.9, max_cycles=max_steps, info_metrics=False)
+    env = SweepEnv(**kw)
+    agents = list(env.possible_agents)
+    times, missed = [], 0
+    for i in range(n_maps):
+        obs, _ = env.reset(seed=seed + i)
+        steps, term, trunc = 0, {}, {}
+        while not (term and (all(term.values()) or all(trunc.values()))):
+            td = TensorDict({(ROBOT, "observation"): torch.from_numpy(np.stack([obs[a] for a in agents]))}, [])
+            with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+                action = actor(td)[ROBOT, "action"].numpy()
+            obs, _, term, trunc, _ = env.step({a: action[j] for j, a in enumerate(agents)})
+            steps += 1
+        missed += not all(term.values())
+        times.append(steps * env.dt)
+    env.close()
+    return {"val_t90": float(np.mean(times)), "val_missed": missed}
 
 
 def plot_curve(curve: list[dict], png, title: str = "MAPPO on procedural maps (area='random')") -> None:
@@ -262,6 +413,17 @@ def main(argv=None) -> dict:
     p.add_argument("--milestone-bonus", type=float, default=0.0,
                    help="reward to every robot when the team reaches 90, 95, 99 %% coverage (0: off)")
     p.add_argument("--time-penalty", type=float, default=0.0, help="reward lost by every robot every step (0: off)")
+    p.add_argument("--coverage-goal", type=float, default=0.99,
+                   help="a training episode ends when the team has covered this fraction (the environment's "
+                        "default 0.99; 0.9: the return measures the time to the harness's 90 %% score)")
+    p.add_argument("--map-size", type=float, nargs=2, default=None, metavar=("LO", "HI"),
+                   help="with --collector lean: each side of a training map drawn in [LO, HI] (default: the "
+                        "environment's procedural maps, 10-26.7 sweep radii a side)")
+    p.add_argument("--collector", choices=("torchrl", "lean"), default="torchrl",
+                   help="torchrl: TorchRL's Collector on the PettingZooWrapper; lean: LeanCollector, the same "
+                        "batches from plain environment copies in this process (about 4x fewer CPU ms a step)")
+    p.add_argument("--clip", choices=("joint", "separate"), default="joint",
+                   help="gradient-norm clipping (1.0) of actor and critic together or each on its own")
     p.add_argument("--frame-stack", type=int, default=1,
                    help="the actor reads each robot's last K observations (1: the current one only)")
     p.add_argument("--frames", type=int, default=2_000_000, help="frame budget (env steps)")
@@ -279,7 +441,12 @@ def main(argv=None) -> dict:
     p.add_argument("--envs", type=int, default=1, help="copies of the environment, one process each (ParallelEnv)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--checkpoint-every", type=int, default=5)
+    p.add_argument("--val-maps", type=int, default=0,
+                   help="at each checkpoint, the deterministic actor's mean time to 90 %% on this many procedural "
+                        "maps training never draws (validate(); 0: off)")
     p.add_argument("--save", type=Path, default=None, help="the actor file (baselines.torchrl_policy.save_actor)")
+    p.add_argument("--keep-checkpoints", action="store_true",
+                   help="also keep every checkpoint as SAVE's name with its frames (e.g. mappo.48000.pt)")
     p.add_argument("--curve", type=Path, default=None, help="the learning curve as JSON")
     p.add_argument("--png", type=Path, default=None, help="the learning curve as a PNG")
     p.add_argument("--load", type=Path, default=None, help="skip training: evaluate this saved actor")

@@ -396,3 +396,77 @@ def test_mappo_with_stacked_frames_and_finishing_rewards_is_scored_by_the_harnes
     rec = run_episode(RunSpec("torchrl", "l_room", n_robots=3, seed=0, max_time=2.0,
                               policy_kwargs={"model": str(model)}))
     assert rec["status"] == "ok" and 0 < rec["coverage"] < 1
+
+
+def test_lean_collector_gives_the_collectors_batch_through_episode_ends():
+    """Same seed and (deterministic) actor: LeanCollector's batch equals Collector's on the wrapper, key by key."""
+    from torchrl.collectors import Collector
+    from torchrl.envs.utils import ExplorationType
+
+    from baselines.torchrl_policy import make_actor
+    from sweep_env import torchrl_env
+
+    mappo = _example()
+    kw = {"area": "random", "n_robots": 3, "dt": 0.25, "max_cycles": 7, "robot_sets": False,
+          "obs_blocks": ["position", "velocity", "heading", "neighbors", "rays", "patch", "coverage_map"],
+          "coverage_grid": 4, "time_penalty": 0.001, "scarcity_cap": 5.0}
+    env = torchrl_env(seed=3, **kw)
+    torch.manual_seed(0)
+    actor = make_actor(env.observation_spec["robot", "observation"].shape[-1], 16, 1)
+    det = ExplorationType.DETERMINISTIC
+    collector = Collector(env, actor, frames_per_batch=20, total_frames=20, exploration_type=det)
+    ref = next(iter(collector))
+    collector.shutdown()
+    lean = mappo.LeanCollector(1, kw, 3, actor, 20, 20, exploration_type=det)
+    # the wrapper's first seeded reset is followed by the collector's own, unseeded one
+    lean.obs[0] = lean._rows(lean.envs[0].reset()[0])
+    got = next(iter(lean))[0]
+    assert int(ref["next", "done"].sum()) == 2  # two episode ends (7 steps each) in the 20 frames
+    keys = set(got.keys(True, True))
+    assert keys <= set(ref.keys(True, True))
+    assert {("robot", "observation"), "state", ("robot", "action"), ("robot", "action_log_prob"),
+            ("next", "robot", "reward"), ("next", "robot", "terminated"), ("next", "robot", "done"),
+            ("next", "state"), ("next", "done"), ("next", "robot", "info", "metric_coverage")} <= keys
+    for key in keys:
+        a, b = ref[key], got[key]
+        assert a.shape == b.shape and a.dtype == b.dtype, key
+        assert torch.equal(a.isnan(), b.isnan()) if a.is_floating_point() else True, key
+        assert torch.equal(torch.nan_to_num(a), torch.nan_to_num(b)), key
+
+
+def test_lean_training_with_the_coverage_goal_validates_and_keeps_checkpoints(tmp_path):
+    from baselines.torchrl_policy import load_actor
+
+    mappo = _example()
+    model = tmp_path / "lean.pt"
+    out = mappo.main(["--frames", "240", "--frames-per-batch", "120", "--minibatch", "60", "--epochs", "1",
+                      "--max-cycles", "20", "--robots", "2", "--area", "cross", "--hidden", "16",
+                      "--collector", "lean", "--envs", "2", "--clip", "separate", "--coverage-goal", "0.9",
+                      "--checkpoint-every", "1", "--val-maps", "1", "--keep-checkpoints", "--save", str(model),
+                      "--quiet"])
+    assert out["frames"] == 240 and [p["episodes"] for p in out["curve"]] == [6, 6]  # 2 copies x 3 of 20 steps
+    assert all(0 < p["coverage"] <= 1 for p in out["curve"])
+    # validation: 90 % or 800 steps (200 s at dt 0.25) on one procedural map
+    assert all(0 < p["val_t90"] <= 200.0 and p["val_missed"] in (0, 1) for p in out["curve"])
+    assert sorted(f.name for f in tmp_path.glob("lean.*.pt")) == ["lean.120.pt", "lean.240.pt"]
+    _, info = load_actor(model)
+    assert info["meta"]["env_kwargs"]["coverage_goal"] == 0.9
+    with pytest.raises(SystemExit, match="frame"):
+        mappo.main(["--frames", "20", "--frames-per-batch", "20", "--minibatch", "20", "--collector", "lean",
+                    "--frame-stack", "2", "--quiet"])
+
+
+def test_lean_collector_map_size_draws_procedural_maps_of_that_size():
+    from baselines.torchrl_policy import make_actor
+
+    mappo = _example()
+    kw = {"area": "random", "n_robots": 2, "max_cycles": 2, "robot_sets": False}
+    actor = make_actor(mappo.SweepEnv(**kw).observation_space("robot_0").shape[0], 8, 1)
+    lean = mappo.LeanCollector(2, kw, 0, actor, 8, 8, map_size=(150.0, 170.0))
+    next(iter(lean))  # 4 steps of 2-step episodes: each copy drew 3 maps
+    for env in lean.envs:
+        x0, y0, x1, y1 = env.area.bounds
+        assert 150.0 <= x1 - x0 <= 170.0 and 150.0 <= y1 - y0 <= 170.0
+    assert not lean.envs[0].area.equals(lean.envs[1].area)
+    with pytest.raises(SystemExit, match="random"):
+        mappo.LeanCollector(1, dict(kw, area="cross"), 0, actor, 8, 8, map_size=(150.0, 170.0))
