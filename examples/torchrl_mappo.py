@@ -86,7 +86,7 @@ class LeanCollector:
     """
 
     def __init__(self, n_envs: int, env_kwargs: dict, seed: int, actor, frames_per_batch: int, total_frames: int,
-                 exploration_type=ExplorationType.RANDOM, map_size=None):
+                 exploration_type=ExplorationType.RANDOM, map_size=None, map_repeats: int = 1):
         if env_kwargs.get("failures"):
             raise SystemExit("--collector lean does not take failures: use --collector torchrl")
         if frames_per_batch % n_envs:
@@ -98,13 +98,17 @@ class LeanCollector:
         # map_size (lo, hi): each side of a procedural map drawn in [lo, hi], from a generator of each copy's own
         self.map_size, self.radius = map_size, float(env_kwargs.get("sweep_radius", 15.0))
         self.map_rngs = [np.random.default_rng([seed, i, 7]) for i in range(n_envs)]
+        # map_repeats: a drawn map serves that many episodes (new starts each; a new map costs a world build)
+        self.map_repeats, self.episodes = int(map_repeats), [0] * n_envs
         self.obs = np.stack([self._reset(e, seed=seed + 1000 * e) for e in range(n_envs)])
         self.actor, self.steps, self.total = actor, frames_per_batch // n_envs, total_frames
         self.exploration_type = exploration_type  # as Collector's: RANDOM samples the actions
 
     def _reset(self, e: int, seed=None) -> np.ndarray:
         options = None
-        if self.map_size is not None:
+        fresh = self.episodes[e] % self.map_repeats == 0
+        self.episodes[e] += 1
+        if self.map_size is not None and fresh:
             from areas.procgen import random_area
 
             rng = self.map_rngs[e]
@@ -218,8 +222,10 @@ def train(args) -> dict:
     torch.manual_seed(args.seed)
     torch.set_num_threads(args.threads)
     lean = args.collector == "lean"
-    if args.map_size is not None and not lean:
-        raise SystemExit("--map-size needs --collector lean")
+    if (args.map_size is not None or args.map_repeats != 1) and not lean:
+        raise SystemExit("--map-size and --map-repeats need --collector lean")
+    if args.map_repeats != 1 and args.map_size is None:
+        raise SystemExit("--map-repeats needs --map-size (the maps LeanCollector draws itself)")
     if lean and args.frame_stack != 1:
         raise SystemExit("--collector lean reads one frame: use --collector torchrl with --frame-stack")
     if args.envs > 1 and not lean:  # one process per copy, each drawing its own maps
@@ -238,7 +244,7 @@ def train(args) -> dict:
     if lean:
         env.close()
         collector = LeanCollector(args.envs, env_kwargs(args), args.seed, actor, args.frames_per_batch, args.frames,
-                                  map_size=args.map_size)
+                                  map_size=args.map_size, map_repeats=args.map_repeats)
     else:
         collector = Collector(env, actor, frames_per_batch=args.frames_per_batch, total_frames=args.frames)
     buffer = ReplayBuffer(storage=LazyTensorStorage(args.frames_per_batch),
@@ -264,6 +270,7 @@ def train(args) -> dict:
     def checkpoint():
         if args.save:
             save_actor(args.save, actor, **sizes, env_kwargs=env_kwargs(args), frames=frames, map_size=args.map_size,
+                       map_repeats=args.map_repeats,
                        minutes=(time.perf_counter() - start) / 60.0, curve=curve)
             if args.keep_checkpoints:  # each one kept, to choose by the validation maps afterwards
                 kept = args.save.with_name(f"{args.save.stem}.{frames}{args.save.suffix}")
@@ -419,6 +426,8 @@ def main(argv=None) -> dict:
     p.add_argument("--map-size", type=float, nargs=2, default=None, metavar=("LO", "HI"),
                    help="with --collector lean: each side of a training map drawn in [LO, HI] (default: the "
                         "environment's procedural maps, 10-26.7 sweep radii a side)")
+    p.add_argument("--map-repeats", type=int, default=1,
+                   help="with --map-size: each drawn map serves this many episodes, from new starts")
     p.add_argument("--collector", choices=("torchrl", "lean"), default="torchrl",
                    help="torchrl: TorchRL's Collector on the PettingZooWrapper; lean: LeanCollector, the same "
                         "batches from plain environment copies in this process (about 4x fewer CPU ms a step)")

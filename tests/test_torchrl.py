@@ -468,5 +468,12 @@ def test_lean_collector_map_size_draws_procedural_maps_of_that_size():
         x0, y0, x1, y1 = env.area.bounds
         assert 150.0 <= x1 - x0 <= 170.0 and 150.0 <= y1 - y0 <= 170.0
     assert not lean.envs[0].area.equals(lean.envs[1].area)
+    # map_repeats=2: the second episode runs on the first one's map, the third on a new one
+    twice = mappo.LeanCollector(1, kw, 0, actor, 2, 6, map_size=(150.0, 170.0), map_repeats=2)
+    batches, areas = iter(twice), []
+    for _ in range(3):
+        areas.append(twice.envs[0].area)
+        next(batches)
+    assert areas[1].equals(areas[0]) and not areas[2].equals(areas[1])
     with pytest.raises(SystemExit, match="random"):
         mappo.LeanCollector(1, dict(kw, area="cross"), 0, actor, 8, 8, map_size=(150.0, 170.0))
