@@ -121,6 +121,9 @@ def main(argv=None) -> None:
         data = json.loads(args.curve.read_text())
         curve = data["curve"]
         meta = {"frames": curve[-1]["frames"], "minutes": curve[-1]["minutes"], "env_kwargs": data["env_kwargs"]}
+        if "cpu_minutes" in curve[-1]:  # the last stage's own CPU (the lean collector's: all of it)
+            meta["cpu_minutes_last_stage"] = curve[-1]["cpu_minutes"]
+        meta.update({k: data[k] for k in ("map_size", "map_repeats") if data.get(k) is not None})
         if args.png:
             spec = importlib.util.spec_from_file_location("torchrl_mappo", ROOT / "examples" / "torchrl_mappo.py")
             mod = importlib.util.module_from_spec(spec)

@@ -276,7 +276,8 @@ def train(args) -> dict:
                 kept = args.save.with_name(f"{args.save.stem}.{frames}{args.save.suffix}")
                 kept.write_bytes(args.save.read_bytes())
         if args.curve:
-            Path(args.curve).write_text(json.dumps({"env_kwargs": env_kwargs(args), "curve": curve}, indent=1))
+            Path(args.curve).write_text(json.dumps({"env_kwargs": env_kwargs(args), "map_size": args.map_size,
+                                                    "map_repeats": args.map_repeats, "curve": curve}, indent=1))
         if args.png and curve:
             plot_curve(curve, args.png)
 
@@ -318,7 +319,7 @@ def train(args) -> dict:
                   f"final coverage {c}", flush=True)
         if (it + 1) % args.checkpoint_every == 0:
             if args.val_maps:
-                point.update(validate(actor, env_kwargs(args), args.val_maps))
+                point.update(validate(actor, env_kwargs(args), args.val_maps, map_size=args.val_map_size))
                 if not args.quiet:
                     print(f"   validation: {point['val_t90']:.1f} s to 90 % ({point['val_missed']} missed)", flush=True)
             checkpoint()
@@ -329,20 +330,29 @@ def train(args) -> dict:
     return {"frames": frames, "minutes": (time.perf_counter() - start) / 60.0, "curve": curve, "actor": actor}
 
 
-def validate(actor, kwargs: dict, n_maps: int, seed: int = 10**6, max_steps: int = 800) -> dict:
+def validate(actor, kwargs: dict, n_maps: int, seed: int = 10**6, max_steps: int = 800, map_size=None) -> dict:
     """The deterministic actor on ``n_maps`` procedural maps training never draws: mean time to 90 %.
 
-    Each map is ``area="random"`` reset with seed ``seed + i`` (training seeds are small),
-    the episode ending at 90 % coverage or after ``max_steps``; a map not reached counts as
-    ``max_steps`` (so the mean is a lower bound then) and in ``missed``. It picks among
-    checkpoints without looking at the built-in maps the harness scores.
+    Each map is ``area="random"`` reset with seed ``seed + i`` (training seeds are small;
+    with ``map_size`` (lo, hi) the map is ``random_area`` of that seed with sides drawn in
+    [lo, hi]), the episode ending at 90 % coverage or after ``max_steps``; a map not
+    reached counts as ``max_steps`` (so the mean is a lower bound then) and in ``missed``.
+    ``val_times`` lists each map's. It picks among checkpoints without looking at the
+    built-in maps the harness scores.
     """
-    kw = dict(kwargs, coverage_goal=0.9, max_cycles=max_steps, info_metrics=False)
+    from areas.procgen import random_area
+
+    kw = dict(kwargs, area="random", coverage_goal=0.9, max_cycles=max_steps, info_metrics=False)
     env = SweepEnv(**kw)
     agents = list(env.possible_agents)
     times, missed = [], 0
     for i in range(n_maps):
-        obs, _ = env.reset(seed=seed + i)
+        options = None
+        if map_size is not None:
+            rng = np.random.default_rng(seed + i)
+            size = tuple(float(x) for x in rng.uniform(*map_size, size=2))
+            options = {"area": random_area(rng, sweep_radius=float(kw.get("sweep_radius", 15.0)), size=size)}
+        obs, _ = env.reset(seed=seed + i, options=options)
         steps, term, trunc = 0, {}, {}
         while not (term and (all(term.values()) or all(trunc.values()))):
             td = TensorDict({(ROBOT, "observation"): torch.from_numpy(np.stack([obs[a] for a in agents]))}, [])
@@ -353,7 +363,7 @@ def validate(actor, kwargs: dict, n_maps: int, seed: int = 10**6, max_steps: int
         missed += not all(term.values())
         times.append(steps * env.dt)
     env.close()
-    return {"val_t90": float(np.mean(times)), "val_missed": missed}
+    return {"val_t90": float(np.mean(times)), "val_missed": missed, "val_times": times}
 
 
 def plot_curve(curve: list[dict], png, title: str = "MAPPO on procedural maps (area='random')") -> None:
@@ -364,7 +374,16 @@ def plot_curve(curve: list[dict], png, title: str = "MAPPO on procedural maps (a
     import matplotlib.pyplot as plt
 
     pts = [(p["frames"], p["coverage"]) for p in curve if p["coverage"] is not None]
-    fig, ax = plt.subplots(figsize=(6, 3.5))
+    val = [(p["frames"], p["val_t90"]) for p in curve if p.get("val_t90") is not None]
+    if val:  # the validation maps' time to 90 % below (coverage-goal episodes stop at 0.9)
+        fig, (ax, bx) = plt.subplots(2, 1, figsize=(6, 5.5), sharex=True)
+        bx.plot(*np.array(val).T, "o-", ms=3, color="C2", label="validation maps (held out, deterministic)")
+        bx.set_ylabel("mean time to 90 % (s)")
+        bx.set_xlabel("environment steps (frames)")
+        bx.grid(alpha=0.3)
+        bx.legend(loc="upper right", fontsize=8)
+    else:
+        fig, ax = plt.subplots(figsize=(6, 3.5))
     init = [p["frames"] for p in curve if p.get("stage") == "init"]
     if init and len(init) < len(curve):
         ax.axvline(max(init), color="grey", lw=1, ls="--", label="continued with --init from here")
@@ -374,7 +393,8 @@ def plot_curve(curve: list[dict], png, title: str = "MAPPO on procedural maps (a
         w = max(1, len(y) // 10)
         trailing = [y[max(0, i + 1 - w):i + 1].mean() for i in range(len(y))]
         ax.plot(x, trailing, "-", label=f"mean of the last {w} iterations")
-    ax.set_xlabel("environment steps (frames)")
+    if not val:
+        ax.set_xlabel("environment steps (frames)")
     ax.set_ylabel("final coverage of an episode")
     ax.set_title(title, fontsize=10)
     ax.set_ylim(0, 1)
@@ -454,6 +474,11 @@ def main(argv=None) -> dict:
                    help="at each checkpoint, the deterministic actor's mean time to 90 %% on this many procedural "
                         "maps training never draws (validate(); 0: off)")
     p.add_argument("--save", type=Path, default=None, help="the actor file (baselines.torchrl_policy.save_actor)")
+    p.add_argument("--val-map-size", type=float, nargs=2, default=None, metavar=("LO", "HI"),
+                   help="the validation maps' sides drawn in [LO, HI] (default: the environment's procedural maps)")
+    p.add_argument("--validate", type=Path, nargs="+", default=None,
+                   help="skip training: each saved actor's validation (--val-maps, --val-map-size) on its own "
+                        "training environment's options")
     p.add_argument("--keep-checkpoints", action="store_true",
                    help="also keep every checkpoint as SAVE's name with its frames (e.g. mappo.48000.pt)")
     p.add_argument("--curve", type=Path, default=None, help="the learning curve as JSON")
@@ -477,6 +502,17 @@ def main(argv=None) -> dict:
     if args.frames_per_batch % args.minibatch:
         p.error("--frames-per-batch must be a multiple of --minibatch")
     out: dict = {}
+    if args.validate:
+        out["validation"] = {}
+        for path in args.validate:
+            actor, info = load_actor(path)
+            if info["frame_stack"] != 1:
+                raise SystemExit(f"--validate {path}: a frame-stacked actor; validate() feeds one frame")
+            res = validate(actor, info["meta"]["env_kwargs"], args.val_maps or 6, map_size=args.val_map_size)
+            out["validation"][str(path)] = res
+            print(f"{path}: {res['val_t90']:.1f} s to 90 % ({res['val_missed']} missed) "
+                  f"{[round(t, 1) for t in res['val_times']]}", flush=True)
+        return out
     model = args.load
     if model is None:
         out = train(args)

@@ -451,6 +451,11 @@ def test_lean_training_with_the_coverage_goal_validates_and_keeps_checkpoints(tm
     assert sorted(f.name for f in tmp_path.glob("lean.*.pt")) == ["lean.120.pt", "lean.240.pt"]
     _, info = load_actor(model)
     assert info["meta"]["env_kwargs"]["coverage_goal"] == 0.9
+    # --validate: a saved actor on held-out procedural maps of a size, the same figures twice
+    argv = ["--validate", str(model), "--val-maps", "1", "--val-map-size", "150", "160", "--quiet"]
+    first = mappo.main(argv)["validation"][str(model)]
+    assert first == mappo.main(argv)["validation"][str(model)]
+    assert len(first["val_times"]) == 1 and 0 < first["val_t90"] <= 200.0
     with pytest.raises(SystemExit, match="frame"):
         mappo.main(["--frames", "20", "--frames-per-batch", "20", "--minibatch", "20", "--collector", "lean",
                     "--frame-stack", "2", "--quiet"])
