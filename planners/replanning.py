@@ -94,6 +94,7 @@ APPROACH_POINTS = 120
 #: evenly spaced points of it.
 INTERVAL_SAMPLES = 1000
 _BISECTIONS = 40
+_NEAREST_BLOCK = 128  # points per block of _Prices.nearest's dense comparison
 _QUAD_SEGS = 16  # an obstacle's disc as a polygon in the free space
 _BISECT_REL = 1e-4  # the cuts' balance, relative to the makespan (finer than the approach prices)
 
@@ -277,13 +278,14 @@ def _stretch(tour: Tour, a: float, b: float) -> _Line | None:
 
 def _joined(lines, router) -> _Line | None:
     """The lines in order, each joined to the next by the shortest link inside the free space."""
-    out = None
-    for line in lines:
-        if out is None:
-            out = line
-        else:
-            link = _Line.move(router.path(out.coords[-1], line.coords[0]).coords)
-            out = out.then(link).then(line)
+    lines = list(lines)
+    if not lines:
+        return None
+    links = router.paths(np.array([ln.coords[-1] for ln in lines[:-1]]).reshape(-1, 2),
+                         np.array([ln.coords[0] for ln in lines[1:]]).reshape(-1, 2))
+    out = lines[0]
+    for line, link in zip(lines[1:], links, strict=True):
+        out = out.then(_Line.move(link.coords)).then(line)
     return out
 
 
@@ -309,17 +311,21 @@ class _Prices:
     """Travel lengths from a few sources to points of the work left, for the cut.
 
     The cut asks for many points, always on sweeping segments; the router's exact
-    distances are taken once, to points about ``h = length / APPROACH_POINTS`` apart
-    along the stretches of work (each stretch's ends included), and a point asked
-    for is priced from its nearest sample q as ``d(q) + |p - q|``: within ``h`` of the
-    exact length (distances are 1-Lipschitz). The paths, and so the re-plan's costs,
-    are exact.
+    distances are taken once, to points about ``h = length / points`` apart
+    along the stretches of work (each stretch's ends included; ``points``: ``APPROACH_POINTS``
+    unless given, at least 1), and a point asked for is priced from its nearest sample q as
+    ``d(q) + |p - q|``: within ``h`` of the exact length (distances are 1-Lipschitz). The paths,
+    and so the re-plan's costs, are exact.
     """
 
     def __init__(self, router, lines: list[_Line], sources: np.ndarray, points: int | None = None,
                  neighbours: bool = True):
+        if points is None:
+            points = APPROACH_POINTS
+        if isinstance(points, bool) or not isinstance(points, Integral) or points < 1:
+            raise ValueError(f"points (samples along the work left) must be an int >= 1, got {points!r}")
         total = sum(float(LineString(ln.coords).length) for ln in lines)
-        h = total / (points or APPROACH_POINTS) if total > 0 else 1.0
+        h = total / points if total > 0 else 1.0
         self.neighbours = neighbours
         pts = []
         for ln in lines:
@@ -330,11 +336,24 @@ class _Prices:
         self.samples = np.vstack(pts)
         self.dist = router.distances(sources, self.samples)
 
-    def lengths(self, rows, points: np.ndarray) -> np.ndarray:
-        # the nearest sample of each point (a dense comparison: the few hundred samples and thousand points of a
-        # re-plan take less time so than as an STRtree query)
-        q = np.argmin((points[:, None, 0] - self.samples[None, :, 0]) ** 2
-                      + (points[:, None, 1] - self.samples[None, :, 1]) ** 2, axis=1)
+    def nearest(self, points: np.ndarray) -> np.ndarray:
+        """The index of each point's nearest sample (the first of the nearest: ``argmin`` of the squared
+        distances), in blocks of ``_NEAREST_BLOCK`` points that stay in the cache, squared in place."""
+        sx, sy = self.samples[:, 0].copy(), self.samples[:, 1].copy()
+        out = np.empty(len(points), np.int64)
+        for i in range(0, len(points), _NEAREST_BLOCK):
+            p = points[i:i + _NEAREST_BLOCK]
+            dx = np.subtract.outer(p[:, 0], sx)
+            np.square(dx, out=dx)
+            dy = np.subtract.outer(p[:, 1], sy)
+            np.square(dy, out=dy)
+            dx += dy
+            out[i:i + _NEAREST_BLOCK] = dx.argmin(axis=1)
+        return out
+
+    def lengths(self, rows, points: np.ndarray, near: np.ndarray | None = None) -> np.ndarray:
+        """The prices from the sources ``rows`` to ``points`` (``near``: their :meth:`nearest`, if known)."""
+        q = self.nearest(points) if near is None else near
         out = None
         # the nearest sample and its neighbours along the work (each d(q') + |p - q'| bounds the length from
         # above: the least of them is the tightest, about twice as close as the nearest's alone between two)
@@ -563,9 +582,11 @@ def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router
     offsets = np.asarray(late, dtype=float) + np.array([cm.path_cost(*h.lengths()) for cm, h in zip(models, heads,
                                                                                                    strict=True)])
     d = np.full((m, len(ch.arcs)), np.inf)  # cost of the way from each survivor to each sweeping point
+    at_work = ch.points[ch.sweep_points]
+    near = prices.nearest(at_work)
     if len(ch.sweep_points):
         d[:, ch.sweep_points] = (np.array([cm.beta for cm in models])[:, None]
-                                 * prices.lengths(rows, ch.points[ch.sweep_points]))
+                                 * prices.lengths(rows, at_work, near))
     # cost to the end of a piece ending at sample b, plus the way there: non-decreasing in b up to the
     # prices' rounding, made so (a cut may then be a hair earlier than it could be)
     cost_prv = np.array([c.cost_prv for c in chains])
@@ -580,7 +601,7 @@ def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router
         d_at = np.full((m, len(ch.arcs)), np.inf)
         if len(ch.sweep_points):
             d_at[:, ch.sweep_points] = (np.array([cm.beta for cm in models])[:, None]
-                                        * prices.lengths(take_first[2], ch.points[ch.sweep_points]))
+                                        * prices.lengths(take_first[2], at_work, near))
         off_first = np.asarray(late, dtype=float) + np.array(
             [cm.path_cost(*e.lengths()) + (cm.path_cost(*o.lengths()) if o is not None else 0.0)
              for cm, e, o in zip(models, take_first[0], take_first[1], strict=True)])
@@ -666,8 +687,10 @@ def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router
     if not lines:
         return out
     ends = np.array([[piece.coords[0], piece.coords[-1]] for _, piece in lines]).reshape(-1, 2)
-    priced = prices.lengths(rows, ends)  # every survivor to both ends of every piece, in one query
-    priced_at = prices.lengths(take_first[2], ends) if before else None
+    near = prices.nearest(ends)
+    priced = prices.lengths(rows, ends, near)  # every survivor to both ends of every piece, in one query
+    priced_at = prices.lengths(take_first[2], ends, near) if before else None
+    plans = []  # (survivor, piece as driven, whether before its own stretch)
     for n, (j, piece) in enumerate(lines):
         cm = models[j]
         if is_before[j]:  # the piece before the own stretch when that costs less (by the prices)
@@ -676,15 +699,28 @@ def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router
             if ahead < after:
                 if priced_at[j, 2 * n + 1] < priced_at[j, 2 * n]:
                     piece = _reversed(piece)
-                entry, own = take_first[0][j], take_first[1][j]
-                way = _Line.move(router.path(entry.coords[-1], piece.coords[0]).coords)
-                back = _Line.move(router.path(piece.coords[-1], own.coords[0]).coords)
-                out[j] = entry.then(way).then(piece).then(back).then(own)
+                plans.append((j, piece, True))
                 continue
         if priced[j, 2 * n + 1] < priced[j, 2 * n]:  # the far end is nearer: driven backwards
             piece = _reversed(piece)
-        way = _Line.move(router.path(heads[j].coords[-1], piece.coords[0]).coords)
-        out[j] = heads[j].then(way).then(piece)
+        plans.append((j, piece, False))
+    # the ways there (and back), all in one query of the router
+    a, b = [], []
+    for j, piece, first in plans:
+        if first:
+            a += [take_first[0][j].coords[-1], piece.coords[-1]]
+            b += [piece.coords[0], take_first[1][j].coords[0]]
+        else:
+            a.append(heads[j].coords[-1])
+            b.append(piece.coords[0])
+    ways = iter(router.paths(np.array(a), np.array(b)))
+    for j, piece, first in plans:
+        way = _Line.move(next(ways).coords)
+        if first:
+            back = _Line.move(next(ways).coords)
+            out[j] = take_first[0][j].then(way).then(piece).then(back).then(take_first[1][j])
+        else:
+            out[j] = heads[j].then(way).then(piece)
     return out
 
 

@@ -48,6 +48,8 @@ from shapely.geometry import LineString, MultiPolygon, Polygon
 
 from areas.checks import check_number
 
+from .sightlines import NodeSightlines
+
 __all__ = ["FreeSpaceRouter"]
 
 #: Erosion margin before simplification, as a fraction of the free space's diagonal.
@@ -153,6 +155,7 @@ class FreeSpaceRouter:
             self._dist.append(_all_pairs(n, i, j, w))
         self._graph = None
         self._sees_cache: dict = {}
+        self._sight: dict[int, NodeSightlines] = {}  # per part, built on first use
 
     # ------------------------------------------------------------------ build
     def _node_edges(self, pi: int):
@@ -255,22 +258,54 @@ class FreeSpaceRouter:
         >>> sorted({tuple(map(round, c)) for c in line.coords})
         [(2, 8), (4, 2), (6, 2), (8, 8)]
         """
-        pts, parts = self._prepare(np.array([_as_point(a, "a"), _as_point(b, "b")]))
-        pa, pb = pts
-        if parts[0] != parts[1]:
-            raise ValueError(
-                f"no path from {tuple(pa)} (free-space part {parts[0]}) to {tuple(pb)} "
-                f"(part {parts[1]}): the parts are separated by a passage narrower than the robot"
-            )
-        pi = int(parts[0])
-        if np.array_equal(pa, pb):
-            return LineString([pa, pb])
-        direct = self._direct(pts[:1], pts[1:], pi)[0, 0]
-        if np.isfinite(direct):  # nothing is shorter than a free straight line
-            return LineString([pa, pb])
-        ia, da = self._sees(pts[:1], pi)
-        ib, db = self._sees(pts[1:], pi)
-        best = direct
+        return self._paths(np.array([_as_point(a, "a")]), np.array([_as_point(b, "b")]))[0]
+
+    def paths(self, a, b) -> list[LineString]:
+        """Shortest paths from each ``a[i]`` to ``b[i]``: ``[path(p, q) for p, q in zip(a, b)]``, the same
+        lines, with the points' checks, snapping and straight-line tests done for all pairs at once.
+
+        Examples
+        --------
+        >>> from shapely.geometry import box
+        >>> r = FreeSpaceRouter(box(0, 0, 10, 10).difference(box(4, 2, 6, 10)))
+        >>> [round(line.length, 3) for line in r.paths([(2, 8), (1, 1)], [(8, 8), (3, 1)])]
+        [14.681, 2.0]
+        """
+        pa, pb = _as_points(a, "a"), _as_points(b, "b")
+        if len(pa) != len(pb):
+            raise ValueError(f"a and b must hold as many points (one path per pair), got {len(pa)} and {len(pb)}")
+        return self._paths(pa, pb)
+
+    def _paths(self, a: np.ndarray, b: np.ndarray) -> list[LineString]:
+        m = len(a)
+        pts, parts = self._prepare(np.vstack([a, b]))  # the points' checks are per point: as one by one
+        for i in range(m):
+            if parts[i] != parts[m + i]:
+                raise ValueError(
+                    f"no path from {tuple(pts[i])} (free-space part {parts[i]}) to {tuple(pts[m + i])} "
+                    f"(part {parts[m + i]}): the parts are separated by a passage narrower than the robot"
+                )
+        pa, pb = pts[:m], pts[m:]
+        out: list[LineString | None] = [None] * m
+        same = np.array([np.array_equal(pa[i], pb[i]) for i in range(m)], dtype=bool)
+        # the straight line first, as _direct tests it (nothing is shorter than a free straight line)
+        d = np.hypot(pa[:, 0] - pb[:, 0], pa[:, 1] - pb[:, 1])
+        ok = same | (d <= 1e-12 * self.size)
+        for pi in np.unique(parts[:m]).tolist():
+            test = np.flatnonzero((parts[:m] == pi) & ~ok)
+            if len(test):
+                ok[test] = _visible(self._blocked[pi], pa[test], pb[test])
+        for i in np.flatnonzero(ok).tolist():
+            out[i] = LineString([pa[i], pb[i]])
+        for i in np.flatnonzero(~ok).tolist():
+            out[i] = self._bent(pa[i], pb[i], int(parts[i]))
+        return out
+
+    def _bent(self, pa: np.ndarray, pb: np.ndarray, pi: int) -> LineString:
+        """The shortest path from pa to pb (snapped, in part pi) when the straight line is blocked."""
+        ia, da = self._sees(pa[None, :], pi)
+        ib, db = self._sees(pb[None, :], pi)
+        best = np.inf
         pair = None
         if len(ia[0]) and len(ib[0]):
             d = self._dist[pi]
@@ -284,8 +319,6 @@ class FreeSpaceRouter:
             if finer is None:  # pragma: no cover - the raw polygon always connects a part
                 raise ValueError(f"no path found from {tuple(pa)} to {tuple(pb)} in the free space")
             return finer.path(pa, pb)
-        if pair is None:
-            return LineString([pa, pb])
         idx = self._part_nodes[pi]
         chain = _hops(self._dist[pi], self._adj[pi], *pair)
         return LineString([pa, *self.nodes[idx[chain]], pb])
@@ -432,12 +465,12 @@ class FreeSpaceRouter:
         # when it arrives from outside (the point is in the node's exterior wedge).
         band = ~shapely.covers(self._reduced[pi], shapely.points(pts))
         keep = _tangent(v, a, b, p) | (band[ip] & _in_wedge(v, a, b, p, self._reflex[idx[iv]]))
-        ok = self._segments_ok(p, v, keep, pi)
+        ok = self._node_segments_ok(pts, ip, iv, keep, pi)
         seen = np.bincount(ip[ok], minlength=len(pts))
         lost = np.flatnonzero(seen == 0)
         if len(lost):  # rare: no filtered node is visible; try every node
             again = np.isin(ip, lost) & ~keep
-            ok |= self._segments_ok(p, v, again, pi)
+            ok |= self._node_segments_ok(pts, ip, iv, again, pi)
         ip, iv = ip[ok], iv[ok]
         d = np.hypot(*(p[ok] - v[ok]).T)
         cuts = np.searchsorted(ip, np.arange(len(pts) + 1))
@@ -446,17 +479,25 @@ class FreeSpaceRouter:
             [d[cuts[k] : cuts[k + 1]] for k in range(len(pts))],
         )
 
-    def _segments_ok(self, p, v, mask, pi) -> np.ndarray:
-        """Visibility of segments p[i]-v[i] where mask (False elsewhere)."""
-        ok = np.zeros(len(p), dtype=bool)
+    def _node_segments_ok(self, pts, ip, iv, mask, pi) -> np.ndarray:
+        """Visibility of the segments pts[ip[k]] - (part pi's node iv[k]) where mask (False elsewhere):
+        :func:`_visible`'s answers, from the part's sightline table (:mod:`planners.sightlines`)."""
+        ok = np.zeros(len(ip), dtype=bool)
         sel = np.flatnonzero(mask)
         if len(sel):
-            d = np.hypot(*(p[sel] - v[sel]).T)
+            v = self.nodes[self._part_nodes[pi]]
+            d = np.hypot(*(pts[ip[sel]] - v[iv[sel]]).T)
             same = d <= 1e-12 * self.size
             ok[sel[same]] = True
             rest = sel[~same]
-            ok[rest] = _visible(self._blocked[pi], p[rest], v[rest])
+            ok[rest] = self._sightlines(pi).clear(pts, ip[rest], iv[rest])
         return ok
+
+    def _sightlines(self, pi: int) -> NodeSightlines:
+        """Part pi's table of visibility from its nodes (built on first use)."""
+        if pi not in self._sight:
+            self._sight[pi] = NodeSightlines(self._blocked[pi], self.nodes[self._part_nodes[pi]])
+        return self._sight[pi]
 
     def _direct(self, s: np.ndarray, t: np.ndarray, pi: int, *, symmetric=False) -> np.ndarray:
         """Straight-line length where the segment stays inside the free space, else inf."""

@@ -500,3 +500,21 @@ def test_bad_input(plans):
         replan(plan, progress, [0, 1], at, obstacles=[(1.0, 2.0, 0.0)])
     with pytest.raises(TypeError, match="obstacles must be a sequence of discs"):
         replan(plan, progress, [0, 1], at, obstacles=[("a", 2.0, 1.0)])
+
+
+def test_prices_sampling_and_nearest():
+    """_Prices takes at least one sample (0 is an error, not the default), and its nearest sample is the
+    dense argmin's (the first of equally near ones)."""
+    router = FreeSpaceRouter(box(0, 0, 100, 20))
+    line = replanning._Line.move([(0.0, 10.0), (100.0, 10.0)])
+    line = replanning._Line(line.coords, np.ones(1, bool), np.zeros(1, np.int64))
+    for bad in (0, -3, 2.5, True):
+        with pytest.raises(ValueError, match="points"):
+            replanning._Prices(router, [line], np.array([[0.0, 0.0]]), bad)
+    prices = replanning._Prices(router, [line], np.array([[0.0, 0.0]]), 10)
+    assert len(prices.samples) == 11
+    rng = np.random.default_rng(0)
+    pts = np.vstack([rng.uniform([0, 0], [100, 20], (300, 2)), [[5.0, 10.0], [15.0, 3.0]]])  # ties: halfway
+    dense = np.argmin(((pts[:, None, :] - prices.samples[None, :, :]) ** 2).sum(axis=2), axis=1)
+    assert np.array_equal(prices.nearest(pts), dense)
+    assert prices.nearest(pts[-2:]).tolist() == [0, 1]
