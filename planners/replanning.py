@@ -36,8 +36,9 @@ through ``obstacles``, e.g. failed robots' bodies) and ``seconds``.
 
 A team of different speeds (``plan.speeds``, from ``plan_sweep(..., speeds=)``) keeps them: each
 survivor's pieces are priced at its own speed (:func:`planners.split.speed_models`), so that the cut
-balances the survivors' times. A team of different sweep radii (``plan.radii``) is refused with a
-clear error: its robots' work lies in different free spaces.
+balances the survivors' times. A team of different sweep radii (``plan.radii``) is re-planned by
+:func:`planners.replan_mixed.replan_mixed`: its robots' work lies in different free spaces, so the
+ground the failed robots left is planned afresh at the survivors' radii.
 
 A plan whose robots were kept apart (``diagnostics["conflicts"]``, see
 :mod:`planners.conflicts`) gets a re-plan whose survivors are kept apart too, at the same body radius;
@@ -774,7 +775,7 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
     Raises
     ------
     TypeError, ValueError
-        For a plan without pieces or area, a plan of different sweep radii, no survivor, an unknown robot index,
+        For a plan without pieces or area, no survivor, an unknown robot index,
         progress of the wrong length, negative or beyond a path's length, ``late`` of
         the wrong length, negative or not finite,
         positions of the wrong shape or not finite, and survivors standing
@@ -791,6 +792,10 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
     True
     """
     t0 = time.perf_counter()
+    if isinstance(plan, Plan) and plan.radii is not None and len(set(plan.radii)) > 1:
+        from .replan_mixed import replan_mixed  # a team of different radii: its own module
+
+        return replan_mixed(plan, progress, alive, positions, cost_model=cost_model, late=late, obstacles=obstacles)
     _check_plan(plan)
     k = plan.n_robots
     progress = _check_progress(progress, plan)

@@ -283,13 +283,6 @@ def test_a_mixed_speed_team_keeps_its_speeds():
     assert again.speeds == speeds and again.paths[3].is_empty
 
 
-def test_a_mixed_radius_team_is_refused_clearly():
-    plan = plan_sweep(builtin_map("kurabayashi1996"), 3, None, radii=[15.0, 15.0, 10.0])
-    at = _at(plan, [0.0] * 3)
-    with pytest.raises(ValueError, match="different sweep radii.*plan_sweep"):
-        replan(plan, [0.0] * 3, [0, 1], at)
-
-
 def test_failed_body_as_an_obstacle(plans):
     """Robot 2 failed where it stands, its body a disc the survivors' centres keep out of: the new paths go
     round it, the work through it is given up and counted, the rest of the work left is covered."""
