@@ -18,7 +18,10 @@ conflicts is worth its makespan exactly; the others get the waits pass below,
 given up as soon as one robot's time reaches the best so far. The best change is
 kept and the search goes on from it until none gains, ``budget`` layouts were
 scored (``budget + extra_budget`` while the best leaves no conflict but its waits add
-more than 3 %: budget on demand), or the waits add at most 1 % to the plan's makespan. Every layout's
+more than 3 %: budget on demand), the waits add at most 1 % to the plan's makespan, or
+12 layouts in a row left one pair of robots in conflict and none left fewer conflicts
+(a pair no change of the layout frees, as where each of two robots starts on the
+other's path: the search would spend its budget on it for nothing). Every layout's
 pieces still cover the whole tour (a cut moves, it drops nothing), so the plan
 sweeps what it swept; the min-max cut's makespan is kept as ``makespan_before``
 and the chosen layout's before waits as ``makespan_layout``, so the cost of the
@@ -48,7 +51,9 @@ costs, so ``plan.makespan`` includes them. ``plan.diagnostics["conflicts"]``
 says what was done: ``robot_radius``, ``before`` and ``left`` (conflicts without
 and with the waits), ``waits`` (how many), ``wait_time`` (their total),
 ``makespan_before`` (the plan as given, without waits), ``order`` (the priority order kept),
-with ``layout=True`` ``makespan_layout``, ``layout`` (the changes kept, in order) and
+``left_pairs`` (if a conflict is left: the pairs of robots it is between),
+with ``layout=True`` ``makespan_layout``, ``layout`` (the changes kept, in order), ``layout_stuck``
+(if the search stopped at a pair no layout it tried freed, see above) and
 ``layout_evaluations`` (or ``layout_skipped`` for a team of more than ``LAYOUT_MAX_ROBOTS``, or a plan
 with starts and no ``approach``: why the waits alone were found),
 with ``late`` the robots' start times ``late``, and ``close_starts``: the pairs
@@ -259,7 +264,7 @@ def _prioritised(robots: list[_Robot], order: list[int], reach: float, cutoff=No
         r.waits = []
         r.sched = r.drive(())
     fixed: list[_Robot] = []
-    left = 0
+    left, pairs = 0, []
     by_index = {r.index: r for r in robots}
     prefix: tuple = ()
     for j in order:
@@ -294,9 +299,11 @@ def _prioritised(robots: list[_Robot], order: list[int], reach: float, cutoff=No
             if a.apart(b, reach):
                 continue
             horizon = max(a.sched.end_time, b.sched.end_time)
-            left += len(_pair_conflicts(a.sched, b.sched, _reach(a.sched, b.sched, reach), (a.index, b.index),
-                                        horizon))
-    return [w for r in robots for w in r.waits], left
+            n = len(_pair_conflicts(a.sched, b.sched, _reach(a.sched, b.sched, reach), (a.index, b.index), horizon))
+            if n:
+                left += n
+                pairs.append((min(a.index, b.index), max(a.index, b.index)))
+    return [w for r in robots for w in r.waits], left, sorted(pairs)
 
 
 def _with_waits(plan, reach: float, active: list[int], late: np.ndarray, cutoff: float | None = None,
@@ -362,20 +369,22 @@ def _with_waits(plan, reach: float, active: list[int], late: np.ndarray, cutoff:
         if out is None:
             lefts.add(None)
             continue
-        waits, left = out
+        waits, left, pairs = out
         if n_tried < n_heuristic:
             lefts.add(left)
         trial = dataclasses.replace(plan, waits=tuple(waits))
         key = (left, _objective(trial, late), sum(w.duration for w in waits))
         if best is None or key < best[0]:
-            best = (key, trial, left, order)
+            best = (key, trial, left, order, pairs)
         if left == 0 and not waits:
             break
     if best is None:
         return None
-    _, trial, left, order = best
+    _, trial, left, order, pairs = best
     info.update(left=left, waits=len(trial.waits), wait_time=float(sum(w.duration for w in trial.waits)),
                 order=list(order))
+    if left:
+        info["left_pairs"] = [list(p) for p in pairs]
     return trial, info
 
 
@@ -739,6 +748,9 @@ _STEPS = (0.5, 1.0, 2.0, 4.0, 8.0)
 _GOOD_ENOUGH = 0.01
 # waits that add more than this share of the makespan get the search's extra budget (issue 11's target)
 _TARGET = 0.03
+# layouts in a row that all leave one pair in conflict (and none fewer conflicts) after which the search
+# stops: that pair is taken for one no layout frees (kurabayashi1996 at r = 30: 18 layouts instead of 40)
+_PATIENCE = 12
 # the least a change of the layout must gain, as a share of the makespan
 _MIN_GAIN = 1e-4
 # shares of the waits a rebalance spreads over the robots of their tour
@@ -755,6 +767,11 @@ def _involved(trial: Plan, info: dict, active) -> list[int]:
     if info.get("left"):
         out |= {i for c in trial.conflicts(info["robot_radius"]) for i in c.robots}
     return sorted(out & set(active))
+
+
+def _left_pairs(info: dict) -> set[tuple[int, int]]:
+    """The pairs of robots the waits left in conflict."""
+    return {tuple(p) for p in info.get("left_pairs", ())}
 
 
 def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray, approach, budget: int,
@@ -783,7 +800,11 @@ def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray
         """The evaluations allowed while ``best`` (key) is the best layout so far."""
         return budget + extra_budget if best[0] == 0 and best[1] > target else budget
 
-    while evaluations < cap(key) and (trial.waits or info["left"]) and (info["left"] or key[1] > enough):
+    # a pair no layout frees: ``common`` the pairs left in conflict by every layout evaluated since the
+    # fewest conflicts left last dropped (``streak`` of them); _PATIENCE such layouts in a row stop the search
+    fewest, common, streak, stuck = info["left"], _left_pairs(info), 0, None
+    while (stuck is None and evaluations < cap(key) and (trial.waits or info["left"])
+           and (info["left"] or key[1] > enough)):
         robots = _involved(trial, info, active)
         # cut moves: body diameters, and the waits of the robots that wait (driving instead of waiting)
         speeds = plan_speeds(trial)
@@ -827,6 +848,14 @@ def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray
             c_key, c_trial, c_info = out
             if c_key < (key[0], key[1] - gain) and (found is None or c_key < found[0]):
                 found = (c_key, c_trial, c_info, cand, label)
+            if conflicted and fewest:
+                if c_info["left"] < fewest:
+                    fewest, common, streak = c_info["left"], _left_pairs(c_info), 0
+                else:
+                    common, streak = common & _left_pairs(c_info), streak + 1
+                if common and streak >= _PATIENCE:
+                    stuck = sorted(common)
+                    break
         if found is None:
             break
         key, trial, info, current, label = found
@@ -834,4 +863,6 @@ def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray
     info = {**info, "makespan_before": dataclasses.replace(plan, waits=()).makespan,
             "makespan_layout": lay.plan_of(current).makespan, "layout": changes,
             "layout_evaluations": evaluations}
+    if stuck is not None:
+        info["layout_stuck"] = [list(pair) for pair in stuck]
     return trial, info

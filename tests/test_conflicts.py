@@ -497,19 +497,33 @@ def test_a_large_team_gets_waits_without_the_layout_search():
     assert [list(p.coords) for p in plan.paths] == [list(p.coords) for p in alone.paths]
 
 
+@pytest.fixture(scope="module")
+def kurabayashi30():
+    return plan_sweep(builtin_map("kurabayashi1996"), 5, 30.0)
+
+
 @pytest.mark.xfail(strict=True, reason=(
     "r = 30 on kurabayashi1996, 5 robots: the ring round the hole (x = 166, y = 32) and the outer lane (x = 170, "
     "y = 30) run 2-4 apart along the corridor right of and below the hole, driven head-on by pieces 2 and 4, and "
     "each of the two starts on the other's path (robot 2's start 2.0 from path 4, robot 4's 4.0 from path 2, "
     "reach 36): no wait frees the pair; every reversal but all five starts a path on a neighbour's start "
-    "(packed), all five reversed mirror the deadlock (2 left), and the cut moves 2|3, 3|4 by 1-4 body diameters "
-    "leave 1-2; the layout search (40 evaluations, 118 with budget=120) keeps 1 conflict left, makespan 236.8 "
+    "(packed), all five reversed mirror the deadlock (2 left), the cut moves 2|3, 3|4 by 1-4 body diameters "
+    "leave 1-2, and a lead-in along the tour before robot 2's or 4's piece (20-300) leaves 1-4; the layout "
+    "search stops after 12 layouts in a row leave the pair (18 evaluations): 1 conflict left, makespan 249.5 "
     "(waits alone: 236.8 with 2 left) vs 186.3 bare"))
-def test_kurabayashi1996_at_r30_has_no_conflict_left():
-    plan = plan_sweep(builtin_map("kurabayashi1996"), 5, 30.0)
+def test_kurabayashi1996_at_r30_has_no_conflict_left(kurabayashi30):
+    plan = kurabayashi30
     info = plan.diagnostics["conflicts"]
     assert info["robot_radius"] == pytest.approx(18.0)
     assert info["left"] == 0 and plan.conflicts(18.0) == []
+
+
+def test_kurabayashi1996_at_r30_the_search_stops_at_the_stuck_pair(kurabayashi30):
+    # the pair no layout frees is named, and the search gives up on it instead of spending its budget
+    info = kurabayashi30.diagnostics["conflicts"]
+    assert info["left"] == 1 and info["left_pairs"] == [[2, 4]] and info["layout_stuck"] == [[2, 4]]
+    assert info["layout_evaluations"] < 40
+    assert {c.robots for c in kurabayashi30.conflicts(18.0)} == {(2, 4)}
 
 
 def test_layout_with_starts_and_no_approach_says_it_found_the_waits_alone():
