@@ -296,7 +296,9 @@ def test_the_hard_case_pillar_hall_5_robots(pillar5):
                    "its bottom runs 10 from the outer ring that robot 4 drives the other way at the same time, and "
                    "ends on the ring round (180, 50) where robot 3 passes below; the two must be about 50 apart in "
                    "phase, which costs more than 3 % by waits (rebalanced or not) or by cuts alone (a grid of "
-                   "every cut moved by up to 64 in steps of 8 found none within 3 % without conflicts left)")
+                   "every cut moved by up to 64 in steps of 8 found none within 3 % without conflicts left; all "
+                   "120 priority orders of the waits on the kept layout none below 4.93 %, all five reversed 4.93 %; "
+                   "the search stops at 22 layouts where no neighbour gains, so the extra budget does not help)")
 def test_pillar_hall_5_robots_waits_within_3_percent(pillar5):
     plan = resolve_conflicts(pillar5, 10.0, layout=True)
     assert plan.makespan <= 1.03 * pillar5.makespan
@@ -377,7 +379,10 @@ def test_procedural_map_17_random_starts(procedural17):
 
 @pytest.mark.xfail(strict=True, reason="issue 11: procedural map 17, 3 robots, random starts: the rebalance leaves "
                    "3.18 % over the min-max makespan (robots 0 and 1 start 30 apart and head the same way; the "
-                   "rebalanced cut takes robot 0's start further from it, and its way there grows)")
+                   "rebalanced cut takes robot 0's start further from it, and its way there grows); the search "
+                   "stops at 43 layouts where no neighbour gains (the extra budget does not help); robot 1 reversed "
+                   "(its path ends next to its own start) with the cuts rebalanced would be 2.7 % under the min-max "
+                   "cut, but its piece then ends where robot 0's ends: a conflict no wait frees")
 def test_procedural_map_17_random_starts_waits_within_3_percent(procedural17):
     plan, _ = procedural17
     assert plan.makespan <= 1.03 * plan.diagnostics["conflicts"]["makespan_before"]
