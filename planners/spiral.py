@@ -55,7 +55,7 @@ from shapely.geometry import LineString
 
 from areas import QUAD_SEGS
 
-from .graph import arc_lengths, edge_coords
+from .graph import arc_lengths
 from .postman import SWEEP_KINDS
 from .repairs import count
 
@@ -96,10 +96,16 @@ def _trim(c: np.ndarray, g: float):
 def _ends_near(c: np.ndarray, reach: float) -> list[np.ndarray]:
     """The first and the last ``reach`` of a polyline (all of it if it is short): the parts of a
     path starting at a cut that can sweep the ground near it (a ring comes back to the cut)."""
-    L = float(arc_lengths(c)[-1])
-    if L <= 2 * reach:
-        return [c]
-    return [_trim(c, reach)[0], _trim(c[::-1], reach)[0]]
+    # Whether the length exceeds 2 reach, from as short a prefix as decides it: the prefix's arc
+    # lengths are the first of the whole polyline's (a running sum), so the answer is the same.
+    n, k = len(c), 16
+    while True:
+        cum = arc_lengths(c[:k])
+        if cum[-1] > 2 * reach:
+            return [_trim(c, reach)[0], _trim(c[::-1], reach)[0]]
+        if k >= n:
+            return [c]
+        k *= 4
 
 
 def _segments_of(lines) -> np.ndarray:
@@ -189,6 +195,28 @@ def points_within(pts: np.ndarray, segs: np.ndarray, d: float, size: float | Non
     return out
 
 
+def _cover_hits(groups, reach: float, size: float) -> None:
+    """Fill in ``hit`` of each :class:`_Samples` group: which of its points the paths of its
+    ``cover`` sweep. Groups with one ``cover`` array (the pieces of one vertex dropped against the
+    same paths) share one :func:`points_within` call: a point's answer does not depend on the other
+    points (the segments the larger box keeps are farther than ``reach`` from all of them, and
+    ``size`` is fixed), so the answers are those of one call per group."""
+    same_cover: dict = {}
+    for g in groups:
+        if g.cover is None:
+            g.hit = np.zeros(len(g.points), bool)
+        else:
+            same_cover.setdefault(id(g.cover), []).append(g)
+    for gs in same_cover.values():
+        if len(gs) == 1:
+            gs[0].hit = points_within(gs[0].points, gs[0].cover, reach, size)
+            continue
+        hit = points_within(np.vstack([g.points for g in gs]), gs[0].cover, reach, size)
+        at = 0
+        for g in gs:
+            g.hit, at = hit[at:at + len(g.points)], at + len(g.points)
+
+
 # Sample offsets across a disc's strip, as fractions of r: dense towards the rim, where the
 # lenses a cut leaves are (their depth is about g^2 / 8r).
 _RIM = np.array([0.0, 0.4, 0.65, 0.8, 0.9, 0.95, 0.98, 0.995, 1.0])
@@ -275,14 +303,22 @@ class _End(NamedTuple):
     loop_tail: bool  # the second end of a self-loop (its coordinates reversed)
 
 
+def _degree(h: nx.MultiGraph, vertex) -> int:
+    """``h.degree(vertex)`` (a self-loop counts twice) without a degree view."""
+    adj = h._adj[vertex]
+    return sum(len(keyed) for keyed in adj.values()) + len(adj.get(vertex, ()))
+
+
 def _ends(h: nx.MultiGraph, vertex) -> list[_End]:
     """The edge ends at ``vertex``; a self-loop gives two."""
     out = []
-    for _, other, key, d in h.edges(vertex, keys=True, data=True):
-        c = edge_coords(h, vertex, other, key)
-        out.append(_End(other, key, c, d, False))
-        if other == vertex:
-            out.append(_End(other, key, c[::-1], d, True))
+    # the adjacency itself, in the order of h.edges(vertex): the edge views cost more than the ends
+    for other, keyed in h._adj[vertex].items():
+        for key, d in keyed.items():
+            c = d["coords"] if d["start"] == vertex else d["coords"][::-1]
+            out.append(_End(other, key, c, d, False))
+            if other == vertex:
+                out.append(_End(other, key, c[::-1], d, True))
     return out
 
 
@@ -419,7 +455,7 @@ class _Cutter:
             for i in np.argsort(-gains, kind="stable"):
                 if gains[i] <= self.min_gain:
                     break
-                if self.free_tol.covers(LineString([p, cb[i + 1]])):
+                if shapely.covers(self.free_tol, shapely.linestrings(np.stack([p, cb[i + 1]]))):
                     combos.append((float(gains[i]), idb, int(i) + 1))
                     break
         combos.sort(key=lambda c: (-c[0], c[1]))
@@ -429,7 +465,7 @@ class _Cutter:
         """Ways to cut at ``vertex`` that shorten the tour, with the sample points of what each drops
         (without ``samples``: the options only). Their estimates are filled in by :meth:`estimate`."""
         h, r = self.h, self.r
-        if vertex not in h or h.degree(vertex) not in (2, 4) or vertex in self.fixed:
+        if vertex not in h or _degree(h, vertex) not in (2, 4) or vertex in self.fixed:
             return None
         ends = self.end_map(vertex)
         own = {e.data["_tok"] for e in ends.values()}
@@ -481,9 +517,7 @@ class _Cutter:
                 keep = inside[at:at + n]
                 at += n
                 g.points, g.weights = g.points[keep], g.weights[keep]
-            for g in groups:
-                no_cover = g.cover is None
-                g.hit = np.zeros(len(g.points), bool) if no_cover else points_within(g.points, g.cover, reach, size)
+            _cover_hits(groups, reach, size)
         misses, covered = [], []
         for p in preps:
             kept_near: dict = {}
@@ -527,8 +561,11 @@ class _Cutter:
         x0, y0, x1, y1 = region.bounds
         box = (x0 - r, y0 - r, x1 + r, y1 + r)
         geoms = [*(g for t, g in lines.items() if t not in skip), *(LineString(c) for c in extra)]
-        geoms = [g for g in shapely.clip_by_rect(np.asarray(geoms, dtype=object), *box) if not g.is_empty]
-        if geoms:
+        geoms = shapely.clip_by_rect(np.asarray(geoms, dtype=object), *box)
+        # only the paths that reach the region can sweep part of it (their discs' union is smaller)
+        geoms = geoms[~shapely.is_empty(geoms)]
+        geoms = geoms[shapely.dwithin(geoms, region, r)]
+        if len(geoms):
             region = shapely.difference(region, shapely.union_all(shapely.buffer(geoms, r, quad_segs=_EXACT_SEGS)))
         return float(region.area)
 
@@ -555,7 +592,7 @@ class _Cutter:
         rung = db if own_id else {**db, "kind": "medial", "repeat": False, "edge_id": self.next_eid}
         kb2 = h.add_edge(new, end_b.other,
                          **{**rung, "coords": new_b, "start": new, "weight": float(arc_lengths(new_b)[-1])})
-        if h.degree(vertex) == 0:
+        if _degree(h, vertex) == 0:
             h.remove_node(vertex)
         elif not nx.has_path(h, new, vertex):
             # the excursion and the rest meet only at the vertex: undo
@@ -577,8 +614,8 @@ class _Cutter:
         return True
 
     def _stamp(self, vertex) -> tuple:
-        own = {t for *_, t in self.h.edges(vertex, data="_tok")}
-        return tuple(sorted(self.version.get(t, 0) for t in own)), self.h.degree(vertex)
+        own = {d["_tok"] for keyed in self.h._adj[vertex].values() for d in keyed.values()}
+        return tuple(sorted(self.version.get(t, 0) for t in own)), _degree(self.h, vertex)
 
     def stale(self, vertex) -> bool:
         """Whether :meth:`current` would recompute the options at ``vertex``."""
@@ -612,7 +649,7 @@ class _Cutter:
         menus = self.estimate(preps)
         for p in preps:
             if p is not None:
-                self.cache[p.vertex] = ((p.stamp[0], self.h.degree(p.vertex)), menus[p.vertex])
+                self.cache[p.vertex] = ((p.stamp[0], _degree(self.h, p.vertex)), menus[p.vertex])
         return {v: m for v in vertices if (m := self.current(v))}
 
     def finish(self) -> nx.MultiGraph:
