@@ -1,7 +1,8 @@
 """Planning time against problem size area / r^2, up to the 1200 x 800 warehouse and traced ROS floor maps.
 
     python benchmarks/planner_scaling.py [--repeats 3] [--quick] [--serial] [--cases NAME[:R] ...]
-    python benchmarks/planner_scaling.py --against DIR [--repeats 3] [--cases NAME ...] [--conflicts on|off|both]
+    python benchmarks/planner_scaling.py --against DIR [DIR ...] [--repeats 3] [--cases NAME ...]
+        [--conflicts on|off|both]
 
 Prints, for each case, the median wall time of ``plan_sweep`` (5 robots on the built-in maps, 3 on the ROS
 floors at r = 0.25 m), the tour's T / area bound, and the time of each step: the self time (time not spent in
@@ -21,10 +22,11 @@ the steps can add up to more than the wall time unless ``--serial``):
     split      the min-max cut among the robots and the robots' paths
     conflicts  the waits that keep the robots' bodies apart (``avoid_conflicts``, planners.conflicts)
 
-With ``--against DIR`` (a checkout of older code, e.g. ``git worktree add --detach /tmp/before main``) each
-case is planned by the older code and by this tree in turn, in fresh processes, alternating, and the medians of
-both are printed with their ratio, as wall time and as the CPU time of the planning process (on a shared
-machine whose CPU share is throttled the wall time mostly measures the wait), and whether T is the same to 1e-9.
+With ``--against DIR`` (a checkout of older code, e.g. ``git worktree add --detach /tmp/before main``; several
+may be given) each case is planned by the older code and by this tree in turn, in fresh processes, alternating,
+and the medians of both are printed with their ratio, as wall time and as the CPU time of the planning process
+(on a shared machine whose CPU share is throttled the wall time mostly measures the wait), and whether T is the
+same to 1e-9.
 ``--conflicts off`` times the tour and the split alone (``avoid_conflicts=False``), ``on`` the default plan with
 its waits, ``both`` each in turn (default).
 
@@ -188,39 +190,45 @@ def _child_run(code_dir: Path, case, tmp: Path, conflicts: str = "on"):
     return float(out[0]), float(out[1]), float(out[2])
 
 
-def against(before: Path, cases, reps: int, conflicts: str = "both") -> list:
-    """Interleaved before/after medians of each case, in fresh processes; returns
-    ``[(case, mode, cpu_before, cpu_after), ...]`` for the fit."""
+def against(befores, cases, reps: int, conflicts: str = "both") -> list:
+    """Interleaved medians of each case by each older checkout and this tree, in fresh processes;
+    returns ``[(case, mode, cpu_before, cpu_after), ...]`` (the first checkout) for the fit."""
     here = Path(__file__).resolve().parents[1]
+    befores = [Path(b).resolve() for b in ([befores] if isinstance(befores, (str, Path)) else befores)]
     modes = ["off", "on"] if conflicts == "both" else [conflicts]
-    print(f"# plan_sweep before ({before}) and after ({here}); {time.strftime('%Y-%m-%d %H:%M')}, "
-          f"{platform.machine()}, load {os.getloadavg()[0]:.1f}; median of {reps}, alternating; "
-          f"avoid_conflicts off = tour + split, on = with the waits")
-    print(f"{'map':20s} {'r':>5} {'waits':>5} {'wall before':>11} {'after':>7} {'ratio':>6} {'cpu before':>10} "
-          f"{'after':>7} {'ratio':>6}  same T")
-    rows = []
+    print(f"# plan_sweep before ({', '.join(map(str, befores))}) and after ({here}); "
+          f"{time.strftime('%Y-%m-%d %H:%M')}, {platform.machine()}, load {os.getloadavg()[0]:.1f}; median of "
+          f"{reps}, alternating; avoid_conflicts off = tour + split, on = with the waits")
+    print(f"{'map':20s} {'r':>5} {'waits':>5} {'before':>8} {'wall before':>11} {'after':>7} {'ratio':>6} "
+          f"{'cpu before':>10} {'after':>7} {'ratio':>6}  same T")
+    rows = {b: [] for b in befores}
     with tempfile.TemporaryDirectory() as tmp:
         for case in cases:
             for mode in modes:
-                runs = {"before": [], "after": []}
+                runs = {k: [] for k in [*befores, here]}
                 for _ in range(reps):
-                    runs["before"].append(_child_run(before.resolve(), case, Path(tmp), mode))
-                    runs["after"].append(_child_run(here, case, Path(tmp), mode))
-                wb, wa = (statistics.median(x[0] for x in runs[k]) for k in ("before", "after"))
-                cb, ca = (statistics.median(x[1] for x in runs[k]) for k in ("before", "after"))
-                same = all(abs(b[2] - a[2]) <= 1e-9 for b, a in zip(runs["before"], runs["after"], strict=True))
-                print(f"{case[0]:20s} {case[1]:>5g} {mode:>5} {wb:>11.3f} {wa:>7.3f} {wb / wa:>6.2f} {cb:>10.3f} "
-                      f"{ca:>7.3f} {cb / ca:>6.2f}  {'yes' if same else 'NO'}", flush=True)
-                rows.append((case, mode, cb, ca))
-    for mode in modes:
-        pts = [(c[0], c[1], cb, ca) for c, m, cb, ca in rows if m == mode]
-        if len(pts) >= 2:
-            sizes = [_size(name, r) for name, r, _, _ in pts]
-            b_before, _ = fit_exponent(sizes, [p[2] for p in pts])
-            b_after, _ = fit_exponent(sizes, [p[3] for p in pts])
-            print(f"# avoid_conflicts {mode}: exponent of CPU seconds vs area / r^2 over {len(pts)} cases: "
-                  f"before {b_before:.2f}, after {b_after:.2f}")
-    return rows
+                    for tree in runs:
+                        runs[tree].append(_child_run(tree, case, Path(tmp), mode))
+                wa = statistics.median(x[0] for x in runs[here])
+                ca = statistics.median(x[1] for x in runs[here])
+                for b in befores:
+                    wb = statistics.median(x[0] for x in runs[b])
+                    cb = statistics.median(x[1] for x in runs[b])
+                    same = all(abs(x[2] - y[2]) <= 1e-9 for x, y in zip(runs[b], runs[here], strict=True))
+                    print(f"{case[0]:20s} {case[1]:>5g} {mode:>5} {b.name[-8:]:>8} {wb:>11.3f} {wa:>7.3f} "
+                          f"{wb / wa:>6.2f} {cb:>10.3f} {ca:>7.3f} {cb / ca:>6.2f}  {'yes' if same else 'NO'}",
+                          flush=True)
+                    rows[b].append((case, mode, cb, ca))
+    for b in befores:
+        for mode in modes:
+            pts = [(c[0], c[1], cb, ca) for c, m, cb, ca in rows[b] if m == mode]
+            if len(pts) >= 2:
+                sizes = [_size(name, r) for name, r, _, _ in pts]
+                b_before, _ = fit_exponent(sizes, [p[2] for p in pts])
+                b_after, _ = fit_exponent(sizes, [p[3] for p in pts])
+                print(f"# {b.name}, avoid_conflicts {mode}: exponent of CPU seconds vs area / r^2 over {len(pts)} "
+                      f"cases: before {b_before:.2f}, after {b_after:.2f}")
+    return rows[befores[0]]
 
 
 def _size(name: str, r: float) -> float:
@@ -249,7 +257,8 @@ def main(argv=None):
     ap.add_argument("--serial", action="store_true", help="build the spacing candidates one after another")
     ap.add_argument("--cases", nargs="*", help="only the cases whose name starts with one of these (NAME:R: and "
                     "whose radius is R)")
-    ap.add_argument("--against", type=Path, metavar="DIR", help="a checkout of older code to time side by side")
+    ap.add_argument("--against", type=Path, nargs="+", metavar="DIR",
+                    help="checkouts of older code to time side by side (each in turn, alternating with this tree)")
     ap.add_argument("--conflicts", choices=["on", "off", "both"], default="both",
                     help="with --against: time plans with their waits (on), the tour + split alone (off), or both")
     args = ap.parse_args(argv)
