@@ -253,12 +253,17 @@ class _Line(NamedTuple):
         return float(seg[self.flags].sum()), float(seg[~self.flags].sum()), turn
 
 
-def _stretch(tour: Tour, a: float, b: float) -> _Line | None:
-    """``tour`` between arc lengths a < b, trimmed to its sweeping segments (None when it sweeps nothing)."""
+def _stretch(tour: Tour, a: float, b: float, arcs=None) -> _Line | None:
+    """``tour`` between arc lengths a < b, trimmed to its sweeping segments (None when it sweeps nothing).
+    ``arcs``: the tour's ``(segment_lengths, arc length at each vertex)`` if known (a tour cut many times)."""
     c = tour.coords
-    seg = tour.segment_lengths
-    S = np.concatenate([[0.0], np.cumsum(seg)])
-    inner = np.flatnonzero((S > a) & (S < b))
+    if arcs is None:
+        seg = tour.segment_lengths
+        S = np.concatenate([[0.0], np.cumsum(seg)])
+    else:
+        seg, S = arcs
+    lo, hi = int(np.searchsorted(S, a, side="right")), int(np.searchsorted(S, b, side="left"))
+    inner = np.arange(lo, max(hi, lo))  # the vertices strictly between a and b (S is non-decreasing)
     arcs = np.concatenate([[a], S[inner], [b]])
 
     def at(s):
@@ -549,6 +554,7 @@ class _Chain:
             k = np.searchsorted(idx, np.arange(n), side="right") - 1
             self.prv = np.where(k >= 0, idx[np.maximum(k, 0)], -1)
         self.arcs, self.cost, self.sweep_points = arcs, cost, idx
+        self.seg, self.S = seg, S
         t = np.clip((arcs - S[j1 := np.minimum(np.searchsorted(S, arcs, side="right") - 1, len(seg) - 1)])
                     / np.where(seg[j1] > 0, seg[j1], 1.0), 0.0, 1.0)[:, None]
         self.points = c[j1] * (1 - t) + c[j1 + 1] * t
@@ -684,7 +690,7 @@ def _intervals(chain: _Line, heads: list[_Line], models: list[CostModel], router
     out = {}
     tour = Tour(chain.coords, chain.flags, chain.ids)
     lines = [(j, piece) for j, a, b in pieces
-             if (piece := _stretch(tour, float(ch.arcs[a]), float(ch.arcs[b]))) is not None]
+             if (piece := _stretch(tour, float(ch.arcs[a]), float(ch.arcs[b]), (ch.seg, ch.S))) is not None]
     if not lines:
         return out
     ends = np.array([[piece.coords[0], piece.coords[-1]] for _, piece in lines]).reshape(-1, 2)
