@@ -8,7 +8,12 @@ their paths had brought them. Reported, per map and number of failures:
 - ``first_s``: replan's CPU time as online, the first re-plan after plan_sweep: on a plan fresh from
   plan_sweep for each call (its router as plan_sweep left it, so that no call profits from
   another's caches); the fastest of ``--repeats`` calls (the least disturbed by a loaded machine),
-  median over the choices;
+  median over the choices. Who pays what: with the paths' own starts (this scenario) plan_sweep
+  leaves its router unbuilt (it builds it only when starts or links round obstacles need it), so the
+  first re-plan builds it and the router's sightline tables (:mod:`planners.sightlines`, built on a
+  router's first visibility query; on office, loaded machine, 12-15 ms and 7-19 ms of CPU), and both
+  count in ``first_s``, none in ``plan_s``; from random starts plan_sweep builds the router (not the
+  tables);
 - ``cold_s``: the same with no router on the plan (a plan read back from JSON): replan builds one;
 - ``obst_s``: the first re-plan with the failed robots' bodies as obstacles (discs of radius
   ``BODY`` = 2 x 0.6 r x 1.05 round where they stopped, as the planned policy passes them): it builds a
