@@ -141,6 +141,34 @@ def team_plan_options(planner, sim) -> dict:
     return out
 
 
+class PairFloors:
+    """Per pair of robots, the gap below which the safety net makes one give way to the other
+    (:meth:`PlannedSweepPolicy._update_floors`): a symmetric matrix over the team, ``-inf`` for a pair
+    not seen yet.
+
+    Examples
+    --------
+    >>> floors = PairFloors(["robot_0", "robot_1", "robot_2"])
+    >>> floors.gaps[0, 2] = floors.gaps[2, 0] = 12.5
+    >>> floors[frozenset(("robot_2", "robot_0"))], floors[frozenset(("robot_0", "robot_1"))]
+    (12.5, -inf)
+    """
+
+    def __init__(self, agents):
+        self.index = {a: i for i, a in enumerate(agents)}
+        self.gaps = np.full((len(agents), len(agents)), -np.inf)
+
+    def __getitem__(self, pair) -> float:
+        a, b = pair
+        return float(self.gaps[self.index[a], self.index[b]])
+
+
+def _closer_than(point, others: dict, floors: list) -> bool:
+    """Whether ``point`` lies closer than its floor to one of ``others`` (``{agent: position}``)."""
+    d = point - np.asarray(list(others.values()), dtype=float)
+    return bool(np.any(np.hypot(d[:, 0], d[:, 1]) < np.asarray(floors)))
+
+
 class PlannedSweepPolicy(TeamPolicy):
     """Plan a cooperative sweep at reset; each robot follows its path; re-plan when robots fail.
 
@@ -279,7 +307,7 @@ class PlannedSweepPolicy(TeamPolicy):
         self._steps = 0
         self._held: dict[str, float] = {}
         # per pair of robots, the gap the safety net keeps (see _update_floors)
-        self._floors: dict[frozenset, float] = {}
+        self._floors = PairFloors(self.agents)
         self._threshold = (DELAY_FRACTION * self.planned_time if self.delay_threshold is None
                            else self.delay_threshold)
         self._start_schedule()
@@ -533,7 +561,9 @@ class PlannedSweepPolicy(TeamPolicy):
         self._update_floors(pos, reach)
         nxt: dict[str, np.ndarray] = {}
         out = {}
+        index = self._floors.index
         for a in self._by_priority(agents):
+            floor = self._floors.gaps[index[a]].tolist()  # (Python floats, as the pairs' own were)
             f, p = self.followers[a], pos[a]
             h = self.reader.heading(observations[a])
             if uni:
@@ -544,13 +574,13 @@ class PlannedSweepPolicy(TeamPolicy):
                 step = cmd * vmax * dt
             ahead = list(nxt.values())  # where the higher-priority robots are going
             # every other robot: where it is going (higher priority) or stands (the rest), and its floor
-            around = [(nxt.get(b, pos[b]), self._floors[frozenset((a, b))]) for b in agents if b != a]
+            around = [(nxt.get(b, pos[b]), floor[index[b]]) for b in agents if b != a]
             if f.done:
                 others = ahead + [pos[b] for b in agents if b not in nxt and b != a]
                 near = [q for q in others if np.hypot(*(q - p)) < 1.5 * reach]
                 self.give_way_events += bool(near)
                 cmd, step = self._away(p, near, uni, cmd, observations[a], around=around)
-            elif any(np.hypot(*(p + step - q)) < self._floors[frozenset((a, b))] for b, q in nxt.items()):
+            elif nxt and _closer_than(p + step, nxt, [floor[index[b]] for b in nxt]):
                 self.give_way_events += 1
                 in_way = [b for b in nxt if np.hypot(*(p - nxt[b])) < reach]
                 cmd, step = self._away(p, [nxt[b] for b in in_way], uni, cmd, observations[a],
@@ -564,14 +594,14 @@ class PlannedSweepPolicy(TeamPolicy):
         for a pair standing closer than that (packed at a depot) the gap it stood at then (less a hair for
         the bodies' jitter), raised as they pull apart and never lowered. Such a pair is left to its
         schedule while its gap does not shrink: giving way there pushed packed robots into each other."""
-        agents = list(pos)
+        if len(pos) < 2:
+            return
         tol = 0.01 * self.sim.robot_radius
-        for n, a in enumerate(agents):
-            for b in agents[n + 1:]:
-                gap = float(np.hypot(*(pos[a] - pos[b])))
-                key = frozenset((a, b))
-                self._floors[key] = reach if gap >= reach else min(reach, max(self._floors.get(key, -np.inf),
-                                                                              gap - tol))
+        xy = np.asarray(list(pos.values()), dtype=float)
+        gap = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))  # all pairs at once
+        at = np.ix_(*[[self._floors.index[a] for a in pos]] * 2)
+        kept = self._floors.gaps[at]
+        self._floors.gaps[at] = np.where(gap >= reach, reach, np.minimum(reach, np.maximum(kept, gap - tol)))
 
     def _by_priority(self, agents: list[str]) -> list[str]:
         """``agents`` in the order the plan's waits were found in (a robot waits only for those before

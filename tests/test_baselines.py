@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import sweep_env
 from areas import map_names
@@ -256,3 +258,41 @@ def test_a_wrapped_planner_keeps_the_followers_body_margin():
     pol.reset(env, 0)
     assert calls and calls[0]["robot_radius"] == pol.body_margin() > env.unwrapped.robot_radius
     env.close()
+
+
+def _reference_floors(floors: dict, pos: dict, reach: float, tol: float) -> None:
+    """The safety net's floors pair by pair, as PlannedSweepPolicy kept them before they were vectorised."""
+    agents = list(pos)
+    for n, a in enumerate(agents):
+        for b in agents[n + 1:]:
+            gap = float(np.hypot(*(pos[a] - pos[b])))
+            key = frozenset((a, b))
+            floors[key] = reach if gap >= reach else min(reach, max(floors.get(key, -np.inf), gap - tol))
+
+
+@given(st.integers(2, 12), st.integers(0, 2**32 - 1), st.floats(0.5, 20.0))
+@settings(max_examples=60, deadline=None)
+def test_update_floors_matches_the_pairwise_rule(k, seed, radius):
+    # packed robots (closer than reach) pulling apart and drifting, some failing (leaving pos) on the way:
+    # the vectorised floors equal the pair-by-pair rule bit for bit
+    from types import SimpleNamespace
+
+    from baselines.planned import PairFloors, PlannedSweepPolicy
+
+    rng = np.random.default_rng(seed)
+    agents = [f"robot_{i}" for i in range(k)]
+    policy = PlannedSweepPolicy.__new__(PlannedSweepPolicy)
+    policy.sim = SimpleNamespace(robot_radius=radius)
+    policy._floors = PairFloors(agents)
+    reach, tol = 2.0 * radius + 0.1 * radius, 0.01 * radius
+    xy = rng.uniform(0, 3 * radius * math.sqrt(k), (k, 2))
+    live, ref = list(agents), {}
+    for _ in range(8):
+        xy += rng.normal(0, 0.5 * radius, xy.shape)
+        if len(live) > 2 and rng.uniform() < 0.3:
+            live.pop(int(rng.integers(len(live))))
+        pos = {a: xy[agents.index(a)].copy() for a in live}
+        policy._update_floors(pos, reach)
+        _reference_floors(ref, pos, reach, tol)
+        for key, value in ref.items():
+            assert policy._floors[key] == value
