@@ -76,19 +76,18 @@ class NodeSightlines:
         coords = [shapely.get_coordinates(r) for r in rings]
         a = np.concatenate([c[:-1] for c in coords])
         b = np.concatenate([c[1:] for c in coords])
-        n, e = len(self.nodes), len(a)
+        n = len(self.nodes)
         v = self.nodes
         # orient(a, b, v) < 0: v on the free side; kept where certainly so, or uncertain (every segment
         # that meets such an edge goes to GEOS)
         avx, avy = a[None, :, 0] - v[:, None, 0], a[None, :, 1] - v[:, None, 1]
-        bvx, bvy = b[None, :, 0] - v[:, None, 0], b[None, :, 1] - v[:, None, 1]
-        abx, aby = np.broadcast_to(b[:, 0] - a[:, 0], (n, e)), np.broadcast_to(b[:, 1] - a[:, 1], (n, e))
-        o4 = abx * (-avy) - aby * (-avx)  # cross(b - a, v - a)
+        abx, aby = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1]
+        o4 = aby * avx - abx * avy  # cross(b - a, v - a)
         b4 = _ERR * (np.abs(abx) + np.abs(aby)) * (np.abs(avx) + np.abs(avy))
-        front = o4 < b4
-        node, edge = np.nonzero(front)
-        sel = (node, edge)
-        avx, avy, bvx, bvy, abx, aby, o4, b4 = (x[sel] for x in (avx, avy, bvx, bvy, abx, aby, o4, b4))
+        node, edge = np.nonzero(o4 < b4)
+        avx, avy, o4, b4 = avx[node, edge], avy[node, edge], o4[node, edge], b4[node, edge]
+        abx, aby = abx[edge], aby[edge]
+        bvx, bvy = b[edge, 0] - v[node, 0], b[edge, 1] - v[node, 1]
         # angular span of the edge seen from the node: [start, start + width], width in [0, pi)
         ta, tb = np.arctan2(avy, avx), np.arctan2(bvy, bvx)
         w = np.mod(tb - ta + np.pi, 2 * np.pi) - np.pi
