@@ -24,6 +24,12 @@ robot's last K observations (TorchRL's ``CatFrames``; with ``--init`` the saved 
 weights read the newest frame, the older ones start at zero). ``--scarcity-cap``,
 ``--milestone-bonus`` and ``--time-penalty`` switch on the environment's finishing reward
 terms (:mod:`sweep_env.rewards`), which pay for the last of the ground.
+``--collector lean`` collects the same batches as ``Collector`` without the wrapper
+(:class:`LeanCollector`, about half the CPU a step); with it ``--map-size LO HI`` and
+``--map-repeats K`` choose the procedural training maps. ``--coverage-goal 0.9`` ends an
+episode at the harness's 90 % event, ``--clip separate`` clips the actor's and the critic's
+gradients each on its own, and ``--val-maps N`` / ``--validate FILE...`` measure the time
+to 90 % on held-out procedural maps (:func:`validate`), to choose among checkpoints.
 """
 
 from __future__ import annotations
