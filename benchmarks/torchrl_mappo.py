@@ -12,7 +12,8 @@ side: ``--init benchmarks/results/torchrl_mappo.pt --critic-warmup 3 --envs 1 --
 ``--frame-stack 2``; stage 4, the committed actor, continued from stage 3's with ``--critic-warmup 3 --collector lean
 --envs 4 --robots 5 --dt 0.25 --frames-per-batch 960 --minibatch 320 --epochs 4 --collision-weight 0.002
 --team-ratio 0.5 --scarcity-cap 10 --milestone-bonus 0.05 --max-cycles 480 --coverage-goal 0.9 --time-penalty 0.001
---gamma 0.995 --clip separate --map-size 150 300 --checkpoint-every 3 --val-maps 6``), then the other teams' records (once: ``python -m baselines.compare --map cross l_room
+--gamma 0.995 --clip separate --map-size 150 300 --checkpoint-every 3 --val-maps 6``), then the other teams'
+records (once: ``python -m baselines.compare --map cross l_room
 kurabayashi1996 office --robots 5 --seeds 2 --policies random_walk bounce spiral wall_follow potential_field planned
 --json ref.json``; or leave ``--reference`` off to run them here too), and score it::
 
