@@ -17,7 +17,7 @@ infeasible for the robot bodies it plans from where they stand instead, a repair
 counted in ``policy.repairs["placement_fallback"]`` and so in the harness's record.
 
 Robots packed at a depot (closer than the plan keeps bodies apart) leave it one after another
-(:func:`baselines.starts.leave_depot`): the plan gets the order they leave in, ways out round
+(:func:`planners.depot.leave_depot`, run by plan_sweep): the plan gets the order they leave in, ways out round
 the robots still standing, and its waits found again in that order.
 
 Interference: the planner writes waits into the plan that keep the robots'
@@ -239,8 +239,9 @@ class PlannedSweepPolicy(TeamPolicy):
         #: closer to a wall than the plan's start clearance (pressed there by a contact) and was
         #: re-planned from the nearest point at that clearance; ``"replan_error"`` when a re-plan
         #: raised and the survivors kept their old paths; ``"depot_way_out"`` when robots packed at a
-        #: depot got new ways to their pieces, round the robots still standing there
-        #: (:func:`baselines.starts.leave_depot`, ``plan.diagnostics["depot"]``).
+        #: depot got new ways to their pieces, round the robots still standing there, from a planner
+        #: without the depot step (:func:`planners.depot.leave_depot`, ``plan.diagnostics["depot"]``;
+        #: plan_sweep takes the step itself and counts it in ``plan.diagnostics["repairs"]``).
         self.repairs: dict[str, int] = {}
         #: Steps of the last episode in which a robot gave way by the index rule (the safety net).
         self.give_way_events = 0
@@ -286,11 +287,15 @@ class PlannedSweepPolicy(TeamPolicy):
                     plan = None
                     self._count("placement_fallback")
         if plan is None:
+            # robots packed at a depot leave it in turn (planners.depot, in plan_sweep's conflict step): their
+            # ways out lie where the env lets a body be
+            depot_space = ({"body_free_space": sim.body_free_space}
+                           if "body_free_space" in (_planner_params(self.planner) or {}) else {})
             plan = cached_plan(self.planner, sim.area, k, sim.sweep_radius, cost_model=cost,
                                starts=np.asarray(sim.positions, float), start_clearance=self._clearance,
-                               **team, **options)
-        if "robot_radius" in options and plan.starts is not None:
-            # robots packed at a depot: the order they leave in, their ways out clear of those still there
+                               **team, **options, **depot_space)
+        if "robot_radius" in options and plan.starts is not None and "depot" not in plan.diagnostics:
+            # a planner without the depot step: the policy takes it (its way-out repairs are the policy's)
             plan = leave_depot(plan, options["robot_radius"], sim.body_free_space)
             depot = plan.diagnostics.get("depot") or {}
             if depot.get("kept") and depot["rerouted"]:

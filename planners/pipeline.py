@@ -41,7 +41,7 @@ from typing import NamedTuple
 import networkx as nx
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Polygon
+from shapely.geometry import LineString, MultiPolygon, Polygon
 
 from areas import QUAD_SEGS, area_bound, coverable_region, free_parts, validate_area
 from areas.checks import check_bool, check_number
@@ -49,6 +49,7 @@ from areas.frame import LocalFrame
 
 from .conflicts import resolve_conflicts
 from .contours import contour_rings, ring_levels
+from .depot import leave_depot
 from .frame import enter_in_map_terms, plan_to_map
 from .graph import build_graph
 from .hybrid import HYBRID_RINGS, interior_paths
@@ -707,6 +708,7 @@ def plan_sweep(
     avoid_conflicts: bool = True,
     robot_radius: float | None = None,
     method: str = "kurabayashi1996",
+    body_free_space=None,
 ) -> Plan:
     """Plan a cooperative sweep of ``area`` by ``n_robots`` discs of radius ``radius``.
 
@@ -776,6 +778,13 @@ def plan_sweep(
         the paper's; planning takes 2-5 times longer.
         Not with differing ``radii``.
 
+    body_free_space : Polygon or MultiPolygon, optional
+        With starts and ``avoid_conflicts``: where the robots' centres may drive when they
+        leave a depot packed together (:func:`planners.depot.leave_depot`: the order they
+        leave in, their ways out round the robots still standing, ``diagnostics["depot"]``;
+        a changed way out is the repair ``depot_way_out``). Default: the free space of a
+        disc of radius ``start_clearance`` (the area for 0).
+
     Returns
     -------
     Plan
@@ -805,6 +814,9 @@ def plan_sweep(
     t_start = time.perf_counter()
     check_method(method)
     check_bool(avoid_conflicts, "avoid_conflicts")
+    if body_free_space is not None and not isinstance(body_free_space, (Polygon, MultiPolygon)):
+        raise TypeError(f"body_free_space must be a shapely Polygon or MultiPolygon (where the robots' centres may "
+                        f"be), got {type(body_free_space).__name__}")
     if robot_radius is not None:
         check_number(robot_radius, "robot_radius", minimum=0.0)
     if radii is not None:
@@ -885,4 +897,6 @@ def plan_sweep(
         approach = None if entries is None else entries.approach(router, np.arange(req.k))
         plan = resolve_conflicts(plan, body, layout=True, approach=approach)
         timings["conflicts"] = time.perf_counter() - t
+        # robots packed at a depot: the order they leave in, their ways out clear of those still there
+        return leave_depot(plan_to_map(plan, req.frame), body, body_free_space)
     return plan_to_map(plan, req.frame)

@@ -1,6 +1,7 @@
 """The planned team leaving a depot (issue 11): robots packed closer than the plan's reach leave one after another.
 
-``baselines.starts.leave_depot`` gives the plan the order its packed robots leave in and ways out clear of the
+``planners.depot.leave_depot`` (run by ``plan_sweep`` with starts; ``baselines.starts.leave_depot`` is a thin
+wrapper) gives the plan the order its packed robots leave in and ways out clear of the
 robots still standing; ``resolve_conflicts(order=)`` tries that order first; the safety net's backing away no
 longer pushes a packed robot into the one behind it. Episodes from the default depot (the lower-left corner),
 seed 0, r = 15, on the maps they fix (the others are in ``benchmarks/teams.py --part depot``).
@@ -91,7 +92,9 @@ def test_plan_from_the_depot_has_no_conflict_left(name, k):
     assert depot["left_before"] >= 1 and depot["left"] == 0 and depot["kept"]
     assert plan.diagnostics["conflicts"]["order"] == depot["order"]
     assert _too_close(plan, rr) == []
-    assert policy.repairs == {"depot_way_out": len(depot["rerouted"])}
+    # plan_sweep took the depot step (planners.depot) and counted the ways out as its repair
+    assert plan.diagnostics["repairs"].get("depot_way_out", 0) == len(depot["rerouted"])
+    assert "depot_way_out" not in policy.repairs
     # a way out starts where the robot stands and lies where its body fits
     for i in depot["rerouted"]:
         np.testing.assert_allclose(plan.paths[i].coords[0], plan.starts[i])
@@ -139,3 +142,24 @@ def test_depot_starts_of_the_tests_are_packed():
     env.reset(seed=0)
     pts = depot_starts(env.unwrapped)
     assert np.hypot(*(pts[0] - pts[1])) < 2 * 10.0  # closer than the plan's reach: the case leave_depot is for
+
+
+def test_plan_sweep_takes_the_depot_step_itself():
+    """``plan_sweep(starts=...)`` users get the depot step (planners.depot): the same plan as the policy's, and
+    the step is not taken twice; planners imports neither baselines nor pymunk."""
+    import subprocess
+    import sys
+
+    from planners import plan_sweep
+
+    policy, sim = _from_depot("pillar_hall", 3)
+    plan = plan_sweep(sim.area, 3, 15.0, starts=policy.plan.starts, start_clearance=sim.robot_radius,
+                      robot_radius=policy.body_margin(), body_free_space=sim.body_free_space)
+    assert plan.diagnostics["depot"] == policy.plan.diagnostics["depot"]
+    assert [p.equals_exact(q, 0.0) for p, q in zip(plan.paths, policy.plan.paths, strict=True)] == [True] * 3
+    assert leave_depot(plan, policy.body_margin(), sim.body_free_space) is plan
+    with pytest.raises(TypeError, match="body_free_space must be a shapely Polygon"):
+        plan_sweep(sim.area, 3, 15.0, starts=policy.plan.starts, body_free_space="everywhere")
+    code = ("import sys, planners.depot, planners; "
+            "sys.exit(any(m.split('.')[0] in ('baselines', 'pymunk') for m in sys.modules))")
+    assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
