@@ -1,7 +1,7 @@
 """Robustness: what robot failures do to the planned team, with and without online re-planning.
 
     python benchmarks/robustness.py [--maps kurabayashi1996 office] [--robots 5] [--radius 15]
-        [--seeds 3] [--max-time 300] [--processes 2] [--json FILE] [--png FILE]
+        [--seeds 3] [--max-time 300] [--processes 2] [--json FILE] [--png FILE] [--mixed R1 R2 ...]
 
 For each map and seed, every team starts from the same random positions (``starts="random"``).
 First the no-failure runs: the planned team, the boustrophedon team and the five reactive graze
@@ -25,6 +25,15 @@ team: the median time to 99 %, its ratio to the planned team's no-pause time, an
 
 ``--png FILE``: coverage over time with one failure (one panel per map, seed 0), the failure time
 marked, for every team of the failure table and the planned team without a failure.
+
+``--mixed R1 R2 ...`` (a team of different sweep radii, one per robot; ``--robots`` is then their
+number): only the planned team, without a failure and with one robot (drawn from the seed) failing
+at 25 % of its planned time, with ``replan="on_failure"`` (:func:`planners.replan` for a mixed team:
+the failed robot's unswept ground planned afresh at the survivors' radii) and ``"never"``; per map
+the median time to 99 %, the mean final coverage and the ratio of the one-failure to the no-failure
+time. Then, off the environment, per map: ``plan_sweep``'s CPU seconds for the team (no starts) and
+the CPU seconds and planned makespan of ``replan`` with each robot in turn failing at a quarter of
+its path (the others where they are then), against three quarters of the plan's longest time.
 """
 
 from __future__ import annotations
@@ -107,6 +116,74 @@ def plot(rows: dict, maps: list[str], path: Path, robots: int, radius: float) ->
     plt.close(fig)
 
 
+def mixed(args) -> int:
+    """The planned team of different sweep radii: no failure, and one failure with and without re-planning."""
+    t0 = time.perf_counter()
+    radii = tuple(float(r) for r in args.mixed)
+    k = len(radii)
+
+    def spec(m, seed, failures=(), **policy_kwargs):
+        return RunSpec("planned", m, k, min(radii), seed, args.max_time, failures=failures, radii=radii,
+                       policy_kwargs=policy_kwargs)
+
+    seeds = range(args.seeds)
+    base = run_many([spec(m, s) for m in args.maps for s in seeds], processes=args.processes, progress=False)
+    specs, keys = [], []
+    for rec in base:
+        if rec["status"] != "ok":
+            continue
+        t_fail = round(FAILURE_FRACTION * rec["planned_time"], 1)
+        for label, mode in (("re-plan", "on_failure"), ("never", "never")):
+            specs.append(spec(rec["map"], rec["seed"], failures=((1, t_fail),), replan=mode))
+            keys.append((rec["map"], label))
+    failed_runs = run_many(specs, processes=args.processes, progress=False)
+    print(f"a mixed team (radii {' '.join(f'{r:g}' for r in radii)}), one robot failing at {FAILURE_FRACTION:.0%} "
+          f"of the planned time, seeds 0..{args.seeds - 1}, max time {args.max_time:g} s, random starts\n")
+    print("| map | planned team | T99 (s) | cov (%) | T99 1 fail / 0 fail | replans |")
+    print("|---|---|---|---|---|---|")
+    for m in args.maps:
+        zero = [r for r in base if r["map"] == m]
+        t_zero, _, _ = _median_t(zero)
+        print(f"| {m} | no failure | {_fmt_t(zero)} | {100 * (_cov(zero) or 0):.2f} | — | — |")
+        for label in ("re-plan", "never"):
+            recs = [r for r, key in zip(failed_runs, keys, strict=True) if key == (m, label)]
+            t1, _, _ = _median_t(recs)
+            replans = [r.get("replans") for r in recs if r["status"] == "ok"]
+            print(f"| {m} | 1 failure, {label} | {_fmt_t(recs)} | {100 * (_cov(recs) or 0):.2f} | "
+                  f"{f'{t1 / t_zero:.2f}' if t1 and t_zero else '—'} | "
+                  f"{statistics.median(replans) if replans else '—'} |")
+    from areas import load_area
+    from planners import plan_sweep, replan
+
+    print("\n| map | plan_sweep CPU (s) | replan CPU (s), median (min-max) | replan makespan / (0.75 x planned), "
+          "median (max) |")
+    print("|---|---|---|---|")
+    for m in args.maps:
+        area = load_area(m)
+        c = time.process_time()
+        plan = plan_sweep(area, k, None, radii=list(radii))
+        plan_cpu = time.process_time() - c
+        progress = [0.25 * p.length for p in plan.paths]
+        at = [p.interpolate(d).coords[0] for p, d in zip(plan.paths, progress, strict=True)]
+        rest = max(t * 0.75 for t in plan.times)
+        cpu, ratio = [], []
+        for f in range(k):
+            c = time.process_time()
+            new = replan(plan, progress, [i for i in range(k) if i != f], at)
+            cpu.append(time.process_time() - c)
+            ratio.append(max(new.times) / rest)
+        print(f"| {m} | {plan_cpu:.1f} | {statistics.median(cpu):.1f} ({min(cpu):.1f}-{max(cpu):.1f}) | "
+              f"{statistics.median(ratio):.2f} ({max(ratio):.2f}) |")
+    bad = [r for r in [*base, *failed_runs] if r["status"] != "ok"]
+    for r in bad:
+        print(f"failed run: {r['policy']} {r['map']} seed {r['seed']}: {r.get('error')}")
+    print(f"\n{len(base) + len(failed_runs)} runs in {time.perf_counter() - t0:.0f} s wall (the machine was shared)")
+    if args.json:
+        args.json.write_text(json.dumps([{kk: v for kk, v in r.items() if kk not in ("trajectory", "area_wkt")}
+                                         for r in [*base, *failed_runs]], indent=1))
+    return 1 if bad else 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--maps", nargs="+", default=["kurabayashi1996", "office"])
@@ -121,7 +198,11 @@ def main(argv=None) -> int:
                     help="fixed delay thresholds (s) for extra on_failure_or_delay rows in the pause table")
     ap.add_argument("--json", type=Path, default=None, help="write every record here")
     ap.add_argument("--png", type=Path, default=None, help="plot coverage over time with one failure here")
+    ap.add_argument("--mixed", type=float, nargs="+", default=None, metavar="R",
+                    help="a team of these sweep radii (one per robot): the planned team's failure table only")
     args = ap.parse_args(argv)
+    if args.mixed is not None:
+        return mixed(args)
     if args.robots < 3:
         ap.error("--robots must be >= 3 (two of them fail)")
     t0 = time.perf_counter()

@@ -77,11 +77,11 @@ def leave_depot(plan, robot_radius: float, body_free_space=None, *, budget: int 
     --------
     >>> from areas import builtin_map
     >>> from planners import plan_sweep
-    >>> packed = [(30.0 + 18.5 * i, 30.0) for i in range(3)]  # three bodies of 9 side by side
-    >>> plan = plan_sweep(builtin_map("pillar_hall"), 3, 15.0, starts=packed, start_clearance=9.0, robot_radius=9.0)
-    >>> d = plan.diagnostics["depot"]  # plan_sweep ran it: the order they leave in, and what is left
-    >>> sorted(d["order"]), d["left"] <= d["left_before"]
-    ([0, 1, 2], True)
+    >>> packed = [(9.54, 9.54), (27.99, 9.54), (18.765, 25.518)]  # three bodies of 9 in a corner
+    >>> plan = plan_sweep(builtin_map("pillar_hall"), 3, 15.0, starts=packed, start_clearance=9.0, robot_radius=9.5)
+    >>> d = plan.diagnostics["depot"]  # plan_sweep ran it: robot 2 leaves first, on a new way out
+    >>> d["order"], d["rerouted"], d["left_before"], d["left"], plan.diagnostics["repairs"]
+    ([2, 1, 0], [2], 1, 0, {'depot_way_out': 1})
     """
     import dataclasses
 
