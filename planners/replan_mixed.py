@@ -66,7 +66,7 @@ from .mixed import _class_tour, _cut_positions, _NothingToSweep, _strip
 from .pipeline import _difference, _swept, _union
 from .plan import CostModel, Plan, Tour
 from .repairs import Repairs
-from .replanning import _check_alive, _check_obstacles, _check_progress, _intervals, _Line, _Prices
+from .replanning import _check_alive, _check_obstacles, _check_progress, _intervals, _Line, _passable, _Prices
 from .split import speed_models
 from .starts import enter_free_space
 from .visibility import FreeSpaceRouter
@@ -125,15 +125,22 @@ def _classes(plan, survivors, positions, rests, cm, discs, late, clearance, repa
     radii = plan.radii
     area = plan.area
     speeds = plan.speeds or [1.0] * plan.n_robots
-    holes = (shapely.union_all([shapely.Point(x, y).buffer(rad, quad_segs=_QUAD_SEGS) for x, y, rad in discs])
-             if len(discs) else None)
+    # each hole a polygon round its circle, as replan's
+    grown = discs * np.array([1.0, 1.0, 1.0 / np.cos(np.pi / (4 * _QUAD_SEGS))]) if len(discs) else discs
     out, apart = [], 0
     for r in sorted({radii[i] for i in survivors}, reverse=True):
         members = [i for i in survivors if radii[i] == r]
         free = free_space(area, r)
-        if holes is not None:
-            cut = _difference(free, holes, repairs)
-            free = cut if not cut.is_empty else free
+        if len(grown):
+            # a disc that would split this radius's free space (in a doorway) is left out, as replan does
+            keep, ignored = _passable(free, grown)
+            if ignored:
+                repairs.count("obstacle_ignored", ignored)
+            if len(keep):
+                holes = shapely.union_all([shapely.Point(x, y).buffer(rad, quad_segs=_QUAD_SEGS)
+                                           for x, y, rad in keep])
+                cut = _difference(free, holes, repairs)
+                free = cut if not cut.is_empty else free
         parts = free_parts(free)
         if not parts:
             continue
@@ -213,9 +220,14 @@ def _class_lines(cl, target, tours: dict, repairs: Repairs, timings: dict):
         return {}, lost
     chain = _Line(tour.coords, tour.sweeping, tour.edge_ids)
     ends = np.array([h.coords[-1] for h in cl.heads])
-    prices = _Prices(cl.router, [chain], ends)
-    cut = _intervals(chain, cl.heads, cl.models, cl.router, prices, np.arange(len(cl.heads)), cl.late)
-    return cut, lost
+    # a survivor whose own rest ends off the class's part (beyond a failed body) keeps to its rest
+    ok = np.flatnonzero(cl.router.part_of(ends) >= 0)
+    if not len(ok):
+        return {}, float(target.area)
+    prices = _Prices(cl.router, [chain], ends[ok])
+    cut = _intervals(chain, [cl.heads[n] for n in ok], [cl.models[n] for n in ok], cl.router, prices,
+                     np.arange(len(ok)), cl.late[ok])
+    return {int(ok[j]): line for j, line in cut.items()}, lost
 
 
 def _parked(classes, lines, body: float | None) -> list:
