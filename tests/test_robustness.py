@@ -424,7 +424,7 @@ def test_safety_net_still_stops_a_packed_robot_that_closes_in():
 def test_planned_team_leaves_the_depot_on_cross():
     # was an xfail (issue 11): 5 robots from the default depot (its lower-left corner) locked: 50 collisions,
     # 90.6 % at 40 s against a planned 10.7 s; robot 2's way to its piece ran 8.0 from robot 1 standing at its
-    # start (no wait frees that). Now the robots leave the depot in turn (baselines.starts.leave_depot): robot 2
+    # start (no wait frees that). Now the robots leave the depot in turn (planners.depot.leave_depot): robot 2
     # drives its piece backwards, round the robots still standing, and robot 1 waits its turn
     rec = run_episode(RunSpec("planned", "cross", 5, 15.0, seed=0, max_time=40.0, starts="depot"))
     assert rec["collisions"] == 0 and rec["coverage"] >= 0.99
