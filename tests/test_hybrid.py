@@ -14,6 +14,7 @@ from shapely.geometry import LineString, box
 from areas import QUAD_SEGS, builtin_map, coverable_region, free_space, map_names, random_area
 from planners import plan_sweep
 from planners.hybrid import candidate_angles, hybrid_paths, interior, lanes
+from tests.shared_plans import builtin_plan
 
 R = 15.0
 MAPS = list(map_names())
@@ -26,8 +27,7 @@ def plans():
     """Both methods' plans of every built-in map at r = 15 (one robot: T does not depend on k)."""
     out = {}
     for name in MAPS:
-        area = builtin_map(name)
-        out[name] = {m: plan_sweep(area, 1, R, method=m) for m in ("kurabayashi1996", "hybrid")}
+        out[name] = {m: builtin_plan(name, 1, R, m) for m in ("kurabayashi1996", "hybrid")}
     return out
 
 
@@ -56,7 +56,7 @@ def test_hybrid_is_never_longer_than_the_papers_layout(plans, name):
 def test_hybrid_shortens_the_l_room():
     # after the C-space edge the interior is an L-shaped strip 2r wide: its medial axis sweeps it once,
     # where the paper's rings drive the collapsed inner ring out and back (T 1152.0)
-    plan = plan_sweep(builtin_map("l_room"), 1, R, method="hybrid")
+    plan = builtin_plan("l_room", 1, R, "hybrid")
     assert plan.tour_length < 1060.0
     assert plan.tour_length / plan.diagnostics["area_bound_tour"] < 1.18
 
@@ -72,7 +72,9 @@ def test_geometric_mean_reaches_the_target(plans):
 @pytest.mark.parametrize("name", ["kurabayashi1996", "cross", "l_room"])
 def test_hybrid_at_r30_covers_and_is_no_longer(name):
     area = builtin_map(name)
-    paper, hybrid = (plan_sweep(area, 3, 30.0, method=m) for m in ("kurabayashi1996", "hybrid"))
+    # the tour and what the paths sweep do not depend on the waits pass (checked: the same T and swept area
+    # with it), whose layout search took 5-16 CPU s a plan here; tests/test_conflicts.py tests that pass
+    paper, hybrid = (plan_sweep(area, 3, 30.0, method=m, avoid_conflicts=False) for m in ("kurabayashi1996", "hybrid"))
     assert hybrid.tour_length <= paper.tour_length * (1 + 1e-12)
     assert _coverage(hybrid, area, 30.0) >= 0.9995
 
@@ -143,7 +145,8 @@ def test_hybrid_on_random_areas(seed):
     assert _coverage(plan, area, R) >= 0.9995
     free = shapely.buffer(free_space(area, R), 1e-7 * R)
     assert all(free.covers(p) for p in plan.paths)
-    assert plan.tour_length <= plan_sweep(area, 2, R).tour_length * (1 + 1e-12)
+    # the paper's tour for comparison: T does not depend on the waits pass (left out, the dearer half)
+    assert plan.tour_length <= plan_sweep(area, 2, R, avoid_conflicts=False).tour_length * (1 + 1e-12)
 
 
 @pytest.mark.parametrize("method, error", [("rings", ValueError), ("Hybrid", ValueError), ("", ValueError),

@@ -16,6 +16,7 @@ from shapely.geometry import LineString, box
 from areas import builtin_map, coverable_region, free_parts, free_space
 from planners import CostModel, Plan, plan_sweep
 from planners.split import EXACT_ORDERS, robot_path, speed_models, split_tour
+from tests.shared_plans import builtin_plan
 from tests.test_split import check_pieces, random_tours, ref_cost
 
 LENGTH = CostModel()
@@ -143,7 +144,7 @@ def kura():
 
 @pytest.fixture(scope="module")
 def speed_plans(kura):
-    return plan_sweep(kura, 5, 15.0), plan_sweep(kura, 5, 15.0, speeds=[1, 1, 1, 0.5, 0.5])
+    return builtin_plan("kurabayashi1996", 5, 15.0), plan_sweep(kura, 5, 15.0, speeds=[1, 1, 1, 0.5, 0.5])
 
 
 def test_default_plans_unchanged_and_times_are_costs(speed_plans):

@@ -15,6 +15,7 @@ from shapely.geometry import LineString, Point, Polygon, box
 from areas import SMALL_MAPS, area_bound, builtin_map, coverable_region, free_space, map_names, validate_area
 from planners import CostModel, Plan, plan_boustrophedon, plan_sweep
 from planners.visibility import FreeSpaceRouter
+from tests.shared_plans import builtin_plan as _builtin_plan
 
 TOL = 1e-6
 
@@ -63,32 +64,31 @@ def _check_plan(plan: Plan, area: Polygon, k: int, r: float, *, starts=None, rep
 @pytest.mark.parametrize("k", [1, 3, 5])
 def test_builtin_maps_r15(name, k):
     area = builtin_map(name)
-    plan = plan_sweep(area, k, 15.0)
+    plan = _builtin_plan(name, k, 15.0)
     _check_plan(plan, area, k, 15.0)
 
 
 def test_kurabayashi_r30():
     area = builtin_map("kurabayashi1996")
-    plan = plan_sweep(area, 5, 30.0)
+    plan = _builtin_plan("kurabayashi1996", 5, 30.0)
     _check_plan(plan, area, 5, 30.0)
 
 
 def test_deterministic():
-    area = builtin_map("kurabayashi1996")
-    a, b = plan_sweep(area, 5, 15.0), plan_sweep(area, 5, 15.0)
+    # two plans made apart (one shared with the other tests)
+    a, b = _builtin_plan("kurabayashi1996", 5, 15.0), plan_sweep(builtin_map("kurabayashi1996"), 5, 15.0)
     assert [p.wkb for p in a.paths] == [p.wkb for p in b.paths]
     assert a.costs == b.costs
 
 
 def test_single_robot_path_is_the_tour():
-    area = builtin_map("l_room")
-    plan = plan_sweep(area, 1, 15.0)
+    plan = _builtin_plan("l_room", 1, 15.0)
     assert plan.paths[0].length <= plan.tour_length + 1e-9
     assert plan.sweep_lengths[0] == pytest.approx(plan.tour.sweep_length, rel=1e-9)
 
 
 def test_json_round_trip(tmp_path):
-    plan = plan_sweep(builtin_map("cross"), 3, 15.0)
+    plan = _builtin_plan("cross", 3, 15.0)
     f = tmp_path / "plan.json"
     plan.to_json(f)
     back = Plan.from_json(f)
@@ -291,7 +291,7 @@ def test_time_cost_balances_time():
     plan = plan_sweep(area, 3, 15.0, speed=speed, turn_rate=omega)
     times = [p.length / speed + t / omega for p, t in zip(plan.paths, plan.turning, strict=True)]
     assert plan.costs == pytest.approx(times, rel=1e-9)
-    by_length = plan_sweep(area, 3, 15.0)
+    by_length = _builtin_plan("kurabayashi1996", 3, 15.0)
     t_len = [p.length / speed + t / omega for p, t in zip(by_length.paths, by_length.turning, strict=True)]
     assert max(times) <= max(t_len) + 1e-9
     assert np.std(times) <= np.std(t_len) + 1e-9
@@ -374,7 +374,7 @@ def test_spiral_cuts_shorten_the_tour_within_the_coverage_budget(name, monkeypat
     import planners.pipeline as pipeline
 
     area = builtin_map(name)
-    plan = plan_sweep(area, 5, 15.0)
+    plan = _builtin_plan(name, 5, 15.0)
     assert plan.diagnostics["spiral_cuts"] > 0
     # the coverage the plan promises (0.9995 by default) holds for what the robots really sweep
     assert plan.diagnostics["coverage"] >= 0.9995 - 1e-12
@@ -390,7 +390,7 @@ def test_spiral_cuts_shorten_the_tour_within_the_coverage_budget(name, monkeypat
 @pytest.fixture(scope="module")
 def plans_r15():
     """plan_sweep on every built-in map, k = 5, r = 15 (the README's planner-quality table)."""
-    return {name: plan_sweep(builtin_map(name), 5, 15.0) for name in map_names()}
+    return {name: _builtin_plan(name, 5, 15.0) for name in map_names()}
 
 
 @pytest.mark.slow
@@ -477,7 +477,7 @@ def test_repairs_are_counted_across_threads():
 
 def test_builtin_maps_need_no_repairs_at_r30():
     for name in ("kurabayashi1996", "cross", "l_room"):
-        assert plan_sweep(builtin_map(name), 5, 30.0).diagnostics["repairs"] == {}, name
+        assert _builtin_plan(name, 5, 30.0).diagnostics["repairs"] == {}, name
 
 
 # -- the complete-sweep lower bound of benchmarks/planner_quality.py (issue 14, section 3) ---------------------
