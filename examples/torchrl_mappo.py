@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 from functools import partial
 from pathlib import Path
@@ -507,6 +508,17 @@ def main(argv=None) -> dict:
     args = p.parse_args(argv)
     if args.frames_per_batch % args.minibatch:
         p.error("--frames-per-batch must be a multiple of --minibatch")
+    # checked before any work: unchecked, these failed deep inside (modulo by zero, numpy's
+    # uniform, procgen) or silently (negative repeats, a NaN validation mean)
+    if args.map_repeats < 1:
+        p.error(f"--map-repeats must be at least 1 (episodes per drawn map), got {args.map_repeats}")
+    for flag, size in (("--map-size", args.map_size), ("--val-map-size", args.val_map_size)):
+        if size is not None and not (math.isfinite(size[0]) and math.isfinite(size[1]) and 0 < size[0] <= size[1]):
+            p.error(f"{flag} LO HI needs finite sides with 0 < LO <= HI, got {size[0]:g} {size[1]:g}")
+    if args.val_maps < 0:
+        p.error(f"--val-maps must be >= 0 (0: no validation), got {args.val_maps}")
+    if not (0.0 < args.coverage_goal <= 1.0):
+        p.error(f"--coverage-goal must be a fraction in (0, 1], got {args.coverage_goal:g}")
     out: dict = {}
     if args.validate:
         out["validation"] = {}

@@ -187,6 +187,34 @@ def _example():
     return mod
 
 
+@pytest.mark.parametrize("flags, message", [
+    (["--map-repeats", "0"], "--map-repeats must be at least 1"),
+    (["--map-repeats", "-1"], "--map-repeats must be at least 1"),
+    (["--map-size", "170", "150"], "--map-size LO HI needs"),
+    (["--map-size", "-5", "3"], "--map-size LO HI needs"),
+    (["--map-size", "0", "3"], "--map-size LO HI needs"),
+    (["--map-size", "5", "inf"], "--map-size LO HI needs"),
+    (["--val-map-size", "170", "150"], "--val-map-size LO HI needs"),
+    (["--val-map-size", "nan", "150"], "--val-map-size LO HI needs"),
+    (["--val-maps", "-1"], "--val-maps must be >= 0"),
+    (["--coverage-goal", "0"], "--coverage-goal must be a fraction"),
+    (["--coverage-goal", "1.5"], "--coverage-goal must be a fraction"),
+    (["--coverage-goal", "nan"], "--coverage-goal must be a fraction"),
+])
+def test_mappo_flags_are_checked_before_any_work(flags, message, capsys, monkeypatch):
+    mappo = _example()
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("work started before the flags were checked")
+
+    monkeypatch.setattr(mappo, "train", no_work)
+    monkeypatch.setattr(mappo, "validate", no_work)
+    with pytest.raises(SystemExit) as exc:
+        mappo.main(["--frames", "240", *flags])
+    assert exc.value.code == 2  # argparse's usage error
+    assert message in capsys.readouterr().err
+
+
 def test_mappo_loop_learns_and_the_harness_scores_its_actor(tmp_path):
     from baselines.episode import RunSpec, run_episode
     from baselines.torchrl_policy import TorchRLPolicy, load_actor, make_actor
