@@ -342,8 +342,9 @@ def validate(actor, kwargs: dict, n_maps: int, seed: int = 10**6, max_steps: int
 
     Each map is ``area="random"`` reset with seed ``seed + i`` (training seeds are small;
     with ``map_size`` (lo, hi) the map is ``random_area`` of that seed with sides drawn in
-    [lo, hi]), the episode ending at 90 % coverage or after ``max_steps``; a map not
-    reached counts as ``max_steps`` (so the mean is a lower bound then) and in ``missed``.
+    [lo, hi]), the episode ending at 90 % coverage or after ``max_steps`` (or when every
+    robot has failed, with ``failures`` in ``kwargs``); a map below 90 % at the end counts
+    as ``max_steps`` (so the mean is a lower bound then) and in ``missed``.
     ``val_times`` lists each map's. It picks among checkpoints without looking at the
     built-in maps the harness scores.
     """
@@ -351,7 +352,6 @@ def validate(actor, kwargs: dict, n_maps: int, seed: int = 10**6, max_steps: int
 
     kw = dict(kwargs, area="random", coverage_goal=0.9, max_cycles=max_steps, info_metrics=False)
     env = SweepEnv(**kw)
-    agents = list(env.possible_agents)
     times, missed = [], 0
     for i in range(n_maps):
         options = None
@@ -360,15 +360,19 @@ def validate(actor, kwargs: dict, n_maps: int, seed: int = 10**6, max_steps: int
             size = tuple(float(x) for x in rng.uniform(*map_size, size=2))
             options = {"area": random_area(rng, sweep_radius=float(kw.get("sweep_radius", 15.0)), size=size)}
         obs, _ = env.reset(seed=seed + i, options=options)
-        steps, term, trunc = 0, {}, {}
-        while not (term and (all(term.values()) or all(trunc.values()))):
-            td = TensorDict({(ROBOT, "observation"): torch.from_numpy(np.stack([obs[a] for a in agents]))}, [])
+        steps = 0
+        # until the episode ends: env.agents empties then, also when some robots end terminated
+        # and others truncated (with failures), which no all(term) / all(trunc) test catches
+        while env.agents:
+            live = list(env.agents)
+            td = TensorDict({(ROBOT, "observation"): torch.from_numpy(np.stack([obs[a] for a in live]))}, [])
             with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
                 action = actor(td)[ROBOT, "action"].numpy()
-            obs, _, term, trunc, _ = env.step({a: action[j] for j, a in enumerate(agents)})
+            obs, _, _, _, _ = env.step({a: action[j] for j, a in enumerate(live)})
             steps += 1
-        missed += not all(term.values())
-        times.append(steps * env.dt)
+        miss = env.coverage < kw["coverage_goal"]
+        missed += miss
+        times.append((max_steps if miss else steps) * env.dt)
     env.close()
     return {"val_t90": float(np.mean(times)), "val_missed": missed, "val_times": times}
 

@@ -215,6 +215,20 @@ def test_mappo_flags_are_checked_before_any_work(flags, message, capsys, monkeyp
     assert message in capsys.readouterr().err
 
 
+def test_validate_ends_an_episode_whose_robots_end_differently():
+    """A failed robot ends terminated, the others truncated: validate's loop still ends, a miss."""
+    from baselines.torchrl_policy import make_actor
+
+    mappo = _example()
+    kw = {"n_robots": 2, "dt": 0.25, "obs_blocks": ["position", "velocity", "heading"],
+          "failures": {"robot_1": 0.3}}
+    dim = SweepEnv(area="cross", **kw).observation_space("robot_0").shape[0]
+    torch.manual_seed(0)
+    res = mappo.validate(make_actor(dim, 8, 1), kw, n_maps=2, max_steps=4)
+    assert res["val_missed"] == 2
+    assert res["val_times"] == [4 * 0.25, 4 * 0.25]
+
+
 def test_mappo_loop_learns_and_the_harness_scores_its_actor(tmp_path):
     from baselines.episode import RunSpec, run_episode
     from baselines.torchrl_policy import TorchRLPolicy, load_actor, make_actor
