@@ -80,7 +80,11 @@ class LeanCollector:
     """TorchRL ``Collector``'s batches, stepping ``n_envs`` plain :class:`SweepEnv` copies in this process.
 
     It writes the keys the ``PettingZooWrapper`` (:func:`sweep_env.torchrl_env`) and the
-    ``Collector`` write, with the same values for the same seeds and actions (tested):
+    ``Collector`` write, with the same values for the same seed and actions up to the
+    ``Collector``'s extra first reset: the wrapper's first seeded reset is followed by
+    the ``Collector``'s own unseeded one, so the two first episodes differ unless the
+    lean copy is reset once more by hand (tests/test_torchrl.py does that, and compares
+    with the deterministic actor only; sampled actions are not compared). The keys:
     ``("robot", "observation")``, ``"state"``, the actor's outputs, and under ``"next"``
     the observation and state after the step (the last one of an episode, before the
     reset), ``("robot", "reward" | "done" | "terminated" | "truncated")``, the root
