@@ -45,9 +45,15 @@ def _case(name: str):
         env = _make_env(RunSpec("planned", "pillar_hall", 5, 15.0, seed=0, max_time=900.0))
         env.reset(seed=0)
         starts = np.asarray(env.unwrapped.positions, float)
-        plan = plan_sweep(env.unwrapped.area, 5, 15.0, starts=starts, start_clearance=9.0, robot_radius=10.0,
+        from planners.starts import enter_free_space
+
+        area = env.unwrapped.area
+        plan = plan_sweep(area, 5, 15.0, starts=starts, start_clearance=9.0, robot_radius=10.0,
                           avoid_conflicts=False)
-        return plan, 10.0, plan.router.approach(starts)
+        # the approach plan_sweep gives resolve_conflicts: the starts lie outside the r = 15 free
+        # space (clearance 9), so each robot's way goes through its entry (a builtin map: no local frame)
+        entries = enter_free_space(area, 15.0, starts, plan.router, clearance=9.0)
+        return plan, 10.0, entries.approach(plan.router, np.arange(5))
     raise ValueError(f"unknown case {name!r}; choose from {CASES}")
 
 
