@@ -66,7 +66,17 @@ from .mixed import _class_tour, _cut_positions, _NothingToSweep, _strip
 from .pipeline import _difference, _swept, _union
 from .plan import CostModel, Plan, Tour
 from .repairs import Repairs
-from .replanning import _check_alive, _check_obstacles, _check_progress, _intervals, _Line, _passable, _Prices
+from .replanning import (
+    _check_alive,
+    _check_obstacles,
+    _check_progress,
+    _clip,
+    _intervals,
+    _joined,
+    _Line,
+    _passable,
+    _Prices,
+)
 from .split import speed_models
 from .starts import enter_free_space
 from .visibility import FreeSpaceRouter
@@ -79,6 +89,7 @@ MIXED_REPLAN_ROUNDS = 2
 MIXED_REPLAN_COVERAGE = 0.9995
 _QUAD_SEGS = 16  # an obstacle's disc as a polygon, as replan
 _SLIVER = 1e-6  # left ground pieces below this times r_min^2 are rounding, not work
+_BEHIND = 4.0  # how far behind its progress (in its radii) a failed robot may stand on its path
 
 
 def _is_mixed(plan) -> bool:
@@ -131,14 +142,15 @@ def _classes(plan, survivors, positions, rests, cm, discs, late, clearance, repa
     for r in sorted({radii[i] for i in survivors}, reverse=True):
         members = [i for i in survivors if radii[i] == r]
         free = free_space(area, r)
+        kept_discs = np.zeros((0, 3))
         if len(grown):
             # a disc that would split this radius's free space (in a doorway) is left out, as replan does
-            keep, ignored = _passable(free, grown)
+            kept_discs, ignored = _passable(free, grown)
             if ignored:
                 repairs.count("obstacle_ignored", ignored)
-            if len(keep):
+            if len(kept_discs):
                 holes = shapely.union_all([shapely.Point(x, y).buffer(rad, quad_segs=_QUAD_SEGS)
-                                           for x, y, rad in keep])
+                                           for x, y, rad in kept_discs])
                 cut = _difference(free, holes, repairs)
                 free = cut if not cut.is_empty else free
         parts = free_parts(free)
@@ -163,11 +175,24 @@ def _classes(plan, survivors, positions, rests, cm, discs, late, clearance, repa
             line = _Line.move(entries.starts[n:n + 1] if entry is None else entry.coords)
             rest = rests[i][0]
             if not rest.is_empty:
-                route = _Line.move(part_router.path(entries.points[n], rest.coords[0]).coords)
                 c = np.asarray(rest.coords)
                 # the rest sweeps (its own flags are not kept by a mixed plan; alpha == beta: exact costs)
                 own = _Line(c, np.ones(len(c) - 1, bool), np.full(len(c) - 1, -1, np.int64))
-                line = line.then(route).then(own)
+                if len(kept_discs):
+                    # the stretches through a failed body given up, the way round it instead (as replan's
+                    # obstacle_cut): the follower would skip them, and the ground they swept is left work
+                    runs = [run for _, run in _clip(own, kept_discs)]
+                    try:
+                        clipped = _joined(runs, part_router) if runs else None
+                    except ValueError:  # a run beyond the body in another part: the rest as it was
+                        clipped = own
+                    if clipped is None or len(clipped.coords) != len(own.coords) or \
+                            not np.array_equal(clipped.coords, own.coords):
+                        repairs.count("obstacle_cut")
+                    own = clipped
+                if own is not None:
+                    route = _Line.move(part_router.path(entries.points[n], own.coords[0]).coords)
+                    line = line.then(route).then(own)
             heads.append(line)
         out.append(_Class(radius=float(r), members=[members[n] for n in keep], free=part, router=part_router,
                           coverable=shapely.buffer(part, r, quad_segs=QUAD_SEGS), heads=heads, models=models,
@@ -384,24 +409,40 @@ def replan_mixed(plan: Plan, progress, alive, positions, *, cost_model: CostMode
     t = time.perf_counter()
     share = [plan.sweep_lengths[i] / p.length if p.length > 0 else 0.0 for i, p in enumerate(plan.paths)]
     rests = [_rest_line(p, float(progress[i]), share[i]) for i, p in enumerate(plan.paths)]
-    done = [substring(p, 0.0, float(progress[i])) if not p.is_empty and progress[i] > 0 else LineString()
-            for i, p in enumerate(plan.paths)]
     failed = [i for i in range(k) if i not in survivors and not rests[i][0].is_empty]
+    # a failed robot swept its path up to where it stands, which may lie behind its progress (a follower's
+    # target runs ahead of the robot): the nearest point of the stretch behind its progress
+    reached = [float(d) for d in progress]
+    for i in failed:
+        p, d = plan.paths[i], reached[i]
+        back = substring(p, max(d - _BEHIND * radii[i], 0.0), d) if d > 0 else None
+        if isinstance(back, LineString) and back.length > 0:
+            at = shapely.Point(positions[i])
+            if back.distance(at) <= radii[i]:
+                reached[i] = max(d - _BEHIND * radii[i], 0.0) + float(back.project(at))
+    done = [substring(p, 0.0, reached[i]) if not p.is_empty and reached[i] > 0 else LineString()
+            for i, p in enumerate(plan.paths)]
     r_min = min(radii[i] for i in survivors)
     reach = shapely.buffer(free_space(plan.area, r_min), r_min, quad_segs=QUAD_SEGS)
-    if failed:
-        region = _swept_lines([(plan.paths[i], radii[i]) for i in failed], repairs)
-        swept = _swept_lines([(d, radii[i]) for i, d in enumerate(done) if not d.is_empty]
-                             + [(rests[j][0], radii[j]) for j in survivors], repairs)
-        left_all = _difference(region, swept, repairs)
-    else:
-        left_all = Polygon()
     timings["leftover"] = time.perf_counter() - t
 
     t = time.perf_counter()
     classes, apart = _classes(plan, survivors, positions, rests, cm, discs, held, clearance, repairs)
     if not classes:
         raise ValueError("no survivor stands where its disc's free space lets it work; check positions")
+    if failed:
+        # what the survivors will sweep anyway: their heads (ways in and rests, round the failed bodies),
+        # and the rests of those apart from their class
+        heads = [(LineString(h.coords), cl.radius) for cl in classes for h in cl.heads if len(h.coords) > 1]
+        placed = {i for cl in classes for i in cl.members}
+        # the failed robots' ground, and the survivors' own where a failed body made them give a stretch up
+        region = _swept_lines([(plan.paths[i], radii[i]) for i in failed]
+                              + ([(rests[j][0], radii[j]) for j in survivors] if len(discs) else []), repairs)
+        swept = _swept_lines([(d, radii[i]) for i, d in enumerate(done) if not d.is_empty] + heads
+                             + [(rests[j][0], radii[j]) for j in survivors if j not in placed], repairs)
+        left_all = _difference(region, swept, repairs)
+    else:
+        left_all = Polygon()
     reachable = shapely.union_all([cl.coverable for cl in classes])
     left = shapely.intersection(left_all, shapely.intersection(reach, reachable))
     pieces = [g for g in getattr(left, "geoms", [left]) if g.area > _SLIVER * r_min * r_min]
