@@ -68,7 +68,9 @@ from .plan_cache import cached_plan
 from .policy import TeamPolicy
 from .starts import leave_depot
 
-__all__ = ["DELAY_FRACTION", "REPLAN_MODES", "BoustrophedonPolicy", "PlannedSweepPolicy", "team_cost_model"]
+__all__ = [
+    "DELAY_FRACTION", "REPLAN_MODES", "BoustrophedonPolicy", "PairFloors", "PlannedSweepPolicy", "team_cost_model",
+]
 
 #: When a planned policy re-plans the work left: when robots fail; also when a robot falls more than
 #: ``delay_threshold`` seconds behind its schedule; or never.
