@@ -305,15 +305,15 @@ class _End(NamedTuple):
 
 def _degree(h: nx.MultiGraph, vertex) -> int:
     """``h.degree(vertex)`` (a self-loop counts twice) without a degree view."""
-    adj = h._adj[vertex]
+    adj = h.adj[vertex]
     return sum(len(keyed) for keyed in adj.values()) + len(adj.get(vertex, ()))
 
 
 def _ends(h: nx.MultiGraph, vertex) -> list[_End]:
     """The edge ends at ``vertex``; a self-loop gives two."""
     out = []
-    # the adjacency itself, in the order of h.edges(vertex): the edge views cost more than the ends
-    for other, keyed in h._adj[vertex].items():
+    # the (public, read-only) adjacency, in the order of h.edges(vertex): the edge views cost more than the ends
+    for other, keyed in h.adj[vertex].items():
         for key, d in keyed.items():
             c = d["coords"] if d["start"] == vertex else d["coords"][::-1]
             out.append(_End(other, key, c, d, False))
@@ -614,7 +614,7 @@ class _Cutter:
         return True
 
     def _stamp(self, vertex) -> tuple:
-        own = {d["_tok"] for keyed in self.h._adj[vertex].values() for d in keyed.values()}
+        own = {d["_tok"] for keyed in self.h.adj[vertex].values() for d in keyed.values()}
         return tuple(sorted(self.version.get(t, 0) for t in own)), _degree(self.h, vertex)
 
     def stale(self, vertex) -> bool:
