@@ -119,6 +119,10 @@ class _Robot:
         self.route = _Route(path, turn_cost, start) if route is None else route
         self.waits: list[Wait] = []
         self.reaches: dict[int, float] = {}  # _reach with each other robot (for one reach)
+        # schedules by waits: the priority orders and a fix's attempts try the same waits again (office's
+        # first re-plans: 929 drives, 521 different); a schedule is never changed, so one object serves all
+        self._drives: dict[tuple, RobotSchedule] = {}
+        self._pairs: dict[tuple, tuple] = {}  # _pair_conflicts of this robot's schedules, see conflicts()
         self.sched = self.drive(self.waits)
         # the box of every place the robot goes (waits do not move it)
         self.lo, self.hi = self.sched.points.min(axis=0), self.sched.points.max(axis=0)
@@ -127,8 +131,23 @@ class _Robot:
         """Whether the two robots' boxes lie further apart than ``reach``: they cannot meet."""
         return bool((self.lo - other.hi >= reach).any() or (other.lo - self.hi >= reach).any())
 
+    def conflicts(self, sched: RobotSchedule, other: RobotSchedule, *args, until: float = np.inf):
+        """``_pair_conflicts(sched, other, *args, until=until)``, kept: with the schedules memoised the
+        orders and attempts check the same pair again (office's first re-plans: 1,139 checks, 768
+        different). Keyed by the schedules' identity; the entry holds them, so an id is not reused."""
+        key = (id(sched), id(other), args, until)
+        hit = self._pairs.get(key)
+        if hit is None:
+            hit = self._pairs[key] = (sched, other, _pair_conflicts(sched, other, *args, until=until))
+        return hit[2]
+
     def drive(self, waits) -> RobotSchedule:
-        return _delayed(self.route.drive(self.speed, waits), self.late)
+        # what the schedule depends on: each wait's arc and duration, in order
+        key = tuple((w.arc, w.duration) if isinstance(w, Wait) else tuple(w) for w in waits)
+        s = self._drives.get(key)
+        if s is None:
+            s = self._drives[key] = _delayed(self.route.drive(self.speed, waits), self.late)
+        return s
 
 
 def _delayed(s: RobotSchedule, late: float) -> RobotSchedule:
@@ -175,11 +194,11 @@ def _first_conflict(sched: RobotSchedule, robot: _Robot, fixed: list[_Robot], re
         if other.index not in robot.reaches:  # waits do not move a start: the pair's reach stays
             robot.reaches[other.index] = _reach(sched, other.sched, reach)
         args = (sched, other.sched, robot.reaches[other.index], (j, other.index), horizon, since)
-        cs = _pair_conflicts(*args, until=bound)
+        cs = robot.conflicts(*args, until=bound)
         if cs and cs[0].start < bound:
             best, best_args, bounded = cs[0], args, bound < np.inf
     if whole and best is not None and bounded:
-        best = _pair_conflicts(*best_args)[0]
+        best = robot.conflicts(*best_args)[0]
     return best
 
 
@@ -299,7 +318,7 @@ def _prioritised(robots: list[_Robot], order: list[int], reach: float, cutoff=No
             if a.apart(b, reach):
                 continue
             horizon = max(a.sched.end_time, b.sched.end_time)
-            n = len(_pair_conflicts(a.sched, b.sched, _reach(a.sched, b.sched, reach), (a.index, b.index), horizon))
+            n = len(a.conflicts(a.sched, b.sched, _reach(a.sched, b.sched, reach), (a.index, b.index), horizon))
             if n:
                 left += n
                 pairs.append((min(a.index, b.index), max(a.index, b.index)))

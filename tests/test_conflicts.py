@@ -539,3 +539,30 @@ def test_layout_with_starts_and_no_approach_says_it_found_the_waits_alone():
     assert "no approach" in info["layout_skipped"] and "layout_evaluations" not in info
     alone = resolve_conflicts(plan, 10.0)
     assert out.waits == alone.waits and out.paths == alone.paths
+
+
+def _no_memo(monkeypatch):
+    """The waits pass with every schedule driven and every pair checked afresh (no memo)."""
+    from planners import conflicts as cm
+
+    monkeypatch.setattr(cm._Robot, "drive", lambda self, waits: cm._delayed(self.route.drive(self.speed, waits),
+                                                                            self.late))
+    monkeypatch.setattr(cm._Robot, "conflicts",
+                        lambda self, sched, other, *args, until=np.inf: cm._pair_conflicts(sched, other, *args,
+                                                                                            until=until))
+
+
+@pytest.mark.parametrize("area, k, layout", [("pillar_hall", 3, True), ("pillar_hall", 5, False),
+                                             (RECT_WITH_HOLE, 2, True), ("office", 4, False)])
+def test_memoised_waits_pass_equals_the_fresh_one(monkeypatch, area, k, layout):
+    # the schedules kept per waits and the pair checks kept per pair of schedules give the very same waits
+    poly = shapely.from_wkt(area) if area.startswith("POLYGON") else builtin_map(area)
+    bare = plan_sweep(poly, k, 15.0, start_clearance=9.0, avoid_conflicts=False)
+    memo = resolve_conflicts(bare, 10.0, layout=layout)
+    assert memo.diagnostics["conflicts"]["before"] > 0  # the pass has work to do
+    with monkeypatch.context() as m:
+        _no_memo(m)
+        fresh = resolve_conflicts(bare, 10.0, layout=layout)
+    assert memo.waits == fresh.waits
+    assert [p.wkb for p in memo.paths] == [p.wkb for p in fresh.paths]
+    assert memo.diagnostics["conflicts"] == fresh.diagnostics["conflicts"]
