@@ -130,15 +130,48 @@ class _Class(SimpleNamespace):
     _Line), ``models`` (per member cost model), ``late``."""
 
 
-def _classes(plan, survivors, positions, rests, cm, discs, late, clearance, repairs) -> tuple[list, int]:
-    """The survivor classes, widest first, and how many survivors stand in a part of their free space with
-    no other work (they keep to their rests)."""
+def _head(entries, n: int, rest, router, discs, repairs) -> _Line:
+    """What survivor ``n`` of ``entries`` drives first: its way into the free space, then by ``router`` to
+    the rest of its own path and along it, round the ``discs`` it crosses."""
+    entry = entries.paths[n]
+    line = _Line.move(entries.starts[n:n + 1] if entry is None else entry.coords)
+    if rest.is_empty:
+        return line
+    c = np.asarray(rest.coords)
+    # the rest sweeps (its own flags are not kept by a mixed plan; alpha == beta: exact costs)
+    own = _Line(c, np.ones(len(c) - 1, bool), np.full(len(c) - 1, -1, np.int64))
+    if len(discs):
+        # the stretches through a failed body given up, the way round it instead (as replan's
+        # obstacle_cut): the follower would skip them, and the ground they swept is left work
+        runs = [run for _, run in _clip(own, discs)]
+        try:
+            clipped = _joined(runs, router) if runs else None
+        except ValueError:  # a run beyond the body in another part: the rest as it was
+            clipped = own
+        if clipped is None or len(clipped.coords) != len(own.coords) or \
+                not np.array_equal(clipped.coords, own.coords):
+            repairs.count("obstacle_cut")
+        own = clipped
+    if own is None:
+        return line
+    try:
+        route = _Line.move(router.path(entries.points[n], own.coords[0]).coords)
+    except ValueError:
+        # the rest begins off the free space the survivor enters (its old path ran where its disc does
+        # not fit): it drives the rest as it was planned, from where it stands on it
+        return own
+    return line.then(route).then(own)
+
+
+def _classes(plan, survivors, positions, rests, cm, discs, late, clearance, repairs) -> tuple[list, int, dict]:
+    """The survivor classes, widest first, how many survivors stand in a part of their free space with
+    no other work, and those survivors' heads {robot: _Line} (they keep to their rests)."""
     radii = plan.radii
     area = plan.area
     speeds = plan.speeds or [1.0] * plan.n_robots
     # each hole a polygon round its circle, as replan's
     grown = discs * np.array([1.0, 1.0, 1.0 / np.cos(np.pi / (4 * _QUAD_SEGS))]) if len(discs) else discs
-    out, apart = [], 0
+    out, apart, alone = [], 0, {}
     for r in sorted({radii[i] for i in survivors}, reverse=True):
         members = [i for i in survivors if radii[i] == r]
         free = free_space(area, r)
@@ -163,41 +196,19 @@ def _classes(plan, survivors, positions, rests, cm, discs, late, clearance, repa
         best = max(range(len(router.parts)), key=lambda p: (counts[p], router.parts[p].area))
         keep = [n for n in range(len(members)) if entries.part_of[n] == best]
         apart += len(members) - len(keep)
+        for n in range(len(members)):
+            if entries.part_of[n] != best:  # apart from its class: it still drives its own rest
+                alone[members[n]] = _head(entries, n, rests[members[n]][0], router, kept_discs, repairs)
         if not keep:
             continue
         part = router.parts[best]
         part_router = FreeSpaceRouter(part) if len(router.parts) > 1 else router
         models = speed_models(cm, [speeds[members[n]] for n in keep])
-        heads = []
-        for n in keep:
-            i = members[n]
-            entry = entries.paths[n]
-            line = _Line.move(entries.starts[n:n + 1] if entry is None else entry.coords)
-            rest = rests[i][0]
-            if not rest.is_empty:
-                c = np.asarray(rest.coords)
-                # the rest sweeps (its own flags are not kept by a mixed plan; alpha == beta: exact costs)
-                own = _Line(c, np.ones(len(c) - 1, bool), np.full(len(c) - 1, -1, np.int64))
-                if len(kept_discs):
-                    # the stretches through a failed body given up, the way round it instead (as replan's
-                    # obstacle_cut): the follower would skip them, and the ground they swept is left work
-                    runs = [run for _, run in _clip(own, kept_discs)]
-                    try:
-                        clipped = _joined(runs, part_router) if runs else None
-                    except ValueError:  # a run beyond the body in another part: the rest as it was
-                        clipped = own
-                    if clipped is None or len(clipped.coords) != len(own.coords) or \
-                            not np.array_equal(clipped.coords, own.coords):
-                        repairs.count("obstacle_cut")
-                    own = clipped
-                if own is not None:
-                    route = _Line.move(part_router.path(entries.points[n], own.coords[0]).coords)
-                    line = line.then(route).then(own)
-            heads.append(line)
+        heads = [_head(entries, n, rests[members[n]][0], part_router, kept_discs, repairs) for n in keep]
         out.append(_Class(radius=float(r), members=[members[n] for n in keep], free=part, router=part_router,
                           coverable=shapely.buffer(part, r, quad_segs=QUAD_SEGS), heads=heads, models=models,
                           late=np.asarray([late[members[n]] for n in keep], float)))
-    return out, apart
+    return out, apart, alone
 
 
 def _targets(left, classes, shares):
@@ -304,23 +315,23 @@ def _candidate(left, classes, shares, tours, repairs, timings, body=None):
                            lost=lost, moved=len(moved), moved_robots=moved)
 
 
-def _assemble(cand, plan: Plan, classes, rests, positions, cm) -> Plan:
-    """The plan of one candidate: each survivor's line as its path (an empty path for the others)."""
+def _assemble(cand, plan: Plan, classes, rests, positions, cm, alone) -> Plan:
+    """The plan of one candidate: each survivor's line as its path, a survivor apart from its class its
+    head ``alone[robot]`` (an empty path for the others)."""
     k = plan.n_robots
     paths, l1, l2, turn = [LineString()] * k, [0.0] * k, [0.0] * k, [0.0] * k
     tours: list[Tour] = []
-    for cl, got in zip(classes, cand.lines, strict=True):
-        for n, line in enumerate(got):
-            robot = cl.members[n]
-            if len(line.coords) < 2 or not (line.flags.any() or robot in cand.moved_robots):
-                continue  # nothing to sweep and not in the way: the robot stays where it is
-            paths[robot] = LineString(line.coords)
-            tours.append(Tour(line.coords, line.flags, line.ids))
-            sweep, move, turn[robot] = line.lengths()
-            # the rest of the old path sweeps only its share (it was flagged as sweeping throughout)
-            rest_len, rest_sweep = rests[robot][0].length, rests[robot][1]
-            l1[robot] = sweep - rest_len + rest_sweep
-            l2[robot] = move + rest_len - rest_sweep
+    lines = [(cl.members[n], line) for cl, got in zip(classes, cand.lines, strict=True) for n, line in enumerate(got)]
+    for robot, line in lines + sorted(alone.items()):
+        if len(line.coords) < 2 or not (line.flags.any() or robot in cand.moved_robots):
+            continue  # nothing to sweep and not in the way: the robot stays where it is
+        paths[robot] = LineString(line.coords)
+        tours.append(Tour(line.coords, line.flags, line.ids))
+        sweep, move, turn[robot] = line.lengths()
+        # the rest of the old path sweeps only its share (it was flagged as sweeping throughout)
+        rest_len, rest_sweep = rests[robot][0].length, rests[robot][1]
+        l1[robot] = sweep - rest_len + rest_sweep
+        l2[robot] = move + rest_len - rest_sweep
     return Plan(paths=paths, sweep_lengths=l1, deadhead_lengths=l2, turning=turn, radius=float(plan.radius),
                 cost_model=cm, tours=tuple(tours), starts=[tuple(map(float, p)) for p in positions],
                 diagnostics={}, area=plan.area, speeds=plan.speeds, radii=list(plan.radii))
@@ -427,19 +438,18 @@ def replan_mixed(plan: Plan, progress, alive, positions, *, cost_model: CostMode
     timings["leftover"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    classes, apart = _classes(plan, survivors, positions, rests, cm, discs, held, clearance, repairs)
+    classes, apart, alone = _classes(plan, survivors, positions, rests, cm, discs, held, clearance, repairs)
     if not classes:
         raise ValueError("no survivor stands where its disc's free space lets it work; check positions")
     if failed:
         # what the survivors will sweep anyway: their heads (ways in and rests, round the failed bodies),
-        # and the rests of those apart from their class
+        # those apart from their class too
         heads = [(LineString(h.coords), cl.radius) for cl in classes for h in cl.heads if len(h.coords) > 1]
-        placed = {i for cl in classes for i in cl.members}
+        heads += [(LineString(h.coords), radii[i]) for i, h in alone.items() if len(h.coords) > 1]
         # the failed robots' ground, and the survivors' own where a failed body made them give a stretch up
         region = _swept_lines([(plan.paths[i], radii[i]) for i in failed]
                               + ([(rests[j][0], radii[j]) for j in survivors] if len(discs) else []), repairs)
-        swept = _swept_lines([(d, radii[i]) for i, d in enumerate(done) if not d.is_empty] + heads
-                             + [(rests[j][0], radii[j]) for j in survivors if j not in placed], repairs)
+        swept = _swept_lines([(d, radii[i]) for i, d in enumerate(done) if not d.is_empty] + heads, repairs)
         left_all = _difference(region, swept, repairs)
     else:
         left_all = Polygon()
@@ -479,7 +489,7 @@ def replan_mixed(plan: Plan, progress, alive, positions, *, cost_model: CostMode
 
     t = time.perf_counter()
     if body is None or len(survivors) < 2:
-        new = _assemble(best, plan, classes, rests, positions, cm)
+        new = _assemble(best, plan, classes, rests, positions, cm, alone)
     else:
         # kept apart as replan does (the survivors only, on the real timeline); a robot done with its path
         # stands where it ended, and a plan whose waits hold another robot until it has parked in that one's
@@ -488,7 +498,7 @@ def replan_mixed(plan: Plan, progress, alive, positions, *, cost_model: CostMode
         order = sorted(range(len(cands)), key=lambda c: cands[c].makespan)
         tried = []
         for c in order:
-            safe, parked = _kept_apart(_assemble(cands[c], plan, classes, rests, positions, cm), body, survivors,
+            safe, parked = _kept_apart(_assemble(cands[c], plan, classes, rests, positions, cm, alone), body, survivors,
                                        held)
             tried.append((parked, safe.diagnostics["conflicts"]["left"], max(safe.times), len(tried), c, safe))
             if not parked:

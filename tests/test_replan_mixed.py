@@ -140,3 +140,30 @@ def test_mixed_team_replans_in_the_environment():
                               failures=((1, 3.0),)))
     assert rec["status"] == "ok" and rec["replans"] == 1 and rec["failed"] == {"robot_1": 3.0}
     assert rec["coverage"] >= 0.99 and rec["completion_time"] is not None
+
+
+TWO_ROOMS = shapely.union_all([box(0, 0, 100, 100), box(100, 37.5, 160, 62.5), box(160, 0, 260, 100)])
+
+
+def test_survivor_apart_from_its_class_keeps_its_rest():
+    """Two rooms joined by a corridor a disc of 15 does not fit: robot 1 (15) still stands in the right room
+    when robot 2 fails, apart from its class (robot 0, left room); it keeps driving its own rest."""
+    from planners.mixed import plan_mixed
+
+    plan = plan_mixed(TWO_ROOMS, [15.0, 15.0, 10.0], iterations=1, layouts=["end"],
+                      starts=[(50.0, 50.0), (210.0, 50.0), (130.0, 50.0)])
+    progress = [f * p.length for f, p in zip([0.3, 0.02, 0.3], plan.paths, strict=True)]
+    at = _at(plan, progress)
+    new = replan(plan, progress, [0, 1], at)
+    assert new.diagnostics["repairs"].get("replan.part_apart") == 1
+    assert new.diagnostics["replan"]["classes"] == [{"radius": 15.0, "robots": [0]}]
+    for j in (0, 1):
+        old = plan.paths[j]
+        rest = substring(old, progress[j], old.length)
+        path = new.paths[j]
+        assert shapely.Point(path.coords[0]).distance(shapely.Point(at[j])) < 1e-9
+        assert substring(path, 0, rest.length).hausdorff_distance(rest) < 1e-6
+    assert abs(new.sweep_lengths[1] + new.deadhead_lengths[1] - (plan.paths[1].length - progress[1])) < 1e-6
+    # left coverage is honest: the survivors' new paths sweep what the failed robot left
+    assert new.diagnostics["replan"]["left_coverage"] >= 0.999
+    assert new.paths[2].is_empty
