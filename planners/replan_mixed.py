@@ -185,7 +185,11 @@ def _classes(plan, survivors, positions, rests, cm, discs, late, clearance, repa
                 holes = shapely.union_all([shapely.Point(x, y).buffer(rad, quad_segs=_QUAD_SEGS)
                                            for x, y, rad in kept_discs])
                 cut = _difference(free, holes, repairs)
-                free = cut if not cut.is_empty else free
+                if cut.is_empty:  # the discs cover this radius's whole free space: planned without them
+                    repairs.count("replan.obstacles_ignored")
+                    kept_discs = np.zeros((0, 3))  # the rests too
+                else:
+                    free = cut
         parts = free_parts(free)
         if not parts:
             continue
@@ -373,7 +377,11 @@ def replan_mixed(plan: Plan, progress, alive, positions, *, cost_model: CostMode
         As in :func:`planners.replan`; ``plan`` has ``radii`` (from ``plan_sweep(..., radii=[...])``
         or a re-plan of one). A survivor's rest of its own path is kept; the ground the failed robots
         left is planned afresh at the survivors' radii (see the module). ``obstacles`` are cut out of
-        each radius's free space; the left ground only their discs cover is ``blocked_area``.
+        each radius's free space (a disc that would split it is left out: ``repairs["obstacle_ignored"]``;
+        discs covering all of it are ignored for that radius: ``repairs["replan.obstacles_ignored"]``); a
+        survivor's rest through a disc is cut there and joined round it (``repairs["obstacle_cut"]``),
+        the ground it gives up is left work, and left ground no survivor's disc can touch is in
+        ``unreached_area``.
 
     Returns
     -------

@@ -167,3 +167,28 @@ def test_survivor_apart_from_its_class_keeps_its_rest():
     # left coverage is honest: the survivors' new paths sweep what the failed robot left
     assert new.diagnostics["replan"]["left_coverage"] >= 0.999
     assert new.paths[2].is_empty
+
+
+def test_obstacle_on_a_rest_is_cut_and_counted(room):
+    """Robot 1 fails; a disc of 8 stands on survivor 0's rest (60 % along its path): no new path meets it,
+    the stretch given up is counted, and what the failed robot left is still swept."""
+    progress = [0.3 * p.length for p in room.paths]
+    at = _at(room, progress)
+    o = room.paths[0].interpolate(0.6 * room.paths[0].length)
+    new = replan(room, progress, [0, 2], at, obstacles=[(o.x, o.y, 8.0)])
+    disc = shapely.Point(o.x, o.y).buffer(8.0)
+    assert room.paths[0].intersection(disc).length > 1.0  # the old rest ran through it
+    for j in (0, 2):
+        assert new.paths[j].intersection(disc).length <= 1e-9
+    assert new.diagnostics["repairs"].get("obstacle_cut", 0) >= 1
+    assert new.diagnostics["replan"]["left_coverage"] >= 0.99
+
+
+def test_obstacles_covering_a_radius_free_space_are_counted(room):
+    """One disc over the whole room: every radius plans without it, counted once per radius class."""
+    progress = [0.3 * p.length for p in room.paths]
+    at = _at(room, progress)
+    new = replan(room, progress, [0, 2], at, obstacles=[(120.0, 70.0, 400.0)])
+    assert new.diagnostics["repairs"].get("replan.obstacles_ignored") == 2
+    plain = replan(room, progress, [0, 2], at)
+    assert [p.equals_exact(q, 1e-9) for p, q in zip(new.paths, plain.paths, strict=True)] == [True] * 3
