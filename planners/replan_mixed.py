@@ -93,6 +93,7 @@ _BEHIND = 4.0  # how far behind its progress (in its radii) a failed robot may s
 
 
 def _is_mixed(plan) -> bool:
+    """Whether ``plan`` is a team of different sweep radii (:func:`planners.replan` sends it here)."""
     return isinstance(plan, Plan) and plan.radii is not None and len(set(plan.radii)) > 1
 
 
@@ -215,7 +216,7 @@ def _classes(plan, survivors, positions, rests, cm, discs, late, clearance, repa
     return out, apart, alone
 
 
-def _targets(left, classes, shares):
+def _targets(left, classes, shares, repairs):
     """The left ground per class: strips across its longer side in proportion to ``shares`` (widest class
     first), each within what its class's disc touches; what no wider class touches is the narrowest's."""
     n = len(classes)
@@ -233,7 +234,8 @@ def _targets(left, classes, shares):
     for c, strip in strips.items():
         ground = left if strip is None else shapely.intersection(left, strip)
         out[c] = shapely.intersection(ground, classes[c].coverable)
-    rest = _difference(left, shapely.union_all([g for g in out if not g.is_empty]) if held else Polygon())
+    rest = _difference(left, shapely.union_all([g for g in out if not g.is_empty]) if held else Polygon(),
+                       repairs)
     if rest.area > 0:
         out[n - 1] = shapely.union_all([out[n - 1], rest])  # the narrowest class touches all of it
     return out
@@ -270,7 +272,7 @@ def _class_lines(cl, target, tours: dict, repairs: Repairs, timings: dict):
     return {int(ok[j]): line for j, line in cut.items()}, lost
 
 
-def _parked(classes, lines, body: float | None) -> list:
+def _parked(classes, lines, body: float | None, repairs) -> list:
     """Move each survivor whose line ends within reach of another's line (it would stand in that one's
     way when done: no wait frees such a meeting) on to the nearest point of its free space out of reach
     of every other line, when there is one; in place in ``lines``, returns the robots moved."""
@@ -292,7 +294,7 @@ def _parked(classes, lines, body: float | None) -> list:
         if not keep_out.contains(end):
             continue
         cl = classes[c]
-        spot = _difference(cl.free, keep_out)
+        spot = _difference(cl.free, keep_out, repairs)
         if spot.is_empty:
             continue
         # a hair inside the spot (its nearest point lies on its edge)
@@ -306,13 +308,13 @@ def _parked(classes, lines, body: float | None) -> list:
 
 def _candidate(left, classes, shares, tours, repairs, timings, body=None):
     """One way to share the left ground: per class its lines, the classes' times, the makespan."""
-    targets = _targets(left, classes, shares)
+    targets = _targets(left, classes, shares, repairs)
     lines, lost = [], 0.0
     for cl, target in zip(classes, targets, strict=True):
         cut, miss = _class_lines(cl, target, tours, repairs, timings)
         lost += miss
         lines.append([cut.get(n, h) for n, h in enumerate(cl.heads)])
-    moved = _parked(classes, lines, body)
+    moved = _parked(classes, lines, body, repairs)
     times = [max(float(cl.late[n] + cl.models[n].path_cost(*g.lengths())) for n, g in enumerate(got))
              for cl, got in zip(classes, lines, strict=True)]
     return SimpleNamespace(lines=lines, times=np.array(times), makespan=float(max(times)), shares=list(shares),

@@ -798,9 +798,9 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
     True
     """
     t0 = time.perf_counter()
-    if isinstance(plan, Plan) and plan.radii is not None and len(set(plan.radii)) > 1:
-        from .replan_mixed import replan_mixed  # a team of different radii: its own module
+    from .replan_mixed import _is_mixed, replan_mixed  # a team of different radii: its own module
 
+    if _is_mixed(plan):
         return replan_mixed(plan, progress, alive, positions, cost_model=cost_model, late=late, obstacles=obstacles)
     _check_plan(plan)
     k = plan.n_robots
