@@ -19,9 +19,10 @@ given up as soon as one robot's time reaches the best so far. The best change is
 kept and the search goes on from it until none gains, ``budget`` layouts were
 scored (``budget + extra_budget`` while the best leaves no conflict but its waits add
 more than 3 %: budget on demand), the waits add at most 1 % to the plan's makespan, or
-12 layouts in a row left one pair of robots in conflict and none left fewer conflicts
-(a pair no change of the layout frees, as where each of two robots starts on the
-other's path: the search would spend its budget on it for nothing). Every layout's
+12 layouts in a row left one pair of robots in conflict, none left fewer conflicts
+and none as few with a faster makespan (a pair no change of the layout frees, as
+where each of two robots starts on the other's path: the search would spend its
+budget on it for nothing). Every layout's
 pieces still cover the whole tour (a cut moves, it drops nothing), so the plan
 sweeps what it swept; the min-max cut's makespan is kept as ``makespan_before``
 and the chosen layout's before waits as ``makespan_layout``, so the cost of the
@@ -767,8 +768,9 @@ _STEPS = (0.5, 1.0, 2.0, 4.0, 8.0)
 _GOOD_ENOUGH = 0.01
 # waits that add more than this share of the makespan get the search's extra budget (issue 11's target)
 _TARGET = 0.03
-# layouts in a row that all leave one pair in conflict (and none fewer conflicts) after which the search
-# stops: that pair is taken for one no layout frees (kurabayashi1996 at r = 30: 18 layouts instead of 40)
+# layouts in a row that all leave one pair in conflict (none fewer conflicts, none a faster makespan with
+# as few) after which the search stops: that pair is taken for one no layout frees (kurabayashi1996 at
+# r = 30: 36 layouts instead of 40, the same layout and makespan as the whole search)
 _PATIENCE = 12
 # the least a change of the layout must gain, as a share of the makespan
 _MIN_GAIN = 1e-4
@@ -820,8 +822,10 @@ def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray
         return budget + extra_budget if best[0] == 0 and best[1] > target else budget
 
     # a pair no layout frees: ``common`` the pairs left in conflict by every layout evaluated since the
-    # fewest conflicts left last dropped (``streak`` of them); _PATIENCE such layouts in a row stop the search
+    # fewest conflicts left last dropped (``streak`` of them, restarted by a faster layout leaving as few);
+    # _PATIENCE such layouts in a row stop the search
     fewest, common, streak, stuck = info["left"], _left_pairs(info), 0, None
+    streak_best = key[1]  # the best makespan among the layouts that leave ``fewest``
     while (stuck is None and evaluations < cap(key) and (trial.waits or info["left"])
            and (info["left"] or key[1] > enough)):
         robots = _involved(trial, info, active)
@@ -869,7 +873,10 @@ def _search_layout(plan: Plan, reach: float, active: list[int], late: np.ndarray
                 found = (c_key, c_trial, c_info, cand, label)
             if conflicted and fewest:
                 if c_info["left"] < fewest:
-                    fewest, common, streak = c_info["left"], _left_pairs(c_info), 0
+                    fewest, common, streak, streak_best = c_info["left"], _left_pairs(c_info), 0, c_key[1]
+                elif c_info["left"] == fewest and c_key[1] < streak_best - gain:
+                    # as few conflicts left and a faster makespan: the search still gains, keep going
+                    common, streak, streak_best = common & _left_pairs(c_info), 0, c_key[1]
                 else:
                     common, streak = common & _left_pairs(c_info), streak + 1
                 if common and streak >= _PATIENCE:

@@ -514,8 +514,8 @@ def kurabayashi30():
     "reach 36): no wait frees the pair; every reversal but all five starts a path on a neighbour's start "
     "(packed), all five reversed mirror the deadlock (2 left), the cut moves 2|3, 3|4 by 1-4 body diameters "
     "leave 1-2, and a lead-in along the tour before robot 2's or 4's piece (20-300) leaves 1-4; the layout "
-    "search stops after 12 layouts in a row leave the pair (18 evaluations): 1 conflict left, makespan 249.5 "
-    "(waits alone: 236.8 with 2 left) vs 186.3 bare"))
+    "search stops after 12 layouts in a row leave the pair and none is faster (36 evaluations): 1 conflict left, "
+    "makespan 236.8 as the whole 40-layout search (waits alone: 236.8 with 2 left) vs 186.3 bare"))
 def test_kurabayashi1996_at_r30_has_no_conflict_left(kurabayashi30):
     plan = kurabayashi30
     info = plan.diagnostics["conflicts"]
@@ -529,6 +529,9 @@ def test_kurabayashi1996_at_r30_the_search_stops_at_the_stuck_pair(kurabayashi30
     assert info["left"] == 1 and info["left_pairs"] == [[2, 4]] and info["layout_stuck"] == [[2, 4]]
     assert info["layout_evaluations"] < 40
     assert {c.robots for c in kurabayashi30.conflicts(18.0)} == {(2, 4)}
+    # the stop costs no makespan: a faster layout leaving as few conflicts restarts the streak, so the
+    # search keeps the 40-layout search's cut 1|2 (236.77; stopping at the first 12 in a row kept 249.5)
+    assert kurabayashi30.makespan <= 236.8 * (1 + 1e-3)
 
 
 def test_layout_with_starts_and_no_approach_says_it_found_the_waits_alone():
