@@ -526,11 +526,15 @@ class _Layout:
         """The :class:`planners.schedule._Route` of ``robot`` driving ``piece``, worked out once."""
         key = (robot, piece)
         if key not in self.routes:
-            plan = self.plan
-            path = self.path(robot, piece)[0] if piece is not None else plan.paths[robot]
-            start = plan.starts[robot] if plan.starts is not None else (np.nan, np.nan)
-            self.routes[key] = _Route(path, float(plan.cost_model.turn_cost), start)
+            path, start = self._driven(robot, piece)
+            self.routes[key] = _Route(path, float(self.plan.cost_model.turn_cost), start)
         return self.routes[key]
+
+    def _driven(self, robot: int, piece) -> tuple:
+        """``(path, start)`` of ``robot`` driving ``piece`` (None: its path in the plan)."""
+        plan = self.plan
+        path = self.path(robot, piece)[0] if piece is not None else plan.paths[robot]
+        return path, plan.starts[robot] if plan.starts is not None else (np.nan, np.nan)
 
     def profile(self, tour: int) -> _Profile:
         if tour not in self.profiles:
@@ -567,10 +571,9 @@ class _Layout:
         """The robot's schedule driving ``piece`` without waits (from its start time ``late``)."""
         key = (robot, piece)
         if key not in self.scheds:
-            plan = self.plan
-            path = self.path(robot, piece)[0] if piece is not None else plan.paths[robot]
-            start = plan.starts[robot] if plan.starts is not None else (np.nan, np.nan)
-            s = RobotSchedule.drive(path, self.speeds[robot], turn_cost=float(plan.cost_model.turn_cost), start=start)
+            path, start = self._driven(robot, piece)
+            s = RobotSchedule.drive(path, self.speeds[robot], turn_cost=float(self.plan.cost_model.turn_cost),
+                                    start=start)
             self.scheds[key] = (_delayed(s, float(self.late[robot])), s.points.min(axis=0), s.points.max(axis=0))
         return self.scheds[key]
 

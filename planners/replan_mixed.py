@@ -61,15 +61,12 @@ from areas import QUAD_SEGS, free_parts, free_space
 
 from .conflicts import resolve_conflicts
 from .contours import contour_rings
-from .inputs import check_late, check_points
 from .mixed import _class_tour, _cut_positions, _NothingToSweep, _strip
 from .pipeline import _difference, _swept, _union
 from .plan import CostModel, Plan, Tour
 from .repairs import Repairs
 from .replanning import (
-    _check_alive,
-    _check_obstacles,
-    _check_progress,
+    _check_args,
     _clip,
     _intervals,
     _joined,
@@ -414,14 +411,8 @@ def replan_mixed(plan: Plan, progress, alive, positions, *, cost_model: CostMode
     t0 = time.perf_counter()
     _check_plan(plan)
     k = plan.n_robots
-    progress = _check_progress(progress, plan)
-    survivors = _check_alive(alive, k)
-    positions = check_points(positions, k, "positions")
-    cm = plan.cost_model if cost_model is None else cost_model
-    if not isinstance(cm, CostModel):
-        raise TypeError(f"cost_model must be a planners.CostModel, got {type(cm).__name__}")
-    held = check_late(late, k, "costs")
-    discs = _check_obstacles(obstacles)
+    progress, survivors, positions, cm, held, discs = _check_args(
+        plan, progress, alive, positions, cost_model, late, obstacles)
     repairs = Repairs()
     timings: dict[str, float] = {}
     radii = list(plan.radii)

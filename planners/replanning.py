@@ -803,15 +803,8 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
     if _is_mixed(plan):
         return replan_mixed(plan, progress, alive, positions, cost_model=cost_model, late=late, obstacles=obstacles)
     _check_plan(plan)
-    k = plan.n_robots
-    progress = _check_progress(progress, plan)
-    survivors = _check_alive(alive, k)
-    positions = check_points(positions, k, "positions")
-    cm = plan.cost_model if cost_model is None else cost_model
-    if not isinstance(cm, CostModel):
-        raise TypeError(f"cost_model must be a planners.CostModel, got {type(cm).__name__}")
-    late = check_late(late, k, "costs")
-    obstacles = _check_obstacles(obstacles)
+    progress, survivors, positions, cm, late, obstacles = _check_args(
+        plan, progress, alive, positions, cost_model, late, obstacles)
     # a map far from the origin is re-planned in its local frame (areas.frame), as it was planned
     frame = LocalFrame.of(plan.area)
     if not frame.is_identity:
@@ -821,6 +814,21 @@ def replan(plan: Plan, progress, alive, positions, *, cost_model: CostModel | No
                         late, obstacles, frame)
         return plan_to_map(local, frame)
     return _replan(plan, progress, survivors, positions, cm, t0, late, obstacles)
+
+
+def _check_args(plan: Plan, progress, alive, positions, cost_model, late, obstacles) -> tuple:
+    """``replan``'s arguments after the plan, checked (shared with :func:`planners.replan_mixed.replan_mixed`).
+
+    Returns ``(progress, survivors, positions, cost model, late, obstacles)`` as arrays and lists.
+    """
+    k = plan.n_robots
+    progress = _check_progress(progress, plan)
+    survivors = _check_alive(alive, k)
+    positions = check_points(positions, k, "positions")
+    cm = plan.cost_model if cost_model is None else cost_model
+    if not isinstance(cm, CostModel):
+        raise TypeError(f"cost_model must be a planners.CostModel, got {type(cm).__name__}")
+    return progress, survivors, positions, cm, check_late(late, k, "costs"), _check_obstacles(obstacles)
 
 
 def _replan(plan: Plan, progress: np.ndarray, survivors: list, positions: np.ndarray, cm: CostModel,
